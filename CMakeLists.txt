@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.20)
+project(armplan VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ARMPLAN_BUILD_TESTS "Build the unit tests" ON)
+option(ARMPLAN_BUILD_BENCHMARKS "Build the Google Benchmark harness" ON)
+option(ARMPLAN_BUILD_APPS "Build the arm_plan command-line tool" ON)
+set(ARMPLAN_SANITIZE "" CACHE STRING "Sanitizers for our own targets, e.g. address,undefined")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Flags for armplan's own targets only (never for dependencies).
+add_library(armplan_warnings INTERFACE)
+target_compile_options(armplan_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(ARMPLAN_SANITIZE)
+  target_compile_options(armplan_warnings INTERFACE -fsanitize=${ARMPLAN_SANITIZE} -fno-omit-frame-pointer
+                                                    -fno-sanitize-recover=all)
+  target_link_options(armplan_warnings INTERFACE -fsanitize=${ARMPLAN_SANITIZE})
+endif()
+
+add_library(armplan
+  src/robot/model.cpp
+  src/robot/kinematics.cpp
+  src/robot/dynamics.cpp
+  src/robot/presets.cpp
+)
+add_library(armplan::armplan ALIAS armplan)
+target_include_directories(armplan PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(armplan PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:armplan_warnings>)
+target_compile_features(armplan PUBLIC cxx_std_20)
+set_target_properties(armplan PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(ARMPLAN_BUILD_APPS)
+  add_executable(arm_plan apps/arm_plan.cpp)
+  target_link_libraries(arm_plan PRIVATE armplan armplan_warnings)
+  install(TARGETS arm_plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+if(ARMPLAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(ARMPLAN_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# Install and package config: find_package(armplan) → armplan::armplan.
+install(TARGETS armplan EXPORT armplanTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/armplan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT armplanTargets NAMESPACE armplan:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)
+configure_package_config_file(cmake/armplanConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/armplanConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/armplanConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/armplanConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/armplanConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)

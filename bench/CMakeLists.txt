@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+
+function(armplan_bench name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE armplan armplan_warnings benchmark::benchmark benchmark::benchmark_main)
+endfunction()
+
+armplan_bench(bench_dynamics bench_dynamics.cpp)

@@ -1,0 +1,17 @@
+#pragma once
+/// \file
+/// The one exception type armplan throws for misuse and bad input.
+
+#include <stdexcept>
+#include <string>
+
+namespace armplan {
+
+/// Thrown for invalid models, invalid arguments and bad input files. Expected outcomes (no path,
+/// a failed edge) are reported through `[[nodiscard]]` result structs instead.
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& what) : std::runtime_error(what) {}
+};
+
+}  // namespace armplan

@@ -1,0 +1,66 @@
+#pragma once
+/// \file
+/// Rigid-body dynamics of a serial chain:
+///   (D(q) + diag(armature)) q̈ + C(q,q̇) q̇ + G(q) + F_v q̇ + F_s tanh(q̇/ε) = τ
+/// RNEA (O(n)), CRBA (O(n²)), ABA (O(n)); all allocation-free with a Workspace.
+
+#include <Eigen/Core>
+
+#include "armplan/robot/model.hpp"
+#include "armplan/robot/workspace.hpp"
+
+namespace armplan {
+
+/// Which terms inverseDynamics includes.
+struct DynamicsTerms {
+  bool gravity = true;   ///< G(q)
+  bool friction = true;  ///< F_v q̇ + F_s tanh(q̇/ε)
+  bool armature = true;  ///< diag(armature) q̈
+};
+
+/// RNEA: joint torques/forces τ [N·m|N] for (q, q̇, q̈). Also leaves forward kinematics in `ws`.
+void inverseDynamics(const RobotModel& model, Workspace& ws,
+                     const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                     const Eigen::Ref<const Eigen::VectorXd>& qdd, Eigen::Ref<Eigen::VectorXd> tau,
+                     const DynamicsTerms& terms = {});
+
+/// CRBA: joint-space mass matrix D(q) [kg·m²], plus diag(armature) if `with_armature`.
+void massMatrix(const RobotModel& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                Eigen::Ref<Eigen::MatrixXd> M, bool with_armature = true);
+
+/// Gravity torques G(q) [N·m|N].
+void gravityTorques(const RobotModel& model, Workspace& ws,
+                    const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> g);
+
+/// Coriolis and centrifugal torques C(q,q̇)q̇ [N·m|N].
+void coriolisTorques(const RobotModel& model, Workspace& ws,
+                     const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& qd, Eigen::Ref<Eigen::VectorXd> c);
+
+/// Coriolis matrix C(q,q̇) with Ḋ − 2C skew-symmetric (Christoffel-consistent), n x n.
+void coriolisMatrix(const RobotModel& model, Workspace& ws,
+                    const Eigen::Ref<const Eigen::VectorXd>& q,
+                    const Eigen::Ref<const Eigen::VectorXd>& qd, Eigen::Ref<Eigen::MatrixXd> C);
+
+/// Forward dynamics q̈ [rad/s²|m/s²] for torques τ, friction and armature included, by
+/// CRBA + Cholesky (the faster method for n <= 7 on the benchmark; see README).
+void forwardDynamics(const RobotModel& model, Workspace& ws,
+                     const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                     const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd);
+
+/// Forward dynamics by Featherstone's articulated-body algorithm (same result as
+/// forwardDynamics to round-off).
+void forwardDynamicsABA(const RobotModel& model, Workspace& ws,
+                        const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& qd,
+                        const Eigen::Ref<const Eigen::VectorXd>& tau,
+                        Eigen::Ref<Eigen::VectorXd> qdd);
+
+/// Kinetic energy ½ Σ (m v_c² + ωᵀIω) + ½ Σ armature q̇² [J], from link velocities.
+[[nodiscard]] double kineticEnergy(const RobotModel& model, Workspace& ws,
+                                   const Eigen::Ref<const Eigen::VectorXd>& q,
+                                   const Eigen::Ref<const Eigen::VectorXd>& qd);
+
+}  // namespace armplan

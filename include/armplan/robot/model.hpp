@@ -1,0 +1,126 @@
+#pragma once
+/// \file
+/// Serial-chain robot description (standard DH) and the validated, immutable RobotModel.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace armplan {
+
+enum class JointType { Revolute, Prismatic };
+
+/// Position, velocity, acceleration and effort limits of one joint.
+struct JointLimits {
+  double lower = -3.141592653589793;  ///< [rad] or [m]
+  double upper = 3.141592653589793;   ///< [rad] or [m]
+  double velocity = 1.0;              ///< [rad/s] or [m/s], > 0
+  double acceleration = 2.0;          ///< [rad/s²] or [m/s²], > 0
+  std::optional<double> effort;       ///< [N·m] or [N], > 0 when given
+};
+
+/// Collision geometry of a link, rigid in the link frame.
+struct LinkGeometry {
+  enum class Kind { Capsule, Box };
+  Kind kind = Kind::Capsule;
+  /// Capsule radius [m]: the capsule runs from the origin of frame i-1 to the origin of frame i.
+  double radius = 0.05;
+  /// Box full extents [m] along x, y, z of the box frame (Box only).
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();
+  /// Box centre and orientation in the link frame (Box only).
+  Eigen::Isometry3d box_pose = Eigen::Isometry3d::Identity();
+};
+
+/// One joint and the link it moves (link i is rigid in DH frame i).
+///
+/// Standard DH (thesis eq. 2-1): A_i = Rz(θ)·Tz(d)·Tx(a)·Rx(α). Revolute: θ = q + offset,
+/// d fixed. Prismatic: d = q + d (the row's d is the offset), θ = offset fixed.
+struct JointSpec {
+  std::string name;                       ///< defaults to "joint<i>" (1-based)
+  JointType type = JointType::Revolute;
+  double a = 0.0;                         ///< [m]
+  double alpha = 0.0;                     ///< [rad]
+  double d = 0.0;                         ///< [m] (offset of q for prismatic joints)
+  double offset = 0.0;                    ///< θ offset [rad] (the fixed θ for prismatic joints)
+  JointLimits limits;
+  double mass = 1.0;                      ///< link mass [kg], >= 0
+  /// COM in the link frame [m]. Without it (and without `inertia`) the link is a uniform solid
+  /// cylinder from the origin of frame i-1 to the origin of frame i with radius `geometry.radius`
+  /// (for a prismatic joint: its geometry at q = 0).
+  std::optional<Eigen::Vector3d> com;
+  /// Inertia tensor about the COM, link-frame axes [kg·m²]; requires `com`.
+  std::optional<Eigen::Matrix3d> inertia;
+  LinkGeometry geometry;
+  double viscous_friction = 0.0;          ///< F_v [N·m·s/rad], >= 0 (joint side)
+  double coulomb_friction = 0.0;          ///< F_s [N·m], >= 0, applied as F_s·tanh(q̇/ε)
+  double armature = 0.0;                  ///< reflected rotor inertia N²·J_m [kg·m²], >= 0
+};
+
+/// Load carried at the tool frame.
+struct Payload {
+  double mass = 0.0;                                        ///< [kg]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();            ///< in the tool frame [m]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();        ///< about the COM, tool axes [kg·m²]
+};
+
+/// Everything needed to build a RobotModel. Plain data; validated by RobotModel's constructor.
+struct RobotSpec {
+  std::string name = "robot";
+  std::vector<JointSpec> joints;
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();   ///< world ← frame 0
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();   ///< frame n ← tool
+  Payload payload;
+  Eigen::Vector3d gravity{0.0, -9.81, 0.0};                 ///< world frame [m/s²]
+  double coulomb_epsilon = 1e-3;                            ///< ε of tanh(q̇/ε) [rad/s], > 0
+};
+
+/// Inertial parameters of one rigid body, in its own link frame.
+struct RigidBodyInertia {
+  double mass = 0.0;                                        ///< [kg]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();            ///< [m]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();        ///< about the COM [kg·m²]
+};
+
+/// Validated, immutable serial-chain model. Algorithms take `const RobotModel&` plus a
+/// Workspace (see workspace.hpp); the model itself never changes after construction.
+class RobotModel {
+ public:
+  /// Validates `spec` and precomputes per-link constants. Throws armplan::Error naming the joint
+  /// and field on negative mass, non-positive-definite inertia, non-finite values or inverted
+  /// limits.
+  explicit RobotModel(RobotSpec spec);
+
+  [[nodiscard]] int dof() const { return static_cast<int>(spec_.joints.size()); }
+  [[nodiscard]] const RobotSpec& spec() const { return spec_; }
+  [[nodiscard]] const JointSpec& joint(int i) const { return spec_.joints[static_cast<size_t>(i)]; }
+  /// Inertial parameters of link i (payload merged into the last link).
+  [[nodiscard]] const RigidBodyInertia& body(int i) const {
+    return bodies_[static_cast<size_t>(i)];
+  }
+  [[nodiscard]] double cosAlpha(int i) const { return cos_alpha_[static_cast<size_t>(i)]; }
+  [[nodiscard]] double sinAlpha(int i) const { return sin_alpha_[static_cast<size_t>(i)]; }
+  [[nodiscard]] const Eigen::Vector3d& gravity() const { return spec_.gravity; }
+  [[nodiscard]] Eigen::VectorXd lowerLimits() const;
+  [[nodiscard]] Eigen::VectorXd upperLimits() const;
+  /// True if every q_i is within [lower_i, upper_i].
+  [[nodiscard]] bool withinLimits(const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// Human-readable multi-line summary (joints, DH rows, masses, limits).
+  [[nodiscard]] std::string summary() const;
+
+ private:
+  RobotSpec spec_;
+  std::vector<RigidBodyInertia> bodies_;
+  std::vector<double> cos_alpha_, sin_alpha_;
+};
+
+/// Inertia of a uniform solid cylinder of mass m, radius r and length L about its centre, with
+/// its axis along the unit vector `axis` [kg·m²].
+[[nodiscard]] Eigen::Matrix3d solidCylinderInertia(double mass, double radius, double length,
+                                                   const Eigen::Vector3d& axis);
+
+/// Throws armplan::Error if `q` does not have model.dof() entries.
+void checkSize(const RobotModel& model, Eigen::Index size, const char* what);
+
+}  // namespace armplan

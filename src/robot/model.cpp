@@ -1,0 +1,194 @@
+#include "armplan/robot/model.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <sstream>
+
+#include "armplan/error.hpp"
+
+namespace armplan {
+namespace {
+
+std::string jointLabel(const RobotSpec& spec, size_t i) {
+  std::ostringstream os;
+  os << "robot '" << spec.name << "' joint " << (i + 1);
+  if (!spec.joints[i].name.empty()) os << " ('" << spec.joints[i].name << "')";
+  return os.str();
+}
+
+[[noreturn]] void fail(const RobotSpec& spec, size_t i, const std::string& field,
+                       const std::string& msg) {
+  throw Error(jointLabel(spec, i) + ": " + field + ": " + msg);
+}
+
+void requireFinite(const RobotSpec& spec, size_t i, const std::string& field, double v) {
+  if (!std::isfinite(v)) fail(spec, i, field, "must be finite, got " + std::to_string(v));
+}
+
+void requireNonNegative(const RobotSpec& spec, size_t i, const std::string& field, double v) {
+  requireFinite(spec, i, field, v);
+  if (v < 0.0) fail(spec, i, field, "must be >= 0, got " + std::to_string(v));
+}
+
+void requirePositive(const RobotSpec& spec, size_t i, const std::string& field, double v) {
+  requireFinite(spec, i, field, v);
+  if (v <= 0.0) fail(spec, i, field, "must be > 0, got " + std::to_string(v));
+}
+
+/// Symmetric and positive semidefinite (zero principal moments are allowed: published models
+/// such as the PUMA 560 give degenerate inertias for massless or slender links).
+void requireInertia(const RobotSpec& spec, size_t i, const std::string& field,
+                    const Eigen::Matrix3d& inertia) {
+  if (!inertia.allFinite()) fail(spec, i, field, "must be finite");
+  const double scale = std::max(1e-12, inertia.cwiseAbs().maxCoeff());
+  if ((inertia - inertia.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
+    fail(spec, i, field, "must be symmetric");
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia, Eigen::EigenvaluesOnly);
+  if (eig.eigenvalues().minCoeff() < -1e-12 * scale) {
+    std::ostringstream os;
+    os << "must be positive semidefinite, smallest eigenvalue " << eig.eigenvalues().minCoeff();
+    fail(spec, i, field, os.str());
+  }
+}
+
+/// Merges body b (expressed in frame a's coordinates by `pose`) into body a.
+void mergeInto(RigidBodyInertia& a, const RigidBodyInertia& b, const Eigen::Isometry3d& pose) {
+  const double m = a.mass + b.mass;
+  if (m <= 0.0) return;
+  const Eigen::Vector3d cb = pose * b.com;
+  const Eigen::Vector3d c = (a.mass * a.com + b.mass * cb) / m;
+  auto shifted = [](double mass, const Eigen::Vector3d& d) {
+    return Eigen::Matrix3d(mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
+  };
+  const Eigen::Matrix3d rb = pose.linear();
+  a.inertia = a.inertia + shifted(a.mass, a.com - c) + rb * b.inertia * rb.transpose() +
+              shifted(b.mass, cb - c);
+  a.mass = m;
+  a.com = c;
+}
+
+}  // namespace
+
+Eigen::Matrix3d solidCylinderInertia(double mass, double radius, double length,
+                                     const Eigen::Vector3d& axis) {
+  const double axial = 0.5 * mass * radius * radius;
+  const double transverse = mass * (3.0 * radius * radius + length * length) / 12.0;
+  const Eigen::Vector3d u = axis.normalized();
+  return transverse * Eigen::Matrix3d::Identity() + (axial - transverse) * u * u.transpose();
+}
+
+void checkSize(const RobotModel& model, Eigen::Index size, const char* what) {
+  if (size != model.dof()) {
+    std::ostringstream os;
+    os << what << ": expected " << model.dof() << " entries, got " << size;
+    throw Error(os.str());
+  }
+}
+
+RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
+  const size_t n = spec_.joints.size();
+  if (n == 0) throw Error("robot '" + spec_.name + "': needs at least one joint");
+  if (!spec_.gravity.allFinite()) throw Error("robot '" + spec_.name + "': gravity must be finite");
+  if (!spec_.base.matrix().allFinite()) throw Error("robot '" + spec_.name + "': base must be finite");
+  if (!spec_.tool.matrix().allFinite()) throw Error("robot '" + spec_.name + "': tool must be finite");
+  if (!(spec_.coulomb_epsilon > 0.0) || !std::isfinite(spec_.coulomb_epsilon))
+    throw Error("robot '" + spec_.name + "': coulomb_epsilon must be finite and > 0");
+  bodies_.resize(n);
+  cos_alpha_.resize(n);
+  sin_alpha_.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    JointSpec& j = spec_.joints[i];
+    if (j.name.empty()) j.name = "joint" + std::to_string(i + 1);
+    requireFinite(spec_, i, "a", j.a);
+    requireFinite(spec_, i, "alpha", j.alpha);
+    requireFinite(spec_, i, "d", j.d);
+    requireFinite(spec_, i, "offset", j.offset);
+    requireFinite(spec_, i, "limits.lower", j.limits.lower);
+    requireFinite(spec_, i, "limits.upper", j.limits.upper);
+    if (j.limits.lower > j.limits.upper) {
+      std::ostringstream os;
+      os << "inverted: lower " << j.limits.lower << " > upper " << j.limits.upper;
+      fail(spec_, i, "limits", os.str());
+    }
+    requirePositive(spec_, i, "limits.velocity", j.limits.velocity);
+    requirePositive(spec_, i, "limits.acceleration", j.limits.acceleration);
+    if (j.limits.effort) requirePositive(spec_, i, "limits.effort", *j.limits.effort);
+    requireNonNegative(spec_, i, "mass", j.mass);
+    requireNonNegative(spec_, i, "viscous_friction", j.viscous_friction);
+    requireNonNegative(spec_, i, "coulomb_friction", j.coulomb_friction);
+    requireNonNegative(spec_, i, "armature", j.armature);
+    requireNonNegative(spec_, i, "geometry.radius", j.geometry.radius);
+    if (j.geometry.kind == LinkGeometry::Kind::Box) {
+      if (!j.geometry.box_size.allFinite() || (j.geometry.box_size.array() <= 0.0).any())
+        fail(spec_, i, "geometry.box_size", "must be finite and > 0 in every axis");
+      if (!j.geometry.box_pose.matrix().allFinite())
+        fail(spec_, i, "geometry.box_pose", "must be finite");
+    }
+    if (j.inertia && !j.com) fail(spec_, i, "inertia", "an explicit inertia needs an explicit com");
+
+    cos_alpha_[i] = std::cos(j.alpha);
+    sin_alpha_[i] = std::sin(j.alpha);
+    RigidBodyInertia& b = bodies_[i];
+    b.mass = j.mass;
+    const double d = j.d;
+    // Origin of frame i-1 seen from frame i: -Rx(-α)·[a, 0, d].
+    const Eigen::Vector3d prev(-j.a, -d * sin_alpha_[i], -d * cos_alpha_[i]);
+    if (j.com) {
+      if (!j.com->allFinite()) fail(spec_, i, "com", "must be finite");
+      b.com = *j.com;
+      b.inertia = j.inertia ? *j.inertia : Eigen::Matrix3d::Zero();
+      requireInertia(spec_, i, "inertia", b.inertia);
+    } else {
+      b.com = 0.5 * prev;
+      const double length = prev.norm();
+      const Eigen::Vector3d axis = length > 0.0 ? Eigen::Vector3d(prev / length)
+                                                : Eigen::Vector3d::UnitZ();
+      b.inertia = solidCylinderInertia(j.mass, j.geometry.radius, length, axis);
+    }
+  }
+  const Payload& p = spec_.payload;
+  requireNonNegative(spec_, n - 1, "payload.mass", p.mass);
+  if (!p.com.allFinite()) fail(spec_, n - 1, "payload.com", "must be finite");
+  requireInertia(spec_, n - 1, "payload.inertia", p.inertia);
+  if (p.mass > 0.0) mergeInto(bodies_.back(), RigidBodyInertia{p.mass, p.com, p.inertia}, spec_.tool);
+}
+
+Eigen::VectorXd RobotModel::lowerLimits() const {
+  Eigen::VectorXd v(dof());
+  for (int i = 0; i < dof(); ++i) v[i] = joint(i).limits.lower;
+  return v;
+}
+
+Eigen::VectorXd RobotModel::upperLimits() const {
+  Eigen::VectorXd v(dof());
+  for (int i = 0; i < dof(); ++i) v[i] = joint(i).limits.upper;
+  return v;
+}
+
+bool RobotModel::withinLimits(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  checkSize(*this, q.size(), "withinLimits: q");
+  for (int i = 0; i < dof(); ++i)
+    if (!(q[i] >= joint(i).limits.lower && q[i] <= joint(i).limits.upper)) return false;
+  return true;
+}
+
+std::string RobotModel::summary() const {
+  std::ostringstream os;
+  double total = 0.0;
+  for (const auto& b : bodies_) total += b.mass;
+  os << "robot '" << spec_.name << "': " << dof() << " DoF, total mass " << total << " kg, gravity ["
+     << spec_.gravity.transpose() << "] m/s^2\n";
+  os << "  j  type  a[m]      alpha[rad] d[m]      offset    mass[kg]  limits\n";
+  for (int i = 0; i < dof(); ++i) {
+    const JointSpec& j = joint(i);
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-2d %-5s %-9.4f %-10.4f %-9.4f %-9.4f %-9.4f [%.4f, %.4f]\n",
+                  i + 1, j.type == JointType::Revolute ? "R" : "P", j.a, j.alpha, j.d, j.offset,
+                  bodies_[static_cast<size_t>(i)].mass, j.limits.lower, j.limits.upper);
+    os << line;
+  }
+  if (spec_.payload.mass > 0.0) os << "  payload " << spec_.payload.mass << " kg (merged into link " << dof() << ")\n";
+  return os.str();
+}
+
+}  // namespace armplan

@@ -1,0 +1,59 @@
+#pragma once
+// Seeded random serial chains and states for property tests.
+#include <Eigen/Core>
+#include <random>
+
+#include "armplan/robot/model.hpp"
+
+namespace armplan::test {
+
+/// A random chain of n joints (some prismatic when `prismatic`), random DH, random explicit or
+/// default inertias, random friction and armature, random gravity direction and base pose.
+inline RobotSpec randomChain(std::mt19937_64& rng, int n, bool prismatic = true,
+                             bool friction = true) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.1, 1.0);
+  std::bernoulli_distribution coin(0.5), rare(0.2);
+  RobotSpec spec;
+  spec.name = "random";
+  spec.gravity = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized() * 9.81;
+  spec.base = Eigen::Translation3d(u(rng), u(rng), u(rng)) *
+              Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized());
+  for (int i = 0; i < n; ++i) {
+    JointSpec j;
+    j.type = prismatic && rare(rng) ? JointType::Prismatic : JointType::Revolute;
+    j.a = 0.5 * u(rng);
+    j.alpha = 3.0 * u(rng);
+    j.d = 0.5 * u(rng);
+    j.offset = 3.0 * u(rng);
+    j.mass = 2.0 * pos(rng);
+    j.geometry.radius = 0.05 * pos(rng);
+    if (coin(rng)) {
+      j.com = Eigen::Vector3d(0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng));
+      Eigen::Matrix3d A = Eigen::Matrix3d::Random();
+      j.inertia = 0.05 * (A * A.transpose() + 0.1 * Eigen::Matrix3d::Identity());
+    }
+    if (friction) {
+      j.viscous_friction = 0.5 * pos(rng);
+      j.coulomb_friction = 0.2 * pos(rng);
+      j.armature = 0.1 * pos(rng);
+    }
+    spec.joints.push_back(j);
+  }
+  if (coin(rng)) {
+    spec.tool = Eigen::Translation3d(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)) *
+                Eigen::AngleAxisd(u(rng), Eigen::Vector3d::UnitX());
+    spec.payload.mass = pos(rng);
+    spec.payload.com = Eigen::Vector3d(0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng));
+    spec.payload.inertia = 1e-3 * Eigen::Matrix3d::Identity();
+  }
+  return spec;
+}
+
+inline Eigen::VectorXd randomVector(std::mt19937_64& rng, int n, double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v[i] = u(rng);
+  return v;
+}
+
+}  // namespace armplan::test
