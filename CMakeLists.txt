@@ -32,6 +32,12 @@ add_library(armplan
   src/robot/kinematics.cpp
   src/robot/dynamics.cpp
   src/robot/presets.cpp
+  src/search/graph.cpp
+  src/search/edge_costs.cpp
+  src/search/heuristics.cpp
+  src/search/planner.cpp
+  src/search/astar.cpp
+  src/search/dstar_lite.cpp
 )
 add_library(armplan::armplan ALIAS armplan)
 target_include_directories(armplan PUBLIC

@@ -1,0 +1,69 @@
+#pragma once
+/// \file
+/// The change-and-replan interface shared by A*, D* Lite and MPD* Lite.
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "armplan/search/edge_costs.hpp"
+#include "armplan/search/graph.hpp"
+#include "armplan/search/heuristics.hpp"
+#include "armplan/search/search_stats.hpp"
+
+namespace armplan {
+
+enum class PlannerKind { AStar, DStarLite, MPDStarLite };
+
+/// A single-goal planner over a fixed graph whose edge costs change. Usage: construct, plan(),
+/// then any number of {setStart, setEdgeCosts, blockNode, unblockNode} followed by plan().
+/// The planner keeps its own copy of the costs; the graph must outlive it.
+class Planner {
+ public:
+  Planner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
+          Heuristic heuristic);
+  virtual ~Planner() = default;
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  [[nodiscard]] virtual PlannerKind kind() const = 0;
+  [[nodiscard]] std::string name() const;
+
+  /// Computes (or incrementally repairs) the best path from the current start to the goal.
+  [[nodiscard]] virtual PlanResult plan() = 0;
+
+  /// Moves the start (the node the robot is at).
+  void setStart(NodeId start);
+  /// Changes base edge costs (up, down, to or from +∞).
+  void setEdgeCosts(std::span<const EdgeCostChange> changes) { costs_.set(changes); }
+  /// Makes every edge into and out of u cost +∞ until unblocked.
+  void blockNode(NodeId u) { costs_.block(u); }
+  void unblockNode(NodeId u) { costs_.unblock(u); }
+
+  [[nodiscard]] NodeId start() const { return start_; }
+  [[nodiscard]] NodeId goal() const { return goal_; }
+  [[nodiscard]] const DirectedGraph& graph() const { return graph_; }
+  [[nodiscard]] double edgeCost(EdgeId e) const { return costs_.cost(e); }
+  /// Heap memory of the planner's per-node search state (not the graph or edge costs) [bytes].
+  [[nodiscard]] virtual size_t memoryBytes() const = 0;
+
+ protected:
+  [[nodiscard]] double h(NodeId from, NodeId to) const {
+    return heuristic_ ? heuristic_(from, to) : 0.0;
+  }
+  /// Sum of current edge costs along `path`, using the cheapest parallel edge per hop.
+  [[nodiscard]] double pathCost(std::span<const NodeId> path) const;
+
+  const DirectedGraph& graph_;
+  EdgeCosts costs_;
+  NodeId start_, goal_;
+  Heuristic heuristic_;
+};
+
+/// Creates a planner of the given kind.
+[[nodiscard]] std::unique_ptr<Planner> makePlanner(PlannerKind kind, const DirectedGraph& graph,
+                                                   std::vector<double> costs, NodeId start,
+                                                   NodeId goal, Heuristic heuristic = {});
+
+}  // namespace armplan

@@ -1,0 +1,223 @@
+#include "armplan/search/dstar_lite.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "armplan/error.hpp"
+
+namespace armplan {
+
+DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<double> costs,
+                                   NodeId start, NodeId goal, Heuristic heuristic,
+                                   bool store_best_successor)
+    : Planner(graph, std::move(costs), start, goal, std::move(heuristic)),
+      store_best_(store_best_successor),
+      g_cost_(static_cast<size_t>(graph.numNodes()), kInfinity),
+      rhs_cost_(static_cast<size_t>(graph.numNodes()), kInfinity),
+      g_hops_(static_cast<size_t>(graph.numNodes()), 0),
+      rhs_hops_(static_cast<size_t>(graph.numNodes()), 0),
+      best_(store_best_successor ? static_cast<size_t>(graph.numNodes()) : 0, kNoNode),
+      touched_((static_cast<size_t>(graph.numNodes()) + 63) / 64, 0),
+      open_(graph.numNodes()) {}
+
+DStarLitePlanner::Key DStarLitePlanner::calculateKey(NodeId u) const {
+  const Cost gu = gOf(u);
+  const Cost ru = rhsOf(u);
+  const Cost m = ru < gu ? ru : gu;
+  if (m.cost == kInfinity) return Key{kInfinity, kInfinity, 0};
+  return Key{m.cost + h(start_, u) + km_, m.cost, m.hops};
+}
+
+void DStarLitePlanner::touch(NodeId u) {
+  std::uint64_t& word = touched_[static_cast<size_t>(u) >> 6];
+  const std::uint64_t bit = std::uint64_t{1} << (static_cast<unsigned>(u) & 63u);
+  if (!(word & bit)) {
+    word |= bit;
+    ++stats_.nodes_touched;
+  }
+}
+
+void DStarLitePlanner::updateVertex(NodeId u) {
+  const bool consistent = gOf(u) == rhsOf(u);
+  const bool queued = open_.contains(u);
+  if (!consistent) {
+    if (queued) {
+      open_.update(u, calculateKey(u));
+      ++stats_.heap_updates;
+    } else {
+      open_.push(u, calculateKey(u));
+      ++stats_.heap_pushes;
+      stats_.max_heap_size = std::max<std::int64_t>(stats_.max_heap_size, open_.size());
+    }
+  } else if (queued) {
+    open_.remove(u);
+    ++stats_.heap_pops;
+  }
+}
+
+void DStarLitePlanner::recomputeRhs(NodeId u) {
+  if (u == goal_) return;
+  touch(u);
+  Cost best = kInf;
+  NodeId arg = kNoNode;
+  for (const Arc& a : graph_.successors(u)) {
+    const Cost c = extend(costs_.cost(a.edge), gOf(a.node));
+    if (c < best) {
+      best = c;
+      arg = a.node;
+    }
+  }
+  setRhs(u, best);
+  if (store_best_) best_[static_cast<size_t>(u)] = arg;
+}
+
+void DStarLitePlanner::computeShortestPath() {
+  const NodeId s = start_;
+  for (;;) {
+    if (open_.empty()) break;
+    const Key k_start = calculateKey(s);
+    const Key k_old = open_.top().key;
+    if (!(k_old < k_start) && rhsOf(s) == gOf(s)) break;
+    const NodeId u = open_.top().id;
+    const Key k_new = calculateKey(u);
+    if (k_old < k_new) {
+      open_.update(u, k_new);
+      ++stats_.heap_updates;
+      continue;
+    }
+    ++stats_.expansions;
+    touch(u);
+    const Cost gu_old = gOf(u);
+    const Cost ru = rhsOf(u);
+    if (ru < gu_old) {  // over-consistent: settle
+      const Cost gu = ru;
+      setG(u, gu);
+      open_.pop();
+      ++stats_.heap_pops;
+      for (const Arc& a : graph_.predecessors(u)) {
+        const NodeId p = a.node;
+        if (p == goal_) continue;
+        const Cost c = extend(costs_.cost(a.edge), gu);
+        if (c < rhsOf(p)) {
+          touch(p);
+          setRhs(p, c);
+          if (store_best_) best_[static_cast<size_t>(p)] = u;
+        }
+        updateVertex(p);
+      }
+    } else {  // under-consistent: raise to +∞ and let predecessors look elsewhere
+      const Cost g_old = gu_old;
+      setG(u, kInf);
+      for (const Arc& a : graph_.predecessors(u)) {
+        const NodeId p = a.node;
+        if (p == goal_) continue;
+        const bool depended = store_best_ ? best_[static_cast<size_t>(p)] == u
+                                          : rhsOf(p) == extend(costs_.cost(a.edge), g_old);
+        if (depended) recomputeRhs(p);
+        updateVertex(p);
+      }
+      updateVertex(u);
+    }
+  }
+}
+
+void DStarLitePlanner::applyChanges() {
+  for (const EdgeCosts::Logged& ch : costs_.takeChanges()) {
+    const NodeId u = graph_.source(ch.edge), v = graph_.target(ch.edge);
+    if (u == goal_) continue;
+    const double c_new = costs_.cost(ch.edge);
+    if (c_new == ch.old_cost) continue;
+    if (c_new < ch.old_cost) {
+      const Cost c = extend(c_new, gOf(v));
+      if (c < rhsOf(u)) {
+        touch(u);
+        setRhs(u, c);
+        if (store_best_) best_[static_cast<size_t>(u)] = v;
+      }
+    } else {
+      const bool depended = store_best_ ? best_[static_cast<size_t>(u)] == v
+                                        : rhsOf(u) == extend(ch.old_cost, gOf(v));
+      if (depended) recomputeRhs(u);
+    }
+    updateVertex(u);
+  }
+}
+
+PlanResult DStarLitePlanner::plan() {
+  const auto t0 = std::chrono::steady_clock::now();
+  stats_ = SearchStats{};
+  std::fill(touched_.begin(), touched_.end(), 0);
+  if (!initialized_) {
+    (void)costs_.takeChanges();  // costs given so far are the initial costs
+    setRhs(goal_, Cost{0.0, 0});
+    touch(goal_);
+    open_.push(goal_, calculateKey(goal_));
+    ++stats_.heap_pushes;
+    stats_.max_heap_size = 1;
+    last_ = start_;
+    initialized_ = true;
+  } else if (costs_.hasChanges() || last_ != start_) {
+    km_ += h(last_, start_);
+    last_ = start_;
+    applyChanges();
+  }
+  computeShortestPath();
+  const auto t1 = std::chrono::steady_clock::now();
+  PlanResult r;
+  r.stats = stats_;
+  r.stats.max_heap_size = std::max<std::int64_t>(stats_.max_heap_size, open_.size());
+  r.stats.search_seconds = std::chrono::duration<double>(t1 - t0).count();
+  if (start_ == goal_) {
+    r.status = PlanStatus::StartIsGoal;
+    r.path = {start_};
+    r.cost = 0.0;
+    return r;
+  }
+  if (g(start_) == kInfinity) {
+    r.status = PlanStatus::NoPath;
+    r.cost = kInfinity;
+    return r;
+  }
+  r.path = readPath();
+  r.status = PlanStatus::Found;
+  r.cost = pathCost(r.path);
+  r.stats.readoff_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  return r;
+}
+
+std::vector<NodeId> DStarLitePlanner::readPath() const {
+  std::vector<NodeId> path{start_};
+  const size_t limit = static_cast<size_t>(graph_.numNodes());
+  NodeId u = start_;
+  while (u != goal_) {
+    NodeId next = kNoNode;
+    if (store_best_) {
+      next = best_[static_cast<size_t>(u)];
+    } else {
+      Cost best = kInf;
+      for (const Arc& a : graph_.successors(u)) {
+        const Cost c = extend(costs_.cost(a.edge), gOf(a.node));
+        if (c < best) {
+          best = c;
+          next = a.node;
+        }
+      }
+    }
+    if (next == kNoNode || path.size() > limit)
+      throw Error("D* Lite: path read-off failed at node " + std::to_string(u) +
+                  " (internal inconsistency)");
+    path.push_back(next);
+    u = next;
+  }
+  return path;
+}
+
+size_t DStarLitePlanner::memoryBytes() const {
+  return (g_cost_.capacity() + rhs_cost_.capacity()) * sizeof(double) +
+         (g_hops_.capacity() + rhs_hops_.capacity()) * sizeof(std::int32_t) +
+         best_.capacity() * sizeof(NodeId) + touched_.capacity() * sizeof(std::uint64_t) +
+         open_.memoryBytes();
+}
+
+}  // namespace armplan

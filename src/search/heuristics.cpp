@@ -1,0 +1,34 @@
+#include "armplan/search/heuristics.hpp"
+
+#include <algorithm>
+#include <memory>
+
+#include "armplan/error.hpp"
+
+namespace armplan {
+
+Heuristic zeroHeuristic() { return {}; }
+
+Heuristic euclideanHeuristic(Eigen::MatrixXd points, double weight) {
+  if (!(weight >= 0.0)) throw Error("euclideanHeuristic: weight must be >= 0");
+  auto p = std::make_shared<const Eigen::MatrixXd>(std::move(points));
+  return [p, weight](NodeId a, NodeId b) { return weight * (p->col(b) - p->col(a)).norm(); };
+}
+
+Heuristic energyBoundHeuristic(std::vector<double> potential, Eigen::MatrixXd configs,
+                               double w_energy, double w_length, double kappa) {
+  if (!(w_energy >= 0.0) || !(w_length >= 0.0) || !(kappa >= 0.0))
+    throw Error("energyBoundHeuristic: weights and kappa must be >= 0");
+  if (static_cast<Eigen::Index>(potential.size()) != configs.cols())
+    throw Error("energyBoundHeuristic: expected " + std::to_string(configs.cols()) +
+                " potentials, got " + std::to_string(potential.size()));
+  auto pe = std::make_shared<const std::vector<double>>(std::move(potential));
+  auto q = std::make_shared<const Eigen::MatrixXd>(std::move(configs));
+  const double we = w_energy * kappa;
+  return [pe, q, we, w_length](NodeId a, NodeId b) {
+    const double rise = (*pe)[static_cast<size_t>(b)] - (*pe)[static_cast<size_t>(a)];
+    return we * std::max(0.0, rise) + w_length * (q->col(b) - q->col(a)).norm();
+  };
+}
+
+}  // namespace armplan

@@ -1,0 +1,74 @@
+#include "armplan/search/planner.hpp"
+
+#include <algorithm>
+
+#include "armplan/error.hpp"
+#include "armplan/search/astar.hpp"
+#include "armplan/search/dstar_lite.hpp"
+
+namespace armplan {
+
+const char* toString(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Found: return "found";
+    case PlanStatus::NoPath: return "no_path";
+    case PlanStatus::StartIsGoal: return "start_is_goal";
+  }
+  return "?";
+}
+
+Planner::Planner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
+                 Heuristic heuristic)
+    : graph_(graph), costs_(graph, std::move(costs)), start_(start), goal_(goal),
+      heuristic_(std::move(heuristic)) {
+  if (start < 0 || start >= graph.numNodes())
+    throw Error("planner: start " + std::to_string(start) + " is not a node of the graph (" +
+                std::to_string(graph.numNodes()) + " nodes)");
+  if (goal < 0 || goal >= graph.numNodes())
+    throw Error("planner: goal " + std::to_string(goal) + " is not a node of the graph (" +
+                std::to_string(graph.numNodes()) + " nodes)");
+}
+
+std::string Planner::name() const {
+  switch (kind()) {
+    case PlannerKind::AStar: return "astar";
+    case PlannerKind::DStarLite: return "dstar";
+    case PlannerKind::MPDStarLite: return "mpdstar";
+  }
+  return "?";
+}
+
+void Planner::setStart(NodeId start) {
+  if (start < 0 || start >= graph_.numNodes())
+    throw Error("planner: start " + std::to_string(start) + " is not a node of the graph");
+  start_ = start;
+}
+
+double Planner::pathCost(std::span<const NodeId> path) const {
+  double total = 0.0;
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    double best = kInfinity;
+    for (const Arc& a : graph_.successors(path[i]))
+      if (a.node == path[i + 1]) best = std::min(best, costs_.cost(a.edge));
+    total += best;
+  }
+  return total;
+}
+
+std::unique_ptr<Planner> makePlanner(PlannerKind kind, const DirectedGraph& graph,
+                                     std::vector<double> costs, NodeId start, NodeId goal,
+                                     Heuristic heuristic) {
+  switch (kind) {
+    case PlannerKind::AStar:
+      return std::make_unique<AStarPlanner>(graph, std::move(costs), start, goal, std::move(heuristic));
+    case PlannerKind::DStarLite:
+      return std::make_unique<DStarLitePlanner>(graph, std::move(costs), start, goal,
+                                                std::move(heuristic), false);
+    case PlannerKind::MPDStarLite:
+      return std::make_unique<DStarLitePlanner>(graph, std::move(costs), start, goal,
+                                                std::move(heuristic), true);
+  }
+  throw Error("makePlanner: unknown planner kind");
+}
+
+}  // namespace armplan
