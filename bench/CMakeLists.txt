@@ -6,3 +6,4 @@ function(armplan_bench name)
 endfunction()
 
 armplan_bench(bench_dynamics bench_dynamics.cpp)
+armplan_bench(bench_search bench_search.cpp)

@@ -8,9 +8,7 @@ namespace armplan {
 AStarPlanner::AStarPlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start,
                            NodeId goal, Heuristic heuristic)
     : Planner(graph, std::move(costs), start, goal, std::move(heuristic)),
-      g_(static_cast<size_t>(graph.numNodes()), kInfinity),
-      parent_(static_cast<size_t>(graph.numNodes()), kNoNode),
-      seen_(static_cast<size_t>(graph.numNodes()), 0),
+      node_(static_cast<size_t>(graph.numNodes())),
       open_(graph.numNodes()) {}
 
 PlanResult AStarPlanner::plan() {
@@ -24,15 +22,15 @@ PlanResult AStarPlanner::plan() {
     return r;
   }
   if (++gen_ == 0) {  // stamp wrapped: reset once every 2^32 queries
-    std::fill(seen_.begin(), seen_.end(), 0);
+    for (NodeState& s : node_) s.seen = 0;
     gen_ = 1;
   }
   open_.clear();
   SearchStats& st = r.stats;
-  auto gOf = [&](NodeId u) { return seen_[static_cast<size_t>(u)] == gen_ ? g_[static_cast<size_t>(u)] : kInfinity; };
-  seen_[static_cast<size_t>(start_)] = gen_;
-  g_[static_cast<size_t>(start_)] = 0.0;
-  parent_[static_cast<size_t>(start_)] = kNoNode;
+  const double* arc_cost = costs_.successorCosts();
+  const std::uint8_t* blocked = costs_.blockedFlags();
+  NodeState& s0 = node_[static_cast<size_t>(start_)];
+  s0 = NodeState{0.0, kNoNode, gen_};
   st.nodes_touched = 1;
   open_.push(start_, Key{h(start_, goal_), 0.0});
   ++st.heap_pushes;
@@ -48,20 +46,20 @@ PlanResult AStarPlanner::plan() {
       found = true;
       break;
     }
-    for (const Arc& a : graph_.successors(u)) {
-      const double c = costs_.cost(a.edge);
-      if (c == kInfinity) continue;
-      const double gv = gu + c;
-      const NodeId v = a.node;
-      if (gv < gOf(v)) {
-        if (seen_[static_cast<size_t>(v)] != gen_) {
-          seen_[static_cast<size_t>(v)] = gen_;
-          ++st.nodes_touched;
-        }
-        g_[static_cast<size_t>(v)] = gv;
-        parent_[static_cast<size_t>(v)] = u;
-        const Key k{gv + h(v, goal_), gv};
-        if (open_.pushOrUpdate(v, k)) ++st.heap_pushes;
+    if (blocked[u]) continue;
+    const std::span<const Arc> arcs = graph_.successors(u);
+    const double* c = arc_cost + graph_.successorOffset(u);
+    for (size_t k = 0; k < arcs.size(); ++k) {
+      const NodeId v = arcs[k].node;
+      if (blocked[v] || c[k] == kInfinity) continue;
+      const double gv = gu + c[k];
+      NodeState& sv = node_[static_cast<size_t>(v)];
+      const bool fresh = sv.seen != gen_;
+      if (fresh || gv < sv.g) {
+        if (fresh) ++st.nodes_touched;
+        sv = NodeState{gv, u, gen_};
+        const Key key{gv + h(v, goal_), gv};
+        if (open_.pushOrUpdate(v, key)) ++st.heap_pushes;
         else ++st.heap_updates;
         st.max_heap_size = std::max<std::int64_t>(st.max_heap_size, open_.size());
       }
@@ -74,17 +72,16 @@ PlanResult AStarPlanner::plan() {
     r.cost = kInfinity;
     return r;
   }
-  for (NodeId u = goal_; u != kNoNode; u = parent_[static_cast<size_t>(u)]) r.path.push_back(u);
+  for (NodeId u = goal_; u != kNoNode; u = node_[static_cast<size_t>(u)].parent) r.path.push_back(u);
   std::reverse(r.path.begin(), r.path.end());
   r.status = PlanStatus::Found;
-  r.cost = g_[static_cast<size_t>(goal_)];
+  r.cost = node_[static_cast<size_t>(goal_)].g;
   st.readoff_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   return r;
 }
 
 size_t AStarPlanner::memoryBytes() const {
-  return g_.capacity() * sizeof(double) + parent_.capacity() * sizeof(NodeId) +
-         seen_.capacity() * sizeof(std::uint32_t) + open_.memoryBytes();
+  return node_.capacity() * sizeof(NodeState) + open_.memoryBytes();
 }
 
 std::vector<double> dijkstra(const DirectedGraph& graph, const std::vector<double>& costs,

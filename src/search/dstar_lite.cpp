@@ -60,11 +60,18 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
   touch(u);
   Cost best = kInf;
   NodeId arg = kNoNode;
-  for (const Arc& a : graph_.successors(u)) {
-    const Cost c = extend(costs_.cost(a.edge), gOf(a.node));
-    if (c < best) {
-      best = c;
-      arg = a.node;
+  const std::uint8_t* blocked = costs_.blockedFlags();
+  if (!blocked[u]) {
+    const std::span<const Arc> arcs = graph_.successors(u);
+    const double* c = costs_.successorCosts() + graph_.successorOffset(u);
+    for (size_t k = 0; k < arcs.size(); ++k) {
+      const NodeId v = arcs[k].node;
+      if (blocked[v]) continue;
+      const Cost cand = extend(c[k], gOf(v));
+      if (cand < best) {
+        best = cand;
+        arg = v;
+      }
     }
   }
   setRhs(u, best);
@@ -94,10 +101,13 @@ void DStarLitePlanner::computeShortestPath() {
       setG(u, gu);
       open_.pop();
       ++stats_.heap_pops;
-      for (const Arc& a : graph_.predecessors(u)) {
-        const NodeId p = a.node;
+      const std::span<const Arc> arcs = graph_.predecessors(u);
+      const double* pc = costs_.predecessorCosts() + graph_.predecessorOffset(u);
+      const std::uint8_t* blocked = costs_.blockedFlags();
+      for (size_t k = 0; k < arcs.size(); ++k) {
+        const NodeId p = arcs[k].node;
         if (p == goal_) continue;
-        const Cost c = extend(costs_.cost(a.edge), gu);
+        const Cost c = extend(blocked[p] | blocked[u] ? kInfinity : pc[k], gu);
         if (c < rhsOf(p)) {
           touch(p);
           setRhs(p, c);
@@ -108,11 +118,15 @@ void DStarLitePlanner::computeShortestPath() {
     } else {  // under-consistent: raise to +∞ and let predecessors look elsewhere
       const Cost g_old = gu_old;
       setG(u, kInf);
-      for (const Arc& a : graph_.predecessors(u)) {
-        const NodeId p = a.node;
+      const std::span<const Arc> arcs = graph_.predecessors(u);
+      const double* pc = costs_.predecessorCosts() + graph_.predecessorOffset(u);
+      const std::uint8_t* blocked = costs_.blockedFlags();
+      for (size_t k = 0; k < arcs.size(); ++k) {
+        const NodeId p = arcs[k].node;
         if (p == goal_) continue;
-        const bool depended = store_best_ ? best_[static_cast<size_t>(p)] == u
-                                          : rhsOf(p) == extend(costs_.cost(a.edge), g_old);
+        const bool depended =
+            store_best_ ? best_[static_cast<size_t>(p)] == u
+                        : rhsOf(p) == extend(blocked[p] | blocked[u] ? kInfinity : pc[k], g_old);
         if (depended) recomputeRhs(p);
         updateVertex(p);
       }
@@ -196,11 +210,16 @@ std::vector<NodeId> DStarLitePlanner::readPath() const {
       next = best_[static_cast<size_t>(u)];
     } else {
       Cost best = kInf;
-      for (const Arc& a : graph_.successors(u)) {
-        const Cost c = extend(costs_.cost(a.edge), gOf(a.node));
-        if (c < best) {
-          best = c;
-          next = a.node;
+      const std::uint8_t* blocked = costs_.blockedFlags();
+      const std::span<const Arc> arcs = graph_.successors(u);
+      const double* c = costs_.successorCosts() + graph_.successorOffset(u);
+      for (size_t k = 0; k < arcs.size(); ++k) {
+        const NodeId v = arcs[k].node;
+        if (blocked[v] | blocked[u]) continue;
+        const Cost cand = extend(c[k], gOf(v));
+        if (cand < best) {
+          best = cand;
+          next = v;
         }
       }
     }

@@ -11,16 +11,20 @@ EdgeCosts::EdgeCosts(const DirectedGraph& graph, std::vector<double> costs)
     : graph_(&graph),
       source_(graph.sources()),
       target_(graph.targets()),
-      base_(std::move(costs)),
       blocked_(static_cast<size_t>(graph.numNodes()), 0),
       logged_(static_cast<size_t>(graph.numEdges()), 0) {
-  if (base_.size() != static_cast<size_t>(graph.numEdges()))
+  if (costs.size() != static_cast<size_t>(graph.numEdges()))
     throw Error("edge costs: expected " + std::to_string(graph.numEdges()) + " costs, got " +
-                std::to_string(base_.size()));
-  for (size_t e = 0; e < base_.size(); ++e)
-    if (!(base_[e] >= 0.0))
-      throw Error("edge costs: edge " + std::to_string(e) + " has cost " + std::to_string(base_[e]) +
+                std::to_string(costs.size()));
+  out_base_.resize(costs.size());
+  in_base_.resize(costs.size());
+  for (size_t e = 0; e < costs.size(); ++e) {
+    if (!(costs[e] >= 0.0))
+      throw Error("edge costs: edge " + std::to_string(e) + " has cost " + std::to_string(costs[e]) +
                   " (must be >= 0 or +inf)");
+    out_base_[static_cast<size_t>(graph.outArcOf(static_cast<EdgeId>(e)))] = costs[e];
+    in_base_[static_cast<size_t>(graph.inArcOf(static_cast<EdgeId>(e)))] = costs[e];
+  }
 }
 
 void EdgeCosts::logEdge(EdgeId e) {
@@ -37,7 +41,8 @@ void EdgeCosts::set(std::span<const EdgeCostChange> changes) {
       throw Error("edge costs: edge " + std::to_string(c.edge) + " cost " + std::to_string(c.cost) +
                   " (must be >= 0 or +inf)");
     logEdge(c.edge);
-    base_[static_cast<size_t>(c.edge)] = c.cost;
+    out_base_[static_cast<size_t>(graph_->outArcOf(c.edge))] = c.cost;
+    in_base_[static_cast<size_t>(graph_->inArcOf(c.edge))] = c.cost;
   }
 }
 
@@ -70,7 +75,7 @@ std::vector<EdgeCosts::Logged> EdgeCosts::takeChanges() {
 }
 
 size_t EdgeCosts::memoryBytes() const {
-  return base_.capacity() * sizeof(double) + blocked_.capacity() + logged_.capacity() +
+  return (out_base_.capacity() + in_base_.capacity()) * sizeof(double) + blocked_.capacity() + logged_.capacity() +
          log_.capacity() * sizeof(Logged);
 }
 

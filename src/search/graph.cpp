@@ -32,17 +32,23 @@ DirectedGraph::DirectedGraph(int num_nodes, std::span<const std::pair<NodeId, No
   in_.resize(edges.size());
   std::vector<std::int32_t> out_fill(out_start_.begin(), out_start_.end() - 1);
   std::vector<std::int32_t> in_fill(in_start_.begin(), in_start_.end() - 1);
+  out_arc_.resize(edges.size());
+  in_arc_.resize(edges.size());
   for (size_t e = 0; e < edges.size(); ++e) {
     const auto [u, v] = edges[e];
-    out_[static_cast<size_t>(out_fill[static_cast<size_t>(u)]++)] = Arc{v, static_cast<EdgeId>(e)};
-    in_[static_cast<size_t>(in_fill[static_cast<size_t>(v)]++)] = Arc{u, static_cast<EdgeId>(e)};
+    const std::int32_t oa = out_fill[static_cast<size_t>(u)]++, ia = in_fill[static_cast<size_t>(v)]++;
+    out_[static_cast<size_t>(oa)] = Arc{v, static_cast<EdgeId>(e)};
+    in_[static_cast<size_t>(ia)] = Arc{u, static_cast<EdgeId>(e)};
+    out_arc_[e] = oa;
+    in_arc_[e] = ia;
   }
 }
 
 size_t DirectedGraph::memoryBytes() const {
   return (source_.capacity() + target_.capacity()) * sizeof(NodeId) +
          (out_start_.capacity() + in_start_.capacity()) * sizeof(std::int32_t) +
-         (out_.capacity() + in_.capacity()) * sizeof(Arc);
+         (out_.capacity() + in_.capacity()) * sizeof(Arc) +
+         (out_arc_.capacity() + in_arc_.capacity()) * sizeof(std::int32_t);
 }
 
 }  // namespace armplan

@@ -1,6 +1,7 @@
 #include "armplan/search/heuristics.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "armplan/error.hpp"
@@ -11,8 +12,17 @@ Heuristic zeroHeuristic() { return {}; }
 
 Heuristic euclideanHeuristic(Eigen::MatrixXd points, double weight) {
   if (!(weight >= 0.0)) throw Error("euclideanHeuristic: weight must be >= 0");
+  // Column-major storage keeps each node's coordinates contiguous; a plain loop beats Eigen's
+  // dynamic-size expression machinery for these 2..7-element vectors.
   auto p = std::make_shared<const Eigen::MatrixXd>(std::move(points));
-  return [p, weight](NodeId a, NodeId b) { return weight * (p->col(b) - p->col(a)).norm(); };
+  const Eigen::Index dim = p->rows();
+  return [p, weight, dim](NodeId a, NodeId b) {
+    const double* x = p->data() + dim * a;
+    const double* y = p->data() + dim * b;
+    double s = 0.0;
+    for (Eigen::Index i = 0; i < dim; ++i) s += (y[i] - x[i]) * (y[i] - x[i]);
+    return weight * std::sqrt(s);
+  };
 }
 
 Heuristic energyBoundHeuristic(std::vector<double> potential, Eigen::MatrixXd configs,

@@ -27,9 +27,13 @@ class AStarPlanner final : public Planner {
     double f, g;
     bool operator<(const Key& o) const { return f < o.f || (f == o.f && g < o.g); }
   };
-  std::vector<double> g_;
-  std::vector<NodeId> parent_;
-  std::vector<std::uint32_t> seen_;  ///< generation stamp: g_/parent_ valid iff seen_ == gen_
+  /// Per-node state in one 16-byte record (one cache miss per neighbour).
+  struct NodeState {
+    double g = kInfinity;
+    NodeId parent = kNoNode;
+    std::uint32_t seen = 0;  ///< generation stamp: g/parent valid iff seen == gen_
+  };
+  std::vector<NodeState> node_;
   std::uint32_t gen_ = 0;
   IndexedHeap<Key> open_;
 };

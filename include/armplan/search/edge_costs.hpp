@@ -35,10 +35,18 @@ class EdgeCosts {
     const size_t i = static_cast<size_t>(e);
     return (blocked_[static_cast<size_t>(source_[i])] | blocked_[static_cast<size_t>(target_[i])])
                ? kInfinity
-               : base_[i];
+               : out_base_[static_cast<size_t>(graph_->outArcOf(e))];
   }
-  [[nodiscard]] double baseCost(EdgeId e) const { return base_[static_cast<size_t>(e)]; }
+  [[nodiscard]] double baseCost(EdgeId e) const {
+    return out_base_[static_cast<size_t>(graph_->outArcOf(e))];
+  }
   [[nodiscard]] bool blocked(NodeId u) const { return blocked_[static_cast<size_t>(u)] != 0; }
+  /// Hot-loop access: base costs in the graph's successor-arc order and predecessor-arc order
+  /// (so a node's arcs and their costs are contiguous), and the per-node block flags. The
+  /// effective cost of an arc between u and w is +∞ if blocked(u) or blocked(w).
+  [[nodiscard]] const double* successorCosts() const { return out_base_.data(); }
+  [[nodiscard]] const double* predecessorCosts() const { return in_base_.data(); }
+  [[nodiscard]] const std::uint8_t* blockedFlags() const { return blocked_.data(); }
 
   /// Sets base costs; throws armplan::Error on a negative or NaN cost or unknown edge.
   void set(std::span<const EdgeCostChange> changes);
@@ -57,7 +65,7 @@ class EdgeCosts {
 
   const DirectedGraph* graph_;
   std::span<const NodeId> source_, target_;
-  std::vector<double> base_;
+  std::vector<double> out_base_, in_base_;
   std::vector<std::uint8_t> blocked_;
   std::vector<std::uint8_t> logged_;
   std::vector<Logged> log_;

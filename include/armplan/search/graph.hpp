@@ -43,6 +43,12 @@ class DirectedGraph {
     return {in_.data() + in_start_[static_cast<size_t>(u)],
             in_.data() + in_start_[static_cast<size_t>(u) + 1]};
   }
+  /// Index of u's first outgoing arc in the CSR arc order (arcs of u are [offset, offset+deg)).
+  [[nodiscard]] std::int32_t successorOffset(NodeId u) const { return out_start_[static_cast<size_t>(u)]; }
+  [[nodiscard]] std::int32_t predecessorOffset(NodeId u) const { return in_start_[static_cast<size_t>(u)]; }
+  /// Position of edge e among the outgoing / incoming arcs (CSR arc order).
+  [[nodiscard]] std::int32_t outArcOf(EdgeId e) const { return out_arc_[static_cast<size_t>(e)]; }
+  [[nodiscard]] std::int32_t inArcOf(EdgeId e) const { return in_arc_[static_cast<size_t>(e)]; }
   /// Heap memory held by the graph [bytes].
   [[nodiscard]] size_t memoryBytes() const;
 
@@ -51,6 +57,7 @@ class DirectedGraph {
   std::vector<NodeId> source_, target_;
   std::vector<std::int32_t> out_start_, in_start_;
   std::vector<Arc> out_, in_;
+  std::vector<std::int32_t> out_arc_, in_arc_;
 };
 
 }  // namespace armplan

@@ -1,0 +1,166 @@
+// A*, D* Lite and MPD* Lite on the same graphs and queries: first search, path read-off, and
+// replanning after blocking a patch of ~100 nodes near the robot, near the goal, or far away.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+
+#include "armplan/search/astar.hpp"
+#include "armplan/search/dstar_lite.hpp"
+#include "search_graphs.hpp"
+
+using namespace armplan;
+using armplan::bench::TestGraph;
+
+namespace {
+
+enum GraphId { kThesis91, kThesis182, kThesis273, kPrm1e4, kPrm1e5, kGrid1000 };
+
+const TestGraph& graphFor(int id) {
+  static std::map<int, std::unique_ptr<TestGraph>> cache;
+  auto& slot = cache[id];
+  if (!slot) {
+    switch (id) {
+      case kThesis91: slot = std::make_unique<TestGraph>(bench::knnGraph(91, 3, 10, 1)); break;
+      case kThesis182: slot = std::make_unique<TestGraph>(bench::knnGraph(182, 3, 10, 2)); break;
+      case kThesis273: slot = std::make_unique<TestGraph>(bench::knnGraph(273, 3, 10, 3)); break;
+      case kPrm1e4: slot = std::make_unique<TestGraph>(bench::knnGraph(10000, 6, 10, 4)); break;
+      case kPrm1e5: slot = std::make_unique<TestGraph>(bench::knnGraph(100000, 6, 10, 5)); break;
+      default: slot = std::make_unique<TestGraph>(bench::gridGraph(1000, 6));
+    }
+  }
+  return *slot;
+}
+
+const char* graphName(int id) {
+  static const char* names[] = {"thesis91", "thesis182", "thesis273", "prm6d_1e4", "prm6d_1e5", "grid1000"};
+  return names[id];
+}
+
+std::unique_ptr<Planner> make(PlannerKind kind, const TestGraph& t) {
+  return makePlanner(kind, t.graph, t.cost, t.start, t.goal, euclideanHeuristic(t.points));
+}
+
+void report(benchmark::State& state, const PlanResult& r, const Planner& p, int nodes) {
+  state.counters["expansions"] = static_cast<double>(r.stats.expansions);
+  state.counters["max_open"] = static_cast<double>(r.stats.max_heap_size);
+  state.counters["path_nodes"] = static_cast<double>(r.path.size());
+  state.counters["bytes_per_node"] = static_cast<double>(p.memoryBytes()) / nodes;
+  state.counters["cost"] = r.cost;
+}
+
+/// First search from scratch (planner constructed outside the timed region).
+void BM_FirstSearch(benchmark::State& state) {
+  const TestGraph& t = graphFor(static_cast<int>(state.range(0)));
+  const auto kind = static_cast<PlannerKind>(state.range(1));
+  PlanResult last;
+  std::unique_ptr<Planner> p;
+  for (auto _ : state) {
+    state.PauseTiming();
+    p = make(kind, t);
+    state.ResumeTiming();
+    last = p->plan();
+    benchmark::DoNotOptimize(last.cost);
+  }
+  state.SetLabel(std::string(graphName(static_cast<int>(state.range(0)))) + "/" + p->name());
+  report(state, last, *p, t.graph.numNodes());
+}
+
+/// plan() with nothing changed: for D* Lite / MPD* Lite this is the path read-off alone.
+void BM_Readoff(benchmark::State& state) {
+  const TestGraph& t = graphFor(static_cast<int>(state.range(0)));
+  const auto kind = static_cast<PlannerKind>(state.range(1));
+  auto p = make(kind, t);
+  PlanResult last = p->plan();
+  for (auto _ : state) {
+    last = p->plan();
+    benchmark::DoNotOptimize(last.path.data());
+  }
+  state.SetLabel(std::string(graphName(static_cast<int>(state.range(0)))) + "/" + p->name());
+  state.counters["path_nodes"] = static_cast<double>(last.path.size());
+}
+
+/// Nodes of a ~100-node patch: on the grid a 10x10 block of cells around `centre`; on k-NN graphs
+/// the centre and its nearest nodes by coordinates.
+std::vector<NodeId> patchAround(const TestGraph& t, NodeId centre) {
+  std::vector<NodeId> patch;
+  if (t.width > 0) {
+    const int r0 = centre / t.width, c0 = centre % t.width;
+    for (int r = r0 - 5; r < r0 + 5; ++r)
+      for (int c = c0 - 5; c < c0 + 5; ++c)
+        if (r >= 0 && c >= 0 && r < t.width && c < t.width) patch.push_back(r * t.width + c);
+  } else {
+    std::vector<std::pair<double, NodeId>> d;
+    for (NodeId i = 0; i < t.graph.numNodes(); ++i)
+      d.push_back({(t.points.col(i) - t.points.col(centre)).squaredNorm(), i});
+    const size_t k = std::min<size_t>(d.size() / 10 + 1, 100);
+    std::partial_sort(d.begin(), d.begin() + static_cast<long>(k), d.end());
+    for (size_t i = 0; i < k; ++i) patch.push_back(d[i].second);
+  }
+  return patch;
+}
+
+/// Robot at path[10% of the way]; block a patch near it (just ahead), near the goal, or far
+/// from the path; time the replan. The block is undone (untimed) before the next iteration.
+void BM_Replan(benchmark::State& state) {
+  const TestGraph& t = graphFor(static_cast<int>(state.range(0)));
+  const auto kind = static_cast<PlannerKind>(state.range(1));
+  const int where = static_cast<int>(state.range(2));  // 0 near robot, 1 near goal, 2 far
+  auto p = make(kind, t);
+  const PlanResult first = p->plan();
+  const size_t len = first.path.size();
+  const NodeId robot = first.path[len / 10];
+  NodeId centre;
+  if (where == 0) centre = first.path[std::min(len - 2, len / 10 + 6)];
+  else if (where == 1) centre = first.path[len - 1 - std::max<size_t>(1, len / 20)];
+  else {  // the node farthest from every path node
+    NodeId best = 0;
+    double bd = -1;
+    for (NodeId i = 0; i < t.graph.numNodes(); i += 7) {
+      double dmin = 1e300;
+      for (NodeId q : first.path) dmin = std::min(dmin, (t.points.col(i) - t.points.col(q)).squaredNorm());
+      if (dmin > bd) {
+        bd = dmin;
+        best = i;
+      }
+    }
+    centre = best;
+  }
+  std::vector<NodeId> patch = patchAround(t, centre);
+  std::erase_if(patch, [&](NodeId u) { return u == robot || u == t.goal; });
+  p->setStart(robot);
+  (void)p->plan();
+  PlanResult last;
+  for (auto _ : state) {
+    for (NodeId u : patch) p->blockNode(u);
+    last = p->plan();
+    benchmark::DoNotOptimize(last.cost);
+    state.PauseTiming();
+    for (NodeId u : patch) p->unblockNode(u);
+    (void)p->plan();
+    state.ResumeTiming();
+  }
+  static const char* wn[] = {"near_robot", "near_goal", "far"};
+  state.SetLabel(std::string(graphName(static_cast<int>(state.range(0)))) + "/" + p->name() + "/" + wn[where]);
+  report(state, last, *p, t.graph.numNodes());
+}
+
+void firstArgs(benchmark::internal::Benchmark* b) {
+  for (int g : {kThesis91, kThesis182, kThesis273, kPrm1e4, kPrm1e5, kGrid1000})
+    for (int k : {0, 1, 2}) b->Args({g, k});
+}
+void readoffArgs(benchmark::internal::Benchmark* b) {
+  for (int g : {kThesis273, kPrm1e4, kPrm1e5, kGrid1000})
+    for (int k : {1, 2}) b->Args({g, k});
+}
+void replanArgs(benchmark::internal::Benchmark* b) {
+  for (int g : {kPrm1e4, kPrm1e5, kGrid1000})
+    for (int k : {0, 1, 2})
+      for (int w : {0, 1, 2}) b->Args({g, k, w});
+}
+
+}  // namespace
+
+BENCHMARK(BM_FirstSearch)->Apply(firstArgs)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Readoff)->Apply(readoffArgs)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Replan)->Apply(replanArgs)->Unit(benchmark::kMillisecond);

@@ -1,0 +1,147 @@
+#pragma once
+// Graph generators for the planner benchmarks: k-NN graphs of random points (PRM-like) and an
+// 8-connected grid with random cell costs. Built once per process.
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <unordered_map>
+#include <vector>
+
+#include "armplan/search/graph.hpp"
+
+namespace armplan::bench {
+
+struct TestGraph {
+  DirectedGraph graph;
+  std::vector<double> cost;
+  Eigen::MatrixXd points;  // node coordinates (columns)
+  NodeId start = 0, goal = 0;
+  int width = 0;           // grid only
+};
+
+/// k nearest neighbours (symmetrized: both directions, each with its own cost) of n uniform
+/// points in [0,1]^dim; cost = length · (1 + 0.3·u) per direction, so costs are asymmetric and
+/// the Euclidean heuristic is consistent. Start/goal: points nearest two opposite corners.
+inline TestGraph knnGraph(int n, int dim, int k, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  TestGraph t;
+  t.points.resize(dim, n);
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < dim; ++d) t.points(d, i) = u(rng);
+  // Uniform bucket grid with ~2 points per cell; search rings of cells until k found for sure.
+  const int cells = std::max(1, static_cast<int>(std::floor(std::pow(n / 2.0, 1.0 / dim))));
+  auto cellOf = [&](int i, int d) { return std::min(cells - 1, static_cast<int>(t.points(d, i) * cells)); };
+  std::unordered_map<long long, std::vector<int>> buckets;
+  auto keyOf = [&](const std::vector<int>& c) {
+    long long key = 0;
+    for (int v : c) key = key * cells + v;
+    return key;
+  };
+  std::vector<int> c(static_cast<size_t>(dim));
+  for (int i = 0; i < n; ++i) {
+    for (int d = 0; d < dim; ++d) c[static_cast<size_t>(d)] = cellOf(i, d);
+    buckets[keyOf(c)].push_back(i);
+  }
+  std::vector<std::pair<NodeId, NodeId>> und;
+  std::vector<std::pair<double, int>> cand;
+  for (int i = 0; i < n; ++i) {
+    for (int ring = 1;; ++ring) {
+      cand.clear();
+      std::vector<int> lo(static_cast<size_t>(dim)), cur(static_cast<size_t>(dim));
+      for (int d = 0; d < dim; ++d) lo[static_cast<size_t>(d)] = cellOf(i, d) - ring;
+      cur = lo;
+      for (;;) {
+        bool inside = true;
+        for (int d = 0; d < dim; ++d)
+          if (cur[static_cast<size_t>(d)] < 0 || cur[static_cast<size_t>(d)] >= cells) inside = false;
+        if (inside) {
+          auto it = buckets.find(keyOf(cur));
+          if (it != buckets.end())
+            for (int j : it->second)
+              if (j != i) cand.push_back({(t.points.col(j) - t.points.col(i)).squaredNorm(), j});
+        }
+        int d = 0;
+        while (d < dim && ++cur[static_cast<size_t>(d)] > lo[static_cast<size_t>(d)] + 2 * ring) {
+          cur[static_cast<size_t>(d)] = lo[static_cast<size_t>(d)];
+          ++d;
+        }
+        if (d == dim) break;
+      }
+      // Exact once the k-th candidate lies within the ring's guaranteed radius.
+      const double safe = static_cast<double>(ring) / cells;
+      if (static_cast<int>(cand.size()) >= k) {
+        std::nth_element(cand.begin(), cand.begin() + (k - 1), cand.end());
+        if (cand[static_cast<size_t>(k - 1)].first <= safe * safe || ring >= cells) break;
+      } else if (ring >= cells) {
+        break;
+      }
+    }
+    std::sort(cand.begin(), cand.end());
+    for (int j = 0; j < std::min<int>(k, static_cast<int>(cand.size())); ++j)
+      und.push_back({std::min(i, cand[static_cast<size_t>(j)].second), std::max(i, cand[static_cast<size_t>(j)].second)});
+  }
+  std::sort(und.begin(), und.end());
+  und.erase(std::unique(und.begin(), und.end()), und.end());
+  std::vector<std::pair<NodeId, NodeId>> edges;
+  for (auto [a, b] : und) {
+    const double len = (t.points.col(a) - t.points.col(b)).norm();
+    edges.push_back({a, b});
+    t.cost.push_back(len * (1.0 + 0.3 * u(rng)));
+    edges.push_back({b, a});
+    t.cost.push_back(len * (1.0 + 0.3 * u(rng)));
+  }
+  t.graph = DirectedGraph(n, edges);
+  auto nearest = [&](double corner) {
+    int best = 0;
+    double bd = 1e300;
+    for (int i = 0; i < n; ++i) {
+      const double dd = (t.points.col(i).array() - corner).matrix().squaredNorm();
+      if (dd < bd) {
+        bd = dd;
+        best = i;
+      }
+    }
+    return best;
+  };
+  t.start = nearest(0.0);
+  t.goal = nearest(1.0);
+  return t;
+}
+
+/// 8-connected W x W grid, cell costs uniform in [1, 10]; edge u→v costs its length times the
+/// mean of the two cell costs (so the Euclidean heuristic with weight 1 is consistent).
+inline TestGraph gridGraph(int W, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(1.0, 10.0);
+  TestGraph t;
+  t.width = W;
+  const int n = W * W;
+  std::vector<double> cell(static_cast<size_t>(n));
+  for (double& v : cell) v = u(rng);
+  t.points.resize(2, n);
+  std::vector<std::pair<NodeId, NodeId>> edges;
+  edges.reserve(static_cast<size_t>(n) * 8);
+  t.cost.reserve(static_cast<size_t>(n) * 8);
+  for (int r = 0; r < W; ++r)
+    for (int c = 0; c < W; ++c) {
+      const int id = r * W + c;
+      t.points(0, id) = c;
+      t.points(1, id) = r;
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) {
+          if ((dr | dc) == 0 || r + dr < 0 || r + dr >= W || c + dc < 0 || c + dc >= W) continue;
+          const int j = (r + dr) * W + c + dc;
+          edges.push_back({id, j});
+          t.cost.push_back((dr != 0 && dc != 0 ? std::sqrt(2.0) : 1.0) * 0.5 *
+                           (cell[static_cast<size_t>(id)] + cell[static_cast<size_t>(j)]));
+        }
+    }
+  t.graph = DirectedGraph(n, edges);
+  t.start = 0;
+  t.goal = n - 1;
+  return t;
+}
+
+}  // namespace armplan::bench
