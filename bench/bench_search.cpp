@@ -66,22 +66,23 @@ void BM_FirstSearch(benchmark::State& state) {
   report(state, last, *p, t.graph.numNodes());
 }
 
-/// plan() with nothing changed: for D* Lite / MPD* Lite this is the path read-off alone.
+/// Path read-off after a search: MPD* Lite's pointers vs D* Lite's successor scan.
 void BM_Readoff(benchmark::State& state) {
   const TestGraph& t = graphFor(static_cast<int>(state.range(0)));
-  const auto kind = static_cast<PlannerKind>(state.range(1));
-  auto p = make(kind, t);
-  PlanResult last = p->plan();
+  const bool mpd = state.range(1) == 2;
+  DStarLitePlanner p(t.graph, t.cost, t.start, t.goal, euclideanHeuristic(t.points), mpd);
+  (void)p.plan();
+  std::vector<NodeId> path;
   for (auto _ : state) {
-    last = p->plan();
-    benchmark::DoNotOptimize(last.path.data());
+    path = p.extractPath();
+    benchmark::DoNotOptimize(path.data());
   }
-  state.SetLabel(std::string(graphName(static_cast<int>(state.range(0)))) + "/" + p->name());
-  state.counters["path_nodes"] = static_cast<double>(last.path.size());
+  state.SetLabel(std::string(graphName(static_cast<int>(state.range(0)))) + "/" + p.name());
+  state.counters["path_nodes"] = static_cast<double>(path.size());
 }
 
-/// Nodes of a ~100-node patch: on the grid a 10x10 block of cells around `centre`; on k-NN graphs
-/// the centre and its nearest nodes by coordinates.
+/// The blocked patch: on the grid a 10x10 block of cells around `centre`; on k-NN graphs the
+/// centre and its 9 nearest nodes by coordinates (about 100 edges each way).
 std::vector<NodeId> patchAround(const TestGraph& t, NodeId centre) {
   std::vector<NodeId> patch;
   if (t.width > 0) {
@@ -93,7 +94,7 @@ std::vector<NodeId> patchAround(const TestGraph& t, NodeId centre) {
     std::vector<std::pair<double, NodeId>> d;
     for (NodeId i = 0; i < t.graph.numNodes(); ++i)
       d.push_back({(t.points.col(i) - t.points.col(centre)).squaredNorm(), i});
-    const size_t k = std::min<size_t>(d.size() / 10 + 1, 100);
+    const size_t k = std::min<size_t>(d.size(), 10);
     std::partial_sort(d.begin(), d.begin() + static_cast<long>(k), d.end());
     for (size_t i = 0; i < k; ++i) patch.push_back(d[i].second);
   }

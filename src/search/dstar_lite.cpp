@@ -34,6 +34,7 @@ void DStarLitePlanner::touch(NodeId u) {
   if (!(word & bit)) {
     word |= bit;
     ++stats_.nodes_touched;
+    touched_words_.push_back(static_cast<std::int32_t>(static_cast<size_t>(u) >> 6));
   }
 }
 
@@ -82,7 +83,10 @@ void DStarLitePlanner::computeShortestPath() {
   const NodeId s = start_;
   for (;;) {
     if (open_.empty()) break;
-    const Key k_start = calculateKey(s);
+    // calculateKey(start) with h(start, start) = 0 (a heuristic requirement).
+    const Cost gs = gOf(s), rs = rhsOf(s);
+    const Cost ms = rs < gs ? rs : gs;
+    const Key k_start = ms.cost == kInfinity ? Key{kInfinity, kInfinity, 0} : Key{ms.cost + km_, ms.cost, ms.hops};
     const Key k_old = open_.top().key;
     if (!(k_old < k_start) && rhsOf(s) == gOf(s)) break;
     const NodeId u = open_.top().id;
@@ -160,7 +164,8 @@ void DStarLitePlanner::applyChanges() {
 PlanResult DStarLitePlanner::plan() {
   const auto t0 = std::chrono::steady_clock::now();
   stats_ = SearchStats{};
-  std::fill(touched_.begin(), touched_.end(), 0);
+  for (std::int32_t w : touched_words_) touched_[static_cast<size_t>(w)] = 0;
+  touched_words_.clear();
   if (!initialized_) {
     (void)costs_.takeChanges();  // costs given so far are the initial costs
     setRhs(goal_, Cost{0.0, 0});
@@ -192,15 +197,17 @@ PlanResult DStarLitePlanner::plan() {
     r.cost = kInfinity;
     return r;
   }
-  r.path = readPath();
+  r.path = extractPath();
   r.status = PlanStatus::Found;
-  r.cost = pathCost(r.path);
+  r.cost = g(start_);  // equals the sum of edge costs along the path (up to summation order)
   r.stats.readoff_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   return r;
 }
 
-std::vector<NodeId> DStarLitePlanner::readPath() const {
+std::vector<NodeId> DStarLitePlanner::extractPath() const {
+  if (start_ == goal_) return {start_};
+  if (g(start_) == kInfinity) return {};
   std::vector<NodeId> path{start_};
   const size_t limit = static_cast<size_t>(graph_.numNodes());
   NodeId u = start_;
@@ -236,6 +243,7 @@ size_t DStarLitePlanner::memoryBytes() const {
   return (g_cost_.capacity() + rhs_cost_.capacity()) * sizeof(double) +
          (g_hops_.capacity() + rhs_hops_.capacity()) * sizeof(std::int32_t) +
          best_.capacity() * sizeof(NodeId) + touched_.capacity() * sizeof(std::uint64_t) +
+         touched_words_.capacity() * sizeof(std::int32_t) +
          open_.memoryBytes();
 }
 

@@ -32,6 +32,10 @@ class DStarLitePlanner final : public Planner {
   [[nodiscard]] PlanResult plan() override;
   [[nodiscard]] size_t memoryBytes() const override;
 
+  /// Path from the current start after plan(): pointer by pointer (MPD* Lite, O(length)) or by
+  /// scanning successors for argmin c + g (D* Lite, O(length · degree)). Empty if no path.
+  [[nodiscard]] std::vector<NodeId> extractPath() const;
+
   /// Current g and rhs cost of a node (for tests and reports).
   [[nodiscard]] double g(NodeId u) const { return g_cost_[static_cast<size_t>(u)]; }
   [[nodiscard]] double rhs(NodeId u) const { return rhs_cost_[static_cast<size_t>(u)]; }
@@ -84,7 +88,6 @@ class DStarLitePlanner final : public Planner {
   void computeShortestPath();
   void applyChanges();
   void touch(NodeId u);
-  [[nodiscard]] std::vector<NodeId> readPath() const;
 
   bool store_best_;
   // g and rhs as (cost, hops), stored in separate arrays to keep per-node memory small.
@@ -92,6 +95,7 @@ class DStarLitePlanner final : public Planner {
   std::vector<std::int32_t> g_hops_, rhs_hops_;
   std::vector<NodeId> best_;              ///< MPD* Lite: successor that gives rhs
   std::vector<std::uint64_t> touched_;    ///< bitset of nodes touched in this plan()
+  std::vector<std::int32_t> touched_words_;  ///< words of touched_ to clear at the next plan()
   IndexedHeap<Key> open_;
   double km_ = 0.0;
   NodeId last_ = kNoNode;
