@@ -70,7 +70,7 @@ void BM_ForwardDynamicsCRBA(benchmark::State& state) {
   Fixture f(static_cast<int>(state.range(0)));
   size_t k = 0;
   for (auto _ : state) {
-    forwardDynamics(f.model, f.ws, f.qs[k & 63], f.qds[k & 63], f.xs[k & 63], f.out);
+    forwardDynamicsCRBA(f.model, f.ws, f.qs[k & 63], f.qds[k & 63], f.xs[k & 63], f.out);
     benchmark::DoNotOptimize(f.out.data());
     ++k;
   }
@@ -80,7 +80,7 @@ void BM_ForwardDynamicsABA(benchmark::State& state) {
   Fixture f(static_cast<int>(state.range(0)));
   size_t k = 0;
   for (auto _ : state) {
-    forwardDynamicsABA(f.model, f.ws, f.qs[k & 63], f.qds[k & 63], f.xs[k & 63], f.out);
+    forwardDynamics(f.model, f.ws, f.qs[k & 63], f.qds[k & 63], f.xs[k & 63], f.out);
     benchmark::DoNotOptimize(f.out.data());
     ++k;
   }

@@ -121,8 +121,8 @@ TEST(Dynamics, RandomChainProperties) {
       EXPECT_LT((N + N.transpose()).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + D0.cwiseAbs().maxCoeff()));
       // Forward(inverse(q̈)) = q̈, by CRBA+Cholesky and by ABA.
       VectorXd a1(n), a2(n);
-      forwardDynamics(model, ws, q, qd, tau, a1);
-      forwardDynamicsABA(model, ws, q, qd, tau, a2);
+      forwardDynamicsCRBA(model, ws, q, qd, tau, a1);
+      forwardDynamics(model, ws, q, qd, tau, a2);
       EXPECT_LT((a1 - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + qdd.cwiseAbs().maxCoeff()));
       EXPECT_LT((a2 - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + qdd.cwiseAbs().maxCoeff()));
       // Kinetic energy from link velocities = ½ q̇ᵀ D q̇ (D with armature).
@@ -151,7 +151,7 @@ TEST(Dynamics, FreeFallConservesEnergy) {
     VectorXd q = test::randomVector(rng, n, 2.0), qd = VectorXd::Zero(n);
     auto accel = [&](const VectorXd& qq, const VectorXd& vv) {
       VectorXd a(n);
-      forwardDynamics(model, ws, qq, vv, zero, a);
+      forwardDynamicsCRBA(model, ws, qq, vv, zero, a);
       return a;
     };
     auto energy = [&] { return kineticEnergy(model, ws, q, qd) + potentialEnergy(model, ws, q); };

@@ -49,8 +49,8 @@ TEST(NoAlloc, DynamicsHotPath) {
       q[0] += 0.01;
       inverseDynamics(model, ws, q, qd, qd, tau);
       massMatrix(model, ws, q, M);
+      forwardDynamicsCRBA(model, ws, q, qd, tau, qdd);
       forwardDynamics(model, ws, q, qd, tau, qdd);
-      forwardDynamicsABA(model, ws, q, qd, tau, qdd);
       gravityTorques(model, ws, q, g);
       coriolisTorques(model, ws, q, qd, g);
       coriolisMatrix(model, ws, q, qd, C);

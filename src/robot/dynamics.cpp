@@ -247,30 +247,30 @@ void coriolisMatrix(const RobotModel& model, Workspace& ws,
   }
 }
 
-void forwardDynamics(const RobotModel& model, Workspace& ws,
+void forwardDynamicsCRBA(const RobotModel& model, Workspace& ws,
                      const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Ref<const Eigen::VectorXd>& qd,
                      const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd) {
-  checkState(model, q, qd, "forwardDynamics");
-  checkSize(model, tau.size(), "forwardDynamics: tau");
-  checkSize(model, qdd.size(), "forwardDynamics: qdd");
+  checkState(model, q, qd, "forwardDynamicsCRBA");
+  checkSize(model, tau.size(), "forwardDynamicsCRBA: tau");
+  checkSize(model, qdd.size(), "forwardDynamicsCRBA: qdd");
   forwardKinematics(model, ws, q);
   rneaOnFrames(model, ws, qd, ws.zero, ws.h, {true, true, false});
   worldInertias(model, ws);
   crbaOnFrames(model, ws, ws.M, true);
   qdd = tau - ws.h;
   if (!choleskySolveInPlace(ws.M, qdd))
-    throw Error("forwardDynamics: mass matrix is not positive definite (massless chain?)");
+    throw Error("forwardDynamicsCRBA: mass matrix is not positive definite (massless chain?)");
 }
 
-void forwardDynamicsABA(const RobotModel& model, Workspace& ws,
+void forwardDynamics(const RobotModel& model, Workspace& ws,
                         const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd,
                         const Eigen::Ref<const Eigen::VectorXd>& tau,
                         Eigen::Ref<Eigen::VectorXd> qdd) {
-  checkState(model, q, qd, "forwardDynamicsABA");
-  checkSize(model, tau.size(), "forwardDynamicsABA: tau");
-  checkSize(model, qdd.size(), "forwardDynamicsABA: qdd");
+  checkState(model, q, qd, "forwardDynamics");
+  checkSize(model, tau.size(), "forwardDynamics: tau");
+  checkSize(model, qdd.size(), "forwardDynamics: qdd");
   forwardKinematics(model, ws, q);
   worldInertias(model, ws);
   const int n = ws.n;

@@ -44,15 +44,16 @@ void coriolisMatrix(const RobotModel& model, Workspace& ws,
                     const Eigen::Ref<const Eigen::VectorXd>& qd, Eigen::Ref<Eigen::MatrixXd> C);
 
 /// Forward dynamics q̈ [rad/s²|m/s²] for torques τ, friction and armature included, by
-/// CRBA + Cholesky (the faster method for n <= 7 on the benchmark; see README).
-void forwardDynamics(const RobotModel& model, Workspace& ws,
+/// CRBA + Cholesky (the articulated-body algorithm's oracle; ABA measured faster for n <= 7).
+void forwardDynamicsCRBA(const RobotModel& model, Workspace& ws,
                      const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Ref<const Eigen::VectorXd>& qd,
                      const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd);
 
-/// Forward dynamics by Featherstone's articulated-body algorithm (same result as
-/// forwardDynamics to round-off).
-void forwardDynamicsABA(const RobotModel& model, Workspace& ws,
+/// Forward dynamics q̈ [rad/s²|m/s²] for torques τ, friction and armature included, by
+/// Featherstone's articulated-body algorithm in ground coordinates: the faster method for
+/// 3..7 DoF on the benchmark (README), so the default.
+void forwardDynamics(const RobotModel& model, Workspace& ws,
                         const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd,
                         const Eigen::Ref<const Eigen::VectorXd>& tau,
