@@ -100,14 +100,14 @@ void DStarLitePlanner::computeShortestPath() {
     touch(u);
     const Cost gu_old = gOf(u);
     const Cost ru = rhsOf(u);
+    const std::span<const Arc> arcs = graph_.predecessors(u);
+    const double* pc = costs_.predecessorCosts() + graph_.predecessorOffset(u);
+    const std::uint8_t* blocked = costs_.blockedFlags();
     if (ru < gu_old) {  // over-consistent: settle
       const Cost gu = ru;
       setG(u, gu);
       open_.pop();
       ++stats_.heap_pops;
-      const std::span<const Arc> arcs = graph_.predecessors(u);
-      const double* pc = costs_.predecessorCosts() + graph_.predecessorOffset(u);
-      const std::uint8_t* blocked = costs_.blockedFlags();
       for (size_t k = 0; k < arcs.size(); ++k) {
         const NodeId p = arcs[k].node;
         if (p == goal_) continue;
@@ -122,9 +122,6 @@ void DStarLitePlanner::computeShortestPath() {
     } else {  // under-consistent: raise to +∞ and let predecessors look elsewhere
       const Cost g_old = gu_old;
       setG(u, kInf);
-      const std::span<const Arc> arcs = graph_.predecessors(u);
-      const double* pc = costs_.predecessorCosts() + graph_.predecessorOffset(u);
-      const std::uint8_t* blocked = costs_.blockedFlags();
       for (size_t k = 0; k < arcs.size(); ++k) {
         const NodeId p = arcs[k].node;
         if (p == goal_) continue;
