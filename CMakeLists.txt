@@ -17,6 +17,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
 
 # Flags for armplan's own targets only (never for dependencies).
 add_library(armplan_warnings INTERFACE)
@@ -32,6 +33,10 @@ add_library(armplan
   src/robot/kinematics.cpp
   src/robot/dynamics.cpp
   src/robot/presets.cpp
+  src/actuation/dc_motor.cpp
+  src/actuation/reference_profile.cpp
+  src/sim/edge_simulator.cpp
+  src/sim/edge_batch.cpp
   src/search/graph.cpp
   src/search/edge_costs.cpp
   src/search/heuristics.cpp
@@ -43,7 +48,7 @@ add_library(armplan::armplan ALIAS armplan)
 target_include_directories(armplan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(armplan PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:armplan_warnings>)
+target_link_libraries(armplan PUBLIC Eigen3::Eigen PRIVATE TBB::tbb $<BUILD_INTERFACE:armplan_warnings>)
 target_compile_features(armplan PUBLIC cxx_std_20)
 set_target_properties(armplan PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

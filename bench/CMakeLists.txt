@@ -7,3 +7,4 @@ endfunction()
 
 armplan_bench(bench_dynamics bench_dynamics.cpp)
 armplan_bench(bench_search bench_search.cpp)
+armplan_bench(bench_sim bench_sim.cpp)

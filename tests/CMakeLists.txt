@@ -11,3 +11,4 @@ armplan_test(test_robot test_model.cpp test_kinematics.cpp test_dynamics.cpp)
 # Own binary: it replaces malloc to count allocations (not under sanitizers).
 armplan_test(test_no_alloc test_no_alloc.cpp)
 armplan_test(test_search test_search.cpp)
+armplan_test(test_sim test_sim.cpp)

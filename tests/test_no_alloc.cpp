@@ -9,6 +9,7 @@
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
+#include "armplan/sim/edge_simulator.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define ARMPLAN_NO_INTERPOSE 1
@@ -66,5 +67,35 @@ TEST(NoAlloc, DynamicsHotPath) {
   Eigen::VectorXd v(100);
   v.setZero();
   EXPECT_GT(g_mallocs.load() - before, 0);
+#endif
+}
+
+TEST(NoAlloc, EdgeSimulationDoesNotAllocatePerStep) {
+#ifdef ARMPLAN_NO_INTERPOSE
+  GTEST_SKIP() << "malloc interposition is disabled under sanitizers";
+#else
+  // A short and a four-times-longer edge must allocate the same (per-edge result vectors only):
+  // nothing is allocated per RK4 step once the workspace has seen the longest edge.
+  const RobotModel arm(puma560());
+  const EdgeSimulator sim(arm, std::vector<MotorParams>(6, motorPreset(MotorPreset::Thesis)));
+  EdgeWorkspace ws(sim);
+  const Eigen::VectorXd q0 = Puma560Poses::qz();
+  Eigen::VectorXd near = q0, far = q0;
+  near[0] += 0.02;
+  far[0] += 2.4;
+  (void)sim.simulate(ws, q0, far);  // grows the reference grid once
+  auto count = [&](const Eigen::VectorXd& q1, int& steps) {
+    const long before = g_mallocs.load();
+    const EdgeResult r = sim.simulate(ws, q0, q1);
+    const long used = g_mallocs.load() - before;
+    EXPECT_TRUE(r.ok());
+    steps = r.steps;
+    return used;
+  };
+  int short_steps = 0, long_steps = 0;
+  const long a = count(near, short_steps), b = count(far, long_steps);
+  EXPECT_GT(long_steps, 3 * short_steps);
+  EXPECT_EQ(a, b);
+  EXPECT_LT(a, 40);
 #endif
 }

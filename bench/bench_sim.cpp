@@ -1,0 +1,104 @@
+// Edge energy: one RK4 edge per iteration on 3-DoF planar, 6-DoF PUMA 560 and a 7-DoF arm
+// (geared motors, quasi-static current, dt = 1 ms), its dynamics budget, and batches on 1 or 2
+// threads.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "armplan/robot/dynamics.hpp"
+#include "armplan/robot/presets.hpp"
+#include "armplan/sim/edge_batch.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+
+using namespace armplan;
+
+namespace {
+
+RobotSpec specFor(int dof) {
+  switch (dof) {
+    case 3: return planarArm({0.4, 0.3, 0.2}, {1.0, 0.8, 0.5});
+    case 6: return puma560();
+    default: return generic7Dof();
+  }
+}
+
+struct Fixture {
+  explicit Fixture(int dof) : arm(specFor(dof)), sim(makeSim(arm)), ws(sim) {
+    std::mt19937_64 rng(42);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const int n = arm.dof();
+    configs.resize(n, 256);
+    for (int c = 0; c < 256; ++c)
+      for (int j = 0; j < n; ++j) configs(j, c) = 0.8 * u(rng);
+    for (int c = 0; c < 256; ++c) edges.push_back({c, (c + 1) % 256});
+  }
+  static EdgeSimulator makeSim(const RobotModel& arm) {
+    SimulationParams sp;
+    sp.electrical = ElectricalModel::QuasiStatic;
+    return EdgeSimulator(arm, std::vector<MotorParams>(static_cast<size_t>(arm.dof()),
+                                                       motorPreset(MotorPreset::Geared)),
+                         {}, sp);
+  }
+  RobotModel arm;
+  EdgeSimulator sim;
+  EdgeWorkspace ws;
+  Eigen::MatrixXd configs;
+  std::vector<EdgeEndpoints> edges;
+};
+
+void BM_Edge(benchmark::State& state) {
+  Fixture fx(static_cast<int>(state.range(0)));
+  size_t k = 0;
+  double steps = 0.0;
+  for (auto _ : state) {
+    const EdgeEndpoints& e = fx.edges[k++ % fx.edges.size()];
+    const EdgeResult r = fx.sim.simulate(fx.ws, fx.configs.col(e.from), fx.configs.col(e.to));
+    steps += r.steps;
+    benchmark::DoNotOptimize(r.energy);
+  }
+  state.counters["steps/edge"] = steps / static_cast<double>(state.iterations());
+  state.counters["ns/step"] = benchmark::Counter(
+      steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK(BM_Edge)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMillisecond);
+
+/// What one RK4 step needs from the dynamics: forward dynamics at 4 stages plus the
+/// feedforward inverse dynamics at the two new half-step reference samples.
+void BM_StepDynamicsBudget(benchmark::State& state) {
+  Fixture fx(static_cast<int>(state.range(0)));
+  const RobotModel& model = fx.sim.model();
+  Workspace ws(model);
+  const int n = model.dof();
+  Eigen::VectorXd q = fx.configs.col(0), qd = Eigen::VectorXd::Constant(n, 0.3),
+                  tau = Eigen::VectorXd::Constant(n, 1.0), out(n);
+  for (auto _ : state) {
+    for (int s = 0; s < 4; ++s) {
+      q[0] += 1e-6;
+      forwardDynamics(model, ws, q, qd, tau, out);
+      benchmark::DoNotOptimize(out.data());
+    }
+    for (int s = 0; s < 2; ++s) {
+      q[1] += 1e-6;
+      inverseDynamics(model, ws, q, qd, tau, out);
+      benchmark::DoNotOptimize(out.data());
+    }
+  }
+}
+BENCHMARK(BM_StepDynamicsBudget)->Arg(3)->Arg(6)->Arg(7);
+
+void BM_EdgeBatch(benchmark::State& state) {
+  Fixture fx(static_cast<int>(state.range(0)));
+  const int threads = static_cast<int>(state.range(1));
+  for (auto _ : state) {
+    const EdgeEnergies r = simulateEdges(fx.sim, fx.configs, fx.edges, threads);
+    benchmark::DoNotOptimize(r.energy.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * fx.edges.size()));
+}
+BENCHMARK(BM_EdgeBatch)
+    ->ArgsProduct({{3, 6, 7}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace

@@ -1,0 +1,50 @@
+#pragma once
+/// \file
+/// Synchronized rest-to-rest quintic (minimum-jerk) reference between two configurations.
+
+#include <Eigen/Core>
+
+#include "armplan/robot/model.hpp"
+
+namespace armplan {
+
+/// Peak |ṡ| of the minimum-jerk blend s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (at τ = ½).
+inline constexpr double kQuinticPeakVelocity = 15.0 / 8.0;
+/// Peak |s̈| of the same blend (at τ = ½ ∓ √3/6): 10/√3.
+inline constexpr double kQuinticPeakAcceleration = 5.773502691896258;
+
+/// Duration [s] of the synchronized quintic from q0 to q1 that respects every joint's velocity
+/// and acceleration limit: T = max_j max(15/8·|Δq_j|/v_max_j, sqrt(10/√3·|Δq_j|/a_max_j)),
+/// never below `min_duration`.
+[[nodiscard]] double quinticDuration(const RobotModel& model,
+                                     const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                     const Eigen::Ref<const Eigen::VectorXd>& q1,
+                                     double min_duration);
+
+/// Rest-to-rest quintic q(t) = q0 + s(t/T)·(q1 − q0); holds q1 for t >= T and q0 for t <= 0.
+/// Evaluation allocates nothing.
+class QuinticProfile {
+ public:
+  QuinticProfile() = default;
+  /// Throws armplan::Error if sizes differ or T is not finite and > 0.
+  QuinticProfile(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                 const Eigen::Ref<const Eigen::VectorXd>& q1, double duration);
+
+  /// Re-targets the profile in place (no allocation once sized).
+  void reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+             const Eigen::Ref<const Eigen::VectorXd>& q1, double duration);
+
+  /// Position [rad|m], velocity and acceleration of the reference at time t [s].
+  void evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                Eigen::Ref<Eigen::VectorXd> qdd) const;
+
+  [[nodiscard]] double duration() const { return duration_; }
+  [[nodiscard]] const Eigen::VectorXd& start() const { return q0_; }
+  [[nodiscard]] const Eigen::VectorXd& goal() const { return goal_; }
+
+ private:
+  Eigen::VectorXd q0_, dq_, goal_;
+  double duration_ = 1.0;
+};
+
+}  // namespace armplan

@@ -1,0 +1,156 @@
+#pragma once
+/// \file
+/// Electrical energy of one rest-to-rest roadmap edge: the arm, its DC motors and the controller
+/// integrated together with fixed-step RK4. The state is
+///   x = [q, q̇, i, E, E_cu, E_fr]  (each n long)
+/// with E the electrical energy drawn per joint, E_cu the copper loss ∫R i² dt and E_fr the
+/// friction loss (joint viscous + Coulomb + reflected rotor viscous) per joint.
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "armplan/actuation/controller.hpp"
+#include "armplan/actuation/dc_motor.hpp"
+#include "armplan/actuation/reference_profile.hpp"
+#include "armplan/robot/model.hpp"
+#include "armplan/robot/workspace.hpp"
+#include "armplan/sim/rk4.hpp"
+
+namespace armplan {
+
+/// How the armature current is integrated.
+enum class ElectricalModel {
+  /// i is an RK4 state. Explicit RK4 is stable only for dt <= 2.785·τ with τ the electrical
+  /// time constant (L/R, or τ_c with the current loop of the FeedforwardPD law), so a larger
+  /// dt is refused at construction with the limit in the message.
+  Dynamic,
+  /// Quasi-static current i = (V − K_e·N·q̇)/R (the L → 0 limit, error O(L/R / T_edge)): the
+  /// stiff mode for realistic motors with L/R ≈ 0.3 ms at dt = 1 ms. L·di_ff/dt is not fed
+  /// forward and the magnetic energy ½·L·i² is not counted in this mode.
+  QuasiStatic,
+  /// Dynamic if dt is stable for every motor, otherwise QuasiStatic.
+  Auto,
+};
+
+/// Integration settings. Plain data; validated by EdgeSimulator.
+struct SimulationParams {
+  double dt = 1e-3;                               ///< RK4 step [s], > 0
+  ElectricalModel electrical = ElectricalModel::Dynamic;
+  bool regeneration = false;                      ///< count negative power as η·p (else 0)
+  double regeneration_efficiency = 0.7;           ///< η in [0, 1]
+};
+
+/// Largest |RK4 amplification| <= 1 on the negative real axis: stable iff dt·R/L <= this.
+inline constexpr double kRk4RealStabilityLimit = 2.785293563405282;
+
+/// Why an edge simulation ended.
+enum class EdgeStatus {
+  Ok,             ///< settled within tolerance and locked
+  Diverged,       ///< tracking error or speed left the plausible range
+  NonFinite,      ///< NaN or Inf in the state
+  CurrentLimit,   ///< |i| exceeded the motor's current_limit
+  TorqueLimit,    ///< |N·K_t·i| exceeded the joint's effort limit
+  SettleTimeout,  ///< not within tolerance max_settle_time after the reference ended
+};
+
+/// Short human-readable name of a status ("ok", "diverged", ...).
+[[nodiscard]] const char* toString(EdgeStatus status);
+
+/// Result of one edge. On failure `energy` is +∞ and the per-joint figures describe the state
+/// when the simulation stopped (for diagnostics only).
+struct [[nodiscard]] EdgeResult {
+  EdgeStatus status = EdgeStatus::Ok;
+  double energy = 0.0;              ///< total electrical energy [J] (+∞ on failure)
+  Eigen::VectorXd joint_energy;     ///< per joint [J], including ½·L·i₀² to energize the motor
+  Eigen::VectorXd copper_loss;      ///< ∫ R i² dt per joint [J]
+  Eigen::VectorXd friction_loss;    ///< ∫ (F_v + N²B_m) q̇² + F_s q̇ tanh(q̇/ε) dt per joint [J]
+  Eigen::VectorXd initial_current;  ///< holding current at the start [A]
+  Eigen::VectorXd final_current;    ///< at lock [A]
+  Eigen::VectorXd final_q;          ///< at lock [rad|m]
+  Eigen::VectorXd final_qd;         ///< at lock [rad/s|m/s]
+  double motion_duration = 0.0;     ///< reference duration T [s]
+  double duration = 0.0;            ///< T + settle time until lock [s]
+  double peak_current = 0.0;        ///< max |i| over joints and steps [A]
+  double max_tracking_error = 0.0;  ///< max |q_ref − q| over joints and steps [rad|m]
+  bool saturated = false;           ///< the voltage limit clipped the law at some stage
+  int steps = 0;                    ///< RK4 steps taken
+
+  [[nodiscard]] bool ok() const { return status == EdgeStatus::Ok; }
+};
+
+/// Time series of one edge, sampled at every step (for reports). Row-major: sample k, joint j
+/// at index k·n + j.
+struct EdgeTrace {
+  int dof = 0;
+  std::vector<double> t;       ///< [s]
+  std::vector<double> q, qd;   ///< [rad|m], [rad/s|m/s]
+  std::vector<double> current; ///< [A]
+  std::vector<double> voltage; ///< [V]
+  std::vector<double> energy;  ///< cumulative electrical energy per joint [J]
+  void clear(int n);
+  [[nodiscard]] size_t samples() const { return t.size(); }
+};
+
+class EdgeSimulator;
+
+/// Per-thread scratch of an EdgeSimulator. Buffers grow to the longest edge seen, then every
+/// further edge of that length or shorter is allocation-free per step.
+struct EdgeWorkspace {
+  explicit EdgeWorkspace(const EdgeSimulator& sim);
+
+  Workspace dyn;
+  Rk4Scratch<Eigen::VectorXd> rk;
+  Eigen::VectorXd x, tau, qdd, q_ref, qd_ref, qdd_ref, v, cur, kp, kd, hold_v;
+  Eigen::MatrixXd M;
+  QuinticProfile profile;
+  // Reference and feedforward voltage on the half-step grid, sample-major (k·n + j).
+  std::vector<double> grid_q, grid_qd, grid_v, grid_iff;
+};
+
+/// Immutable simulator of rest-to-rest edges for one arm + motors + controller + integrator.
+/// Thread-safe: call simulate() concurrently with one EdgeWorkspace per thread.
+class EdgeSimulator {
+ public:
+  /// Validates the motors (one per joint), controller and integration settings; the motors'
+  /// reflected rotor inertia N²·J_m and viscous friction N²·B_m are added to the arm's joint
+  /// armature and viscous friction. Throws armplan::Error naming the field, and for an
+  /// unstable dt with ElectricalModel::Dynamic gives the stable limit.
+  EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> motors,
+                ControllerParams controller = {}, SimulationParams sim = {});
+
+  /// Simulates the move q0 → q1 (rest to rest). Fills `trace` if given.
+  EdgeResult simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
+                      const Eigen::Ref<const Eigen::VectorXd>& q1,
+                      EdgeTrace* trace = nullptr) const;
+
+  /// The arm with the motors' reflected inertia and friction (what is integrated).
+  [[nodiscard]] const RobotModel& model() const { return *model_; }
+  [[nodiscard]] const std::vector<MotorParams>& motors() const { return motors_; }
+  [[nodiscard]] const ControllerParams& controller() const { return controller_; }
+  [[nodiscard]] const SimulationParams& simulation() const { return sim_; }
+  /// The electrical model actually used (Auto resolved).
+  [[nodiscard]] ElectricalModel electricalModel() const { return electrical_; }
+  /// Largest dt [s] that is stable with dynamic current: 2.785·min_j τ_j, τ_j = L_j/R_j, or
+  /// the current-loop time constant when that is shorter (FeedforwardPD).
+  [[nodiscard]] double stableStepLimit() const;
+  /// κ of the consistent bound E >= κ·max(0, ΔPE): min(1, min_j K_e/K_t) without regeneration;
+  /// with regeneration 1 if every K_e == K_t (relative 1e-12), otherwise 0.
+  [[nodiscard]] double energyBoundFactor() const;
+
+ private:
+  friend struct EdgeWorkspace;
+  struct Run;
+  std::unique_ptr<RobotModel> model_;
+  std::vector<MotorParams> motors_;
+  ControllerParams controller_;
+  SimulationParams sim_;
+  ElectricalModel electrical_ = ElectricalModel::Dynamic;
+  /// Electrical time constant [s] of joint j as seen by the PD loop (current loop included).
+  [[nodiscard]] double loopTimeConstant(int j) const;
+
+  // Per joint: N·K_t, K_e·N, R/(N·K_t), coupled viscous, Coulomb, bandwidth, current-loop gain.
+  Eigen::VectorXd nkt_, ken_, volts_per_torque_, viscous_, coulomb_, omega_, kc_;
+};
+
+}  // namespace armplan

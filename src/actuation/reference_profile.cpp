@@ -1,0 +1,59 @@
+#include "armplan/actuation/reference_profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "armplan/error.hpp"
+
+namespace armplan {
+
+double quinticDuration(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& q0,
+                       const Eigen::Ref<const Eigen::VectorXd>& q1, double min_duration) {
+  checkSize(model, q0.size(), "quinticDuration: q0");
+  checkSize(model, q1.size(), "quinticDuration: q1");
+  double T = min_duration;
+  for (int j = 0; j < model.dof(); ++j) {
+    const JointLimits& lim = model.joint(j).limits;
+    const double dq = std::abs(q1[j] - q0[j]);
+    T = std::max(T, kQuinticPeakVelocity * dq / lim.velocity);
+    T = std::max(T, std::sqrt(kQuinticPeakAcceleration * dq / lim.acceleration));
+  }
+  return T;
+}
+
+QuinticProfile::QuinticProfile(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                               const Eigen::Ref<const Eigen::VectorXd>& q1, double duration) {
+  reset(q0, q1, duration);
+}
+
+void QuinticProfile::reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                           const Eigen::Ref<const Eigen::VectorXd>& q1, double duration) {
+  if (q0.size() != q1.size())
+    throw Error("QuinticProfile: expected q1 of size " + std::to_string(q0.size()) + ", got " +
+                std::to_string(q1.size()));
+  if (!std::isfinite(duration) || duration <= 0.0)
+    throw Error("QuinticProfile: duration must be finite and > 0, got " +
+                std::to_string(duration));
+  q0_ = q0;
+  goal_ = q1;
+  dq_ = q1 - q0;
+  duration_ = duration;
+}
+
+void QuinticProfile::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q,
+                              Eigen::Ref<Eigen::VectorXd> qd,
+                              Eigen::Ref<Eigen::VectorXd> qdd) const {
+  const double tau = std::clamp(t / duration_, 0.0, 1.0);
+  const double t2 = tau * tau, t3 = t2 * tau;
+  const double s = t3 * (10.0 - 15.0 * tau + 6.0 * t2);
+  double sd = 0.0, sdd = 0.0;
+  if (t > 0.0 && t < duration_) {
+    sd = 30.0 * t2 * (1.0 - 2.0 * tau + t2) / duration_;
+    sdd = 60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2) / (duration_ * duration_);
+  }
+  q = q0_ + s * dq_;
+  qd = sd * dq_;
+  qdd = sdd * dq_;
+}
+
+}  // namespace armplan

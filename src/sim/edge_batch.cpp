@@ -1,0 +1,64 @@
+#include "armplan/sim/edge_batch.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+
+#include "armplan/error.hpp"
+
+namespace armplan {
+
+EdgeEnergies simulateEdges(const EdgeSimulator& sim,
+                           const Eigen::Ref<const Eigen::MatrixXd>& configs,
+                           std::span<const EdgeEndpoints> edges, int threads,
+                           const BatchProgress& progress) {
+  const int n = sim.model().dof();
+  if (configs.rows() != n)
+    throw Error("simulateEdges: expected configurations with " + std::to_string(n) +
+                " rows, got " + std::to_string(configs.rows()));
+  if (threads < 0) throw Error("simulateEdges: threads must be >= 0");
+  const auto nodes = configs.cols();
+  for (size_t e = 0; e < edges.size(); ++e)
+    if (edges[e].from < 0 || edges[e].from >= nodes || edges[e].to < 0 || edges[e].to >= nodes)
+      throw Error("simulateEdges: edge " + std::to_string(e) + " has an endpoint outside [0, " +
+                  std::to_string(nodes) + ")");
+
+  EdgeEnergies out;
+  out.dof = n;
+  out.status.assign(edges.size(), EdgeStatus::Ok);
+  out.energy.assign(edges.size(), 0.0);
+  out.duration.assign(edges.size(), 0.0);
+  out.peak_current.assign(edges.size(), 0.0);
+  out.joint_energy.assign(edges.size() * static_cast<size_t>(n), 0.0);
+
+  tbb::enumerable_thread_specific<EdgeWorkspace> workspaces([&sim] { return EdgeWorkspace(sim); });
+  tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : threads);
+  const size_t chunk = progress ? std::max<size_t>(256, edges.size() / 100) : edges.size();
+  for (size_t begin = 0; begin < edges.size(); begin += chunk) {
+    const size_t end = std::min(edges.size(), begin + chunk);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 4),
+                        [&](const tbb::blocked_range<size_t>& r) {
+                          EdgeWorkspace& ws = workspaces.local();
+                          for (size_t e = r.begin(); e != r.end(); ++e) {
+                            const EdgeResult res =
+                                sim.simulate(ws, configs.col(edges[e].from), configs.col(edges[e].to));
+                            out.status[e] = res.status;
+                            out.energy[e] = res.energy;
+                            out.duration[e] = res.duration;
+                            out.peak_current[e] = res.peak_current;
+                            for (int j = 0; j < n; ++j)
+                              out.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] =
+                                  res.joint_energy[j];
+                          }
+                        });
+    });
+    if (progress) progress(end, edges.size());
+  }
+  return out;
+}
+
+}  // namespace armplan

@@ -1,0 +1,408 @@
+#include "armplan/sim/edge_simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "armplan/error.hpp"
+#include "armplan/robot/dynamics.hpp"
+
+namespace armplan {
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+void requirePositive(double v, const char* field) {
+  if (!std::isfinite(v) || v <= 0.0)
+    throw Error(std::string(field) + " must be finite and > 0, got " + fmt(v));
+}
+
+}  // namespace
+
+const char* toString(EdgeStatus status) {
+  switch (status) {
+    case EdgeStatus::Ok: return "ok";
+    case EdgeStatus::Diverged: return "diverged";
+    case EdgeStatus::NonFinite: return "non-finite state";
+    case EdgeStatus::CurrentLimit: return "current limit exceeded";
+    case EdgeStatus::TorqueLimit: return "torque limit exceeded";
+    case EdgeStatus::SettleTimeout: return "settle timeout";
+  }
+  return "unknown";
+}
+
+void EdgeTrace::clear(int n) {
+  dof = n;
+  t.clear();
+  q.clear();
+  qd.clear();
+  current.clear();
+  voltage.clear();
+  energy.clear();
+}
+
+EdgeWorkspace::EdgeWorkspace(const EdgeSimulator& sim) : dyn(sim.model()) {
+  const int n = sim.model().dof();
+  rk.resize(6 * n);
+  x.setZero(6 * n);
+  tau.setZero(n);
+  qdd = q_ref = qd_ref = qdd_ref = v = cur = kp = kd = hold_v = tau;
+  M.setZero(n, n);
+}
+
+EdgeSimulator::EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> motors,
+                             ControllerParams controller, SimulationParams sim)
+    : motors_(std::move(motors)), controller_(controller), sim_(sim) {
+  const int n = arm.dof();
+  if (static_cast<int>(motors_.size()) != n)
+    throw Error("motors: expected " + std::to_string(n) + " (one per joint), got " +
+                std::to_string(motors_.size()));
+  for (int j = 0; j < n; ++j)
+    validateMotor(motors_[static_cast<size_t>(j)],
+                  "motor " + std::to_string(j + 1) + " (" + arm.joint(j).name + ")");
+  requirePositive(controller_.bandwidth, "controller.bandwidth");
+  requirePositive(controller_.damping_ratio, "controller.damping_ratio");
+  requirePositive(controller_.thesis_kp, "controller.thesis_kp");
+  requirePositive(controller_.min_duration, "controller.min_duration");
+  requirePositive(controller_.current_loop_time_constant, "controller.current_loop_time_constant");
+  requirePositive(controller_.position_tolerance, "controller.position_tolerance");
+  requirePositive(controller_.velocity_tolerance, "controller.velocity_tolerance");
+  requirePositive(controller_.divergence_error, "controller.divergence_error");
+  if (!std::isfinite(controller_.max_settle_time) || controller_.max_settle_time < 0.0)
+    throw Error("controller.max_settle_time must be finite and >= 0, got " +
+                fmt(controller_.max_settle_time));
+  requirePositive(sim_.dt, "simulation.dt");
+  if (!(sim_.regeneration_efficiency >= 0.0 && sim_.regeneration_efficiency <= 1.0))
+    throw Error("simulation.regeneration_efficiency must be in [0, 1], got " +
+                fmt(sim_.regeneration_efficiency));
+
+  RobotSpec spec = arm.spec();
+  for (int j = 0; j < n; ++j) {
+    const MotorParams& m = motors_[static_cast<size_t>(j)];
+    JointSpec& js = spec.joints[static_cast<size_t>(j)];
+    const double n2 = m.gear_ratio * m.gear_ratio;
+    js.armature += n2 * m.rotor_inertia;
+    js.viscous_friction += n2 * m.rotor_viscous;
+  }
+  model_ = std::make_unique<RobotModel>(std::move(spec));
+
+  const double limit = stableStepLimit();
+  electrical_ = sim_.electrical;
+  if (electrical_ == ElectricalModel::Auto)
+    electrical_ = sim_.dt <= limit ? ElectricalModel::Dynamic : ElectricalModel::QuasiStatic;
+  if (electrical_ == ElectricalModel::Dynamic && sim_.dt > limit) {
+    int worst = 0;
+    for (int j = 1; j < n; ++j)
+      if (loopTimeConstant(j) < loopTimeConstant(worst)) worst = j;
+    throw Error("simulation.dt = " + fmt(sim_.dt) +
+                " s is unstable for explicit RK4 with dynamic motor current: motor " +
+                std::to_string(worst + 1) + " has an electrical time constant of " +
+                fmt(loopTimeConstant(worst)) + " s, so dt must be <= " + fmt(limit) +
+                " s (2.785 time constants); use a smaller dt or electrical: quasi_static");
+  }
+
+  nkt_.resize(n);
+  ken_.resize(n);
+  volts_per_torque_.resize(n);
+  viscous_.resize(n);
+  coulomb_.resize(n);
+  omega_.resize(n);
+  kc_.resize(n);
+  for (int j = 0; j < n; ++j) {
+    const MotorParams& m = motors_[static_cast<size_t>(j)];
+    nkt_[j] = m.gear_ratio * m.torque_constant;
+    ken_[j] = m.gear_ratio * m.back_emf_constant;
+    volts_per_torque_[j] = m.resistance / nkt_[j];
+    viscous_[j] = model_->joint(j).viscous_friction;
+    coulomb_[j] = model_->joint(j).coulomb_friction;
+    omega_[j] = controller_.bandwidth;
+    kc_[j] = 0.0;
+    if (electrical_ == ElectricalModel::Dynamic) {
+      if (controller_.law == ControlLaw::FeedforwardPD)
+        kc_[j] = std::max(0.0, m.electricalTimeConstant() / controller_.current_loop_time_constant - 1.0);
+      omega_[j] = std::min(omega_[j], controller_.damping_ratio / loopTimeConstant(j));
+    }
+  }
+}
+
+double EdgeSimulator::loopTimeConstant(int j) const {
+  const double tau = motors_[static_cast<size_t>(j)].electricalTimeConstant();
+  return controller_.law == ControlLaw::FeedforwardPD
+             ? std::min(tau, controller_.current_loop_time_constant)
+             : tau;
+}
+
+double EdgeSimulator::stableStepLimit() const {
+  double tau = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < static_cast<int>(motors_.size()); ++j) tau = std::min(tau, loopTimeConstant(j));
+  return kRk4RealStabilityLimit * tau;
+}
+
+double EdgeSimulator::energyBoundFactor() const {
+  if (sim_.regeneration) {
+    for (const MotorParams& m : motors_)
+      if (std::abs(m.back_emf_constant - m.torque_constant) >
+          1e-12 * std::max(m.back_emf_constant, m.torque_constant))
+        return 0.0;
+    return 1.0;
+  }
+  double kappa = 1.0;
+  for (const MotorParams& m : motors_)
+    kappa = std::min(kappa, m.back_emf_constant / m.torque_constant);
+  return kappa;
+}
+
+/// One edge's integration: the voltage law, the coupled derivative and the bookkeeping.
+struct EdgeSimulator::Run {
+  const EdgeSimulator& sim;
+  EdgeWorkspace& ws;
+  EdgeTrace* trace;
+  int n;
+  int grid_samples;  // reference samples on the half-step grid
+  double dt;
+  bool quasi;
+  // Step bookkeeping, written by the first stage of each step.
+  int base_index = 0;
+  double base_time = 0.0;
+  bool first_stage = false;
+  bool saturated = false;
+  double max_error = 0.0;
+  double peak_current = 0.0;
+  EdgeStatus limit_status = EdgeStatus::Ok;
+  const Eigen::VectorXd* magnetic0 = nullptr;  // ½·L·i₀² per joint (for the trace)
+
+  /// Voltage law and current at grid index `k` for state x: fills ws.v and ws.cur.
+  void controls(int k, const Eigen::VectorXd& x) {
+    const double* qr;
+    const double* qdr;
+    const double* vff;
+    const double* iff;
+    const auto off = static_cast<size_t>(std::min(k, grid_samples - 1)) * static_cast<size_t>(n);
+    qr = ws.grid_q.data() + off;
+    qdr = ws.grid_qd.data() + off;  // beyond the grid: zero, the reference has stopped
+    iff = ws.grid_iff.data() + off;
+    vff = k < grid_samples ? ws.grid_v.data() + off : ws.hold_v.data();
+    const ControllerParams& c = sim.controller_;
+    for (int j = 0; j < n; ++j) {
+      const MotorParams& m = sim.motors_[static_cast<size_t>(j)];
+      const double e = qr[j] - x[j];
+      const double ed = qdr[j] - x[n + j];
+      double V = c.thesis_kp * e;
+      if (c.law == ControlLaw::FeedforwardPD) {
+        const double tau_fb = ws.kp[j] * e + ws.kd[j] * ed;
+        V = vff[j] + sim.volts_per_torque_[j] * tau_fb;
+        if (!quasi)  // inner current loop on the commanded current
+          V += sim.kc_[j] * m.resistance * (iff[j] + tau_fb / sim.nkt_[j] - x[2 * n + j]);
+      }
+      if (m.voltage_limit && std::abs(V) > *m.voltage_limit) {
+        V = std::copysign(*m.voltage_limit, V);
+        saturated = true;
+      }
+      ws.v[j] = V;
+      ws.cur[j] = quasi ? (V - sim.ken_[j] * x[n + j]) / m.resistance : x[2 * n + j];
+      if (first_stage) max_error = std::max(max_error, std::abs(e));
+    }
+  }
+
+  void derivative(double t, const Eigen::VectorXd& x, Eigen::VectorXd& dx) {
+    const int k = base_index + static_cast<int>(std::lround((t - base_time) * 2.0 / dt));
+    controls(k, x);
+    const double eps = sim.model_->spec().coulomb_epsilon;
+    const double eta = sim.sim_.regeneration ? sim.sim_.regeneration_efficiency : 0.0;
+    for (int j = 0; j < n; ++j) {
+      const MotorParams& m = sim.motors_[static_cast<size_t>(j)];
+      const double i = ws.cur[j];
+      const double qd = x[n + j];
+      ws.tau[j] = motorJointTorque(m, i);
+      dx[2 * n + j] = quasi ? 0.0 : motorCurrentRate(m, ws.v[j], i, qd);
+      const double p = ws.v[j] * i;
+      dx[3 * n + j] = p >= 0.0 ? p : eta * p;
+      dx[4 * n + j] = m.resistance * i * i;
+      dx[5 * n + j] = sim.viscous_[j] * qd * qd + sim.coulomb_[j] * qd * std::tanh(qd / eps);
+    }
+    if (first_stage) {
+      for (int j = 0; j < n; ++j) {
+        const double ai = std::abs(ws.cur[j]);
+        peak_current = std::max(peak_current, ai);
+        const MotorParams& m = sim.motors_[static_cast<size_t>(j)];
+        if (m.current_limit && ai > *m.current_limit) limit_status = EdgeStatus::CurrentLimit;
+        const auto& effort = sim.model_->joint(j).limits.effort;
+        if (effort && std::abs(ws.tau[j]) > *effort && limit_status == EdgeStatus::Ok)
+          limit_status = EdgeStatus::TorqueLimit;
+      }
+      if (trace) record(t, x);
+      first_stage = false;
+    }
+    forwardDynamics(*sim.model_, ws.dyn, x.segment(0, n), x.segment(n, n), ws.tau, ws.qdd);
+    dx.segment(0, n) = x.segment(n, n);
+    dx.segment(n, n) = ws.qdd;
+  }
+
+  void record(double t, const Eigen::VectorXd& x) {
+    trace->t.push_back(t);
+    for (int j = 0; j < n; ++j) {
+      trace->q.push_back(x[j]);
+      trace->qd.push_back(x[n + j]);
+      trace->current.push_back(ws.cur[j]);
+      trace->voltage.push_back(ws.v[j]);
+      trace->energy.push_back(x[3 * n + j] + (*magnetic0)[j]);
+    }
+  }
+};
+
+EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                   const Eigen::Ref<const Eigen::VectorXd>& q1,
+                                   EdgeTrace* trace) const {
+  const RobotModel& model = *model_;
+  const int n = model.dof();
+  checkSize(model, q0.size(), "EdgeSimulator::simulate: q0");
+  checkSize(model, q1.size(), "EdgeSimulator::simulate: q1");
+  const double dt = sim_.dt;
+  const bool quasi = electrical_ == ElectricalModel::QuasiStatic;
+  const ControllerParams& c = controller_;
+
+  EdgeResult res;
+  res.motion_duration = quinticDuration(model, q0, q1, c.min_duration);
+  const double T = res.motion_duration;
+  ws.profile.reset(q0, q1, T);
+  const int motion_steps = static_cast<int>(std::ceil(T / dt - 1e-9));
+  const int samples = 2 * motion_steps + 1;
+  const auto grid_size = static_cast<size_t>(samples) * static_cast<size_t>(n);
+  if (ws.grid_q.size() < grid_size) {
+    ws.grid_q.resize(grid_size);
+    ws.grid_qd.resize(grid_size);
+    ws.grid_v.resize(grid_size);
+    ws.grid_iff.resize(grid_size);
+  }
+
+  // Reference and feedforward current on the half-step grid t_k = k·dt/2.
+  for (int k = 0; k < samples; ++k) {
+    ws.profile.evaluate(0.5 * dt * k, ws.q_ref, ws.qd_ref, ws.qdd_ref);
+    inverseDynamics(model, ws.dyn, ws.q_ref, ws.qd_ref, ws.qdd_ref, ws.tau);
+    const auto off = static_cast<size_t>(k) * static_cast<size_t>(n);
+    for (int j = 0; j < n; ++j) {
+      ws.grid_q[off + static_cast<size_t>(j)] = ws.q_ref[j];
+      ws.grid_qd[off + static_cast<size_t>(j)] = ws.qd_ref[j];
+      ws.grid_iff[off + static_cast<size_t>(j)] = ws.tau[j] / nkt_[j];
+    }
+  }
+  const bool inductance_ff = !quasi && c.inductance_feedforward && samples > 1;
+  for (int k = 0; k < samples; ++k) {
+    const auto off = static_cast<size_t>(k) * static_cast<size_t>(n);
+    for (int j = 0; j < n; ++j) {
+      const MotorParams& m = motors_[static_cast<size_t>(j)];
+      const auto idx = off + static_cast<size_t>(j);
+      double v = m.resistance * ws.grid_iff[idx] + ken_[j] * ws.grid_qd[idx];
+      if (inductance_ff) {
+        const int lo = std::max(k - 1, 0), hi = std::min(k + 1, samples - 1);
+        const auto ilo = static_cast<size_t>(lo) * static_cast<size_t>(n) + static_cast<size_t>(j);
+        const auto ihi = static_cast<size_t>(hi) * static_cast<size_t>(n) + static_cast<size_t>(j);
+        v += m.inductance * (ws.grid_iff[ihi] - ws.grid_iff[ilo]) / (0.5 * dt * (hi - lo));
+      }
+      ws.grid_v[idx] = v;
+    }
+  }
+  const auto last = static_cast<size_t>(samples - 1) * static_cast<size_t>(n);
+  for (int j = 0; j < n; ++j)
+    ws.hold_v[j] = motors_[static_cast<size_t>(j)].resistance *
+                   ws.grid_iff[last + static_cast<size_t>(j)];
+
+  // PD gains from the bandwidth and the diagonal of D(q0) (rotor inertia included).
+  massMatrix(model, ws.dyn, q0, ws.M, true);
+  for (int j = 0; j < n; ++j) {
+    ws.kp[j] = ws.M(j, j) * omega_[j] * omega_[j];
+    ws.kd[j] = 2.0 * c.damping_ratio * omega_[j] * ws.M(j, j);
+  }
+
+  // Initial state: at rest at q0, motors already energized with the holding current.
+  Eigen::VectorXd& x = ws.x;
+  x.setZero();
+  x.segment(0, n) = q0;
+  res.initial_current.resize(n);
+  Eigen::VectorXd magnetic0 = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    const double i0 = ws.grid_iff[static_cast<size_t>(j)];
+    res.initial_current[j] = i0;
+    if (!quasi) {
+      x[2 * n + j] = i0;
+      magnetic0[j] = 0.5 * motors_[static_cast<size_t>(j)].inductance * i0 * i0;
+    }
+  }
+
+  if (trace) trace->clear(n);
+  Run run{*this, ws, trace, n, samples, dt, quasi};
+  run.magnetic0 = &magnetic0;
+  auto f = [&run](double t, const Eigen::VectorXd& xs, Eigen::VectorXd& dx) {
+    run.derivative(t, xs, dx);
+  };
+  const int max_steps =
+      motion_steps + static_cast<int>(std::ceil(c.max_settle_time / dt - 1e-9));
+  EdgeStatus status = EdgeStatus::Ok;
+  int k = 0;
+  for (;;) {
+    run.base_index = 2 * k;
+    run.base_time = k * dt;
+    run.first_stage = true;
+    rk4Step(f, k * dt, dt, x, ws.rk);
+    ++k;
+    if (!x.allFinite()) {
+      status = EdgeStatus::NonFinite;
+      break;
+    }
+    if (run.limit_status != EdgeStatus::Ok) {
+      status = run.limit_status;
+      break;
+    }
+    bool diverged = run.max_error > c.divergence_error;
+    for (int j = 0; j < n && !diverged; ++j)
+      diverged = std::abs(x[n + j]) > 10.0 * model.joint(j).limits.velocity + 1.0;
+    if (diverged) {
+      status = EdgeStatus::Diverged;
+      break;
+    }
+    if (k >= motion_steps) {
+      bool settled = true;
+      for (int j = 0; j < n && settled; ++j)
+        settled = std::abs(x[j] - q1[j]) < c.position_tolerance &&
+                  std::abs(x[n + j]) < c.velocity_tolerance;
+      if (settled) break;
+      if (k >= max_steps) {
+        status = EdgeStatus::SettleTimeout;
+        break;
+      }
+    }
+  }
+  // Controls at the final state (current in quasi-static mode, last trace sample).
+  run.base_index = 2 * k;
+  run.base_time = k * dt;
+  run.first_stage = trace != nullptr;
+  if (trace) {
+    run.derivative(k * dt, x, ws.rk.k1);
+  } else {
+    run.controls(2 * k, x);
+  }
+
+  res.status = status;
+  res.steps = k;
+  res.duration = k * dt;
+  res.peak_current = run.peak_current;
+  res.max_tracking_error = run.max_error;
+  res.saturated = run.saturated;
+  res.joint_energy = x.segment(3 * n, n) + magnetic0;
+  res.copper_loss = x.segment(4 * n, n);
+  res.friction_loss = x.segment(5 * n, n);
+  res.final_q = x.segment(0, n);
+  res.final_qd = x.segment(n, n);
+  res.final_current = ws.cur;
+  res.energy = status == EdgeStatus::Ok ? res.joint_energy.sum()
+                                        : std::numeric_limits<double>::infinity();
+  return res;
+}
+
+}  // namespace armplan

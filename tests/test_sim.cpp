@@ -1,0 +1,347 @@
+// Motor, RK4 and edge-energy tests against closed forms, the matrix exponential and the energy
+// balance of the coupled arm + motor system.
+#include <gtest/gtest.h>
+
+#include <unsupported/Eigen/MatrixFunctions>
+#include <cmath>
+#include <random>
+
+#include "armplan/actuation/dc_motor.hpp"
+#include "armplan/actuation/reference_profile.hpp"
+#include "armplan/error.hpp"
+#include "armplan/robot/dynamics.hpp"
+#include "armplan/robot/kinematics.hpp"
+#include "armplan/robot/presets.hpp"
+#include "armplan/sim/edge_batch.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+#include "armplan/sim/rk4.hpp"
+#include "random_robot.hpp"
+
+using namespace armplan;
+
+namespace {
+
+/// Motor with K_e = K_t (SI-consistent) and an inductance that is stable at dt = 1 ms.
+MotorParams consistentMotor() {
+  MotorParams m = motorPreset(MotorPreset::Geared);
+  m.back_emf_constant = m.torque_constant;
+  m.inductance = 5e-3;
+  m.voltage_limit.reset();
+  m.current_limit.reset();
+  return m;
+}
+
+std::vector<MotorParams> motors(int n, const MotorParams& m) {
+  return std::vector<MotorParams>(static_cast<size_t>(n), m);
+}
+
+/// A random configuration inside the joint limits, at most `scale` from zero.
+Eigen::VectorXd randomConfig(std::mt19937_64& rng, const RobotModel& model, double scale) {
+  Eigen::VectorXd q = test::randomVector(rng, model.dof(), scale);
+  return q.cwiseMax(model.lowerLimits()).cwiseMin(model.upperLimits());
+}
+
+}  // namespace
+
+TEST(Motor, LockedRotorCurrentIsFirstOrderStep) {
+  const MotorParams m = motorPreset(MotorPreset::Thesis);  // L/R = 0.5 s
+  const double V = 12.0, dt = 1e-3;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(1);
+  Rk4Scratch<Eigen::VectorXd> s(1);
+  auto f = [&](double, const Eigen::VectorXd& xs, Eigen::VectorXd& dx) {
+    dx[0] = motorCurrentRate(m, V, xs[0], 0.0);
+  };
+  for (int k = 1; k <= 2000; ++k) {
+    rk4Step(f, (k - 1) * dt, dt, x, s);
+    const double t = k * dt;
+    const double exact = V / m.resistance * (1.0 - std::exp(-m.resistance * t / m.inductance));
+    ASSERT_NEAR(x[0], exact, 1e-11) << "t = " << t;
+  }
+}
+
+TEST(Motor, PureInertiaMatchesMatrixExponentialWithOrderFour) {
+  // θ̇ = ω, J ω̇ = N K_t i − N² B_m ω, L i̇ = V − R i − K_e N ω; J = N² J_m + J_load.
+  MotorParams m = motorPreset(MotorPreset::Thesis);
+  m.gear_ratio = 3.0;
+  m.rotor_inertia = 0.002;
+  const double J = m.gear_ratio * m.gear_ratio * m.rotor_inertia + 0.05, V = 5.0, T = 2.0;
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();  // augmented with the constant input V
+  A(0, 1) = 1.0;
+  A(1, 1) = -m.gear_ratio * m.gear_ratio * m.rotor_viscous / J;
+  A(1, 2) = motorJointTorque(m, 1.0) / J;
+  A(2, 1) = -m.back_emf_constant * m.gear_ratio / m.inductance;
+  A(2, 2) = -m.resistance / m.inductance;
+  A(2, 3) = 1.0 / m.inductance;
+  Eigen::Vector4d x0(0.1, 0.0, 0.0, V);
+  const Eigen::Vector4d exact = (A * T).exp() * x0;
+
+  auto integrate = [&](double dt) {
+    Eigen::VectorXd x = x0.head<3>();
+    Rk4Scratch<Eigen::VectorXd> s(3);
+    auto f = [&](double, const Eigen::VectorXd& xs, Eigen::VectorXd& dx) {
+      dx[0] = xs[1];
+      dx[1] = (motorJointTorque(m, xs[2]) -
+               m.gear_ratio * m.gear_ratio * m.rotor_viscous * xs[1]) / J;
+      dx[2] = motorCurrentRate(m, V, xs[2], xs[1]);
+    };
+    const int steps = static_cast<int>(std::lround(T / dt));
+    for (int k = 0; k < steps; ++k) rk4Step(f, k * dt, dt, x, s);
+    return (x - exact.head<3>()).norm();
+  };
+  const double e1 = integrate(0.1), e2 = integrate(0.05), e3 = integrate(0.025);
+  EXPECT_LT(integrate(1e-3), 1e-9 * exact.head<3>().norm());
+  EXPECT_NEAR(e1 / e2, 16.0, 4.0);
+  EXPECT_NEAR(e2 / e3, 16.0, 4.0);
+}
+
+TEST(Profile, QuinticRespectsLimitsAndIsRestToRest) {
+  const RobotModel model(planarArm({1.0, 0.8}, {1.0, 1.0}));
+  Eigen::VectorXd q0(2), q1(2);
+  q0 << 0.2, -0.5;
+  q1 << 1.4, 0.1;
+  const double T = quinticDuration(model, q0, q1, 0.1);
+  const QuinticProfile p(q0, q1, T);
+  Eigen::VectorXd q(2), qd(2), qdd(2);
+  double vmax = 0.0, amax = 0.0;
+  for (int k = 0; k <= 2000; ++k) {
+    p.evaluate(T * k / 2000.0, q, qd, qdd);
+    vmax = std::max(vmax, qd.cwiseAbs().maxCoeff());
+    amax = std::max(amax, qdd.cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(vmax, 1.0 + 1e-9);
+  EXPECT_LE(amax, 2.0 + 1e-9);
+  EXPECT_GT(std::max(vmax / 1.0, amax / 2.0), 0.999);  // one limit is active
+  p.evaluate(0.0, q, qd, qdd);
+  EXPECT_EQ(q, q0);
+  EXPECT_EQ(qd.norm(), 0.0);
+  p.evaluate(T, q, qd, qdd);
+  EXPECT_NEAR((q - q1).norm(), 0.0, 1e-15);
+  EXPECT_EQ(qd.norm(), 0.0);
+  // Finite differences of position give the velocity.
+  Eigen::VectorXd qa(2), qb(2), tmp(2);
+  const double t = 0.37 * T, h = 1e-6;
+  p.evaluate(t + h, qa, tmp, tmp);
+  p.evaluate(t - h, qb, tmp, tmp);
+  p.evaluate(t, q, qd, qdd);
+  EXPECT_NEAR(((qa - qb) / (2 * h) - qd).norm(), 0.0, 1e-7);
+}
+
+TEST(EdgeSimulator, EnergyBalanceOnRandomEdges) {
+  std::mt19937_64 rng(7);
+  int checked = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const int n = trial % 2 == 0 ? 3 : 6;
+    const RobotModel arm(test::randomChain(rng, n, false));
+    SimulationParams sp;
+    sp.regeneration = true;
+    sp.regeneration_efficiency = 1.0;
+    const EdgeSimulator sim(arm, motors(n, consistentMotor()), {}, sp);
+    EdgeWorkspace ws(sim);
+    const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
+    const EdgeResult r = sim.simulate(ws, q0, q1);
+    ASSERT_TRUE(r.ok()) << toString(r.status) << " trial " << trial;
+    Workspace dws(sim.model());
+    const double dPE = potentialEnergy(sim.model(), dws, r.final_q) -
+                       potentialEnergy(sim.model(), dws, q0);
+    const double KE = kineticEnergy(sim.model(), dws, r.final_q, r.final_qd);
+    double magnetic = 0.0, drawn = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double L = sim.motors()[static_cast<size_t>(j)].inductance;
+      const double m0 = 0.5 * L * r.initial_current[j] * r.initial_current[j];
+      magnetic += 0.5 * L * r.final_current[j] * r.final_current[j] - m0;
+      drawn += r.joint_energy[j] - m0;
+    }
+    const double losses = r.copper_loss.sum() + r.friction_loss.sum();
+    const double rhs = losses + dPE + KE + magnetic;
+    const double scale = losses + std::abs(dPE) + KE + std::abs(magnetic);
+    EXPECT_NEAR(drawn, rhs, 1e-3 * scale) << "trial " << trial << " n " << n;
+    EXPECT_GT(r.copper_loss.minCoeff(), 0.0);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 24);
+}
+
+TEST(EdgeSimulator, ConsistentHeuristicBoundHolds) {
+  std::mt19937_64 rng(11);
+  for (MotorPreset preset : {MotorPreset::Thesis, MotorPreset::Geared}) {
+    const RobotModel arm(planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}));
+    SimulationParams sp;
+    sp.electrical = ElectricalModel::Auto;
+    MotorParams m = motorPreset(preset);
+    m.voltage_limit.reset();
+    m.current_limit.reset();
+    const EdgeSimulator sim(arm, motors(3, m), {}, sp);
+    EdgeWorkspace ws(sim);
+    Workspace dws(sim.model());
+    const double kappa = sim.energyBoundFactor();
+    EXPECT_GT(kappa, 0.0);
+    for (int e = 0; e < 30; ++e) {
+      const Eigen::VectorXd q0 = randomConfig(rng, arm, 2.0), q1 = randomConfig(rng, arm, 2.0);
+      const EdgeResult r = sim.simulate(ws, q0, q1);
+      ASSERT_TRUE(r.ok()) << toString(r.status);
+      const double rise = potentialEnergy(sim.model(), dws, q1) - potentialEnergy(sim.model(), dws, q0);
+      EXPECT_GE(r.energy, kappa * std::max(0.0, rise)) << "edge " << e;
+      EXPECT_TRUE(std::isfinite(r.energy));
+      EXPECT_GT(r.energy, 0.0);
+    }
+  }
+}
+
+TEST(EdgeSimulator, UnstableStepIsRefusedWithTheLimit) {
+  const RobotModel arm(planarArm({0.5, 0.4}, {1.0, 1.0}));
+  const MotorParams m = motorPreset(MotorPreset::Geared);  // L/R = 0.284 ms
+  try {
+    const EdgeSimulator sim(arm, motors(2, m));
+    FAIL() << "dt = 1 ms with L/R = 0.28 ms must be refused";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("unstable"), std::string::npos) << what;
+    EXPECT_NE(what.find("0.000792"), std::string::npos) << what;  // 2.785 · 0.33e-3 / 1.16 s
+    EXPECT_NE(what.find("quasi_static"), std::string::npos) << what;
+  }
+  SimulationParams sp;
+  sp.electrical = ElectricalModel::Auto;
+  EXPECT_EQ(EdgeSimulator(arm, motors(2, m), {}, sp).electricalModel(),
+            ElectricalModel::QuasiStatic);
+  sp.dt = 5e-4;
+  EXPECT_EQ(EdgeSimulator(arm, motors(2, m), {}, sp).electricalModel(), ElectricalModel::Dynamic);
+  EXPECT_THROW(EdgeSimulator(arm, motors(3, m)), Error);  // one motor per joint
+  MotorParams bad = m;
+  bad.resistance = -1.0;
+  EXPECT_THROW(EdgeSimulator(arm, motors(2, bad), {}, sp), Error);
+}
+
+TEST(EdgeSimulator, StiffModeWithinOnePercentOfFineReference) {
+  const RobotModel arm(planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}));
+  const MotorParams m = motorPreset(MotorPreset::Geared);
+  SimulationParams stiff;
+  stiff.electrical = ElectricalModel::QuasiStatic;
+  SimulationParams fine;
+  fine.dt = 1e-5;
+  const EdgeSimulator coarse(arm, motors(3, m), {}, stiff);
+  const EdgeSimulator reference(arm, motors(3, m), {}, fine);
+  EdgeWorkspace wc(coarse), wr(reference);
+  std::mt19937_64 rng(3);
+  for (int e = 0; e < 3; ++e) {
+    const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
+    const EdgeResult a = coarse.simulate(wc, q0, q1);
+    const EdgeResult b = reference.simulate(wr, q0, q1);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_NEAR(a.energy, b.energy, 0.01 * b.energy) << "edge " << e;
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(a.joint_energy[j], b.joint_energy[j], 0.01 * b.energy);
+  }
+}
+
+TEST(EdgeSimulator, LiftingALoadCostsMoreAndShoulderWorksHardest) {
+  RobotSpec spec = planarArm({0.6, 0.5, 0.4}, {3.0, 2.0, 1.0}, 0.03);
+  spec.payload.mass = 1.0;
+  const RobotModel arm(spec);
+  SimulationParams sp;
+  sp.electrical = ElectricalModel::QuasiStatic;
+  const EdgeSimulator sim(arm, motors(3, motorPreset(MotorPreset::Geared)), {}, sp);
+  EdgeWorkspace ws(sim);
+  Eigen::VectorXd low(3), high(3);
+  low << -1.2, 0.3, 0.2;  // hanging forward and low
+  high << 0.6, -0.3, -0.2;  // raised
+  const EdgeResult up = sim.simulate(ws, low, high);
+  const EdgeResult down = sim.simulate(ws, high, low);
+  ASSERT_TRUE(up.ok() && down.ok());
+  EXPECT_GT(up.energy, down.energy * 1.2);
+  for (const EdgeResult* r : {&up, &down}) {
+    EXPECT_GT(r->joint_energy[0], r->joint_energy[1]);
+    EXPECT_GT(r->joint_energy[1], r->joint_energy[2]);
+  }
+}
+
+TEST(EdgeSimulator, TooWeakMotorsFailInsteadOfReportingEnergy) {
+  RobotSpec spec = planarArm({0.6, 0.5, 0.4}, {3.0, 2.0, 1.0});
+  const RobotModel arm(spec);
+  SimulationParams sp;
+  sp.electrical = ElectricalModel::QuasiStatic;
+  MotorParams weak = motorPreset(MotorPreset::Geared);
+  weak.voltage_limit = 0.3;  // cannot drive the holding current of joint 1
+  const EdgeSimulator sim(arm, motors(3, weak), {}, sp);
+  EdgeWorkspace ws(sim);
+  Eigen::VectorXd q0(3), q1(3);
+  q0 << -0.5, 0.2, 0.1;
+  q1 << 0.5, -0.2, 0.1;
+  const EdgeResult r = sim.simulate(ws, q0, q1);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(std::isinf(r.energy));
+  EXPECT_TRUE(r.saturated);
+
+  MotorParams limited = motorPreset(MotorPreset::Geared);
+  limited.current_limit = 0.5;
+  const EdgeSimulator sim2(arm, motors(3, limited), {}, sp);
+  EdgeWorkspace ws2(sim2);
+  const EdgeResult r2 = sim2.simulate(ws2, q0, q1);
+  EXPECT_EQ(r2.status, EdgeStatus::CurrentLimit);
+  EXPECT_TRUE(std::isinf(r2.energy));
+
+  // The thesis's P law has no gravity compensation: with its weak motors the arm sags.
+  ControllerParams p;
+  p.law = ControlLaw::ThesisP;
+  const EdgeSimulator sim3(arm, motors(3, motorPreset(MotorPreset::Thesis)), p);
+  EdgeWorkspace ws3(sim3);
+  const EdgeResult r3 = sim3.simulate(ws3, q0, q1);
+  EXPECT_FALSE(r3.ok());
+  EXPECT_TRUE(std::isinf(r3.energy));
+}
+
+TEST(EdgeSimulator, TraceIsConsistentWithResult) {
+  const RobotModel arm(planarArm({0.5, 0.4}, {1.0, 1.0}));
+  const EdgeSimulator sim(arm, motors(2, motorPreset(MotorPreset::Thesis)));
+  EdgeWorkspace ws(sim);
+  EdgeTrace trace;
+  Eigen::VectorXd q0(2), q1(2);
+  q0 << 0.0, 0.5;
+  q1 << 0.8, -0.2;
+  const EdgeResult r = sim.simulate(ws, q0, q1, &trace);
+  ASSERT_TRUE(r.ok()) << toString(r.status);
+  ASSERT_EQ(trace.samples(), static_cast<size_t>(r.steps + 1));
+  EXPECT_DOUBLE_EQ(trace.t.back(), r.duration);
+  EXPECT_NEAR(trace.energy[trace.energy.size() - 2] + trace.energy.back(), r.energy, 1e-9 * r.energy);
+  EXPECT_NEAR(trace.q[0], q0[0], 0.0);
+  EXPECT_NEAR(trace.q[trace.q.size() - 2], q1[0], 1e-3);
+  for (size_t k = 1; k < trace.samples(); ++k)
+    for (int j = 0; j < 2; ++j)
+      EXPECT_GE(trace.energy[k * 2 + j], trace.energy[(k - 1) * 2 + j]);  // no regeneration
+  // The same edge without a trace gives bit-identical numbers.
+  const EdgeResult again = sim.simulate(ws, q0, q1);
+  EXPECT_EQ(again.energy, r.energy);
+  EXPECT_GE(r.duration, r.motion_duration);
+  EXPECT_LT(r.max_tracking_error, 0.05);
+}
+
+TEST(EdgeBatch, ThreadCountDoesNotChangeResults) {
+  const RobotModel arm(puma560());
+  SimulationParams sp;
+  sp.electrical = ElectricalModel::QuasiStatic;
+  const EdgeSimulator sim(arm, motors(6, motorPreset(MotorPreset::Geared)), {}, sp);
+  std::mt19937_64 rng(5);
+  const int nodes = 30;
+  Eigen::MatrixXd configs(6, nodes);
+  for (int c = 0; c < nodes; ++c) configs.col(c) = randomConfig(rng, arm, 1.0);
+  std::vector<EdgeEndpoints> edges;
+  for (int a = 0; a < nodes; ++a)
+    for (int b : {(a + 1) % nodes, (a + 7) % nodes}) edges.push_back({a, b});
+  const EdgeEnergies one = simulateEdges(sim, configs, edges, 1);
+  size_t calls = 0;
+  const EdgeEnergies two = simulateEdges(sim, configs, edges, 2, [&](size_t, size_t) { ++calls; });
+  const EdgeEnergies many = simulateEdges(sim, configs, edges, 0);
+  EXPECT_GT(calls, 0u);
+  ASSERT_EQ(one.size(), edges.size());
+  for (size_t e = 0; e < edges.size(); ++e) {
+    EXPECT_EQ(one.energy[e], two.energy[e]);
+    EXPECT_EQ(one.energy[e], many.energy[e]);
+    EXPECT_EQ(one.duration[e], two.duration[e]);
+  }
+  EXPECT_EQ(one.joint_energy, two.joint_energy);
+  EXPECT_EQ(one.joint_energy, many.joint_energy);
+  // The batch equals single simulations.
+  EdgeWorkspace ws(sim);
+  const EdgeResult r = sim.simulate(ws, configs.col(3), configs.col(4));
+  EXPECT_EQ(r.energy, one.energy[6]);
+  EXPECT_THROW((void)simulateEdges(sim, configs, std::vector<EdgeEndpoints>{{0, nodes}}), Error);
+}
