@@ -18,6 +18,8 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
+find_package(fcl 0.7 REQUIRED)
+find_package(ompl REQUIRED)
 
 # Flags for armplan's own targets only (never for dependencies).
 add_library(armplan_warnings INTERFACE)
@@ -37,6 +39,8 @@ add_library(armplan
   src/actuation/reference_profile.cpp
   src/sim/edge_simulator.cpp
   src/sim/edge_batch.cpp
+  src/collision/world.cpp
+  src/collision/checker.cpp
   src/search/graph.cpp
   src/search/edge_costs.cpp
   src/search/heuristics.cpp
@@ -48,7 +52,8 @@ add_library(armplan::armplan ALIAS armplan)
 target_include_directories(armplan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(armplan PUBLIC Eigen3::Eigen PRIVATE TBB::tbb $<BUILD_INTERFACE:armplan_warnings>)
+target_link_libraries(armplan PUBLIC Eigen3::Eigen PRIVATE TBB::tbb fcl ${OMPL_LIBRARIES} $<BUILD_INTERFACE:armplan_warnings>)
+target_include_directories(armplan SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_compile_features(armplan PUBLIC cxx_std_20)
 set_target_properties(armplan PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

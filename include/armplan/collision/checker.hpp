@@ -1,0 +1,95 @@
+#pragma once
+/// \file
+/// Configuration and motion checks of a robot against a world, with FCL (broad phase: dynamic
+/// AABB tree; narrow phase: FCL's shape solvers). FCL types stay behind a pimpl.
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "armplan/collision/aabb.hpp"
+#include "armplan/collision/world.hpp"
+#include "armplan/robot/model.hpp"
+#include "armplan/robot/workspace.hpp"
+
+namespace armplan {
+
+/// Options of a CollisionChecker.
+struct CheckerOptions {
+  bool self_collision = false;  ///< also test non-adjacent links against each other
+  double padding = 0.0;         ///< added to every link's capsule radius / box half-extents [m]
+};
+
+/// Result of a straight joint-space motion check.
+struct [[nodiscard]] MotionCheck {
+  bool valid = true;
+  /// Bounding box of all links over the whole segment: the union of the link boxes at every
+  /// check point, inflated by a bound on how far any point of the arm moves between two check
+  /// points. Computed for invalid motions too, so later world changes can revive them.
+  Aabb swept;
+  int checked = 0;  ///< configurations tested for collision
+  int samples = 0;  ///< check points on the segment, endpoints included
+};
+
+class CollisionChecker;
+
+/// Per-thread scratch of a CollisionChecker: robot workspace and this thread's FCL objects.
+class CollisionWorkspace {
+ public:
+  explicit CollisionWorkspace(const CollisionChecker& checker);
+  ~CollisionWorkspace();
+  CollisionWorkspace(CollisionWorkspace&&) noexcept;
+  CollisionWorkspace& operator=(CollisionWorkspace&&) noexcept;
+
+  Workspace robot;
+  struct Impl;
+  std::unique_ptr<Impl> impl;
+};
+
+/// Immutable checker of one robot in one world. Thread-safe with one workspace per thread.
+class CollisionChecker {
+ public:
+  /// Validates the world (names the obstacle and field) and builds the FCL geometry.
+  CollisionChecker(const RobotModel& model, World world, CheckerOptions options = {});
+  ~CollisionChecker();
+
+  [[nodiscard]] const RobotModel& model() const { return model_; }
+  [[nodiscard]] const World& world() const { return world_; }
+  [[nodiscard]] const CheckerOptions& options() const { return options_; }
+
+  /// True if q is within the joint limits and no link touches an obstacle (or, with
+  /// self_collision, a non-adjacent link).
+  [[nodiscard]] bool isValid(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// True if some link touches an obstacle or (with self_collision) another link; ignores limits.
+  [[nodiscard]] bool inCollision(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// Index of the first obstacle some link touches at q, or -1.
+  [[nodiscard]] int firstObstacleHit(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// Smallest distance between any link and any obstacle [m]; 0 when touching; +∞ without
+  /// obstacles.
+  [[nodiscard]] double clearance(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// Checks the straight segment q0 → q1 at joint-space `resolution` (max |Δq_j| between check
+  /// points [rad|m]) in bisection order like OMPL's DiscreteMotionValidator; endpoints are
+  /// checked too unless `check_endpoints` is false. Stops collision tests at the first hit but
+  /// always completes the swept box.
+  [[nodiscard]] MotionCheck checkMotion(CollisionWorkspace& ws,
+                                        const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                        const Eigen::Ref<const Eigen::VectorXd>& q1,
+                                        double resolution, bool check_endpoints = true) const;
+  /// Union of the links' world boxes at q (forward kinematics left in ws.robot).
+  [[nodiscard]] Aabb linkAabb(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// Bound on how far any point of the arm moves for a joint step δq [m].
+  [[nodiscard]] double motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq) const;
+
+  struct Impl;
+
+ private:
+  friend class CollisionWorkspace;
+  void placeLinks(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  RobotModel model_;
+  World world_;
+  CheckerOptions options_;
+  std::vector<double> reach_;  // per joint: max distance of the arm beyond it from its axis [m]
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace armplan

@@ -1,0 +1,374 @@
+#include "armplan/collision/checker.hpp"
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+
+#include "armplan/error.hpp"
+#include "armplan/robot/kinematics.hpp"
+
+namespace armplan {
+
+namespace {
+
+using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
+
+/// Convex prism over a polygon (CCW or CW) between z = ±h/2, as an FCL convex polyhedron.
+GeometryPtr convexPrism(const std::vector<Eigen::Vector2d>& poly, double h) {
+  std::vector<Eigen::Vector2d> p = poly;
+  double area = 0.0;
+  for (size_t i = 0; i < p.size(); ++i)
+    area += p[i].x() * p[(i + 1) % p.size()].y() - p[(i + 1) % p.size()].x() * p[i].y();
+  if (area < 0) std::reverse(p.begin(), p.end());
+  const int n = static_cast<int>(p.size());
+  auto verts = std::make_shared<std::vector<Eigen::Vector3d>>();
+  for (const auto& v : p) verts->emplace_back(v.x(), v.y(), -0.5 * h);
+  for (const auto& v : p) verts->emplace_back(v.x(), v.y(), 0.5 * h);
+  auto faces = std::make_shared<std::vector<int>>();
+  faces->push_back(n);  // bottom, outward normal −z: clockwise seen from above
+  for (int i = n - 1; i >= 0; --i) faces->push_back(i);
+  faces->push_back(n);  // top
+  for (int i = 0; i < n; ++i) faces->push_back(n + i);
+  for (int i = 0; i < n; ++i) {  // sides
+    const int j = (i + 1) % n;
+    faces->insert(faces->end(), {4, i, j, n + j, n + i});
+  }
+  return std::make_shared<fcl::Convexd>(verts, n + 2, faces);
+}
+
+/// FCL geometries of a shape with their poses in the shape frame (a non-convex prism yields one
+/// convex prism per triangle).
+std::vector<std::pair<GeometryPtr, Eigen::Isometry3d>> fclGeometries(const Shape& s) {
+  std::vector<std::pair<GeometryPtr, Eigen::Isometry3d>> out;
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  switch (s.kind) {
+    case Shape::Kind::Box:
+      out.emplace_back(std::make_shared<fcl::Boxd>(s.size), I);
+      break;
+    case Shape::Kind::Sphere:
+      out.emplace_back(std::make_shared<fcl::Sphered>(s.radius), I);
+      break;
+    case Shape::Kind::Cylinder:
+      out.emplace_back(std::make_shared<fcl::Cylinderd>(s.radius, s.length), I);
+      break;
+    case Shape::Kind::Capsule:
+      out.emplace_back(std::make_shared<fcl::Capsuled>(s.radius, s.length), I);
+      break;
+    case Shape::Kind::Prism:
+      if (isConvexPolygon(s.polygon)) {
+        out.emplace_back(convexPrism(s.polygon, s.height), I);
+      } else {
+        for (const auto& t : triangulatePolygon(s.polygon))
+          out.emplace_back(convexPrism({s.polygon[static_cast<size_t>(t[0])],
+                                        s.polygon[static_cast<size_t>(t[1])],
+                                        s.polygon[static_cast<size_t>(t[2])]},
+                                       s.height),
+                           I);
+      }
+      break;
+    case Shape::Kind::Mesh: {
+      auto mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      std::vector<fcl::Triangle> tris;
+      for (const auto& t : s.triangles)
+        tris.emplace_back(static_cast<size_t>(t[0]), static_cast<size_t>(t[1]),
+                          static_cast<size_t>(t[2]));
+      mesh->beginModel();
+      mesh->addSubModel(s.vertices, tris);
+      mesh->endModel();
+      out.emplace_back(mesh, I);
+      break;
+    }
+  }
+  for (auto& g : out) g.first->computeLocalAABB();
+  return out;
+}
+
+struct ObstacleGeometry {
+  GeometryPtr geometry;
+  Eigen::Isometry3d pose;
+  int obstacle;  // index in World::obstacles
+};
+
+struct CollideData {
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  bool hit = false;
+  int obstacle = -1;
+};
+
+bool collideCallback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw) {
+  auto* d = static_cast<CollideData*>(raw);
+  if (d->hit) return true;
+  d->result.clear();
+  fcl::collide(a, b, d->request, d->result);
+  if (d->result.isCollision()) {
+    d->hit = true;
+    // The obstacle's index is stored in its user data (links carry nullptr).
+    void* u = a->getUserData() ? a->getUserData() : b->getUserData();
+    d->obstacle = static_cast<int>(reinterpret_cast<std::intptr_t>(u)) - 1;
+  }
+  return d->hit;
+}
+
+}  // namespace
+
+struct CollisionChecker::Impl {
+  std::vector<ObstacleGeometry> obstacles;
+};
+
+struct CollisionWorkspace::Impl {
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+  std::vector<std::shared_ptr<fcl::Capsuled>> capsules;  // per link (nullptr for boxes)
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> links;
+  std::vector<Eigen::Vector3d> capsule_a, capsule_b;  // segment ends per link (world)
+  std::vector<int> order;                             // bisection order scratch
+  std::deque<std::pair<int, int>> intervals;
+};
+
+CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
+    : robot(checker.model()), impl(std::make_unique<Impl>()) {
+  const RobotModel& model = checker.model();
+  for (const ObstacleGeometry& g : checker.impl_->obstacles) {
+    auto obj = std::make_unique<fcl::CollisionObjectd>(g.geometry, g.pose);
+    obj->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(g.obstacle + 1)));
+    obj->computeAABB();
+    impl->manager.registerObject(obj.get());
+    impl->obstacles.push_back(std::move(obj));
+  }
+  impl->manager.setup();
+  const double pad = checker.options().padding;
+  for (int i = 0; i < model.dof(); ++i) {
+    const LinkGeometry& lg = model.joint(i).geometry;
+    GeometryPtr geom;
+    if (lg.kind == LinkGeometry::Kind::Box) {
+      geom = std::make_shared<fcl::Boxd>(lg.box_size + Eigen::Vector3d::Constant(2.0 * pad));
+      impl->capsules.push_back(nullptr);
+    } else {
+      auto cap = std::make_shared<fcl::Capsuled>(lg.radius + pad, 1e-6);
+      impl->capsules.push_back(cap);
+      geom = cap;
+    }
+    geom->computeLocalAABB();
+    impl->links.push_back(std::make_unique<fcl::CollisionObjectd>(geom));
+  }
+  impl->capsule_a.assign(static_cast<size_t>(model.dof()), Eigen::Vector3d::Zero());
+  impl->capsule_b = impl->capsule_a;
+}
+
+CollisionWorkspace::~CollisionWorkspace() = default;
+CollisionWorkspace::CollisionWorkspace(CollisionWorkspace&&) noexcept = default;
+CollisionWorkspace& CollisionWorkspace::operator=(CollisionWorkspace&&) noexcept = default;
+
+CollisionChecker::CollisionChecker(const RobotModel& model, World world, CheckerOptions options)
+    : model_(model), world_(std::move(world)), options_(options), impl_(std::make_unique<Impl>()) {
+  if (!std::isfinite(options_.padding) || options_.padding < 0.0)
+    throw Error("collision padding must be finite and >= 0");
+  for (size_t k = 0; k < world_.obstacles.size(); ++k) {
+    const Obstacle& o = world_.obstacles[k];
+    validateShape(o.shape, "obstacle '" + o.name + "'");
+    for (auto& [geom, local] : fclGeometries(o.shape))
+      impl_->obstacles.push_back({geom, o.shape.pose * local, static_cast<int>(k)});
+  }
+  for (const HazardZone& z : world_.hazards) {
+    validateShape(z.shape, "hazard zone '" + z.name + "'");
+    if (!std::isfinite(z.multiplier) || z.multiplier < 1.0)
+      throw Error("hazard zone '" + z.name + "': multiplier must be finite and >= 1, got " +
+                  std::to_string(z.multiplier));
+  }
+  // reach_[j]: bound on the distance of any arm point beyond joint j from joint j's axis.
+  const int n = model_.dof();
+  double extent = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const LinkGeometry& g = model_.joint(i).geometry;
+    extent = std::max(extent, g.kind == LinkGeometry::Kind::Box
+                                  ? g.box_pose.translation().norm() + 0.5 * g.box_size.norm()
+                                  : g.radius);
+  }
+  extent += options_.padding;
+  reach_.assign(static_cast<size_t>(n), 0.0);
+  double tail = extent;
+  for (int i = n - 1; i >= 0; --i) {
+    const JointSpec& j = model_.joint(i);
+    double d = std::abs(j.d);
+    if (j.type == JointType::Prismatic)
+      d = std::max(std::abs(j.d + j.limits.lower), std::abs(j.d + j.limits.upper));
+    tail += std::hypot(j.a, d);
+    reach_[static_cast<size_t>(i)] = tail;
+  }
+}
+
+CollisionChecker::~CollisionChecker() = default;
+
+void CollisionChecker::placeLinks(CollisionWorkspace& ws,
+                                  const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  forwardKinematics(model_, ws.robot, q);
+  CollisionWorkspace::Impl& w = *ws.impl;
+  for (int i = 0; i < model_.dof(); ++i) {
+    const auto ui = static_cast<size_t>(i);
+    fcl::CollisionObjectd& obj = *w.links[ui];
+    const LinkGeometry& g = model_.joint(i).geometry;
+    if (g.kind == LinkGeometry::Kind::Box) {
+      Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+      frame.linear() = ws.robot.R[ui + 1];
+      frame.translation() = ws.robot.o[ui + 1];
+      obj.setTransform(frame * g.box_pose);
+    } else {
+      const Eigen::Vector3d& a = ws.robot.o[ui];
+      const Eigen::Vector3d& b = ws.robot.o[ui + 1];
+      w.capsule_a[ui] = a;
+      w.capsule_b[ui] = b;
+      const Eigen::Vector3d d = b - a;
+      const double len = d.norm();
+      fcl::Capsuled& cap = *w.capsules[ui];
+      if (std::abs(cap.lz - len) > 1e-12) {
+        cap.lz = std::max(len, 1e-9);
+        cap.computeLocalAABB();
+      }
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      if (len > 1e-12)
+        pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d / len)
+                            .toRotationMatrix();
+      pose.translation() = 0.5 * (a + b);
+      obj.setTransform(pose);
+    }
+    obj.computeAABB();
+  }
+}
+
+int CollisionChecker::firstObstacleHit(CollisionWorkspace& ws,
+                                       const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  placeLinks(ws, q);
+  CollideData data;
+  for (auto& link : ws.impl->links) {
+    ws.impl->manager.collide(link.get(), &data, collideCallback);
+    if (data.hit) return data.obstacle;
+  }
+  return -1;
+}
+
+bool CollisionChecker::inCollision(CollisionWorkspace& ws,
+                                   const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  if (firstObstacleHit(ws, q) >= 0) return true;
+  if (!options_.self_collision) return false;
+  const int n = model_.dof();
+  fcl::CollisionRequestd req;
+  fcl::CollisionResultd res;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 2; j < n; ++j) {
+      res.clear();
+      fcl::collide(ws.impl->links[static_cast<size_t>(i)].get(),
+                   ws.impl->links[static_cast<size_t>(j)].get(), req, res);
+      if (res.isCollision()) return true;
+    }
+  return false;
+}
+
+bool CollisionChecker::isValid(CollisionWorkspace& ws,
+                               const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  return model_.withinLimits(q) && !inCollision(ws, q);
+}
+
+double CollisionChecker::clearance(CollisionWorkspace& ws,
+                                   const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  placeLinks(ws, q);
+  double best = std::numeric_limits<double>::infinity();
+  fcl::DistanceRequestd req;
+  req.gjk_solver_type = fcl::GST_INDEP;
+  req.distance_tolerance = 1e-9;
+  fcl::DistanceResultd res;
+  for (auto& link : ws.impl->links)
+    for (auto& obs : ws.impl->obstacles) {
+      res.clear();
+      const double d = fcl::distance(link.get(), obs.get(), req, res);
+      best = std::min(best, std::max(d, 0.0));
+    }
+  return best;
+}
+
+Aabb CollisionChecker::linkAabb(CollisionWorkspace& ws,
+                                const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  placeLinks(ws, q);
+  Aabb box;
+  for (auto& link : ws.impl->links) {
+    const fcl::AABBd& b = link->getAABB();
+    box.extend(b.min_);
+    box.extend(b.max_);
+  }
+  return box;
+}
+
+double CollisionChecker::motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq) const {
+  double bound = 0.0;
+  for (int j = 0; j < model_.dof(); ++j)
+    bound += std::abs(dq[j]) * (model_.joint(j).type == JointType::Revolute
+                                    ? reach_[static_cast<size_t>(j)]
+                                    : 1.0);
+  return bound;
+}
+
+MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
+                                          const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                          const Eigen::Ref<const Eigen::VectorXd>& q1,
+                                          double resolution, bool check_endpoints) const {
+  checkSize(model_, q0.size(), "checkMotion: q0");
+  checkSize(model_, q1.size(), "checkMotion: q1");
+  if (!std::isfinite(resolution) || resolution <= 0.0)
+    throw Error("checkMotion: resolution must be finite and > 0");
+  MotionCheck out;
+  const Eigen::VectorXd dq = q1 - q0;
+  const int segments =
+      std::max(1, static_cast<int>(std::ceil(dq.cwiseAbs().maxCoeff() / resolution - 1e-12)));
+  out.samples = segments + 1;
+  // Check order: endpoints, then midpoints of ever finer intervals (bisection order).
+  std::vector<int>& order = ws.impl->order;
+  order.clear();
+  order.push_back(0);
+  order.push_back(segments);
+  auto& queue = ws.impl->intervals;
+  queue.clear();
+  queue.emplace_back(0, segments);
+  while (!queue.empty()) {
+    const auto [lo, hi] = queue.front();
+    queue.pop_front();
+    if (hi - lo < 2) continue;
+    const int mid = (lo + hi) / 2;
+    order.push_back(mid);
+    queue.emplace_back(lo, mid);
+    queue.emplace_back(mid, hi);
+  }
+  Eigen::VectorXd q(q0.size());
+  for (size_t k = 0; k < order.size(); ++k) {
+    const int s = order[k];
+    const double t = static_cast<double>(s) / segments;
+    q = q0 + t * dq;
+    const bool endpoint = s == 0 || s == segments;
+    if (out.valid && (check_endpoints || !endpoint)) {
+      ++out.checked;
+      if (!model_.withinLimits(q) || inCollision(ws, q)) out.valid = false;
+    } else {
+      placeLinks(ws, q);
+    }
+    for (auto& link : ws.impl->links) {
+      const fcl::AABBd& b = link->getAABB();
+      out.swept.extend(b.min_);
+      out.swept.extend(b.max_);
+    }
+  }
+  out.swept.inflate(0.5 * motionBound(dq / segments));
+  return out;
+}
+
+}  // namespace armplan

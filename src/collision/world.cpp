@@ -1,0 +1,178 @@
+#include "armplan/collision/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "armplan/error.hpp"
+
+namespace armplan {
+namespace {
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+}
+
+double signedArea(const std::vector<Eigen::Vector2d>& p) {
+  double area = 0.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector2d& a = p[i];
+    const Eigen::Vector2d& b = p[(i + 1) % p.size()];
+    area += a.x() * b.y() - b.x() * a.y();
+  }
+  return 0.5 * area;
+}
+
+bool segmentsCross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                   const Eigen::Vector2d& d) {
+  const double d1 = cross(a, b, c), d2 = cross(a, b, d), d3 = cross(c, d, a), d4 = cross(c, d, b);
+  return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 &&
+         d4 != 0;
+}
+
+void finite(double v, const std::string& where, const char* field) {
+  if (!std::isfinite(v)) throw Error(where + ": " + field + " must be finite");
+}
+
+void positive(double v, const std::string& where, const char* field) {
+  if (!std::isfinite(v) || v <= 0.0)
+    throw Error(where + ": " + field + " must be finite and > 0, got " + std::to_string(v));
+}
+
+}  // namespace
+
+std::optional<size_t> World::findObstacle(const std::string& name) const {
+  for (size_t i = 0; i < obstacles.size(); ++i)
+    if (obstacles[i].name == name) return i;
+  return std::nullopt;
+}
+
+bool isConvexPolygon(const std::vector<Eigen::Vector2d>& p) {
+  const double sign = signedArea(p) >= 0 ? 1.0 : -1.0;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (sign * cross(p[i], p[(i + 1) % p.size()], p[(i + 2) % p.size()]) < -1e-12) return false;
+  return true;
+}
+
+std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Eigen::Vector2d>& polygon) {
+  const int n = static_cast<int>(polygon.size());
+  if (n < 3 || std::abs(signedArea(polygon)) < 1e-14)
+    throw Error("polygon must have at least 3 vertices and non-zero area");
+  std::vector<int> idx(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) idx[static_cast<size_t>(i)] = i;
+  if (signedArea(polygon) < 0) std::reverse(idx.begin(), idx.end());  // make it CCW
+  std::vector<std::array<int, 3>> tris;
+  auto pt = [&](int k) -> const Eigen::Vector2d& { return polygon[static_cast<size_t>(k)]; };
+  int guard = 0;
+  while (idx.size() > 3) {
+    const int m = static_cast<int>(idx.size());
+    bool clipped = false;
+    for (int i = 0; i < m; ++i) {
+      const int a = idx[static_cast<size_t>((i + m - 1) % m)], b = idx[static_cast<size_t>(i)],
+                c = idx[static_cast<size_t>((i + 1) % m)];
+      if (cross(pt(a), pt(b), pt(c)) <= 1e-15) continue;  // reflex or flat corner
+      bool empty = true;
+      for (int k : idx) {
+        if (k == a || k == b || k == c) continue;
+        if (cross(pt(a), pt(b), pt(k)) >= 0 && cross(pt(b), pt(c), pt(k)) >= 0 &&
+            cross(pt(c), pt(a), pt(k)) >= 0) {
+          empty = false;
+          break;
+        }
+      }
+      if (!empty) continue;
+      tris.push_back({a, b, c});
+      idx.erase(idx.begin() + i);
+      clipped = true;
+      break;
+    }
+    if (!clipped || ++guard > 4 * n) throw Error("polygon is not simple (self-intersecting)");
+  }
+  tris.push_back({idx[0], idx[1], idx[2]});
+  return tris;
+}
+
+void validateShape(const Shape& s, const std::string& where) {
+  if (!s.pose.matrix().allFinite()) throw Error(where + ": pose must be finite");
+  switch (s.kind) {
+    case Shape::Kind::Box:
+      for (int i = 0; i < 3; ++i) positive(s.size[i], where, "size");
+      break;
+    case Shape::Kind::Sphere:
+      positive(s.radius, where, "radius");
+      break;
+    case Shape::Kind::Cylinder:
+    case Shape::Kind::Capsule:
+      positive(s.radius, where, "radius");
+      positive(s.length, where, "length");
+      break;
+    case Shape::Kind::Prism: {
+      positive(s.height, where, "height");
+      if (s.polygon.size() < 3)
+        throw Error(where + ": polygon needs at least 3 vertices, got " +
+                    std::to_string(s.polygon.size()));
+      for (const auto& v : s.polygon) {
+        finite(v.x(), where, "polygon");
+        finite(v.y(), where, "polygon");
+      }
+      const size_t n = s.polygon.size();
+      for (size_t i = 0; i < n; ++i)
+        for (size_t j = i + 2; j < n; ++j) {
+          if (i == 0 && j == n - 1) continue;
+          if (segmentsCross(s.polygon[i], s.polygon[(i + 1) % n], s.polygon[j],
+                            s.polygon[(j + 1) % n]))
+            throw Error(where + ": polygon edges " + std::to_string(i + 1) + " and " +
+                        std::to_string(j + 1) + " cross (the polygon must be simple)");
+        }
+      try {
+        (void)triangulatePolygon(s.polygon);
+      } catch (const Error& e) {
+        throw Error(where + ": " + e.what());
+      }
+      break;
+    }
+    case Shape::Kind::Mesh:
+      if (s.vertices.empty() || s.triangles.empty())
+        throw Error(where + ": mesh needs vertices and triangles");
+      for (const auto& v : s.vertices)
+        if (!v.allFinite()) throw Error(where + ": mesh vertices must be finite");
+      for (const auto& t : s.triangles)
+        for (int k : t)
+          if (k < 0 || k >= static_cast<int>(s.vertices.size()))
+            throw Error(where + ": triangle index " + std::to_string(k) + " is outside [0, " +
+                        std::to_string(s.vertices.size()) + ")");
+      break;
+  }
+}
+
+Aabb shapeAabb(const Shape& s) {
+  Aabb box;
+  auto addLocalBox = [&](const Eigen::Vector3d& half) {
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner((c & 1 ? 1 : -1) * half.x(), (c & 2 ? 1 : -1) * half.y(),
+                                   (c & 4 ? 1 : -1) * half.z());
+      box.extend(s.pose * corner);
+    }
+  };
+  switch (s.kind) {
+    case Shape::Kind::Box: addLocalBox(0.5 * s.size); break;
+    case Shape::Kind::Sphere:
+      box.extend(s.pose.translation());
+      box.inflate(s.radius);
+      break;
+    case Shape::Kind::Cylinder: addLocalBox({s.radius, s.radius, 0.5 * s.length}); break;
+    case Shape::Kind::Capsule:
+      addLocalBox({s.radius, s.radius, 0.5 * s.length + s.radius});
+      break;
+    case Shape::Kind::Prism:
+      for (const auto& v : s.polygon)
+        for (double z : {-0.5 * s.height, 0.5 * s.height})
+          box.extend(s.pose * Eigen::Vector3d(v.x(), v.y(), z));
+      break;
+    case Shape::Kind::Mesh:
+      for (const auto& v : s.vertices) box.extend(s.pose * v);
+      break;
+  }
+  return box;
+}
+
+}  // namespace armplan

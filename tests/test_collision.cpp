@@ -1,0 +1,165 @@
+// Collision world and checker: closed-form clearances, motion checks, self-collision, swept
+// boxes, validation.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "armplan/collision/checker.hpp"
+#include "armplan/error.hpp"
+#include "armplan/robot/presets.hpp"
+#include "random_robot.hpp"
+
+using namespace armplan;
+
+namespace {
+
+Obstacle box(const std::string& name, Eigen::Vector3d centre, Eigen::Vector3d size) {
+  Obstacle o;
+  o.name = name;
+  o.shape.kind = Shape::Kind::Box;
+  o.shape.pose = Eigen::Translation3d(centre) * Eigen::Isometry3d::Identity();
+  o.shape.size = size;
+  return o;
+}
+
+RobotModel twoLink() { return RobotModel(planarArm({1.0, 1.0}, {1.0, 1.0}, 0.05)); }
+
+}  // namespace
+
+TEST(Collision, PlanarArmAgainstBoxClosedForm) {
+  const RobotModel arm = twoLink();
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(2);  // along +x, y ∈ [−0.05, 0.05]
+  for (double gap : {0.3, 0.05, 0.01}) {
+    World w;
+    w.obstacles.push_back(box("b", {1.5, 0.05 + gap + 0.2, 0.0}, {0.2, 0.4, 1.0}));
+    const CollisionChecker c(arm, w);
+    CollisionWorkspace ws(c);
+    EXPECT_TRUE(c.isValid(ws, q0)) << gap;
+    EXPECT_NEAR(c.clearance(ws, q0), gap, 1e-6) << gap;
+  }
+  World w;
+  w.obstacles.push_back(box("b", {1.5, 0.04 + 0.2, 0.0}, {0.2, 0.4, 1.0}));  // overlaps 0.01
+  const CollisionChecker c(arm, w);
+  CollisionWorkspace ws(c);
+  EXPECT_TRUE(c.inCollision(ws, q0));
+  EXPECT_EQ(c.firstObstacleHit(ws, q0), 0);
+  EXPECT_EQ(c.clearance(ws, q0), 0.0);
+  // Rotating the arm down by 0.3 rad clears it: the tip is at y = −2 sin 0.3.
+  Eigen::VectorXd q = q0;
+  q[0] = -0.3;
+  EXPECT_TRUE(c.isValid(ws, q));
+  // Joint limits are part of validity.
+  q[0] = 4.0;
+  EXPECT_FALSE(c.isValid(ws, q));
+}
+
+TEST(Collision, ThinWallIsCaughtByTheMotionCheck) {
+  const RobotModel arm = twoLink();
+  World w;
+  w.obstacles.push_back(box("wall", {1.5, 0.0, 0.0}, {0.6, 0.01, 1.0}));
+  const CollisionChecker c(arm, w);
+  CollisionWorkspace ws(c);
+  Eigen::VectorXd q0(2), q1(2);
+  q0 << 0.5, 0.0;
+  q1 << -0.5, 0.0;
+  EXPECT_TRUE(c.isValid(ws, q0));
+  EXPECT_TRUE(c.isValid(ws, q1));
+  const MotionCheck m = c.checkMotion(ws, q0, q1, 0.05);
+  EXPECT_FALSE(m.valid);
+  EXPECT_EQ(m.samples, 21);
+  EXPECT_LT(m.checked, m.samples);  // bisection order finds the midpoint hit early
+  EXPECT_EQ(m.checked, 3);          // endpoints, then the midpoint (angle 0)
+  // The same motion above the wall is free.
+  q0 << 1.0, 0.0;
+  q1 << 0.4, 0.3;
+  EXPECT_TRUE(c.checkMotion(ws, q0, q1, 0.05).valid);
+}
+
+TEST(Collision, SelfCollisionOfAFoldedArm) {
+  const RobotModel arm(planarArm({1.0, 1.0, 1.0, 1.0}, {1, 1, 1, 1}, 0.05));
+  CheckerOptions self;
+  self.self_collision = true;
+  const CollisionChecker with(arm, {}, self), without(arm, {});
+  CollisionWorkspace ws1(with), ws2(without);
+  Eigen::VectorXd folded(4), straight = Eigen::VectorXd::Zero(4);
+  folded << 0.0, 3.0, 3.0, 0.0;  // link 3 folds back over link 1
+  EXPECT_TRUE(with.inCollision(ws1, folded));
+  EXPECT_FALSE(without.inCollision(ws2, folded));
+  EXPECT_FALSE(with.inCollision(ws1, straight));
+}
+
+TEST(Collision, PrismsConvexAndNonConvex) {
+  const RobotModel arm = twoLink();
+  World w;
+  Obstacle tri;
+  tri.name = "triangle";
+  tri.shape.kind = Shape::Kind::Prism;
+  tri.shape.polygon = {{1.2, 0.5}, {1.8, 0.5}, {1.5, 1.0}};
+  tri.shape.height = 1.0;
+  Obstacle ell;  // an L: the notch at x ∈ [-1.5,-0.5], y ∈ [0.5,1.5] is free
+  ell.name = "ell";
+  ell.shape.kind = Shape::Kind::Prism;
+  ell.shape.polygon = {{-2.0, 0.0}, {-0.5, 0.0}, {-0.5, 0.5}, {-1.5, 0.5}, {-1.5, 1.5}, {-2.0, 1.5}};
+  ell.shape.height = 1.0;
+  w.obstacles = {tri, ell};
+  const CollisionChecker c(arm, w);
+  CollisionWorkspace ws(c);
+  Eigen::VectorXd q(2);
+  q << std::atan2(0.6, 1.5), 0.0;  // link through (1.5, 0.6): inside the triangle
+  EXPECT_EQ(c.firstObstacleHit(ws, q), 0);
+  q << 0.0, 0.0;
+  EXPECT_EQ(c.firstObstacleHit(ws, q), -1);
+  // Straight arm at 120°: over the bottom bar's end (y = 0.87 at x = −0.5), tip in the notch.
+  q << 2.0 * M_PI / 3.0, 0.0;
+  EXPECT_EQ(c.firstObstacleHit(ws, q), -1);
+  q << M_PI - 0.2, 0.0;  // through the L's bottom bar
+  EXPECT_EQ(c.firstObstacleHit(ws, q), 1);
+}
+
+TEST(Collision, SweptBoxContainsTheLinksAlongTheMotion) {
+  std::mt19937_64 rng(21);
+  for (int trial = 0; trial < 40; ++trial) {
+    RobotSpec spec = test::randomChain(rng, 2 + trial % 5, true, false);
+    for (auto& j : spec.joints) {
+      j.limits.lower = -3.0;
+      j.limits.upper = 3.0;
+      if (trial % 3 == 0) {
+        j.geometry.kind = LinkGeometry::Kind::Box;
+        j.geometry.box_size = Eigen::Vector3d(0.1, 0.05, 0.08);
+        j.geometry.box_pose = Eigen::Translation3d(0.02, 0.0, -0.01) * Eigen::Isometry3d::Identity();
+      }
+    }
+    const RobotModel arm(spec);
+    const CollisionChecker c(arm, {});
+    CollisionWorkspace ws(c);
+    const Eigen::VectorXd q0 = test::randomVector(rng, arm.dof(), 1.5);
+    const Eigen::VectorXd q1 = test::randomVector(rng, arm.dof(), 1.5);
+    const MotionCheck m = c.checkMotion(ws, q0, q1, 0.1);
+    ASSERT_TRUE(m.valid);
+    for (int k = 0; k <= 400; ++k) {
+      const Eigen::VectorXd q = q0 + (q1 - q0) * (k / 400.0);
+      ASSERT_TRUE(m.swept.contains(c.linkAabb(ws, q), 1e-12)) << "trial " << trial << " k " << k;
+    }
+  }
+}
+
+TEST(Collision, InvalidWorldNamesTheObstacle) {
+  const RobotModel arm = twoLink();
+  World w;
+  w.obstacles.push_back(box("shelf", {1, 1, 0}, {0.2, -0.1, 1.0}));
+  try {
+    const CollisionChecker c(arm, w);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("shelf"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("size"), std::string::npos) << e.what();
+  }
+  World bow;
+  Obstacle o;
+  o.name = "bowtie";
+  o.shape.kind = Shape::Kind::Prism;
+  o.shape.polygon = {{0, 0}, {1, 1}, {1, 0}, {0, 1}};
+  o.shape.height = 1.0;
+  bow.obstacles.push_back(o);
+  EXPECT_THROW(CollisionChecker(arm, bow), Error);
+}
