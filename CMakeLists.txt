@@ -41,6 +41,9 @@ add_library(armplan
   src/sim/edge_batch.cpp
   src/collision/world.cpp
   src/collision/checker.cpp
+  src/roadmap/roadmap.cpp
+  src/roadmap/prm.cpp
+  src/roadmap/roadmap_io.cpp
   src/search/graph.cpp
   src/search/edge_costs.cpp
   src/search/heuristics.cpp

@@ -1,0 +1,114 @@
+#pragma once
+/// \file
+/// PRM construction: OMPL valid-state samplers over a RealVectorStateSpace with the joint
+/// bounds (or the thesis's Beta(0.5, 0.5) joint sampler), optional thinning to one node per
+/// tip cell, k-nearest or radius connection with OMPL's GNAT, FCL motion checks and edge
+/// energies in parallel (TBB). Deterministic for a seed whatever the thread count.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "armplan/collision/checker.hpp"
+#include "armplan/roadmap/roadmap.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+
+namespace armplan {
+
+enum class SamplerKind {
+  Uniform,        ///< ompl::base::UniformValidStateSampler
+  Gaussian,       ///< ompl::base::GaussianValidStateSampler (near obstacle surfaces)
+  ObstacleBased,  ///< ompl::base::ObstacleBasedValidStateSampler
+  BridgeTest,     ///< ompl::base::BridgeTestValidStateSampler (narrow passages)
+  Halton,         ///< ompl::base::HaltonSequence scaled to the joint bounds, invalid points skipped
+  Beta,           ///< each joint lo + (hi − lo)·Beta(½, ½) (the thesis's sampler)
+};
+
+/// Sampler by name ("uniform", "gaussian", "obstacle_based", "bridge_test", "halton", "beta").
+[[nodiscard]] SamplerKind samplerFromName(std::string_view name);
+[[nodiscard]] const char* toString(SamplerKind kind);
+
+/// PRM parameters. Plain data with defaults.
+struct PrmParams {
+  SamplerKind sampler = SamplerKind::Uniform;
+  int nodes = 200;                 ///< sampled nodes (required nodes come on top), >= 0
+  int k = 10;                      ///< neighbours per node for k-nearest connection, >= 1
+  std::optional<double> radius;    ///< connect within this joint-space radius instead [rad]
+  std::uint64_t seed = 1;
+  double resolution = 0.02;        ///< motion-check resolution, max |Δq_j| per step [rad|m]
+  /// Pad the links by half the largest arm displacement between two check points
+  /// (motionPadding) for sampled nodes and edge checks, so an edge found collision-free is
+  /// collision-free between its check points too, not only at them. Costs that much clearance.
+  bool conservative = true;
+  std::optional<double> tip_cell;  ///< keep one node per cubic tip cell of this size [m]
+  int attempts_per_node = 200;     ///< sampler calls per wanted node before giving up
+  int threads = 0;                 ///< 0: all cores
+  bool progress = true;            ///< progress bar on stderr for builds over a second
+};
+
+/// Link padding [m] that makes a motion check at `resolution` conservative: half the bound on
+/// how far any point of the arm moves in one check step (every |Δq_j| <= resolution).
+[[nodiscard]] double motionPadding(const CollisionChecker& checker, double resolution);
+
+/// The checker the roadmap's nodes and edges are checked with: `checker` with its padding
+/// increased by motionPadding when params.conservative.
+[[nodiscard]] std::unique_ptr<CollisionChecker> roadmapChecker(const CollisionChecker& checker,
+                                                               const PrmParams& params);
+
+/// Progress callback: (phase name, done, total).
+using BuildProgress = std::function<void(const char*, size_t, size_t)>;
+
+/// A progress bar on stderr that appears only after `delay` seconds.
+[[nodiscard]] BuildProgress stderrProgress(double delay = 1.0);
+
+/// Builds a roadmap. `required` configurations (e.g. start and goal) become nodes 0, 1, ...;
+/// each must be valid (without the conservative padding) or armplan::Error names it and the
+/// obstacle it hits. Sampled nodes and edges are checked with roadmapChecker(checker, params). If `sim` is given,
+/// every collision-free directed edge gets its simulated energy. Costs are computed with
+/// `weights` (see computeCosts); hazard zones of the checker's world set edge multipliers.
+[[nodiscard]] Roadmap buildRoadmap(const CollisionChecker& checker, const PrmParams& params,
+                                   const std::vector<Eigen::VectorXd>& required,
+                                   const EdgeSimulator* sim = nullptr,
+                                   const CostWeights& weights = {},
+                                   const BuildProgress& progress = {});
+
+/// Simulates the energy of every collision-free directed edge (the others get +∞).
+void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, int threads = 0,
+                      const BuildProgress& progress = {});
+
+/// Re-runs the motion check of the given edges (both directions) in `checker`'s world and
+/// updates collision_free and swept; returns the edges whose status changed.
+std::vector<EdgeId> recheckEdges(Roadmap& roadmap, const CollisionChecker& checker,
+                                 const std::vector<EdgeId>& edges, double resolution,
+                                 int threads = 0);
+
+/// Hazard multiplier of the given edges (1 outside every zone, the largest multiplier of the
+/// zones any link crosses, +∞ for a forbidden zone), from the swept boxes and exact checks.
+void updateHazards(Roadmap& roadmap, const RobotModel& model, const std::vector<HazardZone>& zones,
+                   const std::vector<EdgeId>& edges, double resolution, int threads = 0);
+
+/// Edges whose swept box overlaps `box` (the broad phase of world changes).
+[[nodiscard]] std::vector<EdgeId> edgesOverlapping(const Roadmap& roadmap, const Aabb& box);
+
+/// Options of inverseKinematics.
+struct IkOptions {
+  int seeds = 32;               ///< random restarts besides the given seeds
+  int iterations = 300;         ///< damped least-squares iterations per seed
+  double tolerance = 1e-4;      ///< tip position error [m]
+  double damping = 0.05;        ///< λ of (JJᵀ + λ²I)⁻¹ [m]
+  std::uint64_t seed = 1;
+};
+
+/// Joint configuration whose tool-frame origin is at `target` (world [m]), within limits and
+/// collision-free, closest (joint space) to `reference` among the solutions found from
+/// `reference`, then seeded random restarts. nullopt if none is found.
+[[nodiscard]] std::optional<Eigen::VectorXd> inverseKinematics(
+    const CollisionChecker& checker, const Eigen::Vector3d& target,
+    const Eigen::Ref<const Eigen::VectorXd>& reference, const IkOptions& options = {});
+
+}  // namespace armplan

@@ -1,0 +1,539 @@
+#include "armplan/roadmap/prm.hpp"
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/samplers/BridgeTestValidStateSampler.h>
+#include <ompl/base/samplers/GaussianValidStateSampler.h>
+#include <ompl/base/samplers/ObstacleBasedValidStateSampler.h>
+#include <ompl/base/samplers/UniformValidStateSampler.h>
+#include <ompl/base/samplers/deterministic/HaltonSequence.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/datastructures/NearestNeighborsGNAT.h>
+#include <ompl/util/Console.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <unordered_set>
+
+#include "armplan/actuation/reference_profile.hpp"
+#include "armplan/error.hpp"
+#include "armplan/robot/kinematics.hpp"
+#include "armplan/sim/edge_batch.hpp"
+
+namespace ob = ompl::base;
+
+namespace armplan {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// OMPL's RealVectorStateSampler with its own seeded generator (OMPL otherwise seeds every
+/// sampler from one process-wide seed, so two builds in one process would differ).
+class SeededSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed)
+      : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+std::uint_fast32_t seed32(std::uint64_t seed, std::uint64_t salt) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (salt + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return static_cast<std::uint_fast32_t>((z ^ (z >> 31)) & 0xFFFFFFFFu);
+}
+
+template <class Body>
+void parallelFor(size_t count, int threads, Body&& body) {
+  tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 16),
+                      [&](const tbb::blocked_range<size_t>& r) { body(r); });
+  });
+}
+
+struct CellKey {
+  std::int64_t x, y, z;
+  bool operator==(const CellKey&) const = default;
+};
+struct CellHash {
+  size_t operator()(const CellKey& c) const {
+    return std::hash<std::int64_t>()(c.x * 73856093 ^ c.y * 19349663 ^ c.z * 83492791);
+  }
+};
+
+/// Sequential node sampling (OMPL samplers are not thread-safe; one stream keeps determinism).
+std::vector<Eigen::VectorXd> sampleNodes(const CollisionChecker& checker, const PrmParams& p,
+                                         const std::vector<Eigen::VectorXd>& required,
+                                         const BuildProgress& progress) {
+  const RobotModel& model = checker.model();
+  const int n = model.dof();
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  CollisionWorkspace ws(checker);
+  std::vector<Eigen::VectorXd> nodes = required;
+
+  std::unordered_set<CellKey, CellHash> cells;
+  Workspace& rws = ws.robot;
+  auto cellOf = [&](const Eigen::VectorXd& q) {
+    const Eigen::Vector3d t = tipPose(model, rws, q).translation() / *p.tip_cell;
+    return CellKey{static_cast<std::int64_t>(std::floor(t.x())),
+                   static_cast<std::int64_t>(std::floor(t.y())),
+                   static_cast<std::int64_t>(std::floor(t.z()))};
+  };
+  if (p.tip_cell)
+    for (const auto& q : required) cells.insert(cellOf(q));
+  auto accept = [&](const Eigen::VectorXd& q) {
+    if (!p.tip_cell) return true;
+    return cells.insert(cellOf(q)).second;
+  };
+
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  // OMPL set-up: bounds = joint limits, seeded state sampler, our validity checker.
+  auto space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(n));
+  ob::RealVectorBounds bounds(static_cast<unsigned>(n));
+  for (int j = 0; j < n; ++j) {
+    bounds.setLow(static_cast<unsigned>(j), lo[j]);
+    bounds.setHigh(static_cast<unsigned>(j), std::max(hi[j], lo[j] + 1e-12));
+  }
+  space->setBounds(bounds);
+  const auto s32 = seed32(p.seed, 1);
+  space->setStateSamplerAllocator(
+      [s32](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, s32); });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  Eigen::VectorXd q(n);
+  auto toEigen = [n](const ob::State* st, Eigen::VectorXd& out) {
+    const auto* rv = st->as<ob::RealVectorStateSpace::StateType>();
+    for (int j = 0; j < n; ++j) out[j] = rv->values[j];
+  };
+  Eigen::VectorXd q_check(n);
+  si->setStateValidityChecker([&](const ob::State* st) {
+    toEigen(st, q_check);
+    return checker.isValid(ws, q_check);
+  });
+  si->setup();
+
+  ob::ValidStateSamplerPtr vss;
+  switch (p.sampler) {
+    case SamplerKind::Uniform: vss = std::make_shared<ob::UniformValidStateSampler>(si.get()); break;
+    case SamplerKind::Gaussian: vss = std::make_shared<ob::GaussianValidStateSampler>(si.get()); break;
+    case SamplerKind::ObstacleBased:
+      vss = std::make_shared<ob::ObstacleBasedValidStateSampler>(si.get());
+      break;
+    case SamplerKind::BridgeTest:
+      vss = std::make_shared<ob::BridgeTestValidStateSampler>(si.get());
+      break;
+    default: break;
+  }
+  if (vss) vss->setNrAttempts(1);
+  ob::HaltonSequence halton(static_cast<unsigned>(n));
+  for (std::uint64_t skip = p.seed % 4096; skip > 0; --skip) (void)halton.sample();
+  std::mt19937_64 rng(seed32(p.seed, 2));
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+
+  ob::State* state = si->allocState();
+  const long long wanted = p.nodes;
+  const long long max_calls = wanted * std::max(1, p.attempts_per_node);
+  long long sampled = 0;
+  for (long long call = 0; sampled < wanted && call < max_calls; ++call) {
+    bool ok = false;
+    switch (p.sampler) {
+      case SamplerKind::Halton: {
+        const std::vector<double> u = halton.sample();
+        for (int j = 0; j < n; ++j) q[j] = lo[j] + (hi[j] - lo[j]) * u[static_cast<size_t>(j)];
+        ok = checker.isValid(ws, q);
+        break;
+      }
+      case SamplerKind::Beta:
+        for (int j = 0; j < n; ++j) {
+          const double s = std::sin(0.5 * M_PI * unit(rng));  // arcsine law = Beta(½, ½)
+          q[j] = lo[j] + (hi[j] - lo[j]) * s * s;
+        }
+        ok = checker.isValid(ws, q);
+        break;
+      default:
+        ok = vss->sample(state);
+        if (ok) toEigen(state, q);
+        break;
+    }
+    if (ok && accept(q)) {
+      nodes.push_back(q);
+      ++sampled;
+      if (progress && sampled % 64 == 0)
+        progress("sampling", static_cast<size_t>(sampled), static_cast<size_t>(wanted));
+    }
+  }
+  si->freeState(state);
+  if (progress) progress("sampling", static_cast<size_t>(wanted), static_cast<size_t>(wanted));
+  return nodes;
+}
+
+}  // namespace
+
+SamplerKind samplerFromName(std::string_view name) {
+  if (name == "uniform") return SamplerKind::Uniform;
+  if (name == "gaussian") return SamplerKind::Gaussian;
+  if (name == "obstacle_based") return SamplerKind::ObstacleBased;
+  if (name == "bridge_test") return SamplerKind::BridgeTest;
+  if (name == "halton") return SamplerKind::Halton;
+  if (name == "beta") return SamplerKind::Beta;
+  throw Error("unknown sampler '" + std::string(name) +
+              "' (expected uniform, gaussian, obstacle_based, bridge_test, halton or beta)");
+}
+
+const char* toString(SamplerKind kind) {
+  switch (kind) {
+    case SamplerKind::Uniform: return "uniform";
+    case SamplerKind::Gaussian: return "gaussian";
+    case SamplerKind::ObstacleBased: return "obstacle_based";
+    case SamplerKind::BridgeTest: return "bridge_test";
+    case SamplerKind::Halton: return "halton";
+    case SamplerKind::Beta: return "beta";
+  }
+  return "unknown";
+}
+
+BuildProgress stderrProgress(double delay) {
+  struct State {
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    bool shown = false;
+    int last_percent = -1;
+    std::string phase;
+  };
+  auto st = std::make_shared<State>();
+  return [st, delay](const char* phase, size_t done, size_t total) {
+    if (st->phase != phase) {
+      if (st->shown) std::fputc('\n', stderr);
+      st->phase = phase;
+      st->shown = false;
+      st->last_percent = -1;
+      st->start = std::chrono::steady_clock::now();
+    }
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - st->start).count();
+    if (!st->shown && (elapsed < delay || done >= total)) return;
+    const int percent = total ? static_cast<int>(100.0 * static_cast<double>(done) /
+                                                 static_cast<double>(total))
+                              : 100;
+    if (percent == st->last_percent) return;
+    st->shown = true;
+    st->last_percent = percent;
+    const int bar = percent / 4;
+    std::fprintf(stderr, "\r%-10s [%.*s%*s] %3d%% (%zu/%zu)", phase, bar,
+                 "#########################", 25 - bar, "", percent, done, total);
+    if (done >= total) {
+      std::fputc('\n', stderr);
+      st->shown = false;
+      st->phase.clear();
+    }
+    std::fflush(stderr);
+  };
+}
+
+double motionPadding(const CollisionChecker& checker, double resolution) {
+  return 0.5 * checker.motionBound(
+                   Eigen::VectorXd::Constant(checker.model().dof(), resolution));
+}
+
+std::unique_ptr<CollisionChecker> roadmapChecker(const CollisionChecker& checker,
+                                                 const PrmParams& params) {
+  CheckerOptions o = checker.options();
+  if (params.conservative) o.padding += motionPadding(checker, params.resolution);
+  return std::make_unique<CollisionChecker>(checker.model(), checker.world(), o);
+}
+
+Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
+                     const std::vector<Eigen::VectorXd>& required, const EdgeSimulator* sim,
+                     const CostWeights& weights, const BuildProgress& progress) {
+  const RobotModel& model = user_checker.model();
+  const int n = model.dof();
+  if (p.nodes < 0) throw Error("roadmap.nodes must be >= 0, got " + std::to_string(p.nodes));
+  if (p.k < 1) throw Error("roadmap.k must be >= 1, got " + std::to_string(p.k));
+  if (p.radius && !(std::isfinite(*p.radius) && *p.radius > 0.0))
+    throw Error("roadmap.radius must be finite and > 0");
+  if (!(std::isfinite(p.resolution) && p.resolution > 0.0))
+    throw Error("roadmap.resolution must be finite and > 0");
+  if (p.tip_cell && !(std::isfinite(*p.tip_cell) && *p.tip_cell > 0.0))
+    throw Error("roadmap.tip_cell must be finite and > 0");
+  if (sim && sim->model().dof() != n) throw Error("buildRoadmap: simulator is for another robot");
+  {
+    const CollisionChecker& checker = user_checker;
+    CollisionWorkspace ws(checker);
+    for (size_t r = 0; r < required.size(); ++r) {
+      checkSize(model, required[r].size(), "buildRoadmap: required node");
+      if (!model.withinLimits(required[r]))
+        throw Error("required node " + std::to_string(r) + " is outside the joint limits");
+      const int hit = checker.firstObstacleHit(ws, required[r]);
+      if (hit >= 0)
+        throw Error("required node " + std::to_string(r) + " collides with obstacle '" +
+                    checker.world().obstacles[static_cast<size_t>(hit)].name + "'");
+      if (checker.inCollision(ws, required[r]))
+        throw Error("required node " + std::to_string(r) + " is in self-collision");
+    }
+  }
+
+  const std::unique_ptr<CollisionChecker> padded = roadmapChecker(user_checker, p);
+  const CollisionChecker& checker = *padded;
+  Roadmap rm;
+  rm.dof = n;
+  const std::vector<Eigen::VectorXd> nodes = sampleNodes(checker, p, required, progress);
+  const int N = static_cast<int>(nodes.size());
+  rm.configs.resize(n, N);
+  rm.tips.resize(3, N);
+  rm.potential.resize(static_cast<size_t>(N));
+  {
+    Workspace ws(model);
+    for (int i = 0; i < N; ++i) {
+      rm.configs.col(i) = nodes[static_cast<size_t>(i)];
+      forwardKinematics(model, ws, rm.configs.col(i));
+      rm.tips.col(i) = tipPose(model, ws).translation();
+      rm.potential[static_cast<size_t>(i)] = potentialEnergy(model, ws);
+    }
+  }
+
+  // Connection candidates with OMPL's GNAT over joint-space Euclidean distance.
+  std::vector<std::pair<NodeId, NodeId>> pairs;
+  if (N > 1) {
+    ompl::NearestNeighborsGNAT<int> nn;
+    nn.setDistanceFunction(
+        [&rm](const int& a, const int& b) { return (rm.configs.col(a) - rm.configs.col(b)).norm(); });
+    std::vector<int> ids(static_cast<size_t>(N));
+    std::iota(ids.begin(), ids.end(), 0);
+    nn.add(ids);
+    std::vector<int> nbh;
+    for (int a = 0; a < N; ++a) {
+      if (p.radius)
+        nn.nearestR(a, *p.radius, nbh);
+      else
+        nn.nearestK(a, static_cast<size_t>(p.k) + 1, nbh);
+      for (int b : nbh)
+        if (b != a) pairs.emplace_back(std::min(a, b), std::max(a, b));
+    }
+    std::sort(pairs.begin(), pairs.end());
+    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  }
+
+  // Motion checks in parallel, one workspace per thread.
+  const size_t P = pairs.size();
+  std::vector<std::uint8_t> pair_free(P, 0);
+  std::vector<Aabb> pair_box(P);
+  {
+    tbb::enumerable_thread_specific<CollisionWorkspace> wss(
+        [&checker] { return CollisionWorkspace(checker); });
+    const size_t chunk = std::max<size_t>(1024, P / 50);
+    for (size_t begin = 0; begin < P; begin += chunk) {
+      const size_t end = std::min(P, begin + chunk);
+      parallelFor(end - begin, p.threads, [&](const tbb::blocked_range<size_t>& r) {
+        CollisionWorkspace& ws = wss.local();
+        for (size_t k = r.begin() + begin; k != r.end() + begin; ++k) {
+          const MotionCheck m = checker.checkMotion(ws, rm.configs.col(pairs[k].first),
+                                                    rm.configs.col(pairs[k].second), p.resolution,
+                                                    false);
+          pair_free[k] = m.valid ? 1 : 0;
+          pair_box[k] = m.swept;
+        }
+      });
+      if (progress) progress("checking", end, P);
+    }
+  }
+
+  // Directed edges 2k (a → b) and 2k+1 (b → a).
+  std::vector<std::pair<NodeId, NodeId>> directed;
+  directed.reserve(2 * P);
+  for (const auto& [a, b] : pairs) {
+    directed.emplace_back(a, b);
+    directed.emplace_back(b, a);
+  }
+  rm.graph = DirectedGraph(N, directed);
+  const size_t E = directed.size();
+  rm.reverse.resize(E);
+  rm.length.resize(E);
+  rm.duration.resize(E);
+  rm.collision_free.resize(E);
+  rm.swept.resize(E);
+  rm.hazard.assign(E, 1.0);
+  rm.energy.assign(E, std::numeric_limits<double>::quiet_NaN());
+  rm.joint_energy.assign(E * static_cast<size_t>(n), std::numeric_limits<double>::quiet_NaN());
+  rm.energy_status.assign(E, EdgeStatus::Ok);
+  const double min_duration = sim ? sim->controller().min_duration : ControllerParams{}.min_duration;
+  for (size_t e = 0; e < E; ++e) {
+    const size_t k = e / 2;
+    rm.reverse[e] = static_cast<EdgeId>(e ^ 1u);
+    rm.length[e] = (rm.configs.col(directed[e].second) - rm.configs.col(directed[e].first)).norm();
+    rm.duration[e] = quinticDuration(model, rm.configs.col(directed[e].first),
+                                     rm.configs.col(directed[e].second), min_duration);
+    rm.collision_free[e] = pair_free[k];
+    rm.swept[e] = pair_box[k];
+  }
+  if (!checker.world().hazards.empty()) {
+    std::vector<EdgeId> all(E);
+    std::iota(all.begin(), all.end(), 0);
+    updateHazards(rm, model, checker.world().hazards, all, p.resolution, p.threads);
+  }
+  if (sim) fillEdgeEnergies(rm, *sim, p.threads, progress);
+  computeCosts(rm, weights, sim ? sim->energyBoundFactor() : 0.0);
+  return rm;
+}
+
+void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, int threads,
+                      const BuildProgress& progress) {
+  const int n = rm.dof;
+  std::vector<EdgeEndpoints> todo;
+  std::vector<EdgeId> ids;
+  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+    const auto i = static_cast<size_t>(e);
+    rm.energy[i] = kInf;
+    for (int j = 0; j < n; ++j) rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] = kInf;
+    if (!rm.collision_free[i]) continue;
+    todo.push_back({rm.graph.source(e), rm.graph.target(e)});
+    ids.push_back(e);
+  }
+  BatchProgress bp;
+  if (progress) bp = [&progress](size_t done, size_t total) { progress("energies", done, total); };
+  const EdgeEnergies res = simulateEdges(sim, rm.configs, todo, threads, bp);
+  for (size_t k = 0; k < ids.size(); ++k) {
+    const auto i = static_cast<size_t>(ids[k]);
+    rm.energy[i] = res.energy[k];
+    rm.energy_status[i] = res.status[k];
+    rm.duration[i] = res.duration[k];
+    for (int j = 0; j < n; ++j)
+      rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] =
+          res.joint_energy[k * static_cast<size_t>(n) + static_cast<size_t>(j)];
+  }
+  rm.has_energy = true;
+}
+
+std::vector<EdgeId> recheckEdges(Roadmap& rm, const CollisionChecker& checker,
+                                 const std::vector<EdgeId>& edges, double resolution,
+                                 int threads) {
+  std::vector<EdgeId> pairs;  // the lower id of each affected pair
+  for (EdgeId e : edges) pairs.push_back(std::min(e, rm.reverse[static_cast<size_t>(e)]));
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::vector<std::uint8_t> free(pairs.size());
+  std::vector<Aabb> box(pairs.size());
+  tbb::enumerable_thread_specific<CollisionWorkspace> wss(
+      [&checker] { return CollisionWorkspace(checker); });
+  parallelFor(pairs.size(), threads, [&](const tbb::blocked_range<size_t>& r) {
+    CollisionWorkspace& ws = wss.local();
+    for (size_t k = r.begin(); k != r.end(); ++k) {
+      const EdgeId e = pairs[k];
+      const MotionCheck m = checker.checkMotion(ws, rm.configs.col(rm.graph.source(e)),
+                                                rm.configs.col(rm.graph.target(e)), resolution,
+                                                false);
+      free[k] = m.valid ? 1 : 0;
+      box[k] = m.swept;
+    }
+  });
+  std::vector<EdgeId> changed;
+  for (size_t k = 0; k < pairs.size(); ++k)
+    for (EdgeId e : {pairs[k], rm.reverse[static_cast<size_t>(pairs[k])]}) {
+      const auto i = static_cast<size_t>(e);
+      if (rm.collision_free[i] != free[k]) changed.push_back(e);
+      rm.collision_free[i] = free[k];
+      rm.swept[i] = box[k];
+    }
+  std::sort(changed.begin(), changed.end());
+  return changed;
+}
+
+void updateHazards(Roadmap& rm, const RobotModel& model, const std::vector<HazardZone>& zones,
+                   const std::vector<EdgeId>& edges, double resolution, int threads) {
+  for (EdgeId e : edges) rm.hazard[static_cast<size_t>(e)] = 1.0;
+  for (const HazardZone& z : zones) {
+    World w;
+    w.obstacles.push_back({z.name, z.shape});
+    const CollisionChecker zone(model, w);
+    const Aabb zbox = shapeAabb(z.shape);
+    std::vector<EdgeId> cand;
+    for (EdgeId e : edges)
+      if (e <= rm.reverse[static_cast<size_t>(e)] && rm.swept[static_cast<size_t>(e)].overlaps(zbox))
+        cand.push_back(e);
+    std::vector<std::uint8_t> crosses(cand.size(), 0);
+    tbb::enumerable_thread_specific<CollisionWorkspace> wss(
+        [&zone] { return CollisionWorkspace(zone); });
+    parallelFor(cand.size(), threads, [&](const tbb::blocked_range<size_t>& r) {
+      CollisionWorkspace& ws = wss.local();
+      for (size_t k = r.begin(); k != r.end(); ++k) {
+        const EdgeId e = cand[k];
+        crosses[k] = zone.checkMotion(ws, rm.configs.col(rm.graph.source(e)),
+                                      rm.configs.col(rm.graph.target(e)), resolution, true)
+                             .valid
+                         ? 0
+                         : 1;
+      }
+    });
+    const double factor = z.forbidden ? kInf : z.multiplier;
+    for (size_t k = 0; k < cand.size(); ++k) {
+      if (!crosses[k]) continue;
+      for (EdgeId e : {cand[k], rm.reverse[static_cast<size_t>(cand[k])]}) {
+        double& h = rm.hazard[static_cast<size_t>(e)];
+        h = std::max(h, factor);
+      }
+    }
+  }
+}
+
+std::vector<EdgeId> edgesOverlapping(const Roadmap& rm, const Aabb& box) {
+  std::vector<EdgeId> out;
+  for (EdgeId e = 0; e < rm.numEdges(); ++e)
+    if (rm.swept[static_cast<size_t>(e)].overlaps(box)) out.push_back(e);
+  return out;
+}
+
+std::optional<Eigen::VectorXd> inverseKinematics(const CollisionChecker& checker,
+                                                 const Eigen::Vector3d& target,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& reference,
+                                                 const IkOptions& o) {
+  const RobotModel& model = checker.model();
+  const int n = model.dof();
+  checkSize(model, reference.size(), "inverseKinematics: reference");
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  CollisionWorkspace cws(checker);
+  Workspace& ws = cws.robot;
+  Matrix6Xd J(6, n);
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::optional<Eigen::VectorXd> best;
+  double best_dist = kInf;
+  for (int s = 0; s <= o.seeds; ++s) {
+    Eigen::VectorXd q = reference.cwiseMax(lo).cwiseMin(hi);
+    if (s > 0)
+      for (int j = 0; j < n; ++j) q[j] = lo[j] + (hi[j] - lo[j]) * unit(rng);
+    bool converged = false;
+    for (int it = 0; it < o.iterations; ++it) {
+      forwardKinematics(model, ws, q);
+      const Eigen::Vector3d err = target - tipPose(model, ws).translation();
+      if (err.norm() < o.tolerance) {
+        converged = true;
+        break;
+      }
+      tipJacobian(model, ws, J);
+      const Eigen::Matrix<double, 3, Eigen::Dynamic> Jv = J.topRows<3>();
+      const Eigen::Matrix3d A = Jv * Jv.transpose() + o.damping * o.damping * Eigen::Matrix3d::Identity();
+      Eigen::VectorXd dq = Jv.transpose() * A.ldlt().solve(err);
+      const double step = dq.norm();
+      if (step > 0.3) dq *= 0.3 / step;
+      q = (q + dq).cwiseMax(lo).cwiseMin(hi);
+    }
+    if (!converged || !checker.isValid(cws, q)) continue;
+    const double d = (q - reference).norm();
+    if (d < best_dist) {
+      best_dist = d;
+      best = q;
+    }
+  }
+  return best;
+}
+
+}  // namespace armplan

@@ -1,0 +1,372 @@
+// PRM roadmaps: validity of nodes and edges (dense re-check), swept boxes, connectivity,
+// determinism across thread counts, samplers, IK, hazards, costs vs the heuristic bound, files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <queue>
+#include <random>
+#include <set>
+#include <tuple>
+
+#include "armplan/error.hpp"
+#include "armplan/robot/kinematics.hpp"
+#include "armplan/robot/presets.hpp"
+#include "armplan/roadmap/prm.hpp"
+#include "armplan/roadmap/roadmap_io.hpp"
+#include "armplan/search/heuristics.hpp"
+
+using namespace armplan;
+
+namespace {
+
+Obstacle boxAt(const std::string& name, double x, double y, double sx, double sy) {
+  Obstacle o;
+  o.name = name;
+  o.shape.kind = Shape::Kind::Box;
+  o.shape.pose = Eigen::Translation3d(x, y, 0.0) * Eigen::Isometry3d::Identity();
+  o.shape.size = Eigen::Vector3d(sx, sy, 1.0);
+  return o;
+}
+
+World clutter() {
+  World w;
+  w.obstacles.push_back(boxAt("left", -0.8, 0.6, 0.3, 0.4));
+  w.obstacles.push_back(boxAt("right", 0.9, 0.2, 0.2, 0.6));
+  Obstacle tri;
+  tri.name = "tri";
+  tri.shape.kind = Shape::Kind::Prism;
+  tri.shape.polygon = {{-0.2, 1.0}, {0.3, 1.0}, {0.05, 1.4}};
+  tri.shape.height = 1.0;
+  w.obstacles.push_back(tri);
+  return w;
+}
+
+RobotModel planar3() {
+  RobotSpec spec = planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}, 0.03);
+  for (auto& j : spec.joints) {
+    j.limits.velocity = 3.0;  // short edges keep the energy tests quick
+    j.limits.acceleration = 6.0;
+  }
+  return RobotModel(spec);
+}
+
+int reachable(const Roadmap& rm, NodeId from) {
+  std::vector<char> seen(static_cast<size_t>(rm.numNodes()), 0);
+  std::queue<NodeId> q;
+  q.push(from);
+  seen[static_cast<size_t>(from)] = 1;
+  int count = 1;
+  while (!q.empty()) {
+    const NodeId u = q.front();
+    q.pop();
+    for (const Arc& a : rm.graph.successors(u))
+      if (rm.collision_free[static_cast<size_t>(a.edge)] && !seen[static_cast<size_t>(a.node)]) {
+        seen[static_cast<size_t>(a.node)] = 1;
+        ++count;
+        q.push(a.node);
+      }
+  }
+  return count;
+}
+
+EdgeSimulator thesisSim(const RobotModel& arm) {
+  SimulationParams sp;
+  sp.dt = 2e-3;
+  return EdgeSimulator(arm, std::vector<MotorParams>(static_cast<size_t>(arm.dof()),
+                                                     motorPreset(MotorPreset::Thesis)), {}, sp);
+}
+
+}  // namespace
+
+TEST(Roadmap, FreeSpaceRoadmapIsConnected) {
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, {});
+  PrmParams p;
+  p.nodes = 300;
+  const Roadmap rm = buildRoadmap(checker, p, {});
+  EXPECT_EQ(rm.numNodes(), 300);
+  EXPECT_GE(rm.numEdges(), 2 * 300 * 10 / 2);
+  EXPECT_EQ(reachable(rm, 0), rm.numNodes());
+  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+    EXPECT_EQ(rm.reverse[static_cast<size_t>(rm.reverse[static_cast<size_t>(e)])], e);
+    EXPECT_EQ(rm.graph.source(rm.reverse[static_cast<size_t>(e)]), rm.graph.target(e));
+  }
+}
+
+TEST(Roadmap, EdgesSurviveADenseRecheckAndSweptBoxesHoldTheLinks) {
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, clutter());
+  CollisionWorkspace ws(checker);
+  PrmParams p;
+  p.nodes = 150;
+  p.seed = 9;
+  const Roadmap rm = buildRoadmap(checker, p, {});
+  int free_edges = 0, blocked = 0;
+  for (int i = 0; i < rm.numNodes(); ++i) EXPECT_TRUE(checker.isValid(ws, rm.configs.col(i)));
+  // Nodes keep the conservative padding's clearance.
+  for (int i = 0; i < rm.numNodes(); ++i)
+    EXPECT_GE(checker.clearance(ws, rm.configs.col(i)), motionPadding(checker, p.resolution) - 1e-9);
+  for (EdgeId e = 0; e < rm.numEdges(); e += 2) {
+    const auto i = static_cast<size_t>(e);
+    const Eigen::VectorXd a = rm.configs.col(rm.graph.source(e)), b = rm.configs.col(rm.graph.target(e));
+    if (!rm.collision_free[i]) {
+      ++blocked;
+      continue;
+    }
+    ++free_edges;
+    const MotionCheck dense = checker.checkMotion(ws, a, b, p.resolution / 20.0);
+    EXPECT_TRUE(dense.valid) << "edge " << e;
+    for (int k = 0; k <= 50; ++k)
+      ASSERT_TRUE(rm.swept[i].contains(checker.linkAabb(ws, a + (b - a) * (k / 50.0)), 1e-12));
+  }
+  EXPECT_GT(free_edges, 100);
+  EXPECT_GT(blocked, 10);  // the obstacles do cut connections
+}
+
+TEST(Roadmap, SameSeedSameRoadmapForAnyThreadCount) {
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, clutter());
+  const EdgeSimulator sim = thesisSim(arm);
+  PrmParams p;
+  p.nodes = 40;
+  p.seed = 4;
+  Eigen::VectorXd start(3);
+  start << -0.4, 0.0, 0.0;
+  p.threads = 1;
+  const Roadmap a = buildRoadmap(checker, p, {start}, &sim);
+  p.threads = 2;
+  const Roadmap b = buildRoadmap(checker, p, {start}, &sim);
+  p.threads = 0;
+  const Roadmap c = buildRoadmap(checker, p, {start}, &sim);
+  for (const Roadmap* r : {&b, &c}) {
+    ASSERT_EQ(r->numNodes(), a.numNodes());
+    ASSERT_EQ(r->numEdges(), a.numEdges());
+    EXPECT_EQ(r->configs, a.configs);
+    EXPECT_EQ(r->energy, a.energy);
+    EXPECT_EQ(r->cost, a.cost);
+    EXPECT_EQ(r->collision_free, a.collision_free);
+    for (EdgeId e = 0; e < a.numEdges(); ++e) EXPECT_EQ(r->graph.target(e), a.graph.target(e));
+  }
+  EXPECT_EQ(a.configs.col(0), start);
+  p.seed = 5;
+  const Roadmap d = buildRoadmap(checker, p, {start}, &sim);
+  EXPECT_NE(d.configs, a.configs);
+}
+
+TEST(Roadmap, CostsAreDirectedAndNeverBelowTheConsistentHeuristic) {
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, clutter());
+  const EdgeSimulator sim = thesisSim(arm);
+  PrmParams p;
+  p.nodes = 30;
+  CostWeights w;
+  w.energy = 1e-6;
+  w.length = 0.5;
+  const Roadmap rm = buildRoadmap(checker, p, {}, &sim, w);
+  const Heuristic h = energyBoundHeuristic(rm.potential, rm.configs, w.energy, w.length,
+                                           sim.energyBoundFactor());
+  int finite = 0, asymmetric = 0;
+  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+    const auto i = static_cast<size_t>(e);
+    const NodeId u = rm.graph.source(e), v = rm.graph.target(e);
+    EXPECT_GE(rm.cost[i], h(u, v)) << "edge " << e;
+    if (!std::isfinite(rm.cost[i])) {
+      EXPECT_TRUE(!rm.collision_free[i] || !std::isfinite(rm.energy[i]));
+      continue;
+    }
+    ++finite;
+    EXPECT_GT(rm.energy[i], 0.0);
+    if (std::abs(rm.cost[i] - rm.cost[static_cast<size_t>(rm.reverse[i])]) > 1e-9 * rm.cost[i])
+      ++asymmetric;
+  }
+  EXPECT_GT(finite, 60);
+  EXPECT_GT(asymmetric, finite * 9 / 10);  // lifting costs more than lowering
+}
+
+TEST(Roadmap, SamplersProduceValidNodes) {
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, clutter());
+  CollisionWorkspace ws(checker);
+  for (SamplerKind s : {SamplerKind::Uniform, SamplerKind::Gaussian, SamplerKind::ObstacleBased,
+                        SamplerKind::BridgeTest, SamplerKind::Halton, SamplerKind::Beta}) {
+    PrmParams p;
+    p.sampler = s;
+    p.nodes = 40;
+    const Roadmap rm = buildRoadmap(checker, p, {});
+    EXPECT_GE(rm.numNodes(), s == SamplerKind::BridgeTest ? 5 : 40) << toString(s);
+    for (int i = 0; i < rm.numNodes(); ++i) EXPECT_TRUE(checker.isValid(ws, rm.configs.col(i)));
+    EXPECT_EQ(samplerFromName(toString(s)), s);
+  }
+  // Beta(½, ½) piles samples near the joint limits: the outer 10 % bands hold ~41 %.
+  const CollisionChecker free_space(arm, {});
+  PrmParams p;
+  p.sampler = SamplerKind::Beta;
+  p.nodes = 2000;
+  p.k = 1;
+  const Roadmap rm = buildRoadmap(free_space, p, {});
+  int outer = 0;
+  for (int i = 0; i < rm.numNodes(); ++i) {
+    const double u = (rm.configs(0, i) + M_PI) / (2 * M_PI);
+    outer += (u < 0.1 || u > 0.9) ? 1 : 0;
+  }
+  EXPECT_NEAR(outer / 2000.0, 0.4097, 0.04);
+  EXPECT_THROW((void)samplerFromName("sobol"), Error);
+}
+
+TEST(Roadmap, TipThinningKeepsOneNodePerCell) {
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, {});
+  PrmParams p;
+  p.nodes = 500;
+  p.tip_cell = 0.25;
+  p.attempts_per_node = 20;
+  const Roadmap rm = buildRoadmap(checker, p, {});
+  std::set<std::tuple<long, long, long>> cells;
+  for (int i = 0; i < rm.numNodes(); ++i) {
+    const Eigen::Vector3d c = rm.tips.col(i) / 0.25;
+    EXPECT_TRUE(cells.insert({std::lround(std::floor(c.x())), std::lround(std::floor(c.y())),
+                              std::lround(std::floor(c.z()))}).second);
+  }
+  EXPECT_LT(rm.numNodes(), 500);  // the reachable disc of radius 1.2 m has ~75 cells
+  EXPECT_GT(rm.numNodes(), 40);
+}
+
+TEST(Roadmap, InverseKinematicsFindsACollisionFreeSolution) {
+  std::mt19937_64 rng(2);
+  for (const RobotSpec& spec : {planarArm({0.5, 0.4, 0.3}, {1, 1, 1}, 0.03), puma560()}) {
+    const RobotModel arm(spec);
+    const CollisionChecker checker(arm, {});
+    Workspace ws(arm);
+    for (int t = 0; t < 5; ++t) {
+      Eigen::VectorXd q(arm.dof());
+      for (int j = 0; j < arm.dof(); ++j)
+        q[j] = std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+      const Eigen::Vector3d target = tipPose(arm, ws, q).translation();
+      const auto sol = inverseKinematics(checker, target, Eigen::VectorXd::Zero(arm.dof()));
+      ASSERT_TRUE(sol.has_value()) << spec.name;
+      EXPECT_LT((tipPose(arm, ws, *sol).translation() - target).norm(), 1e-4);
+    }
+    // Out of reach.
+    EXPECT_FALSE(inverseKinematics(checker, Eigen::Vector3d(10, 0, 0), Eigen::VectorXd::Zero(arm.dof())));
+  }
+}
+
+TEST(Roadmap, HazardZonesMultiplyOrForbidEdges) {
+  const RobotModel arm = planar3();
+  World w;
+  HazardZone hot;
+  hot.name = "hot";
+  hot.shape.kind = Shape::Kind::Prism;
+  hot.shape.polygon = {{0.6, -0.2}, {1.0, -0.2}, {0.8, 0.2}};
+  hot.shape.height = 1.0;
+  hot.multiplier = 3.0;
+  HazardZone no;
+  no = hot;
+  no.name = "no";
+  no.forbidden = true;
+  no.shape.polygon = {{-1.0, -0.2}, {-0.6, -0.2}, {-0.8, 0.2}};
+  w.hazards = {hot, no};
+  const CollisionChecker checker(arm, w);
+  PrmParams p;
+  p.nodes = 120;
+  CostWeights cw;
+  cw.energy = 0.0;
+  cw.length = 1.0;
+  const Roadmap rm = buildRoadmap(checker, p, {}, nullptr, cw);
+  int hot_edges = 0, forbidden = 0;
+  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+    const auto i = static_cast<size_t>(e);
+    if (rm.hazard[i] == 3.0) {
+      ++hot_edges;
+      EXPECT_NEAR(rm.cost[i], 3.0 * rm.length[i], 1e-12);
+    } else if (std::isinf(rm.hazard[i])) {
+      ++forbidden;
+      EXPECT_TRUE(std::isinf(rm.cost[i]));
+    } else {
+      EXPECT_EQ(rm.hazard[i], 1.0);
+      EXPECT_NEAR(rm.cost[i], rm.length[i], 1e-12);
+    }
+  }
+  EXPECT_GT(hot_edges, 0);
+  EXPECT_GT(forbidden, 0);
+}
+
+TEST(RoadmapFile, RoundTripAndEveryKindOfBadFile) {
+  const RobotModel arm = planar3();
+  const World world = clutter();
+  const CollisionChecker checker(arm, world);
+  const EdgeSimulator sim = thesisSim(arm);
+  PrmParams p;
+  p.nodes = 20;
+  const Roadmap rm = buildRoadmap(checker, p, {}, &sim);
+  const std::uint64_t hash = setupHash(arm, world, p, &sim);
+  const std::string path = ::testing::TempDir() + "/armplan_roadmap.bin";
+  saveRoadmap(rm, hash, path);
+  const Roadmap back = loadRoadmap(path, hash);
+  EXPECT_EQ(back.configs, rm.configs);
+  EXPECT_EQ(back.tips, rm.tips);
+  EXPECT_EQ(back.energy, rm.energy);
+  EXPECT_EQ(back.joint_energy, rm.joint_energy);
+  EXPECT_EQ(back.cost, rm.cost);
+  EXPECT_EQ(back.collision_free, rm.collision_free);
+  EXPECT_EQ(back.reverse, rm.reverse);
+  ASSERT_EQ(back.numEdges(), rm.numEdges());
+  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+    EXPECT_EQ(back.graph.source(e), rm.graph.source(e));
+    EXPECT_EQ(back.swept[static_cast<size_t>(e)].lower, rm.swept[static_cast<size_t>(e)].lower);
+  }
+  auto expectError = [&](const std::string& file, std::uint64_t h, const char* what) {
+    try {
+      (void)loadRoadmap(file, h);
+      ADD_FAILURE() << "expected an error containing '" << what << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+    }
+  };
+  // Another setup: a moved obstacle changes the hash.
+  World moved = world;
+  moved.obstacles[0].shape.pose.translation().x() += 0.01;
+  expectError(path, setupHash(arm, moved, p, &sim), "another setup");
+  PrmParams p2 = p;
+  p2.seed = 77;
+  EXPECT_NE(setupHash(arm, world, p2, &sim), hash);
+  p2 = p;
+  p2.threads = 2;
+  EXPECT_EQ(setupHash(arm, world, p2, &sim), hash);  // threads do not change the roadmap
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto write = [&](const std::string& name, const std::string& content) {
+    const std::string f = ::testing::TempDir() + "/" + name;
+    std::ofstream(f, std::ios::binary) << content;
+    return f;
+  };
+  expectError(write("trunc.bin", bytes.substr(0, bytes.size() / 2)), hash, "truncated");
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x10;
+  expectError(write("flip.bin", flipped), hash, "corrupted");
+  std::string newer = bytes;
+  newer[8] = 9;
+  expectError(write("newer.bin", newer), hash, "newer");
+  expectError(write("junk.bin", "hello world, not a roadmap"), hash, "not an armplan roadmap");
+  expectError(::testing::TempDir() + "/does_not_exist.bin", hash, "cannot open");
+  // JSON export names every node and edge.
+  const std::string json = roadmapToJson(rm);
+  EXPECT_NE(json.find("\"nodes\""), std::string::npos);
+  EXPECT_NE(json.find("\"id\": " + std::to_string(rm.numEdges() - 1) + ", \"from\""), std::string::npos);
+  std::remove(path.c_str());
+}
+
+TEST(Roadmap, RequiredNodeInCollisionIsNamed) {
+  const RobotModel arm = planar3();
+  World w;
+  w.obstacles.push_back(boxAt("pillar", 0.9, 0.0, 0.2, 0.2));
+  const CollisionChecker checker(arm, w);
+  try {
+    (void)buildRoadmap(checker, PrmParams{}, {Eigen::VectorXd::Zero(3)});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("pillar"), std::string::npos) << e.what();
+  }
+}
