@@ -20,6 +20,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(fcl 0.7 REQUIRED)
 find_package(ompl REQUIRED)
+find_package(yaml-cpp REQUIRED)
 
 # Flags for armplan's own targets only (never for dependencies).
 add_library(armplan_warnings INTERFACE)
@@ -29,6 +30,11 @@ if(ARMPLAN_SANITIZE)
                                                     -fno-sanitize-recover=all)
   target_link_options(armplan_warnings INTERFACE -fsanitize=${ARMPLAN_SANITIZE})
 endif()
+
+# The default scenario is compiled into the library so `arm_plan` works from any directory.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/default.yaml ARMPLAN_DEFAULT_SCENARIO)
+configure_file(cmake/default_scenario.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS scenarios/default.yaml)
 
 add_library(armplan
   src/robot/model.cpp
@@ -44,6 +50,10 @@ add_library(armplan
   src/roadmap/roadmap.cpp
   src/roadmap/prm.cpp
   src/roadmap/roadmap_io.cpp
+  src/scenario/scenario.cpp
+  src/scenario/executor.cpp
+  src/scenario/report.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp
   src/search/graph.cpp
   src/search/edge_costs.cpp
   src/search/heuristics.cpp
@@ -55,7 +65,7 @@ add_library(armplan::armplan ALIAS armplan)
 target_include_directories(armplan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(armplan PUBLIC Eigen3::Eigen PRIVATE TBB::tbb fcl ${OMPL_LIBRARIES} $<BUILD_INTERFACE:armplan_warnings>)
+target_link_libraries(armplan PUBLIC Eigen3::Eigen PRIVATE TBB::tbb fcl yaml-cpp ${OMPL_LIBRARIES} $<BUILD_INTERFACE:armplan_warnings>)
 target_include_directories(armplan SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_compile_features(armplan PUBLIC cxx_std_20)
 set_target_properties(armplan PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,116 @@
+#pragma once
+/// \file
+/// Runs a scenario: builds (or loads) the roadmap, plans, follows the path edge by edge, fires
+/// events (world changes found through the edges' swept boxes, re-checked, costs changed) and
+/// replans from the node the arm is at. Also evaluates the length-optimal path for comparison.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armplan/collision/checker.hpp"
+#include "armplan/roadmap/prm.hpp"
+#include "armplan/roadmap/roadmap.hpp"
+#include "armplan/scenario/scenario.hpp"
+#include "armplan/search/planner.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+
+namespace armplan {
+
+/// Command-line style overrides of a scenario.
+struct ExecutionOptions {
+  std::optional<PlannerKind> planner;
+  std::optional<std::uint64_t> seed;
+  std::optional<int> threads;
+  std::optional<std::string> roadmap_file;  ///< overrides roadmap.file
+  bool force = false;                       ///< rebuild and overwrite a stale roadmap file
+  BuildProgress progress;                   ///< progress of long phases (none if empty)
+};
+
+/// Everything built once per scenario (shared by the planners of `compare`).
+struct Setup {
+  std::unique_ptr<RobotModel> model;
+  std::unique_ptr<EdgeSimulator> sim;       ///< null when simulation.energy is false
+  std::unique_ptr<CollisionChecker> checker;  ///< initial world, no roadmap padding
+  PrmParams prm;                            ///< with the overrides applied
+  Roadmap roadmap;                          ///< initial world
+  NodeId start = 0, goal = 1;
+  double kappa = 0.0;                       ///< energy-bound factor of the heuristic
+  double preprocessing_seconds = 0.0;       ///< roadmap build or load, energies included
+  std::string roadmap_source;               ///< "built", "built and saved to F", "loaded from F"
+};
+
+/// Checks everything that can be checked without building the roadmap: models, dt, start and
+/// goal validity (goal tip by IK), a stale roadmap file. Throws armplan::Error with
+/// `file:line:col: field:`. Returns the resolved start and goal configurations.
+std::pair<Eigen::VectorXd, Eigen::VectorXd> validateSetup(const Scenario& scenario,
+                                                          const ExecutionOptions& options = {});
+
+/// Builds models, checker, simulator and the roadmap (or loads a fresh roadmap file).
+[[nodiscard]] std::unique_ptr<Setup> prepare(const Scenario& scenario,
+                                             const ExecutionOptions& options = {});
+
+/// One replanning after events.
+struct ReplanRecord {
+  std::vector<std::string> events;  ///< names of the events that fired together
+  std::string trigger;              ///< human-readable trigger, e.g. "path index 3"
+  NodeId at = kNoNode;              ///< node the arm was at
+  int edges_traversed = 0;
+  double motion_time = 0.0;         ///< arm time when it fired [s]
+  int affected_edges = 0;           ///< edges whose cost changed
+  double update_seconds = 0.0;      ///< world update + re-checks + energies [s]
+  SearchStats stats;                ///< the replan's search
+  PlanStatus status = PlanStatus::NoPath;
+  std::vector<NodeId> path;         ///< new path from `at`
+  double cost = 0.0;
+};
+
+/// One edge the arm executed.
+struct ExecutedEdge {
+  EdgeId edge = -1;
+  NodeId from = kNoNode, to = kNoNode;
+  double start_time = 0.0;  ///< [s]
+  int world_version = 0;    ///< index into RunResult::worlds of the world it moved in
+};
+
+/// Result of one execution.
+struct RunResult {
+  PlannerKind planner = PlannerKind::MPDStarLite;
+  PlanStatus status = PlanStatus::NoPath;  ///< Found / StartIsGoal when the goal was reached
+  std::vector<NodeId> initial_path;
+  double initial_cost = 0.0;
+  SearchStats initial_stats;
+  std::vector<NodeId> executed_path;
+  std::vector<ExecutedEdge> executed;
+  std::vector<ReplanRecord> replans;
+  std::vector<World> worlds;           ///< world versions (0 = initial, +1 per event)
+  std::vector<std::string> fired;      ///< event names in firing order
+  Eigen::VectorXd joint_energy;        ///< executed motion, per joint [J]
+  double energy = 0.0;                 ///< executed motion [J]
+  double length = 0.0;                 ///< executed joint-space length [rad]
+  double duration = 0.0;               ///< executed motion time [s]
+  double cost = 0.0;                   ///< sum of edge costs when executed
+  // Energy-optimal vs shortest, on the initial roadmap and world.
+  double initial_energy = 0.0;         ///< energy of the initial path [J]
+  std::vector<NodeId> shortest_path;
+  double shortest_energy = 0.0;        ///< [J] (NaN without energies)
+  double shortest_length = 0.0;        ///< [rad]
+  Roadmap roadmap;                     ///< after all events
+  [[nodiscard]] bool reachedGoal() const { return status != PlanStatus::NoPath; }
+};
+
+/// Executes the scenario with `planner` on the prepared roadmap.
+[[nodiscard]] RunResult execute(const Scenario& scenario, const Setup& setup, PlannerKind planner,
+                                const ExecutionOptions& options = {});
+
+/// Applies an event's effect to a world (throws armplan::Error if its target is missing).
+void applyEffect(World& world, const EventEffect& effect);
+
+/// The shape an event is about after it happens (for sensing distance): the added obstacle or
+/// zone, the moved/resized obstacle, or the obstacle being removed.
+[[nodiscard]] Shape eventShape(const World& before, const EventEffect& effect);
+
+}  // namespace armplan

@@ -1,0 +1,51 @@
+#pragma once
+/// \file
+/// Outputs of a run: console summary, summary.json, path.csv, trajectory.csv, roadmap.json and
+/// SVG plots (workspace projection, joint angles and cumulative energy per joint vs time).
+
+#include <string>
+#include <vector>
+
+#include "armplan/scenario/executor.hpp"
+#include "armplan/scenario/scenario.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+
+namespace armplan {
+
+/// Time series of the executed motion, edge after edge (row-major, k·dof + j).
+struct Trajectory {
+  int dof = 0;
+  std::vector<double> t;
+  std::vector<double> q, qd, current, voltage, energy;
+  [[nodiscard]] size_t samples() const { return t.size(); }
+};
+
+/// Re-simulates the executed edges with traces (or samples the reference without energies).
+[[nodiscard]] Trajectory executedTrajectory(const Setup& setup, const RunResult& run);
+
+/// Multi-line console summary of one run.
+[[nodiscard]] std::string consoleSummary(const Scenario& s, const Setup& setup, const RunResult& run);
+
+/// summary.json text.
+[[nodiscard]] std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& run);
+
+/// Files this run would write into a directory (for the overwrite check).
+[[nodiscard]] std::vector<std::string> outputFiles(const Scenario& s);
+
+/// Writes every output into `dir` (created if needed). Refuses, naming the file, to overwrite
+/// an existing output unless `force`. Returns the paths written.
+std::vector<std::string> writeOutputs(const std::string& dir, const Scenario& s, const Setup& setup,
+                                      const RunResult& run, bool force);
+
+/// The thesis-style comparison table (Tables 4.3/4.4) of runs with different planners.
+[[nodiscard]] std::string compareTable(const Setup& setup, const std::vector<RunResult>& runs);
+
+/// SVG of the workspace projected on the plane of the world x axis and "up" (−gravity).
+[[nodiscard]] std::string workspaceSvg(const Scenario& s, const Setup& setup, const RunResult& run);
+
+/// SVG line chart of per-joint series vs time (rows k·dof + j).
+[[nodiscard]] std::string seriesSvg(const std::string& title, const std::string& y_label,
+                                    const std::vector<double>& t, const std::vector<double>& y,
+                                    int dof);
+
+}  // namespace armplan

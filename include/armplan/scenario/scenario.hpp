@@ -1,0 +1,116 @@
+#pragma once
+/// \file
+/// Scenario files (YAML): everything one run needs — robot, motors, controller, integration,
+/// world, roadmap, costs, start/goal, planner, events, outputs — as validated plain structs.
+/// The schema is documented in docs/scenario.md. Every error is an armplan::Error whose message
+/// starts with `file:line:col: field:`.
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "armplan/actuation/controller.hpp"
+#include "armplan/actuation/dc_motor.hpp"
+#include "armplan/collision/checker.hpp"
+#include "armplan/collision/world.hpp"
+#include "armplan/robot/model.hpp"
+#include "armplan/roadmap/prm.hpp"
+#include "armplan/roadmap/roadmap.hpp"
+#include "armplan/search/planner.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+
+namespace armplan {
+
+/// A start or goal: joint values, or a tip position solved by inverse kinematics.
+struct Target {
+  std::optional<Eigen::VectorXd> q;    ///< [rad|m]
+  std::optional<Eigen::Vector3d> tip;  ///< world [m]
+};
+
+/// When an event fires.
+struct EventTrigger {
+  enum class Kind {
+    PathIndex,  ///< after the arm has traversed `path_index` edges
+    Time,       ///< at the first node reached at or after `time` [s] of motion
+    Distance,   ///< when the arm, at a node or along its next edge, comes within `distance` [m]
+                ///< of the event's (true) shape: sensing
+  };
+  Kind kind = Kind::PathIndex;
+  int path_index = 0;
+  double time = 0.0;
+  double distance = 0.0;
+};
+
+/// What an event changes.
+struct EventEffect {
+  enum class Kind { AddObstacle, MoveObstacle, ResizeObstacle, RemoveObstacle, AddHazard };
+  Kind kind = Kind::AddObstacle;
+  std::string target;            ///< obstacle name (move, resize, remove)
+  Obstacle obstacle;             ///< the new obstacle (add)
+  std::optional<Eigen::Vector3d> xyz;       ///< new position (move) [m]
+  std::optional<Eigen::Matrix3d> rotation;  ///< new orientation (move)
+  // Resize: new dimensions where given, or a uniform scale of all of them.
+  std::optional<Eigen::Vector3d> size;
+  std::optional<double> radius, length, height, scale;
+  HazardZone hazard;             ///< the new zone (add_hazard)
+};
+
+struct Event {
+  std::string name;
+  EventTrigger trigger;
+  EventEffect effect;
+  std::string location;  ///< "file:line:col" of the event in the scenario
+};
+
+/// Output switches.
+struct OutputOptions {
+  bool plots = true;          ///< workspace.svg, joints.svg, energy.svg
+  bool trajectory = true;     ///< trajectory.csv (re-simulates the executed edges with traces)
+  bool roadmap_json = false;  ///< roadmap.json
+};
+
+/// A validated scenario.
+struct Scenario {
+  std::string name = "scenario";
+  std::string description;
+  std::string source;  ///< file name used in messages
+  RobotSpec robot;
+  std::vector<MotorParams> motors;
+  ControllerParams controller;
+  SimulationParams simulation;
+  bool energy = true;  ///< simulate edge energies (else costs use length and time only)
+  World world;
+  CheckerOptions collision;
+  PrmParams roadmap;
+  std::optional<std::string> roadmap_file;  ///< cache: load if present and fresh, else build+save
+  CostWeights costs;
+  Target start, goal;
+  PlannerKind planner = PlannerKind::MPDStarLite;
+  bool energy_heuristic = true;  ///< consistent energy bound (else zero heuristic)
+  std::vector<Event> events;
+  OutputOptions outputs;
+  /// "file:line:col" of named fields ("start", "goal", "simulation.dt", "roadmap.file", ...)
+  /// for errors found after parsing.
+  std::map<std::string, std::string> locations;
+
+  /// "file:line:col: field: " prefix for a message about `field` (falls back to the file).
+  [[nodiscard]] std::string where(const std::string& field) const;
+};
+
+/// Parses and validates YAML text; `source` names it in messages (e.g. the file path).
+[[nodiscard]] Scenario parseScenario(std::string_view yaml, const std::string& source);
+
+/// Reads and parses a scenario file.
+[[nodiscard]] Scenario loadScenario(const std::string& path);
+
+/// The default scenario's YAML (embedded in the library; scenarios/default.yaml).
+[[nodiscard]] std::string_view defaultScenarioYaml();
+
+/// Planner by name: "mpdstar", "dstar", "astar".
+[[nodiscard]] PlannerKind plannerFromName(std::string_view name);
+[[nodiscard]] const char* plannerName(PlannerKind kind);
+
+}  // namespace armplan

@@ -1,0 +1,442 @@
+#include "armplan/scenario/executor.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+
+#include "armplan/error.hpp"
+#include "armplan/robot/kinematics.hpp"
+#include "armplan/roadmap/roadmap_io.hpp"
+#include "armplan/search/heuristics.hpp"
+#include "armplan/sim/edge_batch.hpp"
+
+namespace armplan {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string vecStr(const Eigen::VectorXd& v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
+  os << "]";
+  return os.str();
+}
+
+PrmParams effectivePrm(const Scenario& s, const ExecutionOptions& o) {
+  PrmParams p = s.roadmap;
+  if (o.seed) p.seed = *o.seed;
+  if (o.threads) p.threads = *o.threads;
+  return p;
+}
+
+/// Resolves and checks one of start/goal.
+Eigen::VectorXd resolveTarget(const Scenario& s, const CollisionChecker& checker, const Target& t,
+                              const char* field, const Eigen::VectorXd& reference) {
+  const RobotModel& model = checker.model();
+  CollisionWorkspace ws(checker);
+  Eigen::VectorXd q;
+  if (t.q) {
+    q = *t.q;
+    for (int j = 0; j < model.dof(); ++j) {
+      const JointLimits& l = model.joint(j).limits;
+      if (q[j] < l.lower || q[j] > l.upper)
+        throw Error(s.where(field) + "joint " + std::to_string(j + 1) + " value " +
+                    std::to_string(q[j]) + " is outside its limits [" + std::to_string(l.lower) +
+                    ", " + std::to_string(l.upper) + "]");
+    }
+  } else {
+    IkOptions io;
+    io.seed = 12345;
+    const auto sol = inverseKinematics(checker, *t.tip, reference, io);
+    if (!sol)
+      throw Error(s.where(field) + "tip [" + std::to_string(t.tip->x()) + ", " +
+                  std::to_string(t.tip->y()) + ", " + std::to_string(t.tip->z()) +
+                  "] is not reachable by a collision-free inverse-kinematics solution");
+    q = *sol;
+  }
+  const int hit = checker.firstObstacleHit(ws, q);
+  if (hit >= 0)
+    throw Error(s.where(field) + std::string(field) + " configuration " + vecStr(q) +
+                " collides with obstacle '" + checker.world().obstacles[static_cast<size_t>(hit)].name + "'");
+  if (checker.inCollision(ws, q))
+    throw Error(s.where(field) + std::string(field) + " configuration " + vecStr(q) + " is in self-collision");
+  return q;
+}
+
+std::uint64_t roadmapHash(const Scenario& s, const RobotModel& model, const PrmParams& prm,
+                          const EdgeSimulator* sim, const Eigen::VectorXd& q0,
+                          const Eigen::VectorXd& q1) {
+  SetupHash h;
+  h.add(static_cast<std::int64_t>(setupHash(model, s.world, prm, sim)));
+  h.add(q0.data(), static_cast<size_t>(q0.size()) * sizeof(double));
+  h.add(q1.data(), static_cast<size_t>(q1.size()) * sizeof(double));
+  h.add(static_cast<std::int64_t>(s.collision.self_collision)).add(s.collision.padding);
+  return h.value();
+}
+
+struct Models {
+  std::unique_ptr<RobotModel> model;
+  std::unique_ptr<EdgeSimulator> sim;
+  std::unique_ptr<CollisionChecker> checker;
+};
+
+Models buildModels(const Scenario& s) {
+  Models m;
+  try {
+    m.model = std::make_unique<RobotModel>(s.robot);
+  } catch (const Error& e) {
+    throw Error(s.where("robot") + e.what());
+  }
+  if (s.energy) {
+    try {
+      m.sim = std::make_unique<EdgeSimulator>(*m.model, s.motors, s.controller, s.simulation);
+    } catch (const Error& e) {
+      throw Error(s.where(s.locations.count("simulation.dt") ? "simulation.dt" : "simulation") + e.what());
+    }
+  }
+  m.checker = std::make_unique<CollisionChecker>(*m.model, s.world, s.collision);
+  return m;
+}
+
+}  // namespace
+
+std::pair<Eigen::VectorXd, Eigen::VectorXd> validateSetup(const Scenario& s,
+                                                          const ExecutionOptions& o) {
+  Models m = buildModels(s);
+  const Eigen::VectorXd mid = 0.5 * (m.model->lowerLimits() + m.model->upperLimits());
+  const Eigen::VectorXd q0 = resolveTarget(s, *m.checker, s.start, "start", mid);
+  const Eigen::VectorXd q1 = resolveTarget(s, *m.checker, s.goal, "goal", q0);
+  const auto file = o.roadmap_file ? o.roadmap_file : s.roadmap_file;
+  if (file && std::filesystem::exists(*file) && !o.force) {
+    const PrmParams prm = effectivePrm(s, o);
+    try {
+      (void)loadRoadmap(*file, roadmapHash(s, *m.model, prm, m.sim.get(), q0, q1));
+    } catch (const Error& e) {
+      throw Error(s.where("roadmap.file") + e.what() + " (use --force to rebuild it)");
+    }
+  }
+  return {q0, q1};
+}
+
+std::unique_ptr<Setup> prepare(const Scenario& s, const ExecutionOptions& o) {
+  auto setup = std::make_unique<Setup>();
+  Models m = buildModels(s);
+  const auto [q0, q1] = validateSetup(s, o);
+  setup->prm = effectivePrm(s, o);
+  setup->kappa = m.sim ? m.sim->energyBoundFactor() : 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto file = o.roadmap_file ? o.roadmap_file : s.roadmap_file;
+  const std::uint64_t hash = roadmapHash(s, *m.model, setup->prm, m.sim.get(), q0, q1);
+  if (file && std::filesystem::exists(*file) && !o.force) {
+    setup->roadmap = loadRoadmap(*file, hash);
+    computeCosts(setup->roadmap, s.costs, setup->kappa);
+    setup->roadmap_source = "loaded from " + *file;
+  } else {
+    setup->roadmap = buildRoadmap(*m.checker, setup->prm, {q0, q1}, m.sim.get(), s.costs, o.progress);
+    setup->roadmap_source = "built";
+    if (file) {
+      saveRoadmap(setup->roadmap, hash, *file);
+      setup->roadmap_source = "built and saved to " + *file;
+    }
+  }
+  setup->preprocessing_seconds = seconds(t0);
+  setup->start = 0;
+  setup->goal = 1;
+  setup->model = std::move(m.model);
+  setup->sim = std::move(m.sim);
+  setup->checker = std::move(m.checker);
+  return setup;
+}
+
+void applyEffect(World& w, const EventEffect& e) {
+  auto find = [&]() -> Obstacle& {
+    const auto i = w.findObstacle(e.target);
+    if (!i) throw Error("event: no obstacle named '" + e.target + "'");
+    return w.obstacles[*i];
+  };
+  switch (e.kind) {
+    case EventEffect::Kind::AddObstacle:
+      w.obstacles.push_back(e.obstacle);
+      break;
+    case EventEffect::Kind::MoveObstacle: {
+      Obstacle& o = find();
+      if (e.xyz) o.shape.pose.translation() = *e.xyz;
+      if (e.rotation) o.shape.pose.linear() = *e.rotation;
+      break;
+    }
+    case EventEffect::Kind::ResizeObstacle: {
+      Shape& sh = find().shape;
+      if (e.scale) {
+        sh.size *= *e.scale;
+        sh.radius *= *e.scale;
+        sh.length *= *e.scale;
+        sh.height *= *e.scale;
+        Eigen::Vector2d c = Eigen::Vector2d::Zero();  // scale polygons about their centroid
+        for (const auto& v : sh.polygon) c += v;
+        if (!sh.polygon.empty()) c /= static_cast<double>(sh.polygon.size());
+        for (auto& v : sh.polygon) v = c + (v - c) * *e.scale;
+        Eigen::Vector3d mc = Eigen::Vector3d::Zero();
+        for (const auto& v : sh.vertices) mc += v;
+        if (!sh.vertices.empty()) mc /= static_cast<double>(sh.vertices.size());
+        for (auto& v : sh.vertices) v = mc + (v - mc) * *e.scale;
+      }
+      if (e.size) sh.size = *e.size;
+      if (e.radius) sh.radius = *e.radius;
+      if (e.length) sh.length = *e.length;
+      if (e.height) sh.height = *e.height;
+      validateShape(sh, "resized obstacle '" + e.target + "'");
+      break;
+    }
+    case EventEffect::Kind::RemoveObstacle: {
+      const auto i = w.findObstacle(e.target);
+      if (!i) throw Error("event: no obstacle named '" + e.target + "'");
+      w.obstacles.erase(w.obstacles.begin() + static_cast<std::ptrdiff_t>(*i));
+      break;
+    }
+    case EventEffect::Kind::AddHazard:
+      w.hazards.push_back(e.hazard);
+      break;
+  }
+}
+
+Shape eventShape(const World& before, const EventEffect& e) {
+  switch (e.kind) {
+    case EventEffect::Kind::AddObstacle: return e.obstacle.shape;
+    case EventEffect::Kind::AddHazard: return e.hazard.shape;
+    case EventEffect::Kind::RemoveObstacle: {
+      const auto i = before.findObstacle(e.target);
+      if (!i) throw Error("event: no obstacle named '" + e.target + "'");
+      return before.obstacles[*i].shape;
+    }
+    default: {
+      World after = before;
+      applyEffect(after, e);
+      return after.obstacles[*after.findObstacle(e.target)].shape;
+    }
+  }
+}
+
+namespace {
+
+std::string triggerText(const EventTrigger& t) {
+  std::ostringstream os;
+  switch (t.kind) {
+    case EventTrigger::Kind::PathIndex: os << "path index " << t.path_index; break;
+    case EventTrigger::Kind::Time: os << "time " << t.time << " s"; break;
+    case EventTrigger::Kind::Distance: os << "within " << t.distance << " m"; break;
+  }
+  return os.str();
+}
+
+/// Smallest distance between the arm and a shape along q0 → q1 (checked at `resolution`).
+double sensedDistance(const CollisionChecker& single, const Eigen::VectorXd& q0,
+                      const Eigen::VectorXd& q1, double resolution) {
+  CollisionWorkspace ws(single);
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / resolution)));
+  double best = kInf;
+  for (int k = 0; k <= steps; ++k) {
+    best = std::min(best, single.clearance(ws, q0 + (q1 - q0) * (static_cast<double>(k) / steps)));
+    if (best <= 0.0) break;
+  }
+  return best;
+}
+
+}  // namespace
+
+RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
+                  const ExecutionOptions& o) {
+  RunResult out;
+  out.planner = kind;
+  out.roadmap = setup.roadmap;
+  Roadmap& rm = out.roadmap;
+  const RobotModel& model = *setup.model;
+  const int n = model.dof();
+  World world = s.world;
+  out.worlds.push_back(world);
+  const double wE = rm.has_energy ? s.costs.energy : 0.0;
+  const Heuristic h = s.energy_heuristic
+                          ? energyBoundHeuristic(rm.potential, rm.configs, wE, s.costs.length, setup.kappa)
+                          : zeroHeuristic();
+  auto planner = makePlanner(kind, rm.graph, rm.cost, setup.start, setup.goal, h);
+  PlanResult res = planner->plan();
+  out.initial_stats = res.stats;
+  out.initial_cost = res.cost;
+  out.status = res.status;
+  out.initial_path = res.path;
+  out.joint_energy = Eigen::VectorXd::Zero(n);
+
+  // Length-optimal path on the same roadmap and world, for the energy comparison.
+  {
+    std::vector<double> len(static_cast<size_t>(rm.numEdges()));
+    for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+      const auto i = static_cast<size_t>(e);
+      const bool usable = std::isfinite(rm.cost[i]);
+      len[i] = usable ? rm.length[i] : kInf;
+    }
+    auto shortest = makePlanner(PlannerKind::AStar, rm.graph, len, setup.start, setup.goal,
+                                euclideanHeuristic(rm.configs, 1.0));
+    const PlanResult sp = shortest->plan();
+    out.shortest_path = sp.path;
+    out.shortest_length = rm.pathLength(sp.path);
+    auto pathEnergy = [&](const std::vector<NodeId>& path) {
+      if (!rm.has_energy) return std::numeric_limits<double>::quiet_NaN();
+      double e = 0.0;
+      for (size_t k = 1; k < path.size(); ++k)
+        e += rm.energy[static_cast<size_t>(rm.findEdge(path[k - 1], path[k]))];
+      return e;
+    };
+    out.shortest_energy = sp.found() ? pathEnergy(sp.path) : std::numeric_limits<double>::quiet_NaN();
+    out.initial_energy = res.found() ? pathEnergy(res.path) : std::numeric_limits<double>::quiet_NaN();
+  }
+  if (!res.found()) return out;
+
+  const double resolution = setup.prm.resolution;
+  const int threads = setup.prm.threads;
+  std::vector<char> fired(s.events.size(), 0);
+  std::vector<NodeId> path = res.path;
+  size_t pos = 0;
+  NodeId current = setup.start;
+  out.executed_path.push_back(current);
+  double t = 0.0;
+  int traversed = 0;
+
+  while (current != setup.goal) {
+    const NodeId next = path[pos + 1];
+    // Events whose trigger holds at this node (or, for sensing, along the next edge).
+    std::vector<size_t> now;
+    for (size_t i = 0; i < s.events.size(); ++i) {
+      if (fired[i]) continue;
+      const EventTrigger& tr = s.events[i].trigger;
+      bool fire = false;
+      if (tr.kind == EventTrigger::Kind::PathIndex) fire = traversed >= tr.path_index;
+      else if (tr.kind == EventTrigger::Kind::Time) fire = t >= tr.time;
+      else {
+        World single;
+        single.obstacles.push_back({s.events[i].name, eventShape(world, s.events[i].effect)});
+        const CollisionChecker sense(model, single);
+        fire = sensedDistance(sense, rm.configs.col(current), rm.configs.col(next), resolution) <=
+               tr.distance;
+      }
+      if (fire) now.push_back(i);
+    }
+    if (!now.empty()) {
+      const auto t0 = std::chrono::steady_clock::now();
+      ReplanRecord rec;
+      rec.at = current;
+      rec.edges_traversed = traversed;
+      rec.motion_time = t;
+      std::vector<EdgeId> touched;
+      for (size_t i : now) {
+        const Event& ev = s.events[i];
+        fired[i] = 1;
+        out.fired.push_back(ev.name);
+        rec.events.push_back(ev.name);
+        rec.trigger += (rec.trigger.empty() ? "" : "; ") + triggerText(ev.trigger);
+        Aabb region;
+        const bool hazard = ev.effect.kind == EventEffect::Kind::AddHazard;
+        if (!hazard && ev.effect.kind != EventEffect::Kind::AddObstacle)
+          region.extend(shapeAabb(world.obstacles[*world.findObstacle(ev.effect.target)].shape));
+        try {
+          applyEffect(world, ev.effect);
+        } catch (const Error& e) {
+          throw Error(ev.location + ": " + ev.name + ": " + e.what());
+        }
+        region.extend(shapeAabb(eventShape(out.worlds.back(), ev.effect)));
+        out.worlds.push_back(world);
+        const CollisionChecker base(model, world, s.collision);
+        const auto checker = roadmapChecker(base, setup.prm);
+        region.inflate(checker->options().padding);
+        const std::vector<EdgeId> cand = edgesOverlapping(rm, region);
+        if (hazard) {
+          updateHazards(rm, model, world.hazards, cand, resolution, threads);
+        } else {
+          const std::vector<EdgeId> changed = recheckEdges(rm, *checker, cand, resolution, threads);
+          // Edges freed by the change get the energies they never had.
+          if (setup.sim) {
+            std::vector<EdgeEndpoints> todo;
+            std::vector<EdgeId> ids;
+            for (EdgeId e : changed)
+              if (rm.collision_free[static_cast<size_t>(e)] &&
+                  !std::isfinite(rm.energy[static_cast<size_t>(e)])) {
+                todo.push_back({rm.graph.source(e), rm.graph.target(e)});
+                ids.push_back(e);
+              }
+            const EdgeEnergies en = simulateEdges(*setup.sim, rm.configs, todo, threads);
+            for (size_t k = 0; k < ids.size(); ++k) {
+              const auto i = static_cast<size_t>(ids[k]);
+              rm.energy[i] = en.energy[k];
+              rm.energy_status[i] = en.status[k];
+              rm.duration[i] = en.duration[k];
+              for (int j = 0; j < n; ++j)
+                rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] =
+                    en.joint_energy[k * static_cast<size_t>(n) + static_cast<size_t>(j)];
+            }
+          }
+        }
+        touched.insert(touched.end(), cand.begin(), cand.end());
+      }
+      std::sort(touched.begin(), touched.end());
+      touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+      std::vector<EdgeCostChange> changes;
+      for (EdgeId e : touched) {
+        const double c = edgeCost(rm, e, s.costs, setup.kappa);
+        if (c != rm.cost[static_cast<size_t>(e)] &&
+            !(std::isinf(c) && std::isinf(rm.cost[static_cast<size_t>(e)]))) {
+          rm.cost[static_cast<size_t>(e)] = c;
+          changes.push_back({e, c});
+        }
+      }
+      rec.affected_edges = static_cast<int>(changes.size());
+      planner->setEdgeCosts(changes);
+      planner->setStart(current);
+      rec.update_seconds = seconds(t0);
+      const PlanResult r = planner->plan();
+      rec.stats = r.stats;
+      rec.status = r.status;
+      rec.path = r.path;
+      rec.cost = r.cost;
+      out.replans.push_back(rec);
+      if (!r.found()) {
+        out.status = PlanStatus::NoPath;
+        return out;
+      }
+      path = r.path;
+      pos = 0;
+      continue;  // re-evaluate triggers for the new next edge
+    }
+    const EdgeId e = rm.findEdge(current, next);
+    const auto ei = static_cast<size_t>(e);
+    out.executed.push_back({e, current, next, t, static_cast<int>(out.worlds.size()) - 1});
+    t += rm.duration[ei];
+    out.cost += rm.cost[ei];
+    out.length += rm.length[ei];
+    if (rm.has_energy) {
+      out.energy += rm.energy[ei];
+      for (int j = 0; j < n; ++j)
+        out.joint_energy[j] += rm.joint_energy[ei * static_cast<size_t>(n) + static_cast<size_t>(j)];
+    }
+    ++traversed;
+    current = next;
+    ++pos;
+    out.executed_path.push_back(current);
+  }
+  out.duration = t;
+  out.status = out.executed.empty() ? PlanStatus::StartIsGoal : PlanStatus::Found;
+  (void)o;
+  return out;
+}
+
+}  // namespace armplan

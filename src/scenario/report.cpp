@@ -1,0 +1,591 @@
+#include "armplan/scenario/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "armplan/actuation/reference_profile.hpp"
+#include "armplan/error.hpp"
+#include "armplan/robot/kinematics.hpp"
+#include "armplan/roadmap/roadmap_io.hpp"
+
+namespace armplan {
+namespace {
+
+std::string num(double v, int precision = 6) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream os;
+  os << std::setprecision(precision) << v;
+  return os.str();
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+template <class V>
+std::string jsonArray(const V& v, int precision = 9) {
+  std::string s = "[";
+  for (size_t i = 0; i < static_cast<size_t>(v.size()); ++i)
+    s += (i ? ", " : "") + num(static_cast<double>(v[static_cast<Eigen::Index>(i)]), precision);
+  return s + "]";
+}
+
+std::string idList(const std::vector<NodeId>& p) {
+  std::string s;
+  for (size_t i = 0; i < p.size(); ++i) s += (i ? " " : "") + std::to_string(p[i]);
+  return s;
+}
+
+std::string jsonIds(const std::vector<NodeId>& p) {
+  std::string s = "[";
+  for (size_t i = 0; i < p.size(); ++i) s += (i ? ", " : "") + std::to_string(p[i]);
+  return s + "]";
+}
+
+const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                          "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
+/// 2-D convex hull (Andrew's monotone chain), counter-clockwise.
+std::vector<Eigen::Vector2d> hull(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  size_t k = 0;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+/// Projection onto (x, up) with up = −gravity (or y if gravity is along x or zero).
+struct Projection {
+  Eigen::Vector3d up;
+  Eigen::Vector3d right;
+  explicit Projection(const Eigen::Vector3d& gravity) {
+    up = gravity.norm() > 0 ? Eigen::Vector3d(-gravity.normalized()) : Eigen::Vector3d::UnitY();
+    right = Eigen::Vector3d::UnitX() - up * up.x();
+    if (right.norm() < 1e-6) right = Eigen::Vector3d::UnitY() - up * up.y();
+    right.normalize();
+  }
+  [[nodiscard]] Eigen::Vector2d operator()(const Eigen::Vector3d& p) const {
+    return {p.dot(right), p.dot(up)};
+  }
+};
+
+/// Outline polygons of a shape's projection (one per convex piece).
+std::vector<std::vector<Eigen::Vector2d>> outlines(const Shape& s, const Projection& P) {
+  std::vector<std::vector<Eigen::Vector3d>> pieces(1);
+  auto circle = [&](const Eigen::Vector3d& c, double r, std::vector<Eigen::Vector3d>& out) {
+    for (int a = 0; a < 24; ++a)
+      for (int b = 0; b < 12; ++b) {
+        const double th = 2 * M_PI * a / 24, ph = M_PI * b / 11;
+        out.push_back(c + r * Eigen::Vector3d(std::cos(th) * std::sin(ph), std::sin(th) * std::sin(ph), std::cos(ph)));
+      }
+  };
+  switch (s.kind) {
+    case Shape::Kind::Box:
+      for (int c = 0; c < 8; ++c)
+        pieces[0].push_back(s.pose * Eigen::Vector3d((c & 1 ? 0.5 : -0.5) * s.size.x(),
+                                                     (c & 2 ? 0.5 : -0.5) * s.size.y(),
+                                                     (c & 4 ? 0.5 : -0.5) * s.size.z()));
+      break;
+    case Shape::Kind::Sphere: circle(s.pose.translation(), s.radius, pieces[0]); break;
+    case Shape::Kind::Cylinder:
+      for (int a = 0; a < 48; ++a)
+        for (double z : {-0.5 * s.length, 0.5 * s.length})
+          pieces[0].push_back(s.pose * Eigen::Vector3d(s.radius * std::cos(2 * M_PI * a / 48),
+                                                       s.radius * std::sin(2 * M_PI * a / 48), z));
+      break;
+    case Shape::Kind::Capsule:
+      circle(s.pose * Eigen::Vector3d(0, 0, -0.5 * s.length), s.radius, pieces[0]);
+      circle(s.pose * Eigen::Vector3d(0, 0, 0.5 * s.length), s.radius, pieces[0]);
+      break;
+    case Shape::Kind::Prism: {
+      pieces.clear();
+      std::vector<std::array<int, 3>> tris;
+      if (isConvexPolygon(s.polygon)) {
+        pieces.emplace_back();
+        for (const auto& v : s.polygon)
+          for (double z : {-0.5 * s.height, 0.5 * s.height})
+            pieces.back().push_back(s.pose * Eigen::Vector3d(v.x(), v.y(), z));
+      } else {
+        for (const auto& t : triangulatePolygon(s.polygon)) {
+          pieces.emplace_back();
+          for (int k : t)
+            for (double z : {-0.5 * s.height, 0.5 * s.height})
+              pieces.back().push_back(s.pose * Eigen::Vector3d(s.polygon[static_cast<size_t>(k)].x(),
+                                                               s.polygon[static_cast<size_t>(k)].y(), z));
+        }
+      }
+      break;
+    }
+    case Shape::Kind::Mesh:
+      for (const auto& v : s.vertices) pieces[0].push_back(s.pose * v);
+      break;
+  }
+  std::vector<std::vector<Eigen::Vector2d>> out;
+  for (const auto& piece : pieces) {
+    std::vector<Eigen::Vector2d> p2;
+    for (const auto& p : piece) p2.push_back(P(p));
+    out.push_back(hull(p2));
+  }
+  return out;
+}
+
+class Svg {
+ public:
+  Svg(double x0, double y0, double x1, double y1, int width, int height)
+      : x0_(x0), y0_(y0), width_(width), height_(height) {
+    sx_ = width / std::max(x1 - x0, 1e-9);
+    sy_ = height / std::max(y1 - y0, 1e-9);
+    s_ = std::min(sx_, sy_);
+  }
+  void equalAspect() { sx_ = sy_ = s_; }
+  [[nodiscard]] double X(double x) const { return (x - x0_) * sx_; }
+  [[nodiscard]] double Y(double y) const { return height_ - (y - y0_) * sy_; }
+  void polygon(const std::vector<Eigen::Vector2d>& p, const std::string& style) {
+    body_ << "<polygon points=\"";
+    for (const auto& v : p) body_ << num(X(v.x()), 6) << "," << num(Y(v.y()), 6) << " ";
+    body_ << "\" " << style << "/>\n";
+  }
+  void polyline(const std::vector<Eigen::Vector2d>& p, const std::string& style) {
+    body_ << "<polyline fill=\"none\" points=\"";
+    for (const auto& v : p) body_ << num(X(v.x()), 6) << "," << num(Y(v.y()), 6) << " ";
+    body_ << "\" " << style << "/>\n";
+  }
+  void circle(const Eigen::Vector2d& c, double r_px, const std::string& style) {
+    body_ << "<circle cx=\"" << num(X(c.x()), 6) << "\" cy=\"" << num(Y(c.y()), 6) << "\" r=\""
+          << r_px << "\" " << style << "/>\n";
+  }
+  void raw(const std::string& s) { body_ << s; }
+  [[nodiscard]] std::string str(int margin_left, int margin_top, int total_w, int total_h,
+                                const std::string& header) const {
+    std::ostringstream os;
+    os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << total_w << "\" height=\"" << total_h
+       << "\" viewBox=\"0 0 " << total_w << " " << total_h << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n" << header
+       << "<g transform=\"translate(" << margin_left << "," << margin_top << ")\">\n"
+       << body_.str() << "</g>\n</svg>\n";
+    return os.str();
+  }
+
+ private:
+  double x0_, y0_;
+  int width_, height_;
+  double sx_, sy_, s_;
+  std::ostringstream body_;
+};
+
+std::vector<std::vector<Eigen::Vector2d>> armPolyline(const RobotModel& model, Workspace& ws,
+                                                      const Eigen::VectorXd& q, const Projection& P) {
+  forwardKinematics(model, ws, q);
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i <= model.dof(); ++i) pts.push_back(P(ws.o[static_cast<size_t>(i)]));
+  pts.push_back(P(tipPose(model, ws).translation()));
+  return {pts};
+}
+
+void writeFile(const std::string& path, const std::string& content) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw Error(path + ": cannot open for writing");
+  out << content;
+  if (!out) throw Error(path + ": write failed");
+}
+
+}  // namespace
+
+Trajectory executedTrajectory(const Setup& setup, const RunResult& run) {
+  Trajectory tr;
+  const Roadmap& rm = run.roadmap;
+  const int n = rm.dof;
+  tr.dof = n;
+  std::vector<double> offset(static_cast<size_t>(n), 0.0);
+  auto push = [&](double t, const double* q, const double* qd, const double* i, const double* v,
+                  const double* e) {
+    tr.t.push_back(t);
+    for (int j = 0; j < n; ++j) {
+      tr.q.push_back(q[j]);
+      tr.qd.push_back(qd[j]);
+      tr.current.push_back(i ? i[j] : 0.0);
+      tr.voltage.push_back(v ? v[j] : 0.0);
+      tr.energy.push_back((e ? e[j] : 0.0) + offset[static_cast<size_t>(j)]);
+    }
+  };
+  if (setup.sim) {
+    EdgeWorkspace ws(*setup.sim);
+    EdgeTrace trace;
+    for (const ExecutedEdge& ex : run.executed) {
+      const EdgeResult r = setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
+      for (size_t k = 0; k < trace.samples(); ++k) {
+        const size_t o = k * static_cast<size_t>(n);
+        push(ex.start_time + trace.t[k], &trace.q[o], &trace.qd[o], &trace.current[o], &trace.voltage[o],
+             &trace.energy[o]);
+      }
+      for (int j = 0; j < n; ++j) offset[static_cast<size_t>(j)] += r.joint_energy[j];
+    }
+  } else {
+    QuinticProfile prof;
+    Eigen::VectorXd q(n), qd(n), qdd(n);
+    for (const ExecutedEdge& ex : run.executed) {
+      const double T = rm.duration[static_cast<size_t>(ex.edge)];
+      prof.reset(rm.configs.col(ex.from), rm.configs.col(ex.to), T);
+      const int steps = std::max(2, static_cast<int>(std::ceil(T / 0.01)));
+      for (int k = 0; k <= steps; ++k) {
+        prof.evaluate(T * k / steps, q, qd, qdd);
+        push(ex.start_time + T * k / steps, q.data(), qd.data(), nullptr, nullptr, nullptr);
+      }
+    }
+  }
+  return tr;
+}
+
+std::string consoleSummary(const Scenario& s, const Setup& setup, const RunResult& run) {
+  const Roadmap& rm = setup.roadmap;
+  std::ostringstream os;
+  os << std::fixed;
+  int free_edges = 0;
+  for (auto f : rm.collision_free) free_edges += f;
+  os << "scenario   " << s.name << (s.description.empty() ? "" : " — " + s.description) << "\n";
+  os << "robot      " << s.robot.name << " (" << rm.dof << " DoF), planner " << plannerName(run.planner)
+     << ", heuristic " << (s.energy_heuristic ? "energy bound" : "zero") << "\n";
+  os << "roadmap    " << rm.numNodes() << " nodes, " << rm.numEdges() << " directed edges ("
+     << free_edges << " collision-free), " << setup.roadmap_source << " in " << std::setprecision(3)
+     << setup.preprocessing_seconds << " s (pre-processing)\n";
+  os << "start/goal node " << setup.start << " -> node " << setup.goal << "\n";
+  if (run.initial_path.empty()) {
+    os << "initial    no path\n";
+  } else {
+    os << "initial    " << run.initial_path.size() << " nodes: " << idList(run.initial_path) << "\n";
+    os << "           cost " << std::setprecision(6) << run.initial_cost << ", search "
+       << std::setprecision(3) << run.initial_stats.search_seconds * 1e3 << " ms, "
+       << run.initial_stats.expansions << " expansions, max open list " << run.initial_stats.max_heap_size
+       << "\n";
+  }
+  if (rm.has_energy && !run.shortest_path.empty() && std::isfinite(run.shortest_energy)) {
+    const double saving = 100.0 * (run.shortest_energy - run.initial_energy) / run.shortest_energy;
+    os << "shortest   " << run.shortest_path.size() << " nodes, length " << std::setprecision(3)
+       << run.shortest_length << " rad, energy " << std::setprecision(4) << run.shortest_energy
+       << " J; the energy-optimal path uses " << run.initial_energy << " J (saves "
+       << std::setprecision(1) << saving << " %)\n";
+  }
+  for (size_t k = 0; k < run.replans.size(); ++k) {
+    const ReplanRecord& r = run.replans[k];
+    os << "replan " << k + 1 << "   at node " << r.at << " after " << r.edges_traversed << " edges (t = "
+       << std::setprecision(2) << r.motion_time << " s): ";
+    for (size_t i = 0; i < r.events.size(); ++i) os << (i ? ", " : "") << "'" << r.events[i] << "'";
+    os << " [" << r.trigger << "]; " << r.affected_edges << " edge costs changed, update "
+       << std::setprecision(3) << r.update_seconds * 1e3 << " ms, search " << r.stats.search_seconds * 1e3
+       << " ms, " << r.stats.expansions << " expansions -> "
+       << (r.status == PlanStatus::NoPath ? std::string("no path") : idList(r.path)) << "\n";
+  }
+  os << "executed   " << run.executed_path.size() << " nodes: " << idList(run.executed_path) << "\n";
+  if (run.reachedGoal()) {
+    if (rm.has_energy) {
+      os << "energy     ";
+      for (int j = 0; j < rm.dof; ++j)
+        os << "joint " << j + 1 << " " << std::setprecision(4) << run.joint_energy[j] << " J, ";
+      os << "total " << run.energy << " J\n";
+    }
+    os << "motion     length " << std::setprecision(3) << run.length << " rad, time " << run.duration
+       << " s, cost " << std::setprecision(6) << run.cost << "\n";
+  } else {
+    os << "result     NO PATH to the goal\n";
+  }
+  return os.str();
+}
+
+std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& run) {
+  const Roadmap& rm = setup.roadmap;
+  std::ostringstream os;
+  auto stats = [](const SearchStats& st) {
+    std::ostringstream o;
+    o << "{\"expansions\": " << st.expansions << ", \"heap_pushes\": " << st.heap_pushes
+      << ", \"heap_pops\": " << st.heap_pops << ", \"heap_updates\": " << st.heap_updates
+      << ", \"max_heap_size\": " << st.max_heap_size << ", \"nodes_touched\": " << st.nodes_touched
+      << ", \"search_seconds\": " << num(st.search_seconds) << "}";
+    return o.str();
+  };
+  os << "{\n  \"scenario\": " << jsonString(s.name) << ",\n  \"source\": " << jsonString(s.source)
+     << ",\n  \"status\": " << jsonString(run.reachedGoal() ? "reached goal" : "no path")
+     << ",\n  \"planner\": " << jsonString(plannerName(run.planner)) << ",\n  \"dof\": " << rm.dof
+     << ",\n  \"nodes\": " << rm.numNodes() << ",\n  \"edges\": " << rm.numEdges()
+     << ",\n  \"start_node\": " << setup.start << ",\n  \"goal_node\": " << setup.goal
+     << ",\n  \"roadmap_source\": " << jsonString(setup.roadmap_source)
+     << ",\n  \"preprocessing_seconds\": " << num(setup.preprocessing_seconds)
+     << ",\n  \"initial_path\": " << jsonIds(run.initial_path)
+     << ",\n  \"initial_cost\": " << num(run.initial_cost, 12)
+     << ",\n  \"initial_search\": " << stats(run.initial_stats)
+     << ",\n  \"initial_path_energy\": " << num(run.initial_energy, 12)
+     << ",\n  \"shortest_path\": " << jsonIds(run.shortest_path)
+     << ",\n  \"shortest_path_length\": " << num(run.shortest_length, 12)
+     << ",\n  \"shortest_path_energy\": " << num(run.shortest_energy, 12)
+     << ",\n  \"energy_saving_percent\": "
+     << num(100.0 * (run.shortest_energy - run.initial_energy) / run.shortest_energy)
+     << ",\n  \"executed_path\": " << jsonIds(run.executed_path)
+     << ",\n  \"joint_energy\": " << jsonArray(run.joint_energy, 12)
+     << ",\n  \"energy\": " << num(run.energy, 12) << ",\n  \"path_length\": " << num(run.length, 12)
+     << ",\n  \"motion_time\": " << num(run.duration, 12) << ",\n  \"cost\": " << num(run.cost, 12)
+     << ",\n  \"replans\": [";
+  for (size_t k = 0; k < run.replans.size(); ++k) {
+    const ReplanRecord& r = run.replans[k];
+    os << (k ? "," : "") << "\n    {\"events\": [";
+    for (size_t i = 0; i < r.events.size(); ++i) os << (i ? ", " : "") << jsonString(r.events[i]);
+    os << "], \"trigger\": " << jsonString(r.trigger) << ", \"at_node\": " << r.at
+       << ", \"edges_traversed\": " << r.edges_traversed << ", \"motion_time\": " << num(r.motion_time)
+       << ", \"affected_edges\": " << r.affected_edges << ", \"update_seconds\": " << num(r.update_seconds)
+       << ", \"search\": " << stats(r.stats) << ", \"status\": " << jsonString(toString(r.status))
+       << ", \"path\": " << jsonIds(r.path) << ", \"cost\": " << num(r.cost, 12) << "}";
+  }
+  os << "\n  ]\n}\n";
+  return os.str();
+}
+
+std::vector<std::string> outputFiles(const Scenario& s) {
+  std::vector<std::string> f = {"summary.json", "path.csv"};
+  if (s.outputs.trajectory) f.push_back("trajectory.csv");
+  if (s.outputs.roadmap_json) f.push_back("roadmap.json");
+  if (s.outputs.plots) {
+    f.push_back("workspace.svg");
+    f.push_back("joints.svg");
+    if (s.energy) f.push_back("energy.svg");
+  }
+  return f;
+}
+
+std::string workspaceSvg(const Scenario& s, const Setup& setup, const RunResult& run) {
+  const Roadmap& rm = run.roadmap;
+  const RobotModel& model = *setup.model;
+  const Projection P(model.gravity());
+  Workspace ws(model);
+  // Extent: tips, arm reach, obstacles, zones.
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = Eigen::Vector2d::Constant(-1e300);
+  auto grow = [&](const Eigen::Vector2d& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  for (int i = 0; i < rm.numNodes(); ++i) grow(P(rm.tips.col(i)));
+  for (NodeId u : run.executed_path)
+    for (const auto& pts : armPolyline(model, ws, rm.configs.col(u), P))
+      for (const auto& p : pts) grow(p);
+  const World& final_world = run.worlds.back();
+  std::vector<std::pair<std::vector<std::vector<Eigen::Vector2d>>, std::string>> shapes;
+  for (const Obstacle& o : s.world.obstacles)  // the initial estimate, dashed
+    shapes.push_back({outlines(o.shape, P), "fill=\"none\" stroke=\"#555\" stroke-dasharray=\"4,3\""});
+  for (const HazardZone& z : final_world.hazards)
+    shapes.push_back({outlines(z.shape, P), z.forbidden ? "fill=\"#f4a582\" fill-opacity=\"0.6\" stroke=\"#b2182b\""
+                                                        : "fill=\"#fddbc7\" fill-opacity=\"0.7\" stroke=\"#d6604d\""});
+  for (const Obstacle& o : final_world.obstacles)
+    shapes.push_back({outlines(o.shape, P), "fill=\"#9e9e9e\" fill-opacity=\"0.75\" stroke=\"#424242\""});
+  for (const auto& [polys, style] : shapes)
+    for (const auto& poly : polys)
+      for (const auto& p : poly) grow(p);
+  const Eigen::Vector2d pad = 0.05 * (hi - lo).cwiseMax(Eigen::Vector2d::Constant(0.1));
+  lo -= pad;
+  hi += pad;
+  const double span = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  const int size = 760;
+  Svg svg(lo.x(), lo.y(), lo.x() + span, lo.y() + span, size, size);
+  svg.equalAspect();
+  for (const auto& [polys, style] : shapes)
+    for (const auto& poly : polys) svg.polygon(poly, style);
+  for (int i = 0; i < rm.numNodes(); ++i) svg.circle(P(rm.tips.col(i)), 1.6, "fill=\"#90a4ae\"");
+  // Arm poses along the executed path.
+  for (size_t k = 0; k < run.executed_path.size(); ++k) {
+    const bool end = k == 0 || k + 1 == run.executed_path.size();
+    for (const auto& pts : armPolyline(model, ws, rm.configs.col(run.executed_path[k]), P))
+      svg.polyline(pts, end ? "stroke=\"#263238\" stroke-width=\"3\" stroke-linecap=\"round\""
+                            : "stroke=\"#78909c\" stroke-width=\"1.2\" stroke-opacity=\"0.6\"");
+  }
+  auto tipPath = [&](const std::vector<NodeId>& p) {
+    std::vector<Eigen::Vector2d> pts;
+    for (NodeId u : p) pts.push_back(P(rm.tips.col(u)));
+    return pts;
+  };
+  svg.polyline(tipPath(run.initial_path), "stroke=\"#d32f2f\" stroke-width=\"2.5\"");
+  if (!run.replans.empty()) {
+    // Executed motion from the first replan on, in green.
+    std::vector<NodeId> after;
+    const size_t from = static_cast<size_t>(run.replans.front().edges_traversed);
+    for (size_t k = from; k < run.executed_path.size(); ++k) after.push_back(run.executed_path[k]);
+    svg.polyline(tipPath(after), "stroke=\"#2e7d32\" stroke-width=\"2.5\"");
+  }
+  if (!run.executed_path.empty()) {
+    svg.circle(P(rm.tips.col(run.executed_path.front())), 6, "fill=\"#1565c0\"");
+    svg.circle(P(rm.tips.col(setup.goal)), 6, "fill=\"#ffb300\" stroke=\"#333\"");
+  }
+  std::ostringstream header;
+  header << "<text x=\"20\" y=\"22\" font-size=\"15\">" << s.name
+         << ": workspace (world x right, up = −gravity)</text>\n"
+         << "<text x=\"20\" y=\"40\" fill=\"#d32f2f\">initial path</text>"
+         << "<text x=\"120\" y=\"40\" fill=\"#2e7d32\">replanned (executed)</text>"
+         << "<text x=\"290\" y=\"40\" fill=\"#555\">dashed: initial estimate; grey: final world</text>\n";
+  return svg.str(20, 50, size + 40, size + 70, header.str());
+}
+
+std::string seriesSvg(const std::string& title, const std::string& y_label, const std::vector<double>& t,
+                      const std::vector<double>& y, int dof) {
+  const int W = 760, H = 360, ml = 70, mt = 40;
+  double t1 = t.empty() ? 1.0 : std::max(t.back(), 1e-9);
+  double y0 = 1e300, y1 = -1e300;
+  for (double v : y) {
+    y0 = std::min(y0, v);
+    y1 = std::max(y1, v);
+  }
+  if (y.empty()) y0 = 0, y1 = 1;
+  if (y1 - y0 < 1e-12) y1 = y0 + 1.0;
+  const double pad = 0.05 * (y1 - y0);
+  y0 -= pad;
+  y1 += pad;
+  Svg svg(0.0, y0, t1, y1, W, H);
+  std::ostringstream axes;
+  for (int k = 0; k <= 5; ++k) {
+    const double tx = t1 * k / 5, yv = y0 + (y1 - y0) * k / 5;
+    axes << "<line x1=\"" << svg.X(tx) << "\" y1=\"0\" x2=\"" << svg.X(tx) << "\" y2=\"" << H
+         << "\" stroke=\"#eee\"/><text x=\"" << svg.X(tx) << "\" y=\"" << H + 16
+         << "\" text-anchor=\"middle\">" << num(tx, 3) << "</text>\n";
+    axes << "<line x1=\"0\" y1=\"" << svg.Y(yv) << "\" x2=\"" << W << "\" y2=\"" << svg.Y(yv)
+         << "\" stroke=\"#eee\"/><text x=\"-6\" y=\"" << svg.Y(yv) + 4 << "\" text-anchor=\"end\">"
+         << num(yv, 4) << "</text>\n";
+  }
+  axes << "<rect x=\"0\" y=\"0\" width=\"" << W << "\" height=\"" << H << "\" fill=\"none\" stroke=\"#333\"/>\n";
+  axes << "<text x=\"" << W / 2 << "\" y=\"" << H + 34 << "\" text-anchor=\"middle\">time [s]</text>\n";
+  axes << "<text transform=\"translate(-55," << H / 2 << ") rotate(-90)\" text-anchor=\"middle\">" << y_label
+       << "</text>\n";
+  svg.raw(axes.str());
+  const size_t samples = t.size();
+  const size_t stride = std::max<size_t>(1, samples / 2000);
+  for (int j = 0; j < dof; ++j) {
+    std::vector<Eigen::Vector2d> pts;
+    for (size_t k = 0; k < samples; k += stride)
+      pts.emplace_back(t[k], y[k * static_cast<size_t>(dof) + static_cast<size_t>(j)]);
+    if (samples) pts.emplace_back(t[samples - 1], y[(samples - 1) * static_cast<size_t>(dof) + static_cast<size_t>(j)]);
+    svg.polyline(pts, std::string("stroke=\"") + kPalette[j % 10] + "\" stroke-width=\"1.8\"");
+    std::ostringstream leg;
+    leg << "<text x=\"" << W + 8 << "\" y=\"" << 14 + 16 * j << "\" fill=\"" << kPalette[j % 10]
+        << "\">joint " << j + 1 << "</text>\n";
+    svg.raw(leg.str());
+  }
+  std::ostringstream header;
+  header << "<text x=\"" << ml << "\" y=\"24\" font-size=\"15\">" << title << "</text>\n";
+  return svg.str(ml, mt, W + ml + 80, H + mt + 50, header.str());
+}
+
+std::vector<std::string> writeOutputs(const std::string& dir, const Scenario& s, const Setup& setup,
+                                      const RunResult& run, bool force) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(dir + ": cannot create output directory: " + ec.message());
+  if (!force)
+    for (const std::string& f : outputFiles(s))
+      if (fs::exists(fs::path(dir) / f))
+        throw Error((fs::path(dir) / f).string() + ": exists; not overwriting it (use --force)");
+  std::vector<std::string> written;
+  auto put = [&](const std::string& name, const std::string& content) {
+    const std::string path = (fs::path(dir) / name).string();
+    writeFile(path, content);
+    written.push_back(path);
+  };
+  put("summary.json", summaryJson(s, setup, run));
+  const Roadmap& rm = run.roadmap;
+  const int n = rm.dof;
+  {
+    std::ostringstream os;
+    os << "step,node,time";
+    for (int j = 0; j < n; ++j) os << ",q" << j + 1;
+    os << ",tip_x,tip_y,tip_z,edge_energy,cumulative_energy\n";
+    double cum = 0.0;
+    for (size_t k = 0; k < run.executed_path.size(); ++k) {
+      const NodeId u = run.executed_path[k];
+      double edge_e = 0.0, time = run.duration;
+      if (k > 0) {
+        const ExecutedEdge& ex = run.executed[k - 1];
+        edge_e = rm.has_energy ? rm.energy[static_cast<size_t>(ex.edge)] : 0.0;
+        cum += edge_e;
+      }
+      if (k < run.executed.size()) time = run.executed[k].start_time;
+      os << k << "," << u << "," << num(time, 9);
+      for (int j = 0; j < n; ++j) os << "," << num(rm.configs(j, u), 12);
+      os << "," << num(rm.tips(0, u), 9) << "," << num(rm.tips(1, u), 9) << "," << num(rm.tips(2, u), 9)
+         << "," << num(edge_e, 12) << "," << num(cum, 12) << "\n";
+    }
+    put("path.csv", os.str());
+  }
+  Trajectory tr;
+  if (s.outputs.trajectory || s.outputs.plots) tr = executedTrajectory(setup, run);
+  if (s.outputs.trajectory) {
+    std::ostringstream os;
+    os << "t";
+    for (const char* col : {"q", "qd", "i", "V", "E"})
+      for (int j = 0; j < n; ++j) os << "," << col << j + 1;
+    os << "\n";
+    for (size_t k = 0; k < tr.samples(); ++k) {
+      os << num(tr.t[k], 9);
+      for (const auto* v : {&tr.q, &tr.qd, &tr.current, &tr.voltage, &tr.energy})
+        for (int j = 0; j < n; ++j) os << "," << num((*v)[k * static_cast<size_t>(n) + static_cast<size_t>(j)], 9);
+      os << "\n";
+    }
+    put("trajectory.csv", os.str());
+  }
+  if (s.outputs.roadmap_json) put("roadmap.json", roadmapToJson(rm));
+  if (s.outputs.plots) {
+    put("workspace.svg", workspaceSvg(s, setup, run));
+    put("joints.svg", seriesSvg(s.name + ": joint positions", "q [rad]", tr.t, tr.q, n));
+    if (s.energy)
+      put("energy.svg", seriesSvg(s.name + ": cumulative electrical energy per joint", "energy [J]", tr.t,
+                                  tr.energy, n));
+  }
+  return written;
+}
+
+std::string compareTable(const Setup& setup, const std::vector<RunResult>& runs) {
+  std::ostringstream os;
+  os << std::fixed;
+  os << "planner   nodes   edges  path nodes      path cost  search [ms]  expansions  max open"
+        "  replans  replan [ms]  replan exp.\n";
+  for (const RunResult& r : runs) {
+    double replan_ms = 0.0;
+    std::int64_t replan_exp = 0;
+    for (const ReplanRecord& rec : r.replans) {
+      replan_ms += rec.stats.search_seconds * 1e3;
+      replan_exp += rec.stats.expansions;
+    }
+    os << std::left << std::setw(8) << plannerName(r.planner) << std::right << std::setw(7)
+       << setup.roadmap.numNodes() << std::setw(8) << setup.roadmap.numEdges() << std::setw(12)
+       << r.initial_path.size() << std::setw(15) << std::setprecision(6) << r.initial_cost
+       << std::setw(13) << std::setprecision(3) << r.initial_stats.search_seconds * 1e3 << std::setw(12)
+       << r.initial_stats.expansions << std::setw(10) << r.initial_stats.max_heap_size << std::setw(9)
+       << r.replans.size() << std::setw(13) << replan_ms << std::setw(13) << replan_exp << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace armplan
