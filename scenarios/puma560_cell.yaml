@@ -1,0 +1,27 @@
+# 3-D: PUMA 560 with its published parameters (Corke & Armstrong-Hélouvry; ../shared/reference/
+# puma560.md: DH, masses, COMs, inertias, gear ratios, motor inertia and friction reflected to
+# the joints) in a work cell with a table and a shelf, moving a 2 kg payload from the table to
+# the shelf. The preset already carries the real drives' armature and friction, so the motors
+# here add only their electrical model (rotor inertia and viscous friction set to zero).
+name: puma560_cell
+description: PUMA 560 moves a 2 kg payload from a table to a shelf
+robot:
+  preset: puma560
+  payload: {mass: 2.0, com: [0.0, 0.0, 0.05]}
+motors:
+  preset: geared
+  gear_ratio: 62.6
+  rotor_inertia: 0.0
+  rotor_viscous: 0.0
+  voltage_limit: none
+  current_limit: none
+simulation: {dt: 0.002, electrical: quasi_static}
+obstacles:
+  - {name: table, shape: box, xyz: [0.6, -0.35, 0.25], size: [0.6, 0.5, 0.05]}
+  - {name: table_leg, shape: box, xyz: [0.6, -0.35, 0.0], size: [0.1, 0.1, 0.45]}
+  - {name: shelf_board, shape: box, xyz: [-0.1, 0.65, 0.9], size: [0.6, 0.35, 0.04]}
+  - {name: shelf_back, shape: box, xyz: [-0.1, 0.86, 0.8], size: [0.6, 0.04, 0.8]}
+  - {name: floor, shape: box, xyz: [0.0, 0.0, -0.2], size: [3.0, 3.0, 0.1]}   # below the base capsule
+roadmap: {nodes: 160, k: 10, seed: 11, resolution: 0.02}
+start: {tip: [0.55, -0.3, 0.45]}
+goal: {tip: [-0.1, 0.55, 1.05]}
