@@ -24,7 +24,9 @@ find_package(yaml-cpp REQUIRED)
 
 # Flags for armplan's own targets only (never for dependencies).
 add_library(armplan_warnings INTERFACE)
-target_compile_options(armplan_warnings INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_options(armplan_warnings INTERFACE -Wall -Wextra -Wpedantic
+  # GCC 12 reports -Wrestrict false positives inside std::string's operator+ (GCC bug 105329).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(ARMPLAN_SANITIZE)
   target_compile_options(armplan_warnings INTERFACE -fsanitize=${ARMPLAN_SANITIZE} -fno-omit-frame-pointer
                                                     -fno-sanitize-recover=all)

@@ -45,9 +45,11 @@ class MapNode {
   MapNode(const Ctx& ctx, const YAML::Node& node, std::string path, std::vector<std::string> allowed)
       : ctx_(ctx), node_(node), path_(std::move(path)) {
     if (!node_.IsMap()) ctx_.fail(node_, path_, "expected a mapping");
+    std::set<std::string> seen;
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       if (!it->first.IsScalar()) ctx_.fail(it->first, path_, "keys must be plain strings");
       const std::string key = it->first.Scalar();
+      if (!seen.insert(key).second) ctx_.fail(it->first, field(key), "duplicate key");
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
         ctx_.fail(it->first, field(key), "unknown key (expected one of: " + join(allowed) + ")");
     }
@@ -175,11 +177,6 @@ std::vector<double> numbers(const Ctx& c, const YAML::Node& n, const std::string
 Eigen::Vector3d vec3(const Ctx& c, const YAML::Node& n, const std::string& field) {
   const auto v = numbers(c, n, field, 3);
   return {v[0], v[1], v[2]};
-}
-
-Eigen::VectorXd vecX(const Ctx& c, const YAML::Node& n, const std::string& field) {
-  const auto v = numbers(c, n, field);
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
 /// Fixed-axis roll-pitch-yaw [rad]: R = Rz(yaw)·Ry(pitch)·Rx(roll).

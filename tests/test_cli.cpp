@@ -1,0 +1,207 @@
+// The arm_plan command line: exit codes, error messages with file:line:col: field, output
+// files and the no-overwrite rule, stale roadmap files, no path, compare; and the scenario
+// parser's number syntax and validation.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "armplan/error.hpp"
+#include "armplan/scenario/scenario.hpp"
+
+using namespace armplan;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Output {
+  int code = -1;
+  std::string text;
+};
+
+Output sh(const std::string& cmd) {
+  Output o;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  while (p && fgets(buf, sizeof buf, p)) o.text += buf;
+  const int status = p ? pclose(p) : -1;
+  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+const std::string kCli = ARMPLAN_CLI;
+
+/// A fresh directory per test.
+std::string tempDir(const std::string& name) {
+  const fs::path d = fs::path(::testing::TempDir()) / ("armplan_cli_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::string write(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string p = (fs::path(dir) / name).string();
+  std::ofstream(p) << text;
+  return p;
+}
+
+/// A small, fast scenario (no energies) with `extra` appended.
+std::string tiny(const std::string& extra = "", const std::string& start = "[0.3, 0.2]",
+                 const std::string& goal = "[2.0, -0.4]") {
+  return "name: tiny\nrobot:\n  lengths: [0.5, 0.4]\n  masses: [1.0, 1.0]\nsimulation: {energy: false}\n"
+         "roadmap: {nodes: 40, k: 6, seed: 3}\nstart: {q: " + start + "}\ngoal: {q: " + goal + "}\n" + extra;
+}
+
+}  // namespace
+
+TEST(Cli, HelpAndUsage) {
+  Output o = sh(kCli + " --help");
+  EXPECT_EQ(o.code, 0);
+  EXPECT_NE(o.text.find("usage: arm_plan"), std::string::npos);
+  for (const char* c : {"run", "check", "compare"}) {
+    o = sh(kCli + " " + c + " --help");
+    EXPECT_EQ(o.code, 0) << c;
+    EXPECT_NE(o.text.find(std::string("usage: arm_plan ") + c), std::string::npos) << o.text;
+  }
+  o = sh(kCli + " frobnicate");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.text.find("unknown command"), std::string::npos);
+  o = sh(kCli + " run");
+  EXPECT_EQ(o.code, 2);
+  o = sh(kCli + " run x.yaml --threads many");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.text.find("--threads"), std::string::npos);
+}
+
+TEST(Cli, BadInputNamesFileLineColumnAndField) {
+  const std::string d = tempDir("bad");
+  struct Case {
+    std::string yaml, expect;
+  };
+  const std::vector<Case> cases = {
+      {"robot: [1, 2\n", "bad.yaml:2:1: yaml:"},
+      {tiny().replace(tiny().find("lengths"), 7, "lenghts"), "bad.yaml:3:3: robot.lenghts: unknown key"},
+      {tiny("planner: bfs\n"), "bad.yaml:9:10: planner: unknown planner 'bfs'"},
+      {tiny("", "[0.3, .inf]"), "bad.yaml:7:18: start.q[1]: expected a finite number"},
+      {tiny("", "[0.3]"), "bad.yaml:7:12: start.q: expected 2 numbers, got 1"},
+      {tiny("roadmap: {nodes: 10}\n"), "bad.yaml:9:1: roadmap: duplicate key"},
+      {tiny("obstacles:\n  - {name: w, shape: box, xyz: [0.7, 0.2, 0], size: [0.2, 0.2, 1]}\n"),
+       "bad.yaml:7:8: start: start configuration"},
+      {tiny("obstacles:\n  - {name: w, shape: box, size: [0.2, -1, 1]}\n"), "bad.yaml:10:33: obstacles[0].size: every extent must be > 0"},
+      {tiny("", "[0.3, 0.2]", "[2.0, 4.0]"), "bad.yaml:8:7: goal: joint 2 value 4"},
+      {"name: t\nrobot: {lengths: [0.5, 0.4]}\nsimulation: {energy: false}\nstart: {q: [0, 0]}\n"
+       "goal: {tip: [3, 0, 0]}\n",
+       "bad.yaml:5:7: goal: tip"},
+      {"name: t\nrobot: {lengths: [0.5, 0.4]}\nmotors: {preset: geared}\nsimulation: {dt: 0.01}\n"
+       "start: {q: [0, 0]}\ngoal: {q: [1, 0]}\n",
+       "bad.yaml:4:18: simulation.dt: simulation.dt = 0.01 s is unstable"},
+      {tiny("events:\n  - {at: {time: 1}, remove_obstacle: {name: ghost}}\n"), "no obstacle named 'ghost'"},
+      {tiny("costs: {energy: 0, length: 0}\n"), "costs: at least one weight"},
+  };
+  for (const Case& c : cases) {
+    const std::string f = write(d, "bad.yaml", c.yaml);
+    const Output o = sh("cd " + d + " && " + kCli + " check bad.yaml");
+    EXPECT_EQ(o.code, 2) << c.yaml << "\n" << o.text;
+    EXPECT_NE(o.text.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << o.text;
+  }
+  const Output missing = sh(kCli + " check " + d + "/nope.yaml");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.text.find("nope.yaml: cannot open scenario file"), std::string::npos);
+}
+
+TEST(Cli, RunWritesOutputsAndNeverOverwritesWithoutForce) {
+  const std::string d = tempDir("run");
+  const std::string f = write(d, "tiny.yaml", tiny("outputs: {roadmap_json: true}\n"));
+  Output o = sh(kCli + " run " + f + " --out " + d + "/out");
+  ASSERT_EQ(o.code, 0) << o.text;
+  for (const char* name : {"summary.json", "path.csv", "trajectory.csv", "roadmap.json", "workspace.svg", "joints.svg"})
+    EXPECT_TRUE(fs::exists(fs::path(d) / "out" / name)) << name;
+  EXPECT_NE(o.text.find("executed"), std::string::npos);
+  std::ifstream js(fs::path(d) / "out" / "summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  EXPECT_NE(summary.find("\"status\": \"reached goal\""), std::string::npos);
+  const auto before = fs::last_write_time(fs::path(d) / "out" / "summary.json");
+  o = sh(kCli + " run " + f + " --out " + d + "/out");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.text.find("exists; not overwriting it (use --force)"), std::string::npos) << o.text;
+  EXPECT_EQ(fs::last_write_time(fs::path(d) / "out" / "summary.json"), before);
+  o = sh(kCli + " run " + f + " --out " + d + "/out --force --quiet --planner astar");
+  EXPECT_EQ(o.code, 0) << o.text;
+}
+
+TEST(Cli, DefaultRunWorksFromAnyDirectoryIntoAFreshFolder) {
+  const std::string d = tempDir("default");
+  const Output o = sh("cd " + d + " && " + kCli);
+  ASSERT_EQ(o.code, 0) << o.text;
+  int folders = 0;
+  for (const auto& e : fs::directory_iterator(d))
+    if (e.is_directory() && e.path().filename().string().rfind("armplan-", 0) == 0) {
+      ++folders;
+      EXPECT_TRUE(fs::exists(e.path() / "summary.json"));
+      EXPECT_TRUE(fs::exists(e.path() / "energy.svg"));
+    }
+  EXPECT_EQ(folders, 1);
+  EXPECT_NE(o.text.find("energy     joint 1"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("saves"), std::string::npos) << o.text;
+}
+
+TEST(Cli, RoadmapFileIsReusedAndAStaleOneRefused) {
+  const std::string d = tempDir("roadmap");
+  const std::string f = write(d, "tiny.yaml", tiny());
+  Output o = sh(kCli + " run " + f + " --out " + d + "/a --roadmap " + d + "/rm.bin");
+  ASSERT_EQ(o.code, 0) << o.text;
+  EXPECT_NE(o.text.find("built and saved"), std::string::npos);
+  o = sh(kCli + " run " + f + " --out " + d + "/b --roadmap " + d + "/rm.bin");
+  ASSERT_EQ(o.code, 0) << o.text;
+  EXPECT_NE(o.text.find("loaded from"), std::string::npos);
+  // Another seed is another roadmap: the file is stale.
+  o = sh(kCli + " run " + f + " --out " + d + "/c --roadmap " + d + "/rm.bin --seed 9");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.text.find("another setup"), std::string::npos) << o.text;
+  o = sh(kCli + " check " + f + " --roadmap " + d + "/rm.bin --seed 9");
+  EXPECT_EQ(o.code, 2);
+  o = sh(kCli + " run " + f + " --out " + d + "/c --roadmap " + d + "/rm.bin --seed 9 --force");
+  EXPECT_EQ(o.code, 0) << o.text;
+}
+
+TEST(Cli, NoPathIsExitOneAndCompareAgrees) {
+  const std::string d = tempDir("nopath");
+  // A wall the 2-link arm cannot pass separates start and goal (joint limits ±π).
+  const std::string walled = write(
+      d, "walled.yaml",
+      tiny("obstacles:\n  - {name: wall, shape: box, xyz: [0.0, 0.6, 0], size: [0.1, 0.9, 1]}\n"
+           "  - {name: floor_wall, shape: box, xyz: [0.0, -0.6, 0], size: [0.1, 0.9, 1]}\n",
+           "[0.3, 0.2]", "[2.8, 0.2]"));
+  Output o = sh(kCli + " run " + walled + " --out " + d + "/out");
+  EXPECT_EQ(o.code, 1) << o.text;
+  EXPECT_NE(o.text.find("NO PATH"), std::string::npos);
+  const std::string f = write(d, "tiny.yaml", tiny());
+  o = sh(kCli + " compare " + f + " --out " + d + "/cmp");
+  EXPECT_EQ(o.code, 0) << o.text;
+  EXPECT_NE(o.text.find("identical path costs: yes"), std::string::npos) << o.text;
+  EXPECT_TRUE(fs::exists(fs::path(d) / "cmp" / "compare.txt"));
+}
+
+TEST(ScenarioParser, NumbersAndDefaults) {
+  const Scenario s = parseScenario(
+      "robot: {lengths: [0.5, 0.4]}\nsimulation: {energy: false}\nstart: {q: [pi/2, -pi]}\n"
+      "goal: {q: [3*pi/4, 0.5*pi]}\n",
+      "mem");
+  EXPECT_DOUBLE_EQ((*s.start.q)[0], M_PI / 2);
+  EXPECT_DOUBLE_EQ((*s.start.q)[1], -M_PI);
+  EXPECT_DOUBLE_EQ((*s.goal.q)[0], 3 * M_PI / 4);
+  EXPECT_DOUBLE_EQ((*s.goal.q)[1], M_PI / 2);
+  EXPECT_EQ(s.planner, PlannerKind::MPDStarLite);
+  EXPECT_EQ(s.costs.length, 1.0);  // without energies the cost is the length
+  for (const char* bad : {"nan", "1e999", "pi/0", "2pi", "0x10", "inf"}) {
+    const std::string y = std::string("robot: {lengths: [0.5, 0.4]}\nsimulation: {energy: false}\nstart: {q: [") +
+                          bad + ", 0]}\ngoal: {q: [0, 0]}\n";
+    EXPECT_THROW((void)parseScenario(y, "mem"), Error) << bad;
+  }
+  // The embedded default scenario parses and names itself.
+  EXPECT_EQ(parseScenario(defaultScenarioYaml(), "default").name, "case1_divider");
+}

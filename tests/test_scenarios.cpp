@@ -1,0 +1,149 @@
+// Every scenario in scenarios/ runs end to end: the goal is reached, energies are positive and
+// finite, every executed edge is collision-free when re-checked densely in the world it moved
+// in (including obstacles the arm had not sensed yet), forbidden zones are never crossed,
+// events cause replans that avoid the changed region, and the three planners agree on costs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "armplan/collision/checker.hpp"
+#include "armplan/scenario/executor.hpp"
+#include "armplan/scenario/scenario.hpp"
+
+using namespace armplan;
+
+namespace {
+
+std::string path(const std::string& name) { return std::string(ARMPLAN_SCENARIO_DIR) + "/" + name + ".yaml"; }
+
+/// The real world at the time executed edge k ran: the known world plus every sensing event
+/// that had not fired yet (the obstacle was there, the arm did not know it).
+World truth(const Scenario& s, const RunResult& r, size_t k) {
+  World w = r.worlds[static_cast<size_t>(r.executed[k].world_version)];
+  const size_t fired = static_cast<size_t>(r.executed[k].world_version);  // events applied so far
+  std::vector<std::string> done(r.fired.begin(), r.fired.begin() + static_cast<std::ptrdiff_t>(fired));
+  for (const Event& e : s.events) {
+    if (std::find(done.begin(), done.end(), e.name) != done.end()) continue;
+    if (e.trigger.kind != EventTrigger::Kind::Distance) continue;
+    if (e.effect.kind == EventEffect::Kind::AddHazard || e.effect.kind == EventEffect::Kind::RemoveObstacle) continue;
+    applyEffect(w, e.effect);
+  }
+  return w;
+}
+
+void checkRun(const Scenario& s, const Setup& setup, const RunResult& r) {
+  ASSERT_TRUE(r.reachedGoal()) << s.name;
+  ASSERT_EQ(r.executed_path.front(), setup.start);
+  ASSERT_EQ(r.executed_path.back(), setup.goal);
+  const Roadmap& rm = r.roadmap;
+  const RobotModel& model = *setup.model;
+  if (s.energy) {
+    EXPECT_TRUE(std::isfinite(r.energy) && r.energy > 0.0) << r.energy;
+    for (int j = 0; j < rm.dof; ++j) EXPECT_TRUE(std::isfinite(r.joint_energy[j]) && r.joint_energy[j] >= 0.0);
+  }
+  for (size_t k = 0; k < r.executed.size(); ++k) {
+    const ExecutedEdge& ex = r.executed[k];
+    const auto e = static_cast<size_t>(ex.edge);
+    if (s.energy) {
+      EXPECT_TRUE(std::isfinite(rm.energy[e]) && rm.energy[e] > 0.0) << "edge " << ex.edge;
+    }
+    const World w = truth(s, r, k);
+    const CollisionChecker checker(model, w, s.collision);
+    CollisionWorkspace ws(checker);
+    const MotionCheck m = checker.checkMotion(ws, rm.configs.col(ex.from), rm.configs.col(ex.to),
+                                              setup.prm.resolution / 10.0);
+    EXPECT_TRUE(m.valid) << s.name << ": executed edge " << k << " (" << ex.from << " -> " << ex.to
+                         << ") collides when re-checked densely";
+    for (const HazardZone& z : w.hazards) {
+      if (!z.forbidden) continue;
+      World zw;
+      zw.obstacles.push_back({z.name, z.shape});
+      const CollisionChecker zone(model, zw);
+      CollisionWorkspace zws(zone);
+      EXPECT_TRUE(zone.checkMotion(zws, rm.configs.col(ex.from), rm.configs.col(ex.to), setup.prm.resolution).valid)
+          << s.name << ": executed edge " << k << " crosses forbidden zone " << z.name;
+    }
+  }
+  if (!s.events.empty()) {
+    EXPECT_FALSE(r.replans.empty()) << s.name << ": no event fired";
+    EXPECT_EQ(r.fired.size(), s.events.size());
+  }
+}
+
+class ScenarioRun : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ScenarioRun, EndToEnd) {
+  const Scenario s = loadScenario(path(GetParam()));
+  const auto setup = prepare(s);
+  const RunResult r = execute(s, *setup, s.planner);
+  checkRun(s, *setup, r);
+  // All three planners: identical costs, same events, same end.
+  if (!s.events.empty() || GetParam().rfind("cmp", 0) == 0 || GetParam() == "default") {
+    for (PlannerKind k : {PlannerKind::DStarLite, PlannerKind::AStar}) {
+      const RunResult o = execute(s, *setup, k);
+      checkRun(s, *setup, o);
+      EXPECT_NEAR(o.initial_cost, r.initial_cost, 1e-9 * r.initial_cost) << plannerName(k);
+      EXPECT_NEAR(o.cost, r.cost, 1e-9 * r.cost) << plannerName(k);
+      ASSERT_EQ(o.replans.size(), r.replans.size());
+      for (size_t i = 0; i < r.replans.size(); ++i)
+        EXPECT_NEAR(o.replans[i].cost, r.replans[i].cost, 1e-9 * std::max(1.0, r.replans[i].cost));
+    }
+  }
+  // The energy-optimal path never costs more energy than the shortest one (same roadmap).
+  if (s.energy && s.costs.length == 0 && s.costs.time == 0) {
+    EXPECT_LE(r.initial_energy, r.shortest_energy * (1 + 1e-12));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Planar, ScenarioRun,
+                         ::testing::Values("default", "case2_large_obstacle", "case3_pick_and_place",
+                                           "case4_two_zones", "case5_tight_workspace",
+                                           "case6_larger_obstacle", "case7_new_obstacle", "case8_hot_zones",
+                                           "cmp1_91_nodes", "cmp2_91_nodes", "cmp3_91_nodes",
+                                           "cmp4_182_nodes", "cmp5_273_nodes"),
+                         [](const auto& info) { return info.param; });
+INSTANTIATE_TEST_SUITE_P(ThreeD, ScenarioRun, ::testing::Values("puma560_cell", "generic7dof_cell"),
+                         [](const auto& info) { return info.param; });
+
+TEST(Scenario, NewObstacleForcesADifferentPath) {
+  const Scenario s = loadScenario(path("case7_new_obstacle"));
+  const auto setup = prepare(s);
+  const RunResult r = execute(s, *setup, s.planner);
+  ASSERT_EQ(r.replans.size(), 1u);
+  const ReplanRecord& rp = r.replans[0];
+  // The rest of the initial path from the replan node is now blocked; the new path shares no
+  // intermediate node with it.
+  std::vector<NodeId> rest(r.initial_path.begin() + rp.edges_traversed, r.initial_path.end());
+  ASSERT_GT(rest.size(), 2u);
+  int shared = 0;
+  for (size_t i = 1; i + 1 < rp.path.size(); ++i)
+    shared += std::count(rest.begin() + 1, rest.end() - 1, rp.path[i]) > 0 ? 1 : 0;
+  EXPECT_EQ(shared, 0);
+  double blocked = 0.0;
+  for (size_t i = 1; i < rest.size(); ++i)
+    blocked += std::isinf(r.roadmap.cost[static_cast<size_t>(r.roadmap.findEdge(rest[i - 1], rest[i]))]) ? 1 : 0;
+  EXPECT_GT(blocked, 0);
+}
+
+TEST(Scenario, HotZoneIsAvoidedAfterItIsDeclared) {
+  const Scenario s = loadScenario(path("case8_hot_zones"));
+  const auto setup = prepare(s);
+  const RunResult r = execute(s, *setup, s.planner);
+  ASSERT_EQ(r.replans.size(), 1u);
+  // The initial path crossed the declared zone; the executed path after it does not.
+  const HazardZone& zone = s.events[0].effect.hazard;
+  World zw;
+  zw.obstacles.push_back({zone.name, zone.shape});
+  const CollisionChecker zc(*setup->model, zw);
+  CollisionWorkspace ws(zc);
+  const Roadmap& rm = r.roadmap;
+  bool initial_crossed = false;
+  for (size_t i = 1; i < r.initial_path.size(); ++i)
+    initial_crossed |= !zc.checkMotion(ws, rm.configs.col(r.initial_path[i - 1]), rm.configs.col(r.initial_path[i]), 0.02).valid;
+  EXPECT_TRUE(initial_crossed);
+  for (size_t k = static_cast<size_t>(r.replans[0].edges_traversed); k < r.executed.size(); ++k)
+    EXPECT_TRUE(zc.checkMotion(ws, rm.configs.col(r.executed[k].from), rm.configs.col(r.executed[k].to), 0.02).valid);
+}
+
+}  // namespace
