@@ -11,6 +11,7 @@ endif()
 option(ARMPLAN_BUILD_TESTS "Build the unit tests" ON)
 option(ARMPLAN_BUILD_BENCHMARKS "Build the Google Benchmark harness" ON)
 option(ARMPLAN_BUILD_APPS "Build the arm_plan command-line tool" ON)
+option(ARMPLAN_BUILD_FUZZER "Build the libFuzzer harness of the scenario loader (clang)" OFF)
 set(ARMPLAN_SANITIZE "" CACHE STRING "Sanitizers for our own targets, e.g. address,undefined")
 
 include(GNUInstallDirs)
@@ -85,6 +86,13 @@ endif()
 
 if(ARMPLAN_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+if(ARMPLAN_BUILD_FUZZER)
+  add_executable(fuzz_scenario fuzz/fuzz_scenario.cpp)
+  target_link_libraries(fuzz_scenario PRIVATE armplan armplan_warnings)
+  target_compile_options(fuzz_scenario PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_scenario PRIVATE -fsanitize=fuzzer)
 endif()
 
 # Install and package config: find_package(armplan) → armplan::armplan.
