@@ -163,3 +163,28 @@ TEST(Collision, InvalidWorldNamesTheObstacle) {
   bow.obstacles.push_back(o);
   EXPECT_THROW(CollisionChecker(arm, bow), Error);
 }
+
+TEST(Collision, SphereClearanceAndMeshWall) {
+  const RobotModel arm = twoLink();  // along +x at q = 0, radius 0.05
+  World w;
+  Obstacle ball;
+  ball.name = "ball";
+  ball.shape.kind = Shape::Kind::Sphere;
+  ball.shape.radius = 0.2;
+  ball.shape.pose = Eigen::Translation3d(1.0, 0.5, 0.0) * Eigen::Isometry3d::Identity();
+  Obstacle pane;  // two triangles spanning x = 1.5, y ∈ [-1, -0.3], z ∈ [-1, 1]
+  pane.name = "pane";
+  pane.shape.kind = Shape::Kind::Mesh;
+  pane.shape.vertices = {{1.5, -1.0, -1.0}, {1.5, -0.3, -1.0}, {1.5, -0.3, 1.0}, {1.5, -1.0, 1.0}};
+  pane.shape.triangles = {{0, 1, 2}, {0, 2, 3}};
+  w.obstacles = {ball, pane};
+  const CollisionChecker c(arm, w);
+  CollisionWorkspace ws(c);
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(2);
+  EXPECT_NEAR(c.clearance(ws, q0), 0.5 - 0.2 - 0.05, 1e-6);
+  Eigen::VectorXd q(2);
+  q << -0.4, 0.0;  // the arm crosses the pane (x = 1.5 at y = -0.62)
+  EXPECT_EQ(c.firstObstacleHit(ws, q), 1);
+  q << std::atan2(0.5, 1.0), 0.0;  // straight through the ball's centre
+  EXPECT_EQ(c.firstObstacleHit(ws, q), 0);
+}

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "armplan/collision/checker.hpp"
+#include "armplan/error.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/scenario.hpp"
 
@@ -147,3 +148,91 @@ TEST(Scenario, HotZoneIsAvoidedAfterItIsDeclared) {
 }
 
 }  // namespace
+
+namespace {
+
+/// A 2-link arm (no energies) whose straight route to the goal runs through `wall` unless the
+/// events move or remove it.
+Scenario wallScenario(const std::string& events) {
+  return parseScenario(
+      "name: wall\nrobot: {lengths: [0.5, 0.4], masses: [1, 1], radius: 0.02}\n"
+      "simulation: {energy: false}\n"
+      "obstacles:\n  - {name: wall, shape: box, xyz: [0.55, 0.55, 0], size: [0.1, 0.3, 1]}\n"
+      "roadmap: {nodes: 120, k: 8, seed: 5}\nstart: {q: [0.0, 0.3]}\ngoal: {q: [1.6, 0.3]}\n" + events,
+      "wall.yaml");
+}
+
+}  // namespace
+
+TEST(Events, RemovedObstacleRevivesEdgesAndMovedOneBlocksThem) {
+  // Removing the wall at the first node (time trigger) frees the blocked edges: the repaired
+  // path is never more expensive than the initial one, and its cost equals a fresh plan in the
+  // world without the wall.
+  const Scenario rem = wallScenario("events:\n  - {name: gone, at: {time: 0}, remove_obstacle: {name: wall}}\n");
+  const auto setup = prepare(rem);
+  const RunResult r = execute(rem, *setup, PlannerKind::MPDStarLite);
+  ASSERT_TRUE(r.reachedGoal());
+  ASSERT_EQ(r.replans.size(), 1u);
+  EXPECT_GT(r.replans[0].affected_edges, 0);
+  EXPECT_LE(r.replans[0].cost, r.initial_cost + 1e-12);
+  Scenario clear = rem;
+  clear.world.obstacles.clear();
+  clear.events.clear();
+  CollisionChecker free_checker(*setup->model, clear.world, clear.collision);
+  Roadmap fresh = r.roadmap;  // same nodes and edges; costs recomputed from the final state
+  for (EdgeId e = 0; e < fresh.numEdges(); ++e)
+    EXPECT_EQ(std::isfinite(fresh.cost[static_cast<size_t>(e)]), fresh.collision_free[static_cast<size_t>(e)] != 0);
+  auto astar = makePlanner(PlannerKind::AStar, fresh.graph, fresh.cost, setup->start, setup->goal);
+  EXPECT_NEAR(astar->plan().cost, r.replans[0].cost, 1e-9);
+  // Every edge the removal revived really is free in the new world.
+  CollisionWorkspace ws(free_checker);
+  for (EdgeId e = 0; e < fresh.numEdges(); e += 7)
+    if (fresh.collision_free[static_cast<size_t>(e)] && !setup->roadmap.collision_free[static_cast<size_t>(e)]) {
+      EXPECT_TRUE(free_checker.checkMotion(ws, fresh.configs.col(fresh.graph.source(e)),
+                                           fresh.configs.col(fresh.graph.target(e)), 0.002).valid);
+    }
+
+  // Moving the wall onto the remaining path after one edge forces a repair around it.
+  const Scenario mov = wallScenario(
+      "events:\n  - {name: moved, at: {path_index: 1}, move_obstacle: {name: wall, xyz: [0.2, 0.75, 0]}}\n");
+  const auto setup2 = prepare(mov);
+  const RunResult m = execute(mov, *setup2, PlannerKind::MPDStarLite);
+  ASSERT_EQ(m.replans.size(), 1u);
+  ASSERT_TRUE(m.reachedGoal());
+  const World moved = m.worlds.back();
+  EXPECT_NEAR(moved.obstacles[0].shape.pose.translation().x(), 0.2, 1e-15);
+  const CollisionChecker mc(*setup2->model, moved);
+  CollisionWorkspace mws(mc);
+  for (size_t k = 1; k < m.executed.size(); ++k)
+    EXPECT_TRUE(mc.checkMotion(mws, m.roadmap.configs.col(m.executed[k].from),
+                               m.roadmap.configs.col(m.executed[k].to), 0.002).valid);
+  // And all planners agree after the move.
+  for (PlannerKind k : {PlannerKind::DStarLite, PlannerKind::AStar}) {
+    const RunResult o = execute(mov, *setup2, k);
+    EXPECT_NEAR(o.cost, m.cost, 1e-9 * m.cost);
+  }
+}
+
+TEST(Events, ApplyEffectEditsTheWorld) {
+  World w;
+  Obstacle b;
+  b.name = "b";
+  b.shape.kind = Shape::Kind::Prism;
+  b.shape.polygon = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  b.shape.height = 1.0;
+  w.obstacles.push_back(b);
+  EventEffect grow;
+  grow.kind = EventEffect::Kind::ResizeObstacle;
+  grow.target = "b";
+  grow.scale = 2.0;
+  applyEffect(w, grow);
+  EXPECT_NEAR(w.obstacles[0].shape.polygon[0].x(), -0.5, 1e-15);  // about the centroid
+  EXPECT_NEAR(w.obstacles[0].shape.height, 2.0, 1e-15);
+  EventEffect gone;
+  gone.kind = EventEffect::Kind::RemoveObstacle;
+  gone.target = "b";
+  EXPECT_EQ(eventShape(w, gone).polygon.size(), 4u);
+  applyEffect(w, gone);
+  EXPECT_TRUE(w.obstacles.empty());
+  EXPECT_THROW(applyEffect(w, gone), Error);
+}

@@ -4,6 +4,7 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "armplan/actuation/dc_motor.hpp"
@@ -344,4 +345,26 @@ TEST(EdgeBatch, ThreadCountDoesNotChangeResults) {
   const EdgeResult r = sim.simulate(ws, configs.col(3), configs.col(4));
   EXPECT_EQ(r.energy, one.energy[6]);
   EXPECT_THROW((void)simulateEdges(sim, configs, std::vector<EdgeEndpoints>{{0, nodes}}), Error);
+}
+
+TEST(EdgeSimulator, RegenerationCountsNegativePowerByEfficiency) {
+  const RobotModel arm(planarArm({0.6, 0.5, 0.4}, {3.0, 2.0, 1.0}));
+  Eigen::VectorXd high(3), low(3);
+  high << 0.8, 0.2, 0.1;
+  low << -1.0, 0.2, 0.1;  // lowering: gravity does work, the motors brake
+  double previous = std::numeric_limits<double>::infinity();
+  for (double eta : {-1.0, 0.5, 1.0}) {
+    SimulationParams sp;
+    sp.electrical = ElectricalModel::QuasiStatic;
+    sp.regeneration = eta >= 0.0;
+    sp.regeneration_efficiency = std::max(eta, 0.0);
+    MotorParams m = motorPreset(MotorPreset::Geared);
+    m.resistance = 0.1;  // back-EMF exceeds R·i while lowering: the motor generates
+    const EdgeSimulator sim(arm, motors(3, m), {}, sp);
+    EdgeWorkspace ws(sim);
+    const EdgeResult r = sim.simulate(ws, high, low);
+    ASSERT_TRUE(r.ok());
+    EXPECT_LT(r.energy, previous) << "eta " << eta;  // more recovery, less net energy
+    previous = r.energy;
+  }
 }

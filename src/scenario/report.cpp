@@ -481,7 +481,7 @@ std::string seriesSvg(const std::string& title, const std::string& y_label, cons
        << "</text>\n";
   svg.raw(axes.str());
   const size_t samples = t.size();
-  const size_t stride = std::max<size_t>(1, samples / 2000);
+  const size_t stride = std::max<size_t>(1, samples / 800);  // ≤ ~800 points per line
   for (int j = 0; j < dof; ++j) {
     std::vector<Eigen::Vector2d> pts;
     for (size_t k = 0; k < samples; k += stride)
