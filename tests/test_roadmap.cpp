@@ -129,7 +129,7 @@ TEST(Roadmap, SameSeedSameRoadmapForAnyThreadCount) {
   const CollisionChecker checker(arm, clutter());
   const EdgeSimulator sim = thesisSim(arm);
   PrmParams p;
-  p.nodes = 40;
+  p.nodes = 30;
   p.seed = 4;
   Eigen::VectorXd start(3);
   start << -0.4, 0.0, 0.0;

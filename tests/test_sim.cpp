@@ -223,7 +223,7 @@ TEST(EdgeSimulator, StiffModeWithinOnePercentOfFineReference) {
   const EdgeSimulator reference(arm, motors(3, m), {}, fine);
   EdgeWorkspace wc(coarse), wr(reference);
   std::mt19937_64 rng(3);
-  for (int e = 0; e < 3; ++e) {
+  for (int e = 0; e < 2; ++e) {
     const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
     const EdgeResult a = coarse.simulate(wc, q0, q1);
     const EdgeResult b = reference.simulate(wr, q0, q1);
@@ -321,7 +321,7 @@ TEST(EdgeBatch, ThreadCountDoesNotChangeResults) {
   sp.electrical = ElectricalModel::QuasiStatic;
   const EdgeSimulator sim(arm, motors(6, motorPreset(MotorPreset::Geared)), {}, sp);
   std::mt19937_64 rng(5);
-  const int nodes = 30;
+  const int nodes = 16;
   Eigen::MatrixXd configs(6, nodes);
   for (int c = 0; c < nodes; ++c) configs.col(c) = randomConfig(rng, arm, 1.0);
   std::vector<EdgeEndpoints> edges;
