@@ -3,6 +3,7 @@
 // threads.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <random>
 
 #include "armplan/robot/dynamics.hpp"
@@ -100,5 +101,25 @@ BENCHMARK(BM_EdgeBatch)
     ->ArgsProduct({{3, 6, 7}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+/// One and two threads alternately on the same batch, so both see the same machine load (the
+/// shared 2-core machine drifts over seconds); reports the two-thread speed-up.
+void BM_EdgeBatchScaling(benchmark::State& state) {
+  Fixture fx(static_cast<int>(state.range(0)));
+  double t1 = 0.0, t2 = 0.0;
+  for (auto _ : state) {
+    for (int threads : {1, 2}) {
+      const auto start = std::chrono::steady_clock::now();
+      const EdgeEnergies r = simulateEdges(fx.sim, fx.configs, fx.edges, threads);
+      benchmark::DoNotOptimize(r.energy.data());
+      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      (threads == 1 ? t1 : t2) += dt;
+    }
+  }
+  state.counters["speedup_2_threads"] = t1 / t2;
+  state.counters["edges_per_s_1"] = static_cast<double>(state.iterations() * fx.edges.size()) / t1;
+  state.counters["edges_per_s_2"] = static_cast<double>(state.iterations() * fx.edges.size()) / t2;
+}
+BENCHMARK(BM_EdgeBatchScaling)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMillisecond)->Iterations(4);
 
 }  // namespace
