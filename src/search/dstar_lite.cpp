@@ -12,11 +12,7 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
                                    bool store_best_successor)
     : Planner(graph, std::move(costs), start, goal, std::move(heuristic)),
       store_best_(store_best_successor),
-      g_cost_(static_cast<size_t>(graph.numNodes()), kInfinity),
-      rhs_cost_(static_cast<size_t>(graph.numNodes()), kInfinity),
-      g_hops_(static_cast<size_t>(graph.numNodes()), 0),
-      rhs_hops_(static_cast<size_t>(graph.numNodes()), 0),
-      best_(store_best_successor ? static_cast<size_t>(graph.numNodes()) : 0, kNoNode),
+      state_(static_cast<size_t>(graph.numNodes()), NodeState{kInfinity, kInfinity, 0, 0, kNoNode}),
       touched_((static_cast<size_t>(graph.numNodes()) + 63) / 64, 0),
       open_(graph.numNodes()) {}
 
@@ -76,7 +72,7 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
     }
   }
   setRhs(u, best);
-  if (store_best_) best_[static_cast<size_t>(u)] = arg;
+  if (store_best_) state_[static_cast<size_t>(u)].best = arg;
 }
 
 void DStarLitePlanner::computeShortestPath() {
@@ -90,11 +86,13 @@ void DStarLitePlanner::computeShortestPath() {
     const Key k_old = open_.top().key;
     if (!(k_old < k_start) && rhsOf(s) == gOf(s)) break;
     const NodeId u = open_.top().id;
-    const Key k_new = calculateKey(u);
-    if (k_old < k_new) {
-      open_.update(u, k_new);
-      ++stats_.heap_updates;
-      continue;
+    if (keys_may_be_stale_) {
+      const Key k_new = calculateKey(u);
+      if (k_old < k_new) {
+        open_.update(u, k_new);
+        ++stats_.heap_updates;
+        continue;
+      }
     }
     ++stats_.expansions;
     touch(u);
@@ -112,12 +110,14 @@ void DStarLitePlanner::computeShortestPath() {
         const NodeId p = arcs[k].node;
         if (p == goal_) continue;
         const Cost c = extend(blocked[p] | blocked[u] ? kInfinity : pc[k], gu);
+        // A predecessor whose rhs did not change keeps its queue state (a stale key after a
+        // k_m bump is repaired lazily when it reaches the top), so it needs no update.
         if (c < rhsOf(p)) {
           touch(p);
           setRhs(p, c);
-          if (store_best_) best_[static_cast<size_t>(p)] = u;
+          if (store_best_) state_[static_cast<size_t>(p)].best = u;
+          updateVertex(p);
         }
-        updateVertex(p);
       }
     } else {  // under-consistent: raise to +∞ and let predecessors look elsewhere
       const Cost g_old = gu_old;
@@ -126,10 +126,12 @@ void DStarLitePlanner::computeShortestPath() {
         const NodeId p = arcs[k].node;
         if (p == goal_) continue;
         const bool depended =
-            store_best_ ? best_[static_cast<size_t>(p)] == u
+            store_best_ ? state_[static_cast<size_t>(p)].best == u
                         : rhsOf(p) == extend(blocked[p] | blocked[u] ? kInfinity : pc[k], g_old);
-        if (depended) recomputeRhs(p);
-        updateVertex(p);
+        if (depended) {
+          recomputeRhs(p);
+          updateVertex(p);
+        }
       }
       updateVertex(u);
     }
@@ -147,10 +149,10 @@ void DStarLitePlanner::applyChanges() {
       if (c < rhsOf(u)) {
         touch(u);
         setRhs(u, c);
-        if (store_best_) best_[static_cast<size_t>(u)] = v;
+        if (store_best_) state_[static_cast<size_t>(u)].best = v;
       }
     } else {
-      const bool depended = store_best_ ? best_[static_cast<size_t>(u)] == v
+      const bool depended = store_best_ ? state_[static_cast<size_t>(u)].best == v
                                         : rhsOf(u) == extend(ch.old_cost, gOf(v));
       if (depended) recomputeRhs(u);
     }
@@ -173,6 +175,7 @@ PlanResult DStarLitePlanner::plan() {
     last_ = start_;
     initialized_ = true;
   } else if (costs_.hasChanges() || last_ != start_) {
+    if (last_ != start_) keys_may_be_stale_ = true;
     km_ += h(last_, start_);
     last_ = start_;
     applyChanges();
@@ -211,7 +214,7 @@ std::vector<NodeId> DStarLitePlanner::extractPath() const {
   while (u != goal_) {
     NodeId next = kNoNode;
     if (store_best_) {
-      next = best_[static_cast<size_t>(u)];
+      next = state_[static_cast<size_t>(u)].best;
     } else {
       Cost best = kInf;
       const std::uint8_t* blocked = costs_.blockedFlags();
@@ -237,9 +240,8 @@ std::vector<NodeId> DStarLitePlanner::extractPath() const {
 }
 
 size_t DStarLitePlanner::memoryBytes() const {
-  return (g_cost_.capacity() + rhs_cost_.capacity()) * sizeof(double) +
-         (g_hops_.capacity() + rhs_hops_.capacity()) * sizeof(std::int32_t) +
-         best_.capacity() * sizeof(NodeId) + touched_.capacity() * sizeof(std::uint64_t) +
+  return state_.capacity() * sizeof(NodeState) +
+         touched_.capacity() * sizeof(std::uint64_t) +
          touched_words_.capacity() * sizeof(std::int32_t) +
          open_.memoryBytes();
 }

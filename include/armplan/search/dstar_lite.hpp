@@ -37,11 +37,11 @@ class DStarLitePlanner final : public Planner {
   [[nodiscard]] std::vector<NodeId> extractPath() const;
 
   /// Current g and rhs cost of a node (for tests and reports).
-  [[nodiscard]] double g(NodeId u) const { return g_cost_[static_cast<size_t>(u)]; }
-  [[nodiscard]] double rhs(NodeId u) const { return rhs_cost_[static_cast<size_t>(u)]; }
+  [[nodiscard]] double g(NodeId u) const { return state_[static_cast<size_t>(u)].g; }
+  [[nodiscard]] double rhs(NodeId u) const { return state_[static_cast<size_t>(u)].rhs; }
   /// Stored best successor (MPD* Lite only; kNoNode if none).
   [[nodiscard]] NodeId bestSuccessor(NodeId u) const {
-    return store_best_ ? best_[static_cast<size_t>(u)] : kNoNode;
+    return store_best_ ? state_[static_cast<size_t>(u)].best : kNoNode;
   }
 
  private:
@@ -69,18 +69,22 @@ class DStarLitePlanner final : public Planner {
   }
 
   [[nodiscard]] Cost gOf(NodeId u) const {
-    return {g_cost_[static_cast<size_t>(u)], g_hops_[static_cast<size_t>(u)]};
+    const NodeState& s = state_[static_cast<size_t>(u)];
+    return {s.g, s.g_hops};
   }
   [[nodiscard]] Cost rhsOf(NodeId u) const {
-    return {rhs_cost_[static_cast<size_t>(u)], rhs_hops_[static_cast<size_t>(u)]};
+    const NodeState& s = state_[static_cast<size_t>(u)];
+    return {s.rhs, s.rhs_hops};
   }
   void setG(NodeId u, Cost c) {
-    g_cost_[static_cast<size_t>(u)] = c.cost;
-    g_hops_[static_cast<size_t>(u)] = c.hops;
+    NodeState& s = state_[static_cast<size_t>(u)];
+    s.g = c.cost;
+    s.g_hops = c.hops;
   }
   void setRhs(NodeId u, Cost c) {
-    rhs_cost_[static_cast<size_t>(u)] = c.cost;
-    rhs_hops_[static_cast<size_t>(u)] = c.hops;
+    NodeState& s = state_[static_cast<size_t>(u)];
+    s.rhs = c.cost;
+    s.rhs_hops = c.hops;
   }
   [[nodiscard]] Key calculateKey(NodeId u) const;
   void updateVertex(NodeId u);
@@ -91,13 +95,22 @@ class DStarLitePlanner final : public Planner {
 
   bool store_best_;
   // g and rhs as (cost, hops), stored in separate arrays to keep per-node memory small.
-  std::vector<double> g_cost_, rhs_cost_;
-  std::vector<std::int32_t> g_hops_, rhs_hops_;
-  std::vector<NodeId> best_;              ///< MPD* Lite: successor that gives rhs
+  /// g and rhs of one node, packed so an expansion touches one cache line per neighbour.
+  struct NodeState {
+    double g;
+    double rhs;
+    std::int32_t g_hops;
+    std::int32_t rhs_hops;
+    NodeId best;  ///< MPD* Lite: the successor that gives rhs (unused by D* Lite)
+  };
+  std::vector<NodeState> state_;
   std::vector<std::uint64_t> touched_;    ///< bitset of nodes touched in this plan()
   std::vector<std::int32_t> touched_words_;  ///< words of touched_ to clear at the next plan()
   IndexedHeap<Key> open_;
   double km_ = 0.0;
+  /// True once the start has moved: queued keys may then be stale (h(start, ·) and k_m
+  /// changed) and are re-checked lazily when popped. Before that every key is exact.
+  bool keys_may_be_stale_ = false;
   NodeId last_ = kNoNode;
   bool initialized_ = false;
   SearchStats stats_;
