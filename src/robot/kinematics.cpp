@@ -29,7 +29,6 @@ Workspace::Workspace(const RobotModel& model) : n(model.dof()) {
   M = Eigen::MatrixXd::Zero(n, n);
   h = Eigen::VectorXd::Zero(n);
   zero = Eigen::VectorXd::Zero(n);
-  tmp = Eigen::VectorXd::Zero(n);
 }
 
 void forwardKinematics(const RobotModel& model, Workspace& ws,

@@ -44,17 +44,6 @@ void Planner::setStart(NodeId start) {
   start_ = start;
 }
 
-double Planner::pathCost(std::span<const NodeId> path) const {
-  double total = 0.0;
-  for (size_t i = 0; i + 1 < path.size(); ++i) {
-    double best = kInfinity;
-    for (const Arc& a : graph_.successors(path[i]))
-      if (a.node == path[i + 1]) best = std::min(best, costs_.cost(a.edge));
-    total += best;
-  }
-  return total;
-}
-
 std::unique_ptr<Planner> makePlanner(PlannerKind kind, const DirectedGraph& graph,
                                      std::vector<double> costs, NodeId start, NodeId goal,
                                      Heuristic heuristic) {

@@ -39,7 +39,7 @@ struct Workspace {
   Eigen::MatrixXd Jl, Jdl;
   Eigen::Matrix<double, 3, Eigen::Dynamic> T3;
   Eigen::MatrixXd M;
-  Eigen::VectorXd h, zero, tmp;
+  Eigen::VectorXd h, zero;
 };
 
 }  // namespace armplan

@@ -52,8 +52,6 @@ class Planner {
   [[nodiscard]] double h(NodeId from, NodeId to) const {
     return heuristic_ ? heuristic_(from, to) : 0.0;
   }
-  /// Sum of current edge costs along `path`, using the cheapest parallel edge per hop.
-  [[nodiscard]] double pathCost(std::span<const NodeId> path) const;
 
   const DirectedGraph& graph_;
   EdgeCosts costs_;
