@@ -385,12 +385,12 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   return rm;
 }
 
-void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, int threads,
-                      const BuildProgress& progress) {
+void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, const std::vector<EdgeId>& edges,
+                      int threads, const BuildProgress& progress) {
   const int n = rm.dof;
   std::vector<EdgeEndpoints> todo;
   std::vector<EdgeId> ids;
-  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+  for (EdgeId e : edges) {
     const auto i = static_cast<size_t>(e);
     rm.energy[i] = kInf;
     for (int j = 0; j < n; ++j) rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] = kInf;
@@ -411,6 +411,13 @@ void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, int threads,
           res.joint_energy[k * static_cast<size_t>(n) + static_cast<size_t>(j)];
   }
   rm.has_energy = true;
+}
+
+void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, int threads,
+                      const BuildProgress& progress) {
+  std::vector<EdgeId> all(static_cast<size_t>(rm.numEdges()));
+  std::iota(all.begin(), all.end(), 0);
+  fillEdgeEnergies(rm, sim, all, threads, progress);
 }
 
 std::vector<EdgeId> recheckEdges(Roadmap& rm, const CollisionChecker& checker,

@@ -366,24 +366,12 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
           const std::vector<EdgeId> changed = recheckEdges(rm, *checker, cand, resolution, threads);
           // Edges freed by the change get the energies they never had.
           if (setup.sim) {
-            std::vector<EdgeEndpoints> todo;
-            std::vector<EdgeId> ids;
+            std::vector<EdgeId> freed;
             for (EdgeId e : changed)
               if (rm.collision_free[static_cast<size_t>(e)] &&
-                  !std::isfinite(rm.energy[static_cast<size_t>(e)])) {
-                todo.push_back({rm.graph.source(e), rm.graph.target(e)});
-                ids.push_back(e);
-              }
-            const EdgeEnergies en = simulateEdges(*setup.sim, rm.configs, todo, threads);
-            for (size_t k = 0; k < ids.size(); ++k) {
-              const auto i = static_cast<size_t>(ids[k]);
-              rm.energy[i] = en.energy[k];
-              rm.energy_status[i] = en.status[k];
-              rm.duration[i] = en.duration[k];
-              for (int j = 0; j < n; ++j)
-                rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] =
-                    en.joint_energy[k * static_cast<size_t>(n) + static_cast<size_t>(j)];
-            }
+                  !std::isfinite(rm.energy[static_cast<size_t>(e)]))
+                freed.push_back(e);
+            fillEdgeEnergies(rm, *setup.sim, freed, threads);
           }
         }
         touched.insert(touched.end(), cand.begin(), cand.end());

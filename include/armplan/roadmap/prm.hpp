@@ -81,6 +81,10 @@ using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, int threads = 0,
                       const BuildProgress& progress = {});
 
+/// The same for the listed edges only (e.g. edges a world change has freed).
+void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, const std::vector<EdgeId>& edges,
+                      int threads = 0, const BuildProgress& progress = {});
+
 /// Re-runs the motion check of the given edges (both directions) in `checker`'s world and
 /// updates collision_free and swept; returns the edges whose status changed.
 std::vector<EdgeId> recheckEdges(Roadmap& roadmap, const CollisionChecker& checker,
