@@ -2,6 +2,8 @@
 // replanning after blocking a patch of ~100 nodes near the robot, near the goal, or far away.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <map>
 #include <memory>
 
@@ -64,6 +66,38 @@ void BM_FirstSearch(benchmark::State& state) {
   }
   state.SetLabel(std::string(graphName(static_cast<int>(state.range(0)))) + "/" + p->name());
   report(state, last, *p, t.graph.numNodes());
+}
+
+/// First search of A*, D* Lite and MPD* Lite interleaved on the same graph: each iteration
+/// times all three back to back, so machine noise (this is a shared VM whose memory-bound
+/// timings drift by ±30 % between runs) hits them alike. Reports the median per-iteration
+/// ratios to A* (the "≤ 1.3× A*" target) and the median times.
+void BM_FirstSearchRatio(benchmark::State& state) {
+  const TestGraph& t = graphFor(static_cast<int>(state.range(0)));
+  std::vector<double> ta, rd, rm;
+  for (auto _ : state) {
+    double sec[3];
+    for (int k = 0; k < 3; ++k) {
+      state.PauseTiming();
+      auto p = make(static_cast<PlannerKind>(k), t);
+      state.ResumeTiming();
+      const auto t0 = std::chrono::steady_clock::now();
+      const PlanResult r = p->plan();
+      sec[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      benchmark::DoNotOptimize(r.cost);
+    }
+    ta.push_back(sec[0]);
+    rd.push_back(sec[1] / sec[0]);
+    rm.push_back(sec[2] / sec[0]);
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["astar_ms"] = 1e3 * median(ta);
+  state.counters["dstar_ratio"] = median(rd);
+  state.counters["mpdstar_ratio"] = median(rm);
+  state.SetLabel(graphName(static_cast<int>(state.range(0))));
 }
 
 /// Path read-off after a search: MPD* Lite's pointers vs D* Lite's successor scan.
@@ -150,6 +184,9 @@ void firstArgs(benchmark::internal::Benchmark* b) {
   for (int g : {kThesis91, kThesis182, kThesis273, kPrm1e4, kPrm1e5, kGrid1000})
     for (int k : {0, 1, 2}) b->Args({g, k});
 }
+void ratioArgs(benchmark::internal::Benchmark* b) {
+  for (int g : {kThesis91, kThesis182, kThesis273, kPrm1e4, kPrm1e5, kGrid1000}) b->Args({g});
+}
 void readoffArgs(benchmark::internal::Benchmark* b) {
   for (int g : {kThesis273, kPrm1e4, kPrm1e5, kGrid1000})
     for (int k : {1, 2}) b->Args({g, k});
@@ -163,5 +200,6 @@ void replanArgs(benchmark::internal::Benchmark* b) {
 }  // namespace
 
 BENCHMARK(BM_FirstSearch)->Apply(firstArgs)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FirstSearchRatio)->Apply(ratioArgs)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Readoff)->Apply(readoffArgs)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Replan)->Apply(replanArgs)->Unit(benchmark::kMillisecond);

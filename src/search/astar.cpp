@@ -26,27 +26,31 @@ PlanResult AStarPlanner::plan() {
     gen_ = 1;
   }
   open_.clear();
-  SearchStats& st = r.stats;
   const double* arc_cost = costs_.successorCosts();
   const std::uint8_t* blocked = costs_.blockedFlags();
   NodeState& s0 = node_[static_cast<size_t>(start_)];
-  s0 = NodeState{0.0, kNoNode, gen_};
-  st.nodes_touched = 1;
-  open_.push(start_, Key{h(start_, goal_), 0.0});
-  ++st.heap_pushes;
-  st.max_heap_size = 1;
+  s0 = NodeState{0.0, h(start_, goal_), kNoNode, gen_};
+  open_.push(start_, s0.h);
+  // Counters live in registers during the loop and are stored once at the end.
+  std::int64_t expansions = 0, pushes = 1, updates = 0, touched = 1;
+  std::int64_t max_open = 1;
   bool found = false;
   while (!open_.empty()) {
     const NodeId u = open_.top().id;
-    const double gu = open_.top().key.g;
+    const double gu = node_[static_cast<size_t>(u)].g;
     open_.pop();
-    ++st.heap_pops;
-    ++st.expansions;
+    ++expansions;
     if (u == goal_) {
       found = true;
       break;
     }
     if (blocked[u]) continue;
+    if (!open_.empty()) {
+      // The next expansion is most likely the new top: fetch its neighbours' state now, while
+      // u is processed (its arcs were prefetched when it was first reached).
+      for (const Arc& a : graph_.successors(open_.top().id))
+        __builtin_prefetch(&node_[static_cast<size_t>(a.node)], 1, 3);
+    }
     const std::span<const Arc> arcs = graph_.successors(u);
     const double* c = arc_cost + graph_.successorOffset(u);
     for (size_t k = 0; k < arcs.size(); ++k) {
@@ -54,17 +58,36 @@ PlanResult AStarPlanner::plan() {
       if (blocked[v] || c[k] == kInfinity) continue;
       const double gv = gu + c[k];
       NodeState& sv = node_[static_cast<size_t>(v)];
-      const bool fresh = sv.seen != gen_;
-      if (fresh || gv < sv.g) {
-        if (fresh) ++st.nodes_touched;
-        sv = NodeState{gv, u, gen_};
-        const Key key{gv + h(v, goal_), gv};
-        if (open_.pushOrUpdate(v, key)) ++st.heap_pushes;
-        else ++st.heap_updates;
-        st.max_heap_size = std::max<std::int64_t>(st.max_heap_size, open_.size());
+      if (sv.seen != gen_) {  // first reached in this query: not queued, never expanded
+        ++touched;
+        // Its arcs are needed when it is expanded, typically thousands of pops later; start
+        // fetching them now so that expansion does not stall on memory.
+        graph_.prefetchSuccessors(v);
+        const auto off = static_cast<size_t>(graph_.successorOffset(v));
+        DirectedGraph::prefetchRange(arc_cost + off, arc_cost + off + graph_.successors(v).size());
+        sv = NodeState{gv, h(v, goal_), u, gen_};
+        open_.push(v, gv + sv.h);
+        ++pushes;
+        max_open = std::max<std::int64_t>(max_open, open_.size());
+      } else if (gv < sv.g) {  // queued (decrease key), or closed and re-opened (inconsistent h)
+        sv.g = gv;
+        sv.parent = u;
+        if (open_.pushOrUpdate(v, gv + sv.h)) {
+          ++pushes;
+          max_open = std::max<std::int64_t>(max_open, open_.size());
+        } else {
+          ++updates;
+        }
       }
     }
   }
+  SearchStats& st = r.stats;
+  st.expansions = expansions;
+  st.heap_pops = expansions;
+  st.heap_pushes = pushes;
+  st.heap_updates = updates;
+  st.nodes_touched = touched;
+  st.max_heap_size = max_open;
   const auto t1 = std::chrono::steady_clock::now();
   st.search_seconds = std::chrono::duration<double>(t1 - t0).count();
   if (!found) {

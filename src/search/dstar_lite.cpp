@@ -16,7 +16,7 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
       touched_((static_cast<size_t>(graph.numNodes()) + 63) / 64, 0),
       open_(graph.numNodes()) {}
 
-DStarLitePlanner::Key DStarLitePlanner::calculateKey(NodeId u) const {
+inline DStarLitePlanner::Key DStarLitePlanner::calculateKey(NodeId u) const {
   const Cost gu = gOf(u);
   const Cost ru = rhsOf(u);
   const Cost m = ru < gu ? ru : gu;
@@ -24,7 +24,7 @@ DStarLitePlanner::Key DStarLitePlanner::calculateKey(NodeId u) const {
   return Key{m.cost + h(start_, u) + km_, m.cost, m.hops};
 }
 
-void DStarLitePlanner::touch(NodeId u) {
+inline void DStarLitePlanner::touch(NodeId u) {
   std::uint64_t& word = touched_[static_cast<size_t>(u) >> 6];
   const std::uint64_t bit = std::uint64_t{1} << (static_cast<unsigned>(u) & 63u);
   if (!(word & bit)) {
@@ -34,7 +34,7 @@ void DStarLitePlanner::touch(NodeId u) {
   }
 }
 
-void DStarLitePlanner::updateVertex(NodeId u) {
+inline void DStarLitePlanner::updateVertex(NodeId u) {
   const bool consistent = gOf(u) == rhsOf(u);
   const bool queued = open_.contains(u);
   if (!consistent) {
@@ -43,6 +43,12 @@ void DStarLitePlanner::updateVertex(NodeId u) {
       ++stats_.heap_updates;
     } else {
       open_.push(u, calculateKey(u));
+      // Its predecessors are scanned when it is expanded, usually many pops later: start
+      // fetching them now (see DirectedGraph::prefetchSuccessors).
+      graph_.prefetchPredecessors(u);
+      const double* pc = costs_.predecessorCosts();
+      const auto off = static_cast<size_t>(graph_.predecessorOffset(u));
+      DirectedGraph::prefetchRange(pc + off, pc + off + graph_.predecessors(u).size());
       ++stats_.heap_pushes;
       stats_.max_heap_size = std::max<std::int64_t>(stats_.max_heap_size, open_.size());
     }
@@ -106,17 +112,29 @@ void DStarLitePlanner::computeShortestPath() {
       setG(u, gu);
       open_.pop();
       ++stats_.heap_pops;
-      for (size_t k = 0; k < arcs.size(); ++k) {
-        const NodeId p = arcs[k].node;
-        if (p == goal_) continue;
-        const Cost c = extend(blocked[p] | blocked[u] ? kInfinity : pc[k], gu);
-        // A predecessor whose rhs did not change keeps its queue state (a stale key after a
-        // k_m bump is repaired lazily when it reaches the top), so it needs no update.
-        if (c < rhsOf(p)) {
-          touch(p);
-          setRhs(p, c);
-          if (store_best_) state_[static_cast<size_t>(p)].best = u;
-          updateVertex(p);
+      if (!open_.empty()) {
+        // The next expansion is most likely the new top: fetch its neighbours' state now
+        // (see AStarPlanner::plan).
+        for (const Arc& a : graph_.predecessors(open_.top().id))
+          __builtin_prefetch(&state_[static_cast<size_t>(a.node)], 1, 3);
+      }
+      // Relax every predecessor p: rhs(p) = min(rhs(p), c(p→u) + g(u)). Nothing improves
+      // through a blocked u, and the goal needs no check: rhs(goal) = (0, 0) is below any
+      // candidate (cost >= 0, hops >= 1).
+      if (!blocked[u]) {
+        const std::int32_t hops = gu.hops + 1;
+        for (size_t k = 0; k < arcs.size(); ++k) {
+          const NodeId p = arcs[k].node;
+          if (blocked[p] || pc[k] == kInfinity) continue;
+          const Cost c{pc[k] + gu.cost, hops};
+          // A predecessor whose rhs did not change keeps its queue state (a stale key after a
+          // k_m bump is repaired lazily when it reaches the top), so it needs no update.
+          if (c < rhsOf(p)) {
+            touch(p);
+            setRhs(p, c);
+            if (store_best_) state_[static_cast<size_t>(p)].best = u;
+            updateVertex(p);
+          }
         }
       }
     } else {  // under-consistent: raise to +∞ and let predecessors look elsewhere

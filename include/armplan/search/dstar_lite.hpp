@@ -52,15 +52,17 @@ class DStarLitePlanner final : public Planner {
     bool operator==(const Cost& o) const { return cost == o.cost && hops == o.hops; }
     bool operator<(const Cost& o) const { return cost < o.cost || (cost == o.cost && hops < o.hops); }
   };
-  /// Key [min(g,rhs) + h + k_m ; min(g,rhs)] with min(g,rhs) a Cost.
-  struct Key {
+  /// Key [min(g,rhs) + h + k_m ; min(g,rhs)] with min(g,rhs) a Cost. Packed to 20 bytes so
+  /// that a heap entry (key + id) is 24 bytes, not 32 (see IndexedHeap::Entry).
+  struct [[gnu::packed]] Key {
     double k1;
     double k2;
     std::int32_t hops;
+    /// Lexicographic (k1, hops, k2). Ties on k1 are rare, so the branch is predictable and
+    /// the common case costs one comparison (the heap selects children with it branch-free).
     bool operator<(const Key& o) const {
-      if (k1 != o.k1) return k1 < o.k1;
-      if (hops != o.hops) return hops < o.hops;
-      return k2 < o.k2;
+      if (k1 != o.k1) [[likely]] return k1 < o.k1;
+      return hops != o.hops ? hops < o.hops : k2 < o.k2;
     }
   };
   static constexpr Cost kInf{kInfinity, 0};
@@ -94,7 +96,6 @@ class DStarLitePlanner final : public Planner {
   void touch(NodeId u);
 
   bool store_best_;
-  // g and rhs as (cost, hops), stored in separate arrays to keep per-node memory small.
   /// g and rhs of one node, packed so an expansion touches one cache line per neighbour.
   struct NodeState {
     double g;

@@ -49,6 +49,24 @@ class DirectedGraph {
   /// Position of edge e among the outgoing / incoming arcs (CSR arc order).
   [[nodiscard]] std::int32_t outArcOf(EdgeId e) const { return out_arc_[static_cast<size_t>(e)]; }
   [[nodiscard]] std::int32_t inArcOf(EdgeId e) const { return in_arc_[static_cast<size_t>(e)]; }
+  /// Hints the CPU to fetch u's outgoing (or incoming) arcs into cache. Searches call it when
+  /// they first reach a node, long before expanding it: on large graphs the expansion order
+  /// defeats the hardware prefetcher and each node's arcs are otherwise a cold miss.
+  void prefetchSuccessors(NodeId u) const {
+    prefetchRange(out_.data() + out_start_[static_cast<size_t>(u)],
+                  out_.data() + out_start_[static_cast<size_t>(u) + 1]);
+  }
+  void prefetchPredecessors(NodeId u) const {
+    prefetchRange(in_.data() + in_start_[static_cast<size_t>(u)],
+                  in_.data() + in_start_[static_cast<size_t>(u) + 1]);
+  }
+  /// Prefetches the cache lines of [first, last) for reading (no-op for an empty range).
+  template <typename T>
+  static void prefetchRange(const T* first, const T* last) {
+    if (first == last) return;
+    __builtin_prefetch(first, 0, 2);
+    __builtin_prefetch(last - 1, 0, 2);
+  }
   /// Heap memory held by the graph [bytes].
   [[nodiscard]] size_t memoryBytes() const;
 

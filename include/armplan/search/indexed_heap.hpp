@@ -17,7 +17,9 @@ class IndexedHeap {
   static_assert(D >= 2, "arity must be at least 2");
 
  public:
-  struct Entry {
+  /// At least 8-byte aligned, so a packed key of doubles plus int32s (e.g. D* Lite's 20-byte
+  /// key) makes a 24-byte entry with every double aligned, instead of a padded 32-byte one.
+  struct alignas(alignof(Key) > 8 ? alignof(Key) : 8) Entry {
     Key key;
     std::int32_t id;
   };
@@ -93,28 +95,43 @@ class IndexedHeap {
     heap_[static_cast<size_t>(i)] = e;
     pos_[static_cast<size_t>(e.id)] = i;
   }
+  /// Index of the smallest of the children [first, min(first + D, n)). The selection is
+  /// branch-free: these comparisons are unpredictable, and a mispredict per level used to
+  /// dominate pops on large searches. Full groups (the common case) unroll at compile time.
+  [[nodiscard]] std::int32_t minChild(const Entry* h, std::int32_t first, std::int32_t n) const {
+    std::int32_t best = first;
+    auto consider = [&](std::int32_t c) {
+      const std::int32_t mask = -static_cast<std::int32_t>(less_(h[c].key, h[best].key));
+      best = (c & mask) | (best & ~mask);
+    };
+    if (first + D <= n) {
+      for (std::int32_t c = first + 1; c < first + D; ++c) consider(c);
+    } else {
+      for (std::int32_t c = first + 1; c < n; ++c) consider(c);
+    }
+    return best;
+  }
   void siftUp(std::int32_t i) {
-    const Entry e = heap_[static_cast<size_t>(i)];
+    Entry* h = heap_.data();
+    const Entry e = h[i];
     while (i > 0) {
       const std::int32_t parent = (i - 1) / D;
-      if (!less_(e.key, heap_[static_cast<size_t>(parent)].key)) break;
-      place(i, heap_[static_cast<size_t>(parent)]);
+      if (!less_(e.key, h[parent].key)) break;
+      place(i, h[parent]);
       i = parent;
     }
     place(i, e);
   }
   void siftDown(std::int32_t i) {
-    const Entry e = heap_[static_cast<size_t>(i)];
+    Entry* h = heap_.data();
+    const Entry e = h[i];
     const auto n = static_cast<std::int32_t>(heap_.size());
     for (;;) {
       const std::int32_t first = D * i + 1;
       if (first >= n) break;
-      const std::int32_t last = first + D < n ? first + D : n;
-      std::int32_t best = first;
-      for (std::int32_t c = first + 1; c < last; ++c)
-        if (less_(heap_[static_cast<size_t>(c)].key, heap_[static_cast<size_t>(best)].key)) best = c;
-      if (!less_(heap_[static_cast<size_t>(best)].key, e.key)) break;
-      place(i, heap_[static_cast<size_t>(best)]);
+      const std::int32_t best = minChild(h, first, n);
+      if (!less_(h[best].key, e.key)) break;
+      place(i, h[best]);
       i = best;
     }
     place(i, e);
@@ -124,11 +141,26 @@ class IndexedHeap {
     pos_[static_cast<size_t>(heap_[static_cast<size_t>(i)].id)] = kAbsent;
     const Entry last = heap_.back();
     heap_.pop_back();
-    if (i == static_cast<std::int32_t>(heap_.size())) return;
-    heap_[static_cast<size_t>(i)] = last;
-    pos_[static_cast<size_t>(last.id)] = i;
-    if (i > 0 && less_(last.key, heap_[static_cast<size_t>((i - 1) / D)].key)) siftUp(i);
-    else siftDown(i);
+    const auto n = static_cast<std::int32_t>(heap_.size());
+    if (i == n) return;
+    if (i > 0 && less_(last.key, heap_[static_cast<size_t>((i - 1) / D)].key)) {
+      place(i, last);
+      siftUp(i);
+      return;
+    }
+    // Bottom-up (Floyd): walk the hole down to a leaf along smallest children without
+    // comparing against `last`, then sift `last` up from there. The moved-in last element
+    // almost always belongs near the bottom, so this saves one comparison per level.
+    Entry* h = heap_.data();
+    for (;;) {
+      const std::int32_t first = D * i + 1;
+      if (first >= n) break;
+      const std::int32_t best = minChild(h, first, n);
+      place(i, h[best]);
+      i = best;
+    }
+    place(i, last);
+    siftUp(i);
   }
 
   Less less_;
