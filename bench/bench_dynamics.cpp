@@ -80,7 +80,7 @@ void BM_ForwardDynamicsABA(benchmark::State& state) {
   Fixture f(static_cast<int>(state.range(0)));
   size_t k = 0;
   for (auto _ : state) {
-    forwardDynamics(f.model, f.ws, f.qs[k & 63], f.qds[k & 63], f.xs[k & 63], f.out);
+    forwardDynamicsABA(f.model, f.ws, f.qs[k & 63], f.qds[k & 63], f.xs[k & 63], f.out);
     benchmark::DoNotOptimize(f.out.data());
     ++k;
   }

@@ -122,7 +122,7 @@ TEST(Dynamics, RandomChainProperties) {
       // Forward(inverse(q̈)) = q̈, by CRBA+Cholesky and by ABA.
       VectorXd a1(n), a2(n);
       forwardDynamicsCRBA(model, ws, q, qd, tau, a1);
-      forwardDynamics(model, ws, q, qd, tau, a2);
+      forwardDynamicsABA(model, ws, q, qd, tau, a2);
       EXPECT_LT((a1 - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + qdd.cwiseAbs().maxCoeff()));
       EXPECT_LT((a2 - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + qdd.cwiseAbs().maxCoeff()));
       // Kinetic energy from link velocities = ½ q̇ᵀ D q̇ (D with armature).

@@ -5,9 +5,38 @@
 
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
+#include "armplan/robot/sincos.hpp"
 #include "random_robot.hpp"
 
 using namespace armplan;
+
+// The inlined sin/cos of forward kinematics against the C library: within 2.3e-16 absolute,
+// and 2 ulp plus the range reduction's 1e-30·|x| (visible only next to the zeros), on seeded
+// sweeps over growing ranges that start at the multiples of π/4; the library's own values
+// (NaN included) outside the fast range.
+TEST(SinCos, MatchesTheCLibrary) {
+  std::mt19937_64 rng(11);
+  auto ulp = [](double v) { return std::abs(std::nextafter(v, 2.0 * v + 1.0) - v); };
+  for (double range : {0.5, 4.0, 50.0, 9.9e4}) {
+    std::uniform_real_distribution<double> u(-range, range);
+    for (int k = 0; k < 200000; ++k) {
+      const double x = k < 64 ? (k - 32) * M_PI_4 : u(rng);  // multiples of π/4 first
+      const SinCos sc = sinCos(x);
+      const double s = std::sin(x), c = std::cos(x);
+      const double reduction = 1e-30 * (1.0 + std::abs(x));
+      ASSERT_LE(std::abs(sc.s - s), std::min(2.0 * ulp(s) + reduction, 2.3e-16)) << "x = " << x;
+      ASSERT_LE(std::abs(sc.c - c), std::min(2.0 * ulp(c) + reduction, 2.3e-16)) << "x = " << x;
+    }
+  }
+  for (double x : {1e5, -3e7, 1e300}) {
+    EXPECT_EQ(sinCos(x).s, std::sin(x));
+    EXPECT_EQ(sinCos(x).c, std::cos(x));
+  }
+  EXPECT_TRUE(std::isnan(sinCos(std::nan("")).s));
+  EXPECT_TRUE(std::isnan(sinCos(INFINITY).c));
+  EXPECT_EQ(sinCos(0.0).s, 0.0);
+  EXPECT_EQ(sinCos(0.0).c, 1.0);
+}
 
 TEST(Kinematics, PlanarClosedForm) {
   const RobotModel model(planarArm({0.4, 0.3, 0.2}, {1.0, 2.0, 3.0}));

@@ -51,6 +51,7 @@ TEST(NoAlloc, DynamicsHotPath) {
       inverseDynamics(model, ws, q, qd, qd, tau);
       massMatrix(model, ws, q, M);
       forwardDynamicsCRBA(model, ws, q, qd, tau, qdd);
+      forwardDynamicsABA(model, ws, q, qd, tau, qdd);
       forwardDynamics(model, ws, q, qd, tau, qdd);
       gravityTorques(model, ws, q, g);
       coriolisTorques(model, ws, q, qd, g);

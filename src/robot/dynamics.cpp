@@ -34,17 +34,51 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   return s;
 }
 
+/// Plain 3-vector for the recursions below: on baseline SSE2, Eigen's Vector3d expressions
+/// split every operation into a packet and a scalar lane plus shuffles, about twice the
+/// instructions of straight scalar code for the cross-product-heavy Newton-Euler passes.
+struct V3 {
+  double x, y, z;
+  static V3 of(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+  void store(Eigen::Vector3d& v) const { v << x, y, z; }
+  V3 operator+(const V3& o) const { return {x + o.x, y + o.y, z + o.z}; }
+  V3 operator-(const V3& o) const { return {x - o.x, y - o.y, z - o.z}; }
+  V3& operator+=(const V3& o) { x += o.x, y += o.y, z += o.z; return *this; }
+  friend V3 operator*(double s, const V3& v) { return {s * v.x, s * v.y, s * v.z}; }
+  [[nodiscard]] double dot(const V3& o) const { return x * o.x + y * o.y + z * o.z; }
+  [[nodiscard]] V3 cross(const V3& o) const {
+    return {y * o.z - z * o.y, z * o.x - x * o.z, x * o.y - y * o.x};
+  }
+};
+/// A v for a 3x3 matrix in Eigen's column-major storage.
+inline V3 mul(const Eigen::Matrix3d& A, const V3& v) {
+  const double* a = A.data();
+  return {a[0] * v.x + a[3] * v.y + a[6] * v.z, a[1] * v.x + a[4] * v.y + a[7] * v.z,
+          a[2] * v.x + a[5] * v.y + a[8] * v.z};
+}
+/// Aᵀ v.
+inline V3 mulT(const Eigen::Matrix3d& A, const V3& v) {
+  const double* a = A.data();
+  return {a[0] * v.x + a[1] * v.y + a[2] * v.z, a[3] * v.x + a[4] * v.y + a[5] * v.z,
+          a[6] * v.x + a[7] * v.y + a[8] * v.z};
+}
+inline V3 zAxis(const Eigen::Matrix3d& R) { return {R(0, 2), R(1, 2), R(2, 2)}; }
+
 /// Newton-Euler recursion on frames already in `ws` (world coordinates). `gravity` false leaves
-/// the base unaccelerated.
+/// the base unaccelerated. With `world_inertias` the link inertias in ws.inertia are current
+/// (worldInertias ran) and Euler's equation uses them directly; otherwise it rotates into and
+/// out of each link frame.
 void rneaOnFrames(const RobotModel& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& qd,
                   const Eigen::Ref<const Eigen::VectorXd>& qdd, Eigen::Ref<Eigen::VectorXd> tau,
-                  const DynamicsTerms& terms) {
+                  const DynamicsTerms& terms, bool world_inertias = false) {
   const int n = ws.n;
-  Eigen::Vector3d w = Eigen::Vector3d::Zero(), dw = Eigen::Vector3d::Zero();
-  Eigen::Vector3d a = terms.gravity ? Eigen::Vector3d(-model.gravity()) : Eigen::Vector3d::Zero();
+  V3 w{0.0, 0.0, 0.0}, dw{0.0, 0.0, 0.0};
+  V3 a = terms.gravity ? V3::of(-model.gravity()) : V3{0.0, 0.0, 0.0};
+  V3 o_prev = V3::of(ws.o[0]);
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d z = ws.R[at(i)].col(2);
-    const Eigen::Vector3d p = ws.o[at(i) + 1] - ws.o[at(i)];
+    const V3 z = zAxis(ws.R[at(i)]);
+    const V3 o_next = V3::of(ws.o[at(i) + 1]);
+    const V3 p = o_next - o_prev;
     if (model.joint(i).type == JointType::Revolute) {
       dw += qdd[i] * z + qd[i] * w.cross(z);
       w += qd[i] * z;
@@ -52,97 +86,138 @@ void rneaOnFrames(const RobotModel& model, Workspace& ws, const Eigen::Ref<const
     } else {
       a += dw.cross(p) + w.cross(w.cross(p)) + (2.0 * qd[i]) * w.cross(z) + qdd[i] * z;
     }
-    ws.w[at(i)] = w;
-    ws.dw[at(i)] = dw;
-    ws.a[at(i)] = a;
+    w.store(ws.w[at(i)]);
+    dw.store(ws.dw[at(i)]);
+    a.store(ws.a[at(i)]);
+    o_prev = o_next;
   }
-  Eigen::Vector3d f = Eigen::Vector3d::Zero(), m = Eigen::Vector3d::Zero();
+  V3 f{0.0, 0.0, 0.0}, m{0.0, 0.0, 0.0};
+  V3 o_out = V3::of(ws.o[at(n)]);
   for (int i = n - 1; i >= 0; --i) {
     const RigidBodyInertia& b = model.body(i);
-    const Eigen::Vector3d& wi = ws.w[at(i)];
-    const Eigen::Vector3d r = ws.com[at(i)] - ws.o[at(i) + 1];
-    const Eigen::Vector3d ac = ws.a[at(i)] + ws.dw[at(i)].cross(r) + wi.cross(wi.cross(r));
-    const Eigen::Vector3d F = b.mass * ac;
-    // Euler's equation in link axes: N = R (I_b ω̇_b + ω_b × I_b ω_b).
-    const Eigen::Matrix3d& Rl = ws.R[at(i) + 1];
-    const Eigen::Vector3d wb = Rl.transpose() * wi, dwb = Rl.transpose() * ws.dw[at(i)];
-    const Eigen::Vector3d N = Rl * (b.inertia * dwb + wb.cross(b.inertia * wb));
+    const V3 wi = V3::of(ws.w[at(i)]), dwi = V3::of(ws.dw[at(i)]);
+    const V3 c = V3::of(ws.com[at(i)]);
+    const V3 o_in = V3::of(ws.o[at(i)]);
+    const V3 r = c - o_out;
+    const V3 ac = V3::of(ws.a[at(i)]) + dwi.cross(r) + wi.cross(wi.cross(r));
+    const V3 F = b.mass * ac;
+    // Euler's equation N = I ω̇ + ω × I ω, in world axes (I = R I_b Rᵀ).
+    V3 N;
+    if (world_inertias) {
+      const Eigen::Matrix3d& I = ws.inertia[at(i)];
+      N = mul(I, dwi) + wi.cross(mul(I, wi));
+    } else {
+      const Eigen::Matrix3d& Rl = ws.R[at(i) + 1];
+      const V3 wb = mulT(Rl, wi), dwb = mulT(Rl, dwi);
+      N = mul(Rl, mul(b.inertia, dwb) + wb.cross(mul(b.inertia, wb)));
+    }
     // Moment about o_i of everything outboard: m_{i+1} was about o_{i+1}.
-    m += (ws.o[at(i) + 1] - ws.o[at(i)]).cross(f) + N + (ws.com[at(i)] - ws.o[at(i)]).cross(F);
+    m += (o_out - o_in).cross(f) + N + (c - o_in).cross(F);
     f += F;
-    const Eigen::Vector3d z = ws.R[at(i)].col(2);
+    const V3 z = zAxis(ws.R[at(i)]);
     double t = model.joint(i).type == JointType::Revolute ? z.dot(m) : z.dot(f);
     if (terms.armature) t += model.joint(i).armature * qdd[i];
     if (terms.friction) t += friction(model, i, qd[i]);
     tau[i] = t;
+    o_out = o_in;
   }
 }
 
 /// CRBA on frames already in `ws` (world inertias included). Composite bodies are accumulated
-/// about the world origin (mass M, first moment h = Σ m c, rotational inertia I_O), so no
-/// shifting is needed; column j is the spatial force f_j = I_j S_j and D_ij = S_i · f_j.
+/// about the world origin (mass M, first moment h = Σ m c, rotational inertia I_O as its six
+/// distinct entries), so no shifting is needed; column j is the spatial force f_j = I_j S_j and
+/// D_ij = S_i · f_j. Written in scalars: Eigen's 3-vector expressions on SSE2 cost about twice
+/// the instructions here (one packet plus one scalar lane per operation, and temporaries).
 void crbaOnFrames(const RobotModel& model, Workspace& ws, Eigen::Ref<Eigen::MatrixXd> M,
                   bool with_armature) {
   const int n = ws.n;
-  double mc = 0.0;
-  Eigen::Vector3d hc = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d Ic = Eigen::Matrix3d::Zero();
+  double mc = 0.0, hx = 0.0, hy = 0.0, hz = 0.0;
+  double ixx = 0.0, iyy = 0.0, izz = 0.0, ixy = 0.0, ixz = 0.0, iyz = 0.0;
   for (int i = n - 1; i >= 0; --i) {
-    const double mi = model.body(i).mass;
+    const double m = model.body(i).mass;
     const Eigen::Vector3d& c = ws.com[at(i)];
-    mc += mi;
-    hc += mi * c;
-    Ic += ws.inertia[at(i)] + mi * shiftTensor(c);
-    // Spatial motion axis S = [z; o × z] (revolute) or [0; z] (prismatic), and f = I S.
-    const Eigen::Vector3d z = ws.R[at(i)].col(2);
-    Vec6& S = ws.S[at(i)];
-    Vec6& f = ws.U[at(i)];
+    const Eigen::Matrix3d& I = ws.inertia[at(i)];
+    const double cx = c.x(), cy = c.y(), cz = c.z();
+    mc += m;
+    hx += m * cx;
+    hy += m * cy;
+    hz += m * cz;
+    // I_O += I_c + m (|c|² 1 − c cᵀ)
+    ixx += I(0, 0) + m * (cy * cy + cz * cz);
+    iyy += I(1, 1) + m * (cx * cx + cz * cz);
+    izz += I(2, 2) + m * (cx * cx + cy * cy);
+    ixy += I(0, 1) - m * cx * cy;
+    ixz += I(0, 2) - m * cx * cz;
+    iyz += I(1, 2) - m * cy * cz;
+    // Spatial motion axis S = [z; o × z] (revolute) or [0; z] (prismatic), and f = I S with
+    // I = [I_O, [h]×; −[h]×, M·1] about the origin: f = [I_O ω + h × v; M v − h × ω].
+    const Eigen::Vector3d& zc = ws.R[at(i)].col(2);
+    const double zx = zc.x(), zy = zc.y(), zz = zc.z();
+    double wx = 0.0, wy = 0.0, wz = 0.0, vx = zx, vy = zy, vz = zz;
     if (model.joint(i).type == JointType::Revolute) {
-      const Eigen::Vector3d oxz = ws.o[at(i)].cross(z);
-      S << z, oxz;
-      f << Ic * z + hc.cross(oxz), z.cross(hc) + mc * oxz;
-    } else {
-      S << Eigen::Vector3d::Zero(), z;
-      f << hc.cross(z), mc * z;
+      const Eigen::Vector3d& o = ws.o[at(i)];
+      wx = zx;
+      wy = zy;
+      wz = zz;
+      vx = o.y() * zz - o.z() * zy;
+      vy = o.z() * zx - o.x() * zz;
+      vz = o.x() * zy - o.y() * zx;
     }
+    double* S = ws.S[at(i)].data();
+    double* f = ws.U[at(i)].data();
+    S[0] = wx, S[1] = wy, S[2] = wz, S[3] = vx, S[4] = vy, S[5] = vz;
+    f[0] = ixx * wx + ixy * wy + ixz * wz + (hy * vz - hz * vy);
+    f[1] = ixy * wx + iyy * wy + iyz * wz + (hz * vx - hx * vz);
+    f[2] = ixz * wx + iyz * wy + izz * wz + (hx * vy - hy * vx);
+    f[3] = mc * vx - (hy * wz - hz * wy);
+    f[4] = mc * vy - (hz * wx - hx * wz);
+    f[5] = mc * vz - (hx * wy - hy * wx);
   }
+  double* Md = M.data();
+  const Eigen::Index ld = M.outerStride();
   for (int j = 0; j < n; ++j) {
-    const Vec6& f = ws.U[at(j)];
+    const double* f = ws.U[at(j)].data();
     for (int i = 0; i <= j; ++i) {
-      const double v = ws.S[at(i)].dot(f);
-      M(i, j) = v;
-      M(j, i) = v;
+      const double* S = ws.S[at(i)].data();
+      const double v = S[0] * f[0] + S[1] * f[1] + S[2] * f[2] + S[3] * f[3] + S[4] * f[4] + S[5] * f[5];
+      Md[i + j * ld] = v;
+      Md[j + i * ld] = v;
     }
-    if (with_armature) M(j, j) += model.joint(j).armature;
+    if (with_armature) Md[j + j * ld] += model.joint(j).armature;
   }
 }
 
 /// In-place Cholesky factorisation (lower triangle) and solve of a small SPD system; returns
-/// false if the matrix is not positive definite.
+/// false if the matrix is not positive definite. Raw column-major indexing: the Ref's runtime
+/// strides otherwise cost more than the arithmetic at these sizes.
 bool choleskySolveInPlace(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::VectorXd> b) {
   const Eigen::Index n = A.rows();
+  const Eigen::Index ld = A.outerStride();
+  double* L = A.data();
+  double* x = b.data();
+  auto el = [&](Eigen::Index r, Eigen::Index c) -> double& { return L[r + c * ld]; };
   for (Eigen::Index j = 0; j < n; ++j) {
-    double d = A(j, j);
-    for (Eigen::Index k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
+    double d = el(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= el(j, k) * el(j, k);
     if (!(d > 0.0)) return false;
     d = std::sqrt(d);
-    A(j, j) = d;
+    el(j, j) = d;
     const double inv = 1.0 / d;
     for (Eigen::Index i = j + 1; i < n; ++i) {
-      double s = A(i, j);
-      for (Eigen::Index k = 0; k < j; ++k) s -= A(i, k) * A(j, k);
-      A(i, j) = s * inv;
+      double s = el(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) s -= el(i, k) * el(j, k);
+      el(i, j) = s * inv;
     }
   }
   for (Eigen::Index i = 0; i < n; ++i) {
-    double s = b[i];
-    for (Eigen::Index k = 0; k < i; ++k) s -= A(i, k) * b[k];
-    b[i] = s / A(i, i);
+    double s = x[i];
+    for (Eigen::Index k = 0; k < i; ++k) s -= el(i, k) * x[k];
+    x[i] = s / el(i, i);
   }
   for (Eigen::Index i = n - 1; i >= 0; --i) {
-    double s = b[i];
-    for (Eigen::Index k = i + 1; k < n; ++k) s -= A(k, i) * b[k];
-    b[i] = s / A(i, i);
+    double s = x[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) s -= el(k, i) * x[k];
+    x[i] = s / el(i, i);
   }
   return true;
 }
@@ -255,8 +330,8 @@ void forwardDynamicsCRBA(const RobotModel& model, Workspace& ws,
   checkSize(model, tau.size(), "forwardDynamicsCRBA: tau");
   checkSize(model, qdd.size(), "forwardDynamicsCRBA: qdd");
   forwardKinematics(model, ws, q);
-  rneaOnFrames(model, ws, qd, ws.zero, ws.h, {true, true, false});
   worldInertias(model, ws);
+  rneaOnFrames(model, ws, qd, ws.zero, ws.h, {true, true, false}, true);
   crbaOnFrames(model, ws, ws.M, true);
   qdd = tau - ws.h;
   if (!choleskySolveInPlace(ws.M, qdd))
@@ -264,13 +339,20 @@ void forwardDynamicsCRBA(const RobotModel& model, Workspace& ws,
 }
 
 void forwardDynamics(const RobotModel& model, Workspace& ws,
+                     const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                     const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd) {
+  forwardDynamicsCRBA(model, ws, q, qd, tau, qdd);
+}
+
+void forwardDynamicsABA(const RobotModel& model, Workspace& ws,
                         const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd,
                         const Eigen::Ref<const Eigen::VectorXd>& tau,
                         Eigen::Ref<Eigen::VectorXd> qdd) {
-  checkState(model, q, qd, "forwardDynamics");
-  checkSize(model, tau.size(), "forwardDynamics: tau");
-  checkSize(model, qdd.size(), "forwardDynamics: qdd");
+  checkState(model, q, qd, "forwardDynamicsABA");
+  checkSize(model, tau.size(), "forwardDynamicsABA: tau");
+  checkSize(model, qdd.size(), "forwardDynamicsABA: qdd");
   forwardKinematics(model, ws, q);
   worldInertias(model, ws);
   const int n = ws.n;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "armplan/error.hpp"
+#include "armplan/robot/sincos.hpp"
 
 namespace armplan {
 
@@ -42,7 +43,8 @@ void forwardKinematics(const RobotModel& model, Workspace& ws,
     const bool revolute = j.type == JointType::Revolute;
     const double theta = revolute ? q[i] + j.offset : j.offset;
     const double d = revolute ? j.d : q[i] + j.d;
-    const double ct = std::cos(theta), st = std::sin(theta);
+    const SinCos sc = sinCos(theta);
+    const double ct = sc.c, st = sc.s;
     const double ca = model.cosAlpha(i), sa = model.sinAlpha(i);
     const Eigen::Matrix3d& Rp = ws.R[static_cast<size_t>(i)];
     Eigen::Matrix3d& Rn = ws.R[static_cast<size_t>(i) + 1];
@@ -64,7 +66,10 @@ void worldInertias(const RobotModel& model, Workspace& ws) {
     const Eigen::Matrix3d& Ib = model.body(i).inertia;
     Eigen::Matrix3d& Iw = ws.inertia[static_cast<size_t>(i)];
     // R·I·Rᵀ using symmetry: A = R·I, then the six distinct entries of A·Rᵀ.
-    const Eigen::Matrix3d A = Rn * Ib;
+    // Principal-axis inertias (the common case) make A a column scaling of R.
+    const Eigen::Matrix3d A = (Ib(0, 1) == 0.0 && Ib(0, 2) == 0.0 && Ib(1, 2) == 0.0)
+                                  ? Eigen::Matrix3d(Rn * Ib.diagonal().asDiagonal())
+                                  : Eigen::Matrix3d(Rn * Ib);
     for (int r = 0; r < 3; ++r)
       for (int c = r; c < 3; ++c) Iw(r, c) = Iw(c, r) = A.row(r).dot(Rn.row(c));
   }

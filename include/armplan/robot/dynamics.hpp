@@ -44,20 +44,27 @@ void coriolisMatrix(const RobotModel& model, Workspace& ws,
                     const Eigen::Ref<const Eigen::VectorXd>& qd, Eigen::Ref<Eigen::MatrixXd> C);
 
 /// Forward dynamics q̈ [rad/s²|m/s²] for torques τ, friction and armature included, by
-/// CRBA + Cholesky (the articulated-body algorithm's oracle; ABA measured faster for n <= 7).
+/// RNEA (bias torques) + CRBA + Cholesky.
 void forwardDynamicsCRBA(const RobotModel& model, Workspace& ws,
+                         const Eigen::Ref<const Eigen::VectorXd>& q,
+                         const Eigen::Ref<const Eigen::VectorXd>& qd,
+                         const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd);
+
+/// Forward dynamics q̈ [rad/s²|m/s²] for torques τ, friction and armature included, by
+/// Featherstone's articulated-body algorithm in ground coordinates (O(n); the CRBA path's
+/// oracle in the tests).
+void forwardDynamicsABA(const RobotModel& model, Workspace& ws,
+                        const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& qd,
+                        const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd);
+
+/// Forward dynamics q̈ [rad/s²|m/s²]: the faster of the two methods for serial arms of 3..7
+/// DoF on the benchmark (README), which is forwardDynamicsCRBA since the scalar CRBA/RNEA
+/// rewrite (ABA's 6x6 articulated inertias cost more than an O(n³) solve at these sizes).
+void forwardDynamics(const RobotModel& model, Workspace& ws,
                      const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Ref<const Eigen::VectorXd>& qd,
                      const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd);
-
-/// Forward dynamics q̈ [rad/s²|m/s²] for torques τ, friction and armature included, by
-/// Featherstone's articulated-body algorithm in ground coordinates: the faster method for
-/// 3..7 DoF on the benchmark (README), so the default.
-void forwardDynamics(const RobotModel& model, Workspace& ws,
-                        const Eigen::Ref<const Eigen::VectorXd>& q,
-                        const Eigen::Ref<const Eigen::VectorXd>& qd,
-                        const Eigen::Ref<const Eigen::VectorXd>& tau,
-                        Eigen::Ref<Eigen::VectorXd> qdd);
 
 /// Kinetic energy ½ Σ (m v_c² + ωᵀIω) + ½ Σ armature q̇² [J], from link velocities.
 [[nodiscard]] double kineticEnergy(const RobotModel& model, Workspace& ws,
