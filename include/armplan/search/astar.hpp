@@ -13,8 +13,9 @@ namespace armplan {
 /// Forward A* from the start; every plan() searches from scratch with the current costs (the
 /// baseline a user would otherwise pick). The open list is keyed by f alone (16-byte heap
 /// entries, one comparison per child: about 25 % faster on the 10^6-node grid than (f, g)
-/// keys); ties on f are broken by heap order. With a consistent heuristic each node is expanded at most once;
-/// an inconsistent one re-opens closed nodes, so the result stays optimal for admissible h.
+/// keys); ties on f are broken by heap order. With a consistent heuristic each node is
+/// expanded at most once; an inconsistent one re-opens closed nodes, so the result stays
+/// optimal for admissible h.
 class AStarPlanner final : public Planner {
  public:
   AStarPlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
