@@ -16,7 +16,7 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
       touched_((static_cast<size_t>(graph.numNodes()) + 63) / 64, 0),
       open_(graph.numNodes()) {}
 
-inline DStarLitePlanner::Key DStarLitePlanner::calculateKey(NodeId u) const {
+[[gnu::always_inline]] inline DStarLitePlanner::Key DStarLitePlanner::calculateKey(NodeId u) const {
   const Cost gu = gOf(u);
   const Cost ru = rhsOf(u);
   const Cost m = ru < gu ? ru : gu;
@@ -24,7 +24,7 @@ inline DStarLitePlanner::Key DStarLitePlanner::calculateKey(NodeId u) const {
   return Key{m.cost + h(start_, u) + km_, m.cost, m.hops};
 }
 
-inline void DStarLitePlanner::touch(NodeId u) {
+[[gnu::always_inline]] inline void DStarLitePlanner::touch(NodeId u) {
   std::uint64_t& word = touched_[static_cast<size_t>(u) >> 6];
   const std::uint64_t bit = std::uint64_t{1} << (static_cast<unsigned>(u) & 63u);
   if (!(word & bit)) {
@@ -34,7 +34,7 @@ inline void DStarLitePlanner::touch(NodeId u) {
   }
 }
 
-inline void DStarLitePlanner::updateVertex(NodeId u) {
+[[gnu::always_inline]] inline void DStarLitePlanner::updateVertex(NodeId u) {
   const bool consistent = gOf(u) == rhsOf(u);
   const bool queued = open_.contains(u);
   if (!consistent) {
