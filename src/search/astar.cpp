@@ -62,9 +62,7 @@ PlanResult AStarPlanner::plan() {
         ++touched;
         // Its arcs are needed when it is expanded, typically thousands of pops later; start
         // fetching them now so that expansion does not stall on memory.
-        graph_.prefetchSuccessors(v);
-        const auto off = static_cast<size_t>(graph_.successorOffset(v));
-        DirectedGraph::prefetchRange(arc_cost + off, arc_cost + off + graph_.successors(v).size());
+        costs_.prefetchSuccessors(v);
         sv = NodeState{gv, h(v, goal_), u, gen_};
         open_.push(v, gv + sv.h);
         ++pushes;

@@ -44,11 +44,8 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
     } else {
       open_.push(u, calculateKey(u));
       // Its predecessors are scanned when it is expanded, usually many pops later: start
-      // fetching them now (see DirectedGraph::prefetchSuccessors).
-      graph_.prefetchPredecessors(u);
-      const double* pc = costs_.predecessorCosts();
-      const auto off = static_cast<size_t>(graph_.predecessorOffset(u));
-      DirectedGraph::prefetchRange(pc + off, pc + off + graph_.predecessors(u).size());
+      // fetching them now (see EdgeCosts::prefetchSuccessors).
+      costs_.prefetchPredecessors(u);
       ++stats_.heap_pushes;
       stats_.max_heap_size = std::max<std::int64_t>(stats_.max_heap_size, open_.size());
     }

@@ -47,6 +47,18 @@ class EdgeCosts {
   [[nodiscard]] const double* successorCosts() const { return out_base_.data(); }
   [[nodiscard]] const double* predecessorCosts() const { return in_base_.data(); }
   [[nodiscard]] const std::uint8_t* blockedFlags() const { return blocked_.data(); }
+  /// Prefetches u's outgoing (incoming) arcs and their costs: what expanding u in a forward
+  /// (backward) search reads (see DirectedGraph::prefetchSuccessors, also on always_inline).
+  [[gnu::always_inline]] void prefetchSuccessors(NodeId u) const {
+    graph_->prefetchSuccessors(u);
+    const double* c = out_base_.data() + graph_->successorOffset(u);
+    DirectedGraph::prefetchRange(c, c + graph_->successors(u).size());
+  }
+  [[gnu::always_inline]] void prefetchPredecessors(NodeId u) const {
+    graph_->prefetchPredecessors(u);
+    const double* c = in_base_.data() + graph_->predecessorOffset(u);
+    DirectedGraph::prefetchRange(c, c + graph_->predecessors(u).size());
+  }
 
   /// Sets base costs; throws armplan::Error on a negative or NaN cost or unknown edge.
   void set(std::span<const EdgeCostChange> changes);

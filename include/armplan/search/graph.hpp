@@ -52,17 +52,20 @@ class DirectedGraph {
   /// Hints the CPU to fetch u's outgoing (or incoming) arcs into cache. Searches call it when
   /// they first reach a node, long before expanding it: on large graphs the expansion order
   /// defeats the hardware prefetcher and each node's arcs are otherwise a cold miss.
-  void prefetchSuccessors(NodeId u) const {
+  /// The prefetch helpers are always_inline: GCC's IPA pure-const pass counts
+  /// __builtin_prefetch as free of side effects, marks an out-of-line helper `const` and
+  /// deletes the call, so without forced inlining the prefetches silently vanish.
+  [[gnu::always_inline]] void prefetchSuccessors(NodeId u) const {
     prefetchRange(out_.data() + out_start_[static_cast<size_t>(u)],
                   out_.data() + out_start_[static_cast<size_t>(u) + 1]);
   }
-  void prefetchPredecessors(NodeId u) const {
+  [[gnu::always_inline]] void prefetchPredecessors(NodeId u) const {
     prefetchRange(in_.data() + in_start_[static_cast<size_t>(u)],
                   in_.data() + in_start_[static_cast<size_t>(u) + 1]);
   }
   /// Prefetches the cache lines of [first, last) for reading (no-op for an empty range).
   template <typename T>
-  static void prefetchRange(const T* first, const T* last) {
+  [[gnu::always_inline]] static void prefetchRange(const T* first, const T* last) {
     if (first == last) return;
     __builtin_prefetch(first, 0, 2);
     __builtin_prefetch(last - 1, 0, 2);
