@@ -133,6 +133,66 @@ TEST(IndexedHeap, RandomOperationsMatchReference) {
   }
 }
 
+// A comparator that sees the ids (as D* Lite's does): keys tie often, and ties are broken by a
+// secondary value looked up per id, which the caller keeps current for every queued id.
+TEST(IndexedHeap, IdAwareComparatorMatchesReference) {
+  std::mt19937_64 rng(6);
+  for (int trial = 0; trial < 100; ++trial) {
+    const int cap = 1 + static_cast<int>(rng() % 300);
+    std::vector<int> secondary(static_cast<size_t>(cap), 0);
+    struct Less {
+      const std::vector<int>* sec;
+      bool operator()(double a, std::int32_t ia, double b, std::int32_t ib) const {
+        if (a != b) return a < b;
+        return (*sec)[static_cast<size_t>(ia)] < (*sec)[static_cast<size_t>(ib)];
+      }
+    };
+    IndexedHeap<double, 4, Less> heap(cap, Less{&secondary});
+    std::set<std::pair<std::pair<double, int>, int>> ref;  // ((key, secondary), id)
+    std::map<int, double> key_of;
+    std::uniform_int_distribution<int> pick(0, cap - 1);
+    std::uniform_int_distribution<int> small(0, 6);
+    for (int op = 0; op < 3000; ++op) {
+      const int id = pick(rng);
+      auto erase = [&](int i) {
+        ref.erase({{key_of.at(i), secondary[static_cast<size_t>(i)]}, i});
+        key_of.erase(i);
+      };
+      const double key = small(rng);
+      const int sec = small(rng);
+      if (rng() % 3 != 0) {  // push or re-key (secondary set before the heap sees the id)
+        const bool present = key_of.count(id) == 1;
+        if (present) erase(id);
+        secondary[static_cast<size_t>(id)] = sec;
+        if (present) heap.update(id, key);
+        else heap.push(id, key);
+        key_of[id] = key;
+        ref.insert({{key, sec}, id});
+      } else if (!ref.empty()) {
+        if (rng() % 2 == 0) {
+          const int top = heap.top().id;
+          ASSERT_EQ(ref.begin()->first,
+                    std::make_pair(heap.top().key, secondary[static_cast<size_t>(top)]));
+          heap.pop();
+          erase(top);
+        } else if (key_of.count(id)) {
+          heap.remove(id);
+          erase(id);
+        }
+      }
+      ASSERT_EQ(heap.size(), static_cast<int>(ref.size()));
+      if (!ref.empty()) {
+        const int top = heap.top().id;
+        ASSERT_EQ(ref.begin()->first,
+                  std::make_pair(heap.top().key, secondary[static_cast<size_t>(top)]));
+      }
+      if (op % 61 == 0) {
+        ASSERT_TRUE(heap.valid());
+      }
+    }
+  }
+}
+
 // The randomized sweep: random directed graphs, random change batches, moving start; every
 // planner's cost equals an independent Dijkstra's after every batch, and paths are real paths.
 TEST(Planners, RandomChangeSequencesMatchDijkstra) {

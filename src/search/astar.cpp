@@ -26,8 +26,7 @@ PlanResult AStarPlanner::plan() {
     gen_ = 1;
   }
   open_.clear();
-  const double* arc_cost = costs_.successorCosts();
-  const std::uint8_t* blocked = costs_.blockedFlags();
+  const double* arc_cost = costs_.successorCosts();  // +∞ into and out of blocked nodes
   NodeState& s0 = node_[static_cast<size_t>(start_)];
   s0 = NodeState{0.0, h(start_, goal_), kNoNode, gen_};
   open_.push(start_, s0.h);
@@ -44,18 +43,18 @@ PlanResult AStarPlanner::plan() {
       found = true;
       break;
     }
-    if (blocked[u]) continue;
     if (!open_.empty()) {
       // The next expansion is most likely the new top: fetch its neighbours' state now, while
       // u is processed (its arcs were prefetched when it was first reached).
-      for (const Arc& a : graph_.successors(open_.top().id))
-        __builtin_prefetch(&node_[static_cast<size_t>(a.node)], 1, 3);
+      for (const NodeId w : graph_.successorNodes(open_.top().id))
+        __builtin_prefetch(&node_[static_cast<size_t>(w)], 1, 3);
+      if (open_.size() > 1) costs_.prefetchSuccessors(open_.runnerUp().id);
     }
-    const std::span<const Arc> arcs = graph_.successors(u);
+    const std::span<const NodeId> succ = graph_.successorNodes(u);
     const double* c = arc_cost + graph_.successorOffset(u);
-    for (size_t k = 0; k < arcs.size(); ++k) {
-      const NodeId v = arcs[k].node;
-      if (blocked[v] || c[k] == kInfinity) continue;
+    for (size_t k = 0; k < succ.size(); ++k) {
+      const NodeId v = succ[k];
+      if (c[k] == kInfinity) continue;  // includes every arc into or out of a blocked node
       const double gv = gu + c[k];
       NodeState& sv = node_[static_cast<size_t>(v)];
       if (sv.seen != gen_) {  // first reached in this query: not queued, never expanded

@@ -12,25 +12,24 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
                                    bool store_best_successor)
     : Planner(graph, std::move(costs), start, goal, std::move(heuristic)),
       store_best_(store_best_successor),
-      state_(static_cast<size_t>(graph.numNodes()), NodeState{kInfinity, kInfinity, 0, 0, kNoNode}),
-      touched_((static_cast<size_t>(graph.numNodes()) + 63) / 64, 0),
-      open_(graph.numNodes()) {}
+      state_(static_cast<size_t>(graph.numNodes()), NodeState{kInfinity, kInfinity, 0, 0, kNoNode, 0}),
+      open_(graph.numNodes(), KeyLess{state_.data()}) {
+  static_assert(sizeof(decltype(open_)::Entry) == 16, "D* Lite heap entries should be 16 bytes");
+}
 
 [[gnu::always_inline]] inline DStarLitePlanner::Key DStarLitePlanner::calculateKey(NodeId u) const {
   const Cost gu = gOf(u);
   const Cost ru = rhsOf(u);
   const Cost m = ru < gu ? ru : gu;
-  if (m.cost == kInfinity) return Key{kInfinity, kInfinity, 0};
-  return Key{m.cost + h(start_, u) + km_, m.cost, m.hops};
+  if (m.cost == kInfinity) return Key{kInfinity, 0};
+  return Key{m.cost + h(start_, u) + km_, m.hops};
 }
 
 [[gnu::always_inline]] inline void DStarLitePlanner::touch(NodeId u) {
-  std::uint64_t& word = touched_[static_cast<size_t>(u) >> 6];
-  const std::uint64_t bit = std::uint64_t{1} << (static_cast<unsigned>(u) & 63u);
-  if (!(word & bit)) {
-    word |= bit;
+  std::uint32_t& stamp = state_[static_cast<size_t>(u)].stamp;
+  if (stamp != stamp_) {
+    stamp = stamp_;
     ++stats_.nodes_touched;
-    touched_words_.push_back(static_cast<std::int32_t>(static_cast<size_t>(u) >> 6));
   }
 }
 
@@ -60,18 +59,13 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
   touch(u);
   Cost best = kInf;
   NodeId arg = kNoNode;
-  const std::uint8_t* blocked = costs_.blockedFlags();
-  if (!blocked[u]) {
-    const std::span<const Arc> arcs = graph_.successors(u);
-    const double* c = costs_.successorCosts() + graph_.successorOffset(u);
-    for (size_t k = 0; k < arcs.size(); ++k) {
-      const NodeId v = arcs[k].node;
-      if (blocked[v]) continue;
-      const Cost cand = extend(c[k], gOf(v));
-      if (cand < best) {
-        best = cand;
-        arg = v;
-      }
+  const std::span<const NodeId> succ = graph_.successorNodes(u);
+  const double* c = costs_.successorCosts() + graph_.successorOffset(u);
+  for (size_t k = 0; k < succ.size(); ++k) {
+    const Cost cand = extend(c[k], gOf(succ[k]));  // +∞ through a blocked node
+    if (cand < best) {
+      best = cand;
+      arg = succ[k];
     }
   }
   setRhs(u, best);
@@ -85,13 +79,13 @@ void DStarLitePlanner::computeShortestPath() {
     // calculateKey(start) with h(start, start) = 0 (a heuristic requirement).
     const Cost gs = gOf(s), rs = rhsOf(s);
     const Cost ms = rs < gs ? rs : gs;
-    const Key k_start = ms.cost == kInfinity ? Key{kInfinity, kInfinity, 0} : Key{ms.cost + km_, ms.cost, ms.hops};
+    const Key k_start = ms.cost == kInfinity ? Key{kInfinity, 0} : Key{ms.cost + km_, ms.hops};
     const Key k_old = open_.top().key;
-    if (!(k_old < k_start) && rhsOf(s) == gOf(s)) break;
     const NodeId u = open_.top().id;
+    if (!keyLess(k_old, u, k_start, s) && rhsOf(s) == gOf(s)) break;
     if (keys_may_be_stale_) {
       const Key k_new = calculateKey(u);
-      if (k_old < k_new) {
+      if (keyLess(k_old, u, k_new, u)) {
         open_.update(u, k_new);
         ++stats_.heap_updates;
         continue;
@@ -101,9 +95,9 @@ void DStarLitePlanner::computeShortestPath() {
     touch(u);
     const Cost gu_old = gOf(u);
     const Cost ru = rhsOf(u);
-    const std::span<const Arc> arcs = graph_.predecessors(u);
+    const std::span<const NodeId> pred = graph_.predecessorNodes(u);
+    // Effective costs: +∞ into and out of blocked nodes, so no block checks are needed.
     const double* pc = costs_.predecessorCosts() + graph_.predecessorOffset(u);
-    const std::uint8_t* blocked = costs_.blockedFlags();
     if (ru < gu_old) {  // over-consistent: settle
       const Cost gu = ru;
       setG(u, gu);
@@ -112,43 +106,40 @@ void DStarLitePlanner::computeShortestPath() {
       if (!open_.empty()) {
         // The next expansion is most likely the new top: fetch its neighbours' state now
         // (see AStarPlanner::plan).
-        for (const Arc& a : graph_.predecessors(open_.top().id))
-          __builtin_prefetch(&state_[static_cast<size_t>(a.node)], 1, 3);
+        for (const NodeId w : graph_.predecessorNodes(open_.top().id))
+          __builtin_prefetch(&state_[static_cast<size_t>(w)], 1, 3);
+        if (open_.size() > 1) costs_.prefetchPredecessors(open_.runnerUp().id);
       }
-      // Relax every predecessor p: rhs(p) = min(rhs(p), c(p→u) + g(u)). Nothing improves
-      // through a blocked u, and the goal needs no check: rhs(goal) = (0, 0) is below any
-      // candidate (cost >= 0, hops >= 1).
-      if (!blocked[u]) {
-        const std::int32_t hops = gu.hops + 1;
-        for (size_t k = 0; k < arcs.size(); ++k) {
-          const NodeId p = arcs[k].node;
-          if (blocked[p] || pc[k] == kInfinity) continue;
-          const Cost c{pc[k] + gu.cost, hops};
-          // A predecessor whose rhs did not change keeps its queue state (a stale key after a
-          // k_m bump is repaired lazily when it reaches the top), so it needs no update.
-          if (c < rhsOf(p)) {
-            touch(p);
-            setRhs(p, c);
-            if (store_best_) state_[static_cast<size_t>(p)].best = u;
-            updateVertex(p);
-          }
+      // Relax every predecessor p: rhs(p) = min(rhs(p), c(p→u) + g(u)). The goal needs no
+      // check: rhs(goal) = (0, 0) is below any candidate (cost >= 0, hops >= 1).
+      const std::int32_t hops = gu.hops + 1;
+      for (size_t k = 0; k < pred.size(); ++k) {
+        if (pc[k] == kInfinity) continue;  // includes every arc into or out of a blocked node
+        const NodeId p = pred[k];
+        const Cost c{pc[k] + gu.cost, hops};
+        // A predecessor whose rhs did not change keeps its queue state (a stale key after a
+        // k_m bump is repaired lazily when it reaches the top), so it needs no update.
+        if (c < rhsOf(p)) {
+          touch(p);
+          setRhs(p, c);
+          if (store_best_) state_[static_cast<size_t>(p)].best = u;
+          updateVertex(p);
         }
       }
     } else {  // under-consistent: raise to +∞ and let predecessors look elsewhere
       const Cost g_old = gu_old;
       setG(u, kInf);
-      for (size_t k = 0; k < arcs.size(); ++k) {
-        const NodeId p = arcs[k].node;
+      updateVertex(u);  // re-key at once: queued keys must match g and rhs (see Key)
+      for (size_t k = 0; k < pred.size(); ++k) {
+        const NodeId p = pred[k];
         if (p == goal_) continue;
-        const bool depended =
-            store_best_ ? state_[static_cast<size_t>(p)].best == u
-                        : rhsOf(p) == extend(blocked[p] | blocked[u] ? kInfinity : pc[k], g_old);
+        const bool depended = store_best_ ? state_[static_cast<size_t>(p)].best == u
+                                          : rhsOf(p) == extend(pc[k], g_old);
         if (depended) {
           recomputeRhs(p);
           updateVertex(p);
         }
       }
-      updateVertex(u);
     }
   }
 }
@@ -178,8 +169,10 @@ void DStarLitePlanner::applyChanges() {
 PlanResult DStarLitePlanner::plan() {
   const auto t0 = std::chrono::steady_clock::now();
   stats_ = SearchStats{};
-  for (std::int32_t w : touched_words_) touched_[static_cast<size_t>(w)] = 0;
-  touched_words_.clear();
+  if (++stamp_ == 0) {  // stamp wrapped: reset once every 2^32 plans
+    for (NodeState& st : state_) st.stamp = 0;
+    stamp_ = 1;
+  }
   if (!initialized_) {
     (void)costs_.takeChanges();  // costs given so far are the initial costs
     setRhs(goal_, Cost{0.0, 0});
@@ -232,16 +225,13 @@ std::vector<NodeId> DStarLitePlanner::extractPath() const {
       next = state_[static_cast<size_t>(u)].best;
     } else {
       Cost best = kInf;
-      const std::uint8_t* blocked = costs_.blockedFlags();
-      const std::span<const Arc> arcs = graph_.successors(u);
+      const std::span<const NodeId> succ = graph_.successorNodes(u);
       const double* c = costs_.successorCosts() + graph_.successorOffset(u);
-      for (size_t k = 0; k < arcs.size(); ++k) {
-        const NodeId v = arcs[k].node;
-        if (blocked[v] | blocked[u]) continue;
-        const Cost cand = extend(c[k], gOf(v));
+      for (size_t k = 0; k < succ.size(); ++k) {
+        const Cost cand = extend(c[k], gOf(succ[k]));
         if (cand < best) {
           best = cand;
-          next = v;
+          next = succ[k];
         }
       }
     }
@@ -255,10 +245,7 @@ std::vector<NodeId> DStarLitePlanner::extractPath() const {
 }
 
 size_t DStarLitePlanner::memoryBytes() const {
-  return state_.capacity() * sizeof(NodeState) +
-         touched_.capacity() * sizeof(std::uint64_t) +
-         touched_words_.capacity() * sizeof(std::int32_t) +
-         open_.memoryBytes();
+  return state_.capacity() * sizeof(NodeState) + open_.memoryBytes();
 }
 
 }  // namespace armplan

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "armplan/error.hpp"
 
@@ -9,22 +10,34 @@ namespace armplan {
 
 EdgeCosts::EdgeCosts(const DirectedGraph& graph, std::vector<double> costs)
     : graph_(&graph),
-      source_(graph.sources()),
-      target_(graph.targets()),
+      base_(std::move(costs)),
       blocked_(static_cast<size_t>(graph.numNodes()), 0),
       logged_(static_cast<size_t>(graph.numEdges()), 0) {
-  if (costs.size() != static_cast<size_t>(graph.numEdges()))
+  if (base_.size() != static_cast<size_t>(graph.numEdges()))
     throw Error("edge costs: expected " + std::to_string(graph.numEdges()) + " costs, got " +
-                std::to_string(costs.size()));
-  out_base_.resize(costs.size());
-  in_base_.resize(costs.size());
-  for (size_t e = 0; e < costs.size(); ++e) {
-    if (!(costs[e] >= 0.0))
-      throw Error("edge costs: edge " + std::to_string(e) + " has cost " + std::to_string(costs[e]) +
+                std::to_string(base_.size()));
+  out_cost_.resize(base_.size());
+  in_cost_.resize(base_.size());
+  for (size_t e = 0; e < base_.size(); ++e) {
+    if (!(base_[e] >= 0.0))
+      throw Error("edge costs: edge " + std::to_string(e) + " has cost " + std::to_string(base_[e]) +
                   " (must be >= 0 or +inf)");
-    out_base_[static_cast<size_t>(graph.outArcOf(static_cast<EdgeId>(e)))] = costs[e];
-    in_base_[static_cast<size_t>(graph.inArcOf(static_cast<EdgeId>(e)))] = costs[e];
+    refresh(static_cast<EdgeId>(e));
   }
+}
+
+void EdgeCosts::refresh(EdgeId e) {
+  const bool blocked = blocked_[static_cast<size_t>(graph_->source(e))] |
+                       blocked_[static_cast<size_t>(graph_->target(e))];
+  const double c = blocked ? kInfinity : base_[static_cast<size_t>(e)];
+  out_cost_[static_cast<size_t>(graph_->outArcOf(e))] = c;
+  in_cost_[static_cast<size_t>(graph_->inArcOf(e))] = c;
+}
+
+template <typename Fn>
+void EdgeCosts::forEachIncidentEdge(NodeId u, Fn fn) const {
+  for (const Arc& a : graph_->successors(u)) fn(a.edge);
+  for (const Arc& a : graph_->predecessors(u)) fn(a.edge);
 }
 
 void EdgeCosts::logEdge(EdgeId e) {
@@ -41,8 +54,8 @@ void EdgeCosts::set(std::span<const EdgeCostChange> changes) {
       throw Error("edge costs: edge " + std::to_string(c.edge) + " cost " + std::to_string(c.cost) +
                   " (must be >= 0 or +inf)");
     logEdge(c.edge);
-    out_base_[static_cast<size_t>(graph_->outArcOf(c.edge))] = c.cost;
-    in_base_[static_cast<size_t>(graph_->inArcOf(c.edge))] = c.cost;
+    base_[static_cast<size_t>(c.edge)] = c.cost;
+    refresh(c.edge);
   }
 }
 
@@ -54,17 +67,17 @@ void EdgeCosts::checkNode(NodeId u, const char* what) const {
 void EdgeCosts::block(NodeId u) {
   checkNode(u, "block");
   if (blocked_[static_cast<size_t>(u)]) return;
-  for (const Arc& a : graph_->successors(u)) logEdge(a.edge);
-  for (const Arc& a : graph_->predecessors(u)) logEdge(a.edge);
+  forEachIncidentEdge(u, [&](EdgeId e) { logEdge(e); });
   blocked_[static_cast<size_t>(u)] = 1;
+  forEachIncidentEdge(u, [&](EdgeId e) { refresh(e); });
 }
 
 void EdgeCosts::unblock(NodeId u) {
   checkNode(u, "unblock");
   if (!blocked_[static_cast<size_t>(u)]) return;
-  for (const Arc& a : graph_->successors(u)) logEdge(a.edge);
-  for (const Arc& a : graph_->predecessors(u)) logEdge(a.edge);
+  forEachIncidentEdge(u, [&](EdgeId e) { logEdge(e); });
   blocked_[static_cast<size_t>(u)] = 0;
+  forEachIncidentEdge(u, [&](EdgeId e) { refresh(e); });
 }
 
 std::vector<EdgeCosts::Logged> EdgeCosts::takeChanges() {
@@ -75,7 +88,8 @@ std::vector<EdgeCosts::Logged> EdgeCosts::takeChanges() {
 }
 
 size_t EdgeCosts::memoryBytes() const {
-  return (out_base_.capacity() + in_base_.capacity()) * sizeof(double) + blocked_.capacity() + logged_.capacity() +
+  return (base_.capacity() + out_cost_.capacity() + in_cost_.capacity()) * sizeof(double) +
+         blocked_.capacity() + logged_.capacity() +
          log_.capacity() * sizeof(Logged);
 }
 

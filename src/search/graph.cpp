@@ -28,8 +28,10 @@ DirectedGraph::DirectedGraph(int num_nodes, std::span<const std::pair<NodeId, No
     out_start_[i + 1] += out_start_[i];
     in_start_[i + 1] += in_start_[i];
   }
-  out_.resize(edges.size());
-  in_.resize(edges.size());
+  out_node_.resize(edges.size());
+  out_edge_.resize(edges.size());
+  in_node_.resize(edges.size());
+  in_edge_.resize(edges.size());
   std::vector<std::int32_t> out_fill(out_start_.begin(), out_start_.end() - 1);
   std::vector<std::int32_t> in_fill(in_start_.begin(), in_start_.end() - 1);
   out_arc_.resize(edges.size());
@@ -37,8 +39,10 @@ DirectedGraph::DirectedGraph(int num_nodes, std::span<const std::pair<NodeId, No
   for (size_t e = 0; e < edges.size(); ++e) {
     const auto [u, v] = edges[e];
     const std::int32_t oa = out_fill[static_cast<size_t>(u)]++, ia = in_fill[static_cast<size_t>(v)]++;
-    out_[static_cast<size_t>(oa)] = Arc{v, static_cast<EdgeId>(e)};
-    in_[static_cast<size_t>(ia)] = Arc{u, static_cast<EdgeId>(e)};
+    out_node_[static_cast<size_t>(oa)] = v;
+    out_edge_[static_cast<size_t>(oa)] = static_cast<EdgeId>(e);
+    in_node_[static_cast<size_t>(ia)] = u;
+    in_edge_[static_cast<size_t>(ia)] = static_cast<EdgeId>(e);
     out_arc_[e] = oa;
     in_arc_[e] = ia;
   }
@@ -47,7 +51,8 @@ DirectedGraph::DirectedGraph(int num_nodes, std::span<const std::pair<NodeId, No
 size_t DirectedGraph::memoryBytes() const {
   return (source_.capacity() + target_.capacity()) * sizeof(NodeId) +
          (out_start_.capacity() + in_start_.capacity()) * sizeof(std::int32_t) +
-         (out_.capacity() + in_.capacity()) * sizeof(Arc) +
+         (out_node_.capacity() + in_node_.capacity()) * sizeof(NodeId) +
+         (out_edge_.capacity() + in_edge_.capacity()) * sizeof(EdgeId) +
          (out_arc_.capacity() + in_arc_.capacity()) * sizeof(std::int32_t);
 }
 

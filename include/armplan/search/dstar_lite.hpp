@@ -52,24 +52,41 @@ class DStarLitePlanner final : public Planner {
     bool operator==(const Cost& o) const { return cost == o.cost && hops == o.hops; }
     bool operator<(const Cost& o) const { return cost < o.cost || (cost == o.cost && hops < o.hops); }
   };
-  /// Key [min(g,rhs) + h + k_m ; min(g,rhs)] with min(g,rhs) a Cost. Packed to 20 bytes so
-  /// that a heap entry (key + id) is 24 bytes, not 32 (see IndexedHeap::Entry).
-  struct [[gnu::packed]] Key {
-    double k1;
-    double k2;
-    std::int32_t hops;
-    /// Lexicographic (k1, hops, k2). Ties on k1 are rare, so the branch is predictable and
-    /// the common case costs one comparison (the heap selects children with it branch-free).
-    bool operator<(const Key& o) const {
-      if (k1 != o.k1) [[likely]] return k1 < o.k1;
-      return hops != o.hops ? hops < o.hops : k2 < o.k2;
-    }
-  };
   static constexpr Cost kInf{kInfinity, 0};
   static Cost extend(double c, const Cost& g) {
     return (c == kInfinity || g.cost == kInfinity) ? kInf : Cost{c + g.cost, g.hops + 1};
   }
 
+  /// g and rhs of one node, packed so an expansion touches one cache line per neighbour.
+  struct NodeState {
+    double g;
+    double rhs;
+    std::int32_t g_hops;
+    std::int32_t rhs_hops;
+    NodeId best;          ///< MPD* Lite: the successor that gives rhs (unused by D* Lite)
+    std::uint32_t stamp;  ///< == stamp_ iff the node was touched in the current plan()
+  };
+  /// The key [min(g,rhs) + h + k_m ; min(g,rhs)], with min(g,rhs) a Cost, is ordered
+  /// lexicographically by (k1, hops, k2). Only k1 and hops are stored: for a queued node, k2 is
+  /// its current min(g, rhs).cost, because every change of a queued node's g or rhs re-keys it
+  /// (a start move makes k1 stale, never k2). So a heap entry is 16 bytes, as in A*, and the
+  /// comparator reads k2 from the node state on the rare ties of k1 and hops. Packed to 12
+  /// bytes, so that key + id is 16 (see IndexedHeap::Entry).
+  struct [[gnu::packed]] Key {
+    double k1;
+    std::int32_t hops;
+  };
+  struct KeyLess {
+    const NodeState* state;
+    [[nodiscard]] double k2(NodeId u) const {
+      const NodeState& s = state[static_cast<size_t>(u)];
+      return (s.rhs < s.g || (s.rhs == s.g && s.rhs_hops < s.g_hops)) ? s.rhs : s.g;
+    }
+    bool operator()(const Key& a, NodeId ia, const Key& b, NodeId ib) const {
+      if (a.k1 != b.k1) [[likely]] return a.k1 < b.k1;
+      return a.hops != b.hops ? a.hops < b.hops : k2(ia) < k2(ib);
+    }
+  };
   [[nodiscard]] Cost gOf(NodeId u) const {
     const NodeState& s = state_[static_cast<size_t>(u)];
     return {s.g, s.g_hops};
@@ -88,6 +105,10 @@ class DStarLitePlanner final : public Planner {
     s.rhs = c.cost;
     s.rhs_hops = c.hops;
   }
+  /// Lexicographic key order, k2 included (see Key).
+  [[nodiscard]] bool keyLess(const Key& a, NodeId ia, const Key& b, NodeId ib) const {
+    return KeyLess{state_.data()}(a, ia, b, ib);
+  }
   [[nodiscard]] Key calculateKey(NodeId u) const;
   void updateVertex(NodeId u);
   void recomputeRhs(NodeId u);
@@ -96,18 +117,9 @@ class DStarLitePlanner final : public Planner {
   void touch(NodeId u);
 
   bool store_best_;
-  /// g and rhs of one node, packed so an expansion touches one cache line per neighbour.
-  struct NodeState {
-    double g;
-    double rhs;
-    std::int32_t g_hops;
-    std::int32_t rhs_hops;
-    NodeId best;  ///< MPD* Lite: the successor that gives rhs (unused by D* Lite)
-  };
   std::vector<NodeState> state_;
-  std::vector<std::uint64_t> touched_;    ///< bitset of nodes touched in this plan()
-  std::vector<std::int32_t> touched_words_;  ///< words of touched_ to clear at the next plan()
-  IndexedHeap<Key> open_;
+  std::uint32_t stamp_ = 0;  ///< current plan()'s touch stamp
+  IndexedHeap<Key, 4, KeyLess> open_;
   double km_ = 0.0;
   /// True once the start has moved: queued keys may then be stale (h(start, ·) and k_m
   /// changed) and are re-checked lazily when popped. Before that every key is exact.

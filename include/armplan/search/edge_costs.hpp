@@ -20,8 +20,10 @@ struct EdgeCostChange {
 };
 
 /// Base cost per edge plus a blocked flag per node; the effective cost of u→v is +∞ if u or v
-/// is blocked, else the base cost. Every change to an effective cost is logged with the value it
-/// had before, until the log is taken.
+/// is blocked, else the base cost. Effective costs are kept in the graph's successor-arc and
+/// predecessor-arc orders, so a search's inner loop reads one contiguous cost per arc and needs
+/// no block checks. Every change to an effective cost is logged with the value it had before,
+/// until the log is taken.
 class EdgeCosts {
  public:
   struct Logged {
@@ -31,37 +33,36 @@ class EdgeCosts {
 
   EdgeCosts(const DirectedGraph& graph, std::vector<double> costs);
 
+  /// Effective cost of edge e (+∞ if an end is blocked).
   [[nodiscard]] double cost(EdgeId e) const {
-    const size_t i = static_cast<size_t>(e);
-    return (blocked_[static_cast<size_t>(source_[i])] | blocked_[static_cast<size_t>(target_[i])])
-               ? kInfinity
-               : out_base_[static_cast<size_t>(graph_->outArcOf(e))];
+    return out_cost_[static_cast<size_t>(graph_->outArcOf(e))];
   }
-  [[nodiscard]] double baseCost(EdgeId e) const {
-    return out_base_[static_cast<size_t>(graph_->outArcOf(e))];
-  }
+  [[nodiscard]] double baseCost(EdgeId e) const { return base_[static_cast<size_t>(e)]; }
   [[nodiscard]] bool blocked(NodeId u) const { return blocked_[static_cast<size_t>(u)] != 0; }
-  /// Hot-loop access: base costs in the graph's successor-arc order and predecessor-arc order
-  /// (so a node's arcs and their costs are contiguous), and the per-node block flags. The
-  /// effective cost of an arc between u and w is +∞ if blocked(u) or blocked(w).
-  [[nodiscard]] const double* successorCosts() const { return out_base_.data(); }
-  [[nodiscard]] const double* predecessorCosts() const { return in_base_.data(); }
-  [[nodiscard]] const std::uint8_t* blockedFlags() const { return blocked_.data(); }
-  /// Prefetches u's outgoing (incoming) arcs and their costs: what expanding u in a forward
+  /// Hot-loop access: effective costs in the graph's successor-arc and predecessor-arc order,
+  /// aligned with DirectedGraph::successorNodes / predecessorNodes from successorOffset /
+  /// predecessorOffset (so a node's neighbours and their costs are contiguous).
+  [[nodiscard]] const double* successorCosts() const { return out_cost_.data(); }
+  [[nodiscard]] const double* predecessorCosts() const { return in_cost_.data(); }
+  /// Prefetches u's successor (predecessor) ids and their costs: what expanding u in a forward
   /// (backward) search reads (see DirectedGraph::prefetchSuccessors, also on always_inline).
   [[gnu::always_inline]] void prefetchSuccessors(NodeId u) const {
-    graph_->prefetchSuccessors(u);
-    const double* c = out_base_.data() + graph_->successorOffset(u);
-    DirectedGraph::prefetchRange(c, c + graph_->successors(u).size());
+    const std::span<const NodeId> s = graph_->successorNodes(u);
+    DirectedGraph::prefetchRange(s.data(), s.data() + s.size());
+    const double* c = out_cost_.data() + graph_->successorOffset(u);
+    DirectedGraph::prefetchRange(c, c + s.size());
   }
   [[gnu::always_inline]] void prefetchPredecessors(NodeId u) const {
-    graph_->prefetchPredecessors(u);
-    const double* c = in_base_.data() + graph_->predecessorOffset(u);
-    DirectedGraph::prefetchRange(c, c + graph_->predecessors(u).size());
+    const std::span<const NodeId> s = graph_->predecessorNodes(u);
+    DirectedGraph::prefetchRange(s.data(), s.data() + s.size());
+    const double* c = in_cost_.data() + graph_->predecessorOffset(u);
+    DirectedGraph::prefetchRange(c, c + s.size());
   }
 
   /// Sets base costs; throws armplan::Error on a negative or NaN cost or unknown edge.
   void set(std::span<const EdgeCostChange> changes);
+  /// Blocks (unblocks) u: every edge into or out of it becomes +∞ (gets its base cost back,
+  /// unless its other end is blocked). Throws armplan::Error on an unknown node.
   void block(NodeId u);
   void unblock(NodeId u);
 
@@ -74,10 +75,14 @@ class EdgeCosts {
  private:
   void logEdge(EdgeId e);
   void checkNode(NodeId u, const char* what) const;
+  /// Recomputes the effective cost of e from its base cost and the block flags of its ends.
+  void refresh(EdgeId e);
+  template <typename Fn>
+  void forEachIncidentEdge(NodeId u, Fn fn) const;
 
   const DirectedGraph* graph_;
-  std::span<const NodeId> source_, target_;
-  std::vector<double> out_base_, in_base_;
+  std::vector<double> base_;               ///< base cost per edge id
+  std::vector<double> out_cost_, in_cost_;  ///< effective cost per arc (successor / predecessor order)
   std::vector<std::uint8_t> blocked_;
   std::vector<std::uint8_t> logged_;
   std::vector<Logged> log_;

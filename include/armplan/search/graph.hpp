@@ -2,6 +2,7 @@
 /// \file
 /// Directed graph in compressed sparse row form, with successor and predecessor arcs.
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <utility>
@@ -19,6 +20,49 @@ struct Arc {
   EdgeId edge;
 };
 
+/// A node's arcs: the neighbour ids and edge ids are stored in separate arrays (searches read
+/// only the ids of the neighbours), and this view zips them back into Arc values.
+class ArcView {
+ public:
+  class iterator {
+   public:
+    using value_type = Arc;
+    using difference_type = std::ptrdiff_t;
+    iterator() = default;
+    iterator(const NodeId* node, const EdgeId* edge) : node_(node), edge_(edge) {}
+    Arc operator*() const { return Arc{*node_, *edge_}; }
+    iterator& operator++() {
+      ++node_;
+      ++edge_;
+      return *this;
+    }
+    iterator operator++(int) {
+      iterator old = *this;
+      ++*this;
+      return old;
+    }
+    bool operator==(const iterator& o) const { return node_ == o.node_; }
+
+   private:
+    const NodeId* node_ = nullptr;
+    const EdgeId* edge_ = nullptr;
+  };
+
+  ArcView(const NodeId* node, const EdgeId* edge, size_t size) : node_(node), edge_(edge), size_(size) {}
+  [[nodiscard]] size_t size() const { return size_; }
+  [[nodiscard]] bool empty() const { return size_ == 0; }
+  [[nodiscard]] Arc operator[](size_t k) const { return Arc{node_[k], edge_[k]}; }
+  [[nodiscard]] iterator begin() const { return {node_, edge_}; }
+  [[nodiscard]] iterator end() const { return {node_ + size_, edge_ + size_}; }
+  /// The neighbour ids alone (what a search's inner loop reads).
+  [[nodiscard]] std::span<const NodeId> nodes() const { return {node_, size_}; }
+
+ private:
+  const NodeId* node_;
+  const EdgeId* edge_;
+  size_t size_;
+};
+
 /// Immutable directed graph (topology only; costs live with the planners). Edge ids are the
 /// indices of the edge list given to the constructor. Parallel edges are allowed.
 class DirectedGraph {
@@ -34,14 +78,18 @@ class DirectedGraph {
   [[nodiscard]] std::span<const NodeId> sources() const { return source_; }
   [[nodiscard]] std::span<const NodeId> targets() const { return target_; }
   /// Outgoing arcs of u: (successor, edge u→successor).
-  [[nodiscard]] std::span<const Arc> successors(NodeId u) const {
-    return {out_.data() + out_start_[static_cast<size_t>(u)],
-            out_.data() + out_start_[static_cast<size_t>(u) + 1]};
-  }
+  [[nodiscard]] ArcView successors(NodeId u) const { return arcs(out_node_, out_edge_, out_start_, u); }
   /// Incoming arcs of u: (predecessor, edge predecessor→u).
-  [[nodiscard]] std::span<const Arc> predecessors(NodeId u) const {
-    return {in_.data() + in_start_[static_cast<size_t>(u)],
-            in_.data() + in_start_[static_cast<size_t>(u) + 1]};
+  [[nodiscard]] ArcView predecessors(NodeId u) const { return arcs(in_node_, in_edge_, in_start_, u); }
+  /// Successor (predecessor) ids of u alone, in arc order: a search's inner loop reads these and
+  /// the arc-ordered costs, never the edge ids.
+  [[nodiscard]] std::span<const NodeId> successorNodes(NodeId u) const {
+    return {out_node_.data() + out_start_[static_cast<size_t>(u)],
+            out_node_.data() + out_start_[static_cast<size_t>(u) + 1]};
+  }
+  [[nodiscard]] std::span<const NodeId> predecessorNodes(NodeId u) const {
+    return {in_node_.data() + in_start_[static_cast<size_t>(u)],
+            in_node_.data() + in_start_[static_cast<size_t>(u) + 1]};
   }
   /// Index of u's first outgoing arc in the CSR arc order (arcs of u are [offset, offset+deg)).
   [[nodiscard]] std::int32_t successorOffset(NodeId u) const { return out_start_[static_cast<size_t>(u)]; }
@@ -49,19 +97,19 @@ class DirectedGraph {
   /// Position of edge e among the outgoing / incoming arcs (CSR arc order).
   [[nodiscard]] std::int32_t outArcOf(EdgeId e) const { return out_arc_[static_cast<size_t>(e)]; }
   [[nodiscard]] std::int32_t inArcOf(EdgeId e) const { return in_arc_[static_cast<size_t>(e)]; }
-  /// Hints the CPU to fetch u's outgoing (or incoming) arcs into cache. Searches call it when
+  /// Hints the CPU to fetch u's successor (or predecessor) ids into cache. Searches call it when
   /// they first reach a node, long before expanding it: on large graphs the expansion order
   /// defeats the hardware prefetcher and each node's arcs are otherwise a cold miss.
   /// The prefetch helpers are always_inline: GCC's IPA pure-const pass counts
   /// __builtin_prefetch as free of side effects, marks an out-of-line helper `const` and
   /// deletes the call, so without forced inlining the prefetches silently vanish.
   [[gnu::always_inline]] void prefetchSuccessors(NodeId u) const {
-    prefetchRange(out_.data() + out_start_[static_cast<size_t>(u)],
-                  out_.data() + out_start_[static_cast<size_t>(u) + 1]);
+    const std::span<const NodeId> s = successorNodes(u);
+    prefetchRange(s.data(), s.data() + s.size());
   }
   [[gnu::always_inline]] void prefetchPredecessors(NodeId u) const {
-    prefetchRange(in_.data() + in_start_[static_cast<size_t>(u)],
-                  in_.data() + in_start_[static_cast<size_t>(u) + 1]);
+    const std::span<const NodeId> s = predecessorNodes(u);
+    prefetchRange(s.data(), s.data() + s.size());
   }
   /// Prefetches the cache lines of [first, last) for reading (no-op for an empty range).
   template <typename T>
@@ -74,10 +122,18 @@ class DirectedGraph {
   [[nodiscard]] size_t memoryBytes() const;
 
  private:
+  static ArcView arcs(const std::vector<NodeId>& node, const std::vector<EdgeId>& edge,
+                      const std::vector<std::int32_t>& start, NodeId u) {
+    const auto b = static_cast<size_t>(start[static_cast<size_t>(u)]);
+    const auto e = static_cast<size_t>(start[static_cast<size_t>(u) + 1]);
+    return {node.data() + b, edge.data() + b, e - b};
+  }
+
   int num_nodes_ = 0;
   std::vector<NodeId> source_, target_;
   std::vector<std::int32_t> out_start_, in_start_;
-  std::vector<Arc> out_, in_;
+  std::vector<NodeId> out_node_, in_node_;  ///< neighbour per arc, CSR order
+  std::vector<EdgeId> out_edge_, in_edge_;  ///< edge id per arc, CSR order
   std::vector<std::int32_t> out_arc_, in_arc_;
 };
 

@@ -5,20 +5,23 @@
 #include <cassert>
 #include <cstdint>
 #include <functional>
+#include <type_traits>
 #include <vector>
 
 namespace armplan {
 
 /// Min-heap of (key, id) with a position index per id, so that a given id can have its key
 /// decreased or increased, or be removed, in O(log_D n). Ids are dense in [0, capacity).
-/// `Less` orders keys (lexicographic keys are plain structs with operator<).
+/// `Less` orders keys: either less(key_a, key_b) (lexicographic keys are plain structs with
+/// operator<), or less(key_a, id_a, key_b, id_b) for an order whose rare key ties are broken by
+/// something looked up from the ids (D* Lite reads its secondary key from node state).
 template <typename Key, int D = 4, typename Less = std::less<Key>>
 class IndexedHeap {
   static_assert(D >= 2, "arity must be at least 2");
 
  public:
-  /// At least 8-byte aligned, so a packed key of doubles plus int32s (e.g. D* Lite's 20-byte
-  /// key) makes a 24-byte entry with every double aligned, instead of a padded 32-byte one.
+  /// At least 8-byte aligned, so a packed key of a double plus an int32 (D* Lite's 12-byte key)
+  /// makes a 16-byte entry with the double aligned.
   struct alignas(alignof(Key) > 8 ? alignof(Key) : 8) Entry {
     Key key;
     std::int32_t id;
@@ -38,6 +41,12 @@ class IndexedHeap {
     assert(!empty());
     return heap_.front();
   }
+  /// The entry that becomes the top if the top is popped (the smallest child of the root);
+  /// requires size() >= 2. Searches prefetch its data one expansion ahead.
+  [[nodiscard]] const Entry& runnerUp() const {
+    assert(size() >= 2);
+    return heap_[static_cast<size_t>(minChild(heap_.data(), 1, size()))];
+  }
   [[nodiscard]] const Key& key(std::int32_t id) const {
     return heap_[static_cast<size_t>(pos_[static_cast<size_t>(id)])].key;
   }
@@ -48,13 +57,17 @@ class IndexedHeap {
     heap_.push_back(Entry{key, id});
     siftUp(static_cast<std::int32_t>(heap_.size()) - 1);
   }
-  /// Changes the key of a present id, in either direction.
+  /// Changes the key of a present id, in either direction. The direction is found by comparing
+  /// with the parent, not with the old key, so an id-aware order whose tie-break data for this id
+  /// changed together with the key is handled too.
   void update(std::int32_t id, const Key& key) {
     const std::int32_t i = pos_[static_cast<size_t>(id)];
     assert(i != kAbsent);
-    const bool up = less_(key, heap_[static_cast<size_t>(i)].key);
     heap_[static_cast<size_t>(i)].key = key;
-    if (up) siftUp(i); else siftDown(i);
+    if (i > 0 && before(heap_[static_cast<size_t>(i)], heap_[static_cast<size_t>((i - 1) / D)]))
+      siftUp(i);
+    else
+      siftDown(i);
   }
   /// Inserts or updates; returns true if the id was inserted.
   bool pushOrUpdate(std::int32_t id, const Key& key) {
@@ -83,7 +96,7 @@ class IndexedHeap {
   [[nodiscard]] bool valid() const {
     for (size_t i = 0; i < heap_.size(); ++i) {
       if (pos_[static_cast<size_t>(heap_[i].id)] != static_cast<std::int32_t>(i)) return false;
-      if (i > 0 && less_(heap_[i].key, heap_[(i - 1) / D].key)) return false;
+      if (i > 0 && before(heap_[i], heap_[(i - 1) / D])) return false;
     }
     return true;
   }
@@ -91,6 +104,16 @@ class IndexedHeap {
  private:
   static constexpr std::int32_t kAbsent = -1;
 
+  [[nodiscard]] bool before(const Key& ka, std::int32_t ia, const Key& kb, std::int32_t ib) const {
+    if constexpr (std::is_invocable_r_v<bool, const Less&, const Key&, std::int32_t, const Key&,
+                                        std::int32_t>)
+      return less_(ka, ia, kb, ib);
+    else
+      return less_(ka, kb);
+  }
+  [[nodiscard]] bool before(const Entry& a, const Entry& b) const {
+    return before(a.key, a.id, b.key, b.id);
+  }
   void place(std::int32_t i, const Entry& e) {
     heap_[static_cast<size_t>(i)] = e;
     pos_[static_cast<size_t>(e.id)] = i;
@@ -99,15 +122,23 @@ class IndexedHeap {
   /// branch-free: these comparisons are unpredictable, and a mispredict per level used to
   /// dominate pops on large searches. Full groups (the common case) unroll at compile time.
   [[nodiscard]] std::int32_t minChild(const Entry* h, std::int32_t first, std::int32_t n) const {
-    std::int32_t best = first;
-    auto consider = [&](std::int32_t c) {
-      const std::int32_t mask = -static_cast<std::int32_t>(less_(h[c].key, h[best].key));
-      best = (c & mask) | (best & ~mask);
+    // (c if key(c) < key(b) else b), without a branch.
+    auto pick = [&](std::int32_t b, std::int32_t c) {
+      const std::int32_t mask = -static_cast<std::int32_t>(before(h[c], h[b]));
+      return (c & mask) | (b & ~mask);
     };
+    if constexpr (D == 4) {
+      if (first + 4 <= n) {  // a balanced tournament: two independent pairs, then the winners
+        const std::int32_t a = pick(first, first + 1);
+        const std::int32_t b = pick(first + 2, first + 3);
+        return pick(a, b);
+      }
+    }
+    std::int32_t best = first;
     if (first + D <= n) {
-      for (std::int32_t c = first + 1; c < first + D; ++c) consider(c);
+      for (std::int32_t c = first + 1; c < first + D; ++c) best = pick(best, c);
     } else {
-      for (std::int32_t c = first + 1; c < n; ++c) consider(c);
+      for (std::int32_t c = first + 1; c < n; ++c) best = pick(best, c);
     }
     return best;
   }
@@ -116,7 +147,7 @@ class IndexedHeap {
     const Entry e = h[i];
     while (i > 0) {
       const std::int32_t parent = (i - 1) / D;
-      if (!less_(e.key, h[parent].key)) break;
+      if (!before(e, h[parent])) break;
       place(i, h[parent]);
       i = parent;
     }
@@ -130,7 +161,7 @@ class IndexedHeap {
       const std::int32_t first = D * i + 1;
       if (first >= n) break;
       const std::int32_t best = minChild(h, first, n);
-      if (!less_(h[best].key, e.key)) break;
+      if (!before(h[best], e)) break;
       place(i, h[best]);
       i = best;
     }
@@ -143,7 +174,7 @@ class IndexedHeap {
     heap_.pop_back();
     const auto n = static_cast<std::int32_t>(heap_.size());
     if (i == n) return;
-    if (i > 0 && less_(last.key, heap_[static_cast<size_t>((i - 1) / D)].key)) {
+    if (i > 0 && before(last, heap_[static_cast<size_t>((i - 1) / D)])) {
       place(i, last);
       siftUp(i);
       return;
