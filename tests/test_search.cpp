@@ -193,6 +193,45 @@ TEST(IndexedHeap, IdAwareComparatorMatchesReference) {
   }
 }
 
+// The inline closed forms against their formulas in every dimension (2, 3, 6 and 7 are unrolled),
+// user callables, and the default h = 0.
+TEST(Heuristics, ClosedFormsMatchTheirFormulas) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int dim = 1; dim <= 9; ++dim) {
+    const int n = 40;
+    Eigen::MatrixXd x(dim, n);
+    std::vector<double> pe(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      for (int d = 0; d < dim; ++d) x(d, i) = u(rng);
+      pe[static_cast<size_t>(i)] = 10.0 * u(rng);
+    }
+    const double w = 0.5 + std::abs(u(rng)), we = 0.3, wl = 1.7, kappa = 0.8;
+    const Heuristic e = euclideanHeuristic(x, w);
+    const Heuristic eb = energyBoundHeuristic(pe, x, we, wl, kappa);
+    const Heuristic copy = eb;  // copies share the data
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; b += 3) {
+        const double dist = (x.col(b) - x.col(a)).norm();
+        const double rise = std::max(0.0, pe[static_cast<size_t>(b)] - pe[static_cast<size_t>(a)]);
+        EXPECT_NEAR(e(a, b), w * dist, 1e-12) << "dim " << dim;
+        EXPECT_NEAR(eb(a, b), we * kappa * rise + wl * dist, 1e-12) << "dim " << dim;
+        EXPECT_EQ(copy(a, b), eb(a, b));
+      }
+    EXPECT_EQ(e(3, 3), 0.0);
+    EXPECT_FALSE(e.isZero());
+  }
+  const Heuristic zero;
+  EXPECT_TRUE(zero.isZero());
+  EXPECT_EQ(zero(1, 2), 0.0);
+  EXPECT_TRUE(zeroHeuristic().isZero());
+  const Heuristic user([](NodeId a, NodeId b) { return 10.0 * a + b; });
+  EXPECT_FALSE(user.isZero());
+  EXPECT_EQ(user(3, 4), 34.0);
+  EXPECT_THROW((void)euclideanHeuristic(Eigen::MatrixXd::Zero(2, 3), -1.0), Error);
+  EXPECT_THROW((void)energyBoundHeuristic({1.0}, Eigen::MatrixXd::Zero(2, 3), 1.0, 1.0), Error);
+}
+
 // The randomized sweep: random directed graphs, random change batches, moving start; every
 // planner's cost equals an independent Dijkstra's after every batch, and paths are real paths.
 TEST(Planners, RandomChangeSequencesMatchDijkstra) {
@@ -223,7 +262,11 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
     const DirectedGraph graph(n, edges);
     const NodeId goal = static_cast<NodeId>(rng() % static_cast<unsigned>(n));
     NodeId start = static_cast<NodeId>(rng() % static_cast<unsigned>(n));
-    Heuristic h = euclid ? euclideanHeuristic(pts) : Heuristic{};
+    // Built-in closed form, or (every fourth trial) a user callable: half the distance.
+    Heuristic h = !euclid ? Heuristic{}
+                  : trial % 4 == 0
+                      ? euclideanHeuristic(pts)
+                      : Heuristic([&pts](NodeId a, NodeId b) { return 0.5 * (pts.col(b) - pts.col(a)).norm(); });
     DStarLitePlanner dstar(graph, cost, start, goal, h, false);
     DStarLitePlanner mpd(graph, cost, start, goal, h, true);
     AStarPlanner astar(graph, cost, start, goal, h);

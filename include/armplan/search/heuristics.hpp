@@ -3,16 +3,80 @@
 /// Heuristics h(a, b): a lower bound on the cost of going from node a to node b.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <concepts>
 #include <functional>
+#include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "armplan/search/graph.hpp"
 
 namespace armplan {
 
-/// Lower bound on the cost from `from` to `to`. Must be consistent:
-/// h(a, c) <= cost(a, b) + h(b, c) for every edge a→b, and h(a, a) = 0. An empty function means 0.
-using Heuristic = std::function<double(NodeId from, NodeId to)>;
+/// Lower bound h(from, to) on the cost from `from` to `to`. Must be consistent:
+/// h(a, c) <= cost(a, b) + h(b, c) for every edge a→b, and h(a, a) = 0.
+///
+/// Either the built-in closed form w_L·‖x_to − x_from‖₂ + w_E·max(0, p_to − p_from) over node
+/// coordinates x and potentials p (made by euclideanHeuristic / energyBoundHeuristic, and
+/// evaluated inline: planners call h once or more per node reached, and an indirect call
+/// there costs as much as the formula), or any callable double(NodeId, NodeId). A
+/// default-constructed Heuristic is h = 0.
+class Heuristic {
+ public:
+  Heuristic() = default;
+  template <typename F>
+    requires(!std::same_as<std::decay_t<F>, Heuristic> &&
+             !std::is_base_of_v<Eigen::EigenBase<std::decay_t<F>>, std::decay_t<F>> &&
+             std::is_invocable_r_v<double, const std::decay_t<F>&, NodeId, NodeId>)
+  Heuristic(F f) : fn_(std::move(f)) {}  // NOLINT: implicit, like std::function
+
+  [[nodiscard]] double operator()(NodeId from, NodeId to) const {
+    if (closed_) [[likely]] {
+      switch (dim_) {  // fixed dimensions unroll
+        case 2: return bound<2>(from, to);
+        case 3: return bound<3>(from, to);
+        case 6: return bound<6>(from, to);
+        case 7: return bound<7>(from, to);
+        default: return bound<0>(from, to);
+      }
+    }
+    return fn_ ? fn_(from, to) : 0.0;
+  }
+  /// True for h = 0 (nothing set).
+  [[nodiscard]] bool isZero() const { return !closed_ && !fn_; }
+
+ private:
+  friend Heuristic euclideanHeuristic(Eigen::MatrixXd points, double weight);
+  friend Heuristic energyBoundHeuristic(std::vector<double> potential, Eigen::MatrixXd configs,
+                                        double w_energy, double w_length, double kappa);
+  struct Data {
+    Eigen::MatrixXd x;       ///< coordinates, one column per node
+    std::vector<double> p;   ///< potential per node (empty: no potential term)
+  };
+  Heuristic(Eigen::MatrixXd x, std::vector<double> p, double w_length, double w_potential);
+
+  template <int Dim>
+  [[nodiscard]] double bound(NodeId from, NodeId to) const {
+    const Eigen::Index dim = Dim > 0 ? Dim : dim_;
+    const double* a = x_ + dim * from;
+    const double* b = x_ + dim * to;
+    double s = 0.0;
+    for (Eigen::Index i = 0; i < dim; ++i) s += (b[i] - a[i]) * (b[i] - a[i]);
+    const double len = w_length_ * std::sqrt(s);
+    if (p_ == nullptr) return len;
+    return w_potential_ * std::max(0.0, p_[to] - p_[from]) + len;
+  }
+
+  std::shared_ptr<const Data> data_;  ///< owns what x_ and p_ point into (shared by copies)
+  bool closed_ = false;               ///< the closed form (else fn_, else 0)
+  const double* x_ = nullptr;
+  const double* p_ = nullptr;
+  Eigen::Index dim_ = 0;
+  double w_length_ = 0.0, w_potential_ = 0.0;
+  std::function<double(NodeId, NodeId)> fn_;
+};
 
 /// h = 0 (Dijkstra / uninformed D* Lite).
 [[nodiscard]] Heuristic zeroHeuristic();

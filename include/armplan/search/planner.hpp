@@ -50,7 +50,7 @@ class Planner {
 
  protected:
   [[nodiscard]] double h(NodeId from, NodeId to) const {
-    return heuristic_ ? heuristic_(from, to) : 0.0;
+    return heuristic_(from, to);
   }
 
   const DirectedGraph& graph_;
