@@ -60,6 +60,7 @@ add_library(armplan
   src/search/graph.cpp
   src/search/edge_costs.cpp
   src/search/heuristics.cpp
+  src/search/huge_page_allocator.cpp
   src/search/planner.cpp
   src/search/astar.cpp
   src/search/dstar_lite.cpp

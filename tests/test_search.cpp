@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <queue>
 #include <random>
@@ -9,6 +10,7 @@
 #include "armplan/error.hpp"
 #include "armplan/search/astar.hpp"
 #include "armplan/search/dstar_lite.hpp"
+#include "armplan/search/huge_page_allocator.hpp"
 #include "armplan/search/indexed_heap.hpp"
 
 using namespace armplan;
@@ -191,6 +193,25 @@ TEST(IndexedHeap, IdAwareComparatorMatchesReference) {
       }
     }
   }
+}
+
+// Vectors across the 2 MiB threshold: growth copies the contents, large blocks are 2 MiB-aligned
+// (Linux), and every block goes back the way it came (ASan checks the pairing).
+TEST(HugePageAllocator, VectorsGrowShrinkAndAlign) {
+  LargeVector<std::int32_t> v;
+  for (std::int32_t i = 0; i < 3'000'000; ++i) v.push_back(i * 7);
+  for (std::int32_t i = 0; i < 3'000'000; i += 997) ASSERT_EQ(v[static_cast<size_t>(i)], i * 7);
+  if (detail::hugePagesSupported()) {
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % detail::kHugePage, 0u);
+  }
+  LargeVector<double> copy(1'000'003, 2.5);
+  copy = LargeVector<double>(10, 1.0);  // large block freed, small one allocated
+  EXPECT_EQ(copy.size(), 10u);
+  v.resize(5);
+  v.shrink_to_fit();
+  EXPECT_EQ(v[4], 28);
+  LargeVector<char> small(100, 'x');
+  EXPECT_EQ(small[99], 'x');
 }
 
 // The inline closed forms against their formulas in every dimension (2, 3, 6 and 7 are unrolled),

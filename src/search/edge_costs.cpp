@@ -10,7 +10,7 @@ namespace armplan {
 
 EdgeCosts::EdgeCosts(const DirectedGraph& graph, std::vector<double> costs)
     : graph_(&graph),
-      base_(std::move(costs)),
+      base_(costs.begin(), costs.end()),
       blocked_(static_cast<size_t>(graph.numNodes()), 0),
       logged_(static_cast<size_t>(graph.numEdges()), 0) {
   if (base_.size() != static_cast<size_t>(graph.numEdges()))

@@ -33,7 +33,7 @@ class AStarPlanner final : public Planner {
     NodeId parent = kNoNode;
     std::uint32_t seen = 0;  ///< generation stamp: g/h/parent valid iff seen == gen_
   };
-  std::vector<NodeState> node_;
+  LargeVector<NodeState> node_;
   std::uint32_t gen_ = 0;
   IndexedHeap<Key> open_;
 };

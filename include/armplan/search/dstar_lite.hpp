@@ -117,7 +117,7 @@ class DStarLitePlanner final : public Planner {
   void touch(NodeId u);
 
   bool store_best_;
-  std::vector<NodeState> state_;
+  LargeVector<NodeState> state_;
   std::uint32_t stamp_ = 0;  ///< current plan()'s touch stamp
   IndexedHeap<Key, 4, KeyLess> open_;
   double km_ = 0.0;

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "armplan/search/huge_page_allocator.hpp"
+
 namespace armplan {
 
 using NodeId = std::int32_t;
@@ -122,19 +124,20 @@ class DirectedGraph {
   [[nodiscard]] size_t memoryBytes() const;
 
  private:
-  static ArcView arcs(const std::vector<NodeId>& node, const std::vector<EdgeId>& edge,
-                      const std::vector<std::int32_t>& start, NodeId u) {
+  static ArcView arcs(const LargeVector<NodeId>& node, const LargeVector<EdgeId>& edge,
+                      const LargeVector<std::int32_t>& start, NodeId u) {
     const auto b = static_cast<size_t>(start[static_cast<size_t>(u)]);
     const auto e = static_cast<size_t>(start[static_cast<size_t>(u) + 1]);
     return {node.data() + b, edge.data() + b, e - b};
   }
 
   int num_nodes_ = 0;
-  std::vector<NodeId> source_, target_;
-  std::vector<std::int32_t> out_start_, in_start_;
-  std::vector<NodeId> out_node_, in_node_;  ///< neighbour per arc, CSR order
-  std::vector<EdgeId> out_edge_, in_edge_;  ///< edge id per arc, CSR order
-  std::vector<std::int32_t> out_arc_, in_arc_;
+  // Large arrays live on huge pages (see HugePageAllocator): searches visit them in graph order.
+  LargeVector<NodeId> source_, target_;
+  LargeVector<std::int32_t> out_start_, in_start_;
+  LargeVector<NodeId> out_node_, in_node_;  ///< neighbour per arc, CSR order
+  LargeVector<EdgeId> out_edge_, in_edge_;  ///< edge id per arc, CSR order
+  LargeVector<std::int32_t> out_arc_, in_arc_;
 };
 
 }  // namespace armplan

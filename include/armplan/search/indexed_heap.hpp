@@ -8,6 +8,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "armplan/search/huge_page_allocator.hpp"
+
 namespace armplan {
 
 /// Min-heap of (key, id) with a position index per id, so that a given id can have its key
@@ -196,7 +198,7 @@ class IndexedHeap {
 
   Less less_;
   std::vector<Entry> heap_;
-  std::vector<std::int32_t> pos_;
+  LargeVector<std::int32_t> pos_;  ///< position per id (or kAbsent)
 };
 
 }  // namespace armplan
