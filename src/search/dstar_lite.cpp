@@ -106,8 +106,7 @@ void DStarLitePlanner::computeShortestPath() {
       if (!open_.empty()) {
         // The next expansion is most likely the new top: fetch its neighbours' state now
         // (see AStarPlanner::plan).
-        for (const NodeId w : graph_.predecessorNodes(open_.top().id))
-          __builtin_prefetch(&state_[static_cast<size_t>(w)], 1, 3);
+        for (const NodeId w : graph_.predecessorNodes(open_.top().id)) prefetchNode(state_.data(), w);
         if (open_.size() > 1) costs_.prefetchPredecessors(open_.runnerUp().id);
       }
       // Relax every predecessor p: rhs(p) = min(rhs(p), c(p→u) + g(u)). The goal needs no

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "armplan/search/graph.hpp"
+#include "armplan/search/huge_page_allocator.hpp"
 
 namespace armplan {
 
@@ -44,18 +45,27 @@ class Heuristic {
     }
     return fn_ ? fn_(from, to) : 0.0;
   }
+  /// Hints the CPU to fetch what h(·, u) and h(u, ·) read about u (its coordinates and
+  /// potential). Searches call it for the nodes they are about to relax.
+  [[gnu::always_inline]] void prefetch(NodeId u) const {
+    if (closed_) {
+      __builtin_prefetch(x_ + dim_ * u, 0, 3);
+      if (p_ != nullptr) __builtin_prefetch(p_ + u, 0, 3);
+    }
+  }
   /// True for h = 0 (nothing set).
   [[nodiscard]] bool isZero() const { return !closed_ && !fn_; }
 
  private:
-  friend Heuristic euclideanHeuristic(Eigen::MatrixXd points, double weight);
-  friend Heuristic energyBoundHeuristic(std::vector<double> potential, Eigen::MatrixXd configs,
+  friend Heuristic euclideanHeuristic(const Eigen::MatrixXd& points, double weight);
+  friend Heuristic energyBoundHeuristic(const std::vector<double>& potential, const Eigen::MatrixXd& configs,
                                         double w_energy, double w_length, double kappa);
   struct Data {
-    Eigen::MatrixXd x;       ///< coordinates, one column per node
-    std::vector<double> p;   ///< potential per node (empty: no potential term)
+    LargeVector<double> x;  ///< coordinates, node after node (dim_ each)
+    LargeVector<double> p;  ///< potential per node (empty: no potential term)
   };
-  Heuristic(Eigen::MatrixXd x, std::vector<double> p, double w_length, double w_potential);
+  Heuristic(const Eigen::MatrixXd& x, const std::vector<double>& p, double w_length,
+            double w_potential);
 
   template <int Dim>
   [[nodiscard]] double bound(NodeId from, NodeId to) const {
@@ -83,11 +93,11 @@ class Heuristic {
 
 /// h = weight · ‖x_to − x_from‖₂ over node coordinates (columns of `points`, e.g. joint values).
 /// Consistent when every edge costs at least weight times its straight-line length.
-[[nodiscard]] Heuristic euclideanHeuristic(Eigen::MatrixXd points, double weight = 1.0);
+[[nodiscard]] Heuristic euclideanHeuristic(const Eigen::MatrixXd& points, double weight = 1.0);
 
 /// The energy bound of DESIGN.md: h = w_E · κ · max(0, PE(to) − PE(from)) + w_L · ‖q_to − q_from‖,
 /// with `potential` the arm's potential energy per node [J] and `configs` the joint values.
-[[nodiscard]] Heuristic energyBoundHeuristic(std::vector<double> potential, Eigen::MatrixXd configs,
+[[nodiscard]] Heuristic energyBoundHeuristic(const std::vector<double>& potential, const Eigen::MatrixXd& configs,
                                              double w_energy, double w_length, double kappa = 1.0);
 
 }  // namespace armplan

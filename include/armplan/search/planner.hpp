@@ -52,6 +52,13 @@ class Planner {
   [[nodiscard]] double h(NodeId from, NodeId to) const {
     return heuristic_(from, to);
   }
+  /// Prefetches the state a search is about to read for node u: its slot in `state` and what
+  /// the heuristic reads about it.
+  template <typename State>
+  [[gnu::always_inline]] void prefetchNode(const State* state, NodeId u) const {
+    __builtin_prefetch(state + u, 1, 3);
+    heuristic_.prefetch(u);
+  }
 
   const DirectedGraph& graph_;
   EdgeCosts costs_;
