@@ -114,24 +114,36 @@ Args parse(int argc, char** argv) {
   };
   for (; i < v.size(); ++i) {
     const std::string& s = v[i];
-    if (s == "-h" || s == "--help") a.help = true;
-    else if (s == "--out") a.out = value(s);
-    else if (s == "--roadmap") a.roadmap = value(s);
+    if (s == "-h" || s == "--help")
+      a.help = true;
+    else if (s == "--out")
+      a.out = value(s);
+    else if (s == "--roadmap")
+      a.roadmap = value(s);
     else if (s == "--planner") {
       try {
         a.planner = plannerFromName(value(s));
       } catch (const Error& e) {
         usageError(e.what());
       }
-    } else if (s == "--threads") a.threads = static_cast<int>(parseInt(s, value(s), 0, 1024));
-    else if (s == "--seed") a.seed = static_cast<std::uint64_t>(parseInt(s, value(s), 0, 1ll << 62));
-    else if (s == "--force") a.force = true;
-    else if (s == "--roadmap-json") a.roadmap_json = true;
-    else if (s == "--quiet") a.quiet = true;
-    else if (!s.empty() && s[0] == '-') usageError("unknown option '" + s + "'");
-    else if (!a.file && !a.command.empty()) a.file = s;
-    else if (a.command.empty()) usageError("unknown command '" + s + "'");
-    else usageError("unexpected argument '" + s + "'");
+    } else if (s == "--threads")
+      a.threads = static_cast<int>(parseInt(s, value(s), 0, 1024));
+    else if (s == "--seed")
+      a.seed = static_cast<std::uint64_t>(parseInt(s, value(s), 0, 1ll << 62));
+    else if (s == "--force")
+      a.force = true;
+    else if (s == "--roadmap-json")
+      a.roadmap_json = true;
+    else if (s == "--quiet")
+      a.quiet = true;
+    else if (!s.empty() && s[0] == '-')
+      usageError("unknown option '" + s + "'");
+    else if (!a.file && !a.command.empty())
+      a.file = s;
+    else if (a.command.empty())
+      usageError("unknown command '" + s + "'");
+    else
+      usageError("unexpected argument '" + s + "'");
   }
   return a;
 }
@@ -169,7 +181,8 @@ int run(const Args& a) {
   if (a.out && !a.force) {  // refuse before the (long) work, not after
     for (const std::string& f : outputFiles(s))
       if (std::filesystem::exists(std::filesystem::path(dir) / f))
-        throw Error((std::filesystem::path(dir) / f).string() + ": exists; not overwriting it (use --force)");
+        throw Error((std::filesystem::path(dir) / f).string() +
+                    ": exists; not overwriting it (use --force)");
   }
   const auto setup = prepare(s, o);
   const RunResult r = execute(s, *setup, a.planner.value_or(s.planner), o);
@@ -182,9 +195,10 @@ int run(const Args& a) {
 int check(const Args& a) {
   const Scenario s = load(a);
   const auto [q0, q1] = validateSetup(s, options(a));
-  std::cout << "ok: " << (a.file ? *a.file : std::string("<default scenario>")) << " (" << s.name << ", "
-            << s.robot.joints.size() << " DoF, " << s.world.obstacles.size() << " obstacles, "
-            << s.world.hazards.size() << " hazard zones, " << s.events.size() << " events)\n";
+  std::cout << "ok: " << (a.file ? *a.file : std::string("<default scenario>")) << " (" << s.name
+            << ", " << s.robot.joints.size() << " DoF, " << s.world.obstacles.size()
+            << " obstacles, " << s.world.hazards.size() << " hazard zones, " << s.events.size()
+            << " events)\n";
   return 0;
 }
 
@@ -202,7 +216,8 @@ int compare(const Args& a) {
   bool same = true;
   for (const RunResult& r : runs) {
     const auto close = [](double x, double y) {
-      return (std::isinf(x) && std::isinf(y)) || std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(y));
+      return (std::isinf(x) && std::isinf(y)) ||
+             std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(y));
     };
     same = same && close(r.initial_cost, runs[0].initial_cost) && close(r.cost, runs[0].cost) &&
            r.reachedGoal() == runs[0].reachedGoal();
@@ -215,7 +230,8 @@ int compare(const Args& a) {
       throw Error(path.string() + ": exists; not overwriting it (use --force)");
     std::ofstream(path) << table;
     for (const RunResult& r : runs) {
-      const auto p = std::filesystem::path(*a.out) / (std::string("summary_") + plannerName(r.planner) + ".json");
+      const auto p = std::filesystem::path(*a.out) /
+                     (std::string("summary_") + plannerName(r.planner) + ".json");
       if (std::filesystem::exists(p) && !a.force)
         throw Error(p.string() + ": exists; not overwriting it (use --force)");
       std::ofstream(p) << summaryJson(s, *setup, r);
@@ -233,8 +249,8 @@ int compare(const Args& a) {
 int main(int argc, char** argv) {
   const Args a = parse(argc, argv);
   if (a.help) {
-    std::cout << (a.command == "run" ? kRunHelp
-                  : a.command == "check" ? kCheckHelp
+    std::cout << (a.command == "run"       ? kRunHelp
+                  : a.command == "check"   ? kCheckHelp
                   : a.command == "compare" ? kCompareHelp
                                            : kUsage);
     return 0;

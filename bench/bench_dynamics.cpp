@@ -13,9 +13,12 @@ namespace {
 
 RobotSpec specFor(int dof) {
   switch (dof) {
-    case 3: return planarArm({0.4, 0.3, 0.2}, {1.0, 0.8, 0.5});
-    case 6: return puma560();
-    default: return generic7Dof();
+    case 3:
+      return planarArm({0.4, 0.3, 0.2}, {1.0, 0.8, 0.5});
+    case 6:
+      return puma560();
+    default:
+      return generic7Dof();
   }
 }
 

@@ -5,8 +5,8 @@
 #include <random>
 
 #include "armplan/collision/checker.hpp"
-#include "armplan/robot/presets.hpp"
 #include "armplan/roadmap/prm.hpp"
+#include "armplan/robot/presets.hpp"
 
 using namespace armplan;
 
@@ -75,9 +75,10 @@ void BM_BuildRoadmap(benchmark::State& state) {
   const CollisionChecker checker(arm, puma ? pumaCell() : planarCell());
   SimulationParams sp;
   sp.electrical = ElectricalModel::QuasiStatic;
-  const EdgeSimulator sim(arm, std::vector<MotorParams>(static_cast<size_t>(arm.dof()),
-                                                        motorPreset(MotorPreset::Geared)),
-                          {}, sp);
+  const EdgeSimulator sim(
+      arm,
+      std::vector<MotorParams>(static_cast<size_t>(arm.dof()), motorPreset(MotorPreset::Geared)),
+      {}, sp);
   PrmParams p;
   p.nodes = static_cast<int>(state.range(1));
   p.threads = static_cast<int>(state.range(3));

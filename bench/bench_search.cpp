@@ -23,19 +23,31 @@ const TestGraph& graphFor(int id) {
   auto& slot = cache[id];
   if (!slot) {
     switch (id) {
-      case kThesis91: slot = std::make_unique<TestGraph>(bench::knnGraph(91, 3, 10, 1)); break;
-      case kThesis182: slot = std::make_unique<TestGraph>(bench::knnGraph(182, 3, 10, 2)); break;
-      case kThesis273: slot = std::make_unique<TestGraph>(bench::knnGraph(273, 3, 10, 3)); break;
-      case kPrm1e4: slot = std::make_unique<TestGraph>(bench::knnGraph(10000, 6, 10, 4)); break;
-      case kPrm1e5: slot = std::make_unique<TestGraph>(bench::knnGraph(100000, 6, 10, 5)); break;
-      default: slot = std::make_unique<TestGraph>(bench::gridGraph(1000, 6));
+      case kThesis91:
+        slot = std::make_unique<TestGraph>(bench::knnGraph(91, 3, 10, 1));
+        break;
+      case kThesis182:
+        slot = std::make_unique<TestGraph>(bench::knnGraph(182, 3, 10, 2));
+        break;
+      case kThesis273:
+        slot = std::make_unique<TestGraph>(bench::knnGraph(273, 3, 10, 3));
+        break;
+      case kPrm1e4:
+        slot = std::make_unique<TestGraph>(bench::knnGraph(10000, 6, 10, 4));
+        break;
+      case kPrm1e5:
+        slot = std::make_unique<TestGraph>(bench::knnGraph(100000, 6, 10, 5));
+        break;
+      default:
+        slot = std::make_unique<TestGraph>(bench::gridGraph(1000, 6));
     }
   }
   return *slot;
 }
 
 const char* graphName(int id) {
-  static const char* names[] = {"thesis91", "thesis182", "thesis273", "prm6d_1e4", "prm6d_1e5", "grid1000"};
+  static const char* names[] = {"thesis91",  "thesis182", "thesis273",
+                                "prm6d_1e4", "prm6d_1e5", "grid1000"};
   return names[id];
 }
 
@@ -146,14 +158,17 @@ void BM_Replan(benchmark::State& state) {
   const size_t len = first.path.size();
   const NodeId robot = first.path[len / 10];
   NodeId centre;
-  if (where == 0) centre = first.path[std::min(len - 2, len / 10 + 6)];
-  else if (where == 1) centre = first.path[len - 1 - std::max<size_t>(1, len / 20)];
+  if (where == 0)
+    centre = first.path[std::min(len - 2, len / 10 + 6)];
+  else if (where == 1)
+    centre = first.path[len - 1 - std::max<size_t>(1, len / 20)];
   else {  // the node farthest from every path node
     NodeId best = 0;
     double bd = -1;
     for (NodeId i = 0; i < t.graph.numNodes(); i += 7) {
       double dmin = 1e300;
-      for (NodeId q : first.path) dmin = std::min(dmin, (t.points.col(i) - t.points.col(q)).squaredNorm());
+      for (NodeId q : first.path)
+        dmin = std::min(dmin, (t.points.col(i) - t.points.col(q)).squaredNorm());
       if (dmin > bd) {
         bd = dmin;
         best = i;
@@ -176,7 +191,8 @@ void BM_Replan(benchmark::State& state) {
     state.ResumeTiming();
   }
   static const char* wn[] = {"near_robot", "near_goal", "far"};
-  state.SetLabel(std::string(graphName(static_cast<int>(state.range(0)))) + "/" + p->name() + "/" + wn[where]);
+  state.SetLabel(std::string(graphName(static_cast<int>(state.range(0)))) + "/" + p->name() + "/" +
+                 wn[where]);
   report(state, last, *p, t.graph.numNodes());
 }
 

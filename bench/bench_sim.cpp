@@ -17,9 +17,12 @@ namespace {
 
 RobotSpec specFor(int dof) {
   switch (dof) {
-    case 3: return planarArm({0.4, 0.3, 0.2}, {1.0, 0.8, 0.5});
-    case 6: return puma560();
-    default: return generic7Dof();
+    case 3:
+      return planarArm({0.4, 0.3, 0.2}, {1.0, 0.8, 0.5});
+    case 6:
+      return puma560();
+    default:
+      return generic7Dof();
   }
 }
 
@@ -36,9 +39,10 @@ struct Fixture {
   static EdgeSimulator makeSim(const RobotModel& arm) {
     SimulationParams sp;
     sp.electrical = ElectricalModel::QuasiStatic;
-    return EdgeSimulator(arm, std::vector<MotorParams>(static_cast<size_t>(arm.dof()),
-                                                       motorPreset(MotorPreset::Geared)),
-                         {}, sp);
+    return EdgeSimulator(
+        arm,
+        std::vector<MotorParams>(static_cast<size_t>(arm.dof()), motorPreset(MotorPreset::Geared)),
+        {}, sp);
   }
   RobotModel arm;
   EdgeSimulator sim;
@@ -58,8 +62,8 @@ void BM_Edge(benchmark::State& state) {
     benchmark::DoNotOptimize(r.energy);
   }
   state.counters["steps/edge"] = steps / static_cast<double>(state.iterations());
-  state.counters["ns/step"] = benchmark::Counter(
-      steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns/step"] =
+      benchmark::Counter(steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
 BENCHMARK(BM_Edge)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMillisecond);
@@ -112,7 +116,8 @@ void BM_EdgeBatchScaling(benchmark::State& state) {
       const auto start = std::chrono::steady_clock::now();
       const EdgeEnergies r = simulateEdges(fx.sim, fx.configs, fx.edges, threads);
       benchmark::DoNotOptimize(r.energy.data());
-      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double dt =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       (threads == 1 ? t1 : t2) += dt;
     }
   }
@@ -120,6 +125,11 @@ void BM_EdgeBatchScaling(benchmark::State& state) {
   state.counters["edges_per_s_1"] = static_cast<double>(state.iterations() * fx.edges.size()) / t1;
   state.counters["edges_per_s_2"] = static_cast<double>(state.iterations() * fx.edges.size()) / t2;
 }
-BENCHMARK(BM_EdgeBatchScaling)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMillisecond)->Iterations(4);
+BENCHMARK(BM_EdgeBatchScaling)
+    ->Arg(3)
+    ->Arg(6)
+    ->Arg(7)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(4);
 
 }  // namespace

@@ -17,7 +17,7 @@ struct TestGraph {
   std::vector<double> cost;
   Eigen::MatrixXd points;  // node coordinates (columns)
   NodeId start = 0, goal = 0;
-  int width = 0;           // grid only
+  int width = 0;  // grid only
 };
 
 /// k nearest neighbours (symmetrized: both directions, each with its own cost) of n uniform
@@ -32,7 +32,9 @@ inline TestGraph knnGraph(int n, int dim, int k, unsigned seed) {
     for (int d = 0; d < dim; ++d) t.points(d, i) = u(rng);
   // Uniform bucket grid with ~2 points per cell; search rings of cells until k found for sure.
   const int cells = std::max(1, static_cast<int>(std::floor(std::pow(n / 2.0, 1.0 / dim))));
-  auto cellOf = [&](int i, int d) { return std::min(cells - 1, static_cast<int>(t.points(d, i) * cells)); };
+  auto cellOf = [&](int i, int d) {
+    return std::min(cells - 1, static_cast<int>(t.points(d, i) * cells));
+  };
   std::unordered_map<long long, std::vector<int>> buckets;
   auto keyOf = [&](const std::vector<int>& c) {
     long long key = 0;
@@ -55,7 +57,8 @@ inline TestGraph knnGraph(int n, int dim, int k, unsigned seed) {
       for (;;) {
         bool inside = true;
         for (int d = 0; d < dim; ++d)
-          if (cur[static_cast<size_t>(d)] < 0 || cur[static_cast<size_t>(d)] >= cells) inside = false;
+          if (cur[static_cast<size_t>(d)] < 0 || cur[static_cast<size_t>(d)] >= cells)
+            inside = false;
         if (inside) {
           auto it = buckets.find(keyOf(cur));
           if (it != buckets.end())
@@ -80,7 +83,8 @@ inline TestGraph knnGraph(int n, int dim, int k, unsigned seed) {
     }
     std::sort(cand.begin(), cand.end());
     for (int j = 0; j < std::min<int>(k, static_cast<int>(cand.size())); ++j)
-      und.push_back({std::min(i, cand[static_cast<size_t>(j)].second), std::max(i, cand[static_cast<size_t>(j)].second)});
+      und.push_back({std::min(i, cand[static_cast<size_t>(j)].second),
+                     std::max(i, cand[static_cast<size_t>(j)].second)});
   }
   std::sort(und.begin(), und.end());
   und.erase(std::unique(und.begin(), und.end()), und.end());

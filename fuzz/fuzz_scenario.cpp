@@ -11,8 +11,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > 64 * 1024) return 0;  // scenario files are small; keep iterations fast
   try {
-    const armplan::Scenario s =
-        armplan::parseScenario(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.yaml");
+    const armplan::Scenario s = armplan::parseScenario(
+        std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.yaml");
     (void)s;
   } catch (const armplan::Error&) {
   }

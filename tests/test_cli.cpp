@@ -52,8 +52,10 @@ std::string write(const std::string& dir, const std::string& name, const std::st
 /// A small, fast scenario (no energies) with `extra` appended.
 std::string tiny(const std::string& extra = "", const std::string& start = "[0.3, 0.2]",
                  const std::string& goal = "[2.0, -0.4]") {
-  return "name: tiny\nrobot:\n  lengths: [0.5, 0.4]\n  masses: [1.0, 1.0]\nsimulation: {energy: false}\n"
-         "roadmap: {nodes: 40, k: 6, seed: 3}\nstart: {q: " + start + "}\ngoal: {q: " + goal + "}\n" + extra;
+  return "name: tiny\nrobot:\n  lengths: [0.5, 0.4]\n  masses: [1.0, 1.0]\nsimulation: {energy: "
+         "false}\n"
+         "roadmap: {nodes: 40, k: 6, seed: 3}\nstart: {q: " +
+         start + "}\ngoal: {q: " + goal + "}\n" + extra;
 }
 
 }  // namespace
@@ -84,14 +86,16 @@ TEST(Cli, BadInputNamesFileLineColumnAndField) {
   };
   const std::vector<Case> cases = {
       {"robot: [1, 2\n", "bad.yaml:2:1: yaml:"},
-      {tiny().replace(tiny().find("lengths"), 7, "lenghts"), "bad.yaml:3:3: robot.lenghts: unknown key"},
+      {tiny().replace(tiny().find("lengths"), 7, "lenghts"),
+       "bad.yaml:3:3: robot.lenghts: unknown key"},
       {tiny("planner: bfs\n"), "bad.yaml:9:10: planner: unknown planner 'bfs'"},
       {tiny("", "[0.3, .inf]"), "bad.yaml:7:18: start.q[1]: expected a finite number"},
       {tiny("", "[0.3]"), "bad.yaml:7:12: start.q: expected 2 numbers, got 1"},
       {tiny("roadmap: {nodes: 10}\n"), "bad.yaml:9:1: roadmap: duplicate key"},
       {tiny("obstacles:\n  - {name: w, shape: box, xyz: [0.7, 0.2, 0], size: [0.2, 0.2, 1]}\n"),
        "bad.yaml:7:8: start: start configuration"},
-      {tiny("obstacles:\n  - {name: w, shape: box, size: [0.2, -1, 1]}\n"), "bad.yaml:10:33: obstacles[0].size: every extent must be > 0"},
+      {tiny("obstacles:\n  - {name: w, shape: box, size: [0.2, -1, 1]}\n"),
+       "bad.yaml:10:33: obstacles[0].size: every extent must be > 0"},
       {tiny("", "[0.3, 0.2]", "[2.0, 4.0]"), "bad.yaml:8:7: goal: joint 2 value 4"},
       {"name: t\nrobot: {lengths: [0.5, 0.4]}\nsimulation: {energy: false}\nstart: {q: [0, 0]}\n"
        "goal: {tip: [3, 0, 0]}\n",
@@ -99,14 +103,16 @@ TEST(Cli, BadInputNamesFileLineColumnAndField) {
       {"name: t\nrobot: {lengths: [0.5, 0.4]}\nmotors: {preset: geared}\nsimulation: {dt: 0.01}\n"
        "start: {q: [0, 0]}\ngoal: {q: [1, 0]}\n",
        "bad.yaml:4:18: simulation.dt: simulation.dt = 0.01 s is unstable"},
-      {tiny("events:\n  - {at: {time: 1}, remove_obstacle: {name: ghost}}\n"), "no obstacle named 'ghost'"},
+      {tiny("events:\n  - {at: {time: 1}, remove_obstacle: {name: ghost}}\n"),
+       "no obstacle named 'ghost'"},
       {tiny("costs: {energy: 0, length: 0}\n"), "costs: at least one weight"},
   };
   for (const Case& c : cases) {
     const std::string f = write(d, "bad.yaml", c.yaml);
     const Output o = sh("cd " + d + " && " + kCli + " check bad.yaml");
     EXPECT_EQ(o.code, 2) << c.yaml << "\n" << o.text;
-    EXPECT_NE(o.text.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << o.text;
+    EXPECT_NE(o.text.find(c.expect), std::string::npos)
+        << "expected '" << c.expect << "' in: " << o.text;
   }
   const Output missing = sh(kCli + " check " + d + "/nope.yaml");
   EXPECT_EQ(missing.code, 2);
@@ -118,7 +124,8 @@ TEST(Cli, RunWritesOutputsAndNeverOverwritesWithoutForce) {
   const std::string f = write(d, "tiny.yaml", tiny("outputs: {roadmap_json: true}\n"));
   Output o = sh(kCli + " run " + f + " --out " + d + "/out");
   ASSERT_EQ(o.code, 0) << o.text;
-  for (const char* name : {"summary.json", "path.csv", "trajectory.csv", "roadmap.json", "workspace.svg", "joints.svg"})
+  for (const char* name : {"summary.json", "path.csv", "trajectory.csv", "roadmap.json",
+                           "workspace.svg", "joints.svg"})
     EXPECT_TRUE(fs::exists(fs::path(d) / "out" / name)) << name;
   EXPECT_NE(o.text.find("executed"), std::string::npos);
   std::ifstream js(fs::path(d) / "out" / "summary.json");
@@ -198,8 +205,9 @@ TEST(ScenarioParser, NumbersAndDefaults) {
   EXPECT_EQ(s.planner, PlannerKind::MPDStarLite);
   EXPECT_EQ(s.costs.length, 1.0);  // without energies the cost is the length
   for (const char* bad : {"nan", "1e999", "pi/0", "2pi", "0x10", "inf"}) {
-    const std::string y = std::string("robot: {lengths: [0.5, 0.4]}\nsimulation: {energy: false}\nstart: {q: [") +
-                          bad + ", 0]}\ngoal: {q: [0, 0]}\n";
+    const std::string y =
+        std::string("robot: {lengths: [0.5, 0.4]}\nsimulation: {energy: false}\nstart: {q: [") +
+        bad + ", 0]}\ngoal: {q: [0, 0]}\n";
     EXPECT_THROW((void)parseScenario(y, "mem"), Error) << bad;
   }
   // The embedded default scenario parses and names itself.

@@ -22,7 +22,9 @@ Obstacle box(const std::string& name, Eigen::Vector3d centre, Eigen::Vector3d si
   return o;
 }
 
-RobotModel twoLink() { return RobotModel(planarArm({1.0, 1.0}, {1.0, 1.0}, 0.05)); }
+RobotModel twoLink() {
+  return RobotModel(planarArm({1.0, 1.0}, {1.0, 1.0}, 0.05));
+}
 
 }  // namespace
 
@@ -99,7 +101,8 @@ TEST(Collision, PrismsConvexAndNonConvex) {
   Obstacle ell;  // an L: the notch at x ∈ [-1.5,-0.5], y ∈ [0.5,1.5] is free
   ell.name = "ell";
   ell.shape.kind = Shape::Kind::Prism;
-  ell.shape.polygon = {{-2.0, 0.0}, {-0.5, 0.0}, {-0.5, 0.5}, {-1.5, 0.5}, {-1.5, 1.5}, {-2.0, 1.5}};
+  ell.shape.polygon = {{-2.0, 0.0}, {-0.5, 0.0}, {-0.5, 0.5},
+                       {-1.5, 0.5}, {-1.5, 1.5}, {-2.0, 1.5}};
   ell.shape.height = 1.0;
   w.obstacles = {tri, ell};
   const CollisionChecker c(arm, w);
@@ -126,7 +129,8 @@ TEST(Collision, SweptBoxContainsTheLinksAlongTheMotion) {
       if (trial % 3 == 0) {
         j.geometry.kind = LinkGeometry::Kind::Box;
         j.geometry.box_size = Eigen::Vector3d(0.1, 0.05, 0.08);
-        j.geometry.box_pose = Eigen::Translation3d(0.02, 0.0, -0.01) * Eigen::Isometry3d::Identity();
+        j.geometry.box_pose =
+            Eigen::Translation3d(0.02, 0.0, -0.01) * Eigen::Isometry3d::Identity();
       }
     }
     const RobotModel arm(spec);

@@ -14,7 +14,9 @@ using Eigen::VectorXd;
 
 namespace {
 
-double cylI(double m, double r, double L) { return m * (3 * r * r + L * L) / 12.0; }
+double cylI(double m, double r, double L) {
+  return m * (3 * r * r + L * L) / 12.0;
+}
 
 MatrixXd massOf(const RobotModel& model, Workspace& ws, const VectorXd& q, bool armature = true) {
   MatrixXd M(model.dof(), model.dof());
@@ -70,7 +72,8 @@ TEST(Dynamics, ThreeLinkClosedFormMassMatrix) {
     const double k2 = std::cos(q[1]), k3 = std::cos(q[2]), k23 = std::cos(q[1] + q[2]);
     MatrixXd D(3, 3);
     D(0, 0) = I1 + I2 + I3 + m1 * c1 * c1 + m2 * (l1 * l1 + c2 * c2 + 2 * l1 * c2 * k2) +
-              m3 * (l1 * l1 + l2 * l2 + c3 * c3 + 2 * l1 * l2 * k2 + 2 * l1 * c3 * k23 + 2 * l2 * c3 * k3);
+              m3 * (l1 * l1 + l2 * l2 + c3 * c3 + 2 * l1 * l2 * k2 + 2 * l1 * c3 * k23 +
+                    2 * l2 * c3 * k3);
     D(0, 1) = I2 + I3 + m2 * (c2 * c2 + l1 * c2 * k2) +
               m3 * (l2 * l2 + c3 * c3 + l1 * l2 * k2 + l1 * c3 * k23 + 2 * l2 * c3 * k3);
     D(0, 2) = I3 + m3 * (c3 * c3 + l1 * c3 * k23 + l2 * c3 * k3);
@@ -116,7 +119,8 @@ TEST(Dynamics, RandomChainProperties) {
       EXPECT_LT((C * qd - Cqd).cwiseAbs().maxCoeff(), 1e-10 * scale);
       // Ḋ − 2C skew-symmetric, Ḋ by central differences along q̇.
       const double h = 1e-6;
-      const MatrixXd Ddot = (massOf(model, ws, q + h * qd, false) - massOf(model, ws, q - h * qd, false)) / (2 * h);
+      const MatrixXd Ddot =
+          (massOf(model, ws, q + h * qd, false) - massOf(model, ws, q - h * qd, false)) / (2 * h);
       const MatrixXd N = Ddot - 2 * C;
       EXPECT_LT((N + N.transpose()).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + D0.cwiseAbs().maxCoeff()));
       // Forward(inverse(q̈)) = q̈, by CRBA+Cholesky and by ABA.
@@ -126,13 +130,15 @@ TEST(Dynamics, RandomChainProperties) {
       EXPECT_LT((a1 - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + qdd.cwiseAbs().maxCoeff()));
       EXPECT_LT((a2 - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + qdd.cwiseAbs().maxCoeff()));
       // Kinetic energy from link velocities = ½ q̇ᵀ D q̇ (D with armature).
-      EXPECT_NEAR(kineticEnergy(model, ws, q, qd), 0.5 * qd.dot(D * qd), 1e-10 * (1.0 + qd.dot(D * qd)));
+      EXPECT_NEAR(kineticEnergy(model, ws, q, qd), 0.5 * qd.dot(D * qd),
+                  1e-10 * (1.0 + qd.dot(D * qd)));
       // G = ∂PE/∂q (central differences of the potential energy).
       for (int j = 0; j < n; ++j) {
         VectorXd qp = q, qm = q;
         qp[j] += h;
         qm[j] -= h;
-        const double dpe = (potentialEnergy(model, ws, qp) - potentialEnergy(model, ws, qm)) / (2 * h);
+        const double dpe =
+            (potentialEnergy(model, ws, qp) - potentialEnergy(model, ws, qm)) / (2 * h);
         EXPECT_NEAR(G[j], dpe, 1e-6 * (1.0 + std::abs(G[j])));
       }
     }
@@ -179,7 +185,8 @@ TEST(Dynamics, Puma560) {
   const RobotModel model(puma560());
   Workspace ws(model);
   VectorXd g(6);
-  for (const VectorXd& q : {Puma560Poses::qz(), Puma560Poses::qr(), Puma560Poses::qs(), Puma560Poses::qn()}) {
+  for (const VectorXd& q :
+       {Puma560Poses::qz(), Puma560Poses::qr(), Puma560Poses::qs(), Puma560Poses::qn()}) {
     gravityTorques(model, ws, q, g);
     EXPECT_NEAR(g[0], 0.0, 1e-12) << "joint 1 axis is vertical";
     EXPECT_NEAR(g[5], 0.0, 1e-9) << "link 6 COM is on the joint 6 axis";

@@ -46,10 +46,13 @@ TEST(Kinematics, PlanarClosedForm) {
     const Eigen::VectorXd q = test::randomVector(rng, 3, 3.0);
     const double t1 = q[0], t12 = q[0] + q[1], t123 = t12 + q[2];
     const Eigen::Isometry3d T = tipPose(model, ws, q);
-    EXPECT_NEAR(T.translation().x(), 0.4 * std::cos(t1) + 0.3 * std::cos(t12) + 0.2 * std::cos(t123), 1e-14);
-    EXPECT_NEAR(T.translation().y(), 0.4 * std::sin(t1) + 0.3 * std::sin(t12) + 0.2 * std::sin(t123), 1e-14);
+    EXPECT_NEAR(T.translation().x(),
+                0.4 * std::cos(t1) + 0.3 * std::cos(t12) + 0.2 * std::cos(t123), 1e-14);
+    EXPECT_NEAR(T.translation().y(),
+                0.4 * std::sin(t1) + 0.3 * std::sin(t12) + 0.2 * std::sin(t123), 1e-14);
     EXPECT_NEAR(T.translation().z(), 0.0, 1e-14);
-    EXPECT_NEAR(Eigen::AngleAxisd(T.linear()).angle(), std::abs(std::remainder(t123, 2 * M_PI)), 1e-12);
+    EXPECT_NEAR(Eigen::AngleAxisd(T.linear()).angle(), std::abs(std::remainder(t123, 2 * M_PI)),
+                1e-12);
     // PE = Σ m g y_c with COMs at mid-link (thesis eqs. B-6..B-8).
     const double y1 = 0.2 * std::sin(t1), y2 = 0.4 * std::sin(t1) + 0.15 * std::sin(t12),
                  y3 = 0.4 * std::sin(t1) + 0.3 * std::sin(t12) + 0.1 * std::sin(t123);

@@ -95,8 +95,8 @@ TEST(RobotModel, DefaultSolidCylinderInertia) {
   // COM halfway between frame 0 and frame 1 origins: at -L/2 along x1.
   EXPECT_NEAR(b.com.x(), -L / 2, 1e-15);
   EXPECT_NEAR(b.com.y(), 0.0, 1e-15);
-  EXPECT_NEAR(b.inertia(0, 0), 0.5 * m * r * r, 1e-15);                  // axial
-  EXPECT_NEAR(b.inertia(1, 1), m * (3 * r * r + L * L) / 12.0, 1e-15);   // transverse
+  EXPECT_NEAR(b.inertia(0, 0), 0.5 * m * r * r, 1e-15);                 // axial
+  EXPECT_NEAR(b.inertia(1, 1), m * (3 * r * r + L * L) / 12.0, 1e-15);  // transverse
   EXPECT_NEAR(b.inertia(2, 2), m * (3 * r * r + L * L) / 12.0, 1e-15);
   EXPECT_NEAR(b.inertia(0, 1), 0.0, 1e-15);
 }
@@ -113,7 +113,8 @@ TEST(RobotModel, PayloadMergesIntoLastLink) {
   // Parallel-axis: Izz = I_link + 1·(0.25+c)² + 3·(0.1-c)².
   const double c = b.com.x();
   const double Ilink = 1.0 * (3 * 0.02 * 0.02 + 0.25) / 12.0;
-  EXPECT_NEAR(b.inertia(2, 2), Ilink + (0.25 + c) * (0.25 + c) + 3.0 * (0.1 - c) * (0.1 - c), 1e-14);
+  EXPECT_NEAR(b.inertia(2, 2), Ilink + (0.25 + c) * (0.25 + c) + 3.0 * (0.1 - c) * (0.1 - c),
+              1e-14);
 }
 
 TEST(RobotModel, LimitsAndSummary) {

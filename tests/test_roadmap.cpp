@@ -10,10 +10,10 @@
 #include <tuple>
 
 #include "armplan/error.hpp"
-#include "armplan/robot/kinematics.hpp"
-#include "armplan/robot/presets.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
+#include "armplan/robot/kinematics.hpp"
+#include "armplan/robot/presets.hpp"
 #include "armplan/search/heuristics.hpp"
 
 using namespace armplan;
@@ -73,8 +73,10 @@ int reachable(const Roadmap& rm, NodeId from) {
 EdgeSimulator thesisSim(const RobotModel& arm) {
   SimulationParams sp;
   sp.dt = 2e-3;
-  return EdgeSimulator(arm, std::vector<MotorParams>(static_cast<size_t>(arm.dof()),
-                                                     motorPreset(MotorPreset::Thesis)), {}, sp);
+  return EdgeSimulator(
+      arm,
+      std::vector<MotorParams>(static_cast<size_t>(arm.dof()), motorPreset(MotorPreset::Thesis)),
+      {}, sp);
 }
 
 }  // namespace
@@ -106,10 +108,12 @@ TEST(Roadmap, EdgesSurviveADenseRecheckAndSweptBoxesHoldTheLinks) {
   for (int i = 0; i < rm.numNodes(); ++i) EXPECT_TRUE(checker.isValid(ws, rm.configs.col(i)));
   // Nodes keep the conservative padding's clearance.
   for (int i = 0; i < rm.numNodes(); ++i)
-    EXPECT_GE(checker.clearance(ws, rm.configs.col(i)), motionPadding(checker, p.resolution) - 1e-9);
+    EXPECT_GE(checker.clearance(ws, rm.configs.col(i)),
+              motionPadding(checker, p.resolution) - 1e-9);
   for (EdgeId e = 0; e < rm.numEdges(); e += 2) {
     const auto i = static_cast<size_t>(e);
-    const Eigen::VectorXd a = rm.configs.col(rm.graph.source(e)), b = rm.configs.col(rm.graph.target(e));
+    const Eigen::VectorXd a = rm.configs.col(rm.graph.source(e)),
+                          b = rm.configs.col(rm.graph.target(e));
     if (!rm.collision_free[i]) {
       ++blocked;
       continue;
@@ -164,8 +168,8 @@ TEST(Roadmap, CostsAreDirectedAndNeverBelowTheConsistentHeuristic) {
   w.energy = 1e-6;
   w.length = 0.5;
   const Roadmap rm = buildRoadmap(checker, p, {}, &sim, w);
-  const Heuristic h = energyBoundHeuristic(rm.potential, rm.configs, w.energy, w.length,
-                                           sim.energyBoundFactor());
+  const Heuristic h =
+      energyBoundHeuristic(rm.potential, rm.configs, w.energy, w.length, sim.energyBoundFactor());
   int finite = 0, asymmetric = 0;
   for (EdgeId e = 0; e < rm.numEdges(); ++e) {
     const auto i = static_cast<size_t>(e);
@@ -225,8 +229,10 @@ TEST(Roadmap, TipThinningKeepsOneNodePerCell) {
   std::set<std::tuple<long, long, long>> cells;
   for (int i = 0; i < rm.numNodes(); ++i) {
     const Eigen::Vector3d c = rm.tips.col(i) / 0.25;
-    EXPECT_TRUE(cells.insert({std::lround(std::floor(c.x())), std::lround(std::floor(c.y())),
-                              std::lround(std::floor(c.z()))}).second);
+    EXPECT_TRUE(cells
+                    .insert({std::lround(std::floor(c.x())), std::lround(std::floor(c.y())),
+                             std::lround(std::floor(c.z()))})
+                    .second);
   }
   EXPECT_LT(rm.numNodes(), 500);  // the reachable disc of radius 1.2 m has ~75 cells
   EXPECT_GT(rm.numNodes(), 40);
@@ -248,7 +254,8 @@ TEST(Roadmap, InverseKinematicsFindsACollisionFreeSolution) {
       EXPECT_LT((tipPose(arm, ws, *sol).translation() - target).norm(), 1e-4);
     }
     // Out of reach.
-    EXPECT_FALSE(inverseKinematics(checker, Eigen::Vector3d(10, 0, 0), Eigen::VectorXd::Zero(arm.dof())));
+    EXPECT_FALSE(
+        inverseKinematics(checker, Eigen::Vector3d(10, 0, 0), Eigen::VectorXd::Zero(arm.dof())));
   }
 }
 
@@ -354,7 +361,8 @@ TEST(RoadmapFile, RoundTripAndEveryKindOfBadFile) {
   // JSON export names every node and edge.
   const std::string json = roadmapToJson(rm);
   EXPECT_NE(json.find("\"nodes\""), std::string::npos);
-  EXPECT_NE(json.find("\"id\": " + std::to_string(rm.numEdges() - 1) + ", \"from\""), std::string::npos);
+  EXPECT_NE(json.find("\"id\": " + std::to_string(rm.numEdges() - 1) + ", \"from\""),
+            std::string::npos);
   std::remove(path.c_str());
 }
 

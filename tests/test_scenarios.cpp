@@ -16,18 +16,23 @@ using namespace armplan;
 
 namespace {
 
-std::string path(const std::string& name) { return std::string(ARMPLAN_SCENARIO_DIR) + "/" + name + ".yaml"; }
+std::string path(const std::string& name) {
+  return std::string(ARMPLAN_SCENARIO_DIR) + "/" + name + ".yaml";
+}
 
 /// The real world at the time executed edge k ran: the known world plus every sensing event
 /// that had not fired yet (the obstacle was there, the arm did not know it).
 World truth(const Scenario& s, const RunResult& r, size_t k) {
   World w = r.worlds[static_cast<size_t>(r.executed[k].world_version)];
   const size_t fired = static_cast<size_t>(r.executed[k].world_version);  // events applied so far
-  std::vector<std::string> done(r.fired.begin(), r.fired.begin() + static_cast<std::ptrdiff_t>(fired));
+  std::vector<std::string> done(r.fired.begin(),
+                                r.fired.begin() + static_cast<std::ptrdiff_t>(fired));
   for (const Event& e : s.events) {
     if (std::find(done.begin(), done.end(), e.name) != done.end()) continue;
     if (e.trigger.kind != EventTrigger::Kind::Distance) continue;
-    if (e.effect.kind == EventEffect::Kind::AddHazard || e.effect.kind == EventEffect::Kind::RemoveObstacle) continue;
+    if (e.effect.kind == EventEffect::Kind::AddHazard ||
+        e.effect.kind == EventEffect::Kind::RemoveObstacle)
+      continue;
     applyEffect(w, e.effect);
   }
   return w;
@@ -41,7 +46,8 @@ void checkRun(const Scenario& s, const Setup& setup, const RunResult& r) {
   const RobotModel& model = *setup.model;
   if (s.energy) {
     EXPECT_TRUE(std::isfinite(r.energy) && r.energy > 0.0) << r.energy;
-    for (int j = 0; j < rm.dof; ++j) EXPECT_TRUE(std::isfinite(r.joint_energy[j]) && r.joint_energy[j] >= 0.0);
+    for (int j = 0; j < rm.dof; ++j)
+      EXPECT_TRUE(std::isfinite(r.joint_energy[j]) && r.joint_energy[j] >= 0.0);
   }
   for (size_t k = 0; k < r.executed.size(); ++k) {
     const ExecutedEdge& ex = r.executed[k];
@@ -62,7 +68,9 @@ void checkRun(const Scenario& s, const Setup& setup, const RunResult& r) {
       zw.obstacles.push_back({z.name, z.shape});
       const CollisionChecker zone(model, zw);
       CollisionWorkspace zws(zone);
-      EXPECT_TRUE(zone.checkMotion(zws, rm.configs.col(ex.from), rm.configs.col(ex.to), setup.prm.resolution).valid)
+      EXPECT_TRUE(zone.checkMotion(zws, rm.configs.col(ex.from), rm.configs.col(ex.to),
+                                   setup.prm.resolution)
+                      .valid)
           << s.name << ": executed edge " << k << " crosses forbidden zone " << z.name;
     }
   }
@@ -98,11 +106,12 @@ TEST_P(ScenarioRun, EndToEnd) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Planar, ScenarioRun,
-                         ::testing::Values("default", "case2_large_obstacle", "case3_pick_and_place",
-                                           "case4_two_zones", "case5_tight_workspace",
-                                           "case6_larger_obstacle", "case7_new_obstacle", "case8_hot_zones",
-                                           "cmp1_91_nodes", "cmp2_91_nodes", "cmp3_91_nodes",
-                                           "cmp4_182_nodes", "cmp5_273_nodes"),
+                         ::testing::Values("default", "case2_large_obstacle",
+                                           "case3_pick_and_place", "case4_two_zones",
+                                           "case5_tight_workspace", "case6_larger_obstacle",
+                                           "case7_new_obstacle", "case8_hot_zones", "cmp1_91_nodes",
+                                           "cmp2_91_nodes", "cmp3_91_nodes", "cmp4_182_nodes",
+                                           "cmp5_273_nodes"),
                          [](const auto& info) { return info.param; });
 INSTANTIATE_TEST_SUITE_P(ThreeD, ScenarioRun, ::testing::Values("puma560_cell", "generic7dof_cell"),
                          [](const auto& info) { return info.param; });
@@ -123,7 +132,10 @@ TEST(Scenario, NewObstacleForcesADifferentPath) {
   EXPECT_EQ(shared, 0);
   double blocked = 0.0;
   for (size_t i = 1; i < rest.size(); ++i)
-    blocked += std::isinf(r.roadmap.cost[static_cast<size_t>(r.roadmap.findEdge(rest[i - 1], rest[i]))]) ? 1 : 0;
+    blocked +=
+        std::isinf(r.roadmap.cost[static_cast<size_t>(r.roadmap.findEdge(rest[i - 1], rest[i]))])
+            ? 1
+            : 0;
   EXPECT_GT(blocked, 0);
 }
 
@@ -141,10 +153,14 @@ TEST(Scenario, HotZoneIsAvoidedAfterItIsDeclared) {
   const Roadmap& rm = r.roadmap;
   bool initial_crossed = false;
   for (size_t i = 1; i < r.initial_path.size(); ++i)
-    initial_crossed |= !zc.checkMotion(ws, rm.configs.col(r.initial_path[i - 1]), rm.configs.col(r.initial_path[i]), 0.02).valid;
+    initial_crossed |= !zc.checkMotion(ws, rm.configs.col(r.initial_path[i - 1]),
+                                       rm.configs.col(r.initial_path[i]), 0.02)
+                            .valid;
   EXPECT_TRUE(initial_crossed);
   for (size_t k = static_cast<size_t>(r.replans[0].edges_traversed); k < r.executed.size(); ++k)
-    EXPECT_TRUE(zc.checkMotion(ws, rm.configs.col(r.executed[k].from), rm.configs.col(r.executed[k].to), 0.02).valid);
+    EXPECT_TRUE(zc.checkMotion(ws, rm.configs.col(r.executed[k].from),
+                               rm.configs.col(r.executed[k].to), 0.02)
+                    .valid);
 }
 
 }  // namespace
@@ -158,7 +174,8 @@ Scenario wallScenario(const std::string& events) {
       "name: wall\nrobot: {lengths: [0.5, 0.4], masses: [1, 1], radius: 0.02}\n"
       "simulation: {energy: false}\n"
       "obstacles:\n  - {name: wall, shape: box, xyz: [0.55, 0.55, 0], size: [0.1, 0.3, 1]}\n"
-      "roadmap: {nodes: 120, k: 8, seed: 5}\nstart: {q: [0.0, 0.3]}\ngoal: {q: [1.6, 0.3]}\n" + events,
+      "roadmap: {nodes: 120, k: 8, seed: 5}\nstart: {q: [0.0, 0.3]}\ngoal: {q: [1.6, 0.3]}\n" +
+          events,
       "wall.yaml");
 }
 
@@ -168,7 +185,8 @@ TEST(Events, RemovedObstacleRevivesEdgesAndMovedOneBlocksThem) {
   // Removing the wall at the first node (time trigger) frees the blocked edges: the repaired
   // path is never more expensive than the initial one, and its cost equals a fresh plan in the
   // world without the wall.
-  const Scenario rem = wallScenario("events:\n  - {name: gone, at: {time: 0}, remove_obstacle: {name: wall}}\n");
+  const Scenario rem =
+      wallScenario("events:\n  - {name: gone, at: {time: 0}, remove_obstacle: {name: wall}}\n");
   const auto setup = prepare(rem);
   const RunResult r = execute(rem, *setup, PlannerKind::MPDStarLite);
   ASSERT_TRUE(r.reachedGoal());
@@ -181,20 +199,25 @@ TEST(Events, RemovedObstacleRevivesEdgesAndMovedOneBlocksThem) {
   CollisionChecker free_checker(*setup->model, clear.world, clear.collision);
   Roadmap fresh = r.roadmap;  // same nodes and edges; costs recomputed from the final state
   for (EdgeId e = 0; e < fresh.numEdges(); ++e)
-    EXPECT_EQ(std::isfinite(fresh.cost[static_cast<size_t>(e)]), fresh.collision_free[static_cast<size_t>(e)] != 0);
+    EXPECT_EQ(std::isfinite(fresh.cost[static_cast<size_t>(e)]),
+              fresh.collision_free[static_cast<size_t>(e)] != 0);
   auto astar = makePlanner(PlannerKind::AStar, fresh.graph, fresh.cost, setup->start, setup->goal);
   EXPECT_NEAR(astar->plan().cost, r.replans[0].cost, 1e-9);
   // Every edge the removal revived really is free in the new world.
   CollisionWorkspace ws(free_checker);
   for (EdgeId e = 0; e < fresh.numEdges(); e += 7)
-    if (fresh.collision_free[static_cast<size_t>(e)] && !setup->roadmap.collision_free[static_cast<size_t>(e)]) {
-      EXPECT_TRUE(free_checker.checkMotion(ws, fresh.configs.col(fresh.graph.source(e)),
-                                           fresh.configs.col(fresh.graph.target(e)), 0.002).valid);
+    if (fresh.collision_free[static_cast<size_t>(e)] &&
+        !setup->roadmap.collision_free[static_cast<size_t>(e)]) {
+      EXPECT_TRUE(free_checker
+                      .checkMotion(ws, fresh.configs.col(fresh.graph.source(e)),
+                                   fresh.configs.col(fresh.graph.target(e)), 0.002)
+                      .valid);
     }
 
   // Moving the wall onto the remaining path after one edge forces a repair around it.
   const Scenario mov = wallScenario(
-      "events:\n  - {name: moved, at: {path_index: 1}, move_obstacle: {name: wall, xyz: [0.2, 0.75, 0]}}\n");
+      "events:\n  - {name: moved, at: {path_index: 1}, move_obstacle: {name: wall, xyz: [0.2, "
+      "0.75, 0]}}\n");
   const auto setup2 = prepare(mov);
   const RunResult m = execute(mov, *setup2, PlannerKind::MPDStarLite);
   ASSERT_EQ(m.replans.size(), 1u);
@@ -205,7 +228,8 @@ TEST(Events, RemovedObstacleRevivesEdgesAndMovedOneBlocksThem) {
   CollisionWorkspace mws(mc);
   for (size_t k = 1; k < m.executed.size(); ++k)
     EXPECT_TRUE(mc.checkMotion(mws, m.roadmap.configs.col(m.executed[k].from),
-                               m.roadmap.configs.col(m.executed[k].to), 0.002).valid);
+                               m.roadmap.configs.col(m.executed[k].to), 0.002)
+                    .valid);
   // And all planners agree after the move.
   for (PlannerKind k : {PlannerKind::DStarLite, PlannerKind::AStar}) {
     const RunResult o = execute(mov, *setup2, k);

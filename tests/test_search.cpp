@@ -23,7 +23,8 @@ std::vector<double> oracleToGoal(int n, const std::vector<std::pair<NodeId, Node
                                  const std::vector<double>& cost, NodeId goal) {
   std::vector<std::vector<std::pair<int, double>>> rev(static_cast<size_t>(n));
   for (size_t e = 0; e < edges.size(); ++e)
-    if (cost[e] < kInfinity) rev[static_cast<size_t>(edges[e].second)].push_back({edges[e].first, cost[e]});
+    if (cost[e] < kInfinity)
+      rev[static_cast<size_t>(edges[e].second)].push_back({edges[e].first, cost[e]});
   std::vector<double> d(static_cast<size_t>(n), kInfinity);
   using QE = std::pair<double, int>;
   std::priority_queue<QE, std::vector<QE>, std::greater<>> pq;
@@ -43,7 +44,8 @@ std::vector<double> oracleToGoal(int n, const std::vector<std::pair<NodeId, Node
 }
 
 /// Checks that `path` is a real start→goal path over finite edges and returns its cheapest cost.
-double realPathCost(const std::vector<NodeId>& path, const std::vector<std::pair<NodeId, NodeId>>& edges,
+double realPathCost(const std::vector<NodeId>& path,
+                    const std::vector<std::pair<NodeId, NodeId>>& edges,
                     const std::vector<double>& cost, NodeId start, NodeId goal) {
   EXPECT_FALSE(path.empty());
   if (path.empty()) return kInfinity;
@@ -53,7 +55,8 @@ double realPathCost(const std::vector<NodeId>& path, const std::vector<std::pair
   for (size_t i = 0; i + 1 < path.size(); ++i) {
     double best = kInfinity;
     for (size_t e = 0; e < edges.size(); ++e)
-      if (edges[e].first == path[i] && edges[e].second == path[i + 1]) best = std::min(best, cost[e]);
+      if (edges[e].first == path[i] && edges[e].second == path[i + 1])
+        best = std::min(best, cost[e]);
     EXPECT_LT(best, kInfinity) << "hop " << path[i] << " -> " << path[i + 1] << " is not an edge";
     total += best;
   }
@@ -166,8 +169,10 @@ TEST(IndexedHeap, IdAwareComparatorMatchesReference) {
         const bool present = key_of.count(id) == 1;
         if (present) erase(id);
         secondary[static_cast<size_t>(id)] = sec;
-        if (present) heap.update(id, key);
-        else heap.push(id, key);
+        if (present)
+          heap.update(id, key);
+        else
+          heap.push(id, key);
         key_of[id] = key;
         ref.insert({{key, sec}, id});
       } else if (!ref.empty()) {
@@ -284,10 +289,11 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
     const NodeId goal = static_cast<NodeId>(rng() % static_cast<unsigned>(n));
     NodeId start = static_cast<NodeId>(rng() % static_cast<unsigned>(n));
     // Built-in closed form, or (every fourth trial) a user callable: half the distance.
-    Heuristic h = !euclid ? Heuristic{}
-                  : trial % 4 == 0
-                      ? euclideanHeuristic(pts)
-                      : Heuristic([&pts](NodeId a, NodeId b) { return 0.5 * (pts.col(b) - pts.col(a)).norm(); });
+    Heuristic h = !euclid          ? Heuristic{}
+                  : trial % 4 == 0 ? euclideanHeuristic(pts)
+                                   : Heuristic([&pts](NodeId a, NodeId b) {
+                                       return 0.5 * (pts.col(b) - pts.col(a)).norm();
+                                     });
     DStarLitePlanner dstar(graph, cost, start, goal, h, false);
     DStarLitePlanner mpd(graph, cost, start, goal, h, true);
     AStarPlanner astar(graph, cost, start, goal, h);
@@ -296,7 +302,10 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
     for (int batch = 0; batch < 8; ++batch) {
       std::vector<double> eff(base.size());
       for (size_t e = 0; e < base.size(); ++e)
-        eff[e] = blocked[static_cast<size_t>(edges[e].first)] || blocked[static_cast<size_t>(edges[e].second)] ? kInfinity : base[e];
+        eff[e] = blocked[static_cast<size_t>(edges[e].first)] ||
+                         blocked[static_cast<size_t>(edges[e].second)]
+                     ? kInfinity
+                     : base[e];
       const double truth = oracleToGoal(n, edges, eff, goal)[static_cast<size_t>(start)];
       const PlanResult rd = dstar.plan(), rm = mpd.plan(), ra = astar.plan();
       for (const PlanResult* r : {&rd, &rm, &ra}) {
@@ -323,16 +332,27 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
         const EdgeId e = static_cast<EdgeId>(rng() % static_cast<unsigned>(m));
         double c;
         switch (rng() % 4) {
-          case 0: c = base[static_cast<size_t>(e)] * (1.0 + 3.0 * u01(rng)); break;  // increase
-          case 1: c = euclid ? (pts.col(edges[static_cast<size_t>(e)].second) - pts.col(edges[static_cast<size_t>(e)].first)).norm()
-                             : 0.0; break;                                          // decrease
-          case 2: c = kInfinity; break;                                            // to +∞
-          default: c = draw(edges[static_cast<size_t>(e)].first, edges[static_cast<size_t>(e)].second);  // from +∞ too
+          case 0:
+            c = base[static_cast<size_t>(e)] * (1.0 + 3.0 * u01(rng));
+            break;  // increase
+          case 1:
+            c = euclid ? (pts.col(edges[static_cast<size_t>(e)].second) -
+                          pts.col(edges[static_cast<size_t>(e)].first))
+                             .norm()
+                       : 0.0;
+            break;  // decrease
+          case 2:
+            c = kInfinity;
+            break;  // to +∞
+          default:
+            c = draw(edges[static_cast<size_t>(e)].first,
+                     edges[static_cast<size_t>(e)].second);  // from +∞ too
         }
         changes.push_back({e, c});
         base[static_cast<size_t>(e)] = c;
       }
-      for (Planner* p : std::initializer_list<Planner*>{&dstar, &mpd, &astar}) p->setEdgeCosts(changes);
+      for (Planner* p : std::initializer_list<Planner*>{&dstar, &mpd, &astar})
+        p->setEdgeCosts(changes);
       if (rng() % 3 == 0) {
         const NodeId b = static_cast<NodeId>(rng() % static_cast<unsigned>(n));
         if (b != goal && b != start) {
@@ -344,7 +364,7 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
     }
   }
   EXPECT_GT(checks, 30000);
-  EXPECT_GT(no_path, 100);     // the sweep really covers unreachable goals
+  EXPECT_GT(no_path, 100);      // the sweep really covers unreachable goals
   EXPECT_GT(zero_edges, 1000);  // and zero-cost edges
 }
 
@@ -363,7 +383,8 @@ TEST(Planners, ThesisTwelveNodeExample) {
     for (int c = 0; c < 3; ++c)
       for (int dr = -1; dr <= 1; ++dr)
         for (int dc = -1; dc <= 1; ++dc) {
-          if ((dr == 0 && dc == 0) || r + dr < 0 || r + dr > 3 || c + dc < 0 || c + dc > 2) continue;
+          if ((dr == 0 && dc == 0) || r + dr < 0 || r + dr > 3 || c + dc < 0 || c + dc > 2)
+            continue;
           edges.push_back({id(r, c), id(r + dr, c + dc)});
           cost.push_back(dr != 0 && dc != 0 ? 1.4 : 1.0);
         }
@@ -451,7 +472,8 @@ TEST(Planners, MPDStarBestSuccessorsFormTheTree) {
   for (int round = 0; round < 20; ++round) {
     std::vector<EdgeCostChange> ch;
     for (int k = 0; k < 10; ++k)
-      ch.push_back({static_cast<EdgeId>(rng() % edges.size()), rng() % 4 == 0 ? kInfinity : 1.0 + static_cast<double>(rng() % 100) / 10.0});
+      ch.push_back({static_cast<EdgeId>(rng() % edges.size()),
+                    rng() % 4 == 0 ? kInfinity : 1.0 + static_cast<double>(rng() % 100) / 10.0});
     mpd.setEdgeCosts(ch);
     (void)mpd.plan();
     for (NodeId u = 0; u < n; ++u) {

@@ -2,10 +2,10 @@
 // balance of the coupled arm + motor system.
 #include <gtest/gtest.h>
 
-#include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "armplan/actuation/dc_motor.hpp"
 #include "armplan/actuation/reference_profile.hpp"
@@ -81,8 +81,8 @@ TEST(Motor, PureInertiaMatchesMatrixExponentialWithOrderFour) {
     Rk4Scratch<Eigen::VectorXd> s(3);
     auto f = [&](double, const Eigen::VectorXd& xs, Eigen::VectorXd& dx) {
       dx[0] = xs[1];
-      dx[1] = (motorJointTorque(m, xs[2]) -
-               m.gear_ratio * m.gear_ratio * m.rotor_viscous * xs[1]) / J;
+      dx[1] =
+          (motorJointTorque(m, xs[2]) - m.gear_ratio * m.gear_ratio * m.rotor_viscous * xs[1]) / J;
       dx[2] = motorCurrentRate(m, V, xs[2], xs[1]);
     };
     const int steps = static_cast<int>(std::lround(T / dt));
@@ -142,8 +142,8 @@ TEST(EdgeSimulator, EnergyBalanceOnRandomEdges) {
     const EdgeResult r = sim.simulate(ws, q0, q1);
     ASSERT_TRUE(r.ok()) << toString(r.status) << " trial " << trial;
     Workspace dws(sim.model());
-    const double dPE = potentialEnergy(sim.model(), dws, r.final_q) -
-                       potentialEnergy(sim.model(), dws, q0);
+    const double dPE =
+        potentialEnergy(sim.model(), dws, r.final_q) - potentialEnergy(sim.model(), dws, q0);
     const double KE = kineticEnergy(sim.model(), dws, r.final_q, r.final_qd);
     double magnetic = 0.0, drawn = 0.0;
     for (int j = 0; j < n; ++j) {
@@ -180,7 +180,8 @@ TEST(EdgeSimulator, ConsistentHeuristicBoundHolds) {
       const Eigen::VectorXd q0 = randomConfig(rng, arm, 2.0), q1 = randomConfig(rng, arm, 2.0);
       const EdgeResult r = sim.simulate(ws, q0, q1);
       ASSERT_TRUE(r.ok()) << toString(r.status);
-      const double rise = potentialEnergy(sim.model(), dws, q1) - potentialEnergy(sim.model(), dws, q0);
+      const double rise =
+          potentialEnergy(sim.model(), dws, q1) - potentialEnergy(sim.model(), dws, q0);
       EXPECT_GE(r.energy, kappa * std::max(0.0, rise)) << "edge " << e;
       EXPECT_TRUE(std::isfinite(r.energy));
       EXPECT_GT(r.energy, 0.0);
@@ -229,8 +230,7 @@ TEST(EdgeSimulator, StiffModeWithinOnePercentOfFineReference) {
     const EdgeResult b = reference.simulate(wr, q0, q1);
     ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_NEAR(a.energy, b.energy, 0.01 * b.energy) << "edge " << e;
-    for (int j = 0; j < 3; ++j)
-      EXPECT_NEAR(a.joint_energy[j], b.joint_energy[j], 0.01 * b.energy);
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(a.joint_energy[j], b.joint_energy[j], 0.01 * b.energy);
   }
 }
 
@@ -243,7 +243,7 @@ TEST(EdgeSimulator, LiftingALoadCostsMoreAndShoulderWorksHardest) {
   const EdgeSimulator sim(arm, motors(3, motorPreset(MotorPreset::Geared)), {}, sp);
   EdgeWorkspace ws(sim);
   Eigen::VectorXd low(3), high(3);
-  low << -1.2, 0.3, 0.2;  // hanging forward and low
+  low << -1.2, 0.3, 0.2;    // hanging forward and low
   high << 0.6, -0.3, -0.2;  // raised
   const EdgeResult up = sim.simulate(ws, low, high);
   const EdgeResult down = sim.simulate(ws, high, low);
@@ -302,7 +302,8 @@ TEST(EdgeSimulator, TraceIsConsistentWithResult) {
   ASSERT_TRUE(r.ok()) << toString(r.status);
   ASSERT_EQ(trace.samples(), static_cast<size_t>(r.steps + 1));
   EXPECT_DOUBLE_EQ(trace.t.back(), r.duration);
-  EXPECT_NEAR(trace.energy[trace.energy.size() - 2] + trace.energy.back(), r.energy, 1e-9 * r.energy);
+  EXPECT_NEAR(trace.energy[trace.energy.size() - 2] + trace.energy.back(), r.energy,
+              1e-9 * r.energy);
   EXPECT_NEAR(trace.q[0], q0[0], 0.0);
   EXPECT_NEAR(trace.q[trace.q.size() - 2], q1[0], 1e-3);
   for (size_t k = 1; k < trace.samples(); ++k)

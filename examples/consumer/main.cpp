@@ -19,7 +19,8 @@ int main() {
   s.roadmap.nodes = 60;
   const auto setup = armplan::prepare(s);
   const armplan::RunResult run = armplan::execute(s, *setup, armplan::PlannerKind::MPDStarLite);
-  std::cout << "default scenario with 60 nodes: " << (run.reachedGoal() ? "reached goal" : "no path")
-            << ", " << run.executed_path.size() << " nodes, " << run.energy << " J\n";
+  std::cout << "default scenario with 60 nodes: "
+            << (run.reachedGoal() ? "reached goal" : "no path") << ", " << run.executed_path.size()
+            << " nodes, " << run.energy << " J\n";
   return setup->roadmap.numNodes() == 62 ? 0 : 1;
 }

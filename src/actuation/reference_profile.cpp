@@ -32,8 +32,7 @@ void QuinticProfile::reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
     throw Error("QuinticProfile: expected q1 of size " + std::to_string(q0.size()) + ", got " +
                 std::to_string(q1.size()));
   if (!std::isfinite(duration) || duration <= 0.0)
-    throw Error("QuinticProfile: duration must be finite and > 0, got " +
-                std::to_string(duration));
+    throw Error("QuinticProfile: duration must be finite and > 0, got " + std::to_string(duration));
   q0_ = q0;
   goal_ = q1;
   dq_ = q1 - q0;

@@ -313,9 +313,8 @@ Aabb CollisionChecker::linkAabb(CollisionWorkspace& ws,
 double CollisionChecker::motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq) const {
   double bound = 0.0;
   for (int j = 0; j < model_.dof(); ++j)
-    bound += std::abs(dq[j]) * (model_.joint(j).type == JointType::Revolute
-                                    ? reach_[static_cast<size_t>(j)]
-                                    : 1.0);
+    bound += std::abs(dq[j]) *
+             (model_.joint(j).type == JointType::Revolute ? reach_[static_cast<size_t>(j)] : 1.0);
   return bound;
 }
 

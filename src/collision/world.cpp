@@ -154,12 +154,16 @@ Aabb shapeAabb(const Shape& s) {
     }
   };
   switch (s.kind) {
-    case Shape::Kind::Box: addLocalBox(0.5 * s.size); break;
+    case Shape::Kind::Box:
+      addLocalBox(0.5 * s.size);
+      break;
     case Shape::Kind::Sphere:
       box.extend(s.pose.translation());
       box.inflate(s.radius);
       break;
-    case Shape::Kind::Cylinder: addLocalBox({s.radius, s.radius, 0.5 * s.length}); break;
+    case Shape::Kind::Cylinder:
+      addLocalBox({s.radius, s.radius, 0.5 * s.length});
+      break;
     case Shape::Kind::Capsule:
       addLocalBox({s.radius, s.radius, 0.5 * s.length + s.radius});
       break;

@@ -125,15 +125,20 @@ std::vector<Eigen::VectorXd> sampleNodes(const CollisionChecker& checker, const 
 
   ob::ValidStateSamplerPtr vss;
   switch (p.sampler) {
-    case SamplerKind::Uniform: vss = std::make_shared<ob::UniformValidStateSampler>(si.get()); break;
-    case SamplerKind::Gaussian: vss = std::make_shared<ob::GaussianValidStateSampler>(si.get()); break;
+    case SamplerKind::Uniform:
+      vss = std::make_shared<ob::UniformValidStateSampler>(si.get());
+      break;
+    case SamplerKind::Gaussian:
+      vss = std::make_shared<ob::GaussianValidStateSampler>(si.get());
+      break;
     case SamplerKind::ObstacleBased:
       vss = std::make_shared<ob::ObstacleBasedValidStateSampler>(si.get());
       break;
     case SamplerKind::BridgeTest:
       vss = std::make_shared<ob::BridgeTestValidStateSampler>(si.get());
       break;
-    default: break;
+    default:
+      break;
   }
   if (vss) vss->setNrAttempts(1);
   ob::HaltonSequence halton(static_cast<unsigned>(n));
@@ -193,12 +198,18 @@ SamplerKind samplerFromName(std::string_view name) {
 
 const char* toString(SamplerKind kind) {
   switch (kind) {
-    case SamplerKind::Uniform: return "uniform";
-    case SamplerKind::Gaussian: return "gaussian";
-    case SamplerKind::ObstacleBased: return "obstacle_based";
-    case SamplerKind::BridgeTest: return "bridge_test";
-    case SamplerKind::Halton: return "halton";
-    case SamplerKind::Beta: return "beta";
+    case SamplerKind::Uniform:
+      return "uniform";
+    case SamplerKind::Gaussian:
+      return "gaussian";
+    case SamplerKind::ObstacleBased:
+      return "obstacle_based";
+    case SamplerKind::BridgeTest:
+      return "bridge_test";
+    case SamplerKind::Halton:
+      return "halton";
+    case SamplerKind::Beta:
+      return "beta";
   }
   return "unknown";
 }
@@ -222,9 +233,9 @@ BuildProgress stderrProgress(double delay) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - st->start).count();
     if (!st->shown && (elapsed < delay || done >= total)) return;
-    const int percent = total ? static_cast<int>(100.0 * static_cast<double>(done) /
-                                                 static_cast<double>(total))
-                              : 100;
+    const int percent =
+        total ? static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total))
+              : 100;
     if (percent == st->last_percent) return;
     st->shown = true;
     st->last_percent = percent;
@@ -241,8 +252,7 @@ BuildProgress stderrProgress(double delay) {
 }
 
 double motionPadding(const CollisionChecker& checker, double resolution) {
-  return 0.5 * checker.motionBound(
-                   Eigen::VectorXd::Constant(checker.model().dof(), resolution));
+  return 0.5 * checker.motionBound(Eigen::VectorXd::Constant(checker.model().dof(), resolution));
 }
 
 std::unique_ptr<CollisionChecker> roadmapChecker(const CollisionChecker& checker,
@@ -305,8 +315,9 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   std::vector<std::pair<NodeId, NodeId>> pairs;
   if (N > 1) {
     ompl::NearestNeighborsGNAT<int> nn;
-    nn.setDistanceFunction(
-        [&rm](const int& a, const int& b) { return (rm.configs.col(a) - rm.configs.col(b)).norm(); });
+    nn.setDistanceFunction([&rm](const int& a, const int& b) {
+      return (rm.configs.col(a) - rm.configs.col(b)).norm();
+    });
     std::vector<int> ids(static_cast<size_t>(N));
     std::iota(ids.begin(), ids.end(), 0);
     nn.add(ids);
@@ -336,9 +347,9 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
       parallelFor(end - begin, p.threads, [&](const tbb::blocked_range<size_t>& r) {
         CollisionWorkspace& ws = wss.local();
         for (size_t k = r.begin() + begin; k != r.end() + begin; ++k) {
-          const MotionCheck m = checker.checkMotion(ws, rm.configs.col(pairs[k].first),
-                                                    rm.configs.col(pairs[k].second), p.resolution,
-                                                    false);
+          const MotionCheck m =
+              checker.checkMotion(ws, rm.configs.col(pairs[k].first),
+                                  rm.configs.col(pairs[k].second), p.resolution, false);
           pair_free[k] = m.valid ? 1 : 0;
           pair_box[k] = m.swept;
         }
@@ -365,7 +376,8 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   rm.energy.assign(E, std::numeric_limits<double>::quiet_NaN());
   rm.joint_energy.assign(E * static_cast<size_t>(n), std::numeric_limits<double>::quiet_NaN());
   rm.energy_status.assign(E, EdgeStatus::Ok);
-  const double min_duration = sim ? sim->controller().min_duration : ControllerParams{}.min_duration;
+  const double min_duration =
+      sim ? sim->controller().min_duration : ControllerParams{}.min_duration;
   for (size_t e = 0; e < E; ++e) {
     const size_t k = e / 2;
     rm.reverse[e] = static_cast<EdgeId>(e ^ 1u);
@@ -393,7 +405,8 @@ void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, const std::vector<E
   for (EdgeId e : edges) {
     const auto i = static_cast<size_t>(e);
     rm.energy[i] = kInf;
-    for (int j = 0; j < n; ++j) rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] = kInf;
+    for (int j = 0; j < n; ++j)
+      rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] = kInf;
     if (!rm.collision_free[i]) continue;
     todo.push_back({rm.graph.source(e), rm.graph.target(e)});
     ids.push_back(e);
@@ -421,8 +434,7 @@ void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, int threads,
 }
 
 std::vector<EdgeId> recheckEdges(Roadmap& rm, const CollisionChecker& checker,
-                                 const std::vector<EdgeId>& edges, double resolution,
-                                 int threads) {
+                                 const std::vector<EdgeId>& edges, double resolution, int threads) {
   std::vector<EdgeId> pairs;  // the lower id of each affected pair
   for (EdgeId e : edges) pairs.push_back(std::min(e, rm.reverse[static_cast<size_t>(e)]));
   std::sort(pairs.begin(), pairs.end());
@@ -435,9 +447,9 @@ std::vector<EdgeId> recheckEdges(Roadmap& rm, const CollisionChecker& checker,
     CollisionWorkspace& ws = wss.local();
     for (size_t k = r.begin(); k != r.end(); ++k) {
       const EdgeId e = pairs[k];
-      const MotionCheck m = checker.checkMotion(ws, rm.configs.col(rm.graph.source(e)),
-                                                rm.configs.col(rm.graph.target(e)), resolution,
-                                                false);
+      const MotionCheck m =
+          checker.checkMotion(ws, rm.configs.col(rm.graph.source(e)),
+                              rm.configs.col(rm.graph.target(e)), resolution, false);
       free[k] = m.valid ? 1 : 0;
       box[k] = m.swept;
     }
@@ -464,7 +476,8 @@ void updateHazards(Roadmap& rm, const RobotModel& model, const std::vector<Hazar
     const Aabb zbox = shapeAabb(z.shape);
     std::vector<EdgeId> cand;
     for (EdgeId e : edges)
-      if (e <= rm.reverse[static_cast<size_t>(e)] && rm.swept[static_cast<size_t>(e)].overlaps(zbox))
+      if (e <= rm.reverse[static_cast<size_t>(e)] &&
+          rm.swept[static_cast<size_t>(e)].overlaps(zbox))
         cand.push_back(e);
     std::vector<std::uint8_t> crosses(cand.size(), 0);
     tbb::enumerable_thread_specific<CollisionWorkspace> wss(
@@ -527,7 +540,8 @@ std::optional<Eigen::VectorXd> inverseKinematics(const CollisionChecker& checker
       }
       tipJacobian(model, ws, J);
       const Eigen::Matrix<double, 3, Eigen::Dynamic> Jv = J.topRows<3>();
-      const Eigen::Matrix3d A = Jv * Jv.transpose() + o.damping * o.damping * Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d A =
+          Jv * Jv.transpose() + o.damping * o.damping * Eigen::Matrix3d::Identity();
       Eigen::VectorXd dq = Jv.transpose() * A.ldlt().solve(err);
       const double step = dq.norm();
       if (step > 0.3) dq *= 0.3 / step;

@@ -36,7 +36,8 @@ double edgeCost(const Roadmap& r, EdgeId e, const CostWeights& w, double kappa) 
 
 void computeCosts(Roadmap& r, const CostWeights& w, double kappa) {
   r.cost.resize(static_cast<size_t>(r.numEdges()));
-  for (EdgeId e = 0; e < r.numEdges(); ++e) r.cost[static_cast<size_t>(e)] = edgeCost(r, e, w, kappa);
+  for (EdgeId e = 0; e < r.numEdges(); ++e)
+    r.cost[static_cast<size_t>(e)] = edgeCost(r, e, w, kappa);
 }
 
 }  // namespace armplan

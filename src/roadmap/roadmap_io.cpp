@@ -87,8 +87,12 @@ SetupHash& SetupHash::add(const void* data, size_t bytes) {
   }
   return *this;
 }
-SetupHash& SetupHash::add(double v) { return add(&v, sizeof v); }
-SetupHash& SetupHash::add(std::int64_t v) { return add(&v, sizeof v); }
+SetupHash& SetupHash::add(double v) {
+  return add(&v, sizeof v);
+}
+SetupHash& SetupHash::add(std::int64_t v) {
+  return add(&v, sizeof v);
+}
 SetupHash& SetupHash::add(std::string_view s) {
   add(static_cast<std::int64_t>(s.size()));
   return add(s.data(), s.size());
@@ -192,7 +196,8 @@ void saveRoadmap(const Roadmap& rm, std::uint64_t setup_hash, const std::string&
 Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open roadmap file");
-  const std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<char> buf((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
   constexpr size_t header = sizeof(kMagic) + 4 + 8;
   if (buf.size() < sizeof(kMagic) || std::memcmp(buf.data(), kMagic, sizeof(kMagic)) != 0)
     throw Error(path + ": not an armplan roadmap file");
@@ -216,13 +221,16 @@ Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash) {
   const auto hash = r.get<std::uint64_t>();
   const auto n = r.get<std::uint32_t>(), N = r.get<std::uint32_t>(), E = r.get<std::uint32_t>();
   const size_t per_edge = 3 * 4 + 3 * 8 + 8 * n + 2 + 8 + 6 * 8 + 8;
-  const size_t expected = header + 12 + 1 + 8 * (static_cast<size_t>(n) * N + 4 * static_cast<size_t>(N)) +
+  const size_t expected = header + 12 + 1 +
+                          8 * (static_cast<size_t>(n) * N + 4 * static_cast<size_t>(N)) +
                           per_edge * E;
   if (n == 0 || n > 64 || body < expected) throw Error(path + ": roadmap file is truncated");
-  if (check.value() != stored) throw Error(path + ": roadmap file is corrupted (checksum mismatch)");
+  if (check.value() != stored)
+    throw Error(path + ": roadmap file is corrupted (checksum mismatch)");
   if (hash != expected_hash)
-    throw Error(path + ": roadmap was built for another setup (robot, motors, controller, world "
-                       "or roadmap parameters changed); rebuild it or remove the file");
+    throw Error(path +
+                ": roadmap was built for another setup (robot, motors, controller, world "
+                "or roadmap parameters changed); rebuild it or remove the file");
   Roadmap rm;
   rm.dof = static_cast<int>(n);
   rm.has_energy = r.get<std::uint8_t>() != 0;
@@ -284,7 +292,8 @@ std::string roadmapToJson(const Roadmap& rm) {
        << ", \"duration\": " << num(rm.duration[i]) << ", \"energy\": " << num(rm.energy[i])
        << ", \"joint_energy\": [";
     for (int j = 0; j < rm.dof; ++j)
-      os << (j ? ", " : "") << num(rm.joint_energy[i * static_cast<size_t>(rm.dof) + static_cast<size_t>(j)]);
+      os << (j ? ", " : "")
+         << num(rm.joint_energy[i * static_cast<size_t>(rm.dof) + static_cast<size_t>(j)]);
     os << "], \"collision_free\": " << (rm.collision_free[i] ? "true" : "false")
        << ", \"hazard\": " << num(rm.hazard[i]) << ", \"cost\": " << num(rm.cost[i]) << "}";
   }

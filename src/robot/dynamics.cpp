@@ -11,13 +11,16 @@ namespace {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-inline size_t at(int i) { return static_cast<size_t>(i); }
+inline size_t at(int i) {
+  return static_cast<size_t>(i);
+}
 
 /// Joint-side friction torque F_v q̇ + F_s tanh(q̇/ε).
 inline double friction(const RobotModel& model, int i, double qd) {
   const JointSpec& j = model.joint(i);
   double t = j.viscous_friction * qd;
-  if (j.coulomb_friction > 0.0) t += j.coulomb_friction * std::tanh(qd / model.spec().coulomb_epsilon);
+  if (j.coulomb_friction > 0.0)
+    t += j.coulomb_friction * std::tanh(qd / model.spec().coulomb_epsilon);
   return t;
 }
 
@@ -43,7 +46,10 @@ struct V3 {
   void store(Eigen::Vector3d& v) const { v << x, y, z; }
   V3 operator+(const V3& o) const { return {x + o.x, y + o.y, z + o.z}; }
   V3 operator-(const V3& o) const { return {x - o.x, y - o.y, z - o.z}; }
-  V3& operator+=(const V3& o) { x += o.x, y += o.y, z += o.z; return *this; }
+  V3& operator+=(const V3& o) {
+    x += o.x, y += o.y, z += o.z;
+    return *this;
+  }
   friend V3 operator*(double s, const V3& v) { return {s * v.x, s * v.y, s * v.z}; }
   [[nodiscard]] double dot(const V3& o) const { return x * o.x + y * o.y + z * o.z; }
   [[nodiscard]] V3 cross(const V3& o) const {
@@ -62,13 +68,16 @@ inline V3 mulT(const Eigen::Matrix3d& A, const V3& v) {
   return {a[0] * v.x + a[1] * v.y + a[2] * v.z, a[3] * v.x + a[4] * v.y + a[5] * v.z,
           a[6] * v.x + a[7] * v.y + a[8] * v.z};
 }
-inline V3 zAxis(const Eigen::Matrix3d& R) { return {R(0, 2), R(1, 2), R(2, 2)}; }
+inline V3 zAxis(const Eigen::Matrix3d& R) {
+  return {R(0, 2), R(1, 2), R(2, 2)};
+}
 
 /// Newton-Euler recursion on frames already in `ws` (world coordinates). `gravity` false leaves
 /// the base unaccelerated. With `world_inertias` the link inertias in ws.inertia are current
 /// (worldInertias ran) and Euler's equation uses them directly; otherwise it rotates into and
 /// out of each link frame.
-void rneaOnFrames(const RobotModel& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& qd,
+void rneaOnFrames(const RobotModel& model, Workspace& ws,
+                  const Eigen::Ref<const Eigen::VectorXd>& qd,
                   const Eigen::Ref<const Eigen::VectorXd>& qdd, Eigen::Ref<Eigen::VectorXd> tau,
                   const DynamicsTerms& terms, bool world_inertias = false) {
   const int n = ws.n;
@@ -179,7 +188,8 @@ void crbaOnFrames(const RobotModel& model, Workspace& ws, Eigen::Ref<Eigen::Matr
     const double* f = ws.U[at(j)].data();
     for (int i = 0; i <= j; ++i) {
       const double* S = ws.S[at(i)].data();
-      const double v = S[0] * f[0] + S[1] * f[1] + S[2] * f[2] + S[3] * f[3] + S[4] * f[4] + S[5] * f[5];
+      const double v =
+          S[0] * f[0] + S[1] * f[1] + S[2] * f[2] + S[3] * f[3] + S[4] * f[4] + S[5] * f[5];
       Md[i + j * ld] = v;
       Md[j + i * ld] = v;
     }
@@ -323,9 +333,10 @@ void coriolisMatrix(const RobotModel& model, Workspace& ws,
 }
 
 void forwardDynamicsCRBA(const RobotModel& model, Workspace& ws,
-                     const Eigen::Ref<const Eigen::VectorXd>& q,
-                     const Eigen::Ref<const Eigen::VectorXd>& qd,
-                     const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd) {
+                         const Eigen::Ref<const Eigen::VectorXd>& q,
+                         const Eigen::Ref<const Eigen::VectorXd>& qd,
+                         const Eigen::Ref<const Eigen::VectorXd>& tau,
+                         Eigen::Ref<Eigen::VectorXd> qdd) {
   checkState(model, q, qd, "forwardDynamicsCRBA");
   checkSize(model, tau.size(), "forwardDynamicsCRBA: tau");
   checkSize(model, qdd.size(), "forwardDynamicsCRBA: qdd");
@@ -341,7 +352,8 @@ void forwardDynamicsCRBA(const RobotModel& model, Workspace& ws,
 void forwardDynamics(const RobotModel& model, Workspace& ws,
                      const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Ref<const Eigen::VectorXd>& qd,
-                     const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd) {
+                     const Eigen::Ref<const Eigen::VectorXd>& tau,
+                     Eigen::Ref<Eigen::VectorXd> qdd) {
   forwardDynamicsCRBA(model, ws, q, qd, tau, qdd);
 }
 
@@ -395,7 +407,8 @@ void forwardDynamicsABA(const RobotModel& model, Workspace& ws,
       const Vec6& Ui = ws.U[at(i)];
       Mat6 Ia = ws.IA[at(i)];
       Ia.noalias() -= (ws.Dinv[at(i)] * Ui) * Ui.transpose();
-      ws.pA[at(i) - 1].noalias() += ws.pA[at(i)] + Ia * ws.c6[at(i)] + (ws.u[at(i)] * ws.Dinv[at(i)]) * Ui;
+      ws.pA[at(i) - 1].noalias() +=
+          ws.pA[at(i)] + Ia * ws.c6[at(i)] + (ws.u[at(i)] * ws.Dinv[at(i)]) * Ui;
       ws.IA[at(i) - 1] += Ia;
     }
   }

@@ -98,7 +98,8 @@ void pointJacobian(const RobotModel& model, const Workspace& ws, int frame,
   if (frame < 0 || frame > ws.n)
     throw Error("pointJacobian: frame " + std::to_string(frame) + " out of range");
   if (J.cols() != ws.n) checkSize(model, J.cols(), "pointJacobian: J columns");
-  const Eigen::Vector3d p = ws.o[static_cast<size_t>(frame)] + ws.R[static_cast<size_t>(frame)] * point;
+  const Eigen::Vector3d p =
+      ws.o[static_cast<size_t>(frame)] + ws.R[static_cast<size_t>(frame)] * point;
   J.setZero();
   for (int j = 0; j < frame; ++j) {
     const Eigen::Vector3d z = ws.R[static_cast<size_t>(j)].col(2);

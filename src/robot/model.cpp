@@ -58,7 +58,8 @@ void mergeInto(RigidBodyInertia& a, const RigidBodyInertia& b, const Eigen::Isom
   const Eigen::Vector3d cb = pose * b.com;
   const Eigen::Vector3d c = (a.mass * a.com + b.mass * cb) / m;
   auto shifted = [](double mass, const Eigen::Vector3d& d) {
-    return Eigen::Matrix3d(mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
+    return Eigen::Matrix3d(mass *
+                           (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
   };
   const Eigen::Matrix3d rb = pose.linear();
   a.inertia = a.inertia + shifted(a.mass, a.com - c) + rb * b.inertia * rb.transpose() +
@@ -89,8 +90,10 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
   const size_t n = spec_.joints.size();
   if (n == 0) throw Error("robot '" + spec_.name + "': needs at least one joint");
   if (!spec_.gravity.allFinite()) throw Error("robot '" + spec_.name + "': gravity must be finite");
-  if (!spec_.base.matrix().allFinite()) throw Error("robot '" + spec_.name + "': base must be finite");
-  if (!spec_.tool.matrix().allFinite()) throw Error("robot '" + spec_.name + "': tool must be finite");
+  if (!spec_.base.matrix().allFinite())
+    throw Error("robot '" + spec_.name + "': base must be finite");
+  if (!spec_.tool.matrix().allFinite())
+    throw Error("robot '" + spec_.name + "': tool must be finite");
   if (!(spec_.coulomb_epsilon > 0.0) || !std::isfinite(spec_.coulomb_epsilon))
     throw Error("robot '" + spec_.name + "': coulomb_epsilon must be finite and > 0");
   bodies_.resize(n);
@@ -141,8 +144,8 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     } else {
       b.com = 0.5 * prev;
       const double length = prev.norm();
-      const Eigen::Vector3d axis = length > 0.0 ? Eigen::Vector3d(prev / length)
-                                                : Eigen::Vector3d::UnitZ();
+      const Eigen::Vector3d axis =
+          length > 0.0 ? Eigen::Vector3d(prev / length) : Eigen::Vector3d::UnitZ();
       b.inertia = solidCylinderInertia(j.mass, j.geometry.radius, length, axis);
     }
   }
@@ -150,7 +153,8 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
   requireNonNegative(spec_, n - 1, "payload.mass", p.mass);
   if (!p.com.allFinite()) fail(spec_, n - 1, "payload.com", "must be finite");
   requireInertia(spec_, n - 1, "payload.inertia", p.inertia);
-  if (p.mass > 0.0) mergeInto(bodies_.back(), RigidBodyInertia{p.mass, p.com, p.inertia}, spec_.tool);
+  if (p.mass > 0.0)
+    mergeInto(bodies_.back(), RigidBodyInertia{p.mass, p.com, p.inertia}, spec_.tool);
 }
 
 Eigen::VectorXd RobotModel::lowerLimits() const {
@@ -176,18 +180,20 @@ std::string RobotModel::summary() const {
   std::ostringstream os;
   double total = 0.0;
   for (const auto& b : bodies_) total += b.mass;
-  os << "robot '" << spec_.name << "': " << dof() << " DoF, total mass " << total << " kg, gravity ["
-     << spec_.gravity.transpose() << "] m/s^2\n";
+  os << "robot '" << spec_.name << "': " << dof() << " DoF, total mass " << total
+     << " kg, gravity [" << spec_.gravity.transpose() << "] m/s^2\n";
   os << "  j  type  a[m]      alpha[rad] d[m]      offset    mass[kg]  limits\n";
   for (int i = 0; i < dof(); ++i) {
     const JointSpec& j = joint(i);
     char line[256];
-    std::snprintf(line, sizeof line, "  %-2d %-5s %-9.4f %-10.4f %-9.4f %-9.4f %-9.4f [%.4f, %.4f]\n",
-                  i + 1, j.type == JointType::Revolute ? "R" : "P", j.a, j.alpha, j.d, j.offset,
+    std::snprintf(line, sizeof line,
+                  "  %-2d %-5s %-9.4f %-10.4f %-9.4f %-9.4f %-9.4f [%.4f, %.4f]\n", i + 1,
+                  j.type == JointType::Revolute ? "R" : "P", j.a, j.alpha, j.d, j.offset,
                   bodies_[static_cast<size_t>(i)].mass, j.limits.lower, j.limits.upper);
     os << line;
   }
-  if (spec_.payload.mass > 0.0) os << "  payload " << spec_.payload.mass << " kg (merged into link " << dof() << ")\n";
+  if (spec_.payload.mass > 0.0)
+    os << "  payload " << spec_.payload.mass << " kg (merged into link " << dof() << ")\n";
   return os.str();
 }
 

@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "armplan/error.hpp"
-#include "armplan/robot/kinematics.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
+#include "armplan/robot/kinematics.hpp"
 #include "armplan/search/heuristics.hpp"
 #include "armplan/sim/edge_batch.hpp"
 
@@ -69,9 +69,11 @@ Eigen::VectorXd resolveTarget(const Scenario& s, const CollisionChecker& checker
   const int hit = checker.firstObstacleHit(ws, q);
   if (hit >= 0)
     throw Error(s.where(field) + std::string(field) + " configuration " + vecStr(q) +
-                " collides with obstacle '" + checker.world().obstacles[static_cast<size_t>(hit)].name + "'");
+                " collides with obstacle '" +
+                checker.world().obstacles[static_cast<size_t>(hit)].name + "'");
   if (checker.inCollision(ws, q))
-    throw Error(s.where(field) + std::string(field) + " configuration " + vecStr(q) + " is in self-collision");
+    throw Error(s.where(field) + std::string(field) + " configuration " + vecStr(q) +
+                " is in self-collision");
   return q;
 }
 
@@ -103,7 +105,8 @@ Models buildModels(const Scenario& s) {
     try {
       m.sim = std::make_unique<EdgeSimulator>(*m.model, s.motors, s.controller, s.simulation);
     } catch (const Error& e) {
-      throw Error(s.where(s.locations.count("simulation.dt") ? "simulation.dt" : "simulation") + e.what());
+      throw Error(s.where(s.locations.count("simulation.dt") ? "simulation.dt" : "simulation") +
+                  e.what());
     }
   }
   m.checker = std::make_unique<CollisionChecker>(*m.model, s.world, s.collision);
@@ -144,7 +147,8 @@ std::unique_ptr<Setup> prepare(const Scenario& s, const ExecutionOptions& o) {
     computeCosts(setup->roadmap, s.costs, setup->kappa);
     setup->roadmap_source = "loaded from " + *file;
   } else {
-    setup->roadmap = buildRoadmap(*m.checker, setup->prm, {q0, q1}, m.sim.get(), s.costs, o.progress);
+    setup->roadmap =
+        buildRoadmap(*m.checker, setup->prm, {q0, q1}, m.sim.get(), s.costs, o.progress);
     setup->roadmap_source = "built";
     if (file) {
       saveRoadmap(setup->roadmap, hash, *file);
@@ -213,8 +217,10 @@ void applyEffect(World& w, const EventEffect& e) {
 
 Shape eventShape(const World& before, const EventEffect& e) {
   switch (e.kind) {
-    case EventEffect::Kind::AddObstacle: return e.obstacle.shape;
-    case EventEffect::Kind::AddHazard: return e.hazard.shape;
+    case EventEffect::Kind::AddObstacle:
+      return e.obstacle.shape;
+    case EventEffect::Kind::AddHazard:
+      return e.hazard.shape;
     case EventEffect::Kind::RemoveObstacle: {
       const auto i = before.findObstacle(e.target);
       if (!i) throw Error("event: no obstacle named '" + e.target + "'");
@@ -233,9 +239,15 @@ namespace {
 std::string triggerText(const EventTrigger& t) {
   std::ostringstream os;
   switch (t.kind) {
-    case EventTrigger::Kind::PathIndex: os << "path index " << t.path_index; break;
-    case EventTrigger::Kind::Time: os << "time " << t.time << " s"; break;
-    case EventTrigger::Kind::Distance: os << "within " << t.distance << " m"; break;
+    case EventTrigger::Kind::PathIndex:
+      os << "path index " << t.path_index;
+      break;
+    case EventTrigger::Kind::Time:
+      os << "time " << t.time << " s";
+      break;
+    case EventTrigger::Kind::Distance:
+      os << "within " << t.distance << " m";
+      break;
   }
   return os.str();
 }
@@ -267,9 +279,9 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
   World world = s.world;
   out.worlds.push_back(world);
   const double wE = rm.has_energy ? s.costs.energy : 0.0;
-  const Heuristic h = s.energy_heuristic
-                          ? energyBoundHeuristic(rm.potential, rm.configs, wE, s.costs.length, setup.kappa)
-                          : zeroHeuristic();
+  const Heuristic h = s.energy_heuristic ? energyBoundHeuristic(rm.potential, rm.configs, wE,
+                                                                s.costs.length, setup.kappa)
+                                         : zeroHeuristic();
   auto planner = makePlanner(kind, rm.graph, rm.cost, setup.start, setup.goal, h);
   PlanResult res = planner->plan();
   out.initial_stats = res.stats;
@@ -298,8 +310,10 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
         e += rm.energy[static_cast<size_t>(rm.findEdge(path[k - 1], path[k]))];
       return e;
     };
-    out.shortest_energy = sp.found() ? pathEnergy(sp.path) : std::numeric_limits<double>::quiet_NaN();
-    out.initial_energy = res.found() ? pathEnergy(res.path) : std::numeric_limits<double>::quiet_NaN();
+    out.shortest_energy =
+        sp.found() ? pathEnergy(sp.path) : std::numeric_limits<double>::quiet_NaN();
+    out.initial_energy =
+        res.found() ? pathEnergy(res.path) : std::numeric_limits<double>::quiet_NaN();
   }
   if (!res.found()) return out;
 
@@ -321,8 +335,10 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
       if (fired[i]) continue;
       const EventTrigger& tr = s.events[i].trigger;
       bool fire = false;
-      if (tr.kind == EventTrigger::Kind::PathIndex) fire = traversed >= tr.path_index;
-      else if (tr.kind == EventTrigger::Kind::Time) fire = t >= tr.time;
+      if (tr.kind == EventTrigger::Kind::PathIndex)
+        fire = traversed >= tr.path_index;
+      else if (tr.kind == EventTrigger::Kind::Time)
+        fire = t >= tr.time;
       else {
         World single;
         single.obstacles.push_back({s.events[i].name, eventShape(world, s.events[i].effect)});
@@ -414,7 +430,8 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
     if (rm.has_energy) {
       out.energy += rm.energy[ei];
       for (int j = 0; j < n; ++j)
-        out.joint_energy[j] += rm.joint_energy[ei * static_cast<size_t>(n) + static_cast<size_t>(j)];
+        out.joint_energy[j] +=
+            rm.joint_energy[ei * static_cast<size_t>(n) + static_cast<size_t>(j)];
     }
     ++traversed;
     current = next;

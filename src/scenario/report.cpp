@@ -11,8 +11,8 @@
 
 #include "armplan/actuation/reference_profile.hpp"
 #include "armplan/error.hpp"
-#include "armplan/robot/kinematics.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
+#include "armplan/robot/kinematics.hpp"
 
 namespace armplan {
 namespace {
@@ -107,7 +107,8 @@ std::vector<std::vector<Eigen::Vector2d>> outlines(const Shape& s, const Project
     for (int a = 0; a < 24; ++a)
       for (int b = 0; b < 12; ++b) {
         const double th = 2 * M_PI * a / 24, ph = M_PI * b / 11;
-        out.push_back(c + r * Eigen::Vector3d(std::cos(th) * std::sin(ph), std::sin(th) * std::sin(ph), std::cos(ph)));
+        out.push_back(c + r * Eigen::Vector3d(std::cos(th) * std::sin(ph),
+                                              std::sin(th) * std::sin(ph), std::cos(ph)));
       }
   };
   switch (s.kind) {
@@ -117,7 +118,9 @@ std::vector<std::vector<Eigen::Vector2d>> outlines(const Shape& s, const Project
                                                      (c & 2 ? 0.5 : -0.5) * s.size.y(),
                                                      (c & 4 ? 0.5 : -0.5) * s.size.z()));
       break;
-    case Shape::Kind::Sphere: circle(s.pose.translation(), s.radius, pieces[0]); break;
+    case Shape::Kind::Sphere:
+      circle(s.pose.translation(), s.radius, pieces[0]);
+      break;
     case Shape::Kind::Cylinder:
       for (int a = 0; a < 48; ++a)
         for (double z : {-0.5 * s.length, 0.5 * s.length})
@@ -141,8 +144,9 @@ std::vector<std::vector<Eigen::Vector2d>> outlines(const Shape& s, const Project
           pieces.emplace_back();
           for (int k : t)
             for (double z : {-0.5 * s.height, 0.5 * s.height})
-              pieces.back().push_back(s.pose * Eigen::Vector3d(s.polygon[static_cast<size_t>(k)].x(),
-                                                               s.polygon[static_cast<size_t>(k)].y(), z));
+              pieces.back().push_back(s.pose *
+                                      Eigen::Vector3d(s.polygon[static_cast<size_t>(k)].x(),
+                                                      s.polygon[static_cast<size_t>(k)].y(), z));
         }
       }
       break;
@@ -189,10 +193,11 @@ class Svg {
   [[nodiscard]] std::string str(int margin_left, int margin_top, int total_w, int total_h,
                                 const std::string& header) const {
     std::ostringstream os;
-    os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << total_w << "\" height=\"" << total_h
-       << "\" viewBox=\"0 0 " << total_w << " " << total_h << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
-       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n" << header
-       << "<g transform=\"translate(" << margin_left << "," << margin_top << ")\">\n"
+    os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << total_w << "\" height=\""
+       << total_h << "\" viewBox=\"0 0 " << total_w << " " << total_h
+       << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+       << header << "<g transform=\"translate(" << margin_left << "," << margin_top << ")\">\n"
        << body_.str() << "</g>\n</svg>\n";
     return os.str();
   }
@@ -205,7 +210,8 @@ class Svg {
 };
 
 std::vector<std::vector<Eigen::Vector2d>> armPolyline(const RobotModel& model, Workspace& ws,
-                                                      const Eigen::VectorXd& q, const Projection& P) {
+                                                      const Eigen::VectorXd& q,
+                                                      const Projection& P) {
   forwardKinematics(model, ws, q);
   std::vector<Eigen::Vector2d> pts;
   for (int i = 0; i <= model.dof(); ++i) pts.push_back(P(ws.o[static_cast<size_t>(i)]));
@@ -243,11 +249,12 @@ Trajectory executedTrajectory(const Setup& setup, const RunResult& run) {
     EdgeWorkspace ws(*setup.sim);
     EdgeTrace trace;
     for (const ExecutedEdge& ex : run.executed) {
-      const EdgeResult r = setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
+      const EdgeResult r =
+          setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
       for (size_t k = 0; k < trace.samples(); ++k) {
         const size_t o = k * static_cast<size_t>(n);
-        push(ex.start_time + trace.t[k], &trace.q[o], &trace.qd[o], &trace.current[o], &trace.voltage[o],
-             &trace.energy[o]);
+        push(ex.start_time + trace.t[k], &trace.q[o], &trace.qd[o], &trace.current[o],
+             &trace.voltage[o], &trace.energy[o]);
       }
       for (int j = 0; j < n; ++j) offset[static_cast<size_t>(j)] += r.joint_energy[j];
     }
@@ -274,8 +281,9 @@ std::string consoleSummary(const Scenario& s, const Setup& setup, const RunResul
   int free_edges = 0;
   for (auto f : rm.collision_free) free_edges += f;
   os << "scenario   " << s.name << (s.description.empty() ? "" : " — " + s.description) << "\n";
-  os << "robot      " << s.robot.name << " (" << rm.dof << " DoF), planner " << plannerName(run.planner)
-     << ", heuristic " << (s.energy_heuristic ? "energy bound" : "zero") << "\n";
+  os << "robot      " << s.robot.name << " (" << rm.dof << " DoF), planner "
+     << plannerName(run.planner) << ", heuristic " << (s.energy_heuristic ? "energy bound" : "zero")
+     << "\n";
   os << "roadmap    " << rm.numNodes() << " nodes, " << rm.numEdges() << " directed edges ("
      << free_edges << " collision-free), " << setup.roadmap_source << " in " << std::setprecision(3)
      << setup.preprocessing_seconds << " s (pre-processing)\n";
@@ -283,11 +291,12 @@ std::string consoleSummary(const Scenario& s, const Setup& setup, const RunResul
   if (run.initial_path.empty()) {
     os << "initial    no path\n";
   } else {
-    os << "initial    " << run.initial_path.size() << " nodes: " << idList(run.initial_path) << "\n";
+    os << "initial    " << run.initial_path.size() << " nodes: " << idList(run.initial_path)
+       << "\n";
     os << "           cost " << std::setprecision(6) << run.initial_cost << ", search "
        << std::setprecision(3) << run.initial_stats.search_seconds * 1e3 << " ms, "
-       << run.initial_stats.expansions << " expansions, max open list " << run.initial_stats.max_heap_size
-       << "\n";
+       << run.initial_stats.expansions << " expansions, max open list "
+       << run.initial_stats.max_heap_size << "\n";
   }
   if (rm.has_energy && !run.shortest_path.empty() && std::isfinite(run.shortest_energy)) {
     const double saving = 100.0 * (run.shortest_energy - run.initial_energy) / run.shortest_energy;
@@ -298,15 +307,16 @@ std::string consoleSummary(const Scenario& s, const Setup& setup, const RunResul
   }
   for (size_t k = 0; k < run.replans.size(); ++k) {
     const ReplanRecord& r = run.replans[k];
-    os << "replan " << k + 1 << "   at node " << r.at << " after " << r.edges_traversed << " edges (t = "
-       << std::setprecision(2) << r.motion_time << " s): ";
+    os << "replan " << k + 1 << "   at node " << r.at << " after " << r.edges_traversed
+       << " edges (t = " << std::setprecision(2) << r.motion_time << " s): ";
     for (size_t i = 0; i < r.events.size(); ++i) os << (i ? ", " : "") << "'" << r.events[i] << "'";
     os << " [" << r.trigger << "]; " << r.affected_edges << " edge costs changed, update "
-       << std::setprecision(3) << r.update_seconds * 1e3 << " ms, search " << r.stats.search_seconds * 1e3
-       << " ms, " << r.stats.expansions << " expansions -> "
+       << std::setprecision(3) << r.update_seconds * 1e3 << " ms, search "
+       << r.stats.search_seconds * 1e3 << " ms, " << r.stats.expansions << " expansions -> "
        << (r.status == PlanStatus::NoPath ? std::string("no path") : idList(r.path)) << "\n";
   }
-  os << "executed   " << run.executed_path.size() << " nodes: " << idList(run.executed_path) << "\n";
+  os << "executed   " << run.executed_path.size() << " nodes: " << idList(run.executed_path)
+     << "\n";
   if (run.reachedGoal()) {
     if (rm.has_energy) {
       os << "energy     ";
@@ -314,8 +324,8 @@ std::string consoleSummary(const Scenario& s, const Setup& setup, const RunResul
         os << "joint " << j + 1 << " " << std::setprecision(4) << run.joint_energy[j] << " J, ";
       os << "total " << run.energy << " J\n";
     }
-    os << "motion     length " << std::setprecision(3) << run.length << " rad, time " << run.duration
-       << " s, cost " << std::setprecision(6) << run.cost << "\n";
+    os << "motion     length " << std::setprecision(3) << run.length << " rad, time "
+       << run.duration << " s, cost " << std::setprecision(6) << run.cost << "\n";
   } else {
     os << "result     NO PATH to the goal\n";
   }
@@ -351,7 +361,8 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
      << num(100.0 * (run.shortest_energy - run.initial_energy) / run.shortest_energy)
      << ",\n  \"executed_path\": " << jsonIds(run.executed_path)
      << ",\n  \"joint_energy\": " << jsonArray(run.joint_energy, 12)
-     << ",\n  \"energy\": " << num(run.energy, 12) << ",\n  \"path_length\": " << num(run.length, 12)
+     << ",\n  \"energy\": " << num(run.energy, 12)
+     << ",\n  \"path_length\": " << num(run.length, 12)
      << ",\n  \"motion_time\": " << num(run.duration, 12) << ",\n  \"cost\": " << num(run.cost, 12)
      << ",\n  \"replans\": [";
   for (size_t k = 0; k < run.replans.size(); ++k) {
@@ -359,10 +370,12 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
     os << (k ? "," : "") << "\n    {\"events\": [";
     for (size_t i = 0; i < r.events.size(); ++i) os << (i ? ", " : "") << jsonString(r.events[i]);
     os << "], \"trigger\": " << jsonString(r.trigger) << ", \"at_node\": " << r.at
-       << ", \"edges_traversed\": " << r.edges_traversed << ", \"motion_time\": " << num(r.motion_time)
-       << ", \"affected_edges\": " << r.affected_edges << ", \"update_seconds\": " << num(r.update_seconds)
-       << ", \"search\": " << stats(r.stats) << ", \"status\": " << jsonString(toString(r.status))
-       << ", \"path\": " << jsonIds(r.path) << ", \"cost\": " << num(r.cost, 12) << "}";
+       << ", \"edges_traversed\": " << r.edges_traversed
+       << ", \"motion_time\": " << num(r.motion_time)
+       << ", \"affected_edges\": " << r.affected_edges
+       << ", \"update_seconds\": " << num(r.update_seconds) << ", \"search\": " << stats(r.stats)
+       << ", \"status\": " << jsonString(toString(r.status)) << ", \"path\": " << jsonIds(r.path)
+       << ", \"cost\": " << num(r.cost, 12) << "}";
   }
   os << "\n  ]\n}\n";
   return os.str();
@@ -398,12 +411,15 @@ std::string workspaceSvg(const Scenario& s, const Setup& setup, const RunResult&
   const World& final_world = run.worlds.back();
   std::vector<std::pair<std::vector<std::vector<Eigen::Vector2d>>, std::string>> shapes;
   for (const Obstacle& o : s.world.obstacles)  // the initial estimate, dashed
-    shapes.push_back({outlines(o.shape, P), "fill=\"none\" stroke=\"#555\" stroke-dasharray=\"4,3\""});
+    shapes.push_back(
+        {outlines(o.shape, P), "fill=\"none\" stroke=\"#555\" stroke-dasharray=\"4,3\""});
   for (const HazardZone& z : final_world.hazards)
-    shapes.push_back({outlines(z.shape, P), z.forbidden ? "fill=\"#f4a582\" fill-opacity=\"0.6\" stroke=\"#b2182b\""
-                                                        : "fill=\"#fddbc7\" fill-opacity=\"0.7\" stroke=\"#d6604d\""});
+    shapes.push_back({outlines(z.shape, P),
+                      z.forbidden ? "fill=\"#f4a582\" fill-opacity=\"0.6\" stroke=\"#b2182b\""
+                                  : "fill=\"#fddbc7\" fill-opacity=\"0.7\" stroke=\"#d6604d\""});
   for (const Obstacle& o : final_world.obstacles)
-    shapes.push_back({outlines(o.shape, P), "fill=\"#9e9e9e\" fill-opacity=\"0.75\" stroke=\"#424242\""});
+    shapes.push_back(
+        {outlines(o.shape, P), "fill=\"#9e9e9e\" fill-opacity=\"0.75\" stroke=\"#424242\""});
   for (const auto& [polys, style] : shapes)
     for (const auto& poly : polys)
       for (const auto& p : poly) grow(p);
@@ -446,12 +462,13 @@ std::string workspaceSvg(const Scenario& s, const Setup& setup, const RunResult&
          << ": workspace (world x right, up = −gravity)</text>\n"
          << "<text x=\"20\" y=\"40\" fill=\"#d32f2f\">initial path</text>"
          << "<text x=\"120\" y=\"40\" fill=\"#2e7d32\">replanned (executed)</text>"
-         << "<text x=\"290\" y=\"40\" fill=\"#555\">dashed: initial estimate; grey: final world</text>\n";
+         << "<text x=\"290\" y=\"40\" fill=\"#555\">dashed: initial estimate; grey: final "
+            "world</text>\n";
   return svg.str(20, 50, size + 40, size + 70, header.str());
 }
 
-std::string seriesSvg(const std::string& title, const std::string& y_label, const std::vector<double>& t,
-                      const std::vector<double>& y, int dof) {
+std::string seriesSvg(const std::string& title, const std::string& y_label,
+                      const std::vector<double>& t, const std::vector<double>& y, int dof) {
   const int W = 760, H = 360, ml = 70, mt = 40;
   double t1 = t.empty() ? 1.0 : std::max(t.back(), 1e-9);
   double y0 = 1e300, y1 = -1e300;
@@ -475,10 +492,12 @@ std::string seriesSvg(const std::string& title, const std::string& y_label, cons
          << "\" stroke=\"#eee\"/><text x=\"-6\" y=\"" << svg.Y(yv) + 4 << "\" text-anchor=\"end\">"
          << num(yv, 4) << "</text>\n";
   }
-  axes << "<rect x=\"0\" y=\"0\" width=\"" << W << "\" height=\"" << H << "\" fill=\"none\" stroke=\"#333\"/>\n";
-  axes << "<text x=\"" << W / 2 << "\" y=\"" << H + 34 << "\" text-anchor=\"middle\">time [s]</text>\n";
-  axes << "<text transform=\"translate(-55," << H / 2 << ") rotate(-90)\" text-anchor=\"middle\">" << y_label
-       << "</text>\n";
+  axes << "<rect x=\"0\" y=\"0\" width=\"" << W << "\" height=\"" << H
+       << "\" fill=\"none\" stroke=\"#333\"/>\n";
+  axes << "<text x=\"" << W / 2 << "\" y=\"" << H + 34
+       << "\" text-anchor=\"middle\">time [s]</text>\n";
+  axes << "<text transform=\"translate(-55," << H / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+       << y_label << "</text>\n";
   svg.raw(axes.str());
   const size_t samples = t.size();
   const size_t stride = std::max<size_t>(1, samples / 800);  // ≤ ~800 points per line
@@ -486,7 +505,9 @@ std::string seriesSvg(const std::string& title, const std::string& y_label, cons
     std::vector<Eigen::Vector2d> pts;
     for (size_t k = 0; k < samples; k += stride)
       pts.emplace_back(t[k], y[k * static_cast<size_t>(dof) + static_cast<size_t>(j)]);
-    if (samples) pts.emplace_back(t[samples - 1], y[(samples - 1) * static_cast<size_t>(dof) + static_cast<size_t>(j)]);
+    if (samples)
+      pts.emplace_back(t[samples - 1],
+                       y[(samples - 1) * static_cast<size_t>(dof) + static_cast<size_t>(j)]);
     svg.polyline(pts, std::string("stroke=\"") + kPalette[j % 10] + "\" stroke-width=\"1.8\"");
     std::ostringstream leg;
     leg << "<text x=\"" << W + 8 << "\" y=\"" << 14 + 16 * j << "\" fill=\"" << kPalette[j % 10]
@@ -534,8 +555,8 @@ std::vector<std::string> writeOutputs(const std::string& dir, const Scenario& s,
       if (k < run.executed.size()) time = run.executed[k].start_time;
       os << k << "," << u << "," << num(time, 9);
       for (int j = 0; j < n; ++j) os << "," << num(rm.configs(j, u), 12);
-      os << "," << num(rm.tips(0, u), 9) << "," << num(rm.tips(1, u), 9) << "," << num(rm.tips(2, u), 9)
-         << "," << num(edge_e, 12) << "," << num(cum, 12) << "\n";
+      os << "," << num(rm.tips(0, u), 9) << "," << num(rm.tips(1, u), 9) << ","
+         << num(rm.tips(2, u), 9) << "," << num(edge_e, 12) << "," << num(cum, 12) << "\n";
     }
     put("path.csv", os.str());
   }
@@ -550,7 +571,8 @@ std::vector<std::string> writeOutputs(const std::string& dir, const Scenario& s,
     for (size_t k = 0; k < tr.samples(); ++k) {
       os << num(tr.t[k], 9);
       for (const auto* v : {&tr.q, &tr.qd, &tr.current, &tr.voltage, &tr.energy})
-        for (int j = 0; j < n; ++j) os << "," << num((*v)[k * static_cast<size_t>(n) + static_cast<size_t>(j)], 9);
+        for (int j = 0; j < n; ++j)
+          os << "," << num((*v)[k * static_cast<size_t>(n) + static_cast<size_t>(j)], 9);
       os << "\n";
     }
     put("trajectory.csv", os.str());
@@ -560,8 +582,8 @@ std::vector<std::string> writeOutputs(const std::string& dir, const Scenario& s,
     put("workspace.svg", workspaceSvg(s, setup, run));
     put("joints.svg", seriesSvg(s.name + ": joint positions", "q [rad]", tr.t, tr.q, n));
     if (s.energy)
-      put("energy.svg", seriesSvg(s.name + ": cumulative electrical energy per joint", "energy [J]", tr.t,
-                                  tr.energy, n));
+      put("energy.svg", seriesSvg(s.name + ": cumulative electrical energy per joint", "energy [J]",
+                                  tr.t, tr.energy, n));
   }
   return written;
 }
@@ -581,9 +603,10 @@ std::string compareTable(const Setup& setup, const std::vector<RunResult>& runs)
     os << std::left << std::setw(8) << plannerName(r.planner) << std::right << std::setw(7)
        << setup.roadmap.numNodes() << std::setw(8) << setup.roadmap.numEdges() << std::setw(12)
        << r.initial_path.size() << std::setw(15) << std::setprecision(6) << r.initial_cost
-       << std::setw(13) << std::setprecision(3) << r.initial_stats.search_seconds * 1e3 << std::setw(12)
-       << r.initial_stats.expansions << std::setw(10) << r.initial_stats.max_heap_size << std::setw(9)
-       << r.replans.size() << std::setw(13) << replan_ms << std::setw(13) << replan_exp << "\n";
+       << std::setw(13) << std::setprecision(3) << r.initial_stats.search_seconds * 1e3
+       << std::setw(12) << r.initial_stats.expansions << std::setw(10)
+       << r.initial_stats.max_heap_size << std::setw(9) << r.replans.size() << std::setw(13)
+       << replan_ms << std::setw(13) << replan_exp << "\n";
   }
   return os.str();
 }

@@ -28,7 +28,8 @@ struct Ctx {
     if (m.is_null()) return src;
     return src + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
   }
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& field, const std::string& msg) const {
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& field,
+                         const std::string& msg) const {
     throw Error(loc(n) + ": " + field + ": " + msg);
   }
 };
@@ -42,7 +43,8 @@ std::string join(const std::vector<std::string>& v) {
 /// A mapping node with its field path; every key must be in `allowed`.
 class MapNode {
  public:
-  MapNode(const Ctx& ctx, const YAML::Node& node, std::string path, std::vector<std::string> allowed)
+  MapNode(const Ctx& ctx, const YAML::Node& node, std::string path,
+          std::vector<std::string> allowed)
       : ctx_(ctx), node_(node), path_(std::move(path)) {
     if (!node_.IsMap()) ctx_.fail(node_, path_, "expected a mapping");
     std::set<std::string> seen;
@@ -146,7 +148,8 @@ long long integer(const Ctx& c, const YAML::Node& n, const std::string& field, l
   if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
     c.fail(n, field, "expected an integer, got '" + s + "'");
   if (v < lo || v > hi)
-    c.fail(n, field, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + s);
+    c.fail(n, field,
+           "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + s);
   return v;
 }
 
@@ -167,7 +170,8 @@ std::vector<double> numbers(const Ctx& c, const YAML::Node& n, const std::string
                             std::optional<size_t> size = std::nullopt) {
   if (!n.IsSequence()) c.fail(n, field, "expected a list of numbers");
   if (size && n.size() != *size)
-    c.fail(n, field, "expected " + std::to_string(*size) + " numbers, got " + std::to_string(n.size()));
+    c.fail(n, field,
+           "expected " + std::to_string(*size) + " numbers, got " + std::to_string(n.size()));
   std::vector<double> v;
   for (size_t i = 0; i < n.size(); ++i)
     v.push_back(number(c, n[i], field + "[" + std::to_string(i) + "]"));
@@ -199,19 +203,26 @@ Eigen::Isometry3d poseNode(const Ctx& c, const YAML::Node& n, const std::string&
   return pose(c, MapNode(c, n, field, {"xyz", "rpy"}));
 }
 
-const std::vector<std::string> kShapeKeys = {"name", "shape", "xyz", "rpy", "size", "radius",
-                                             "length", "polygon", "height", "vertices", "triangles"};
+const std::vector<std::string> kShapeKeys = {"name",   "shape",    "xyz",      "rpy",
+                                             "size",   "radius",   "length",   "polygon",
+                                             "height", "vertices", "triangles"};
 
 /// Shape fields of an obstacle or zone mapping (keys checked by the caller).
 Shape shape(const Ctx& c, const MapNode& m) {
   Shape s;
   const std::string kind = string(c, m.required("shape"), m.field("shape"));
-  if (kind == "box") s.kind = Shape::Kind::Box;
-  else if (kind == "sphere") s.kind = Shape::Kind::Sphere;
-  else if (kind == "cylinder") s.kind = Shape::Kind::Cylinder;
-  else if (kind == "capsule") s.kind = Shape::Kind::Capsule;
-  else if (kind == "prism") s.kind = Shape::Kind::Prism;
-  else if (kind == "mesh") s.kind = Shape::Kind::Mesh;
+  if (kind == "box")
+    s.kind = Shape::Kind::Box;
+  else if (kind == "sphere")
+    s.kind = Shape::Kind::Sphere;
+  else if (kind == "cylinder")
+    s.kind = Shape::Kind::Cylinder;
+  else if (kind == "capsule")
+    s.kind = Shape::Kind::Capsule;
+  else if (kind == "prism")
+    s.kind = Shape::Kind::Prism;
+  else if (kind == "mesh")
+    s.kind = Shape::Kind::Mesh;
   else
     c.fail(m.get("shape"), m.field("shape"),
            "unknown shape '" + kind + "' (expected box, sphere, cylinder, capsule, prism or mesh)");
@@ -261,7 +272,8 @@ Shape shape(const Ctx& c, const MapNode& m) {
         if (!t[i].IsSequence() || t[i].size() != 3) c.fail(t[i], f, "expected 3 vertex indices");
         std::array<int, 3> tri{};
         for (size_t k = 0; k < 3; ++k)
-          tri[k] = static_cast<int>(integer(c, t[i][k], f, 0, static_cast<long long>(s.vertices.size()) - 1));
+          tri[k] = static_cast<int>(
+              integer(c, t[i][k], f, 0, static_cast<long long>(s.vertices.size()) - 1));
         s.triangles.push_back(tri);
       }
       forbid({"size", "radius", "length", "polygon", "height"});
@@ -319,9 +331,12 @@ JointSpec joint(const Ctx& c, const YAML::Node& n, const std::string& field) {
   if (m.has("name")) j.name = string(c, m.get("name"), m.field("name"));
   if (m.has("type")) {
     const std::string t = string(c, m.get("type"), m.field("type"));
-    if (t == "revolute") j.type = JointType::Revolute;
-    else if (t == "prismatic") j.type = JointType::Prismatic;
-    else c.fail(m.get("type"), m.field("type"), "expected revolute or prismatic, got '" + t + "'");
+    if (t == "revolute")
+      j.type = JointType::Revolute;
+    else if (t == "prismatic")
+      j.type = JointType::Prismatic;
+    else
+      c.fail(m.get("type"), m.field("type"), "expected revolute or prismatic, got '" + t + "'");
   }
   if (m.has("a")) j.a = number(c, m.get("a"), m.field("a"));
   if (m.has("alpha")) j.alpha = number(c, m.get("alpha"), m.field("alpha"));
@@ -344,8 +359,10 @@ JointSpec joint(const Ctx& c, const YAML::Node& n, const std::string& field) {
     j.geometry.box_size = vec3(c, b.required("size"), b.field("size"));
     j.geometry.box_pose = pose(c, b);
   }
-  if (m.has("viscous")) j.viscous_friction = nonNegativeNumber(c, m.get("viscous"), m.field("viscous"));
-  if (m.has("coulomb")) j.coulomb_friction = nonNegativeNumber(c, m.get("coulomb"), m.field("coulomb"));
+  if (m.has("viscous"))
+    j.viscous_friction = nonNegativeNumber(c, m.get("viscous"), m.field("viscous"));
+  if (m.has("coulomb"))
+    j.coulomb_friction = nonNegativeNumber(c, m.get("coulomb"), m.field("coulomb"));
   if (m.has("armature")) j.armature = nonNegativeNumber(c, m.get("armature"), m.field("armature"));
   return j;
 }
@@ -354,20 +371,26 @@ RobotSpec robot(const Ctx& c, const YAML::Node& n) {
   const MapNode m(c, n, "robot",
                   {"name", "preset", "lengths", "masses", "radius", "joints", "base", "tool",
                    "payload", "gravity", "limits", "coulomb_epsilon"});
-  const int forms = (m.has("preset") ? 1 : 0) + (m.has("lengths") ? 1 : 0) + (m.has("joints") ? 1 : 0);
+  const int forms =
+      (m.has("preset") ? 1 : 0) + (m.has("lengths") ? 1 : 0) + (m.has("joints") ? 1 : 0);
   if (forms != 1)
     c.fail(n, "robot", "give exactly one of preset, lengths (planar arm) or joints (DH rows)");
   RobotSpec spec;
   if (m.has("preset")) {
     const std::string p = string(c, m.get("preset"), "robot.preset");
-    if (p == "puma560") spec = puma560();
-    else if (p == "generic7dof") spec = generic7Dof();
-    else c.fail(m.get("preset"), "robot.preset", "unknown preset '" + p + "' (expected puma560 or generic7dof)");
+    if (p == "puma560")
+      spec = puma560();
+    else if (p == "generic7dof")
+      spec = generic7Dof();
+    else
+      c.fail(m.get("preset"), "robot.preset",
+             "unknown preset '" + p + "' (expected puma560 or generic7dof)");
     for (const char* k : {"masses", "radius"})
       if (m.has(k)) c.fail(m.get(k), m.field(k), "only used with lengths");
   } else if (m.has("lengths")) {
     const auto len = numbers(c, m.get("lengths"), "robot.lengths");
-    if (len.empty() || len.size() > 32) c.fail(m.get("lengths"), "robot.lengths", "expected 1 to 32 links");
+    if (len.empty() || len.size() > 32)
+      c.fail(m.get("lengths"), "robot.lengths", "expected 1 to 32 links");
     for (size_t i = 0; i < len.size(); ++i)
       if (len[i] <= 0) c.fail(m.get("lengths")[i], "robot.lengths", "every length must be > 0");
     std::vector<double> mass(len.size(), 1.0);
@@ -424,20 +447,24 @@ void motorField(const Ctx& c, const MapNode& m, MotorParams& mp) {
   num("rotor_viscous", mp.rotor_viscous);
   num("gear_ratio", mp.gear_ratio);
   if (m.has("voltage_limit")) {
-    if (m.get("voltage_limit").IsScalar() && m.get("voltage_limit").Scalar() == "none") mp.voltage_limit.reset();
-    else mp.voltage_limit = number(c, m.get("voltage_limit"), m.field("voltage_limit"));
+    if (m.get("voltage_limit").IsScalar() && m.get("voltage_limit").Scalar() == "none")
+      mp.voltage_limit.reset();
+    else
+      mp.voltage_limit = number(c, m.get("voltage_limit"), m.field("voltage_limit"));
   }
   if (m.has("current_limit")) {
-    if (m.get("current_limit").IsScalar() && m.get("current_limit").Scalar() == "none") mp.current_limit.reset();
-    else mp.current_limit = number(c, m.get("current_limit"), m.field("current_limit"));
+    if (m.get("current_limit").IsScalar() && m.get("current_limit").Scalar() == "none")
+      mp.current_limit.reset();
+    else
+      mp.current_limit = number(c, m.get("current_limit"), m.field("current_limit"));
   }
 }
 
 std::vector<MotorParams> motors(const Ctx& c, const YAML::Node& n, const RobotSpec& spec) {
   const size_t dof = spec.joints.size();
-  const std::vector<std::string> fields = {"resistance", "inductance", "torque_constant",
+  const std::vector<std::string> fields = {"resistance",        "inductance",    "torque_constant",
                                            "back_emf_constant", "rotor_inertia", "rotor_viscous",
-                                           "gear_ratio", "voltage_limit", "current_limit"};
+                                           "gear_ratio",        "voltage_limit", "current_limit"};
   std::vector<std::string> keys = fields;
   keys.push_back("preset");
   keys.push_back("joints");
@@ -461,7 +488,8 @@ std::vector<MotorParams> motors(const Ctx& c, const YAML::Node& n, const RobotSp
     for (size_t i = 0; i < js.size(); ++i) {
       const std::string f = "motors.joints[" + std::to_string(i) + "]";
       const MapNode jm(c, js[i], f, jkeys);
-      const auto idx = integer(c, jm.required("joint"), jm.field("joint"), 1, static_cast<long long>(dof));
+      const auto idx =
+          integer(c, jm.required("joint"), jm.field("joint"), 1, static_cast<long long>(dof));
       motorField(c, jm, out[static_cast<size_t>(idx - 1)]);
     }
   }
@@ -483,9 +511,13 @@ ControllerParams controller(const Ctx& c, const YAML::Node& n) {
   ControllerParams p;
   if (m.has("law")) {
     const std::string law = string(c, m.get("law"), "controller.law");
-    if (law == "feedforward_pd") p.law = ControlLaw::FeedforwardPD;
-    else if (law == "thesis_p") p.law = ControlLaw::ThesisP;
-    else c.fail(m.get("law"), "controller.law", "expected feedforward_pd or thesis_p, got '" + law + "'");
+    if (law == "feedforward_pd")
+      p.law = ControlLaw::FeedforwardPD;
+    else if (law == "thesis_p")
+      p.law = ControlLaw::ThesisP;
+    else
+      c.fail(m.get("law"), "controller.law",
+             "expected feedforward_pd or thesis_p, got '" + law + "'");
   }
   auto pos = [&](const char* k, double& out) {
     if (m.has(k)) out = positiveNumber(c, m.get(k), m.field(k));
@@ -499,15 +531,18 @@ ControllerParams controller(const Ctx& c, const YAML::Node& n) {
   pos("velocity_tolerance", p.velocity_tolerance);
   pos("divergence_error", p.divergence_error);
   if (m.has("max_settle_time"))
-    p.max_settle_time = nonNegativeNumber(c, m.get("max_settle_time"), "controller.max_settle_time");
+    p.max_settle_time =
+        nonNegativeNumber(c, m.get("max_settle_time"), "controller.max_settle_time");
   if (m.has("inductance_feedforward"))
-    p.inductance_feedforward = boolean(c, m.get("inductance_feedforward"), "controller.inductance_feedforward");
+    p.inductance_feedforward =
+        boolean(c, m.get("inductance_feedforward"), "controller.inductance_feedforward");
   return p;
 }
 
 Target target(const Ctx& c, const YAML::Node& n, const std::string& field, size_t dof) {
   const MapNode m(c, n, field, {"q", "tip"});
-  if (m.has("q") == m.has("tip")) c.fail(n, field, "give exactly one of q (joint values) or tip (position)");
+  if (m.has("q") == m.has("tip"))
+    c.fail(n, field, "give exactly one of q (joint values) or tip (position)");
   Target t;
   if (m.has("q")) {
     const auto v = numbers(c, m.get("q"), m.field("q"), dof);
@@ -532,7 +567,8 @@ Event event(const Ctx& c, const YAML::Node& n, const std::string& field) {
     c.fail(at.node(), at.path(), "give exactly one of path_index, time or distance");
   if (at.has("path_index")) {
     e.trigger.kind = EventTrigger::Kind::PathIndex;
-    e.trigger.path_index = static_cast<int>(integer(c, at.get("path_index"), at.field("path_index"), 0, 1000000));
+    e.trigger.path_index =
+        static_cast<int>(integer(c, at.get("path_index"), at.field("path_index"), 0, 1000000));
   } else if (at.has("time")) {
     e.trigger.kind = EventTrigger::Kind::Time;
     e.trigger.time = nonNegativeNumber(c, at.get("time"), at.field("time"));
@@ -564,7 +600,8 @@ Event event(const Ctx& c, const YAML::Node& n, const std::string& field) {
     if (rm.has("length")) e.effect.length = positiveNumber(c, rm.get("length"), rm.field("length"));
     if (rm.has("height")) e.effect.height = positiveNumber(c, rm.get("height"), rm.field("height"));
     if (rm.has("scale")) e.effect.scale = positiveNumber(c, rm.get("scale"), rm.field("scale"));
-    if (!rm.has("size") && !rm.has("radius") && !rm.has("length") && !rm.has("height") && !rm.has("scale"))
+    if (!rm.has("size") && !rm.has("radius") && !rm.has("length") && !rm.has("height") &&
+        !rm.has("scale"))
       c.fail(rm.node(), rm.path(), "give size, radius, length, height or scale");
   } else if (m.has("remove_obstacle")) {
     e.effect.kind = EventEffect::Kind::RemoveObstacle;
@@ -593,9 +630,12 @@ PlannerKind plannerFromName(std::string_view name) {
 
 const char* plannerName(PlannerKind kind) {
   switch (kind) {
-    case PlannerKind::MPDStarLite: return "mpdstar";
-    case PlannerKind::DStarLite: return "dstar";
-    case PlannerKind::AStar: return "astar";
+    case PlannerKind::MPDStarLite:
+      return "mpdstar";
+    case PlannerKind::DStarLite:
+      return "dstar";
+    case PlannerKind::AStar:
+      return "astar";
   }
   return "unknown";
 }
@@ -640,10 +680,15 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
       }
       if (sm.has("electrical")) {
         const std::string e = string(c, sm.get("electrical"), "simulation.electrical");
-        if (e == "dynamic") s.simulation.electrical = ElectricalModel::Dynamic;
-        else if (e == "quasi_static") s.simulation.electrical = ElectricalModel::QuasiStatic;
-        else if (e == "auto") s.simulation.electrical = ElectricalModel::Auto;
-        else c.fail(sm.get("electrical"), "simulation.electrical", "expected dynamic, quasi_static or auto, got '" + e + "'");
+        if (e == "dynamic")
+          s.simulation.electrical = ElectricalModel::Dynamic;
+        else if (e == "quasi_static")
+          s.simulation.electrical = ElectricalModel::QuasiStatic;
+        else if (e == "auto")
+          s.simulation.electrical = ElectricalModel::Auto;
+        else
+          c.fail(sm.get("electrical"), "simulation.electrical",
+                 "expected dynamic, quasi_static or auto, got '" + e + "'");
       }
       if (sm.has("regeneration"))
         s.simulation.regeneration = boolean(c, sm.get("regeneration"), "simulation.regeneration");
@@ -651,7 +696,8 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
         s.simulation.regeneration_efficiency =
             number(c, sm.get("regeneration_efficiency"), "simulation.regeneration_efficiency");
         if (s.simulation.regeneration_efficiency < 0 || s.simulation.regeneration_efficiency > 1)
-          c.fail(sm.get("regeneration_efficiency"), "simulation.regeneration_efficiency", "must be in [0, 1]");
+          c.fail(sm.get("regeneration_efficiency"), "simulation.regeneration_efficiency",
+                 "must be in [0, 1]");
       }
       if (sm.has("energy")) s.energy = boolean(c, sm.get("energy"), "simulation.energy");
     }
@@ -659,15 +705,18 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
       try {
         (void)EdgeSimulator(RobotModel(s.robot), s.motors, s.controller, s.simulation);
       } catch (const Error& e) {
-        const std::string where = s.locations.count("simulation.dt") ? "simulation.dt" : "simulation";
+        const std::string where =
+            s.locations.count("simulation.dt") ? "simulation.dt" : "simulation";
         throw Error(s.where(where) + e.what());
       }
     }
     if (m.has("collision")) {
       const MapNode cm(c, m.get("collision"), "collision", {"self_collision", "padding"});
       if (cm.has("self_collision"))
-        s.collision.self_collision = boolean(c, cm.get("self_collision"), "collision.self_collision");
-      if (cm.has("padding")) s.collision.padding = nonNegativeNumber(c, cm.get("padding"), "collision.padding");
+        s.collision.self_collision =
+            boolean(c, cm.get("self_collision"), "collision.self_collision");
+      if (cm.has("padding"))
+        s.collision.padding = nonNegativeNumber(c, cm.get("padding"), "collision.padding");
     }
     std::set<std::string> names;
     if (m.has("obstacles")) {
@@ -677,7 +726,8 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
         const std::string f = "obstacles[" + std::to_string(i) + "]";
         s.world.obstacles.push_back(obstacle(c, os[i], f));
         if (!names.insert(s.world.obstacles.back().name).second)
-          c.fail(os[i], f + ".name", "duplicate obstacle name '" + s.world.obstacles.back().name + "'");
+          c.fail(os[i], f + ".name",
+                 "duplicate obstacle name '" + s.world.obstacles.back().name + "'");
       }
     }
     if (m.has("hazards")) {
@@ -697,16 +747,25 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
           c.fail(rm.get("sampler"), "roadmap.sampler", e.what());
         }
       }
-      if (rm.has("nodes")) s.roadmap.nodes = static_cast<int>(integer(c, rm.get("nodes"), "roadmap.nodes", 0, 2000000));
-      if (rm.has("k")) s.roadmap.k = static_cast<int>(integer(c, rm.get("k"), "roadmap.k", 1, 1000));
-      if (rm.has("radius")) s.roadmap.radius = positiveNumber(c, rm.get("radius"), "roadmap.radius");
+      if (rm.has("nodes"))
+        s.roadmap.nodes =
+            static_cast<int>(integer(c, rm.get("nodes"), "roadmap.nodes", 0, 2000000));
+      if (rm.has("k"))
+        s.roadmap.k = static_cast<int>(integer(c, rm.get("k"), "roadmap.k", 1, 1000));
+      if (rm.has("radius"))
+        s.roadmap.radius = positiveNumber(c, rm.get("radius"), "roadmap.radius");
       if (rm.has("seed"))
-        s.roadmap.seed = static_cast<std::uint64_t>(integer(c, rm.get("seed"), "roadmap.seed", 0, (1ll << 62)));
-      if (rm.has("resolution")) s.roadmap.resolution = positiveNumber(c, rm.get("resolution"), "roadmap.resolution");
-      if (rm.has("tip_cell")) s.roadmap.tip_cell = positiveNumber(c, rm.get("tip_cell"), "roadmap.tip_cell");
-      if (rm.has("conservative")) s.roadmap.conservative = boolean(c, rm.get("conservative"), "roadmap.conservative");
+        s.roadmap.seed =
+            static_cast<std::uint64_t>(integer(c, rm.get("seed"), "roadmap.seed", 0, (1ll << 62)));
+      if (rm.has("resolution"))
+        s.roadmap.resolution = positiveNumber(c, rm.get("resolution"), "roadmap.resolution");
+      if (rm.has("tip_cell"))
+        s.roadmap.tip_cell = positiveNumber(c, rm.get("tip_cell"), "roadmap.tip_cell");
+      if (rm.has("conservative"))
+        s.roadmap.conservative = boolean(c, rm.get("conservative"), "roadmap.conservative");
       if (rm.has("attempts_per_node"))
-        s.roadmap.attempts_per_node = static_cast<int>(integer(c, rm.get("attempts_per_node"), "roadmap.attempts_per_node", 1, 100000));
+        s.roadmap.attempts_per_node = static_cast<int>(
+            integer(c, rm.get("attempts_per_node"), "roadmap.attempts_per_node", 1, 100000));
       if (rm.has("file")) {
         s.roadmap_file = string(c, rm.get("file"), "roadmap.file");
         s.locations["roadmap.file"] = c.loc(rm.get("file"));
@@ -735,9 +794,12 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
     }
     if (m.has("heuristic")) {
       const std::string h = string(c, m.get("heuristic"), "heuristic");
-      if (h == "energy") s.energy_heuristic = true;
-      else if (h == "zero") s.energy_heuristic = false;
-      else c.fail(m.get("heuristic"), "heuristic", "expected energy or zero, got '" + h + "'");
+      if (h == "energy")
+        s.energy_heuristic = true;
+      else if (h == "zero")
+        s.energy_heuristic = false;
+      else
+        c.fail(m.get("heuristic"), "heuristic", "expected energy or zero, got '" + h + "'");
     }
     if (m.has("events")) {
       const YAML::Node es = m.get("events");
@@ -761,13 +823,16 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
     if (m.has("outputs")) {
       const MapNode om(c, m.get("outputs"), "outputs", {"plots", "trajectory", "roadmap_json"});
       if (om.has("plots")) s.outputs.plots = boolean(c, om.get("plots"), "outputs.plots");
-      if (om.has("trajectory")) s.outputs.trajectory = boolean(c, om.get("trajectory"), "outputs.trajectory");
-      if (om.has("roadmap_json")) s.outputs.roadmap_json = boolean(c, om.get("roadmap_json"), "outputs.roadmap_json");
+      if (om.has("trajectory"))
+        s.outputs.trajectory = boolean(c, om.get("trajectory"), "outputs.trajectory");
+      if (om.has("roadmap_json"))
+        s.outputs.roadmap_json = boolean(c, om.get("roadmap_json"), "outputs.roadmap_json");
     }
-    if (m.has("threads")) s.roadmap.threads = static_cast<int>(integer(c, m.get("threads"), "threads", 0, 1024));
+    if (m.has("threads"))
+      s.roadmap.threads = static_cast<int>(integer(c, m.get("threads"), "threads", 0, 1024));
   } catch (const YAML::Exception& e) {  // e.g. a bad node access deep inside yaml-cpp
-    throw Error(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                ": yaml: " + e.msg);
+    throw Error(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                std::to_string(e.mark.column + 1) + ": yaml: " + e.msg);
   }
   return s;
 }

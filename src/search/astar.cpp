@@ -91,7 +91,8 @@ PlanResult AStarPlanner::plan() {
     r.cost = kInfinity;
     return r;
   }
-  for (NodeId u = goal_; u != kNoNode; u = node_[static_cast<size_t>(u)].parent) r.path.push_back(u);
+  for (NodeId u = goal_; u != kNoNode; u = node_[static_cast<size_t>(u)].parent)
+    r.path.push_back(u);
   std::reverse(r.path.begin(), r.path.end());
   r.status = PlanStatus::Found;
   r.cost = node_[static_cast<size_t>(goal_)].g;

@@ -12,7 +12,8 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
                                    bool store_best_successor)
     : Planner(graph, std::move(costs), start, goal, std::move(heuristic)),
       store_best_(store_best_successor),
-      state_(static_cast<size_t>(graph.numNodes()), NodeState{kInfinity, kInfinity, 0, 0, kNoNode, 0}),
+      state_(static_cast<size_t>(graph.numNodes()),
+             NodeState{kInfinity, kInfinity, 0, 0, kNoNode, 0}),
       open_(graph.numNodes(), KeyLess{state_.data()}) {
   static_assert(sizeof(decltype(open_)::Entry) == 16, "D* Lite heap entries should be 16 bytes");
 }
@@ -106,7 +107,8 @@ void DStarLitePlanner::computeShortestPath() {
       if (!open_.empty()) {
         // The next expansion is most likely the new top: fetch its neighbours' state now
         // (see AStarPlanner::plan).
-        for (const NodeId w : graph_.predecessorNodes(open_.top().id)) prefetchNode(state_.data(), w);
+        for (const NodeId w : graph_.predecessorNodes(open_.top().id))
+          prefetchNode(state_.data(), w);
         if (open_.size() > 1) costs_.prefetchPredecessors(open_.runnerUp().id);
       }
       // Relax every predecessor p: rhs(p) = min(rhs(p), c(p→u) + g(u)). The goal needs no

@@ -20,8 +20,8 @@ EdgeCosts::EdgeCosts(const DirectedGraph& graph, std::vector<double> costs)
   in_cost_.resize(base_.size());
   for (size_t e = 0; e < base_.size(); ++e) {
     if (!(base_[e] >= 0.0))
-      throw Error("edge costs: edge " + std::to_string(e) + " has cost " + std::to_string(base_[e]) +
-                  " (must be >= 0 or +inf)");
+      throw Error("edge costs: edge " + std::to_string(e) + " has cost " +
+                  std::to_string(base_[e]) + " (must be >= 0 or +inf)");
     refresh(static_cast<EdgeId>(e));
   }
 }
@@ -89,8 +89,7 @@ std::vector<EdgeCosts::Logged> EdgeCosts::takeChanges() {
 
 size_t EdgeCosts::memoryBytes() const {
   return (base_.capacity() + out_cost_.capacity() + in_cost_.capacity()) * sizeof(double) +
-         blocked_.capacity() + logged_.capacity() +
-         log_.capacity() * sizeof(Logged);
+         blocked_.capacity() + logged_.capacity() + log_.capacity() * sizeof(Logged);
 }
 
 }  // namespace armplan

@@ -18,7 +18,8 @@ DirectedGraph::DirectedGraph(int num_nodes, std::span<const std::pair<NodeId, No
     const auto [u, v] = edges[e];
     if (u < 0 || u >= num_nodes || v < 0 || v >= num_nodes)
       throw Error("DirectedGraph: edge " + std::to_string(e) + " (" + std::to_string(u) + " -> " +
-                  std::to_string(v) + ") has a node outside [0, " + std::to_string(num_nodes) + ")");
+                  std::to_string(v) + ") has a node outside [0, " + std::to_string(num_nodes) +
+                  ")");
     source_.push_back(u);
     target_.push_back(v);
     ++out_start_[static_cast<size_t>(u) + 1];
@@ -38,7 +39,8 @@ DirectedGraph::DirectedGraph(int num_nodes, std::span<const std::pair<NodeId, No
   in_arc_.resize(edges.size());
   for (size_t e = 0; e < edges.size(); ++e) {
     const auto [u, v] = edges[e];
-    const std::int32_t oa = out_fill[static_cast<size_t>(u)]++, ia = in_fill[static_cast<size_t>(v)]++;
+    const std::int32_t oa = out_fill[static_cast<size_t>(u)]++,
+                       ia = in_fill[static_cast<size_t>(v)]++;
     out_node_[static_cast<size_t>(oa)] = v;
     out_edge_[static_cast<size_t>(oa)] = static_cast<EdgeId>(e);
     in_node_[static_cast<size_t>(ia)] = u;

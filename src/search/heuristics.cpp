@@ -11,8 +11,8 @@ Heuristic::Heuristic(const Eigen::MatrixXd& x, const std::vector<double>& p, dou
                      double w_potential)
     // Column-major storage keeps each node's coordinates contiguous; copied to huge pages like
     // the graph, since searches read them in graph order.
-    : data_(std::make_shared<const Data>(
-          Data{LargeVector<double>(x.data(), x.data() + x.size()), LargeVector<double>(p.begin(), p.end())})),
+    : data_(std::make_shared<const Data>(Data{LargeVector<double>(x.data(), x.data() + x.size()),
+                                              LargeVector<double>(p.begin(), p.end())})),
       closed_(true),
       x_(data_->x.data()),
       p_(data_->p.empty() ? nullptr : data_->p.data()),
@@ -20,7 +20,9 @@ Heuristic::Heuristic(const Eigen::MatrixXd& x, const std::vector<double>& p, dou
       w_length_(w_length),
       w_potential_(w_potential) {}
 
-Heuristic zeroHeuristic() { return {}; }
+Heuristic zeroHeuristic() {
+  return {};
+}
 
 Heuristic euclideanHeuristic(const Eigen::MatrixXd& points, double weight) {
   if (!(weight >= 0.0)) throw Error("euclideanHeuristic: weight must be >= 0");

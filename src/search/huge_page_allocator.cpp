@@ -10,7 +10,9 @@ namespace armplan::detail {
 
 namespace {
 constexpr std::size_t kSmallPage = 4096;
-std::size_t roundUp(std::size_t x, std::size_t to) { return (x + to - 1) / to * to; }
+std::size_t roundUp(std::size_t x, std::size_t to) {
+  return (x + to - 1) / to * to;
+}
 }  // namespace
 
 bool hugePagesSupported() noexcept {
@@ -25,7 +27,8 @@ bool hugePagesSupported() noexcept {
 void* allocateHugePages(std::size_t bytes) {
   const std::size_t len = roundUp(bytes, kSmallPage);
   // Over-map by one huge page, then unmap the misaligned head and the tail.
-  void* raw = mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  void* raw =
+      mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) throw std::bad_alloc();
   const auto start = reinterpret_cast<std::uintptr_t>(raw);
   const std::uintptr_t aligned = roundUp(start, kHugePage);
@@ -41,7 +44,9 @@ void freeHugePages(void* p, std::size_t bytes) noexcept {
   if (p != nullptr) munmap(p, roundUp(bytes, kSmallPage));
 }
 #else
-void* allocateHugePages(std::size_t) { throw std::bad_alloc(); }
+void* allocateHugePages(std::size_t) {
+  throw std::bad_alloc();
+}
 void freeHugePages(void*, std::size_t) noexcept {}
 #endif
 

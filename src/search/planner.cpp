@@ -10,16 +10,22 @@ namespace armplan {
 
 const char* toString(PlanStatus s) {
   switch (s) {
-    case PlanStatus::Found: return "found";
-    case PlanStatus::NoPath: return "no_path";
-    case PlanStatus::StartIsGoal: return "start_is_goal";
+    case PlanStatus::Found:
+      return "found";
+    case PlanStatus::NoPath:
+      return "no_path";
+    case PlanStatus::StartIsGoal:
+      return "start_is_goal";
   }
   return "?";
 }
 
 Planner::Planner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
                  Heuristic heuristic)
-    : graph_(graph), costs_(graph, std::move(costs)), start_(start), goal_(goal),
+    : graph_(graph),
+      costs_(graph, std::move(costs)),
+      start_(start),
+      goal_(goal),
       heuristic_(std::move(heuristic)) {
   if (start < 0 || start >= graph.numNodes())
     throw Error("planner: start " + std::to_string(start) + " is not a node of the graph (" +
@@ -31,9 +37,12 @@ Planner::Planner(const DirectedGraph& graph, std::vector<double> costs, NodeId s
 
 std::string Planner::name() const {
   switch (kind()) {
-    case PlannerKind::AStar: return "astar";
-    case PlannerKind::DStarLite: return "dstar";
-    case PlannerKind::MPDStarLite: return "mpdstar";
+    case PlannerKind::AStar:
+      return "astar";
+    case PlannerKind::DStarLite:
+      return "dstar";
+    case PlannerKind::MPDStarLite:
+      return "mpdstar";
   }
   return "?";
 }
@@ -49,7 +58,8 @@ std::unique_ptr<Planner> makePlanner(PlannerKind kind, const DirectedGraph& grap
                                      Heuristic heuristic) {
   switch (kind) {
     case PlannerKind::AStar:
-      return std::make_unique<AStarPlanner>(graph, std::move(costs), start, goal, std::move(heuristic));
+      return std::make_unique<AStarPlanner>(graph, std::move(costs), start, goal,
+                                            std::move(heuristic));
     case PlannerKind::DStarLite:
       return std::make_unique<DStarLitePlanner>(graph, std::move(costs), start, goal,
                                                 std::move(heuristic), false);

@@ -17,8 +17,8 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
                            const BatchProgress& progress) {
   const int n = sim.model().dof();
   if (configs.rows() != n)
-    throw Error("simulateEdges: expected configurations with " + std::to_string(n) +
-                " rows, got " + std::to_string(configs.rows()));
+    throw Error("simulateEdges: expected configurations with " + std::to_string(n) + " rows, got " +
+                std::to_string(configs.rows()));
   if (threads < 0) throw Error("simulateEdges: threads must be >= 0");
   const auto nodes = configs.cols();
   for (size_t e = 0; e < edges.size(); ++e)
@@ -40,21 +40,21 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
   for (size_t begin = 0; begin < edges.size(); begin += chunk) {
     const size_t end = std::min(edges.size(), begin + chunk);
     arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 4),
-                        [&](const tbb::blocked_range<size_t>& r) {
-                          EdgeWorkspace& ws = workspaces.local();
-                          for (size_t e = r.begin(); e != r.end(); ++e) {
-                            const EdgeResult res =
-                                sim.simulate(ws, configs.col(edges[e].from), configs.col(edges[e].to));
-                            out.status[e] = res.status;
-                            out.energy[e] = res.energy;
-                            out.duration[e] = res.duration;
-                            out.peak_current[e] = res.peak_current;
-                            for (int j = 0; j < n; ++j)
-                              out.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] =
-                                  res.joint_energy[j];
-                          }
-                        });
+      tbb::parallel_for(
+          tbb::blocked_range<size_t>(begin, end, 4), [&](const tbb::blocked_range<size_t>& r) {
+            EdgeWorkspace& ws = workspaces.local();
+            for (size_t e = r.begin(); e != r.end(); ++e) {
+              const EdgeResult res =
+                  sim.simulate(ws, configs.col(edges[e].from), configs.col(edges[e].to));
+              out.status[e] = res.status;
+              out.energy[e] = res.energy;
+              out.duration[e] = res.duration;
+              out.peak_current[e] = res.peak_current;
+              for (int j = 0; j < n; ++j)
+                out.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] =
+                    res.joint_energy[j];
+            }
+          });
     });
     if (progress) progress(end, edges.size());
   }

@@ -27,12 +27,18 @@ void requirePositive(double v, const char* field) {
 
 const char* toString(EdgeStatus status) {
   switch (status) {
-    case EdgeStatus::Ok: return "ok";
-    case EdgeStatus::Diverged: return "diverged";
-    case EdgeStatus::NonFinite: return "non-finite state";
-    case EdgeStatus::CurrentLimit: return "current limit exceeded";
-    case EdgeStatus::TorqueLimit: return "torque limit exceeded";
-    case EdgeStatus::SettleTimeout: return "settle timeout";
+    case EdgeStatus::Ok:
+      return "ok";
+    case EdgeStatus::Diverged:
+      return "diverged";
+    case EdgeStatus::NonFinite:
+      return "non-finite state";
+    case EdgeStatus::CurrentLimit:
+      return "current limit exceeded";
+    case EdgeStatus::TorqueLimit:
+      return "torque limit exceeded";
+    case EdgeStatus::SettleTimeout:
+      return "settle timeout";
   }
   return "unknown";
 }
@@ -125,7 +131,8 @@ EdgeSimulator::EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> mot
     kc_[j] = 0.0;
     if (electrical_ == ElectricalModel::Dynamic) {
       if (controller_.law == ControlLaw::FeedforwardPD)
-        kc_[j] = std::max(0.0, m.electricalTimeConstant() / controller_.current_loop_time_constant - 1.0);
+        kc_[j] = std::max(
+            0.0, m.electricalTimeConstant() / controller_.current_loop_time_constant - 1.0);
       omega_[j] = std::min(omega_[j], controller_.damping_ratio / loopTimeConstant(j));
     }
   }
@@ -140,7 +147,8 @@ double EdgeSimulator::loopTimeConstant(int j) const {
 
 double EdgeSimulator::stableStepLimit() const {
   double tau = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < static_cast<int>(motors_.size()); ++j) tau = std::min(tau, loopTimeConstant(j));
+  for (int j = 0; j < static_cast<int>(motors_.size()); ++j)
+    tau = std::min(tau, loopTimeConstant(j));
   return kRk4RealStabilityLimit * tau;
 }
 
@@ -310,8 +318,8 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
   }
   const auto last = static_cast<size_t>(samples - 1) * static_cast<size_t>(n);
   for (int j = 0; j < n; ++j)
-    ws.hold_v[j] = motors_[static_cast<size_t>(j)].resistance *
-                   ws.grid_iff[last + static_cast<size_t>(j)];
+    ws.hold_v[j] =
+        motors_[static_cast<size_t>(j)].resistance * ws.grid_iff[last + static_cast<size_t>(j)];
 
   // PD gains from the bandwidth and the diagonal of D(q0) (rotor inertia included).
   massMatrix(model, ws.dyn, q0, ws.M, true);
@@ -341,8 +349,7 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
   auto f = [&run](double t, const Eigen::VectorXd& xs, Eigen::VectorXd& dx) {
     run.derivative(t, xs, dx);
   };
-  const int max_steps =
-      motion_steps + static_cast<int>(std::ceil(c.max_settle_time / dt - 1e-9));
+  const int max_steps = motion_steps + static_cast<int>(std::ceil(c.max_settle_time / dt - 1e-9));
   EdgeStatus status = EdgeStatus::Ok;
   int k = 0;
   for (;;) {
@@ -400,8 +407,8 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
   res.final_q = x.segment(0, n);
   res.final_qd = x.segment(n, n);
   res.final_current = ws.cur;
-  res.energy = status == EdgeStatus::Ok ? res.joint_energy.sum()
-                                        : std::numeric_limits<double>::infinity();
+  res.energy =
+      status == EdgeStatus::Ok ? res.joint_energy.sum() : std::numeric_limits<double>::infinity();
   return res;
 }
 

@@ -35,16 +35,16 @@ enum class ControlLaw {
 /// quasi-static electrical model the current has no lag and the loop is off.
 struct ControllerParams {
   ControlLaw law = ControlLaw::FeedforwardPD;
-  double bandwidth = 20.0;            ///< ω [rad/s], > 0 (FeedforwardPD)
-  double damping_ratio = 1.0;         ///< ζ, > 0 (FeedforwardPD)
+  double bandwidth = 20.0;                   ///< ω [rad/s], > 0 (FeedforwardPD)
+  double damping_ratio = 1.0;                ///< ζ, > 0 (FeedforwardPD)
   double current_loop_time_constant = 0.01;  ///< τ_c [s], > 0 (FeedforwardPD)
-  bool inductance_feedforward = true; ///< add L·di_ff/dt to V_ff (dynamic current only)
-  double thesis_kp = 0.8;             ///< k_p [V/rad] of ControlLaw::ThesisP, > 0
-  double min_duration = 0.2;          ///< shortest reference duration [s], > 0
-  double position_tolerance = 1e-3;   ///< settle when every |q − q_goal| is below [rad|m]
-  double velocity_tolerance = 1e-2;   ///< … and every |q̇| is below [rad/s|m/s]
-  double max_settle_time = 2.0;       ///< settle window after the reference ends [s], >= 0
-  double divergence_error = 1.0;      ///< tracking error that fails the edge [rad|m], > 0
+  bool inductance_feedforward = true;        ///< add L·di_ff/dt to V_ff (dynamic current only)
+  double thesis_kp = 0.8;                    ///< k_p [V/rad] of ControlLaw::ThesisP, > 0
+  double min_duration = 0.2;                 ///< shortest reference duration [s], > 0
+  double position_tolerance = 1e-3;          ///< settle when every |q − q_goal| is below [rad|m]
+  double velocity_tolerance = 1e-2;          ///< … and every |q̇| is below [rad/s|m/s]
+  double max_settle_time = 2.0;              ///< settle window after the reference ends [s], >= 0
+  double divergence_error = 1.0;             ///< tracking error that fails the edge [rad|m], > 0
 };
 
 }  // namespace armplan

@@ -14,13 +14,13 @@ namespace armplan {
 
 /// Parameters of one DC motor and its gearbox.
 struct MotorParams {
-  double resistance = 1.0;         ///< armature resistance R [Ω], > 0
-  double inductance = 0.5;         ///< armature inductance L [H], > 0
-  double torque_constant = 0.01;   ///< K_t [N·m/A], > 0
-  double back_emf_constant = 0.02; ///< K_e [V·s/rad], > 0
-  double rotor_inertia = 0.0;      ///< J_m [kg·m²], >= 0 (motor side)
-  double rotor_viscous = 0.1;      ///< B_m [N·m·s/rad], >= 0 (motor side)
-  double gear_ratio = 1.0;         ///< N = motor speed / joint speed, != 0 (sign = direction)
+  double resistance = 1.0;              ///< armature resistance R [Ω], > 0
+  double inductance = 0.5;              ///< armature inductance L [H], > 0
+  double torque_constant = 0.01;        ///< K_t [N·m/A], > 0
+  double back_emf_constant = 0.02;      ///< K_e [V·s/rad], > 0
+  double rotor_inertia = 0.0;           ///< J_m [kg·m²], >= 0 (motor side)
+  double rotor_viscous = 0.1;           ///< B_m [N·m·s/rad], >= 0 (motor side)
+  double gear_ratio = 1.0;              ///< N = motor speed / joint speed, != 0 (sign = direction)
   std::optional<double> voltage_limit;  ///< V_max [V], > 0: the driver clamps |V| to it
   std::optional<double> current_limit;  ///< I_max [A], > 0: exceeding it fails the edge
 
@@ -32,8 +32,7 @@ struct MotorParams {
 /// and joint velocity q̇ [rad/s].
 [[nodiscard]] inline double motorCurrentRate(const MotorParams& m, double voltage, double current,
                                              double joint_velocity) {
-  return (voltage - m.resistance * current -
-          m.back_emf_constant * m.gear_ratio * joint_velocity) /
+  return (voltage - m.resistance * current - m.back_emf_constant * m.gear_ratio * joint_velocity) /
          m.inductance;
 }
 

@@ -59,14 +59,18 @@ class CollisionChecker {
 
   /// True if q is within the joint limits and no link touches an obstacle (or, with
   /// self_collision, a non-adjacent link).
-  [[nodiscard]] bool isValid(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  [[nodiscard]] bool isValid(CollisionWorkspace& ws,
+                             const Eigen::Ref<const Eigen::VectorXd>& q) const;
   /// True if some link touches an obstacle or (with self_collision) another link; ignores limits.
-  [[nodiscard]] bool inCollision(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  [[nodiscard]] bool inCollision(CollisionWorkspace& ws,
+                                 const Eigen::Ref<const Eigen::VectorXd>& q) const;
   /// Index of the first obstacle some link touches at q, or -1.
-  [[nodiscard]] int firstObstacleHit(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  [[nodiscard]] int firstObstacleHit(CollisionWorkspace& ws,
+                                     const Eigen::Ref<const Eigen::VectorXd>& q) const;
   /// Smallest distance between any link and any obstacle [m]; 0 when touching; +∞ without
   /// obstacles.
-  [[nodiscard]] double clearance(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  [[nodiscard]] double clearance(CollisionWorkspace& ws,
+                                 const Eigen::Ref<const Eigen::VectorXd>& q) const;
   /// Checks the straight segment q0 → q1 at joint-space `resolution` (max |Δq_j| between check
   /// points [rad|m]) in bisection order like OMPL's DiscreteMotionValidator; endpoints are
   /// checked too unless `check_endpoints` is false. Stops collision tests at the first hit but
@@ -76,7 +80,8 @@ class CollisionChecker {
                                         const Eigen::Ref<const Eigen::VectorXd>& q1,
                                         double resolution, bool check_endpoints = true) const;
   /// Union of the links' world boxes at q (forward kinematics left in ws.robot).
-  [[nodiscard]] Aabb linkAabb(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  [[nodiscard]] Aabb linkAabb(CollisionWorkspace& ws,
+                              const Eigen::Ref<const Eigen::VectorXd>& q) const;
   /// Bound on how far any point of the arm moves for a joint step δq [m].
   [[nodiscard]] double motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq) const;
 

@@ -20,14 +20,14 @@ struct Shape {
   enum class Kind { Box, Sphere, Cylinder, Capsule, Prism, Mesh };
   Kind kind = Kind::Box;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< world ← shape frame
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< Box: full extents along x, y, z [m]
-  double radius = 0.0;   ///< Sphere, Cylinder, Capsule [m]
-  double length = 0.0;   ///< Cylinder, Capsule: along the shape's z, cap centre to cap centre [m]
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();          ///< Box: full extents along x, y, z [m]
+  double radius = 0.0;                                     ///< Sphere, Cylinder, Capsule [m]
+  double length = 0.0;  ///< Cylinder, Capsule: along the shape's z, cap centre to cap centre [m]
   /// Prism: polygon in the shape's x-y plane (convex or not, either winding, no self
   /// intersection), extruded over z ∈ [−height/2, height/2] (the thesis's triangles and
   /// irregular shapes). Non-convex polygons are split into convex triangles.
   std::vector<Eigen::Vector2d> polygon;
-  double height = 0.0;   ///< Prism [m]
+  double height = 0.0;  ///< Prism [m]
   /// Mesh: vertices and triangles in the shape frame. A mesh is a surface: a link entirely
   /// inside a closed mesh does not touch it (use prisms or boxes for solids).
   std::vector<Eigen::Vector3d> vertices;

@@ -36,11 +36,11 @@ enum class SamplerKind {
 /// PRM parameters. Plain data with defaults.
 struct PrmParams {
   SamplerKind sampler = SamplerKind::Uniform;
-  int nodes = 200;                 ///< sampled nodes (required nodes come on top), >= 0
-  int k = 10;                      ///< neighbours per node for k-nearest connection, >= 1
-  std::optional<double> radius;    ///< connect within this joint-space radius instead [rad]
+  int nodes = 200;               ///< sampled nodes (required nodes come on top), >= 0
+  int k = 10;                    ///< neighbours per node for k-nearest connection, >= 1
+  std::optional<double> radius;  ///< connect within this joint-space radius instead [rad]
   std::uint64_t seed = 1;
-  double resolution = 0.02;        ///< motion-check resolution, max |Δq_j| per step [rad|m]
+  double resolution = 0.02;  ///< motion-check resolution, max |Δq_j| per step [rad|m]
   /// Pad the links by half the largest arm displacement between two check points
   /// (motionPadding) for sampled nodes and edge checks, so an edge found collision-free is
   /// collision-free between its check points too, not only at them. Costs that much clearance.
@@ -68,9 +68,9 @@ using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 
 /// Builds a roadmap. `required` configurations (e.g. start and goal) become nodes 0, 1, ...;
 /// each must be valid (without the conservative padding) or armplan::Error names it and the
-/// obstacle it hits. Sampled nodes and edges are checked with roadmapChecker(checker, params). If `sim` is given,
-/// every collision-free directed edge gets its simulated energy. Costs are computed with
-/// `weights` (see computeCosts); hazard zones of the checker's world set edge multipliers.
+/// obstacle it hits. Sampled nodes and edges are checked with roadmapChecker(checker, params). If
+/// `sim` is given, every collision-free directed edge gets its simulated energy. Costs are computed
+/// with `weights` (see computeCosts); hazard zones of the checker's world set edge multipliers.
 [[nodiscard]] Roadmap buildRoadmap(const CollisionChecker& checker, const PrmParams& params,
                                    const std::vector<Eigen::VectorXd>& required,
                                    const EdgeSimulator* sim = nullptr,
@@ -101,10 +101,10 @@ void updateHazards(Roadmap& roadmap, const RobotModel& model, const std::vector<
 
 /// Options of inverseKinematics.
 struct IkOptions {
-  int seeds = 32;               ///< random restarts besides the given seeds
-  int iterations = 300;         ///< damped least-squares iterations per seed
-  double tolerance = 1e-4;      ///< tip position error [m]
-  double damping = 0.05;        ///< λ of (JJᵀ + λ²I)⁻¹ [m]
+  int seeds = 32;           ///< random restarts besides the given seeds
+  int iterations = 300;     ///< damped least-squares iterations per seed
+  double tolerance = 1e-4;  ///< tip position error [m]
+  double damping = 0.05;    ///< λ of (JJᵀ + λ²I)⁻¹ [m]
   std::uint64_t seed = 1;
 };
 

@@ -15,30 +15,30 @@ namespace armplan {
 
 /// Edge cost c = (w_E·E + w_L·‖Δq‖ + w_T·T)·(hazard multiplier); blocked edges cost +∞.
 struct CostWeights {
-  double energy = 1.0;    ///< w_E [1/J]
-  double length = 0.0;    ///< w_L [1/rad]
-  double time = 0.0;      ///< w_T [1/s]
+  double energy = 1.0;  ///< w_E [1/J]
+  double length = 0.0;  ///< w_L [1/rad]
+  double time = 0.0;    ///< w_T [1/s]
 };
 
 /// Roadmap data. Every undirected connection is two directed edges (ids e and its reverse),
 /// each with its own energy and cost.
 struct Roadmap {
   int dof = 0;
-  Eigen::MatrixXd configs;          ///< dof × nodes [rad|m]
-  Eigen::Matrix3Xd tips;            ///< tool-frame origin per node, world [m]
-  std::vector<double> potential;    ///< potential energy of the arm per node [J]
+  Eigen::MatrixXd configs;        ///< dof × nodes [rad|m]
+  Eigen::Matrix3Xd tips;          ///< tool-frame origin per node, world [m]
+  std::vector<double> potential;  ///< potential energy of the arm per node [J]
   DirectedGraph graph;
-  std::vector<EdgeId> reverse;      ///< the opposite directed edge of each edge
-  std::vector<double> length;       ///< ‖q_to − q_from‖₂ [rad|m]
-  std::vector<double> duration;     ///< reference duration, or simulated until lock [s]
-  std::vector<double> energy;       ///< total electrical energy [J] (+∞ on failure, NaN if
-                                    ///< energies were not computed)
-  std::vector<double> joint_energy; ///< edge e, joint j at e·dof + j [J]
+  std::vector<EdgeId> reverse;       ///< the opposite directed edge of each edge
+  std::vector<double> length;        ///< ‖q_to − q_from‖₂ [rad|m]
+  std::vector<double> duration;      ///< reference duration, or simulated until lock [s]
+  std::vector<double> energy;        ///< total electrical energy [J] (+∞ on failure, NaN if
+                                     ///< energies were not computed)
+  std::vector<double> joint_energy;  ///< edge e, joint j at e·dof + j [J]
   std::vector<EdgeStatus> energy_status;
   std::vector<std::uint8_t> collision_free;  ///< motion check result in the current world
-  std::vector<double> hazard;       ///< cost multiplier from hazard zones (+∞: forbidden)
-  std::vector<Aabb> swept;          ///< links' box over the motion (for world changes)
-  std::vector<double> cost;         ///< planner cost (+∞: blocked)
+  std::vector<double> hazard;  ///< cost multiplier from hazard zones (+∞: forbidden)
+  std::vector<Aabb> swept;     ///< links' box over the motion (for world changes)
+  std::vector<double> cost;    ///< planner cost (+∞: blocked)
   bool has_energy = false;
 
   [[nodiscard]] int numNodes() const { return static_cast<int>(configs.cols()); }

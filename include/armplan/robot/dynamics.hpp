@@ -48,7 +48,8 @@ void coriolisMatrix(const RobotModel& model, Workspace& ws,
 void forwardDynamicsCRBA(const RobotModel& model, Workspace& ws,
                          const Eigen::Ref<const Eigen::VectorXd>& q,
                          const Eigen::Ref<const Eigen::VectorXd>& qd,
-                         const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd);
+                         const Eigen::Ref<const Eigen::VectorXd>& tau,
+                         Eigen::Ref<Eigen::VectorXd> qdd);
 
 /// Forward dynamics q̈ [rad/s²|m/s²] for torques τ, friction and armature included, by
 /// Featherstone's articulated-body algorithm in ground coordinates (O(n); the CRBA path's
@@ -56,7 +57,8 @@ void forwardDynamicsCRBA(const RobotModel& model, Workspace& ws,
 void forwardDynamicsABA(const RobotModel& model, Workspace& ws,
                         const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd,
-                        const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd);
+                        const Eigen::Ref<const Eigen::VectorXd>& tau,
+                        Eigen::Ref<Eigen::VectorXd> qdd);
 
 /// Forward dynamics q̈ [rad/s²|m/s²]: the faster of the two methods for serial arms of 3..7
 /// DoF on the benchmark (README), which is forwardDynamicsCRBA since the scalar CRBA/RNEA

@@ -38,14 +38,14 @@ struct LinkGeometry {
 /// Standard DH (thesis eq. 2-1): A_i = Rz(θ)·Tz(d)·Tx(a)·Rx(α). Revolute: θ = q + offset,
 /// d fixed. Prismatic: d = q + d (the row's d is the offset), θ = offset fixed.
 struct JointSpec {
-  std::string name;                       ///< defaults to "joint<i>" (1-based)
+  std::string name;  ///< defaults to "joint<i>" (1-based)
   JointType type = JointType::Revolute;
-  double a = 0.0;                         ///< [m]
-  double alpha = 0.0;                     ///< [rad]
-  double d = 0.0;                         ///< [m] (offset of q for prismatic joints)
-  double offset = 0.0;                    ///< θ offset [rad] (the fixed θ for prismatic joints)
+  double a = 0.0;       ///< [m]
+  double alpha = 0.0;   ///< [rad]
+  double d = 0.0;       ///< [m] (offset of q for prismatic joints)
+  double offset = 0.0;  ///< θ offset [rad] (the fixed θ for prismatic joints)
   JointLimits limits;
-  double mass = 1.0;                      ///< link mass [kg], >= 0
+  double mass = 1.0;  ///< link mass [kg], >= 0
   /// COM in the link frame [m]. Without it (and without `inertia`) the link is a uniform solid
   /// cylinder from the origin of frame i-1 to the origin of frame i with radius `geometry.radius`
   /// (for a prismatic joint: its geometry at q = 0).
@@ -53,34 +53,34 @@ struct JointSpec {
   /// Inertia tensor about the COM, link-frame axes [kg·m²]; requires `com`.
   std::optional<Eigen::Matrix3d> inertia;
   LinkGeometry geometry;
-  double viscous_friction = 0.0;          ///< F_v [N·m·s/rad], >= 0 (joint side)
-  double coulomb_friction = 0.0;          ///< F_s [N·m], >= 0, applied as F_s·tanh(q̇/ε)
-  double armature = 0.0;                  ///< reflected rotor inertia N²·J_m [kg·m²], >= 0
+  double viscous_friction = 0.0;  ///< F_v [N·m·s/rad], >= 0 (joint side)
+  double coulomb_friction = 0.0;  ///< F_s [N·m], >= 0, applied as F_s·tanh(q̇/ε)
+  double armature = 0.0;          ///< reflected rotor inertia N²·J_m [kg·m²], >= 0
 };
 
 /// Load carried at the tool frame.
 struct Payload {
-  double mass = 0.0;                                        ///< [kg]
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();            ///< in the tool frame [m]
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();        ///< about the COM, tool axes [kg·m²]
+  double mass = 0.0;                                  ///< [kg]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< in the tool frame [m]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM, tool axes [kg·m²]
 };
 
 /// Everything needed to build a RobotModel. Plain data; validated by RobotModel's constructor.
 struct RobotSpec {
   std::string name = "robot";
   std::vector<JointSpec> joints;
-  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();   ///< world ← frame 0
-  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();   ///< frame n ← tool
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  ///< world ← frame 0
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< frame n ← tool
   Payload payload;
-  Eigen::Vector3d gravity{0.0, -9.81, 0.0};                 ///< world frame [m/s²]
-  double coulomb_epsilon = 1e-3;                            ///< ε of tanh(q̇/ε) [rad/s], > 0
+  Eigen::Vector3d gravity{0.0, -9.81, 0.0};  ///< world frame [m/s²]
+  double coulomb_epsilon = 1e-3;             ///< ε of tanh(q̇/ε) [rad/s], > 0
 };
 
 /// Inertial parameters of one rigid body, in its own link frame.
 struct RigidBodyInertia {
-  double mass = 0.0;                                        ///< [kg]
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();            ///< [m]
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();        ///< about the COM [kg·m²]
+  double mass = 0.0;                                  ///< [kg]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< [m]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM [kg·m²]
 };
 
 /// Validated, immutable serial-chain model. Algorithms take `const RobotModel&` plus a

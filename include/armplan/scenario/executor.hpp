@@ -33,14 +33,14 @@ struct ExecutionOptions {
 /// Everything built once per scenario (shared by the planners of `compare`).
 struct Setup {
   std::unique_ptr<RobotModel> model;
-  std::unique_ptr<EdgeSimulator> sim;       ///< null when simulation.energy is false
+  std::unique_ptr<EdgeSimulator> sim;         ///< null when simulation.energy is false
   std::unique_ptr<CollisionChecker> checker;  ///< initial world, no roadmap padding
-  PrmParams prm;                            ///< with the overrides applied
-  Roadmap roadmap;                          ///< initial world
+  PrmParams prm;                              ///< with the overrides applied
+  Roadmap roadmap;                            ///< initial world
   NodeId start = 0, goal = 1;
-  double kappa = 0.0;                       ///< energy-bound factor of the heuristic
-  double preprocessing_seconds = 0.0;       ///< roadmap build or load, energies included
-  std::string roadmap_source;               ///< "built", "built and saved to F", "loaded from F"
+  double kappa = 0.0;                  ///< energy-bound factor of the heuristic
+  double preprocessing_seconds = 0.0;  ///< roadmap build or load, energies included
+  std::string roadmap_source;          ///< "built", "built and saved to F", "loaded from F"
 };
 
 /// Checks everything that can be checked without building the roadmap: models, dt, start and
@@ -59,12 +59,12 @@ struct ReplanRecord {
   std::string trigger;              ///< human-readable trigger, e.g. "path index 3"
   NodeId at = kNoNode;              ///< node the arm was at
   int edges_traversed = 0;
-  double motion_time = 0.0;         ///< arm time when it fired [s]
-  int affected_edges = 0;           ///< edges whose cost changed
-  double update_seconds = 0.0;      ///< world update + re-checks + energies [s]
-  SearchStats stats;                ///< the replan's search
+  double motion_time = 0.0;     ///< arm time when it fired [s]
+  int affected_edges = 0;       ///< edges whose cost changed
+  double update_seconds = 0.0;  ///< world update + re-checks + energies [s]
+  SearchStats stats;            ///< the replan's search
   PlanStatus status = PlanStatus::NoPath;
-  std::vector<NodeId> path;         ///< new path from `at`
+  std::vector<NodeId> path;  ///< new path from `at`
   double cost = 0.0;
 };
 
@@ -86,19 +86,19 @@ struct RunResult {
   std::vector<NodeId> executed_path;
   std::vector<ExecutedEdge> executed;
   std::vector<ReplanRecord> replans;
-  std::vector<World> worlds;           ///< world versions (0 = initial, +1 per event)
-  std::vector<std::string> fired;      ///< event names in firing order
-  Eigen::VectorXd joint_energy;        ///< executed motion, per joint [J]
-  double energy = 0.0;                 ///< executed motion [J]
-  double length = 0.0;                 ///< executed joint-space length [rad]
-  double duration = 0.0;               ///< executed motion time [s]
-  double cost = 0.0;                   ///< sum of edge costs when executed
+  std::vector<World> worlds;       ///< world versions (0 = initial, +1 per event)
+  std::vector<std::string> fired;  ///< event names in firing order
+  Eigen::VectorXd joint_energy;    ///< executed motion, per joint [J]
+  double energy = 0.0;             ///< executed motion [J]
+  double length = 0.0;             ///< executed joint-space length [rad]
+  double duration = 0.0;           ///< executed motion time [s]
+  double cost = 0.0;               ///< sum of edge costs when executed
   // Energy-optimal vs shortest, on the initial roadmap and world.
-  double initial_energy = 0.0;         ///< energy of the initial path [J]
+  double initial_energy = 0.0;  ///< energy of the initial path [J]
   std::vector<NodeId> shortest_path;
-  double shortest_energy = 0.0;        ///< [J] (NaN without energies)
-  double shortest_length = 0.0;        ///< [rad]
-  Roadmap roadmap;                     ///< after all events
+  double shortest_energy = 0.0;  ///< [J] (NaN without energies)
+  double shortest_length = 0.0;  ///< [rad]
+  Roadmap roadmap;               ///< after all events
   [[nodiscard]] bool reachedGoal() const { return status != PlanStatus::NoPath; }
 };
 

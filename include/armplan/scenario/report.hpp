@@ -24,7 +24,8 @@ struct Trajectory {
 [[nodiscard]] Trajectory executedTrajectory(const Setup& setup, const RunResult& run);
 
 /// Multi-line console summary of one run.
-[[nodiscard]] std::string consoleSummary(const Scenario& s, const Setup& setup, const RunResult& run);
+[[nodiscard]] std::string consoleSummary(const Scenario& s, const Setup& setup,
+                                         const RunResult& run);
 
 /// summary.json text.
 [[nodiscard]] std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& run);

@@ -16,9 +16,9 @@
 #include "armplan/actuation/dc_motor.hpp"
 #include "armplan/collision/checker.hpp"
 #include "armplan/collision/world.hpp"
-#include "armplan/robot/model.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap.hpp"
+#include "armplan/robot/model.hpp"
 #include "armplan/search/planner.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 
@@ -48,14 +48,14 @@ struct EventTrigger {
 struct EventEffect {
   enum class Kind { AddObstacle, MoveObstacle, ResizeObstacle, RemoveObstacle, AddHazard };
   Kind kind = Kind::AddObstacle;
-  std::string target;            ///< obstacle name (move, resize, remove)
-  Obstacle obstacle;             ///< the new obstacle (add)
+  std::string target;                       ///< obstacle name (move, resize, remove)
+  Obstacle obstacle;                        ///< the new obstacle (add)
   std::optional<Eigen::Vector3d> xyz;       ///< new position (move) [m]
   std::optional<Eigen::Matrix3d> rotation;  ///< new orientation (move)
   // Resize: new dimensions where given, or a uniform scale of all of them.
   std::optional<Eigen::Vector3d> size;
   std::optional<double> radius, length, height, scale;
-  HazardZone hazard;             ///< the new zone (add_hazard)
+  HazardZone hazard;  ///< the new zone (add_hazard)
 };
 
 struct Event {

@@ -29,7 +29,7 @@ class AStarPlanner final : public Planner {
   /// Per-node state in one 24-byte record (one cache miss per neighbour).
   struct NodeState {
     double g = kInfinity;
-    double h = 0.0;          ///< heuristic to the goal, computed once per query on first touch
+    double h = 0.0;  ///< heuristic to the goal, computed once per query on first touch
     NodeId parent = kNoNode;
     std::uint32_t seen = 0;  ///< generation stamp: g/h/parent valid iff seen == gen_
   };

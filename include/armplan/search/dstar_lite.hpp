@@ -24,8 +24,8 @@ namespace armplan {
 /// decreases and blocks, and the path is followed pointer by pointer in O(path length).
 class DStarLitePlanner final : public Planner {
  public:
-  DStarLitePlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start,
-                   NodeId goal, Heuristic heuristic = {}, bool store_best_successor = true);
+  DStarLitePlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
+                   Heuristic heuristic = {}, bool store_best_successor = true);
   [[nodiscard]] PlannerKind kind() const override {
     return store_best_ ? PlannerKind::MPDStarLite : PlannerKind::DStarLite;
   }
@@ -50,7 +50,9 @@ class DStarLitePlanner final : public Planner {
     double cost;
     std::int32_t hops;
     bool operator==(const Cost& o) const { return cost == o.cost && hops == o.hops; }
-    bool operator<(const Cost& o) const { return cost < o.cost || (cost == o.cost && hops < o.hops); }
+    bool operator<(const Cost& o) const {
+      return cost < o.cost || (cost == o.cost && hops < o.hops);
+    }
   };
   static constexpr Cost kInf{kInfinity, 0};
   static Cost extend(double c, const Cost& g) {
@@ -83,7 +85,8 @@ class DStarLitePlanner final : public Planner {
       return (s.rhs < s.g || (s.rhs == s.g && s.rhs_hops < s.g_hops)) ? s.rhs : s.g;
     }
     bool operator()(const Key& a, NodeId ia, const Key& b, NodeId ib) const {
-      if (a.k1 != b.k1) [[likely]] return a.k1 < b.k1;
+      if (a.k1 != b.k1) [[likely]]
+        return a.k1 < b.k1;
       return a.hops != b.hops ? a.hops < b.hops : k2(ia) < k2(ib);
     }
   };

@@ -81,8 +81,9 @@ class EdgeCosts {
   void forEachIncidentEdge(NodeId u, Fn fn) const;
 
   const DirectedGraph* graph_;
-  LargeVector<double> base_;               ///< base cost per edge id
-  LargeVector<double> out_cost_, in_cost_;  ///< effective cost per arc (successor / predecessor order)
+  LargeVector<double> base_;  ///< base cost per edge id
+  LargeVector<double> out_cost_,
+      in_cost_;  ///< effective cost per arc (successor / predecessor order)
   LargeVector<std::uint8_t> blocked_;
   std::vector<std::uint8_t> logged_;
   std::vector<Logged> log_;

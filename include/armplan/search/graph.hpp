@@ -50,7 +50,8 @@ class ArcView {
     const EdgeId* edge_ = nullptr;
   };
 
-  ArcView(const NodeId* node, const EdgeId* edge, size_t size) : node_(node), edge_(edge), size_(size) {}
+  ArcView(const NodeId* node, const EdgeId* edge, size_t size)
+      : node_(node), edge_(edge), size_(size) {}
   [[nodiscard]] size_t size() const { return size_; }
   [[nodiscard]] bool empty() const { return size_ == 0; }
   [[nodiscard]] Arc operator[](size_t k) const { return Arc{node_[k], edge_[k]}; }
@@ -80,9 +81,13 @@ class DirectedGraph {
   [[nodiscard]] std::span<const NodeId> sources() const { return source_; }
   [[nodiscard]] std::span<const NodeId> targets() const { return target_; }
   /// Outgoing arcs of u: (successor, edge u→successor).
-  [[nodiscard]] ArcView successors(NodeId u) const { return arcs(out_node_, out_edge_, out_start_, u); }
+  [[nodiscard]] ArcView successors(NodeId u) const {
+    return arcs(out_node_, out_edge_, out_start_, u);
+  }
   /// Incoming arcs of u: (predecessor, edge predecessor→u).
-  [[nodiscard]] ArcView predecessors(NodeId u) const { return arcs(in_node_, in_edge_, in_start_, u); }
+  [[nodiscard]] ArcView predecessors(NodeId u) const {
+    return arcs(in_node_, in_edge_, in_start_, u);
+  }
   /// Successor (predecessor) ids of u alone, in arc order: a search's inner loop reads these and
   /// the arc-ordered costs, never the edge ids.
   [[nodiscard]] std::span<const NodeId> successorNodes(NodeId u) const {
@@ -94,8 +99,12 @@ class DirectedGraph {
             in_node_.data() + in_start_[static_cast<size_t>(u) + 1]};
   }
   /// Index of u's first outgoing arc in the CSR arc order (arcs of u are [offset, offset+deg)).
-  [[nodiscard]] std::int32_t successorOffset(NodeId u) const { return out_start_[static_cast<size_t>(u)]; }
-  [[nodiscard]] std::int32_t predecessorOffset(NodeId u) const { return in_start_[static_cast<size_t>(u)]; }
+  [[nodiscard]] std::int32_t successorOffset(NodeId u) const {
+    return out_start_[static_cast<size_t>(u)];
+  }
+  [[nodiscard]] std::int32_t predecessorOffset(NodeId u) const {
+    return in_start_[static_cast<size_t>(u)];
+  }
   /// Position of edge e among the outgoing / incoming arcs (CSR arc order).
   [[nodiscard]] std::int32_t outArcOf(EdgeId e) const { return out_arc_[static_cast<size_t>(e)]; }
   [[nodiscard]] std::int32_t inArcOf(EdgeId e) const { return in_arc_[static_cast<size_t>(e)]; }

@@ -28,19 +28,24 @@ class Heuristic {
  public:
   Heuristic() = default;
   template <typename F>
-    requires(!std::same_as<std::decay_t<F>, Heuristic> &&
-             !std::is_base_of_v<Eigen::EigenBase<std::decay_t<F>>, std::decay_t<F>> &&
-             std::is_invocable_r_v<double, const std::decay_t<F>&, NodeId, NodeId>)
-  Heuristic(F f) : fn_(std::move(f)) {}  // NOLINT: implicit, like std::function
+  requires(!std::same_as<std::decay_t<F>, Heuristic> &&
+           !std::is_base_of_v<Eigen::EigenBase<std::decay_t<F>>, std::decay_t<F>> &&
+           std::is_invocable_r_v<double, const std::decay_t<F>&, NodeId, NodeId>) Heuristic(F f)
+      : fn_(std::move(f)) {}  // NOLINT: implicit, like std::function
 
   [[nodiscard]] double operator()(NodeId from, NodeId to) const {
     if (closed_) [[likely]] {
       switch (dim_) {  // fixed dimensions unroll
-        case 2: return bound<2>(from, to);
-        case 3: return bound<3>(from, to);
-        case 6: return bound<6>(from, to);
-        case 7: return bound<7>(from, to);
-        default: return bound<0>(from, to);
+        case 2:
+          return bound<2>(from, to);
+        case 3:
+          return bound<3>(from, to);
+        case 6:
+          return bound<6>(from, to);
+        case 7:
+          return bound<7>(from, to);
+        default:
+          return bound<0>(from, to);
       }
     }
     return fn_ ? fn_(from, to) : 0.0;
@@ -58,8 +63,9 @@ class Heuristic {
 
  private:
   friend Heuristic euclideanHeuristic(const Eigen::MatrixXd& points, double weight);
-  friend Heuristic energyBoundHeuristic(const std::vector<double>& potential, const Eigen::MatrixXd& configs,
-                                        double w_energy, double w_length, double kappa);
+  friend Heuristic energyBoundHeuristic(const std::vector<double>& potential,
+                                        const Eigen::MatrixXd& configs, double w_energy,
+                                        double w_length, double kappa);
   struct Data {
     LargeVector<double> x;  ///< coordinates, node after node (dim_ each)
     LargeVector<double> p;  ///< potential per node (empty: no potential term)
@@ -97,7 +103,8 @@ class Heuristic {
 
 /// The energy bound of DESIGN.md: h = w_E · κ · max(0, PE(to) − PE(from)) + w_L · ‖q_to − q_from‖,
 /// with `potential` the arm's potential energy per node [J] and `configs` the joint values.
-[[nodiscard]] Heuristic energyBoundHeuristic(const std::vector<double>& potential, const Eigen::MatrixXd& configs,
-                                             double w_energy, double w_length, double kappa = 1.0);
+[[nodiscard]] Heuristic energyBoundHeuristic(const std::vector<double>& potential,
+                                             const Eigen::MatrixXd& configs, double w_energy,
+                                             double w_length, double kappa = 1.0);
 
 }  // namespace armplan

@@ -39,8 +39,10 @@ struct HugePageAllocator {
   }
   void deallocate(T* p, std::size_t n) noexcept {
     const std::size_t bytes = n * sizeof(T);
-    if (large(bytes)) detail::freeHugePages(p, bytes);
-    else ::operator delete(p);
+    if (large(bytes))
+      detail::freeHugePages(p, bytes);
+    else
+      ::operator delete(p);
   }
   template <typename U>
   bool operator==(const HugePageAllocator<U>&) const noexcept {

@@ -38,7 +38,9 @@ class IndexedHeap {
   }
   [[nodiscard]] bool empty() const { return heap_.empty(); }
   [[nodiscard]] int size() const { return static_cast<int>(heap_.size()); }
-  [[nodiscard]] bool contains(std::int32_t id) const { return pos_[static_cast<size_t>(id)] != kAbsent; }
+  [[nodiscard]] bool contains(std::int32_t id) const {
+    return pos_[static_cast<size_t>(id)] != kAbsent;
+  }
   [[nodiscard]] const Entry& top() const {
     assert(!empty());
     return heap_.front();

@@ -49,9 +49,7 @@ class Planner {
   [[nodiscard]] virtual size_t memoryBytes() const = 0;
 
  protected:
-  [[nodiscard]] double h(NodeId from, NodeId to) const {
-    return heuristic_(from, to);
-  }
+  [[nodiscard]] double h(NodeId from, NodeId to) const { return heuristic_(from, to); }
   /// Prefetches the state a search is about to read for node u: its slot in `state` and what
   /// the heuristic reads about it.
   template <typename State>

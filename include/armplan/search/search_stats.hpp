@@ -11,14 +11,14 @@ namespace armplan {
 
 /// Work done by one plan() call.
 struct SearchStats {
-  std::int64_t expansions = 0;      ///< nodes popped and processed
+  std::int64_t expansions = 0;  ///< nodes popped and processed
   std::int64_t heap_pushes = 0;
-  std::int64_t heap_pops = 0;       ///< pops and removals
-  std::int64_t heap_updates = 0;    ///< key changes of queued nodes
-  std::int64_t max_heap_size = 0;   ///< the thesis's "open list" size
-  std::int64_t nodes_touched = 0;   ///< distinct nodes whose g/rhs was written
-  double search_seconds = 0.0;      ///< wall time of the search [s]
-  double readoff_seconds = 0.0;     ///< wall time of the path read-off [s]
+  std::int64_t heap_pops = 0;      ///< pops and removals
+  std::int64_t heap_updates = 0;   ///< key changes of queued nodes
+  std::int64_t max_heap_size = 0;  ///< the thesis's "open list" size
+  std::int64_t nodes_touched = 0;  ///< distinct nodes whose g/rhs was written
+  double search_seconds = 0.0;     ///< wall time of the search [s]
+  double readoff_seconds = 0.0;    ///< wall time of the path read-off [s]
 };
 
 enum class PlanStatus {
@@ -30,8 +30,8 @@ enum class PlanStatus {
 /// Outcome of a plan() call. "No path" is a status, not an exception.
 struct [[nodiscard]] PlanResult {
   PlanStatus status = PlanStatus::NoPath;
-  std::vector<NodeId> path;   ///< start ... goal (empty for NoPath)
-  double cost = 0.0;          ///< sum of edge costs along path (+∞ for NoPath)
+  std::vector<NodeId> path;  ///< start ... goal (empty for NoPath)
+  double cost = 0.0;         ///< sum of edge costs along path (+∞ for NoPath)
   SearchStats stats;
   [[nodiscard]] bool found() const { return status != PlanStatus::NoPath; }
 };

@@ -35,10 +35,10 @@ enum class ElectricalModel {
 
 /// Integration settings. Plain data; validated by EdgeSimulator.
 struct SimulationParams {
-  double dt = 1e-3;                               ///< RK4 step [s], > 0
+  double dt = 1e-3;  ///< RK4 step [s], > 0
   ElectricalModel electrical = ElectricalModel::Dynamic;
-  bool regeneration = false;                      ///< count negative power as η·p (else 0)
-  double regeneration_efficiency = 0.7;           ///< η in [0, 1]
+  bool regeneration = false;             ///< count negative power as η·p (else 0)
+  double regeneration_efficiency = 0.7;  ///< η in [0, 1]
 };
 
 /// Largest |RK4 amplification| <= 1 on the negative real axis: stable iff dt·R/L <= this.
@@ -61,10 +61,10 @@ enum class EdgeStatus {
 /// when the simulation stopped (for diagnostics only).
 struct [[nodiscard]] EdgeResult {
   EdgeStatus status = EdgeStatus::Ok;
-  double energy = 0.0;              ///< total electrical energy [J] (+∞ on failure)
-  Eigen::VectorXd joint_energy;     ///< per joint [J], including ½·L·i₀² to energize the motor
-  Eigen::VectorXd copper_loss;      ///< ∫ R i² dt per joint [J]
-  Eigen::VectorXd friction_loss;    ///< ∫ (F_v + N²B_m) q̇² + F_s q̇ tanh(q̇/ε) dt per joint [J]
+  double energy = 0.0;           ///< total electrical energy [J] (+∞ on failure)
+  Eigen::VectorXd joint_energy;  ///< per joint [J], including ½·L·i₀² to energize the motor
+  Eigen::VectorXd copper_loss;   ///< ∫ R i² dt per joint [J]
+  Eigen::VectorXd friction_loss;  ///< ∫ (F_v + N²B_m) q̇² + F_s q̇ tanh(q̇/ε) dt per joint [J]
   Eigen::VectorXd initial_current;  ///< holding current at the start [A]
   Eigen::VectorXd final_current;    ///< at lock [A]
   Eigen::VectorXd final_q;          ///< at lock [rad|m]
@@ -83,11 +83,11 @@ struct [[nodiscard]] EdgeResult {
 /// at index k·n + j.
 struct EdgeTrace {
   int dof = 0;
-  std::vector<double> t;       ///< [s]
-  std::vector<double> q, qd;   ///< [rad|m], [rad/s|m/s]
-  std::vector<double> current; ///< [A]
-  std::vector<double> voltage; ///< [V]
-  std::vector<double> energy;  ///< cumulative electrical energy per joint [J]
+  std::vector<double> t;        ///< [s]
+  std::vector<double> q, qd;    ///< [rad|m], [rad/s|m/s]
+  std::vector<double> current;  ///< [A]
+  std::vector<double> voltage;  ///< [V]
+  std::vector<double> energy;   ///< cumulative electrical energy per joint [J]
   void clear(int n);
   [[nodiscard]] size_t samples() const { return t.size(); }
 };
