@@ -46,7 +46,7 @@ PlanResult AStarPlanner::plan() {
     if (!open_.empty()) {
       // The next expansion is most likely the new top: fetch its neighbours' state now, while
       // u is processed (its arcs were prefetched when it was first reached).
-      for (const NodeId w : graph_.successorNodes(open_.top().id)) prefetchNode(node_.data(), w);
+      prefetchNodes(node_.data(), graph_.successorNodes(open_.top().id));
       if (open_.size() > 1) costs_.prefetchSuccessors(open_.runnerUp().id);
     }
     const std::span<const NodeId> succ = graph_.successorNodes(u);

@@ -107,8 +107,7 @@ void DStarLitePlanner::computeShortestPath() {
       if (!open_.empty()) {
         // The next expansion is most likely the new top: fetch its neighbours' state now
         // (see AStarPlanner::plan).
-        for (const NodeId w : graph_.predecessorNodes(open_.top().id))
-          prefetchNode(state_.data(), w);
+        prefetchNodes(state_.data(), graph_.predecessorNodes(open_.top().id));
         if (open_.size() > 1) costs_.prefetchPredecessors(open_.runnerUp().id);
       }
       // Relax every predecessor p: rhs(p) = min(rhs(p), c(p→u) + g(u)). The goal needs no

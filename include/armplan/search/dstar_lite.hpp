@@ -51,7 +51,7 @@ class DStarLitePlanner final : public Planner {
     std::int32_t hops;
     bool operator==(const Cost& o) const { return cost == o.cost && hops == o.hops; }
     bool operator<(const Cost& o) const {
-      return cost < o.cost || (cost == o.cost && hops < o.hops);
+      return cost <= o.cost && (cost < o.cost || hops < o.hops);
     }
   };
   static constexpr Cost kInf{kInfinity, 0};

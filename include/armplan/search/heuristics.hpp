@@ -8,6 +8,7 @@
 #include <concepts>
 #include <functional>
 #include <memory>
+#include <span>
 #include <type_traits>
 #include <vector>
 
@@ -50,13 +51,13 @@ class Heuristic {
     }
     return fn_ ? fn_(from, to) : 0.0;
   }
-  /// Hints the CPU to fetch what h(·, u) and h(u, ·) read about u (its coordinates and
-  /// potential). Searches call it for the nodes they are about to relax.
-  [[gnu::always_inline]] void prefetch(NodeId u) const {
-    if (closed_) {
-      __builtin_prefetch(x_ + dim_ * u, 0, 3);
-      if (p_ != nullptr) __builtin_prefetch(p_ + u, 0, 3);
-    }
+  /// Hints the CPU to fetch what h(·, u) and h(u, ·) read about each u in `nodes` (their
+  /// coordinates and potentials). Searches call it for the nodes they are about to relax.
+  [[gnu::always_inline]] void prefetch(std::span<const NodeId> nodes) const {
+    if (!closed_) return;
+    for (const NodeId u : nodes) __builtin_prefetch(x_ + dim_ * u, 0, 3);
+    if (p_ != nullptr)
+      for (const NodeId u : nodes) __builtin_prefetch(p_ + u, 0, 3);
   }
   /// True for h = 0 (nothing set).
   [[nodiscard]] bool isZero() const { return !closed_ && !fn_; }

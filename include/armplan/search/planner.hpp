@@ -50,12 +50,13 @@ class Planner {
 
  protected:
   [[nodiscard]] double h(NodeId from, NodeId to) const { return heuristic_(from, to); }
-  /// Prefetches the state a search is about to read for node u: its slot in `state` and what
-  /// the heuristic reads about it.
+  /// Prefetches what a search is about to read for each of `nodes`: its slot in `state` and
+  /// what the heuristic reads about it.
   template <typename State>
-  [[gnu::always_inline]] void prefetchNode(const State* state, NodeId u) const {
-    __builtin_prefetch(state + u, 1, 3);
-    heuristic_.prefetch(u);
+  [[gnu::always_inline]] void prefetchNodes(const State* state,
+                                            std::span<const NodeId> nodes) const {
+    for (const NodeId u : nodes) __builtin_prefetch(state + u, 1, 3);
+    heuristic_.prefetch(nodes);
   }
 
   const DirectedGraph& graph_;
