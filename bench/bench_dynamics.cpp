@@ -6,25 +6,15 @@
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
+#include "bench_arms.hpp"
 
 using namespace armplan;
 
 namespace {
 
-RobotSpec specFor(int dof) {
-  switch (dof) {
-    case 3:
-      return planarArm({0.4, 0.3, 0.2}, {1.0, 0.8, 0.5});
-    case 6:
-      return puma560();
-    default:
-      return generic7Dof();
-  }
-}
-
 /// Model, workspace and a ring of random states, all built outside the timed loop.
 struct Fixture {
-  explicit Fixture(int dof) : model(specFor(dof)), ws(model) {
+  explicit Fixture(int dof) : model(bench::armForDof(dof)), ws(model) {
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const int n = model.dof();

@@ -10,24 +10,14 @@
 #include "armplan/robot/presets.hpp"
 #include "armplan/sim/edge_batch.hpp"
 #include "armplan/sim/edge_simulator.hpp"
+#include "bench_arms.hpp"
 
 using namespace armplan;
 
 namespace {
 
-RobotSpec specFor(int dof) {
-  switch (dof) {
-    case 3:
-      return planarArm({0.4, 0.3, 0.2}, {1.0, 0.8, 0.5});
-    case 6:
-      return puma560();
-    default:
-      return generic7Dof();
-  }
-}
-
 struct Fixture {
-  explicit Fixture(int dof) : arm(specFor(dof)), sim(makeSim(arm)), ws(sim) {
+  explicit Fixture(int dof) : arm(bench::armForDof(dof)), sim(makeSim(arm)), ws(sim) {
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const int n = arm.dof();

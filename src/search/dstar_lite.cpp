@@ -216,8 +216,12 @@ PlanResult DStarLitePlanner::plan() {
 std::vector<NodeId> DStarLitePlanner::extractPath() const {
   if (start_ == goal_) return {start_};
   if (g(start_) == kInfinity) return {};
-  std::vector<NodeId> path{start_};
   const size_t limit = static_cast<size_t>(graph_.numNodes());
+  // g(start)'s hop count is the number of edges on the path read off below (each step goes to
+  // a successor that gives the lexicographic minimum, one hop fewer), so one allocation does.
+  std::vector<NodeId> path;
+  path.reserve(std::min(limit, static_cast<size_t>(gOf(start_).hops)) + 1);
+  path.push_back(start_);
   NodeId u = start_;
   while (u != goal_) {
     NodeId next = kNoNode;

@@ -1,0 +1,19 @@
+#pragma once
+// The arms the dynamics and edge-energy benchmarks run on, by degrees of freedom.
+#include "armplan/robot/presets.hpp"
+
+namespace armplan::bench {
+
+/// 3: the thesis's planar arm; 6: PUMA 560; anything else: the generic 7-DoF arm.
+inline RobotSpec armForDof(int dof) {
+  switch (dof) {
+    case 3:
+      return planarArm({0.4, 0.3, 0.2}, {1.0, 0.8, 0.5});
+    case 6:
+      return puma560();
+    default:
+      return generic7Dof();
+  }
+}
+
+}  // namespace armplan::bench
