@@ -236,6 +236,10 @@ TEST(Heuristics, ClosedFormsMatchTheirFormulas) {
     const Heuristic e = euclideanHeuristic(x, w);
     const Heuristic eb = energyBoundHeuristic(pe, x, we, wl, kappa);
     const Heuristic copy = eb;  // copies share the data
+    Heuristic source = e;
+    const Heuristic moved = std::move(source);  // a move is a copy: both stay usable
+    EXPECT_EQ(moved(0, n - 1), e(0, n - 1));
+    EXPECT_EQ(source(0, n - 1), e(0, n - 1));  // NOLINT(bugprone-use-after-move)
     for (int a = 0; a < n; ++a)
       for (int b = 0; b < n; b += 3) {
         const double dist = (x.col(b) - x.col(a)).norm();

@@ -28,6 +28,10 @@ namespace armplan {
 class Heuristic {
  public:
   Heuristic() = default;
+  // Copy only (a move is a copy): the closed form's raw pointers stay valid in every copy, and
+  // a moved-from Heuristic must not keep pointing into data it no longer owns.
+  Heuristic(const Heuristic&) = default;
+  Heuristic& operator=(const Heuristic&) = default;
   template <typename F>
   requires(!std::same_as<std::decay_t<F>, Heuristic> &&
            !std::is_base_of_v<Eigen::EigenBase<std::decay_t<F>>, std::decay_t<F>> &&
