@@ -73,6 +73,76 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
   if (store_best_) state_[static_cast<size_t>(u)].best = arg;
 }
 
+void DStarLitePlanner::firstSearch() {
+  // Runs ComputeShortestPath from the initial state (only the goal queued, k_m = 0, every key
+  // exact) up to the moment the start reaches the top of the queue, and does exactly what the
+  // general loop would do there, with less bookkeeping:
+  // - Costs only ever decrease from the initial +infinity, so every popped node is
+  //   over-consistent (rhs < g) and only the settle branch can run.
+  // - The general termination test cannot fire before the start is popped: a reached start is
+  //   inconsistent (rhs < g = +infinity) and an unreached one has key +infinity, above every
+  //   queued key (all finite).
+  // - A relaxed predecessor's rhs falls below its g, so it is inconsistent and is pushed or
+  //   re-keyed; its key is rhs + h + 0.
+  // The general loop then takes over at the start (and settles it), so the state afterwards
+  // is the one the general loop alone would have produced.
+  const NodeId s = start_;
+  const std::uint32_t stamp = stamp_;
+  NodeState* st = state_.data();
+  std::int64_t expansions = 0, pops = 0, pushes = 0, updates = 0, touched = 0;
+  std::int64_t max_open = stats_.max_heap_size;
+  while (!open_.empty()) {
+    const NodeId u = open_.top().id;
+    if (u == s) break;
+    ++expansions;
+    NodeState& su = st[static_cast<size_t>(u)];
+    su.g = su.rhs;
+    su.g_hops = su.rhs_hops;
+    const double gu = su.g;
+    const std::int32_t hops = su.g_hops + 1;
+    open_.pop();
+    ++pops;
+    if (!open_.empty()) {  // see computeShortestPath
+      prefetchNodes(st, graph_.predecessorNodes(open_.top().id));
+      if (open_.size() > 1) costs_.prefetchPredecessors(open_.runnerUp().id);
+    }
+    const std::span<const NodeId> pred = graph_.predecessorNodes(u);
+    const double* pc = costs_.predecessorCosts() + graph_.predecessorOffset(u);
+    for (size_t k = 0; k < pred.size(); ++k) {
+      if (pc[k] == kInfinity) continue;  // includes every arc into or out of a blocked node
+      const NodeId p = pred[k];
+      NodeState& sp = st[static_cast<size_t>(p)];
+      const double c = pc[k] + gu;
+      if (!(c <= sp.rhs && (c < sp.rhs || hops < sp.rhs_hops))) continue;  // Cost{c, hops} < rhs
+      sp.rhs = c;
+      sp.rhs_hops = hops;
+      sp.best = u;
+      const Key key{c + h(s, p), hops};
+      if (sp.stamp != stamp) {  // first reached: not queued
+        sp.stamp = stamp;
+        ++touched;
+        open_.push(p, key);
+        costs_.prefetchPredecessors(p);  // see updateVertex
+        ++pushes;
+        max_open = std::max<std::int64_t>(max_open, open_.size());
+      } else if (open_.contains(p)) {
+        open_.update(p, key);
+        ++updates;
+      } else {  // settled, and now a (rounding-level) better rhs: queued again
+        open_.push(p, key);
+        ++pushes;
+        max_open = std::max<std::int64_t>(max_open, open_.size());
+      }
+    }
+  }
+  stats_.expansions += expansions;
+  stats_.heap_pops += pops;
+  stats_.heap_pushes += pushes;
+  stats_.heap_updates += updates;
+  stats_.nodes_touched += touched;
+  stats_.max_heap_size = max_open;
+}
+
 void DStarLitePlanner::computeShortestPath() {
   const NodeId s = start_;
   for (;;) {
@@ -182,6 +252,7 @@ PlanResult DStarLitePlanner::plan() {
     stats_.max_heap_size = 1;
     last_ = start_;
     initialized_ = true;
+    firstSearch();
   } else if (costs_.hasChanges() || last_ != start_) {
     if (last_ != start_) keys_may_be_stale_ = true;
     km_ += h(last_, start_);

@@ -116,6 +116,8 @@ class DStarLitePlanner final : public Planner {
   void updateVertex(NodeId u);
   void recomputeRhs(NodeId u);
   void computeShortestPath();
+  /// The first computeShortestPath up to the start's expansion, specialised (see the .cpp).
+  void firstSearch();
   void applyChanges();
   void touch(NodeId u);
 
