@@ -258,6 +258,13 @@ TEST(Heuristics, ClosedFormsMatchTheirFormulas) {
   const Heuristic user([](NodeId a, NodeId b) { return 10.0 * a + b; });
   EXPECT_FALSE(user.isZero());
   EXPECT_EQ(user(3, 4), 34.0);
+  const Heuristic negative([](NodeId a, NodeId b) { return a == b ? -0.0 : -1.0 * (a + b); });
+  EXPECT_EQ(negative(2, 5), 0.0);              // clamped to max(0, h)
+  EXPECT_FALSE(std::signbit(negative(2, 2)));  // and -0 is +0
+  EXPECT_THROW((void)euclideanHeuristic(Eigen::MatrixXd::Constant(2, 3, NAN)), Error);
+  EXPECT_THROW((void)euclideanHeuristic(Eigen::MatrixXd::Zero(2, 3), kInfinity), Error);
+  EXPECT_THROW((void)energyBoundHeuristic({1.0, NAN, 0.0}, Eigen::MatrixXd::Zero(2, 3), 1.0, 1.0),
+               Error);
   EXPECT_THROW((void)euclideanHeuristic(Eigen::MatrixXd::Zero(2, 3), -1.0), Error);
   EXPECT_THROW((void)energyBoundHeuristic({1.0}, Eigen::MatrixXd::Zero(2, 3), 1.0, 1.0), Error);
 }
@@ -292,9 +299,14 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
     const DirectedGraph graph(n, edges);
     const NodeId goal = static_cast<NodeId>(rng() % static_cast<unsigned>(n));
     NodeId start = static_cast<NodeId>(rng() % static_cast<unsigned>(n));
-    // Built-in closed form, or (every fourth trial) a user callable: half the distance.
+    // Built-in closed form, or a user callable: half the distance, or (every eighth trial)
+    // half the distance minus 0.3, which goes negative and is clamped to max(0, h) (still
+    // consistent, and h(a, a) = 0 again).
     Heuristic h = !euclid          ? Heuristic{}
                   : trial % 4 == 0 ? euclideanHeuristic(pts)
+                  : trial % 8 == 2 ? Heuristic([&pts](NodeId a, NodeId b) {
+                      return 0.5 * (pts.col(b) - pts.col(a)).norm() - 0.3;
+                    })
                                    : Heuristic([&pts](NodeId a, NodeId b) {
                                        return 0.5 * (pts.col(b) - pts.col(a)).norm();
                                      });

@@ -29,7 +29,9 @@ EdgeCosts::EdgeCosts(const DirectedGraph& graph, std::vector<double> costs)
 void EdgeCosts::refresh(EdgeId e) {
   const bool blocked = blocked_[static_cast<size_t>(graph_->source(e))] |
                        blocked_[static_cast<size_t>(graph_->target(e))];
-  const double c = blocked ? kInfinity : base_[static_cast<size_t>(e)];
+  // -0 is stored as +0: the planners' keys are sums starting from +0 and must stay >= +0.
+  const double b = base_[static_cast<size_t>(e)];
+  const double c = blocked ? kInfinity : (b == 0.0 ? 0.0 : b);
   out_cost_[static_cast<size_t>(graph_->outArcOf(e))] = c;
   in_cost_[static_cast<size_t>(graph_->inArcOf(e))] = c;
 }

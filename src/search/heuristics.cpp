@@ -1,5 +1,6 @@
 #include "armplan/search/heuristics.hpp"
 
+#include <cmath>
 #include <string>
 #include <utility>
 
@@ -25,14 +26,20 @@ Heuristic zeroHeuristic() {
 }
 
 Heuristic euclideanHeuristic(const Eigen::MatrixXd& points, double weight) {
-  if (!(weight >= 0.0)) throw Error("euclideanHeuristic: weight must be >= 0");
+  if (!(weight >= 0.0) || !std::isfinite(weight))
+    throw Error("euclideanHeuristic: weight must be finite and >= 0");
+  if (!points.allFinite()) throw Error("euclideanHeuristic: node coordinates must be finite");
   return Heuristic(points, {}, weight, 0.0);
 }
 
 Heuristic energyBoundHeuristic(const std::vector<double>& potential, const Eigen::MatrixXd& configs,
                                double w_energy, double w_length, double kappa) {
-  if (!(w_energy >= 0.0) || !(w_length >= 0.0) || !(kappa >= 0.0))
-    throw Error("energyBoundHeuristic: weights and kappa must be >= 0");
+  if (!(w_energy >= 0.0) || !(w_length >= 0.0) || !(kappa >= 0.0) || !std::isfinite(w_energy) ||
+      !std::isfinite(w_length) || !std::isfinite(kappa))
+    throw Error("energyBoundHeuristic: weights and kappa must be finite and >= 0");
+  if (!configs.allFinite()) throw Error("energyBoundHeuristic: configurations must be finite");
+  for (const double pe : potential)
+    if (!std::isfinite(pe)) throw Error("energyBoundHeuristic: potentials must be finite");
   if (static_cast<Eigen::Index>(potential.size()) != configs.cols())
     throw Error("energyBoundHeuristic: expected " + std::to_string(configs.cols()) +
                 " potentials, got " + std::to_string(potential.size()));

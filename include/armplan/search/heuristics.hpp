@@ -25,6 +25,9 @@ namespace armplan {
 /// evaluated inline: planners call h once or more per node reached, and an indirect call
 /// there costs as much as the formula), or any callable double(NodeId, NodeId). A
 /// default-constructed Heuristic is h = 0.
+///
+/// A callable's values are clamped to max(0, h): that keeps a consistent h consistent (and a
+/// NaN becomes 0, still a valid bound), and the planners rely on keys being >= +0.
 class Heuristic {
  public:
   Heuristic() = default;
@@ -53,7 +56,7 @@ class Heuristic {
           return bound<0>(from, to);
       }
     }
-    return fn_ ? fn_(from, to) : 0.0;
+    return fn_ ? std::max(0.0, fn_(from, to)) : 0.0;  // see the class comment
   }
   /// Hints the CPU to fetch what h(·, u) and h(u, ·) read about each u in `nodes` (their
   /// coordinates and potentials). Searches call it for the nodes they are about to relax.
