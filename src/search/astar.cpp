@@ -43,7 +43,7 @@ PlanResult AStarPlanner::plan() {
       found = true;
       break;
     }
-    if (!open_.empty()) {
+    if (prefetch_ && !open_.empty()) {
       // The next expansion is most likely the new top: fetch its neighbours' state now, while
       // u is processed (its arcs were prefetched when it was first reached).
       prefetchNodes(node_.data(), graph_.successorNodes(open_.top().id));
@@ -60,7 +60,7 @@ PlanResult AStarPlanner::plan() {
         ++touched;
         // Its arcs are needed when it is expanded, typically thousands of pops later; start
         // fetching them now so that expansion does not stall on memory.
-        costs_.prefetchSuccessors(v);
+        if (prefetch_) costs_.prefetchSuccessors(v);
         sv = NodeState{gv, h(v, goal_), u, gen_};
         open_.push(v, gv + sv.h);
         ++pushes;

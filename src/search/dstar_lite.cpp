@@ -45,7 +45,7 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
       open_.push(u, calculateKey(u));
       // Its predecessors are scanned when it is expanded, usually many pops later: start
       // fetching them now (see EdgeCosts::prefetchSuccessors).
-      costs_.prefetchPredecessors(u);
+      if (prefetch_) costs_.prefetchPredecessors(u);
       ++stats_.heap_pushes;
       stats_.max_heap_size = std::max<std::int64_t>(stats_.max_heap_size, open_.size());
     }
@@ -102,7 +102,7 @@ void DStarLitePlanner::firstSearch() {
     const std::int32_t hops = su.g_hops + 1;
     open_.pop();
     ++pops;
-    if (!open_.empty()) {  // see computeShortestPath
+    if (prefetch_ && !open_.empty()) {  // see computeShortestPath
       prefetchNodes(st, graph_.predecessorNodes(open_.top().id));
       if (open_.size() > 1) costs_.prefetchPredecessors(open_.runnerUp().id);
     }
@@ -122,7 +122,7 @@ void DStarLitePlanner::firstSearch() {
         sp.stamp = stamp;
         ++touched;
         open_.push(p, key);
-        costs_.prefetchPredecessors(p);  // see updateVertex
+        if (prefetch_) costs_.prefetchPredecessors(p);  // see updateVertex
         ++pushes;
         max_open = std::max<std::int64_t>(max_open, open_.size());
       } else if (open_.contains(p)) {
@@ -174,7 +174,7 @@ void DStarLitePlanner::computeShortestPath() {
       setG(u, gu);
       open_.pop();
       ++stats_.heap_pops;
-      if (!open_.empty()) {
+      if (prefetch_ && !open_.empty()) {
         // The next expansion is most likely the new top: fetch its neighbours' state now
         // (see AStarPlanner::plan).
         prefetchNodes(state_.data(), graph_.predecessorNodes(open_.top().id));

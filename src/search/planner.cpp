@@ -23,6 +23,7 @@ const char* toString(PlanStatus s) {
 Planner::Planner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
                  Heuristic heuristic)
     : graph_(graph),
+      prefetch_(graph.numNodes() >= kPrefetchMinNodes),
       costs_(graph, std::move(costs)),
       start_(start),
       goal_(goal),

@@ -59,7 +59,13 @@ class Planner {
     heuristic_.prefetch(nodes);
   }
 
+  /// Graphs with fewer nodes are searched without software prefetches (see prefetch_).
+  static constexpr int kPrefetchMinNodes = 1024;
+
   const DirectedGraph& graph_;
+  /// Whether searches prefetch (see prefetchNodes): not on graphs small enough that the search
+  /// data stays in the core's caches, where the prefetches are pure instruction overhead.
+  bool prefetch_;
   EdgeCosts costs_;
   NodeId start_, goal_;
   Heuristic heuristic_;
