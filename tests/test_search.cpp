@@ -273,9 +273,11 @@ TEST(Heuristics, ClosedFormsMatchTheirFormulas) {
 // planner's cost equals an independent Dijkstra's after every batch, and paths are real paths.
 TEST(Planners, RandomChangeSequencesMatchDijkstra) {
   std::mt19937_64 rng(12345);
-  int checks = 0, no_path = 0, zero_edges = 0;
+  int checks = 0, no_path = 0, zero_edges = 0, large_found = 0;
   for (int trial = 0; trial < 1500; ++trial) {
-    const int n = 2 + static_cast<int>(rng() % 60);
+    // Mostly small graphs; every 100th has over 1024 nodes, where the searches prefetch.
+    const int n =
+        trial % 100 == 99 ? 1024 + static_cast<int>(rng() % 512) : 2 + static_cast<int>(rng() % 60);
     const bool euclid = trial % 2 == 0;  // heuristic on, costs >= distance; else h = 0, zero costs
     Eigen::MatrixXd pts = Eigen::MatrixXd::Random(2, n);
     std::vector<std::pair<NodeId, NodeId>> edges;
@@ -336,6 +338,7 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
             << "trial " << trial << " batch " << batch;
       }
       if (truth == kInfinity) ++no_path;
+      if (truth < kInfinity && n >= 1024) ++large_found;
       // Move the start a few steps along the current path.
       if (rm.status == PlanStatus::Found && rm.path.size() > 1 && rng() % 2) {
         start = rm.path[std::min<size_t>(rm.path.size() - 1, 1 + rng() % 3)];
@@ -382,6 +385,7 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
   EXPECT_GT(checks, 30000);
   EXPECT_GT(no_path, 100);      // the sweep really covers unreachable goals
   EXPECT_GT(zero_edges, 1000);  // and zero-cost edges
+  EXPECT_GT(large_found, 20);   // and paths on graphs where the searches prefetch
 }
 
 // Sec. 2.5.1 worked example: 12 nodes on a 4 x 3 grid, orthogonal cost 1.0, diagonal 1.4,
