@@ -6,6 +6,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <random>
 
 #include "armplan/search/astar.hpp"
 #include "armplan/search/dstar_lite.hpp"
@@ -51,8 +52,12 @@ const char* graphName(int id) {
   return names[id];
 }
 
+std::unique_ptr<Planner> make(PlannerKind kind, const TestGraph& t, NodeId start, NodeId goal) {
+  return makePlanner(kind, t.graph, t.cost, start, goal, euclideanHeuristic(t.points));
+}
+
 std::unique_ptr<Planner> make(PlannerKind kind, const TestGraph& t) {
-  return makePlanner(kind, t.graph, t.cost, t.start, t.goal, euclideanHeuristic(t.points));
+  return make(kind, t, t.start, t.goal);
 }
 
 void report(benchmark::State& state, const PlanResult& r, const Planner& p, int nodes) {
@@ -80,6 +85,33 @@ void BM_FirstSearch(benchmark::State& state) {
   report(state, last, *p, t.graph.numNodes());
 }
 
+/// Times the first search of A*, D* Lite and MPD* Lite back to back on one query [s]. Each
+/// planner is constructed right before its search and destroyed right after, both outside the
+/// timed region, and the order rotates with `round`: on the small graphs whichever search runs
+/// second ran up to 1.5x slower (allocator and cache state left by the first), so a fixed order
+/// biased the ratios.
+void timeFirstSearches(benchmark::State& state, const TestGraph& t, NodeId start, NodeId goal,
+                       int round, double sec[3]) {
+  for (int i = 0; i < 3; ++i) {
+    const int k = (round + i) % 3;
+    state.PauseTiming();
+    auto p = make(static_cast<PlannerKind>(k), t, start, goal);
+    state.ResumeTiming();
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlanResult r = p->plan();
+    sec[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(r.cost);
+    state.PauseTiming();
+    p.reset();
+    state.ResumeTiming();
+  }
+}
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 /// First search of A*, D* Lite and MPD* Lite interleaved on the same graph: each iteration
 /// times all three back to back, so machine noise (this is a shared VM whose memory-bound
 /// timings drift by ±30 % between runs) hits them alike. Reports the median per-iteration
@@ -87,26 +119,48 @@ void BM_FirstSearch(benchmark::State& state) {
 void BM_FirstSearchRatio(benchmark::State& state) {
   const TestGraph& t = graphFor(static_cast<int>(state.range(0)));
   std::vector<double> ta, rd, rm;
+  int round = 0;
   for (auto _ : state) {
     double sec[3];
-    for (int k = 0; k < 3; ++k) {
-      state.PauseTiming();
-      auto p = make(static_cast<PlannerKind>(k), t);
-      state.ResumeTiming();
-      const auto t0 = std::chrono::steady_clock::now();
-      const PlanResult r = p->plan();
-      sec[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      benchmark::DoNotOptimize(r.cost);
-    }
+    timeFirstSearches(state, t, t.start, t.goal, round++, sec);
     ta.push_back(sec[0]);
     rd.push_back(sec[1] / sec[0]);
     rm.push_back(sec[2] / sec[0]);
   }
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
   state.counters["astar_ms"] = 1e3 * median(ta);
+  state.counters["dstar_ratio"] = median(rd);
+  state.counters["mpdstar_ratio"] = median(rm);
+  state.SetLabel(graphName(static_cast<int>(state.range(0))));
+}
+
+/// The same over 64 seeded random queries (distinct start and goal) on one graph. A single
+/// query's ratio depends on its direction: D* Lite searches backward from the goal, A* forward
+/// from the start, and on a directed graph with asymmetric costs the two explore different
+/// numbers of nodes. Reports, per iteration, total D* (MPD*) time over total A* time for all
+/// queries, and the medians of that over iterations; also the mean A* time per query.
+void BM_FirstSearchRatioQueries(benchmark::State& state) {
+  const TestGraph& t = graphFor(static_cast<int>(state.range(0)));
+  std::mt19937 rng(2026);
+  std::vector<std::pair<NodeId, NodeId>> queries;
+  const auto n = static_cast<unsigned>(t.graph.numNodes());
+  while (queries.size() < 64) {
+    const auto a = static_cast<NodeId>(rng() % n), b = static_cast<NodeId>(rng() % n);
+    if (a != b) queries.push_back({a, b});
+  }
+  std::vector<double> ta, rd, rm;
+  int round = 0;
+  for (auto _ : state) {
+    double total[3] = {0.0, 0.0, 0.0};
+    for (const auto& [a, b] : queries) {
+      double sec[3];
+      timeFirstSearches(state, t, a, b, round++, sec);
+      for (int k = 0; k < 3; ++k) total[k] += sec[k];
+    }
+    ta.push_back(total[0] / static_cast<double>(queries.size()));
+    rd.push_back(total[1] / total[0]);
+    rm.push_back(total[2] / total[0]);
+  }
+  state.counters["astar_ms_per_query"] = 1e3 * median(ta);
   state.counters["dstar_ratio"] = median(rd);
   state.counters["mpdstar_ratio"] = median(rm);
   state.SetLabel(graphName(static_cast<int>(state.range(0))));
@@ -203,6 +257,9 @@ void firstArgs(benchmark::internal::Benchmark* b) {
 void ratioArgs(benchmark::internal::Benchmark* b) {
   for (int g : {kThesis91, kThesis182, kThesis273, kPrm1e4, kPrm1e5, kGrid1000}) b->Args({g});
 }
+void queryRatioArgs(benchmark::internal::Benchmark* b) {
+  for (int g : {kThesis91, kThesis182, kThesis273, kPrm1e4}) b->Args({g});
+}
 void readoffArgs(benchmark::internal::Benchmark* b) {
   for (int g : {kThesis273, kPrm1e4, kPrm1e5, kGrid1000})
     for (int k : {1, 2}) b->Args({g, k});
@@ -217,5 +274,9 @@ void replanArgs(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_FirstSearch)->Apply(firstArgs)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FirstSearchRatio)->Apply(ratioArgs)->MinTime(2.0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FirstSearchRatioQueries)
+    ->Apply(queryRatioArgs)
+    ->MinTime(2.0)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Readoff)->Apply(readoffArgs)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Replan)->Apply(replanArgs)->Unit(benchmark::kMillisecond);
