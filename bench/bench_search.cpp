@@ -87,13 +87,15 @@ void BM_FirstSearch(benchmark::State& state) {
 
 /// Times the first search of A*, D* Lite and MPD* Lite back to back on one query [s]. Each
 /// planner is constructed right before its search and destroyed right after, both outside the
-/// timed region, and the order rotates with `round`: on the small graphs whichever search runs
-/// second ran up to 1.5x slower (allocator and cache state left by the first), so a fixed order
-/// biased the ratios.
+/// timed region, and the order cycles through all six permutations with `round`: on the small
+/// graphs a search ran up to 1.5x slower depending on which planner had run just before it
+/// (allocator and cache state), so a fixed order, or a rotation that always puts the same
+/// planner after A*, biased the ratios.
 void timeFirstSearches(benchmark::State& state, const TestGraph& t, NodeId start, NodeId goal,
                        int round, double sec[3]) {
-  for (int i = 0; i < 3; ++i) {
-    const int k = (round + i) % 3;
+  static constexpr int kOrders[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                        {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (const int k : kOrders[round % 6]) {
     state.PauseTiming();
     auto p = make(static_cast<PlannerKind>(k), t, start, goal);
     state.ResumeTiming();
