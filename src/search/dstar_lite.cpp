@@ -128,7 +128,7 @@ void DStarLitePlanner::firstSearch() {
       } else if (open_.contains(p)) {
         open_.update(p, key);
         ++updates;
-      } else {  // settled, and now a (rounding-level) better rhs: queued again
+      } else {  // settled, and now a better rhs (rounding, or a user h that is not consistent)
         open_.push(p, key);
         ++pushes;
         max_open = std::max<std::int64_t>(max_open, open_.size());
