@@ -2,6 +2,7 @@
 /// \file
 /// A* (forward, closed set, memory reused between queries) and Dijkstra.
 
+#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -35,7 +36,13 @@ class AStarPlanner final : public Planner {
   };
   LargeVector<NodeState> node_;
   std::uint32_t gen_ = 0;
-  IndexedHeap<Key> open_;
+  /// f >= +0 always, so it orders like its bit pattern as an unsigned integer.
+  struct KeyLess {
+    bool operator()(double a, double b) const {
+      return std::bit_cast<std::uint64_t>(a) < std::bit_cast<std::uint64_t>(b);
+    }
+  };
+  IndexedHeap<Key, 4, KeyLess> open_;
 };
 
 /// Single-source shortest-path costs from `source` over edges with `costs` (>= 0, +∞ allowed).
