@@ -115,22 +115,23 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
       const NodeId p = pred[k];
       NodeState& sp = st[static_cast<size_t>(p)];
       const double c = pc[k] + gu;
-      if (!(c <= sp.rhs && (c < sp.rhs || hops < sp.rhs_hops))) continue;  // Cost{c, hops} < rhs
+      // Cost{c, hops} < rhs, spelled out: through the Cost structs GCC emits 1.4 % more
+      // instructions per plan here.
+      if (!(c <= sp.rhs && (c < sp.rhs || hops < sp.rhs_hops))) continue;
       sp.rhs = c;
       sp.rhs_hops = hops;
       sp.best = u;
       const Key key{c + h(s, p), hops};
-      if (sp.stamp != stamp) {  // first reached: not queued
+      const bool first_reached = sp.stamp != stamp;  // then certainly not queued
+      if (first_reached) {
         sp.stamp = stamp;
         ++touched;
-        open_.push(p, key);
         if (prefetch_) costs_.prefetchPredecessors(p);  // see updateVertex
-        ++pushes;
-        max_open = std::max<std::int64_t>(max_open, open_.size());
-      } else if (open_.contains(p)) {
+      }
+      if (!first_reached && open_.contains(p)) {
         open_.update(p, key);
         ++updates;
-      } else {  // settled, and now a better rhs (rounding, or a user h that is not consistent)
+      } else {  // new, or settled and now with a better rhs (rounding, or an inconsistent h)
         open_.push(p, key);
         ++pushes;
         max_open = std::max<std::int64_t>(max_open, open_.size());

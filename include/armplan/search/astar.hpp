@@ -2,7 +2,6 @@
 /// \file
 /// A* (forward, closed set, memory reused between queries) and Dijkstra.
 
-#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -36,11 +35,9 @@ class AStarPlanner final : public Planner {
   };
   LargeVector<NodeState> node_;
   std::uint32_t gen_ = 0;
-  /// f >= +0 always, so it orders like its bit pattern as an unsigned integer.
+  /// f >= +0, so it orders like its bits (see keyBits).
   struct KeyLess {
-    bool operator()(double a, double b) const {
-      return std::bit_cast<std::uint64_t>(a) < std::bit_cast<std::uint64_t>(b);
-    }
+    bool operator()(double a, double b) const { return keyBits(a) < keyBits(b); }
   };
   IndexedHeap<Key, 4, KeyLess> open_;
 };

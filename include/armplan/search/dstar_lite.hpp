@@ -3,7 +3,6 @@
 /// D* Lite (Koenig & Likhachev 2002, optimized version) and MPD* Lite (the thesis's variant that
 /// keeps each node's best successor so the path is read off pointer by pointer).
 
-#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -86,10 +85,7 @@ class DStarLitePlanner final : public Planner {
       return (s.rhs < s.g || (s.rhs == s.g && s.rhs_hops < s.g_hops)) ? s.rhs : s.g;
     }
     bool operator()(const Key& a, NodeId ia, const Key& b, NodeId ib) const {
-      // k1 >= +0 or +inf (a sum that starts from a g or rhs >= +0, so never -0 or NaN), and
-      // non-negative doubles order like their bit patterns as unsigned integers: one integer
-      // compare decides both "different?" and "less?", where doubles need two (NaN checks).
-      const auto ka = std::bit_cast<std::uint64_t>(a.k1), kb = std::bit_cast<std::uint64_t>(b.k1);
+      const std::uint64_t ka = keyBits(a.k1), kb = keyBits(b.k1);  // k1 >= +0 (see keyBits)
       if (ka != kb) [[likely]]
         return ka < kb;
       return a.hops != b.hops ? a.hops < b.hops : k2(ia) < k2(ib);

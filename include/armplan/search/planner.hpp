@@ -2,6 +2,8 @@
 /// \file
 /// The change-and-replan interface shared by A*, D* Lite and MPD* Lite.
 
+#include <bit>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -15,6 +17,14 @@
 namespace armplan {
 
 enum class PlannerKind { AStar, DStarLite, MPDStarLite };
+
+/// A heap key's bits as an unsigned integer, for ordering. Search keys are sums that start from
+/// a cost >= +0 (edge costs store -0 as +0, heuristics are >= +0), so they are never -0 or NaN,
+/// and non-negative doubles (+inf included) order exactly like their bit patterns: one integer
+/// compare decides both "different?" and "less?", where doubles need two (NaN checks).
+[[nodiscard]] inline std::uint64_t keyBits(double key) {
+  return std::bit_cast<std::uint64_t>(key);
+}
 
 /// A single-goal planner over a fixed graph whose edge costs change. Usage: construct, plan(),
 /// then any number of {setStart, setEdgeCosts, blockNode, unblockNode} followed by plan().
