@@ -44,15 +44,18 @@ add_library(armplan
   src/robot/kinematics.cpp
   src/robot/dynamics.cpp
   src/robot/presets.cpp
+  src/robot/inverse_kinematics.cpp
   src/actuation/dc_motor.cpp
   src/actuation/reference_profile.cpp
   src/sim/edge_simulator.cpp
   src/sim/edge_batch.cpp
   src/collision/world.cpp
   src/collision/checker.cpp
+  src/collision/box_tree.cpp
   src/roadmap/roadmap.cpp
   src/roadmap/prm.cpp
   src/roadmap/roadmap_io.cpp
+  src/roadmap/roadmap_update.cpp
   src/scenario/scenario.cpp
   src/scenario/executor.cpp
   src/scenario/report.cpp

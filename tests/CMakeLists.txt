@@ -19,3 +19,4 @@ target_compile_definitions(test_scenarios PRIVATE ARMPLAN_SCENARIO_DIR="${PROJEC
 armplan_test(test_cli test_cli.cpp)
 target_compile_definitions(test_cli PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>")
 add_dependencies(test_cli arm_plan)
+armplan_test(test_roadmap_update test_roadmap_update.cpp)

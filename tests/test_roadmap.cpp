@@ -12,6 +12,7 @@
 #include "armplan/error.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
+#include "armplan/robot/inverse_kinematics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/search/heuristics.hpp"

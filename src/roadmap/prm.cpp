@@ -11,10 +11,7 @@
 #include <ompl/util/Console.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,10 +22,11 @@
 #include <random>
 #include <unordered_set>
 
+#include "../util/parallel.hpp"
 #include "armplan/actuation/reference_profile.hpp"
 #include "armplan/error.hpp"
+#include "armplan/roadmap/roadmap_update.hpp"
 #include "armplan/robot/kinematics.hpp"
-#include "armplan/sim/edge_batch.hpp"
 
 namespace ob = ompl::base;
 
@@ -54,14 +52,7 @@ std::uint_fast32_t seed32(std::uint64_t seed, std::uint64_t salt) {
   return static_cast<std::uint_fast32_t>((z ^ (z >> 31)) & 0xFFFFFFFFu);
 }
 
-template <class Body>
-void parallelFor(size_t count, int threads, Body&& body) {
-  tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : threads);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 16),
-                      [&](const tbb::blocked_range<size_t>& r) { body(r); });
-  });
-}
+using detail::parallelFor;
 
 struct CellKey {
   std::int64_t x, y, z;
@@ -311,6 +302,23 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
     }
   }
 
+  // Node validity and link boxes by the roadmap checker. Sampled nodes passed it already;
+  // required nodes passed the unpadded check only, and their edges need the padded one.
+  rm.node_free.assign(static_cast<size_t>(N), 1);
+  rm.node_box.resize(static_cast<size_t>(N));
+  {
+    tbb::enumerable_thread_specific<CollisionWorkspace> wss(
+        [&checker] { return CollisionWorkspace(checker); });
+    parallelFor(static_cast<size_t>(N), p.threads, [&](const tbb::blocked_range<size_t>& r) {
+      CollisionWorkspace& ws = wss.local();
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        const auto col = static_cast<Eigen::Index>(i);
+        if (i < required.size()) rm.node_free[i] = checker.isValid(ws, rm.configs.col(col)) ? 1 : 0;
+        rm.node_box[i] = checker.linkAabb(ws, rm.configs.col(col));
+      }
+    });
+  }
+
   // Connection candidates with OMPL's GNAT over joint-space Euclidean distance.
   std::vector<std::pair<NodeId, NodeId>> pairs;
   if (N > 1) {
@@ -350,7 +358,10 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
           const MotionCheck m =
               checker.checkMotion(ws, rm.configs.col(pairs[k].first),
                                   rm.configs.col(pairs[k].second), p.resolution, false);
-          pair_free[k] = m.valid ? 1 : 0;
+          pair_free[k] = m.valid && rm.node_free[static_cast<size_t>(pairs[k].first)] &&
+                                 rm.node_free[static_cast<size_t>(pairs[k].second)]
+                             ? 1
+                             : 0;
           pair_box[k] = m.swept;
         }
       });
@@ -397,164 +408,11 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   return rm;
 }
 
-void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, const std::vector<EdgeId>& edges,
-                      int threads, const BuildProgress& progress) {
-  const int n = rm.dof;
-  std::vector<EdgeEndpoints> todo;
-  std::vector<EdgeId> ids;
-  for (EdgeId e : edges) {
-    const auto i = static_cast<size_t>(e);
-    rm.energy[i] = kInf;
-    for (int j = 0; j < n; ++j)
-      rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] = kInf;
-    if (!rm.collision_free[i]) continue;
-    todo.push_back({rm.graph.source(e), rm.graph.target(e)});
-    ids.push_back(e);
-  }
-  BatchProgress bp;
-  if (progress) bp = [&progress](size_t done, size_t total) { progress("energies", done, total); };
-  const EdgeEnergies res = simulateEdges(sim, rm.configs, todo, threads, bp);
-  for (size_t k = 0; k < ids.size(); ++k) {
-    const auto i = static_cast<size_t>(ids[k]);
-    rm.energy[i] = res.energy[k];
-    rm.energy_status[i] = res.status[k];
-    rm.duration[i] = res.duration[k];
-    for (int j = 0; j < n; ++j)
-      rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] =
-          res.joint_energy[k * static_cast<size_t>(n) + static_cast<size_t>(j)];
-  }
-  rm.has_energy = true;
-}
-
 void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, int threads,
                       const BuildProgress& progress) {
   std::vector<EdgeId> all(static_cast<size_t>(rm.numEdges()));
   std::iota(all.begin(), all.end(), 0);
   fillEdgeEnergies(rm, sim, all, threads, progress);
-}
-
-std::vector<EdgeId> recheckEdges(Roadmap& rm, const CollisionChecker& checker,
-                                 const std::vector<EdgeId>& edges, double resolution, int threads) {
-  std::vector<EdgeId> pairs;  // the lower id of each affected pair
-  for (EdgeId e : edges) pairs.push_back(std::min(e, rm.reverse[static_cast<size_t>(e)]));
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  std::vector<std::uint8_t> free(pairs.size());
-  std::vector<Aabb> box(pairs.size());
-  tbb::enumerable_thread_specific<CollisionWorkspace> wss(
-      [&checker] { return CollisionWorkspace(checker); });
-  parallelFor(pairs.size(), threads, [&](const tbb::blocked_range<size_t>& r) {
-    CollisionWorkspace& ws = wss.local();
-    for (size_t k = r.begin(); k != r.end(); ++k) {
-      const EdgeId e = pairs[k];
-      const MotionCheck m =
-          checker.checkMotion(ws, rm.configs.col(rm.graph.source(e)),
-                              rm.configs.col(rm.graph.target(e)), resolution, false);
-      free[k] = m.valid ? 1 : 0;
-      box[k] = m.swept;
-    }
-  });
-  std::vector<EdgeId> changed;
-  for (size_t k = 0; k < pairs.size(); ++k)
-    for (EdgeId e : {pairs[k], rm.reverse[static_cast<size_t>(pairs[k])]}) {
-      const auto i = static_cast<size_t>(e);
-      if (rm.collision_free[i] != free[k]) changed.push_back(e);
-      rm.collision_free[i] = free[k];
-      rm.swept[i] = box[k];
-    }
-  std::sort(changed.begin(), changed.end());
-  return changed;
-}
-
-void updateHazards(Roadmap& rm, const RobotModel& model, const std::vector<HazardZone>& zones,
-                   const std::vector<EdgeId>& edges, double resolution, int threads) {
-  for (EdgeId e : edges) rm.hazard[static_cast<size_t>(e)] = 1.0;
-  for (const HazardZone& z : zones) {
-    World w;
-    w.obstacles.push_back({z.name, z.shape});
-    const CollisionChecker zone(model, w);
-    const Aabb zbox = shapeAabb(z.shape);
-    std::vector<EdgeId> cand;
-    for (EdgeId e : edges)
-      if (e <= rm.reverse[static_cast<size_t>(e)] &&
-          rm.swept[static_cast<size_t>(e)].overlaps(zbox))
-        cand.push_back(e);
-    std::vector<std::uint8_t> crosses(cand.size(), 0);
-    tbb::enumerable_thread_specific<CollisionWorkspace> wss(
-        [&zone] { return CollisionWorkspace(zone); });
-    parallelFor(cand.size(), threads, [&](const tbb::blocked_range<size_t>& r) {
-      CollisionWorkspace& ws = wss.local();
-      for (size_t k = r.begin(); k != r.end(); ++k) {
-        const EdgeId e = cand[k];
-        crosses[k] = zone.checkMotion(ws, rm.configs.col(rm.graph.source(e)),
-                                      rm.configs.col(rm.graph.target(e)), resolution, true)
-                             .valid
-                         ? 0
-                         : 1;
-      }
-    });
-    const double factor = z.forbidden ? kInf : z.multiplier;
-    for (size_t k = 0; k < cand.size(); ++k) {
-      if (!crosses[k]) continue;
-      for (EdgeId e : {cand[k], rm.reverse[static_cast<size_t>(cand[k])]}) {
-        double& h = rm.hazard[static_cast<size_t>(e)];
-        h = std::max(h, factor);
-      }
-    }
-  }
-}
-
-std::vector<EdgeId> edgesOverlapping(const Roadmap& rm, const Aabb& box) {
-  std::vector<EdgeId> out;
-  for (EdgeId e = 0; e < rm.numEdges(); ++e)
-    if (rm.swept[static_cast<size_t>(e)].overlaps(box)) out.push_back(e);
-  return out;
-}
-
-std::optional<Eigen::VectorXd> inverseKinematics(const CollisionChecker& checker,
-                                                 const Eigen::Vector3d& target,
-                                                 const Eigen::Ref<const Eigen::VectorXd>& reference,
-                                                 const IkOptions& o) {
-  const RobotModel& model = checker.model();
-  const int n = model.dof();
-  checkSize(model, reference.size(), "inverseKinematics: reference");
-  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
-  CollisionWorkspace cws(checker);
-  Workspace& ws = cws.robot;
-  Matrix6Xd J(6, n);
-  std::mt19937_64 rng(o.seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::optional<Eigen::VectorXd> best;
-  double best_dist = kInf;
-  for (int s = 0; s <= o.seeds; ++s) {
-    Eigen::VectorXd q = reference.cwiseMax(lo).cwiseMin(hi);
-    if (s > 0)
-      for (int j = 0; j < n; ++j) q[j] = lo[j] + (hi[j] - lo[j]) * unit(rng);
-    bool converged = false;
-    for (int it = 0; it < o.iterations; ++it) {
-      forwardKinematics(model, ws, q);
-      const Eigen::Vector3d err = target - tipPose(model, ws).translation();
-      if (err.norm() < o.tolerance) {
-        converged = true;
-        break;
-      }
-      tipJacobian(model, ws, J);
-      const Eigen::Matrix<double, 3, Eigen::Dynamic> Jv = J.topRows<3>();
-      const Eigen::Matrix3d A =
-          Jv * Jv.transpose() + o.damping * o.damping * Eigen::Matrix3d::Identity();
-      Eigen::VectorXd dq = Jv.transpose() * A.ldlt().solve(err);
-      const double step = dq.norm();
-      if (step > 0.3) dq *= 0.3 / step;
-      q = (q + dq).cwiseMax(lo).cwiseMin(hi);
-    }
-    if (!converged || !checker.isValid(cws, q)) continue;
-    const double d = (q - reference).norm();
-    if (d < best_dist) {
-      best_dist = d;
-      best = q;
-    }
-  }
-  return best;
 }
 
 }  // namespace armplan

@@ -168,6 +168,11 @@ void saveRoadmap(const Roadmap& rm, std::uint64_t setup_hash, const std::string&
   w.putDoubles(rm.configs.data(), static_cast<size_t>(n) * N);
   w.putDoubles(rm.tips.data(), 3 * static_cast<size_t>(N));
   w.putDoubles(rm.potential.data(), N);
+  for (size_t i = 0; i < N; ++i) {
+    w.put(rm.node_free[i]);
+    w.putDoubles(rm.node_box[i].lower.data(), 3);
+    w.putDoubles(rm.node_box[i].upper.data(), 3);
+  }
   for (EdgeId e = 0; e < rm.numEdges(); ++e) {
     const auto i = static_cast<size_t>(e);
     w.put(rm.graph.source(e));
@@ -223,7 +228,7 @@ Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash) {
   const size_t per_edge = 3 * 4 + 3 * 8 + 8 * n + 2 + 8 + 6 * 8 + 8;
   const size_t expected = header + 12 + 1 +
                           8 * (static_cast<size_t>(n) * N + 4 * static_cast<size_t>(N)) +
-                          per_edge * E;
+                          (1 + 6 * 8) * static_cast<size_t>(N) + per_edge * E;
   if (n == 0 || n > 64 || body < expected) throw Error(path + ": roadmap file is truncated");
   if (check.value() != stored)
     throw Error(path + ": roadmap file is corrupted (checksum mismatch)");
@@ -240,6 +245,13 @@ Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash) {
   r.getDoubles(rm.configs.data(), static_cast<size_t>(n) * N);
   r.getDoubles(rm.tips.data(), 3 * static_cast<size_t>(N));
   r.getDoubles(rm.potential.data(), N);
+  rm.node_free.resize(N);
+  rm.node_box.resize(N);
+  for (size_t i = 0; i < N; ++i) {
+    rm.node_free[i] = r.get<std::uint8_t>();
+    r.getDoubles(rm.node_box[i].lower.data(), 3);
+    r.getDoubles(rm.node_box[i].upper.data(), 3);
+  }
   std::vector<std::pair<NodeId, NodeId>> edges(E);
   rm.reverse.resize(E);
   rm.length.resize(E);

@@ -12,6 +12,8 @@
 
 #include "armplan/error.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
+#include "armplan/roadmap/roadmap_update.hpp"
+#include "armplan/robot/inverse_kinematics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/search/heuristics.hpp"
 #include "armplan/sim/edge_batch.hpp"
@@ -42,8 +44,11 @@ PrmParams effectivePrm(const Scenario& s, const ExecutionOptions& o) {
 }
 
 /// Resolves and checks one of start/goal.
-Eigen::VectorXd resolveTarget(const Scenario& s, const CollisionChecker& checker, const Target& t,
-                              const char* field, const Eigen::VectorXd& reference) {
+/// Resolves and checks one of start/goal. A tip target is solved in the roadmap checker's world
+/// (motion padding included) first, so the node's edges can be checked conservatively.
+Eigen::VectorXd resolveTarget(const Scenario& s, const CollisionChecker& checker,
+                              const CollisionChecker& padded, const Target& t, const char* field,
+                              const Eigen::VectorXd& reference) {
   const RobotModel& model = checker.model();
   CollisionWorkspace ws(checker);
   Eigen::VectorXd q;
@@ -59,7 +64,8 @@ Eigen::VectorXd resolveTarget(const Scenario& s, const CollisionChecker& checker
   } else {
     IkOptions io;
     io.seed = 12345;
-    const auto sol = inverseKinematics(checker, *t.tip, reference, io);
+    auto sol = inverseKinematics(padded, *t.tip, reference, io);
+    if (!sol) sol = inverseKinematics(checker, *t.tip, reference, io);
     if (!sol)
       throw Error(s.where(field) + "tip [" + std::to_string(t.tip->x()) + ", " +
                   std::to_string(t.tip->y()) + ", " + std::to_string(t.tip->z()) +
@@ -74,6 +80,19 @@ Eigen::VectorXd resolveTarget(const Scenario& s, const CollisionChecker& checker
   if (checker.inCollision(ws, q))
     throw Error(s.where(field) + std::string(field) + " configuration " + vecStr(q) +
                 " is in self-collision");
+  CollisionWorkspace pws(padded);
+  if (padded.inCollision(pws, q)) {
+    const double pad = padded.options().padding - checker.options().padding;
+    const int near = padded.firstObstacleHit(pws, q);
+    throw Error(s.where(field) + std::string(field) + " configuration " + vecStr(q) +
+                " is closer than the roadmap's motion padding (" + std::to_string(pad) + " m) to " +
+                (near >= 0
+                     ? "obstacle '" + padded.world().obstacles[static_cast<size_t>(near)].name + "'"
+                     : std::string("another link")) +
+                ", so its edges cannot be checked conservatively: move it further away or use "
+                "a finer roadmap.resolution (the padding is half the arm's largest motion in one "
+                "resolution step)");
+  }
   return q;
 }
 
@@ -119,8 +138,9 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> validateSetup(const Scenario& s,
                                                           const ExecutionOptions& o) {
   Models m = buildModels(s);
   const Eigen::VectorXd mid = 0.5 * (m.model->lowerLimits() + m.model->upperLimits());
-  const Eigen::VectorXd q0 = resolveTarget(s, *m.checker, s.start, "start", mid);
-  const Eigen::VectorXd q1 = resolveTarget(s, *m.checker, s.goal, "goal", q0);
+  const auto padded = roadmapChecker(*m.checker, effectivePrm(s, o));
+  const Eigen::VectorXd q0 = resolveTarget(s, *m.checker, *padded, s.start, "start", mid);
+  const Eigen::VectorXd q1 = resolveTarget(s, *m.checker, *padded, s.goal, "goal", q0);
   const auto file = o.roadmap_file ? o.roadmap_file : s.roadmap_file;
   if (file && std::filesystem::exists(*file) && !o.force) {
     const PrmParams prm = effectivePrm(s, o);
@@ -274,6 +294,7 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
   out.planner = kind;
   out.roadmap = setup.roadmap;
   Roadmap& rm = out.roadmap;
+  const RoadmapIndex index(rm);
   const RobotModel& model = *setup.model;
   const int n = model.dof();
   World world = s.world;
@@ -374,16 +395,20 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
         out.worlds.push_back(world);
         const CollisionChecker base(model, world, s.collision);
         const auto checker = roadmapChecker(base, setup.prm);
-        region.inflate(checker->options().padding);
-        const std::vector<EdgeId> cand = edgesOverlapping(rm, region);
+        std::vector<EdgeId> cand;
         if (hazard) {
+          index.connections(region, cand);
+          for (size_t k = 0, m = cand.size(); k < m; ++k)
+            cand.push_back(rm.reverse[static_cast<size_t>(cand[k])]);
           updateHazards(rm, model, world.hazards, cand, resolution, threads);
         } else {
-          const std::vector<EdgeId> changed = recheckEdges(rm, *checker, cand, resolution, threads);
+          const RoadmapRecheck rc =
+              recheckRegion(rm, *checker, index, region, resolution, RecheckScope::World, threads);
+          cand = rc.edges_checked;
           // Edges freed by the change get the energies they never had.
           if (setup.sim) {
             std::vector<EdgeId> freed;
-            for (EdgeId e : changed)
+            for (EdgeId e : rc.edges_changed)
               if (rm.collision_free[static_cast<size_t>(e)] &&
                   !std::isfinite(rm.energy[static_cast<size_t>(e)]))
                 freed.push_back(e);

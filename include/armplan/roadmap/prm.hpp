@@ -68,9 +68,12 @@ using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 
 /// Builds a roadmap. `required` configurations (e.g. start and goal) become nodes 0, 1, ...;
 /// each must be valid (without the conservative padding) or armplan::Error names it and the
-/// obstacle it hits. Sampled nodes and edges are checked with roadmapChecker(checker, params). If
-/// `sim` is given, every collision-free directed edge gets its simulated energy. Costs are computed
-/// with `weights` (see computeCosts); hazard zones of the checker's world set edge multipliers.
+/// obstacle it hits. Every node and edge is checked with roadmapChecker(checker, params): a node
+/// is valid iff that checker accepts it (node_free), an edge is collision-free iff both its
+/// nodes are valid and so is every check point between them, so a required node closer to an
+/// obstacle than the padding keeps no free edge. If `sim` is given, every collision-free
+/// directed edge gets its simulated energy. Costs are computed with `weights` (see
+/// computeCosts); hazard zones of the checker's world set edge multipliers.
 [[nodiscard]] Roadmap buildRoadmap(const CollisionChecker& checker, const PrmParams& params,
                                    const std::vector<Eigen::VectorXd>& required,
                                    const EdgeSimulator* sim = nullptr,
@@ -80,39 +83,5 @@ using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 /// Simulates the energy of every collision-free directed edge (the others get +∞).
 void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, int threads = 0,
                       const BuildProgress& progress = {});
-
-/// The same for the listed edges only (e.g. edges a world change has freed).
-void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, const std::vector<EdgeId>& edges,
-                      int threads = 0, const BuildProgress& progress = {});
-
-/// Re-runs the motion check of the given edges (both directions) in `checker`'s world and
-/// updates collision_free and swept; returns the edges whose status changed.
-std::vector<EdgeId> recheckEdges(Roadmap& roadmap, const CollisionChecker& checker,
-                                 const std::vector<EdgeId>& edges, double resolution,
-                                 int threads = 0);
-
-/// Hazard multiplier of the given edges (1 outside every zone, the largest multiplier of the
-/// zones any link crosses, +∞ for a forbidden zone), from the swept boxes and exact checks.
-void updateHazards(Roadmap& roadmap, const RobotModel& model, const std::vector<HazardZone>& zones,
-                   const std::vector<EdgeId>& edges, double resolution, int threads = 0);
-
-/// Edges whose swept box overlaps `box` (the broad phase of world changes).
-[[nodiscard]] std::vector<EdgeId> edgesOverlapping(const Roadmap& roadmap, const Aabb& box);
-
-/// Options of inverseKinematics.
-struct IkOptions {
-  int seeds = 32;           ///< random restarts besides the given seeds
-  int iterations = 300;     ///< damped least-squares iterations per seed
-  double tolerance = 1e-4;  ///< tip position error [m]
-  double damping = 0.05;    ///< λ of (JJᵀ + λ²I)⁻¹ [m]
-  std::uint64_t seed = 1;
-};
-
-/// Joint configuration whose tool-frame origin is at `target` (world [m]), within limits and
-/// collision-free, closest (joint space) to `reference` among the solutions found from
-/// `reference`, then seeded random restarts. nullopt if none is found.
-[[nodiscard]] std::optional<Eigen::VectorXd> inverseKinematics(
-    const CollisionChecker& checker, const Eigen::Vector3d& target,
-    const Eigen::Ref<const Eigen::VectorXd>& reference, const IkOptions& options = {});
 
 }  // namespace armplan

@@ -27,6 +27,10 @@ struct Roadmap {
   Eigen::MatrixXd configs;        ///< dof × nodes [rad|m]
   Eigen::Matrix3Xd tips;          ///< tool-frame origin per node, world [m]
   std::vector<double> potential;  ///< potential energy of the arm per node [J]
+  /// Node validity in the current world, by the roadmap's checker (motion padding included);
+  /// an edge is collision-free only if both its nodes are.
+  std::vector<std::uint8_t> node_free;
+  std::vector<Aabb> node_box;  ///< links' box at each node, roadmap padding included (world)
   DirectedGraph graph;
   std::vector<EdgeId> reverse;       ///< the opposite directed edge of each edge
   std::vector<double> length;        ///< ‖q_to − q_from‖₂ [rad|m]
@@ -35,7 +39,9 @@ struct Roadmap {
                                      ///< energies were not computed)
   std::vector<double> joint_energy;  ///< edge e, joint j at e·dof + j [J]
   std::vector<EdgeStatus> energy_status;
-  std::vector<std::uint8_t> collision_free;  ///< motion check result in the current world
+  /// Motion check in the current world: both nodes and every check point between them valid
+  /// by the roadmap's checker.
+  std::vector<std::uint8_t> collision_free;
   std::vector<double> hazard;  ///< cost multiplier from hazard zones (+∞: forbidden)
   std::vector<Aabb> swept;     ///< links' box over the motion (for world changes)
   std::vector<double> cost;    ///< planner cost (+∞: blocked)

@@ -17,7 +17,7 @@
 namespace armplan {
 
 /// Current roadmap file format version.
-inline constexpr std::uint32_t kRoadmapFileVersion = 1;
+inline constexpr std::uint32_t kRoadmapFileVersion = 2;
 
 /// 64-bit FNV-1a accumulator over plain values.
 class SetupHash {

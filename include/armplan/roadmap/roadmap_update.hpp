@@ -1,0 +1,70 @@
+#pragma once
+/// \file
+/// Incremental roadmap updates after a world change: a spatial index of the nodes' link boxes
+/// and the edges' swept boxes, re-checks of everything a change can reach (by the same checker
+/// and padding as a fresh build, nodes included), hazard multipliers and energies of a subset.
+/// After recheckRegion over the region a change touched, every node and edge flag equals what
+/// a full re-check of the roadmap in the new world gives.
+
+#include <vector>
+
+#include "armplan/collision/box_tree.hpp"
+#include "armplan/collision/checker.hpp"
+#include "armplan/roadmap/prm.hpp"
+#include "armplan/roadmap/roadmap.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+
+namespace armplan {
+
+/// Spatial index of a roadmap's node boxes and swept boxes (one per undirected connection).
+/// Immutable; valid while the roadmap's nodes and edges are (boxes do not depend on the world).
+/// Thread-safe for concurrent queries.
+class RoadmapIndex {
+ public:
+  RoadmapIndex() = default;
+  explicit RoadmapIndex(const Roadmap& roadmap);
+
+  /// Appends the nodes whose link box overlaps `box`.
+  void nodes(const Aabb& box, std::vector<NodeId>& out) const;
+  /// Appends the connections whose swept box overlaps `box`, each as the lower of its two
+  /// directed edge ids.
+  void connections(const Aabb& box, std::vector<EdgeId>& out) const;
+
+ private:
+  BoxTree nodes_, connections_;
+  std::vector<EdgeId> connection_edge_;
+};
+
+/// What `checker` holds in recheckRegion.
+enum class RecheckScope {
+  World,  ///< the whole new world: every node and connection in the region is re-checked
+  Added,  ///< only obstacles just added: only valid nodes and free edges are checked, and
+          ///< they can only become invalid (cheaper; same result as World after an addition)
+};
+
+/// What a re-check found.
+struct RoadmapRecheck {
+  std::vector<NodeId> nodes_checked;  ///< ascending
+  std::vector<NodeId> nodes_changed;  ///< nodes whose validity flipped, ascending
+  std::vector<EdgeId> edges_checked;  ///< directed edges re-evaluated, ascending
+  std::vector<EdgeId> edges_changed;  ///< directed edges whose collision_free flipped, ascending
+};
+
+/// Re-checks the nodes and connections whose boxes overlap `region` (world [m]): a node is
+/// valid iff checker.isValid, a connection is free iff both its nodes are valid and every
+/// interior check point at `resolution` is valid. `checker` must carry the roadmap's padding
+/// (roadmapChecker). Updates node_free and collision_free of both directions.
+RoadmapRecheck recheckRegion(Roadmap& roadmap, const CollisionChecker& checker,
+                             const RoadmapIndex& index, const Aabb& region, double resolution,
+                             RecheckScope scope = RecheckScope::World, int threads = 0);
+
+/// Hazard multiplier of the given edges (1 outside every zone, the largest multiplier of the
+/// zones any link crosses, +∞ for a forbidden zone), from the swept boxes and exact checks.
+void updateHazards(Roadmap& roadmap, const RobotModel& model, const std::vector<HazardZone>& zones,
+                   const std::vector<EdgeId>& edges, double resolution, int threads = 0);
+
+/// Simulates the energies of the listed edges (collision-free ones; the others get +∞).
+void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, const std::vector<EdgeId>& edges,
+                      int threads = 0, const BuildProgress& progress = {});
+
+}  // namespace armplan

@@ -1,0 +1,180 @@
+#include "armplan/roadmap/roadmap_update.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "../util/parallel.hpp"
+#include "armplan/sim/edge_batch.hpp"
+
+namespace armplan {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using detail::parallelFor;
+
+void sortUnique(std::vector<std::int32_t>& v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+
+}  // namespace
+
+RoadmapIndex::RoadmapIndex(const Roadmap& rm) {
+  nodes_ = BoxTree(rm.node_box);
+  std::vector<Aabb> boxes;
+  for (EdgeId e = 0; e < rm.numEdges(); ++e)
+    if (e < rm.reverse[static_cast<size_t>(e)]) {
+      connection_edge_.push_back(e);
+      boxes.push_back(rm.swept[static_cast<size_t>(e)]);
+    }
+  connections_ = BoxTree(boxes);
+}
+
+void RoadmapIndex::nodes(const Aabb& box, std::vector<NodeId>& out) const {
+  nodes_.query(box, out);
+}
+
+void RoadmapIndex::connections(const Aabb& box, std::vector<EdgeId>& out) const {
+  const size_t first = out.size();
+  connections_.query(box, out);
+  for (size_t k = first; k < out.size(); ++k)
+    out[k] = connection_edge_[static_cast<size_t>(out[k])];
+}
+
+RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
+                             const RoadmapIndex& index, const Aabb& region, double resolution,
+                             RecheckScope scope, int threads) {
+  RoadmapRecheck out;
+  const bool added = scope == RecheckScope::Added;
+  // Nodes.
+  std::vector<NodeId> nodes;
+  index.nodes(region, nodes);
+  sortUnique(nodes);
+  if (added) std::erase_if(nodes, [&](NodeId u) { return !rm.node_free[static_cast<size_t>(u)]; });
+  std::vector<std::uint8_t> node_valid(nodes.size());
+  tbb::enumerable_thread_specific<CollisionWorkspace> wss(
+      [&checker] { return CollisionWorkspace(checker); });
+  parallelFor(
+      nodes.size(), threads,
+      [&](const tbb::blocked_range<size_t>& r) {
+        CollisionWorkspace& ws = wss.local();
+        for (size_t k = r.begin(); k != r.end(); ++k)
+          node_valid[k] = checker.isValid(ws, rm.configs.col(nodes[k])) ? 1 : 0;
+      },
+      4);
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    std::uint8_t& f = rm.node_free[static_cast<size_t>(nodes[k])];
+    if (f != node_valid[k]) out.nodes_changed.push_back(nodes[k]);
+    f = node_valid[k];
+  }
+  out.nodes_checked = std::move(nodes);
+
+  // Connections: those in the region and every one at a node whose validity flipped.
+  std::vector<EdgeId> conn;
+  index.connections(region, conn);
+  for (NodeId u : out.nodes_changed)
+    for (const Arc& a : rm.graph.successors(u))
+      conn.push_back(std::min(a.edge, rm.reverse[static_cast<size_t>(a.edge)]));
+  sortUnique(conn);
+  if (added)
+    std::erase_if(conn, [&](EdgeId e) { return !rm.collision_free[static_cast<size_t>(e)]; });
+  std::vector<std::uint8_t> free(conn.size());
+  parallelFor(
+      conn.size(), threads,
+      [&](const tbb::blocked_range<size_t>& r) {
+        CollisionWorkspace& ws = wss.local();
+        for (size_t k = r.begin(); k != r.end(); ++k) {
+          const EdgeId e = conn[k];
+          const NodeId u = rm.graph.source(e), v = rm.graph.target(e);
+          if (!rm.node_free[static_cast<size_t>(u)] || !rm.node_free[static_cast<size_t>(v)]) {
+            free[k] = 0;
+            continue;
+          }
+          const MotionCheck m =
+              checker.checkMotion(ws, rm.configs.col(u), rm.configs.col(v), resolution, false);
+          free[k] = m.valid ? 1 : 0;
+        }
+      },
+      4);
+  for (size_t k = 0; k < conn.size(); ++k)
+    for (EdgeId e : {conn[k], rm.reverse[static_cast<size_t>(conn[k])]}) {
+      const auto i = static_cast<size_t>(e);
+      out.edges_checked.push_back(e);
+      if (rm.collision_free[i] != free[k]) out.edges_changed.push_back(e);
+      rm.collision_free[i] = free[k];
+    }
+  std::sort(out.edges_checked.begin(), out.edges_checked.end());
+  std::sort(out.edges_changed.begin(), out.edges_changed.end());
+  return out;
+}
+
+void updateHazards(Roadmap& rm, const RobotModel& model, const std::vector<HazardZone>& zones,
+                   const std::vector<EdgeId>& edges, double resolution, int threads) {
+  for (EdgeId e : edges) rm.hazard[static_cast<size_t>(e)] = 1.0;
+  for (const HazardZone& z : zones) {
+    World w;
+    w.obstacles.push_back({z.name, z.shape});
+    const CollisionChecker zone(model, w);
+    const Aabb zbox = shapeAabb(z.shape);
+    std::vector<EdgeId> cand;
+    for (EdgeId e : edges)
+      if (e <= rm.reverse[static_cast<size_t>(e)] &&
+          rm.swept[static_cast<size_t>(e)].overlaps(zbox))
+        cand.push_back(e);
+    std::vector<std::uint8_t> crosses(cand.size(), 0);
+    tbb::enumerable_thread_specific<CollisionWorkspace> wss(
+        [&zone] { return CollisionWorkspace(zone); });
+    parallelFor(cand.size(), threads, [&](const tbb::blocked_range<size_t>& r) {
+      CollisionWorkspace& ws = wss.local();
+      for (size_t k = r.begin(); k != r.end(); ++k) {
+        const EdgeId e = cand[k];
+        crosses[k] = zone.checkMotion(ws, rm.configs.col(rm.graph.source(e)),
+                                      rm.configs.col(rm.graph.target(e)), resolution, true)
+                             .valid
+                         ? 0
+                         : 1;
+      }
+    });
+    const double factor = z.forbidden ? kInf : z.multiplier;
+    for (size_t k = 0; k < cand.size(); ++k) {
+      if (!crosses[k]) continue;
+      for (EdgeId e : {cand[k], rm.reverse[static_cast<size_t>(cand[k])]}) {
+        double& h = rm.hazard[static_cast<size_t>(e)];
+        h = std::max(h, factor);
+      }
+    }
+  }
+}
+
+void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, const std::vector<EdgeId>& edges,
+                      int threads, const BuildProgress& progress) {
+  const int n = rm.dof;
+  std::vector<EdgeEndpoints> todo;
+  std::vector<EdgeId> ids;
+  for (EdgeId e : edges) {
+    const auto i = static_cast<size_t>(e);
+    rm.energy[i] = kInf;
+    for (int j = 0; j < n; ++j)
+      rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] = kInf;
+    if (!rm.collision_free[i]) continue;
+    todo.push_back({rm.graph.source(e), rm.graph.target(e)});
+    ids.push_back(e);
+  }
+  BatchProgress bp;
+  if (progress) bp = [&progress](size_t done, size_t total) { progress("energies", done, total); };
+  const EdgeEnergies res = simulateEdges(sim, rm.configs, todo, threads, bp);
+  for (size_t k = 0; k < ids.size(); ++k) {
+    const auto i = static_cast<size_t>(ids[k]);
+    rm.energy[i] = res.energy[k];
+    rm.energy_status[i] = res.status[k];
+    rm.duration[i] = res.duration[k];
+    for (int j = 0; j < n; ++j)
+      rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] =
+          res.joint_energy[k * static_cast<size_t>(n) + static_cast<size_t>(j)];
+  }
+  rm.has_energy = true;
+}
+
+}  // namespace armplan

@@ -1,0 +1,242 @@
+// Incremental roadmap updates against their oracle: after any sequence of obstacle changes
+// (add, move, resize, remove), recheckRegion leaves every node and edge flag equal to a full
+// re-check of the whole roadmap in the new world by the same padded checker, endpoints
+// included. Seeded random arms (planar and 3-D, thin and thick links, capsules and boxes),
+// worlds and changes; the box tree is checked against a linear scan.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "armplan/collision/box_tree.hpp"
+#include "armplan/roadmap/prm.hpp"
+#include "armplan/roadmap/roadmap_update.hpp"
+#include "armplan/robot/kinematics.hpp"
+#include "armplan/robot/presets.hpp"
+#include "random_robot.hpp"
+
+using namespace armplan;
+
+namespace {
+
+using Rng = std::mt19937_64;
+
+double uni(Rng& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
+
+RobotSpec randomArm(Rng& rng, bool planar) {
+  const bool thick = std::bernoulli_distribution(0.5)(rng);
+  const double radius = thick ? uni(rng, 0.05, 0.1) : uni(rng, 0.003, 0.01);
+  RobotSpec spec;
+  if (planar) {
+    const int n = std::uniform_int_distribution<int>(2, 4)(rng);
+    std::vector<double> len, mass;
+    for (int i = 0; i < n; ++i) {
+      len.push_back(uni(rng, 0.2, 0.5));
+      mass.push_back(1.0);
+    }
+    spec = planarArm(len, mass, radius);
+  } else {
+    spec = test::randomChain(rng, std::uniform_int_distribution<int>(3, 6)(rng), true, false);
+    for (JointSpec& j : spec.joints) {
+      j.geometry.radius = radius;
+      if (j.type == JointType::Prismatic) j.limits = {0.0, 0.4, 1.0, 2.0, std::nullopt};
+    }
+    if (std::bernoulli_distribution(0.3)(rng)) {  // one box link
+      JointSpec& j = spec.joints.back();
+      j.geometry.kind = LinkGeometry::Kind::Box;
+      j.geometry.box_size = Eigen::Vector3d(uni(rng, 0.05, 0.3), 0.05, 0.05);
+    }
+  }
+  return spec;
+}
+
+Shape randomShape(Rng& rng, const Eigen::Vector3d& centre, bool planar) {
+  Shape s;
+  const int kind = std::uniform_int_distribution<int>(0, 4)(rng);
+  s.pose = Eigen::Translation3d(centre) * Eigen::Isometry3d::Identity();
+  if (!planar)
+    s.pose.linear() = Eigen::AngleAxisd(uni(rng, -3, 3), Eigen::Vector3d::Random().normalized())
+                          .toRotationMatrix();
+  switch (kind) {
+    case 0:
+      s.kind = Shape::Kind::Box;
+      s.size = Eigen::Vector3d(uni(rng, 0.02, 0.4), uni(rng, 0.02, 0.4), uni(rng, 0.02, 0.4));
+      break;
+    case 1:
+      s.kind = Shape::Kind::Sphere;
+      s.radius = uni(rng, 0.01, 0.2);
+      break;
+    case 2:
+      s.kind = Shape::Kind::Cylinder;
+      s.radius = uni(rng, 0.01, 0.15);
+      s.length = uni(rng, 0.02, 0.5);
+      break;
+    case 3:
+      s.kind = Shape::Kind::Capsule;
+      s.radius = uni(rng, 0.01, 0.15);
+      s.length = uni(rng, 0.02, 0.5);
+      break;
+    default:
+      s.kind = Shape::Kind::Prism;
+      s.polygon = {
+          {0.0, 0.0}, {uni(rng, 0.05, 0.3), 0.0}, {uni(rng, 0.0, 0.2), uni(rng, 0.05, 0.3)}};
+      s.height = uni(rng, 0.05, 0.5);
+      break;
+  }
+  return s;
+}
+
+/// A point the arm reaches at some node: a joint origin or the tip (so changes cover nodes).
+Eigen::Vector3d pointAtNode(Rng& rng, const Roadmap& rm, const RobotModel& model) {
+  const NodeId u = std::uniform_int_distribution<NodeId>(0, rm.numNodes() - 1)(rng);
+  Workspace ws(model);
+  forwardKinematics(model, ws, rm.configs.col(u));
+  const int i = std::uniform_int_distribution<int>(1, model.dof())(rng);
+  return ws.o[static_cast<size_t>(i)];
+}
+
+/// The oracle: every node and edge re-checked from scratch, endpoints included.
+void expectFullRecheck(const Roadmap& rm, const CollisionChecker& padded, double resolution,
+                       const std::string& what) {
+  CollisionWorkspace ws(padded);
+  for (NodeId u = 0; u < rm.numNodes(); ++u)
+    ASSERT_EQ(rm.node_free[static_cast<size_t>(u)], padded.isValid(ws, rm.configs.col(u)) ? 1 : 0)
+        << what << ": node " << u;
+  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+    const MotionCheck m = padded.checkMotion(ws, rm.configs.col(rm.graph.source(e)),
+                                             rm.configs.col(rm.graph.target(e)), resolution, true);
+    ASSERT_EQ(rm.collision_free[static_cast<size_t>(e)], m.valid ? 1 : 0) << what << ": edge " << e;
+  }
+}
+
+}  // namespace
+
+TEST(BoxTree, QueriesEqualALinearScan) {
+  Rng rng(5);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int count = std::uniform_int_distribution<int>(0, 400)(rng);
+    std::vector<Aabb> boxes(static_cast<size_t>(count));
+    for (Aabb& b : boxes) {
+      if (std::bernoulli_distribution(0.05)(rng)) continue;  // empty boxes are never reported
+      const Eigen::Vector3d c = Eigen::Vector3d::Random();
+      b.extend(c);
+      b.extend(Eigen::Vector3d(c + 0.2 * Eigen::Vector3d::Random().cwiseAbs()));
+    }
+    const BoxTree tree(boxes);
+    for (int q = 0; q < 30; ++q) {
+      Aabb query;
+      const Eigen::Vector3d c = 1.2 * Eigen::Vector3d::Random();
+      query.extend(c);
+      query.extend(Eigen::Vector3d(c + 0.5 * Eigen::Vector3d::Random().cwiseAbs()));
+      std::vector<std::int32_t> got, want;
+      tree.query(query, got);
+      std::sort(got.begin(), got.end());
+      for (int i = 0; i < count; ++i)
+        if (!boxes[static_cast<size_t>(i)].empty() && boxes[static_cast<size_t>(i)].overlaps(query))
+          want.push_back(i);
+      ASSERT_EQ(got, want) << "trial " << trial;
+    }
+  }
+}
+
+TEST(RoadmapUpdate, FreshBuildFlagsIncludeEndpoints) {
+  // A fresh build is its own oracle: the same full re-check, required nodes included.
+  Rng rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const bool planar = trial % 2 == 0;
+    const RobotModel model(randomArm(rng, planar));
+    World world;
+    for (int k = 0; k < 3; ++k)
+      world.obstacles.push_back(
+          {"o" + std::to_string(k), randomShape(rng, Eigen::Vector3d::Random(), planar)});
+    const CollisionChecker checker(model, world);
+    PrmParams p;
+    p.nodes = 30;
+    p.k = 5;
+    p.resolution = 0.1;
+    p.seed = static_cast<std::uint64_t>(trial);
+    const Roadmap rm = buildRoadmap(checker, p, {});
+    ASSERT_EQ(rm.node_free.size(), static_cast<size_t>(rm.numNodes()));
+    expectFullRecheck(rm, *roadmapChecker(checker, p), p.resolution,
+                      "trial " + std::to_string(trial));
+  }
+}
+
+TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
+  // 100 random arms and worlds × 6 changes each = 600 world changes.
+  Rng rng(2026);
+  int changes = 0, node_flips = 0, edge_flips = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const bool planar = trial % 2 == 0;
+    const RobotModel model(randomArm(rng, planar));
+    World world;
+    const int initial = std::uniform_int_distribution<int>(0, 3)(rng);
+    for (int k = 0; k < initial; ++k)
+      world.obstacles.push_back(
+          {"o" + std::to_string(k), randomShape(rng, Eigen::Vector3d::Random(), planar)});
+    PrmParams p;
+    p.nodes = 30;
+    p.k = 5;
+    p.resolution = uni(rng, 0.05, 0.15);
+    p.seed = static_cast<std::uint64_t>(trial);
+    Roadmap rm = buildRoadmap(CollisionChecker(model, world), p, {});
+    if (rm.numNodes() < 2) continue;
+    const RoadmapIndex index(rm);
+    int next_name = initial;
+    for (int step = 0; step < 6; ++step, ++changes) {
+      const int what = world.obstacles.empty() ? 0 : std::uniform_int_distribution<int>(0, 3)(rng);
+      Aabb region;
+      bool additive = false;
+      if (what == 0) {  // add, usually over a point the arm reaches at some node
+        const Eigen::Vector3d c = std::bernoulli_distribution(0.7)(rng)
+                                      ? pointAtNode(rng, rm, model)
+                                      : Eigen::Vector3d(Eigen::Vector3d::Random());
+        world.obstacles.push_back({"o" + std::to_string(next_name++), randomShape(rng, c, planar)});
+        region = shapeAabb(world.obstacles.back().shape);
+        additive = std::bernoulli_distribution(0.5)(rng);
+      } else {
+        const auto k = std::uniform_int_distribution<size_t>(0, world.obstacles.size() - 1)(rng);
+        Shape& s = world.obstacles[k].shape;
+        region = shapeAabb(s);
+        if (what == 1) {
+          s.pose.translation() = std::bernoulli_distribution(0.5)(rng)
+                                     ? pointAtNode(rng, rm, model)
+                                     : Eigen::Vector3d(Eigen::Vector3d::Random());
+        } else if (what == 2) {
+          const double f = uni(rng, 0.3, 2.5);
+          s.size *= f;
+          s.radius *= f;
+          s.length *= f;
+          s.height *= f;
+          for (auto& v : s.polygon) v *= f;
+        } else {
+          world.obstacles.erase(world.obstacles.begin() + static_cast<std::ptrdiff_t>(k));
+        }
+        if (what != 3) region.extend(shapeAabb(world.obstacles[k].shape));
+      }
+      const CollisionChecker base(model, world);
+      const auto padded = roadmapChecker(base, p);
+      RoadmapRecheck rc;
+      if (additive) {
+        World added;
+        added.obstacles.push_back(world.obstacles.back());
+        const auto only = roadmapChecker(CollisionChecker(model, added), p);
+        rc = recheckRegion(rm, *only, index, region, p.resolution, RecheckScope::Added, 2);
+      } else {
+        rc = recheckRegion(rm, *padded, index, region, p.resolution, RecheckScope::World,
+                           1 + step % 2);
+      }
+      node_flips += static_cast<int>(rc.nodes_changed.size());
+      edge_flips += static_cast<int>(rc.edges_changed.size());
+      expectFullRecheck(rm, *padded, p.resolution,
+                        "trial " + std::to_string(trial) + " step " + std::to_string(step));
+      if (HasFatalFailure()) return;
+    }
+  }
+  EXPECT_GE(changes, 500);
+  // The changes do reach nodes and edges, in both directions.
+  EXPECT_GT(node_flips, 100);
+  EXPECT_GT(edge_flips, 1000);
+}
