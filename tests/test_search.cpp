@@ -274,6 +274,7 @@ TEST(Heuristics, ClosedFormsMatchTheirFormulas) {
 TEST(Planners, RandomChangeSequencesMatchDijkstra) {
   std::mt19937_64 rng(12345);
   int checks = 0, no_path = 0, zero_edges = 0, large_found = 0;
+  std::int64_t sliced_calls = 0;
   for (int trial = 0; trial < 1500; ++trial) {
     // Mostly small graphs; every 100th has over 1024 nodes, where the searches prefetch.
     const int n =
@@ -315,6 +316,28 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
     DStarLitePlanner dstar(graph, cost, start, goal, h, false);
     DStarLitePlanner mpd(graph, cost, start, goal, h, true);
     AStarPlanner astar(graph, cost, start, goal, h);
+    // The same searches in budgeted slices, resumed until done; changes and start moves also
+    // arrive while a search is suspended.
+    DStarLitePlanner dstar_b(graph, cost, start, goal, h, false);
+    DStarLitePlanner mpd_b(graph, cost, start, goal, h, true);
+    AStarPlanner astar_b(graph, cost, start, goal, h);
+    const std::initializer_list<Planner*> all{&dstar, &mpd, &astar, &dstar_b, &mpd_b, &astar_b};
+    std::vector<NodeId> buffer;
+    auto sliced = [&](Planner& p) {
+      SearchBudget b;
+      b.max_expansions = 1 + static_cast<std::int64_t>(rng() % 8);
+      PlanResult r;
+      int calls = 0;
+      do {
+        r.status = p.plan(b, buffer);
+        EXPECT_LE(p.lastStats().expansions, b.max_expansions);
+        ++calls;
+      } while (r.status == PlanStatus::BudgetExhausted && calls < 100000);
+      r.path = buffer;
+      r.cost = p.lastCost();
+      sliced_calls += calls;
+      return r;
+    };
     std::vector<double> base = cost;
     std::vector<char> blocked(static_cast<size_t>(n), 0);
     for (int batch = 0; batch < 8; ++batch) {
@@ -326,7 +349,8 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
                      : base[e];
       const double truth = oracleToGoal(n, edges, eff, goal)[static_cast<size_t>(start)];
       const PlanResult rd = dstar.plan(), rm = mpd.plan(), ra = astar.plan();
-      for (const PlanResult* r : {&rd, &rm, &ra}) {
+      const PlanResult rdb = sliced(dstar_b), rmb = sliced(mpd_b), rab = sliced(astar_b);
+      for (const PlanResult* r : {&rd, &rm, &ra, &rdb, &rmb, &rab}) {
         ++checks;
         if (truth == kInfinity) {
           EXPECT_EQ(r->status, PlanStatus::NoPath) << "trial " << trial << " batch " << batch;
@@ -342,7 +366,7 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
       // Move the start a few steps along the current path.
       if (rm.status == PlanStatus::Found && rm.path.size() > 1 && rng() % 2) {
         start = rm.path[std::min<size_t>(rm.path.size() - 1, 1 + rng() % 3)];
-        for (Planner* p : std::initializer_list<Planner*>{&dstar, &mpd, &astar}) p->setStart(start);
+        for (Planner* p : all) p->setStart(start);
       }
       // A random batch of changes.
       std::vector<EdgeCostChange> changes;
@@ -370,22 +394,28 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
         changes.push_back({e, c});
         base[static_cast<size_t>(e)] = c;
       }
-      for (Planner* p : std::initializer_list<Planner*>{&dstar, &mpd, &astar})
-        p->setEdgeCosts(changes);
+      for (Planner* p : all) p->setEdgeCosts(changes);
+      // One slice with the new costs, leaving the budgeted searches suspended (usually) for
+      // the blocks below and the next batch's start move.
+      SearchBudget one;
+      one.max_expansions = 1;
+      for (Planner* p : std::initializer_list<Planner*>{&dstar_b, &mpd_b, &astar_b})
+        (void)p->plan(one, buffer);
       if (rng() % 3 == 0) {
         const NodeId b = static_cast<NodeId>(rng() % static_cast<unsigned>(n));
         if (b != goal && b != start) {
           blocked[static_cast<size_t>(b)] ^= 1;
-          for (Planner* p : std::initializer_list<Planner*>{&dstar, &mpd, &astar})
+          for (Planner* p : all)
             blocked[static_cast<size_t>(b)] ? p->blockNode(b) : p->unblockNode(b);
         }
       }
     }
   }
   EXPECT_GT(checks, 30000);
-  EXPECT_GT(no_path, 100);      // the sweep really covers unreachable goals
-  EXPECT_GT(zero_edges, 1000);  // and zero-cost edges
-  EXPECT_GT(large_found, 20);   // and paths on graphs where the searches prefetch
+  EXPECT_GT(no_path, 100);                      // the sweep really covers unreachable goals
+  EXPECT_GT(zero_edges, 1000);                  // and zero-cost edges
+  EXPECT_GT(large_found, 20);                   // and paths on graphs where the searches prefetch
+  EXPECT_GT(sliced_calls, checks / 2 + 15000);  // budgeted searches really were cut into slices
 }
 
 // Sec. 2.5.1 worked example: 12 nodes on a 4 x 3 grid, orthogonal cost 1.0, diagonal 1.4,

@@ -11,30 +11,42 @@ AStarPlanner::AStarPlanner(const DirectedGraph& graph, std::vector<double> costs
       node_(static_cast<size_t>(graph.numNodes())),
       open_(graph.numNodes()) {}
 
-PlanResult AStarPlanner::plan() {
+PlanStatus AStarPlanner::plan(const SearchBudget& budget, std::vector<NodeId>& path) {
   const auto t0 = std::chrono::steady_clock::now();
-  (void)costs_.takeChanges();  // A* needs no change log: it always starts over
-  PlanResult r;
+  path.clear();
+  // A* needs no change log; a suspended search resumes only if nothing it read changed.
+  const bool resume = suspended_ && !costs_.hasChanges() && start_ == suspended_start_;
+  costs_.consumeChanges([](const EdgeCosts::Logged&) {});
+  suspended_ = false;
+  last_stats_ = SearchStats{};
+  last_cost_ = kInfinity;
   if (start_ == goal_) {
-    r.status = PlanStatus::StartIsGoal;
-    r.path = {start_};
-    r.cost = 0.0;
-    return r;
+    path.push_back(start_);
+    last_cost_ = 0.0;
+    return PlanStatus::StartIsGoal;
   }
-  if (++gen_ == 0) {  // stamp wrapped: reset once every 2^32 queries
-    for (NodeState& s : node_) s.seen = 0;
-    gen_ = 1;
-  }
-  open_.clear();
-  const double* arc_cost = costs_.successorCosts();  // +∞ into and out of blocked nodes
-  NodeState& s0 = node_[static_cast<size_t>(start_)];
-  s0 = NodeState{0.0, h(start_, goal_), kNoNode, gen_};
-  open_.push(start_, s0.h);
   // Counters live in registers during the loop and are stored once at the end.
-  std::int64_t expansions = 0, pushes = 1, updates = 0, touched = 1;
-  std::int64_t max_open = 1;
-  bool found = false;
+  std::int64_t expansions = 0, pushes = 0, updates = 0, touched = 0;
+  std::int64_t max_open = open_.size();
+  if (!resume) {
+    if (++gen_ == 0) {  // stamp wrapped: reset once every 2^32 queries
+      for (NodeState& s : node_) s.seen = 0;
+      gen_ = 1;
+    }
+    open_.clear();
+    NodeState& s0 = node_[static_cast<size_t>(start_)];
+    s0 = NodeState{0.0, h(start_, goal_), kNoNode, gen_};
+    open_.push(start_, s0.h);
+    pushes = touched = max_open = 1;
+  }
+  const double* arc_cost = costs_.successorCosts();  // +∞ into and out of blocked nodes
+  const BudgetClock clock(budget);
+  bool found = false, exhausted = false;
   while (!open_.empty()) {
+    if (clock.exhausted(expansions)) [[unlikely]] {
+      exhausted = true;
+      break;
+    }
     const NodeId u = open_.top().id;
     const double gu = node_[static_cast<size_t>(u)].g;
     open_.pop();
@@ -77,7 +89,7 @@ PlanResult AStarPlanner::plan() {
       }
     }
   }
-  SearchStats& st = r.stats;
+  SearchStats& st = last_stats_;
   st.expansions = expansions;
   st.heap_pops = expansions;
   st.heap_pushes = pushes;
@@ -86,18 +98,22 @@ PlanResult AStarPlanner::plan() {
   st.max_heap_size = max_open;
   const auto t1 = std::chrono::steady_clock::now();
   st.search_seconds = std::chrono::duration<double>(t1 - t0).count();
-  if (!found) {
-    r.status = PlanStatus::NoPath;
-    r.cost = kInfinity;
-    return r;
+  if (exhausted) {
+    suspended_ = true;
+    suspended_start_ = start_;
+    return PlanStatus::BudgetExhausted;
   }
-  for (NodeId u = goal_; u != kNoNode; u = node_[static_cast<size_t>(u)].parent)
-    r.path.push_back(u);
-  std::reverse(r.path.begin(), r.path.end());
-  r.status = PlanStatus::Found;
-  r.cost = node_[static_cast<size_t>(goal_)].g;
+  if (!found) return PlanStatus::NoPath;
+  for (NodeId u = goal_; u != kNoNode; u = node_[static_cast<size_t>(u)].parent) path.push_back(u);
+  std::reverse(path.begin(), path.end());
+  last_cost_ = node_[static_cast<size_t>(goal_)].g;
   st.readoff_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  return r;
+  return PlanStatus::Found;
+}
+
+void AStarPlanner::reserveForReplanning(size_t changes) {
+  Planner::reserveForReplanning(changes);
+  open_.reserve(graph_.numNodes());
 }
 
 size_t AStarPlanner::memoryBytes() const {

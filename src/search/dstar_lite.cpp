@@ -75,7 +75,7 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
 
 // Flattened: the heap operations and the heuristic are inlined into this one loop (about 6 %
 // fewer instructions on the thesis-sized graphs, the call overhead of h and update).
-[[gnu::flatten]] void DStarLitePlanner::firstSearch() {
+[[gnu::flatten]] bool DStarLitePlanner::firstSearch(const BudgetClock& clock) {
   // Runs ComputeShortestPath from the initial state (only the goal queued, k_m = 0, every key
   // exact) up to the moment the start reaches the top of the queue, and does exactly what the
   // general loop would do there, with less bookkeeping:
@@ -93,9 +93,15 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
   NodeState* st = state_.data();
   std::int64_t expansions = 0, pops = 0, pushes = 0, updates = 0, touched = 0;
   std::int64_t max_open = stats_.max_heap_size;
+  const std::int64_t before = stats_.expansions;
+  bool exhausted = false;
   while (!open_.empty()) {
     const NodeId u = open_.top().id;
     if (u == s) break;
+    if (clock.exhausted(before + expansions)) [[unlikely]] {
+      exhausted = true;
+      break;
+    }
     ++expansions;
     NodeState& su = st[static_cast<size_t>(u)];
     su.g = su.rhs;
@@ -144,9 +150,10 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
   stats_.heap_updates += updates;
   stats_.nodes_touched += touched;
   stats_.max_heap_size = max_open;
+  return exhausted;
 }
 
-void DStarLitePlanner::computeShortestPath() {
+bool DStarLitePlanner::computeShortestPath(const BudgetClock& clock) {
   const NodeId s = start_;
   for (;;) {
     if (open_.empty()) break;
@@ -157,6 +164,8 @@ void DStarLitePlanner::computeShortestPath() {
     const Key k_old = open_.top().key;
     const NodeId u = open_.top().id;
     if (!keyLess(k_old, u, k_start, s) && rhsOf(s) == gOf(s)) break;
+    if (clock.exhausted(stats_.expansions)) [[unlikely]]
+      return true;
     if (keys_may_be_stale_) {
       const Key k_new = calculateKey(u);
       if (keyLess(k_old, u, k_new, u)) {
@@ -215,14 +224,15 @@ void DStarLitePlanner::computeShortestPath() {
       }
     }
   }
+  return false;
 }
 
 void DStarLitePlanner::applyChanges() {
-  for (const EdgeCosts::Logged& ch : costs_.takeChanges()) {
+  costs_.consumeChanges([this](const EdgeCosts::Logged& ch) {
     const NodeId u = graph_.source(ch.edge), v = graph_.target(ch.edge);
-    if (u == goal_) continue;
+    if (u == goal_) return;
     const double c_new = costs_.cost(ch.edge);
-    if (c_new == ch.old_cost) continue;
+    if (c_new == ch.old_cost) return;
     if (c_new < ch.old_cost) {
       const Cost c = extend(c_new, gOf(v));
       if (c < rhsOf(u)) {
@@ -236,18 +246,22 @@ void DStarLitePlanner::applyChanges() {
       if (depended) recomputeRhs(u);
     }
     updateVertex(u);
-  }
+  });
 }
 
-PlanResult DStarLitePlanner::plan() {
+PlanStatus DStarLitePlanner::plan(const SearchBudget& budget, std::vector<NodeId>& path) {
   const auto t0 = std::chrono::steady_clock::now();
+  path.clear();
   stats_ = SearchStats{};
+  last_cost_ = kInfinity;
   if (++stamp_ == 0) {  // stamp wrapped: reset once every 2^32 plans
     for (NodeState& st : state_) st.stamp = 0;
     stamp_ = 1;
   }
+  const BudgetClock clock(budget);
+  bool exhausted = false;
   if (!initialized_) {
-    (void)costs_.takeChanges();  // costs given so far are the initial costs
+    costs_.consumeChanges([](const EdgeCosts::Logged&) {});  // these are the initial costs
     setRhs(goal_, Cost{0.0, 0});
     touch(goal_);
     open_.push(goal_, calculateKey(goal_));
@@ -255,46 +269,54 @@ PlanResult DStarLitePlanner::plan() {
     stats_.max_heap_size = 1;
     last_ = start_;
     initialized_ = true;
-    firstSearch();
+    exhausted = firstSearch(clock);
   } else if (costs_.hasChanges() || last_ != start_) {
     if (last_ != start_) keys_may_be_stale_ = true;
     km_ += h(last_, start_);
     last_ = start_;
     applyChanges();
   }
-  computeShortestPath();
+  if (!exhausted) exhausted = computeShortestPath(clock);
   const auto t1 = std::chrono::steady_clock::now();
-  PlanResult r;
-  r.stats = stats_;
-  r.stats.max_heap_size = std::max<std::int64_t>(stats_.max_heap_size, open_.size());
-  r.stats.search_seconds = std::chrono::duration<double>(t1 - t0).count();
+  last_stats_ = stats_;
+  SearchStats& st = last_stats_;
+  st.max_heap_size = std::max<std::int64_t>(stats_.max_heap_size, open_.size());
+  st.search_seconds = std::chrono::duration<double>(t1 - t0).count();
+  if (exhausted) return PlanStatus::BudgetExhausted;
   if (start_ == goal_) {
-    r.status = PlanStatus::StartIsGoal;
-    r.path = {start_};
-    r.cost = 0.0;
-    return r;
+    path.push_back(start_);
+    last_cost_ = 0.0;
+    return PlanStatus::StartIsGoal;
   }
-  if (g(start_) == kInfinity) {
-    r.status = PlanStatus::NoPath;
-    r.cost = kInfinity;
-    return r;
-  }
-  r.path = extractPath();
-  r.status = PlanStatus::Found;
-  r.cost = g(start_);  // equals the sum of edge costs along the path (up to summation order)
-  r.stats.readoff_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  return r;
+  if (g(start_) == kInfinity) return PlanStatus::NoPath;
+  if (!readOff(path))
+    throw Error("D* Lite: path read-off failed at node " + std::to_string(path.back()) +
+                " (internal inconsistency)");
+  last_cost_ = g(start_);  // equals the sum of edge costs along the path (up to summation order)
+  st.readoff_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  return PlanStatus::Found;
 }
 
 std::vector<NodeId> DStarLitePlanner::extractPath() const {
-  if (start_ == goal_) return {start_};
-  if (g(start_) == kInfinity) return {};
+  std::vector<NodeId> path;
+  if (!readOff(path))
+    throw Error("D* Lite: path read-off failed at node " + std::to_string(path.back()) +
+                " (internal inconsistency)");
+  return path;
+}
+
+bool DStarLitePlanner::readOff(std::vector<NodeId>& path) const {
+  path.clear();
+  if (start_ == goal_) {
+    path.push_back(start_);
+    return true;
+  }
+  if (g(start_) == kInfinity) return true;
   const size_t limit = static_cast<size_t>(graph_.numNodes());
   // g(start)'s hop count is the number of edges on the path read off below (each step goes to
-  // a successor that gives the lexicographic minimum, one hop fewer), so one allocation does.
-  std::vector<NodeId> path;
-  path.reserve(std::min(limit, static_cast<size_t>(gOf(start_).hops)) + 1);
+  // a successor that gives the lexicographic minimum, one hop fewer), so one reservation does.
+  const size_t want = std::min(limit, static_cast<size_t>(gOf(start_).hops)) + 1;
+  if (path.capacity() < want) path.reserve(want);
   path.push_back(start_);
   NodeId u = start_;
   while (u != goal_) {
@@ -313,13 +335,16 @@ std::vector<NodeId> DStarLitePlanner::extractPath() const {
         }
       }
     }
-    if (next == kNoNode || path.size() > limit)
-      throw Error("D* Lite: path read-off failed at node " + std::to_string(u) +
-                  " (internal inconsistency)");
+    if (next == kNoNode || path.size() > limit) return false;
     path.push_back(next);
     u = next;
   }
-  return path;
+  return true;
+}
+
+void DStarLitePlanner::reserveForReplanning(size_t changes) {
+  Planner::reserveForReplanning(changes);
+  open_.reserve(graph_.numNodes());
 }
 
 size_t DStarLitePlanner::memoryBytes() const {

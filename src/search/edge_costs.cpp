@@ -48,6 +48,12 @@ void EdgeCosts::logEdge(EdgeId e) {
   log_.push_back(Logged{e, cost(e)});
 }
 
+bool EdgeCosts::acceptable(std::span<const EdgeCostChange> changes) const noexcept {
+  for (const EdgeCostChange& c : changes)
+    if (c.edge < 0 || c.edge >= graph_->numEdges() || !(c.cost >= 0.0)) return false;
+  return true;
+}
+
 void EdgeCosts::set(std::span<const EdgeCostChange> changes) {
   for (const EdgeCostChange& c : changes) {
     if (c.edge < 0 || c.edge >= graph_->numEdges())
@@ -55,6 +61,8 @@ void EdgeCosts::set(std::span<const EdgeCostChange> changes) {
     if (!(c.cost >= 0.0))
       throw Error("edge costs: edge " + std::to_string(c.edge) + " cost " + std::to_string(c.cost) +
                   " (must be >= 0 or +inf)");
+  }
+  for (const EdgeCostChange& c : changes) {
     logEdge(c.edge);
     base_[static_cast<size_t>(c.edge)] = c.cost;
     refresh(c.edge);

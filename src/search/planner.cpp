@@ -16,6 +16,8 @@ const char* toString(PlanStatus s) {
       return "no_path";
     case PlanStatus::StartIsGoal:
       return "start_is_goal";
+    case PlanStatus::BudgetExhausted:
+      return "budget_exhausted";
   }
   return "?";
 }
@@ -46,6 +48,18 @@ std::string Planner::name() const {
       return "mpdstar";
   }
   return "?";
+}
+
+PlanResult Planner::plan() {
+  PlanResult r;
+  r.status = plan(SearchBudget{}, r.path);
+  r.cost = last_cost_;
+  r.stats = last_stats_;
+  return r;
+}
+
+void Planner::reserveForReplanning(size_t changes) {
+  costs_.reserveLog(changes);
 }
 
 void Planner::setStart(NodeId start) {

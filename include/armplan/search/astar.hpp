@@ -21,8 +21,10 @@ class AStarPlanner final : public Planner {
   AStarPlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
                Heuristic heuristic = {});
   [[nodiscard]] PlannerKind kind() const override { return PlannerKind::AStar; }
-  [[nodiscard]] PlanResult plan() override;
+  using Planner::plan;
+  [[nodiscard]] PlanStatus plan(const SearchBudget& budget, std::vector<NodeId>& path) override;
   [[nodiscard]] size_t memoryBytes() const override;
+  void reserveForReplanning(size_t changes) override;
 
  private:
   using Key = double;  ///< f = g + h [cost units]
@@ -40,6 +42,8 @@ class AStarPlanner final : public Planner {
     bool operator()(double a, double b) const { return keyBits(a) < keyBits(b); }
   };
   IndexedHeap<Key, 4, KeyLess> open_;
+  bool suspended_ = false;  ///< the last call ran out of budget; its search can resume
+  NodeId suspended_start_ = kNoNode;
 };
 
 /// Single-source shortest-path costs from `source` over edges with `costs` (>= 0, +∞ allowed).

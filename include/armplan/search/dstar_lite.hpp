@@ -29,8 +29,10 @@ class DStarLitePlanner final : public Planner {
   [[nodiscard]] PlannerKind kind() const override {
     return store_best_ ? PlannerKind::MPDStarLite : PlannerKind::DStarLite;
   }
-  [[nodiscard]] PlanResult plan() override;
+  using Planner::plan;
+  [[nodiscard]] PlanStatus plan(const SearchBudget& budget, std::vector<NodeId>& path) override;
   [[nodiscard]] size_t memoryBytes() const override;
+  void reserveForReplanning(size_t changes) override;
 
   /// Path from the current start after plan(): pointer by pointer (MPD* Lite, O(length)) or by
   /// scanning successors for argmin c + g (D* Lite, O(length · degree)). Empty if no path.
@@ -116,9 +118,12 @@ class DStarLitePlanner final : public Planner {
   [[nodiscard]] Key calculateKey(NodeId u) const;
   void updateVertex(NodeId u);
   void recomputeRhs(NodeId u);
-  void computeShortestPath();
+  /// Both return true when the budget ran out before the search finished.
+  bool computeShortestPath(const BudgetClock& clock);
   /// The first computeShortestPath up to the start's expansion, specialised (see the .cpp).
-  void firstSearch();
+  bool firstSearch(const BudgetClock& clock);
+  /// Path from the start into `path`; false on an internal inconsistency.
+  bool readOff(std::vector<NodeId>& path) const;
   void applyChanges();
   void touch(NodeId u);
 

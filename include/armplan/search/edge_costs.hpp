@@ -59,8 +59,11 @@ class EdgeCosts {
     DirectedGraph::prefetchRange(c, c + s.size());
   }
 
-  /// Sets base costs; throws armplan::Error on a negative or NaN cost or unknown edge.
+  /// Sets base costs. Transactional: throws armplan::Error, changing nothing, if any entry has
+  /// a negative or NaN cost or an unknown edge.
   void set(std::span<const EdgeCostChange> changes);
+  /// True if set(changes) would accept every entry. Never throws, never allocates.
+  [[nodiscard]] bool acceptable(std::span<const EdgeCostChange> changes) const noexcept;
   /// Blocks (unblocks) u: every edge into or out of it becomes +∞ (gets its base cost back,
   /// unless its other end is blocked). Throws armplan::Error on an unknown node.
   void block(NodeId u);
@@ -69,6 +72,19 @@ class EdgeCosts {
   /// Edges whose effective cost may have changed since the last call (each once, with the
   /// effective cost it had at the last call). Clears the log.
   [[nodiscard]] std::vector<Logged> takeChanges();
+  /// Calls fn(const Logged&) for each logged edge as takeChanges would return it, then clears the
+  /// log keeping its memory (no allocation).
+  template <typename Fn>
+  void consumeChanges(Fn&& fn) {
+    for (const Logged& l : log_) {
+      logged_[static_cast<size_t>(l.edge)] = 0;
+      fn(l);
+    }
+    log_.clear();
+  }
+  /// Reserves room for `edges` logged edges, so that changes up to that many between two
+  /// searches do not allocate.
+  void reserveLog(size_t edges) { log_.reserve(edges); }
   [[nodiscard]] bool hasChanges() const { return !log_.empty(); }
   [[nodiscard]] size_t memoryBytes() const;
 

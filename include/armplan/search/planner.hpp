@@ -3,6 +3,8 @@
 /// The change-and-replan interface shared by A*, D* Lite and MPD* Lite.
 
 #include <bit>
+#include <chrono>
+#include <climits>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -29,6 +31,10 @@ enum class PlannerKind { AStar, DStarLite, MPDStarLite };
 /// A single-goal planner over a fixed graph whose edge costs change. Usage: construct, plan(),
 /// then any number of {setStart, setEdgeCosts, blockNode, unblockNode} followed by plan().
 /// The planner keeps its own copy of the costs; the graph must outlive it.
+///
+/// Thread safety: a planner is not thread-safe (every call, const ones included during a
+/// plan, must come from one thread at a time); different planners may run concurrently on one
+/// shared graph.
 class Planner {
  public:
   Planner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
@@ -39,10 +45,22 @@ class Planner {
 
   [[nodiscard]] virtual PlannerKind kind() const = 0;
   [[nodiscard]] std::string name() const;
-
   /// Computes (or incrementally repairs) the best path from the current start to the goal.
-  [[nodiscard]] virtual PlanResult plan() = 0;
-
+  [[nodiscard]] PlanResult plan();
+  /// The same within `budget`, writing the path into `path` (cleared first; start ... goal, or
+  /// empty). On BudgetExhausted the search state is kept and the next call resumes it, with
+  /// any changes made in between applied (D* Lite and MPD* Lite always; A* when neither costs
+  /// nor start changed, else it starts over). After reserveForReplanning(), and with `path`'s
+  /// capacity at least the path's node count, it allocates nothing.
+  /// Throws only armplan::Error for an internal inconsistency (a bug in armplan).
+  [[nodiscard]] virtual PlanStatus plan(const SearchBudget& budget, std::vector<NodeId>& path) = 0;
+  /// Statistics and path cost of the last plan call (cost +∞ unless Found / StartIsGoal; the
+  /// stats of a resumed search count the resuming call only).
+  [[nodiscard]] const SearchStats& lastStats() const { return last_stats_; }
+  [[nodiscard]] double lastCost() const { return last_cost_; }
+  /// Reserves the memory later searches and up to `changes` logged edge changes between two
+  /// plan calls need, so that steady-state replanning allocates nothing.
+  virtual void reserveForReplanning(size_t changes);
   /// Moves the start (the node the robot is at).
   void setStart(NodeId start);
   /// Changes base edge costs (up, down, to or from +∞).
@@ -79,6 +97,27 @@ class Planner {
   EdgeCosts costs_;
   NodeId start_, goal_;
   Heuristic heuristic_;
+  SearchStats last_stats_;
+  double last_cost_ = kInfinity;
+};
+
+/// Counts expansions against a SearchBudget inside a search loop.
+class BudgetClock {
+ public:
+  explicit BudgetClock(const SearchBudget& b)
+      : limit_(b.max_expansions > 0 ? b.max_expansions : INT64_MAX),
+        deadline_(b.deadline),
+        timed_(b.deadline != std::chrono::steady_clock::time_point::max()) {}
+  /// True when `done` expansions exhaust the budget.
+  [[nodiscard]] bool exhausted(std::int64_t done) const {
+    if (done >= limit_) return true;
+    return timed_ && (done & 63) == 0 && done > 0 && std::chrono::steady_clock::now() >= deadline_;
+  }
+
+ private:
+  std::int64_t limit_;
+  std::chrono::steady_clock::time_point deadline_;
+  bool timed_;
 };
 
 /// Creates a planner of the given kind.

@@ -2,6 +2,7 @@
 /// \file
 /// Planner results and search statistics.
 
+#include <chrono>
 #include <cstdint>
 #include <vector>
 
@@ -21,10 +22,22 @@ struct SearchStats {
   double readoff_seconds = 0.0;    ///< wall time of the path read-off [s]
 };
 
+/// Limits of one plan call. The default is unbounded.
+struct SearchBudget {
+  std::int64_t max_expansions = 0;  ///< node expansions allowed (0: no limit)
+  /// Wall-clock deadline, checked every 64 expansions.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  [[nodiscard]] bool unlimited() const {
+    return max_expansions <= 0 && deadline == std::chrono::steady_clock::time_point::max();
+  }
+};
+
 enum class PlanStatus {
   Found,        ///< a path from start to goal
   NoPath,       ///< goal unreachable from start with the current costs
   StartIsGoal,  ///< start == goal: path is that one node, cost 0
+  /// The search budget ran out first; the next plan call resumes the search (see SearchBudget).
+  BudgetExhausted,
 };
 
 /// Outcome of a plan() call. "No path" is a status, not an exception.
@@ -33,7 +46,9 @@ struct [[nodiscard]] PlanResult {
   std::vector<NodeId> path;  ///< start ... goal (empty for NoPath)
   double cost = 0.0;         ///< sum of edge costs along path (+∞ for NoPath)
   SearchStats stats;
-  [[nodiscard]] bool found() const { return status != PlanStatus::NoPath; }
+  [[nodiscard]] bool found() const {
+    return status == PlanStatus::Found || status == PlanStatus::StartIsGoal;
+  }
 };
 
 [[nodiscard]] const char* toString(PlanStatus s);
