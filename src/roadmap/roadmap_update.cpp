@@ -34,6 +34,18 @@ RoadmapIndex::RoadmapIndex(const Roadmap& rm) {
 
 void RoadmapIndex::nodes(const Aabb& box, std::vector<NodeId>& out) const {
   nodes_.query(box, out);
+  for (const auto& [u, b] : extra_nodes_)
+    if (b.overlaps(box)) out.push_back(u);
+}
+
+void RoadmapIndex::setExtras(const Roadmap& rm, NodeId first_node, EdgeId first_edge) {
+  extra_nodes_.clear();
+  extra_connections_.clear();
+  for (NodeId u = first_node; u < rm.numNodes(); ++u)
+    extra_nodes_.emplace_back(u, rm.node_box[static_cast<size_t>(u)]);
+  for (EdgeId e = first_edge; e < rm.numEdges(); ++e)
+    if (e < rm.reverse[static_cast<size_t>(e)])
+      extra_connections_.emplace_back(e, rm.swept[static_cast<size_t>(e)]);
 }
 
 void RoadmapIndex::connections(const Aabb& box, std::vector<EdgeId>& out) const {
@@ -41,6 +53,8 @@ void RoadmapIndex::connections(const Aabb& box, std::vector<EdgeId>& out) const 
   connections_.query(box, out);
   for (size_t k = first; k < out.size(); ++k)
     out[k] = connection_edge_[static_cast<size_t>(out[k])];
+  for (const auto& [e, b] : extra_connections_)
+    if (b.overlaps(box)) out.push_back(e);
 }
 
 RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,

@@ -1,8 +1,5 @@
 #include "armplan/scenario/executor.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -288,23 +285,54 @@ double sensedDistance(const CollisionChecker& single, const Eigen::VectorXd& q0,
 
 }  // namespace
 
+std::unique_ptr<PlanningSession> makeSession(const Scenario& s, const Setup& setup,
+                                             PlannerKind planner) {
+  SessionOptions so;
+  so.collision = s.collision;
+  so.roadmap = setup.prm;
+  so.costs = s.costs;
+  so.planner = planner;
+  so.energy_heuristic = s.energy_heuristic;
+  std::unique_ptr<EdgeSimulator> sim;
+  if (setup.sim)
+    sim = std::make_unique<EdgeSimulator>(*setup.model, setup.sim->motors(),
+                                          setup.sim->controller(), setup.sim->simulation());
+  return std::make_unique<PlanningSession>(*setup.model, std::move(sim), s.world, setup.roadmap,
+                                           setup.start, setup.goal, so);
+}
+
+std::unique_ptr<PlanningSession> makeSession(const Scenario& s, const ExecutionOptions& o) {
+  const std::unique_ptr<Setup> setup = prepare(s, o);
+  return makeSession(s, *setup, o.planner.value_or(s.planner));
+}
+
+WorldUpdate applyEvent(PlanningSession& session, const EventEffect& e) {
+  switch (e.kind) {
+    case EventEffect::Kind::AddObstacle:
+      return session.addObstacle(e.obstacle);
+    case EventEffect::Kind::AddHazard:
+      return session.addHazard(e.hazard);
+    case EventEffect::Kind::RemoveObstacle:
+      return session.removeObstacle(e.target);
+    case EventEffect::Kind::MoveObstacle:
+    case EventEffect::Kind::ResizeObstacle:
+      break;
+  }
+  World w = session.world();
+  applyEffect(w, e);
+  return session.reshapeObstacle(e.target, w.obstacles[*w.findObstacle(e.target)].shape);
+}
+
 RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
                   const ExecutionOptions& o) {
   RunResult out;
   out.planner = kind;
-  out.roadmap = setup.roadmap;
-  Roadmap& rm = out.roadmap;
-  const RoadmapIndex index(rm);
-  const RobotModel& model = *setup.model;
+  const std::unique_ptr<PlanningSession> session = makeSession(s, setup, kind);
+  const Roadmap& rm = session->roadmap();
+  const RobotModel& model = session->model();
   const int n = model.dof();
-  World world = s.world;
-  out.worlds.push_back(world);
-  const double wE = rm.has_energy ? s.costs.energy : 0.0;
-  const Heuristic h = s.energy_heuristic ? energyBoundHeuristic(rm.potential, rm.configs, wE,
-                                                                s.costs.length, setup.kappa)
-                                         : zeroHeuristic();
-  auto planner = makePlanner(kind, rm.graph, rm.cost, setup.start, setup.goal, h);
-  PlanResult res = planner->plan();
+  out.worlds.push_back(session->world());
+  PlanResult res = session->plan();
   out.initial_stats = res.stats;
   out.initial_cost = res.cost;
   out.status = res.status;
@@ -336,10 +364,12 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
     out.initial_energy =
         res.found() ? pathEnergy(res.path) : std::numeric_limits<double>::quiet_NaN();
   }
-  if (!res.found()) return out;
+  if (!res.found()) {
+    out.roadmap = rm;
+    return out;
+  }
 
   const double resolution = setup.prm.resolution;
-  const int threads = setup.prm.threads;
   std::vector<char> fired(s.events.size(), 0);
   std::vector<NodeId> path = res.path;
   size_t pos = 0;
@@ -362,7 +392,8 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
         fire = t >= tr.time;
       else {
         World single;
-        single.obstacles.push_back({s.events[i].name, eventShape(world, s.events[i].effect)});
+        single.obstacles.push_back(
+            {s.events[i].name, eventShape(session->world(), s.events[i].effect)});
         const CollisionChecker sense(model, single);
         fire = sensedDistance(sense, rm.configs.col(current), rm.configs.col(next), resolution) <=
                tr.distance;
@@ -370,69 +401,28 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
       if (fire) now.push_back(i);
     }
     if (!now.empty()) {
-      const auto t0 = std::chrono::steady_clock::now();
       ReplanRecord rec;
       rec.at = current;
       rec.edges_traversed = traversed;
       rec.motion_time = t;
-      std::vector<EdgeId> touched;
       for (size_t i : now) {
         const Event& ev = s.events[i];
         fired[i] = 1;
         out.fired.push_back(ev.name);
         rec.events.push_back(ev.name);
         rec.trigger += (rec.trigger.empty() ? "" : "; ") + triggerText(ev.trigger);
-        Aabb region;
-        const bool hazard = ev.effect.kind == EventEffect::Kind::AddHazard;
-        if (!hazard && ev.effect.kind != EventEffect::Kind::AddObstacle)
-          region.extend(shapeAabb(world.obstacles[*world.findObstacle(ev.effect.target)].shape));
+        WorldUpdate u;
         try {
-          applyEffect(world, ev.effect);
+          u = applyEvent(*session, ev.effect);
         } catch (const Error& e) {
           throw Error(ev.location + ": " + ev.name + ": " + e.what());
         }
-        region.extend(shapeAabb(eventShape(out.worlds.back(), ev.effect)));
-        out.worlds.push_back(world);
-        const CollisionChecker base(model, world, s.collision);
-        const auto checker = roadmapChecker(base, setup.prm);
-        std::vector<EdgeId> cand;
-        if (hazard) {
-          index.connections(region, cand);
-          for (size_t k = 0, m = cand.size(); k < m; ++k)
-            cand.push_back(rm.reverse[static_cast<size_t>(cand[k])]);
-          updateHazards(rm, model, world.hazards, cand, resolution, threads);
-        } else {
-          const RoadmapRecheck rc =
-              recheckRegion(rm, *checker, index, region, resolution, RecheckScope::World, threads);
-          cand = rc.edges_checked;
-          // Edges freed by the change get the energies they never had.
-          if (setup.sim) {
-            std::vector<EdgeId> freed;
-            for (EdgeId e : rc.edges_changed)
-              if (rm.collision_free[static_cast<size_t>(e)] &&
-                  !std::isfinite(rm.energy[static_cast<size_t>(e)]))
-                freed.push_back(e);
-            fillEdgeEnergies(rm, *setup.sim, freed, threads);
-          }
-        }
-        touched.insert(touched.end(), cand.begin(), cand.end());
+        rec.affected_edges += static_cast<int>(u.cost_changed.size());
+        rec.update_seconds += u.seconds;
+        out.worlds.push_back(session->world());
       }
-      std::sort(touched.begin(), touched.end());
-      touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-      std::vector<EdgeCostChange> changes;
-      for (EdgeId e : touched) {
-        const double c = edgeCost(rm, e, s.costs, setup.kappa);
-        if (c != rm.cost[static_cast<size_t>(e)] &&
-            !(std::isinf(c) && std::isinf(rm.cost[static_cast<size_t>(e)]))) {
-          rm.cost[static_cast<size_t>(e)] = c;
-          changes.push_back({e, c});
-        }
-      }
-      rec.affected_edges = static_cast<int>(changes.size());
-      planner->setEdgeCosts(changes);
-      planner->setStart(current);
-      rec.update_seconds = seconds(t0);
-      const PlanResult r = planner->plan();
+      (void)session->setStart(current);
+      const PlanResult r = session->plan();
       rec.stats = r.stats;
       rec.status = r.status;
       rec.path = r.path;
@@ -440,6 +430,7 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
       out.replans.push_back(rec);
       if (!r.found()) {
         out.status = PlanStatus::NoPath;
+        out.roadmap = rm;
         return out;
       }
       path = r.path;
@@ -465,6 +456,7 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
   }
   out.duration = t;
   out.status = out.executed.empty() ? PlanStatus::StartIsGoal : PlanStatus::Found;
+  out.roadmap = rm;
   (void)o;
   return out;
 }

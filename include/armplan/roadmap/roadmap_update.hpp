@@ -29,10 +29,15 @@ class RoadmapIndex {
   /// Appends the connections whose swept box overlaps `box`, each as the lower of its two
   /// directed edge ids.
   void connections(const Aabb& box, std::vector<EdgeId>& out) const;
+  /// Also reports the nodes from `first_node` and the connections from `first_edge` on that
+  /// the roadmap has now (appended after the index was built), by a scan of their boxes.
+  void setExtras(const Roadmap& roadmap, NodeId first_node, EdgeId first_edge);
 
  private:
   BoxTree nodes_, connections_;
   std::vector<EdgeId> connection_edge_;
+  std::vector<std::pair<NodeId, Aabb>> extra_nodes_;
+  std::vector<std::pair<EdgeId, Aabb>> extra_connections_;
 };
 
 /// What `checker` holds in recheckRegion.

@@ -16,6 +16,7 @@
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/scenario/scenario.hpp"
 #include "armplan/search/planner.hpp"
+#include "armplan/session/planning_session.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 
 namespace armplan {
@@ -105,6 +106,16 @@ struct RunResult {
 /// Executes the scenario with `planner` on the prepared roadmap.
 [[nodiscard]] RunResult execute(const Scenario& scenario, const Setup& setup, PlannerKind planner,
                                 const ExecutionOptions& options = {});
+
+/// A planning session over the prepared roadmap (copied), the scenario's world and settings.
+[[nodiscard]] std::unique_ptr<PlanningSession> makeSession(const Scenario& scenario,
+                                                           const Setup& setup, PlannerKind planner);
+/// prepare() then makeSession() with the scenario's planner (or the override).
+[[nodiscard]] std::unique_ptr<PlanningSession> makeSession(const Scenario& scenario,
+                                                           const ExecutionOptions& options = {});
+
+/// Applies an event's effect to the session's world (through its world-update calls).
+WorldUpdate applyEvent(PlanningSession& session, const EventEffect& effect);
 
 /// Applies an event's effect to a world (throws armplan::Error if its target is missing).
 void applyEffect(World& world, const EventEffect& effect);

@@ -63,8 +63,13 @@ class Planner {
   virtual void reserveForReplanning(size_t changes);
   /// Moves the start (the node the robot is at).
   void setStart(NodeId start);
-  /// Changes base edge costs (up, down, to or from +∞).
+  /// Changes base edge costs (up, down, to or from +∞). Transactional: throws armplan::Error,
+  /// changing nothing, for a NaN or negative cost or an unknown edge.
   void setEdgeCosts(std::span<const EdgeCostChange> changes) { costs_.set(changes); }
+  /// True if setEdgeCosts(changes) would accept every entry (never throws or allocates).
+  [[nodiscard]] bool acceptsEdgeCosts(std::span<const EdgeCostChange> changes) const noexcept {
+    return costs_.acceptable(changes);
+  }
   /// Makes every edge into and out of u cost +∞ until unblocked.
   void blockNode(NodeId u) { costs_.block(u); }
   void unblockNode(NodeId u) { costs_.unblock(u); }

@@ -1,0 +1,207 @@
+#pragma once
+/// \file
+/// The embedding entry point. A PlanningSession owns the robot model, its motors and edge
+/// simulator, the world, the roadmap with its costs and one planner. It turns world changes
+/// into roadmap updates that are as safe as a fresh build (nodes and edges re-checked with the
+/// same padded checker, endpoints included), simulates the energies of edges a change frees,
+/// hands the cost changes to the planner and plans or replans, optionally within a budget.
+///
+/// Steady state: after construction and a first plan, a cycle of one setEdgeCosts batch or one
+/// setStart(node), then plan(path, budget) into a caller's vector whose capacity holds the path
+/// (reserve numNodes()), allocates nothing and throws nothing; its failures are status codes.
+/// World updates and attaching arbitrary configurations allocate (they check and simulate).
+///
+/// Thread safety: a session is not thread-safe; use it from one thread at a time (it runs its
+/// collision checks and simulations in parallel internally, see SessionOptions::threads).
+/// Different sessions are independent and may run concurrently.
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "armplan/collision/checker.hpp"
+#include "armplan/collision/world.hpp"
+#include "armplan/roadmap/prm.hpp"
+#include "armplan/roadmap/roadmap.hpp"
+#include "armplan/roadmap/roadmap_update.hpp"
+#include "armplan/robot/model.hpp"
+#include "armplan/search/planner.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+
+namespace armplan {
+
+/// Settings of a PlanningSession. Plain data with defaults.
+struct SessionOptions {
+  CheckerOptions collision;  ///< self-collision and extra link padding [m]
+  /// Roadmap build; its resolution and conservative padding also govern every later check.
+  PrmParams roadmap;
+  CostWeights costs;
+  PlannerKind planner = PlannerKind::MPDStarLite;
+  bool energy_heuristic = true;  ///< the consistent energy bound (else h = 0)
+  /// Nearest roadmap nodes (joint-space distance) an attached configuration connects to.
+  int attach_neighbours = 10;
+};
+
+/// What one world update changed.
+struct WorldUpdate {
+  int nodes_checked = 0;              ///< nodes re-checked
+  int edges_checked = 0;              ///< directed edges re-checked (or re-priced for a zone)
+  std::vector<NodeId> nodes_blocked;  ///< nodes that became invalid
+  std::vector<NodeId> nodes_freed;    ///< nodes that became valid again
+  std::vector<EdgeId> edges_blocked;  ///< directed edges that stopped being collision-free
+  std::vector<EdgeId> edges_freed;    ///< directed edges that became collision-free
+  std::vector<EdgeId> cost_changed;   ///< directed edges whose planner cost changed
+  int energies_simulated = 0;         ///< freed edges that got their first energy
+  double recheck_seconds = 0.0;       ///< collision re-checks (or hazard checks) [s]
+  double energy_seconds = 0.0;        ///< edge simulations [s]
+  double seconds = 0.0;               ///< the whole update [s]
+};
+
+/// Work and time of the last plan call, with the world updates since the one before.
+struct ReplanStats {
+  SearchStats search;
+  int world_updates = 0;              ///< updates applied since the previous plan call
+  double world_update_seconds = 0.0;  ///< their total time [s]
+  double recheck_seconds = 0.0;       ///< of which collision re-checks [s]
+  double energy_seconds = 0.0;        ///< of which edge simulations [s]
+  double search_seconds = 0.0;        ///< the search and path read-off [s]
+};
+
+/// Outcome of attaching a configuration to the roadmap.
+enum class AttachStatus {
+  Attached,       ///< a roadmap node with at least one collision-free edge
+  OutsideLimits,  ///< outside the joint limits
+  InCollision,    ///< closer to an obstacle (or itself) than the roadmap's padding
+  Isolated,       ///< valid, but no edge to a nearby node is collision-free
+  WrongSize,      ///< the vector does not have one value per joint
+};
+[[nodiscard]] const char* toString(AttachStatus status);
+
+struct [[nodiscard]] AttachResult {
+  AttachStatus status = AttachStatus::Attached;
+  NodeId node = kNoNode;  ///< the node that stands for the configuration (Attached)
+  int free_edges = 0;     ///< collision-free directed edges to and from it
+};
+
+/// One edge of a path: what the roadmap knows about it.
+struct PathEdge {
+  EdgeId edge = -1;
+  NodeId from = kNoNode, to = kNoNode;
+  double duration = 0.0;  ///< reference duration, or simulated until lock [s]
+  double energy = 0.0;    ///< electrical energy [J] (NaN without a simulator)
+  double cost = 0.0;      ///< planner cost
+};
+
+/// The quintic reference an edge's energy was simulated on, sampled at a fixed rate.
+struct EdgeReference {
+  std::vector<double> t;  ///< sample times from 0 to the reference duration [s]
+  Eigen::MatrixXd q;      ///< dof × samples [rad|m]
+  Eigen::MatrixXd qd;     ///< [rad/s|m/s]
+  Eigen::MatrixXd qdd;    ///< [rad/s²|m/s²]
+};
+
+class PlanningSession {
+ public:
+  /// Builds the roadmap in `world` with `start` and `goal` as its required nodes 0 and 1 (each
+  /// valid with the roadmap's padding, else armplan::Error). `sim` null: no energies, costs use
+  /// length and time only.
+  PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
+                  const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                  SessionOptions options = {});
+  /// Takes a roadmap built (or loaded) for this robot, simulator and `world`.
+  PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
+                  Roadmap roadmap, NodeId start, NodeId goal, SessionOptions options = {});
+  ~PlanningSession();
+  PlanningSession(const PlanningSession&) = delete;
+  PlanningSession& operator=(const PlanningSession&) = delete;
+
+  // --- World updates. Each leaves every node and edge flag equal to a full re-check of the
+  // roadmap in the new world, simulates freed edges and hands changed costs to the planner.
+  // Misuse (unknown or duplicate name, invalid shape) throws armplan::Error and changes nothing.
+  WorldUpdate addObstacle(Obstacle obstacle);
+  WorldUpdate moveObstacle(const std::string& name, const Eigen::Isometry3d& pose);
+  /// Gives the obstacle a new shape (kind and dimensions; the pose is `shape.pose`).
+  WorldUpdate reshapeObstacle(const std::string& name, const Shape& shape);
+  WorldUpdate removeObstacle(const std::string& name);
+  WorldUpdate addHazard(HazardZone zone);
+  WorldUpdate removeHazard(const std::string& name);
+  /// The whole new world at once (e.g. from a perception pipeline): obstacles compared by name
+  /// and shape, the union of what changed re-checked.
+  WorldUpdate setWorld(World world);
+
+  // --- Start and goal.
+  /// Moves the start to a roadmap node. Allocation-free; false for an unknown node.
+  bool setStart(NodeId node) noexcept;
+  /// Starts from an arbitrary configuration (e.g. where the arm stopped part-way along an edge):
+  /// attaches it as a node with checked, simulated edges to its nearest nodes. The previous
+  /// attached start, if any, is detached. Rebuilds the graph arrays and restarts the search.
+  AttachResult setStart(const Eigen::VectorXd& q);
+  /// Changes the goal (restarts the search); the configuration form attaches like setStart.
+  bool setGoal(NodeId node);
+  AttachResult setGoal(const Eigen::VectorXd& q);
+
+  // --- Costs and planning.
+  /// Overrides planner costs of directed edges (>= 0, +∞ blocks). Transactional: false, and
+  /// nothing changed, if any entry is NaN, negative or names an unknown edge. A later world
+  /// update re-prices the edges it touches from the roadmap data. Allocation-free.
+  bool setEdgeCosts(std::span<const EdgeCostChange> changes) noexcept;
+  /// Plans or repairs the best path from the start to the goal within `budget` into `path`.
+  /// BudgetExhausted: call again (after more changes, if any) to resume.
+  [[nodiscard]] PlanStatus plan(std::vector<NodeId>& path, const SearchBudget& budget = {});
+  /// Unbudgeted plan returning a new path.
+  [[nodiscard]] PlanResult plan();
+  /// Cost of the last path found (+∞ if none).
+  [[nodiscard]] double lastCost() const;
+  [[nodiscard]] const ReplanStats& lastStats() const { return stats_; }
+
+  // --- Reading the plan.
+  /// The edges of a node path, with their durations, energies and costs.
+  [[nodiscard]] std::vector<PathEdge> pathEdges(std::span<const NodeId> path) const;
+  /// The reference of directed edge `edge` sampled every `1 / rate` seconds [Hz], end included.
+  [[nodiscard]] EdgeReference edgeReference(EdgeId edge, double rate) const;
+
+  // --- State.
+  [[nodiscard]] const RobotModel& model() const { return model_; }
+  [[nodiscard]] const EdgeSimulator* simulator() const { return sim_.get(); }
+  [[nodiscard]] const World& world() const { return world_; }
+  [[nodiscard]] const Roadmap& roadmap() const { return roadmap_; }
+  [[nodiscard]] const SessionOptions& options() const { return options_; }
+  /// The checker every roadmap node and edge is checked with (current world, padding included).
+  [[nodiscard]] const CollisionChecker& roadmapChecker() const;
+  [[nodiscard]] const Planner& planner() const { return *planner_; }
+  [[nodiscard]] NodeId start() const { return planner_->start(); }
+  [[nodiscard]] NodeId goal() const { return planner_->goal(); }
+  [[nodiscard]] int numNodes() const { return roadmap_.numNodes(); }
+  /// Energy-bound factor κ of the heuristic and the cost floor (0 without a simulator).
+  [[nodiscard]] double kappa() const { return kappa_; }
+
+ private:
+  struct Attachment;
+  void init(NodeId start, NodeId goal);
+  WorldUpdate updateWorld(World next, const Aabb& region, const Obstacle* added);
+  WorldUpdate updateHazardsIn(World next, const Aabb& region);
+  void reprice(const std::vector<EdgeId>& edges, WorldUpdate& update);
+  void finish(WorldUpdate& update, double seconds);
+  AttachResult attach(const Eigen::VectorXd& q, bool as_start);
+  void rebuildAttachments();
+  void makePlanner(NodeId start, NodeId goal);
+
+  RobotModel model_;
+  std::unique_ptr<EdgeSimulator> sim_;
+  World world_;
+  SessionOptions options_;
+  CheckerOptions roadmap_checks_;  ///< options of the roadmap checker (padding included)
+  mutable std::unique_ptr<CollisionChecker> checker_;  ///< current world; built when needed
+  Roadmap roadmap_;
+  RoadmapIndex index_;
+  int base_nodes_ = 0, base_edges_ = 0;  ///< the roadmap without attached configurations
+  std::vector<std::unique_ptr<Attachment>> attachments_;
+  std::unique_ptr<Planner> planner_;
+  double kappa_ = 0.0;
+  ReplanStats stats_, pending_;
+};
+
+}  // namespace armplan
