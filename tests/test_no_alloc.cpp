@@ -32,7 +32,9 @@ extern "C" void* malloc(size_t size) {
   return __libc_malloc(size);
 }
 #else
-#include <sanitizer/allocator_interface.h>
+// The sanitizer runtime's hook (declared here: GCC does not ship the LLVM header).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, size_t),
+                                                         void (*)(const volatile void*));
 namespace {
 void countMalloc(const volatile void*, size_t) {
   g_mallocs.fetch_add(1, std::memory_order_relaxed);

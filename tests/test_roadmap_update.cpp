@@ -14,8 +14,10 @@
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "random_robot.hpp"
+#include "roadmap_oracle.hpp"
 
 using namespace armplan;
+using armplan::test::expectFullRecheck;
 
 namespace {
 
@@ -95,20 +97,6 @@ Eigen::Vector3d pointAtNode(Rng& rng, const Roadmap& rm, const RobotModel& model
   forwardKinematics(model, ws, rm.configs.col(u));
   const int i = std::uniform_int_distribution<int>(1, model.dof())(rng);
   return ws.o[static_cast<size_t>(i)];
-}
-
-/// The oracle: every node and edge re-checked from scratch, endpoints included.
-void expectFullRecheck(const Roadmap& rm, const CollisionChecker& padded, double resolution,
-                       const std::string& what) {
-  CollisionWorkspace ws(padded);
-  for (NodeId u = 0; u < rm.numNodes(); ++u)
-    ASSERT_EQ(rm.node_free[static_cast<size_t>(u)], padded.isValid(ws, rm.configs.col(u)) ? 1 : 0)
-        << what << ": node " << u;
-  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
-    const MotionCheck m = padded.checkMotion(ws, rm.configs.col(rm.graph.source(e)),
-                                             rm.configs.col(rm.graph.target(e)), resolution, true);
-    ASSERT_EQ(rm.collision_free[static_cast<size_t>(e)], m.valid ? 1 : 0) << what << ": edge " << e;
-  }
 }
 
 }  // namespace

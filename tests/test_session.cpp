@@ -1,0 +1,332 @@
+// PlanningSession: world updates against a full re-check, hazards and costs recomputed from
+// scratch and Dijkstra; a newly covered node is avoided; attached start and goal
+// configurations; budgets; misuse; edge references against the quintic's derivatives.
+#include <gtest/gtest.h>
+
+#include <numeric>
+#include <random>
+
+#include "armplan/error.hpp"
+#include "armplan/robot/kinematics.hpp"
+#include "armplan/robot/presets.hpp"
+#include "armplan/search/astar.hpp"
+#include "armplan/session/planning_session.hpp"
+#include "roadmap_oracle.hpp"
+
+using namespace armplan;
+using armplan::test::expectFullRecheck;
+
+namespace {
+
+RobotModel planar3() {
+  RobotSpec spec = planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}, 0.03);
+  for (auto& j : spec.joints) {
+    j.limits.velocity = 3.0;  // short edges keep the simulations quick
+    j.limits.acceleration = 6.0;
+  }
+  return RobotModel(spec);
+}
+
+std::unique_ptr<EdgeSimulator> thesisSim(const RobotModel& arm) {
+  SimulationParams sp;
+  sp.dt = 2e-3;
+  return std::make_unique<EdgeSimulator>(
+      arm,
+      std::vector<MotorParams>(static_cast<size_t>(arm.dof()), motorPreset(MotorPreset::Thesis)),
+      ControllerParams{}, sp);
+}
+
+Obstacle box(const std::string& name, double x, double y, double sx, double sy) {
+  Obstacle o;
+  o.name = name;
+  o.shape.kind = Shape::Kind::Box;
+  o.shape.pose = Eigen::Translation3d(x, y, 0.0) * Eigen::Isometry3d::Identity();
+  o.shape.size = Eigen::Vector3d(sx, sy, 1.0);
+  return o;
+}
+
+Obstacle sphere(const std::string& name, const Eigen::Vector3d& c, double r) {
+  Obstacle o;
+  o.name = name;
+  o.shape.kind = Shape::Kind::Sphere;
+  o.shape.pose = Eigen::Translation3d(c) * Eigen::Isometry3d::Identity();
+  o.shape.radius = r;
+  return o;
+}
+
+const Eigen::Vector3d kStart(-2.0, 0.5, 0.3), kGoal(-0.3, -0.6, 0.4);
+
+/// Every check a fresh roadmap in the session's world would make, and the costs from scratch.
+void expectLikeFresh(const PlanningSession& s, const std::string& what) {
+  const Roadmap& rm = s.roadmap();
+  expectFullRecheck(rm, s.roadmapChecker(), s.options().roadmap.resolution, what);
+  Roadmap copy = rm;
+  std::vector<EdgeId> all(static_cast<size_t>(rm.numEdges()));
+  std::iota(all.begin(), all.end(), 0);
+  updateHazards(copy, s.model(), s.world().hazards, all, s.options().roadmap.resolution);
+  computeCosts(copy, s.options().costs, s.kappa());
+  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+    const auto i = static_cast<size_t>(e);
+    ASSERT_EQ(copy.hazard[i], rm.hazard[i]) << what << ": hazard of edge " << e;
+    ASSERT_EQ(copy.cost[i], rm.cost[i]) << what << ": cost of edge " << e;
+    if (s.simulator() && rm.collision_free[i] && rm.energy_status[i] == EdgeStatus::Ok) {
+      ASSERT_TRUE(std::isfinite(rm.energy[i])) << what << ": free edge " << e << " has no energy";
+    }
+  }
+}
+
+/// Dijkstra from scratch from the session's start, to its goal.
+double dijkstraCost(const PlanningSession& s) {
+  return dijkstra(s.roadmap().graph, s.roadmap().cost, s.start())[static_cast<size_t>(s.goal())];
+}
+
+bool denseFree(const PlanningSession& s, const std::vector<NodeId>& path) {
+  const CollisionChecker exact(s.model(), s.world());
+  CollisionWorkspace ws(exact);
+  for (size_t k = 1; k < path.size(); ++k)
+    if (!exact
+             .checkMotion(ws, s.roadmap().configs.col(path[k - 1]),
+                          s.roadmap().configs.col(path[k]), s.options().roadmap.resolution / 20.0)
+             .valid)
+      return false;
+  return true;
+}
+
+}  // namespace
+
+TEST(Session, NewlyCoveredNodeIsAvoided) {
+  // A small sphere placed where a node on the planned path puts the arm's tip: the node is
+  // blocked, and the replan goes around it along edges that a dense re-check accepts.
+  const RobotModel arm = planar3();
+  SessionOptions opt;
+  opt.roadmap.nodes = 200;
+  opt.costs = {0.0, 1.0, 0.0};  // shortest paths: long enough to cross interior nodes
+  int covered = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    opt.roadmap.seed = seed;
+    PlanningSession s(arm, nullptr, World{}, kStart, kGoal, opt);
+    const PlanResult first = s.plan();
+    ASSERT_TRUE(first.found());
+    if (first.path.size() < 3) continue;
+    const NodeId u = first.path[first.path.size() / 2];
+    Workspace ws(arm);
+    forwardKinematics(arm, ws, s.roadmap().configs.col(u));
+    const WorldUpdate up = s.addObstacle(sphere("probe", tipPose(arm, ws).translation(), 0.01));
+    EXPECT_NE(std::find(up.nodes_blocked.begin(), up.nodes_blocked.end(), u),
+              up.nodes_blocked.end());
+    EXPECT_FALSE(s.roadmap().node_free[static_cast<size_t>(u)]);
+    const PlanResult again = s.plan();
+    if (!again.found()) continue;
+    ++covered;
+    EXPECT_EQ(std::find(again.path.begin(), again.path.end(), u), again.path.end());
+    EXPECT_TRUE(denseFree(s, again.path)) << "seed " << seed;
+    EXPECT_NEAR(again.cost, dijkstraCost(s), 1e-9);
+    expectLikeFresh(s, "seed " + std::to_string(seed));
+  }
+  EXPECT_GE(covered, 4);
+}
+
+TEST(Session, RandomWorldUpdatesMatchAFreshRecheckAndDijkstra) {
+  const RobotModel arm = planar3();
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(-1.2, 1.2), r(0.03, 0.25);
+  SessionOptions opt;
+  opt.roadmap.nodes = 80;
+  opt.roadmap.k = 6;
+  for (PlannerKind kind : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar}) {
+    opt.planner = kind;
+    World w;
+    w.obstacles.push_back(box("wall", 0.8, 0.6, 0.15, 0.5));
+    PlanningSession s(arm, thesisSim(arm), w, kStart, kGoal, opt);
+    int next = 0, simulated = 0, changed = 0;
+    for (int step = 0; step < 24; ++step) {
+      const int what = static_cast<int>(rng() % 6);
+      const std::string any = s.world().obstacles.empty()
+                                  ? ""
+                                  : s.world().obstacles[rng() % s.world().obstacles.size()].name;
+      WorldUpdate up;
+      if (what == 0 || any.empty()) {
+        up = s.addObstacle(sphere("s" + std::to_string(next++), {u(rng), u(rng), 0.0}, r(rng)));
+      } else if (what == 1) {
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        pose.translation() = Eigen::Vector3d(u(rng), u(rng), 0.0);
+        up = s.moveObstacle(any, pose);
+      } else if (what == 2) {
+        Shape sh = s.world().obstacles[*s.world().findObstacle(any)].shape;
+        sh.radius *= 1.5;
+        sh.size *= 1.5;
+        up = s.reshapeObstacle(any, sh);
+      } else if (what == 3) {
+        up = s.removeObstacle(any);
+      } else if (what == 4 || s.world().hazards.empty()) {
+        HazardZone z;
+        z.name = "z" + std::to_string(next++);
+        z.shape = sphere("", {u(rng), u(rng), 0.0}, r(rng)).shape;
+        z.multiplier = 1.5 + (rng() % 3);
+        z.forbidden = rng() % 4 == 0;
+        up = s.addHazard(z);
+      } else {
+        up = s.removeHazard(s.world().hazards.front().name);
+      }
+      simulated += up.energies_simulated;
+      changed += static_cast<int>(up.cost_changed.size());
+      (void)s.setStart(static_cast<NodeId>(rng() % 3 == 0 ? rng() % 80 : s.start()));
+      const PlanResult p = s.plan();
+      const double truth = dijkstraCost(s);
+      if (std::isinf(truth)) {
+        EXPECT_EQ(p.status, PlanStatus::NoPath);
+      } else {
+        ASSERT_TRUE(p.found());
+        EXPECT_NEAR(p.cost, truth, 1e-9 * std::max(1.0, truth));
+        EXPECT_TRUE(denseFree(s, p.path));
+      }
+      expectLikeFresh(s, s.planner().name() + " step " + std::to_string(step));
+      if (HasFatalFailure()) return;
+      EXPECT_GE(s.lastStats().world_updates, 1);
+    }
+    EXPECT_GT(simulated, 0);  // removals and moves freed edges that then got energies
+    EXPECT_GT(changed, 50);
+  }
+}
+
+TEST(Session, AttachesStartAndGoalConfigurations) {
+  const RobotModel arm = planar3();
+  SessionOptions opt;
+  opt.roadmap.nodes = 120;
+  PlanningSession s(arm, thesisSim(arm), World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart,
+                    kGoal, opt);
+  const int base = s.numNodes();
+  const PlanResult first = s.plan();
+  ASSERT_TRUE(first.found());
+  ASSERT_GE(first.path.size(), 2u);
+  // Part-way along the first edge, as after a stop.
+  const Eigen::VectorXd a = s.roadmap().configs.col(first.path[0]);
+  const Eigen::VectorXd b = s.roadmap().configs.col(first.path[1]);
+  const AttachResult at = s.setStart(Eigen::VectorXd(a + 0.4 * (b - a)));
+  ASSERT_EQ(at.status, AttachStatus::Attached);
+  EXPECT_EQ(at.node, base);
+  EXPECT_EQ(s.start(), base);
+  EXPECT_GT(at.free_edges, 0);
+  const PlanResult p = s.plan();
+  ASSERT_TRUE(p.found());
+  EXPECT_EQ(p.path.front(), base);
+  EXPECT_NEAR(p.cost, dijkstraCost(s), 1e-9);
+  expectLikeFresh(s, "start attached");
+  for (const PathEdge& e : s.pathEdges(p.path)) EXPECT_TRUE(std::isfinite(e.energy));
+
+  // A goal configuration too; then world changes reach attached nodes and edges.
+  const AttachResult g = s.setGoal(Eigen::VectorXd(Eigen::Vector3d(-0.2, -0.7, 0.5)));
+  ASSERT_EQ(g.status, AttachStatus::Attached);
+  EXPECT_EQ(s.numNodes(), base + 2);
+  EXPECT_EQ(s.start(), base);
+  EXPECT_EQ(s.goal(), g.node);
+  Workspace ws(arm);
+  forwardKinematics(arm, ws, s.roadmap().configs.col(s.goal()));
+  (void)s.addObstacle(sphere("on_goal", tipPose(arm, ws).translation(), 0.02));
+  EXPECT_FALSE(s.roadmap().node_free[static_cast<size_t>(s.goal())]);
+  EXPECT_EQ(s.plan().status, PlanStatus::NoPath);
+  (void)s.removeObstacle("on_goal");
+  expectLikeFresh(s, "goal attached, covered, cleared");
+  const PlanResult q = s.plan();
+  ASSERT_TRUE(q.found());
+  EXPECT_NEAR(q.cost, dijkstraCost(s), 1e-9);
+
+  // A new start replaces the attached one; the goal stays.
+  const AttachResult again = s.setStart(Eigen::VectorXd(b));
+  ASSERT_EQ(again.status, AttachStatus::Attached);
+  EXPECT_EQ(s.numNodes(), base + 2);
+  EXPECT_EQ(s.roadmap().configs.col(s.goal()), Eigen::Vector3d(-0.2, -0.7, 0.5));
+  expectLikeFresh(s, "start re-attached");
+  EXPECT_NEAR(s.plan().cost, dijkstraCost(s), 1e-9);
+
+  // Refusals change nothing.
+  EXPECT_EQ(s.setStart(Eigen::VectorXd(Eigen::Vector3d(0.8, 0.0, 0.0))).status,
+            AttachStatus::InCollision);  // the arm lies along x through the wall
+  EXPECT_EQ(s.setStart(Eigen::VectorXd(Eigen::Vector3d(9.0, 0.0, 0.0))).status,
+            AttachStatus::OutsideLimits);
+  EXPECT_EQ(s.setStart(Eigen::VectorXd(Eigen::Vector2d(0.0, 0.0))).status, AttachStatus::WrongSize);
+  EXPECT_EQ(s.numNodes(), base + 2);
+}
+
+TEST(Session, BudgetedPlansResumeToTheUnboundedCost) {
+  const RobotModel arm = planar3();
+  SessionOptions opt;
+  opt.roadmap.nodes = 150;
+  for (PlannerKind kind : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar}) {
+    opt.planner = kind;
+    PlanningSession s(arm, nullptr, World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart, kGoal,
+                      opt);
+    std::vector<NodeId> path;
+    SearchBudget one;
+    one.max_expansions = 1;
+    int calls = 1;
+    while (s.plan(path, one) == PlanStatus::BudgetExhausted) ++calls;
+    EXPECT_GT(calls, 5);
+    EXPECT_NEAR(s.lastCost(), dijkstraCost(s), 1e-9);
+    (void)s.addObstacle(box("late", -0.2, 0.9, 0.3, 0.3));
+    SearchBudget past;
+    past.deadline = std::chrono::steady_clock::now();  // already over: a few expansions at most
+    PlanStatus st = s.plan(path, past);
+    EXPECT_LE(s.lastStats().search.expansions, 64);
+    while (st == PlanStatus::BudgetExhausted) st = s.plan(path, one);
+    if (std::isfinite(dijkstraCost(s))) {
+      EXPECT_NEAR(s.lastCost(), dijkstraCost(s), 1e-9);
+    }
+  }
+}
+
+TEST(Session, MisuseThrowsOrFailsAndChangesNothing) {
+  const RobotModel arm = planar3();
+  SessionOptions opt;
+  opt.roadmap.nodes = 60;
+  PlanningSession s(arm, nullptr, World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart, kGoal,
+                    opt);
+  const std::vector<double> costs = s.roadmap().cost;
+  EXPECT_THROW((void)s.addObstacle(box("wall", 0, 0, 1, 1)), Error);  // duplicate name
+  EXPECT_THROW((void)s.removeObstacle("nothing"), Error);
+  Shape bad = s.world().obstacles[0].shape;
+  bad.size.x() = -1.0;
+  EXPECT_THROW((void)s.reshapeObstacle("wall", bad), Error);
+  EXPECT_THROW((void)s.removeHazard("nothing"), Error);
+  EXPECT_EQ(s.world().obstacles.size(), 1u);
+  EXPECT_EQ(s.world().obstacles[0].shape.size.x(), 0.15);
+  EXPECT_EQ(s.roadmap().cost, costs);
+  const std::vector<EdgeCostChange> mixed{{0, 2.0}, {1, std::nan("")}};
+  EXPECT_FALSE(s.setEdgeCosts(mixed));
+  const std::vector<EdgeCostChange> negative{{0, 2.0}, {1, -1.0}};
+  EXPECT_FALSE(s.setEdgeCosts(negative));
+  const std::vector<EdgeCostChange> unknown{{0, 2.0}, {s.roadmap().numEdges(), 1.0}};
+  EXPECT_FALSE(s.setEdgeCosts(unknown));
+  EXPECT_EQ(s.roadmap().cost, costs);
+  EXPECT_EQ(s.planner().edgeCost(0), costs[0]);
+  EXPECT_FALSE(s.setStart(NodeId{-1}));
+  EXPECT_FALSE(s.setStart(NodeId{s.numNodes()}));
+  EXPECT_FALSE(s.setGoal(NodeId{s.numNodes()}));
+}
+
+TEST(Session, EdgeReferenceIsTheQuinticSampledAtTheRate) {
+  const RobotModel arm = planar3();
+  SessionOptions opt;
+  opt.roadmap.nodes = 40;
+  PlanningSession s(arm, thesisSim(arm), World{}, kStart, kGoal, opt);
+  const PlanResult p = s.plan();
+  ASSERT_TRUE(p.found());
+  const std::vector<PathEdge> edges = s.pathEdges(p.path);
+  ASSERT_FALSE(edges.empty());
+  const double rate = 1000.0;
+  const EdgeReference ref = s.edgeReference(edges[0].edge, rate);
+  const Eigen::VectorXd q0 = s.roadmap().configs.col(edges[0].from);
+  const Eigen::VectorXd q1 = s.roadmap().configs.col(edges[0].to);
+  const auto last = static_cast<Eigen::Index>(ref.t.size()) - 1;
+  EXPECT_EQ(ref.t.front(), 0.0);
+  EXPECT_LT(ref.t.back() - ref.t[ref.t.size() - 2], 1.0 / rate + 1e-12);
+  EXPECT_LT((ref.q.col(0) - q0).norm(), 1e-12);
+  EXPECT_LT((ref.q.col(last) - q1).norm(), 1e-12);
+  EXPECT_LT(ref.qd.col(0).norm() + ref.qd.col(last).norm(), 1e-9);
+  for (Eigen::Index k = 1; k + 1 < last; ++k) {  // central differences on the uniform part
+    const Eigen::VectorXd fd = (ref.q.col(k + 1) - ref.q.col(k - 1)) * (rate / 2.0);
+    EXPECT_LT((fd - ref.qd.col(k)).norm(), 1e-4) << "sample " << k;
+  }
+  EXPECT_THROW((void)s.edgeReference(edges[0].edge, 0.0), Error);
+  EXPECT_THROW((void)s.edgeReference(-1, rate), Error);
+}
