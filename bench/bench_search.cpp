@@ -172,7 +172,10 @@ void BM_FirstSearchRatioQueries(benchmark::State& state) {
 void BM_Readoff(benchmark::State& state) {
   const TestGraph& t = graphFor(static_cast<int>(state.range(0)));
   const bool mpd = state.range(1) == 2;
-  DStarLitePlanner p(t.graph, t.cost, t.start, t.goal, euclideanHeuristic(t.points), mpd);
+  const std::unique_ptr<Planner> planner =
+      makePlanner(mpd ? PlannerKind::MPDStarLite : PlannerKind::DStarLite, t.graph, t.cost, t.start,
+                  t.goal, euclideanHeuristic(t.points));
+  auto& p = static_cast<DStarLiteSearch&>(*planner);
   (void)p.plan();
   std::vector<NodeId> path;
   for (auto _ : state) {

@@ -12,6 +12,7 @@
 #include "armplan/search/dstar_lite.hpp"
 #include "armplan/search/huge_page_allocator.hpp"
 #include "armplan/search/indexed_heap.hpp"
+#include "armplan/search/mpd_star_lite.hpp"
 
 using namespace armplan;
 
@@ -313,13 +314,13 @@ TEST(Planners, RandomChangeSequencesMatchDijkstra) {
                                    : Heuristic([&pts](NodeId a, NodeId b) {
                                        return 0.5 * (pts.col(b) - pts.col(a)).norm();
                                      });
-    DStarLitePlanner dstar(graph, cost, start, goal, h, false);
-    DStarLitePlanner mpd(graph, cost, start, goal, h, true);
+    DStarLitePlanner dstar(graph, cost, start, goal, h);
+    MPDStarLitePlanner mpd(graph, cost, start, goal, h);
     AStarPlanner astar(graph, cost, start, goal, h);
     // The same searches in budgeted slices, resumed until done; changes and start moves also
     // arrive while a search is suspended.
-    DStarLitePlanner dstar_b(graph, cost, start, goal, h, false);
-    DStarLitePlanner mpd_b(graph, cost, start, goal, h, true);
+    DStarLitePlanner dstar_b(graph, cost, start, goal, h);
+    MPDStarLitePlanner mpd_b(graph, cost, start, goal, h);
     AStarPlanner astar_b(graph, cost, start, goal, h);
     const std::initializer_list<Planner*> all{&dstar, &mpd, &astar, &dstar_b, &mpd_b, &astar_b};
     std::vector<NodeId> buffer;
@@ -517,7 +518,7 @@ TEST(Planners, MPDStarBestSuccessorsFormTheTree) {
     cost.push_back(1.0 + static_cast<double>(rng() % 100) / 10.0);
   }
   const DirectedGraph graph(n, edges);
-  DStarLitePlanner mpd(graph, cost, 0, 1, {}, true);
+  MPDStarLitePlanner mpd(graph, cost, 0, 1, {});
   (void)mpd.plan();
   for (int round = 0; round < 20; ++round) {
     std::vector<EdgeCostChange> ch;

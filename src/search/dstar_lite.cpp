@@ -7,9 +7,9 @@
 
 namespace armplan {
 
-DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<double> costs,
-                                   NodeId start, NodeId goal, Heuristic heuristic,
-                                   bool store_best_successor)
+DStarLiteSearch::DStarLiteSearch(const DirectedGraph& graph, std::vector<double> costs,
+                                 NodeId start, NodeId goal, Heuristic heuristic,
+                                 bool store_best_successor)
     : Planner(graph, std::move(costs), start, goal, std::move(heuristic)),
       store_best_(store_best_successor),
       state_(static_cast<size_t>(graph.numNodes()),
@@ -18,7 +18,7 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
   static_assert(sizeof(decltype(open_)::Entry) == 16, "D* Lite heap entries should be 16 bytes");
 }
 
-[[gnu::always_inline]] inline DStarLitePlanner::Key DStarLitePlanner::calculateKey(NodeId u) const {
+[[gnu::always_inline]] inline DStarLiteSearch::Key DStarLiteSearch::calculateKey(NodeId u) const {
   const Cost gu = gOf(u);
   const Cost ru = rhsOf(u);
   const Cost m = ru < gu ? ru : gu;
@@ -26,7 +26,7 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
   return Key{m.cost + h(start_, u) + km_, m.hops};
 }
 
-[[gnu::always_inline]] inline void DStarLitePlanner::touch(NodeId u) {
+[[gnu::always_inline]] inline void DStarLiteSearch::touch(NodeId u) {
   std::uint32_t& stamp = state_[static_cast<size_t>(u)].stamp;
   if (stamp != stamp_) {
     stamp = stamp_;
@@ -34,7 +34,7 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
   }
 }
 
-[[gnu::always_inline]] inline void DStarLitePlanner::updateVertex(NodeId u) {
+[[gnu::always_inline]] inline void DStarLiteSearch::updateVertex(NodeId u) {
   const bool consistent = gOf(u) == rhsOf(u);
   const bool queued = open_.contains(u);
   if (!consistent) {
@@ -55,7 +55,7 @@ DStarLitePlanner::DStarLitePlanner(const DirectedGraph& graph, std::vector<doubl
   }
 }
 
-void DStarLitePlanner::recomputeRhs(NodeId u) {
+void DStarLiteSearch::recomputeRhs(NodeId u) {
   if (u == goal_) return;
   touch(u);
   Cost best = kInf;
@@ -75,7 +75,7 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
 
 // Flattened: the heap operations and the heuristic are inlined into this one loop (about 6 %
 // fewer instructions on the thesis-sized graphs, the call overhead of h and update).
-[[gnu::flatten]] bool DStarLitePlanner::firstSearch(const BudgetClock& clock) {
+[[gnu::flatten]] bool DStarLiteSearch::firstSearch(const BudgetClock& clock) {
   // Runs ComputeShortestPath from the initial state (only the goal queued, k_m = 0, every key
   // exact) up to the moment the start reaches the top of the queue, and does exactly what the
   // general loop would do there, with less bookkeeping:
@@ -153,7 +153,7 @@ void DStarLitePlanner::recomputeRhs(NodeId u) {
   return exhausted;
 }
 
-bool DStarLitePlanner::computeShortestPath(const BudgetClock& clock) {
+bool DStarLiteSearch::computeShortestPath(const BudgetClock& clock) {
   const NodeId s = start_;
   for (;;) {
     if (open_.empty()) break;
@@ -227,7 +227,7 @@ bool DStarLitePlanner::computeShortestPath(const BudgetClock& clock) {
   return false;
 }
 
-void DStarLitePlanner::applyChanges() {
+void DStarLiteSearch::applyChanges() {
   costs_.consumeChanges([this](const EdgeCosts::Logged& ch) {
     const NodeId u = graph_.source(ch.edge), v = graph_.target(ch.edge);
     if (u == goal_) return;
@@ -249,7 +249,7 @@ void DStarLitePlanner::applyChanges() {
   });
 }
 
-PlanStatus DStarLitePlanner::plan(const SearchBudget& budget, std::vector<NodeId>& path) {
+PlanStatus DStarLiteSearch::plan(const SearchBudget& budget, std::vector<NodeId>& path) {
   const auto t0 = std::chrono::steady_clock::now();
   path.clear();
   stats_ = SearchStats{};
@@ -297,7 +297,7 @@ PlanStatus DStarLitePlanner::plan(const SearchBudget& budget, std::vector<NodeId
   return PlanStatus::Found;
 }
 
-std::vector<NodeId> DStarLitePlanner::extractPath() const {
+std::vector<NodeId> DStarLiteSearch::extractPath() const {
   std::vector<NodeId> path;
   if (!readOff(path))
     throw Error("D* Lite: path read-off failed at node " + std::to_string(path.back()) +
@@ -305,7 +305,7 @@ std::vector<NodeId> DStarLitePlanner::extractPath() const {
   return path;
 }
 
-bool DStarLitePlanner::readOff(std::vector<NodeId>& path) const {
+bool DStarLiteSearch::readOff(std::vector<NodeId>& path) const {
   path.clear();
   if (start_ == goal_) {
     path.push_back(start_);
@@ -342,12 +342,12 @@ bool DStarLitePlanner::readOff(std::vector<NodeId>& path) const {
   return true;
 }
 
-void DStarLitePlanner::reserveForReplanning(size_t changes) {
+void DStarLiteSearch::reserveForReplanning(size_t changes) {
   Planner::reserveForReplanning(changes);
   open_.reserve(graph_.numNodes());
 }
 
-size_t DStarLitePlanner::memoryBytes() const {
+size_t DStarLiteSearch::memoryBytes() const {
   return state_.capacity() * sizeof(NodeState) + open_.memoryBytes();
 }
 

@@ -5,6 +5,7 @@
 #include "armplan/error.hpp"
 #include "armplan/search/astar.hpp"
 #include "armplan/search/dstar_lite.hpp"
+#include "armplan/search/mpd_star_lite.hpp"
 
 namespace armplan {
 
@@ -77,10 +78,10 @@ std::unique_ptr<Planner> makePlanner(PlannerKind kind, const DirectedGraph& grap
                                             std::move(heuristic));
     case PlannerKind::DStarLite:
       return std::make_unique<DStarLitePlanner>(graph, std::move(costs), start, goal,
-                                                std::move(heuristic), false);
+                                                std::move(heuristic));
     case PlannerKind::MPDStarLite:
-      return std::make_unique<DStarLitePlanner>(graph, std::move(costs), start, goal,
-                                                std::move(heuristic), true);
+      return std::make_unique<MPDStarLitePlanner>(graph, std::move(costs), start, goal,
+                                                  std::move(heuristic));
   }
   throw Error("makePlanner: unknown planner kind");
 }

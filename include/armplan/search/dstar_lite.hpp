@@ -1,9 +1,10 @@
 #pragma once
 /// \file
-/// D* Lite (Koenig & Likhachev 2002, optimized version) and MPD* Lite (the thesis's variant that
-/// keeps each node's best successor so the path is read off pointer by pointer).
+/// D* Lite (Koenig & Likhachev 2002, optimized version), and the search it shares with MPD* Lite
+/// (search/mpd_star_lite.hpp).
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "armplan/search/indexed_heap.hpp"
@@ -19,13 +20,16 @@ namespace armplan {
 /// g after the path behind them gets dearer. Among equal-cost paths the one with fewer edges
 /// wins; returned costs are the plain sums.
 ///
-/// `store_best_successor` false: D* Lite, path read off by scanning successors for argmin c + g.
-/// true: MPD* Lite, each node's rhs-giving successor is stored and kept right on cost increases,
-/// decreases and blocks, and the path is followed pointer by pointer in O(path length).
-class DStarLitePlanner final : public Planner {
+/// The search of both planners: `store_best_successor` false is D* Lite (path read off by
+/// scanning successors for argmin c + g); true is MPD* Lite (each node's rhs-giving successor
+/// is stored and kept right on cost increases, decreases and blocks, and the path is followed
+/// pointer by pointer in O(path length)). Use DStarLitePlanner or MPDStarLitePlanner.
+class DStarLiteSearch : public Planner {
+ protected:
+  DStarLiteSearch(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
+                  Heuristic heuristic, bool store_best_successor);
+
  public:
-  DStarLitePlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
-                   Heuristic heuristic = {}, bool store_best_successor = true);
   [[nodiscard]] PlannerKind kind() const override {
     return store_best_ ? PlannerKind::MPDStarLite : PlannerKind::DStarLite;
   }
@@ -36,6 +40,7 @@ class DStarLitePlanner final : public Planner {
 
   /// Path from the current start after plan(): pointer by pointer (MPD* Lite, O(length)) or by
   /// scanning successors for argmin c + g (D* Lite, O(length · degree)). Empty if no path.
+  /// Throws armplan::Error on an internal inconsistency (a bug).
   [[nodiscard]] std::vector<NodeId> extractPath() const;
 
   /// Current g and rhs cost of a node (for tests and reports).
@@ -138,6 +143,14 @@ class DStarLitePlanner final : public Planner {
   NodeId last_ = kNoNode;
   bool initialized_ = false;
   SearchStats stats_;
+};
+
+/// D* Lite: backward incremental search; the path is read off by scanning successors.
+class DStarLitePlanner final : public DStarLiteSearch {
+ public:
+  DStarLitePlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
+                   Heuristic heuristic = {})
+      : DStarLiteSearch(graph, std::move(costs), start, goal, std::move(heuristic), false) {}
 };
 
 }  // namespace armplan
