@@ -175,8 +175,9 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
     int next_name = initial;
     for (int step = 0; step < 6; ++step, ++changes) {
       const int what = world.obstacles.empty() ? 0 : std::uniform_int_distribution<int>(0, 3)(rng);
-      Aabb region;
+      Aabb region, old_box;
       bool additive = false;
+      size_t changed = 0;
       if (what == 0) {  // add, usually over a point the arm reaches at some node
         const Eigen::Vector3d c = std::bernoulli_distribution(0.7)(rng)
                                       ? pointAtNode(rng, rm, model)
@@ -186,8 +187,10 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
         additive = std::bernoulli_distribution(0.5)(rng);
       } else {
         const auto k = std::uniform_int_distribution<size_t>(0, world.obstacles.size() - 1)(rng);
+        changed = k;
         Shape& s = world.obstacles[k].shape;
         region = shapeAabb(s);
+        old_box = region;
         if (what == 1) {
           s.pose.translation() = std::bernoulli_distribution(0.5)(rng)
                                      ? pointAtNode(rng, rm, model)
@@ -207,11 +210,27 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
       const CollisionChecker base(model, world);
       const auto padded = roadmapChecker(base, p);
       RoadmapRecheck rc;
+      auto merge = [&rc](const RoadmapRecheck& r) {
+        rc.nodes_changed.insert(rc.nodes_changed.end(), r.nodes_changed.begin(),
+                                r.nodes_changed.end());
+        rc.edges_changed.insert(rc.edges_changed.end(), r.edges_changed.begin(),
+                                r.edges_changed.end());
+      };
       if (additive) {
         World added;
         added.obstacles.push_back(world.obstacles.back());
         const auto only = roadmapChecker(CollisionChecker(model, added), p);
         rc = recheckRegion(rm, *only, index, region, p.resolution, RecheckScope::Added, 2);
+      } else if (what != 0 && std::bernoulli_distribution(0.5)(rng)) {
+        // Two passes: the new shape (Added over its box), then the old shape's box (Removed).
+        if (what != 3) {
+          World added;
+          added.obstacles.push_back(world.obstacles[changed]);
+          const auto only = roadmapChecker(CollisionChecker(model, added), p);
+          merge(recheckRegion(rm, *only, index, shapeAabb(added.obstacles[0].shape), p.resolution,
+                              RecheckScope::Added, 1));
+        }
+        merge(recheckRegion(rm, *padded, index, old_box, p.resolution, RecheckScope::Removed, 2));
       } else {
         rc = recheckRegion(rm, *padded, index, region, p.resolution, RecheckScope::World,
                            1 + step % 2);

@@ -321,11 +321,15 @@ double CollisionChecker::motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq
 MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
                                           const Eigen::Ref<const Eigen::VectorXd>& q0,
                                           const Eigen::Ref<const Eigen::VectorXd>& q1,
-                                          double resolution, bool check_endpoints) const {
+                                          double resolution, bool check_endpoints,
+                                          std::span<Aabb> link_swept) const {
   checkSize(model_, q0.size(), "checkMotion: q0");
   checkSize(model_, q1.size(), "checkMotion: q1");
   if (!std::isfinite(resolution) || resolution <= 0.0)
     throw Error("checkMotion: resolution must be finite and > 0");
+  if (!link_swept.empty() && link_swept.size() != static_cast<size_t>(model_.dof()))
+    throw Error("checkMotion: link_swept needs one box per link");
+  for (Aabb& b : link_swept) b = Aabb{};
   MotionCheck out;
   const Eigen::VectorXd dq = q1 - q0;
   const int segments =
@@ -360,13 +364,19 @@ MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
     } else {
       placeLinks(ws, q);
     }
-    for (auto& link : ws.impl->links) {
-      const fcl::AABBd& b = link->getAABB();
+    for (size_t i = 0; i < ws.impl->links.size(); ++i) {
+      const fcl::AABBd& b = ws.impl->links[i]->getAABB();
       out.swept.extend(b.min_);
       out.swept.extend(b.max_);
+      if (!link_swept.empty()) {
+        link_swept[i].extend(b.min_);
+        link_swept[i].extend(b.max_);
+      }
     }
   }
-  out.swept.inflate(0.5 * motionBound(dq / segments));
+  const double half_step = 0.5 * motionBound(dq / segments);
+  out.swept.inflate(half_step);
+  for (Aabb& b : link_swept) b.inflate(half_step);
   return out;
 }
 

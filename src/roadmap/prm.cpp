@@ -346,6 +346,7 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   const size_t P = pairs.size();
   std::vector<std::uint8_t> pair_free(P, 0);
   std::vector<Aabb> pair_box(P);
+  rm.link_swept.resize(P * static_cast<size_t>(n));
   {
     tbb::enumerable_thread_specific<CollisionWorkspace> wss(
         [&checker] { return CollisionWorkspace(checker); });
@@ -354,10 +355,13 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
       const size_t end = std::min(P, begin + chunk);
       parallelFor(end - begin, p.threads, [&](const tbb::blocked_range<size_t>& r) {
         CollisionWorkspace& ws = wss.local();
+        std::vector<Aabb> links(static_cast<size_t>(n));
         for (size_t k = r.begin() + begin; k != r.end() + begin; ++k) {
           const MotionCheck m =
               checker.checkMotion(ws, rm.configs.col(pairs[k].first),
-                                  rm.configs.col(pairs[k].second), p.resolution, false);
+                                  rm.configs.col(pairs[k].second), p.resolution, false, links);
+          for (size_t j = 0; j < links.size(); ++j)
+            rm.link_swept[k * links.size() + j] = AabbF(links[j]);
           pair_free[k] = m.valid && rm.node_free[static_cast<size_t>(pairs[k].first)] &&
                                  rm.node_free[static_cast<size_t>(pairs[k].second)]
                              ? 1

@@ -13,6 +13,16 @@ double Roadmap::pathLength(const std::vector<NodeId>& path) const {
   return len;
 }
 
+bool Roadmap::linksMayTouch(EdgeId e, const Aabb& box) const {
+  const auto i = static_cast<size_t>(e);
+  if (!swept[i].overlaps(box)) return false;
+  const size_t first = (i / 2) * static_cast<size_t>(dof);
+  if (link_swept.size() < first + static_cast<size_t>(dof)) return true;
+  for (size_t j = first; j < first + static_cast<size_t>(dof); ++j)
+    if (link_swept[j].overlaps(box)) return true;
+  return false;
+}
+
 EdgeId Roadmap::findEdge(NodeId u, NodeId v) const {
   for (const Arc& a : graph.successors(u))
     if (a.node == v) return a.edge;

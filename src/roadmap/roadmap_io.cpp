@@ -173,6 +173,8 @@ void saveRoadmap(const Roadmap& rm, std::uint64_t setup_hash, const std::string&
     w.putDoubles(rm.node_box[i].lower.data(), 3);
     w.putDoubles(rm.node_box[i].upper.data(), 3);
   }
+  if (rm.link_swept.size() != static_cast<size_t>(E / 2) * n)
+    throw Error(path + ": the roadmap has no per-link swept boxes to write");
   for (EdgeId e = 0; e < rm.numEdges(); ++e) {
     const auto i = static_cast<size_t>(e);
     w.put(rm.graph.source(e));
@@ -189,6 +191,7 @@ void saveRoadmap(const Roadmap& rm, std::uint64_t setup_hash, const std::string&
     w.putDoubles(rm.swept[i].upper.data(), 3);
     w.put(rm.cost[i]);
   }
+  for (const AabbF& b : rm.link_swept) w.put(b);
   SetupHash check;
   check.add(w.buffer().data(), w.buffer().size());
   w.put(check.value());
@@ -228,7 +231,8 @@ Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash) {
   const size_t per_edge = 3 * 4 + 3 * 8 + 8 * n + 2 + 8 + 6 * 8 + 8;
   const size_t expected = header + 12 + 1 +
                           8 * (static_cast<size_t>(n) * N + 4 * static_cast<size_t>(N)) +
-                          (1 + 6 * 8) * static_cast<size_t>(N) + per_edge * E;
+                          (1 + 6 * 8) * static_cast<size_t>(N) + per_edge * E +
+                          sizeof(AabbF) * n * static_cast<size_t>(E / 2);
   if (n == 0 || n > 64 || body < expected) throw Error(path + ": roadmap file is truncated");
   if (check.value() != stored)
     throw Error(path + ": roadmap file is corrupted (checksum mismatch)");
@@ -282,6 +286,8 @@ Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash) {
     r.getDoubles(rm.swept[i].upper.data(), 3);
     rm.cost[i] = r.get<double>();
   }
+  rm.link_swept.resize(static_cast<size_t>(E / 2) * n);
+  for (AabbF& b : rm.link_swept) b = r.get<AabbF>();
   rm.graph = DirectedGraph(static_cast<int>(N), edges);
   return rm;
 }

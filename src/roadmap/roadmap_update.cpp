@@ -3,6 +3,7 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "../util/parallel.hpp"
@@ -62,20 +63,69 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
                              RecheckScope scope, int threads) {
   RoadmapRecheck out;
   const bool added = scope == RecheckScope::Added;
-  // Nodes.
+  const bool removed = scope == RecheckScope::Removed;
+  // Only the items whose flag can flip in this scope are checked.
+  auto wanted = [&](std::uint8_t flag) { return added ? flag != 0 : removed ? flag == 0 : true; };
   std::vector<NodeId> nodes;
   index.nodes(region, nodes);
   sortUnique(nodes);
-  if (added) std::erase_if(nodes, [&](NodeId u) { return !rm.node_free[static_cast<size_t>(u)]; });
-  std::vector<std::uint8_t> node_valid(nodes.size());
+  std::erase_if(nodes, [&](NodeId u) { return !wanted(rm.node_free[static_cast<size_t>(u)]); });
+  std::vector<EdgeId> conn;
+  index.connections(region, conn);
+  sortUnique(conn);
+  std::erase_if(conn, [&](EdgeId e) {
+    return !wanted(rm.collision_free[static_cast<size_t>(e)]) || !rm.linksMayTouch(e, region);
+  });
+
   tbb::enumerable_thread_specific<CollisionWorkspace> wss(
       [&checker] { return CollisionWorkspace(checker); });
+  // Added obstacles only: the exact distance from the unpadded arm to them at each node decides
+  // most items without sampling. A point of the arm moves at most B = motionBound(Δq) along an
+  // edge, so every check point is farther than the padding's reach p from the added obstacles
+  // when c(u) + c(v) > B + 2p (the sampled check then passes for sure); a node when c > p.
+  // A padded capsule is the link grown by p in every direction; a padded box has its sides
+  // moved out by p, so its corners reach √3·p from the box.
+  const RobotModel& model = checker.model();
+  bool boxes = false;
+  for (int j = 0; j < model.dof(); ++j)
+    boxes = boxes || model.joint(j).geometry.kind == LinkGeometry::Kind::Box;
+  const double pad = checker.options().padding * (boxes ? std::sqrt(3.0) : 1.0);
+  constexpr double kMargin = 1e-6;  // [m], for FCL's distance tolerance
+  std::vector<double> clearance;
+  if (added) {
+    const CollisionChecker exact(checker.model(), checker.world(), CheckerOptions{});
+    clearance.assign(static_cast<size_t>(rm.numNodes()), -1.0);
+    std::vector<NodeId> ends = nodes;
+    for (EdgeId e : conn) {
+      ends.push_back(rm.graph.source(e));
+      ends.push_back(rm.graph.target(e));
+    }
+    sortUnique(ends);
+    tbb::enumerable_thread_specific<CollisionWorkspace> ews(
+        [&exact] { return CollisionWorkspace(exact); });
+    parallelFor(
+        ends.size(), threads,
+        [&](const tbb::blocked_range<size_t>& r) {
+          CollisionWorkspace& ws = ews.local();
+          for (size_t k = r.begin(); k != r.end(); ++k)
+            clearance[static_cast<size_t>(ends[k])] = exact.clearance(ws, rm.configs.col(ends[k]));
+        },
+        8);
+  }
+
+  // Nodes.
+  std::vector<std::uint8_t> node_valid(nodes.size());
   parallelFor(
       nodes.size(), threads,
       [&](const tbb::blocked_range<size_t>& r) {
         CollisionWorkspace& ws = wss.local();
-        for (size_t k = r.begin(); k != r.end(); ++k)
+        for (size_t k = r.begin(); k != r.end(); ++k) {
+          if (added && clearance[static_cast<size_t>(nodes[k])] > pad + kMargin) {
+            node_valid[k] = 1;
+            continue;
+          }
           node_valid[k] = checker.isValid(ws, rm.configs.col(nodes[k])) ? 1 : 0;
+        }
       },
       4);
   for (size_t k = 0; k < nodes.size(); ++k) {
@@ -86,14 +136,12 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   out.nodes_checked = std::move(nodes);
 
   // Connections: those in the region and every one at a node whose validity flipped.
-  std::vector<EdgeId> conn;
-  index.connections(region, conn);
   for (NodeId u : out.nodes_changed)
-    for (const Arc& a : rm.graph.successors(u))
-      conn.push_back(std::min(a.edge, rm.reverse[static_cast<size_t>(a.edge)]));
+    for (const Arc& a : rm.graph.successors(u)) {
+      const EdgeId e = std::min(a.edge, rm.reverse[static_cast<size_t>(a.edge)]);
+      if (wanted(rm.collision_free[static_cast<size_t>(e)])) conn.push_back(e);
+    }
   sortUnique(conn);
-  if (added)
-    std::erase_if(conn, [&](EdgeId e) { return !rm.collision_free[static_cast<size_t>(e)]; });
   std::vector<std::uint8_t> free(conn.size());
   parallelFor(
       conn.size(), threads,
@@ -105,6 +153,15 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
           if (!rm.node_free[static_cast<size_t>(u)] || !rm.node_free[static_cast<size_t>(v)]) {
             free[k] = 0;
             continue;
+          }
+          if (added) {
+            const double cu = clearance[static_cast<size_t>(u)];
+            const double cv = clearance[static_cast<size_t>(v)];
+            const double B = checker.motionBound(rm.configs.col(v) - rm.configs.col(u));
+            if (cu >= 0.0 && cv >= 0.0 && cu + cv > B + 2.0 * pad + kMargin) {
+              free[k] = 1;
+              continue;
+            }
           }
           const MotionCheck m =
               checker.checkMotion(ws, rm.configs.col(u), rm.configs.col(v), resolution, false);
@@ -134,9 +191,7 @@ void updateHazards(Roadmap& rm, const RobotModel& model, const std::vector<Hazar
     const Aabb zbox = shapeAabb(z.shape);
     std::vector<EdgeId> cand;
     for (EdgeId e : edges)
-      if (e <= rm.reverse[static_cast<size_t>(e)] &&
-          rm.swept[static_cast<size_t>(e)].overlaps(zbox))
-        cand.push_back(e);
+      if (e <= rm.reverse[static_cast<size_t>(e)] && rm.linksMayTouch(e, zbox)) cand.push_back(e);
     std::vector<std::uint8_t> crosses(cand.size(), 0);
     tbb::enumerable_thread_specific<CollisionWorkspace> wss(
         [&zone] { return CollisionWorkspace(zone); });

@@ -78,6 +78,7 @@ struct PlanningSession::Attachment {
     Aabb swept;
   };
   std::vector<Directed> out, in;  ///< to and from neighbours[k]
+  std::vector<AabbF> link_swept;  ///< per neighbour k, link j at k·dof + j
   NodeId node = kNoNode;          ///< its id in the roadmap now
   EdgeId first_edge = -1;         ///< id of out[0]; in[k] is first_edge + 2k + 1
 };
@@ -105,7 +106,8 @@ PlanningSession::PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSi
       rm.node_box.size() != N || rm.potential.size() != N || rm.reverse.size() != E ||
       rm.collision_free.size() != E || rm.swept.size() != E || rm.hazard.size() != E ||
       rm.energy.size() != E || rm.duration.size() != E || rm.length.size() != E ||
-      rm.joint_energy.size() != E * static_cast<size_t>(rm.dof) || rm.energy_status.size() != E)
+      rm.joint_energy.size() != E * static_cast<size_t>(rm.dof) || rm.energy_status.size() != E ||
+      rm.link_swept.size() != E / 2 * static_cast<size_t>(rm.dof))
     throw Error("PlanningSession: the roadmap's arrays do not fit this robot or each other");
   if (sim_ && sim_->model().dof() != model_.dof())
     throw Error("PlanningSession: the simulator is for another robot");
@@ -168,7 +170,8 @@ void PlanningSession::finish(WorldUpdate& u, double seconds) {
   pending_.energy_seconds += u.energy_seconds;
 }
 
-WorldUpdate PlanningSession::updateWorld(World next, const Aabb& region, const Obstacle* added) {
+WorldUpdate PlanningSession::updateWorld(World next, std::vector<Obstacle> added,
+                                         const Aabb& removed) {
   const auto t0 = Clock::now();
   WorldUpdate u;
   Roadmap& rm = roadmap_;
@@ -176,20 +179,34 @@ WorldUpdate PlanningSession::updateWorld(World next, const Aabb& region, const O
   const int threads = options_.roadmap.threads;
   // Checkers first: they validate the new shapes, so misuse throws before anything changes.
   std::unique_ptr<CollisionChecker> full, only;
-  if (added) {
-    World one;
-    one.obstacles.push_back(*added);
-    only = std::make_unique<CollisionChecker>(model_, std::move(one), roadmap_checks_);
-  } else {
-    full = std::make_unique<CollisionChecker>(model_, next, roadmap_checks_);
-  }
+  Aabb added_region;
+  for (const Obstacle& o : added) added_region.extend(shapeAabb(o.shape));
+  if (!added.empty())
+    only = std::make_unique<CollisionChecker>(model_, World{std::move(added), {}}, roadmap_checks_);
+  if (!removed.empty()) full = std::make_unique<CollisionChecker>(model_, next, roadmap_checks_);
   const auto t1 = Clock::now();
-  const RoadmapRecheck rc =
-      added ? recheckRegion(rm, *only, index_, region, res, RecheckScope::Added, threads)
-            : recheckRegion(rm, *full, index_, region, res, RecheckScope::World, threads);
+  // New shapes can only block; old shapes' regions can only free (see RecheckScope).
+  RoadmapRecheck rc;
+  auto merge = [](std::vector<std::int32_t>& into, const std::vector<std::int32_t>& from) {
+    into.insert(into.end(), from.begin(), from.end());
+    std::sort(into.begin(), into.end());
+    into.erase(std::unique(into.begin(), into.end()), into.end());
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 0 && !only) continue;
+    if (pass == 1 && !full) continue;
+    const RoadmapRecheck r =
+        pass == 0
+            ? recheckRegion(rm, *only, index_, added_region, res, RecheckScope::Added, threads)
+            : recheckRegion(rm, *full, index_, removed, res, RecheckScope::Removed, threads);
+    merge(rc.nodes_checked, r.nodes_checked);
+    merge(rc.nodes_changed, r.nodes_changed);
+    merge(rc.edges_checked, r.edges_checked);
+    merge(rc.edges_changed, r.edges_changed);
+  }
   u.recheck_seconds = since(t1);
   world_ = std::move(next);
-  checker_ = std::move(full);  // null after an addition: rebuilt when next needed
+  checker_ = std::move(full);  // null when nothing was removed: rebuilt when next needed
   u.nodes_checked = static_cast<int>(rc.nodes_checked.size());
   u.edges_checked = static_cast<int>(rc.edges_checked.size());
   for (NodeId n : rc.nodes_changed)
@@ -239,7 +256,7 @@ WorldUpdate PlanningSession::addObstacle(Obstacle obstacle) {
     throw Error("an obstacle named '" + obstacle.name + "' exists already");
   World next = world_;
   next.obstacles.push_back(obstacle);
-  return updateWorld(std::move(next), shapeAabb(obstacle.shape), &obstacle);
+  return updateWorld(std::move(next), {std::move(obstacle)}, Aabb{});
 }
 
 WorldUpdate PlanningSession::moveObstacle(const std::string& name, const Eigen::Isometry3d& pose) {
@@ -252,18 +269,18 @@ WorldUpdate PlanningSession::reshapeObstacle(const std::string& name, const Shap
   const size_t k = findObstacleOrThrow(world_, name);
   validateShape(shape, "obstacle '" + name + "'");
   World next = world_;
-  Aabb region = shapeAabb(next.obstacles[k].shape);
+  const Aabb old = shapeAabb(next.obstacles[k].shape);
   next.obstacles[k].shape = shape;
-  region.extend(shapeAabb(shape));
-  return updateWorld(std::move(next), region, nullptr);
+  std::vector<Obstacle> added{next.obstacles[k]};
+  return updateWorld(std::move(next), std::move(added), old);
 }
 
 WorldUpdate PlanningSession::removeObstacle(const std::string& name) {
   const size_t k = findObstacleOrThrow(world_, name);
   World next = world_;
-  const Aabb region = shapeAabb(next.obstacles[k].shape);
+  const Aabb old = shapeAabb(next.obstacles[k].shape);
   next.obstacles.erase(next.obstacles.begin() + static_cast<std::ptrdiff_t>(k));
-  return updateWorld(std::move(next), region, nullptr);
+  return updateWorld(std::move(next), {}, old);
 }
 
 WorldUpdate PlanningSession::addHazard(HazardZone zone) {
@@ -283,16 +300,17 @@ WorldUpdate PlanningSession::removeHazard(const std::string& name) {
 }
 
 WorldUpdate PlanningSession::setWorld(World next) {
-  Aabb obstacles, zones;
+  Aabb removed, zones;
+  std::vector<Obstacle> added;
   for (const Obstacle& o : next.obstacles) {
     const auto k = world_.findObstacle(o.name);
     if (!k || !sameShape(world_.obstacles[*k].shape, o.shape)) {
-      obstacles.extend(shapeAabb(o.shape));
-      if (k) obstacles.extend(shapeAabb(world_.obstacles[*k].shape));
+      added.push_back(o);
+      if (k) removed.extend(shapeAabb(world_.obstacles[*k].shape));
     }
   }
   for (const Obstacle& o : world_.obstacles)
-    if (!next.findObstacle(o.name)) obstacles.extend(shapeAabb(o.shape));
+    if (!next.findObstacle(o.name)) removed.extend(shapeAabb(o.shape));
   auto zoneIn = [](const World& w, const HazardZone& z) {
     return std::any_of(w.hazards.begin(), w.hazards.end(),
                        [&](const HazardZone& x) { return sameZone(x, z); });
@@ -303,7 +321,7 @@ WorldUpdate PlanningSession::setWorld(World next) {
     if (!zoneIn(next, z)) zones.extend(shapeAabb(z.shape));
   World obstacles_only = next;
   obstacles_only.hazards = world_.hazards;
-  WorldUpdate u = updateWorld(std::move(obstacles_only), obstacles, nullptr);
+  WorldUpdate u = updateWorld(std::move(obstacles_only), std::move(added), removed);
   if (!zones.empty()) {
     const WorldUpdate z = updateHazardsIn(std::move(next), zones);
     u.edges_checked += z.edges_checked;
@@ -365,10 +383,12 @@ AttachResult PlanningSession::attach(const Eigen::VectorXd& q, bool as_start) {
   std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
   const double min_duration =
       sim_ ? sim_->controller().min_duration : ControllerParams{}.min_duration;
+  std::vector<Aabb> links(static_cast<size_t>(n));
   for (size_t j = 0; j < k; ++j) {
     const NodeId v = near[j].second;
     const MotionCheck m =
-        checker.checkMotion(ws, q, rm.configs.col(v), options_.roadmap.resolution, false);
+        checker.checkMotion(ws, q, rm.configs.col(v), options_.roadmap.resolution, false, links);
+    for (const Aabb& b : links) a->link_swept.emplace_back(b);
     Attachment::Directed d;
     d.free = m.valid ? 1 : 0;
     d.swept = m.swept;
@@ -461,6 +481,7 @@ void PlanningSession::rebuildAttachments() {
   rm.hazard.resize(E);
   rm.swept.resize(E);
   rm.cost.resize(E);
+  rm.link_swept.resize(E / 2 * static_cast<size_t>(n));
   size_t node = N0, edge = E0;
   for (auto& a : attachments_) {
     a->node = static_cast<NodeId>(node);
@@ -471,6 +492,8 @@ void PlanningSession::rebuildAttachments() {
     rm.potential[node] = a->potential;
     rm.node_free[node] = a->node_free;
     rm.node_box[node] = a->box;
+    std::copy(a->link_swept.begin(), a->link_swept.end(),
+              rm.link_swept.begin() + static_cast<std::ptrdiff_t>(edge / 2 * n));
     for (size_t j = 0; j < a->neighbours.size(); ++j)
       for (int dir = 0; dir < 2; ++dir, ++edge) {
         const Attachment::Directed& d = dir == 0 ? a->out[j] : a->in[j];

@@ -3,6 +3,7 @@
 /// Axis-aligned bounding box in world coordinates.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <limits>
 
 namespace armplan {
@@ -31,6 +32,31 @@ struct Aabb {
   [[nodiscard]] bool contains(const Aabb& b, double tol = 0.0) const {
     return (lower.array() <= b.lower.array() + tol).all() &&
            (b.upper.array() <= upper.array() + tol).all();
+  }
+};
+
+/// A box in single precision, rounded outward from the double box it was made from (so it
+/// still contains it): compact storage for many boxes.
+struct AabbF {
+  float lower[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                    std::numeric_limits<float>::infinity()};
+  float upper[3] = {-std::numeric_limits<float>::infinity(),
+                    -std::numeric_limits<float>::infinity(),
+                    -std::numeric_limits<float>::infinity()};
+
+  AabbF() = default;
+  explicit AabbF(const Aabb& b) {
+    for (int i = 0; i < 3; ++i) {
+      lower[i] =
+          std::nextafter(static_cast<float>(b.lower[i]), -std::numeric_limits<float>::infinity());
+      upper[i] =
+          std::nextafter(static_cast<float>(b.upper[i]), std::numeric_limits<float>::infinity());
+    }
+  }
+  [[nodiscard]] bool overlaps(const Aabb& b) const {
+    for (int i = 0; i < 3; ++i)
+      if (!(lower[i] <= b.upper[i] && b.lower[i] <= upper[i])) return false;
+    return true;
   }
 };
 

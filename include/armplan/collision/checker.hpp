@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "armplan/collision/aabb.hpp"
@@ -75,10 +76,13 @@ class CollisionChecker {
   /// points [rad|m]) in bisection order like OMPL's DiscreteMotionValidator; endpoints are
   /// checked too unless `check_endpoints` is false. Stops collision tests at the first hit but
   /// always completes the swept box.
+  /// `link_swept`, if not empty (one box per link), receives each link's own swept box (the
+  /// same union and inflation, link by link).
   [[nodiscard]] MotionCheck checkMotion(CollisionWorkspace& ws,
                                         const Eigen::Ref<const Eigen::VectorXd>& q0,
                                         const Eigen::Ref<const Eigen::VectorXd>& q1,
-                                        double resolution, bool check_endpoints = true) const;
+                                        double resolution, bool check_endpoints = true,
+                                        std::span<Aabb> link_swept = {}) const;
   /// Union of the links' world boxes at q (forward kinematics left in ws.robot).
   [[nodiscard]] Aabb linkAabb(CollisionWorkspace& ws,
                               const Eigen::Ref<const Eigen::VectorXd>& q) const;

@@ -44,13 +44,18 @@ struct Roadmap {
   std::vector<std::uint8_t> collision_free;
   std::vector<double> hazard;  ///< cost multiplier from hazard zones (+∞: forbidden)
   std::vector<Aabb> swept;     ///< links' box over the motion (for world changes)
-  std::vector<double> cost;    ///< planner cost (+∞: blocked)
+  /// Each link's own swept box: connection c (edges 2c and 2c + 1), link j at c·dof + j.
+  std::vector<AabbF> link_swept;
+  std::vector<double> cost;  ///< planner cost (+∞: blocked)
   bool has_energy = false;
 
   [[nodiscard]] int numNodes() const { return static_cast<int>(configs.cols()); }
   [[nodiscard]] int numEdges() const { return graph.numEdges(); }
   /// Joint-space length of a node path [rad|m].
   [[nodiscard]] double pathLength(const std::vector<NodeId>& path) const;
+  /// True if some link's swept box of edge e overlaps `box` (the whole-arm box when no link
+  /// boxes are stored).
+  [[nodiscard]] bool linksMayTouch(EdgeId e, const Aabb& box) const;
   /// Directed edge from u to v, or -1.
   [[nodiscard]] EdgeId findEdge(NodeId u, NodeId v) const;
 };

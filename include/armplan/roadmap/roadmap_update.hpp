@@ -40,12 +40,21 @@ class RoadmapIndex {
   std::vector<std::pair<EdgeId, Aabb>> extra_connections_;
 };
 
-/// What `checker` holds in recheckRegion.
+/// What `checker` holds in recheckRegion, and so which items can change.
 enum class RecheckScope {
   World,  ///< the whole new world: every node and connection in the region is re-checked
-  Added,  ///< only obstacles just added: only valid nodes and free edges are checked, and
-          ///< they can only become invalid (cheaper; same result as World after an addition)
+  /// Only obstacles just added (or an obstacle's new shape): only valid nodes and free edges
+  /// are checked, and they can only become invalid. Items whose exact distance to the added
+  /// obstacles at their nodes rules out any contact along the edge are decided without sampling.
+  Added,
+  /// The whole new world after obstacles were removed from the region (or an obstacle's old
+  /// shape): only invalid nodes and blocked edges are checked, and they can only become valid.
+  Removed,
 };
+
+/// A change of obstacles is covered by: Added over the new shapes' boxes with a checker of the
+/// new shapes, then Removed over the old shapes' boxes with a checker of the whole new world
+/// (either pass is skipped when it has no shapes); or World over both boxes.
 
 /// What a re-check found.
 struct RoadmapRecheck {

@@ -181,7 +181,9 @@ class PlanningSession {
  private:
   struct Attachment;
   void init(NodeId start, NodeId goal);
-  WorldUpdate updateWorld(World next, const Aabb& region, const Obstacle* added);
+  /// `next` differs from the current world by the `added` obstacles (new, or new shapes) and
+  /// by what lay in the `removed` box (old shapes).
+  WorldUpdate updateWorld(World next, std::vector<Obstacle> added, const Aabb& removed);
   WorldUpdate updateHazardsIn(World next, const Aabb& region);
   void reprice(const std::vector<EdgeId>& edges, WorldUpdate& update);
   void finish(WorldUpdate& update, double seconds);

@@ -1,0 +1,168 @@
+// A PlanningSession's world update + replan latency for one obstacle appearing on the planned
+// path, split into its parts: on the shipped PUMA 560 cell (energies simulated) and on a
+// 10^4-node PUMA 560 roadmap. And a budgeted MPD* Lite repair on the 10^5-node benchmark graph:
+// the first call's wall time against its budget, then the calls that finish the repair, whose
+// cost is checked against A* from scratch.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <random>
+
+#include "armplan/robot/kinematics.hpp"
+#include "armplan/robot/presets.hpp"
+#include "armplan/scenario/executor.hpp"
+#include "armplan/scenario/scenario.hpp"
+#include "armplan/search/astar.hpp"
+#include "armplan/search/mpd_star_lite.hpp"
+#include "armplan/session/planning_session.hpp"
+#include "search_graphs.hpp"
+
+using namespace armplan;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms(Clock::duration d) {
+  return 1e3 * std::chrono::duration<double>(d).count();
+}
+
+/// 20 boxes on a ring around the PUMA's base (as bench_roadmap's cell).
+World pumaRing() {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  World w;
+  for (int i = 0; i < 20; ++i) {
+    const double a = 2.0 * M_PI * u(rng), r = 0.55 + 0.35 * u(rng);
+    Obstacle o;
+    o.name = "box" + std::to_string(i);
+    o.shape.pose = Eigen::Translation3d(r * std::cos(a), r * std::sin(a), 0.2 + 0.9 * u(rng)) *
+                   Eigen::Isometry3d::Identity();
+    o.shape.size = Eigen::Vector3d(0.1 + 0.2 * u(rng), 0.1 + 0.2 * u(rng), 0.1 + 0.2 * u(rng));
+    w.obstacles.push_back(o);
+  }
+  return w;
+}
+
+enum SessionId { kPumaCell, kPuma1e4 };
+
+PlanningSession& sessionFor(int id) {
+  static std::map<int, std::unique_ptr<PlanningSession>> cache;
+  auto& slot = cache[id];
+  if (!slot) {
+    if (id == kPumaCell) {
+      slot = makeSession(loadScenario(ARMPLAN_SCENARIO_DIR "/puma560_cell.yaml"));
+    } else {
+      SessionOptions o;
+      o.roadmap.nodes = 10000;
+      o.costs = {0.0, 1.0, 0.0};
+      slot = std::make_unique<PlanningSession>(RobotModel(puma560()), nullptr, pumaRing(),
+                                               Puma560Poses::qz(), Puma560Poses::qr(), o);
+    }
+  }
+  return *slot;
+}
+
+/// Per iteration: a 6 cm sphere appears where the current path's middle node puts the tip;
+/// timed are the world update and the replan from the start. It is removed (untimed) after.
+void BM_SessionObstacleOnPath(benchmark::State& state) {
+  PlanningSession& s = sessionFor(static_cast<int>(state.range(0)));
+  std::vector<NodeId> path;
+  path.reserve(static_cast<size_t>(s.numNodes()));
+  if (s.plan(path) != PlanStatus::Found || path.size() < 3) {
+    state.SkipWithError("no path with a middle node");
+    return;
+  }
+  Workspace ws(s.model());
+  forwardKinematics(s.model(), ws, s.roadmap().configs.col(path[path.size() / 2]));
+  Obstacle ball{"bench_ball", {}};
+  ball.shape.kind = Shape::Kind::Sphere;
+  ball.shape.radius = 0.06;
+  ball.shape.pose.translation() = tipPose(s.model(), ws).translation();
+  double update = 0, recheck = 0, energy = 0, search = 0, edges = 0, nodes = 0, total = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    const WorldUpdate u = s.addObstacle(ball);
+    const PlanStatus st = s.plan(path);
+    total += ms(Clock::now() - t0);
+    benchmark::DoNotOptimize(st);
+    update += 1e3 * u.seconds;
+    recheck += 1e3 * u.recheck_seconds;
+    energy += 1e3 * u.energy_seconds;
+    search += 1e3 * s.lastStats().search_seconds;
+    edges += u.edges_checked;
+    nodes += u.nodes_checked;
+    state.PauseTiming();
+    (void)s.removeObstacle(ball.name);
+    (void)s.plan(path);
+    state.ResumeTiming();
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["update_ms"] = update / n;
+  state.counters["recheck_ms"] = recheck / n;
+  state.counters["energy_ms"] = energy / n;
+  state.counters["replan_ms"] = search / n;
+  state.counters["update_and_replan_ms"] = total / n;
+  state.counters["edges_checked"] = edges / n;
+  state.counters["nodes_checked"] = nodes / n;
+  state.counters["roadmap_nodes"] = s.numNodes();
+  state.SetLabel(state.range(0) == kPumaCell ? "puma560_cell" : "puma560_1e4");
+}
+BENCHMARK(BM_SessionObstacleOnPath)
+    ->Arg(kPumaCell)
+    ->Arg(kPuma1e4)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+
+/// Budgeted repair after the middle node of the path is blocked, on the 10^5-node graph.
+void BM_BudgetedRepair(benchmark::State& state) {
+  static const bench::TestGraph t = bench::knnGraph(100000, 6, 10, 5);
+  const double budget_ms = static_cast<double>(state.range(0)) / 1000.0;
+  MPDStarLitePlanner mpd(t.graph, t.cost, t.start, t.goal, euclideanHeuristic(t.points));
+  AStarPlanner astar(t.graph, t.cost, t.start, t.goal, euclideanHeuristic(t.points));
+  mpd.reserveForReplanning(static_cast<size_t>(t.graph.numEdges()));
+  std::vector<NodeId> path, blocked_path;
+  path.reserve(static_cast<size_t>(t.graph.numNodes()));
+  (void)mpd.plan(SearchBudget{}, path);
+  const NodeId victim = path[path.size() / 2];
+  double first = 0, worst_first = 0, calls = 0, total = 0;
+  for (auto _ : state) {
+    mpd.blockNode(victim);
+    const auto t0 = Clock::now();
+    SearchBudget b;
+    b.deadline = t0 + std::chrono::microseconds(state.range(0));
+    PlanStatus st = mpd.plan(b, path);
+    const double f = ms(Clock::now() - t0);
+    int c = 1;
+    while (st == PlanStatus::BudgetExhausted) {
+      b.deadline = Clock::now() + std::chrono::microseconds(state.range(0));
+      st = mpd.plan(b, path);
+      ++c;
+    }
+    total += ms(Clock::now() - t0);
+    first += f;
+    worst_first = std::max(worst_first, f);
+    calls += c;
+    state.PauseTiming();
+    astar.blockNode(victim);
+    const PlanResult truth = astar.plan();
+    if (st != truth.status || std::abs(mpd.lastCost() - truth.cost) > 1e-9 * truth.cost)
+      state.SkipWithError("budgeted MPD* Lite repair and A* from scratch disagree");
+    astar.unblockNode(victim);
+    mpd.unblockNode(victim);
+    (void)mpd.plan(SearchBudget{}, blocked_path);
+    state.ResumeTiming();
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["budget_ms"] = budget_ms;
+  state.counters["first_call_ms"] = first / n;
+  state.counters["worst_first_call_ms"] = worst_first;
+  state.counters["calls_to_finish"] = calls / n;
+  state.counters["repair_ms"] = total / n;
+}
+BENCHMARK(BM_BudgetedRepair)->Arg(200)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+}  // namespace
