@@ -318,6 +318,18 @@ double CollisionChecker::motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq
   return bound;
 }
 
+int CollisionChecker::checkSegments(const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                    double resolution) {
+  if (!std::isfinite(resolution) || resolution <= 0.0)
+    throw Error("checkMotion: resolution must be finite and > 0");
+  const double steps = std::ceil(dq.cwiseAbs().maxCoeff() / resolution - 1e-12);
+  if (!(steps <= kMaxCheckSegments))
+    throw Error("checkMotion: a motion of " + std::to_string(dq.cwiseAbs().maxCoeff()) +
+                " at resolution " + std::to_string(resolution) + " needs more than " +
+                std::to_string(kMaxCheckSegments) + " check points");
+  return std::max(1, static_cast<int>(steps));
+}
+
 MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
                                           const Eigen::Ref<const Eigen::VectorXd>& q0,
                                           const Eigen::Ref<const Eigen::VectorXd>& q1,
@@ -332,8 +344,7 @@ MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
   for (Aabb& b : link_swept) b = Aabb{};
   MotionCheck out;
   const Eigen::VectorXd dq = q1 - q0;
-  const int segments =
-      std::max(1, static_cast<int>(std::ceil(dq.cwiseAbs().maxCoeff() / resolution - 1e-12)));
+  const int segments = checkSegments(dq, resolution);
   out.samples = segments + 1;
   // Check order: endpoints, then midpoints of ever finer intervals (bisection order).
   std::vector<int>& order = ws.impl->order;

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "../util/parallel.hpp"
+#include "armplan/robot/kinematics.hpp"
 #include "armplan/sim/edge_batch.hpp"
 
 namespace armplan {
@@ -18,6 +19,70 @@ using detail::parallelFor;
 void sortUnique(std::vector<std::int32_t>& v) {
   std::sort(v.begin(), v.end());
   v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+
+/// A sphere that contains an added obstacle [m].
+struct Ball {
+  Eigen::Vector3d centre;
+  double radius;
+};
+
+/// Lower bound on the distance from the unpadded arm at the configuration last placed in `ws`
+/// (forward kinematics) to the balls: capsule links as segments with their radius, box links
+/// as their bounding spheres. Cheap: no narrow phase.
+double clearanceBound(const RobotModel& model, const Workspace& ws,
+                      const std::vector<Ball>& balls) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < model.dof(); ++i) {
+    const auto ui = static_cast<size_t>(i);
+    const LinkGeometry& g = model.joint(i).geometry;
+    Eigen::Vector3d a, b;
+    double r;
+    if (g.kind == LinkGeometry::Kind::Box) {
+      a = b = ws.o[ui + 1] + ws.R[ui + 1] * g.box_pose.translation();
+      r = 0.5 * g.box_size.norm();
+    } else {
+      a = ws.o[ui];
+      b = ws.o[ui + 1];
+      r = g.radius;
+    }
+    const Eigen::Vector3d d = b - a;
+    const double dd = d.squaredNorm();
+    for (const Ball& ball : balls) {
+      const double t = dd > 0.0 ? std::clamp((ball.centre - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+      best = std::min(best, (a + t * d - ball.centre).norm() - r - ball.radius);
+    }
+  }
+  return best;
+}
+
+/// checkMotion(q0, q1, resolution, false).valid for an edge that was free before obstacles
+/// contained in `balls` were added to the world `only` holds (padded): the same interior check
+/// points, but a point whose clearance bound exceeds the padding's reach `pad` by more than k
+/// steps of the arm's motion bound certifies the next k points, and only uncertified points
+/// get an exact collision check.
+bool freeOfAdded(const CollisionChecker& only, CollisionWorkspace& ws,
+                 const Eigen::Ref<const Eigen::VectorXd>& q0,
+                 const Eigen::Ref<const Eigen::VectorXd>& q1, double resolution,
+                 const std::vector<Ball>& balls, double pad, Eigen::VectorXd& q) {
+  const Eigen::VectorXd dq = q1 - q0;
+  const int segments = CollisionChecker::checkSegments(dq, resolution);
+  const double step = only.motionBound(dq / segments);  // arm motion per check interval [m]
+  const RobotModel& model = only.model();
+  for (int s = 1; s < segments;) {
+    const double t = static_cast<double>(s) / segments;
+    q = q0 + t * dq;
+    forwardKinematics(model, ws.robot, q);
+    const double slack = clearanceBound(model, ws.robot, balls) - pad - 1e-9;
+    if (slack > 0.0) {
+      s += step > 0.0 ? 1 + static_cast<int>(std::min(1e9, std::ceil(slack / step) - 1.0))
+                      : segments;
+      continue;
+    }
+    if (only.inCollision(ws, q)) return false;
+    ++s;
+  }
+  return true;
 }
 
 }  // namespace
@@ -79,39 +144,20 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
 
   tbb::enumerable_thread_specific<CollisionWorkspace> wss(
       [&checker] { return CollisionWorkspace(checker); });
-  // Added obstacles only: the exact distance from the unpadded arm to them at each node decides
-  // most items without sampling. A point of the arm moves at most B = motionBound(Δq) along an
-  // edge, so every check point is farther than the padding's reach p from the added obstacles
-  // when c(u) + c(v) > B + 2p (the sampled check then passes for sure); a node when c > p.
-  // A padded capsule is the link grown by p in every direction; a padded box has its sides
-  // moved out by p, so its corners reach √3·p from the box.
+  // Added obstacles only: bounding balls of the added shapes give cheap clearance bounds that
+  // certify most check points (see freeOfAdded); a padded capsule reaches p beyond its link, a
+  // padded box √3·p beyond its box (its corners).
   const RobotModel& model = checker.model();
   bool boxes = false;
   for (int j = 0; j < model.dof(); ++j)
     boxes = boxes || model.joint(j).geometry.kind == LinkGeometry::Kind::Box;
   const double pad = checker.options().padding * (boxes ? std::sqrt(3.0) : 1.0);
-  constexpr double kMargin = 1e-6;  // [m], for FCL's distance tolerance
-  std::vector<double> clearance;
-  if (added) {
-    const CollisionChecker exact(checker.model(), checker.world(), CheckerOptions{});
-    clearance.assign(static_cast<size_t>(rm.numNodes()), -1.0);
-    std::vector<NodeId> ends = nodes;
-    for (EdgeId e : conn) {
-      ends.push_back(rm.graph.source(e));
-      ends.push_back(rm.graph.target(e));
+  std::vector<Ball> balls;
+  if (added)
+    for (const Obstacle& o : checker.world().obstacles) {
+      const Aabb b = shapeAabb(o.shape);
+      balls.push_back({0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()});
     }
-    sortUnique(ends);
-    tbb::enumerable_thread_specific<CollisionWorkspace> ews(
-        [&exact] { return CollisionWorkspace(exact); });
-    parallelFor(
-        ends.size(), threads,
-        [&](const tbb::blocked_range<size_t>& r) {
-          CollisionWorkspace& ws = ews.local();
-          for (size_t k = r.begin(); k != r.end(); ++k)
-            clearance[static_cast<size_t>(ends[k])] = exact.clearance(ws, rm.configs.col(ends[k]));
-        },
-        8);
-  }
 
   // Nodes.
   std::vector<std::uint8_t> node_valid(nodes.size());
@@ -120,9 +166,12 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       [&](const tbb::blocked_range<size_t>& r) {
         CollisionWorkspace& ws = wss.local();
         for (size_t k = r.begin(); k != r.end(); ++k) {
-          if (added && clearance[static_cast<size_t>(nodes[k])] > pad + kMargin) {
-            node_valid[k] = 1;
-            continue;
+          if (added) {
+            forwardKinematics(model, ws.robot, rm.configs.col(nodes[k]));
+            if (clearanceBound(model, ws.robot, balls) > pad + 1e-9) {
+              node_valid[k] = 1;
+              continue;
+            }
           }
           node_valid[k] = checker.isValid(ws, rm.configs.col(nodes[k])) ? 1 : 0;
         }
@@ -147,6 +196,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       conn.size(), threads,
       [&](const tbb::blocked_range<size_t>& r) {
         CollisionWorkspace& ws = wss.local();
+        Eigen::VectorXd q(model.dof());
         for (size_t k = r.begin(); k != r.end(); ++k) {
           const EdgeId e = conn[k];
           const NodeId u = rm.graph.source(e), v = rm.graph.target(e);
@@ -155,13 +205,11 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
             continue;
           }
           if (added) {
-            const double cu = clearance[static_cast<size_t>(u)];
-            const double cv = clearance[static_cast<size_t>(v)];
-            const double B = checker.motionBound(rm.configs.col(v) - rm.configs.col(u));
-            if (cu >= 0.0 && cv >= 0.0 && cu + cv > B + 2.0 * pad + kMargin) {
-              free[k] = 1;
-              continue;
-            }
+            free[k] = freeOfAdded(checker, ws, rm.configs.col(u), rm.configs.col(v), resolution,
+                                  balls, pad, q)
+                          ? 1
+                          : 0;
+            continue;
           }
           const MotionCheck m =
               checker.checkMotion(ws, rm.configs.col(u), rm.configs.col(v), resolution, false);

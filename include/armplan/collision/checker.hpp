@@ -83,6 +83,12 @@ class CollisionChecker {
                                         const Eigen::Ref<const Eigen::VectorXd>& q1,
                                         double resolution, bool check_endpoints = true,
                                         std::span<Aabb> link_swept = {}) const;
+  /// Number of check intervals checkMotion uses for a joint step dq at `resolution`:
+  /// ceil(max_j |dq_j| / resolution), at least 1. Throws armplan::Error above
+  /// kMaxCheckSegments (or for a resolution that is not finite and > 0).
+  [[nodiscard]] static int checkSegments(const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                         double resolution);
+  static constexpr int kMaxCheckSegments = 10'000'000;
   /// Union of the links' world boxes at q (forward kinematics left in ws.robot).
   [[nodiscard]] Aabb linkAabb(CollisionWorkspace& ws,
                               const Eigen::Ref<const Eigen::VectorXd>& q) const;
