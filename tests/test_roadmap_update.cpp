@@ -153,10 +153,10 @@ TEST(RoadmapUpdate, FreshBuildFlagsIncludeEndpoints) {
 }
 
 TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
-  // 100 random arms and worlds × 6 changes each = 600 world changes.
+  // 120 random arms and worlds × 6 changes each (fewer where a roadmap has under 2 nodes).
   Rng rng(2026);
   int changes = 0, node_flips = 0, edge_flips = 0;
-  for (int trial = 0; trial < 100; ++trial) {
+  for (int trial = 0; trial < 120; ++trial) {
     const bool planar = trial % 2 == 0;
     const RobotModel model(randomArm(rng, planar));
     World world;
@@ -169,7 +169,9 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
     p.k = 5;
     p.resolution = uni(rng, 0.05, 0.15);
     p.seed = static_cast<std::uint64_t>(trial);
-    Roadmap rm = buildRoadmap(CollisionChecker(model, world), p, {});
+    CheckerOptions co;
+    co.self_collision = trial % 4 == 3;  // also with self-collision checks
+    Roadmap rm = buildRoadmap(CollisionChecker(model, world, co), p, {});
     if (rm.numNodes() < 2) continue;
     const RoadmapIndex index(rm);
     int next_name = initial;
@@ -207,7 +209,7 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
         }
         if (what != 3) region.extend(shapeAabb(world.obstacles[k].shape));
       }
-      const CollisionChecker base(model, world);
+      const CollisionChecker base(model, world, co);
       const auto padded = roadmapChecker(base, p);
       RoadmapRecheck rc;
       auto merge = [&rc](const RoadmapRecheck& r) {
@@ -219,14 +221,14 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
       if (additive) {
         World added;
         added.obstacles.push_back(world.obstacles.back());
-        const auto only = roadmapChecker(CollisionChecker(model, added), p);
+        const auto only = roadmapChecker(CollisionChecker(model, added, co), p);
         rc = recheckRegion(rm, *only, index, region, p.resolution, RecheckScope::Added, 2);
       } else if (what != 0 && std::bernoulli_distribution(0.5)(rng)) {
         // Two passes: the new shape (Added over its box), then the old shape's box (Removed).
         if (what != 3) {
           World added;
           added.obstacles.push_back(world.obstacles[changed]);
-          const auto only = roadmapChecker(CollisionChecker(model, added), p);
+          const auto only = roadmapChecker(CollisionChecker(model, added, co), p);
           merge(recheckRegion(rm, *only, index, shapeAabb(added.obstacles[0].shape), p.resolution,
                               RecheckScope::Added, 1));
         }

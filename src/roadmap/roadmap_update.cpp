@@ -56,15 +56,15 @@ double clearanceBound(const RobotModel& model, const Workspace& ws,
   return best;
 }
 
-/// checkMotion(q0, q1, resolution, false).valid for an edge that was free before obstacles
-/// contained in `balls` were added to the world `only` holds (padded): the same interior check
-/// points, but a point whose clearance bound exceeds the padding's reach `pad` by more than k
-/// steps of the arm's motion bound certifies the next k points, and only uncertified points
-/// get an exact collision check.
-bool freeOfAdded(const CollisionChecker& only, CollisionWorkspace& ws,
-                 const Eigen::Ref<const Eigen::VectorXd>& q0,
-                 const Eigen::Ref<const Eigen::VectorXd>& q1, double resolution,
-                 const std::vector<Ball>& balls, double pad, Eigen::VectorXd& q) {
+/// checkMotion(q0, q1, resolution, false).valid, between two nodes within the joint limits, for
+/// the obstacles of `only` (padded), contained in `balls`, when self-collision either is not
+/// checked or was free before: the same interior check points, but a point whose clearance
+/// bound exceeds the padding's reach `pad` by more than k steps of the arm's motion bound
+/// certifies the next k points, and only uncertified points get an exact collision check.
+bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
+                  const Eigen::Ref<const Eigen::VectorXd>& q0,
+                  const Eigen::Ref<const Eigen::VectorXd>& q1, double resolution,
+                  const std::vector<Ball>& balls, double pad, Eigen::VectorXd& q) {
   const Eigen::VectorXd dq = q1 - q0;
   const int segments = CollisionChecker::checkSegments(dq, resolution);
   const double step = only.motionBound(dq / segments);  // arm motion per check interval [m]
@@ -145,15 +145,18 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   tbb::enumerable_thread_specific<CollisionWorkspace> wss(
       [&checker] { return CollisionWorkspace(checker); });
   // Added obstacles only: bounding balls of the added shapes give cheap clearance bounds that
-  // certify most check points (see freeOfAdded); a padded capsule reaches p beyond its link, a
+  // certify most check points (see freeByBounds); a padded capsule reaches p beyond its link, a
   // padded box √3·p beyond its box (its corners).
   const RobotModel& model = checker.model();
   bool boxes = false;
   for (int j = 0; j < model.dof(); ++j)
     boxes = boxes || model.joint(j).geometry.kind == LinkGeometry::Kind::Box;
   const double pad = checker.options().padding * (boxes ? std::sqrt(3.0) : 1.0);
+  // Bounds certify obstacle clearance only: with self-collision checks on, they serve where
+  // self-collision cannot have changed (additions).
+  const bool bounds = added || !checker.options().self_collision;
   std::vector<Ball> balls;
-  if (added)
+  if (bounds)
     for (const Obstacle& o : checker.world().obstacles) {
       const Aabb b = shapeAabb(o.shape);
       balls.push_back({0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()});
@@ -166,7 +169,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       [&](const tbb::blocked_range<size_t>& r) {
         CollisionWorkspace& ws = wss.local();
         for (size_t k = r.begin(); k != r.end(); ++k) {
-          if (added) {
+          if (bounds && (added || model.withinLimits(rm.configs.col(nodes[k])))) {
             forwardKinematics(model, ws.robot, rm.configs.col(nodes[k]));
             if (clearanceBound(model, ws.robot, balls) > pad + 1e-9) {
               node_valid[k] = 1;
@@ -204,9 +207,9 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
             free[k] = 0;
             continue;
           }
-          if (added) {
-            free[k] = freeOfAdded(checker, ws, rm.configs.col(u), rm.configs.col(v), resolution,
-                                  balls, pad, q)
+          if (bounds) {
+            free[k] = freeByBounds(checker, ws, rm.configs.col(u), rm.configs.col(v), resolution,
+                                   balls, pad, q)
                           ? 1
                           : 0;
             continue;
