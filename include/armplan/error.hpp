@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// The one exception type armplan throws for misuse and bad input.
+/// Thread safety: armplan::Error is an immutable value.
 
 #include <stdexcept>
 #include <string>

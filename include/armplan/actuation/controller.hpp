@@ -2,6 +2,7 @@
 /// \file
 /// Joint voltage law that makes the motors track the edge's reference profile, and the rule that
 /// ends an edge (settle, then lock).
+/// Thread safety: plain values; concurrent reads are safe, a write needs exclusive access.
 
 namespace armplan {
 

@@ -4,6 +4,7 @@
 ///   L di/dt = V − R i − K_e N q̇,   τ_joint = N K_t i,
 /// rotor inertia J_m and rotor viscous friction B_m reflected to the joint as N² J_m, N² B_m.
 /// Joint quantities are motor quantities divided by the gear ratio N.
+/// Thread safety: plain values; concurrent reads are safe, a write needs exclusive access.
 
 #include <optional>
 #include <string>

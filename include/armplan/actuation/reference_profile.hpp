@@ -1,6 +1,8 @@
 #pragma once
 /// \file
 /// Synchronized rest-to-rest quintic (minimum-jerk) reference between two configurations.
+/// Thread safety: a QuinticProfile is immutable once set; evaluate() from many threads is safe,
+/// reset() needs exclusive access.
 
 #include <Eigen/Core>
 

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Axis-aligned bounding box in world coordinates.
+/// Thread safety: plain values; concurrent reads are safe, a write needs exclusive access.
 
 #include <Eigen/Core>
 #include <cmath>

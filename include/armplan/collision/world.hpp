@@ -3,6 +3,7 @@
 /// The robot's environment: named obstacles (boxes, spheres, cylinders, capsules, extruded
 /// polygons, triangle meshes) and hazard zones. Plain data; CollisionChecker turns it into FCL
 /// objects.
+/// Thread safety: plain values; concurrent reads are safe, a write needs exclusive access.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

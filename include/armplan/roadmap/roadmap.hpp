@@ -2,6 +2,8 @@
 /// \file
 /// A probabilistic roadmap: node configurations, directed CSR graph and per-edge data (length,
 /// duration, energy per joint, collision status, swept box, cost).
+/// Thread safety: plain values; concurrent reads are safe, a write needs exclusive access.
+/// computeCosts writes the roadmap.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -3,6 +3,7 @@
 /// Roadmap files: a versioned little-endian binary keyed by a hash of everything that shaped the
 /// roadmap (robot, motors, controller, integration, world, PRM parameters), with a checksum;
 /// and a JSON export of nodes and edges for other tools.
+/// Thread safety: the functions are reentrant; concurrent writes to one file are not supported.
 
 #include <cstdint>
 #include <string>

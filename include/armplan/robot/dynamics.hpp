@@ -3,6 +3,8 @@
 /// Rigid-body dynamics of a serial chain:
 ///   (D(q) + diag(armature)) q̈ + C(q,q̇) q̇ + G(q) + F_v q̇ + F_s tanh(q̇/ε) = τ
 /// RNEA (O(n)), CRBA (O(n²)), ABA (O(n)); all allocation-free with a Workspace.
+/// Thread safety: the functions read an immutable RobotModel and write only the Workspace and
+/// outputs they are given: one Workspace per thread.
 
 #include <Eigen/Core>
 

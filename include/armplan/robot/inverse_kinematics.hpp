@@ -2,6 +2,7 @@
 /// \file
 /// Collision-free position inverse kinematics of the tool-frame origin (damped least squares
 /// with seeded random restarts).
+/// Thread safety: reentrant; it reads the checker (thread-safe) and owns its scratch.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -1,6 +1,8 @@
 #pragma once
 /// \file
 /// Serial-chain robot description (standard DH) and the validated, immutable RobotModel.
+/// Thread safety: a RobotModel is immutable after construction and safe to share; RobotSpec and
+/// the other structs are plain values.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

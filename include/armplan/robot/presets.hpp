@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Ready-made robot descriptions: the thesis's planar arms, PUMA 560, a generic 7-DoF arm.
+/// Thread safety: the functions return new values and share no state.
 
 #include <vector>
 

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Inlined sine and cosine of one angle, for the kinematics hot path.
+/// Thread safety: pure functions.
 
 #include <bit>
 #include <cmath>

@@ -3,6 +3,8 @@
 /// Runs a scenario: builds (or loads) the roadmap, plans, follows the path edge by edge, fires
 /// events (world changes found through the edges' swept boxes, re-checked, costs changed) and
 /// replans from the node the arm is at. Also evaluates the length-optimal path for comparison.
+/// Thread safety: prepare() and execute() are reentrant; a Setup may be shared by concurrent
+/// execute() calls, which only read it.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -2,6 +2,8 @@
 /// \file
 /// Outputs of a run: console summary, summary.json, path.csv, trajectory.csv, roadmap.json and
 /// SVG plots (workspace projection, joint angles and cumulative energy per joint vs time).
+/// Thread safety: the functions read their arguments and share no state; two reports into one
+/// folder at once are not supported.
 
 #include <string>
 #include <vector>

@@ -4,6 +4,8 @@
 /// world, roadmap, costs, start/goal, planner, events, outputs — as validated plain structs.
 /// The schema is documented in docs/scenario.md. Every error is an armplan::Error whose message
 /// starts with `file:line:col: field:`.
+/// Thread safety: plain values; concurrent reads are safe, a write needs exclusive access.
+/// parseScenario and loadScenario are reentrant.
 
 #include <Eigen/Core>
 #include <map>

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// A* (forward, closed set, memory reused between queries) and Dijkstra.
+/// Thread safety: as Planner (one thread at a time per planner); dijkstra() is reentrant.
 
 #include <cstdint>
 #include <vector>

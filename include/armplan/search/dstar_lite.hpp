@@ -2,6 +2,7 @@
 /// \file
 /// D* Lite (Koenig & Likhachev 2002, optimized version), and the search it shares with MPD* Lite
 /// (search/mpd_star_lite.hpp).
+/// Thread safety: as Planner (one thread at a time per planner; planners may share a graph).
 
 #include <cstdint>
 #include <utility>

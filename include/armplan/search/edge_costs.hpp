@@ -1,6 +1,8 @@
 #pragma once
 /// \file
 /// Mutable edge costs and node blocks over a DirectedGraph, with the change log planners consume.
+/// Thread safety: const members may be called from many threads; set, block, unblock and the
+/// change log need exclusive access.
 
 #include <cstdint>
 #include <limits>

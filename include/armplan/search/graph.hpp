@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Directed graph in compressed sparse row form, with successor and predecessor arcs.
+/// Thread safety: a DirectedGraph is immutable after construction and safe to share.
 
 #include <cstddef>
 #include <cstdint>

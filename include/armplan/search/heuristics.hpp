@@ -1,6 +1,8 @@
 #pragma once
 /// \file
 /// Heuristics h(a, b): a lower bound on the cost of going from node a to node b.
+/// Thread safety: a Heuristic is immutable; copies share read-only data, and calls from many
+/// threads are safe if the user callable is.
 
 #include <Eigen/Core>
 #include <algorithm>

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Allocator for the large arrays of graphs and searches, backed by transparent huge pages.
+/// Thread safety: the allocator is stateless; each container is as thread-safe as std::vector.
 
 #include <cstddef>
 #include <new>

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Indexed d-ary min-heap keyed by node id: every operation O(log n), no lazy duplicates.
+/// Thread safety: one thread at a time per heap.
 
 #include <algorithm>
 #include <cassert>

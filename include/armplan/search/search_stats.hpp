@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Planner results and search statistics.
+/// Thread safety: plain values; concurrent reads are safe, a write needs exclusive access.
 
 #include <chrono>
 #include <cstdint>

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Generic fixed-step classical Runge–Kutta (thesis eqs. 2-27…2-32) over Eigen vectors.
+/// Thread safety: the step writes only the scratch it is given: one scratch per thread.
 
 #include <Eigen/Core>
 
