@@ -9,6 +9,7 @@
 
 #include "armplan/collision/checker.hpp"
 #include "armplan/error.hpp"
+#include "armplan/robot/kinematics.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/scenario.hpp"
 
@@ -259,4 +260,73 @@ TEST(Events, ApplyEffectEditsTheWorld) {
   applyEffect(w, gone);
   EXPECT_TRUE(w.obstacles.empty());
   EXPECT_THROW(applyEffect(w, gone), Error);
+}
+
+TEST(Events, ObstacleBetweenCheckPointsIsSensed) {
+  // A 1 mm ball placed where the tip's cap grazes it 0.2 mm deep half-way between two sensing
+  // check points of the first edge (where the tip moves fastest): at the check points it is
+  // centimetres away (a coarse resolution of 0.1 rad), yet a 1 mm distance trigger must fire
+  // before the arm gets there, and the executed motion never touches it.
+  int tried = 0, reached = 0;
+  for (std::uint64_t seed = 1; seed <= 12 && reached < 3; ++seed) {
+    Scenario s = parseScenario(
+        "name: grain\nrobot: {lengths: [0.5, 0.4], masses: [1, 1], radius: 0.02}\n"
+        "simulation: {energy: false}\nroadmap: {nodes: 60, k: 8, resolution: 0.1, seed: " +
+            std::to_string(seed) + "}\nstart: {q: [0.0, 0.3]}\ngoal: {q: [2.6, 0.3]}\n",
+        "grain.yaml");
+    const auto setup = prepare(s);
+    const RunResult plain = execute(s, *setup, PlannerKind::MPDStarLite);
+    ASSERT_TRUE(plain.reachedGoal());
+    if (plain.executed.size() < 2) continue;
+    const Roadmap& rm = plain.roadmap;
+    const Eigen::VectorXd q0 = rm.configs.col(plain.executed[0].from);
+    const Eigen::VectorXd dq = rm.configs.col(plain.executed[0].to) - q0;
+    const int steps = CollisionChecker::checkSegments(dq, s.roadmap.resolution);
+    const RobotModel& arm = *setup->model;
+    const int n = arm.dof();
+    Workspace ws(arm);
+    auto tipAt = [&](double t) {  // the last joint's origin, and the link's axis there
+      forwardKinematics(arm, ws, Eigen::VectorXd(q0 + dq * t));
+      const Eigen::Vector3d a = ws.o[static_cast<size_t>(n - 1)], b = ws.o[static_cast<size_t>(n)];
+      return std::pair{b, Eigen::Vector3d((b - a).normalized())};
+    };
+    if (steps < 6) continue;
+    int fastest = 0;  // the check interval in the middle third where the tip moves most
+    double most = 0.0;
+    for (int k = steps / 3; k < 2 * steps / 3; ++k) {
+      const double d = (tipAt(double(k + 1) / steps).first - tipAt(double(k) / steps).first).norm();
+      if (d > most) most = d, fastest = k;
+    }
+    const auto [b, axis] = tipAt((fastest + 0.5) / steps);
+    const double radius = arm.joint(n - 1).geometry.radius;
+    Event ev;
+    ev.name = "grain";
+    ev.trigger.kind = EventTrigger::Kind::Distance;
+    ev.trigger.distance = 0.001;
+    ev.effect.kind = EventEffect::Kind::AddObstacle;
+    ev.effect.obstacle.name = "grain";
+    ev.effect.obstacle.shape.kind = Shape::Kind::Sphere;
+    ev.effect.obstacle.shape.radius = 0.0005;
+    ev.effect.obstacle.shape.pose.translation() = b + axis * (radius + 0.0003);
+    ev.location = "test";
+    s.events = {ev};
+    // At the sensing check points of the first edge it is farther than the trigger distance.
+    World only;
+    only.obstacles.push_back(ev.effect.obstacle);
+    const CollisionChecker grain(arm, only);
+    CollisionWorkspace gws(grain);
+    double at_points = 1e9;
+    for (int k = 0; k <= steps; ++k)
+      at_points = std::min(at_points, grain.clearance(gws, q0 + dq * (double(k) / steps)));
+    if (at_points <= 0.005) continue;
+    ++tried;
+    const auto setup2 = prepare(s);
+    const RunResult r = execute(s, *setup2, PlannerKind::MPDStarLite);
+    ASSERT_EQ(r.fired.size(), 1u) << "seed " << seed << ": the grain was never sensed";
+    if (!r.reachedGoal()) continue;  // the grain left no way past it (padding): safe too
+    ++reached;
+    checkRun(s, *setup2, r);
+  }
+  EXPECT_GE(tried, 3);
+  EXPECT_GE(reached, 2);
 }

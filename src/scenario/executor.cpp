@@ -269,18 +269,22 @@ std::string triggerText(const EventTrigger& t) {
   return os.str();
 }
 
-/// Smallest distance between the arm and a shape along q0 → q1 (checked at `resolution`).
+/// Lower bound on the smallest distance between the arm and a shape along the whole segment
+/// q0 → q1 [m]: the distance at check points `resolution` apart, less half the arm's motion
+/// bound between two of them (every configuration in between is that close to one of them), so
+/// a thin shape between check points is sensed too.
 double sensedDistance(const CollisionChecker& single, const Eigen::VectorXd& q0,
                       const Eigen::VectorXd& q1, double resolution) {
   CollisionWorkspace ws(single);
-  const int steps =
-      std::max(1, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / resolution)));
+  const Eigen::VectorXd dq = q1 - q0;
+  const int steps = CollisionChecker::checkSegments(dq, resolution);
+  const double half_step = 0.5 * single.motionBound(dq / steps);
   double best = kInf;
   for (int k = 0; k <= steps; ++k) {
-    best = std::min(best, single.clearance(ws, q0 + (q1 - q0) * (static_cast<double>(k) / steps)));
-    if (best <= 0.0) break;
+    best = std::min(best, single.clearance(ws, q0 + dq * (static_cast<double>(k) / steps)));
+    if (best <= half_step) return 0.0;
   }
-  return best;
+  return best - half_step;
 }
 
 }  // namespace
