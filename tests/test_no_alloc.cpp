@@ -44,9 +44,24 @@ void countMalloc(const volatile void*, size_t) {
 }  // namespace
 #endif
 
+namespace {
+/// Whether this build counts allocations (probed through a call the compiler cannot elide).
+bool counting() {
+  static const bool works = [] {
+    void* (*volatile alloc)(size_t) = std::malloc;
+    const long before = g_mallocs.load();
+    void* p = alloc(64);
+    std::free(p);
+    return g_mallocs.load() > before;
+  }();
+  return works;
+}
+}  // namespace
+
 using namespace armplan;
 
 TEST(NoAlloc, DynamicsHotPath) {
+  if (!counting()) GTEST_SKIP() << "this build cannot count allocations";
   {
     for (const RobotSpec& spec :
          {puma560(), generic7Dof(), planarArm({0.4, 0.3, 0.2}, {1, 1, 1})}) {
@@ -85,6 +100,7 @@ TEST(NoAlloc, DynamicsHotPath) {
 }
 
 TEST(NoAlloc, EdgeSimulationDoesNotAllocatePerStep) {
+  if (!counting()) GTEST_SKIP() << "this build cannot count allocations";
   {
     // A short and a four-times-longer edge must allocate the same (per-edge result vectors only):
     // nothing is allocated per RK4 step once the workspace has seen the longest edge.
@@ -174,7 +190,9 @@ TEST(NoAlloc, SessionSteadyStateReplanCycle) {
     } catch (...) {
       ADD_FAILURE() << "the steady-state cycle threw";
     }
-    EXPECT_EQ(g_mallocs.load() - before, 0) << session.planner().name();
+    if (counting()) {
+      EXPECT_EQ(g_mallocs.load() - before, 0) << session.planner().name();
+    }
     EXPECT_GT(found, 20);
     EXPECT_GT(exhausted, 20);
   }

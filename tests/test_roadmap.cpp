@@ -379,3 +379,58 @@ TEST(Roadmap, RequiredNodeInCollisionIsNamed) {
     EXPECT_NE(std::string(e.what()).find("pillar"), std::string::npos) << e.what();
   }
 }
+
+TEST(RoadmapFile, UntrustedRoadmapIsRecheckedLikeAFreshBuild) {
+  // A roadmap whose geometry was edited (a valid checksum proves nothing about intent) gets
+  // every flag and box back from the checks; broken structure is refused, naming it.
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, clutter());
+  PrmParams p;
+  p.nodes = 60;
+  p.seed = 4;
+  const Roadmap rm = buildRoadmap(checker, p, {});
+  Roadmap edited = rm;
+  int blocked = 0;
+  for (size_t e = 0; e < edited.collision_free.size(); ++e) {
+    blocked += edited.collision_free[e] == 0;
+    edited.collision_free[e] = 1;
+    edited.swept[e] = Aabb{};
+    edited.length[e] = 0.0;
+  }
+  ASSERT_GT(blocked, 0);
+  for (auto& f : edited.node_free) f = 1;
+  for (auto& b : edited.node_box) b = Aabb{};
+  for (auto& b : edited.link_swept) b = AabbF{};
+  edited.potential.assign(edited.potential.size(), 0.0);
+  recheckRoadmap(edited, checker, p);
+  EXPECT_EQ(edited.collision_free, rm.collision_free);
+  EXPECT_EQ(edited.node_free, rm.node_free);
+  EXPECT_EQ(edited.length, rm.length);
+  EXPECT_EQ(edited.potential, rm.potential);
+  for (size_t e = 0; e < rm.swept.size(); ++e) {
+    EXPECT_EQ(edited.swept[e].lower, rm.swept[e].lower);
+    EXPECT_EQ(edited.swept[e].upper, rm.swept[e].upper);
+  }
+  for (size_t k = 0; k < rm.link_swept.size(); ++k)
+    EXPECT_EQ(edited.link_swept[k].lower[0], rm.link_swept[k].lower[0]);
+  auto refused = [&](Roadmap bad, const char* what) {
+    try {
+      recheckRoadmap(bad, checker, p);
+      ADD_FAILURE() << "expected an error containing '" << what << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  Roadmap r1 = rm;
+  r1.reverse[3] = 7;
+  refused(r1, "reverse");
+  Roadmap r2 = rm;
+  r2.configs(0, 5) = 40.0;
+  refused(r2, "joint limits");
+  Roadmap r3 = rm;
+  r3.energy[2] = -1.0;
+  refused(r3, "energy");
+  Roadmap r4 = rm;
+  r4.duration[2] = 0.0;
+  refused(r4, "duration");
+}

@@ -174,6 +174,57 @@ std::vector<Eigen::VectorXd> sampleNodes(const CollisionChecker& checker, const 
   return nodes;
 }
 
+/// Node validity (nodes from `check_nodes_from` on; the others keep node_free) and link boxes,
+/// then every connection (edges 2k, 2k + 1): collision flag, swept and per-link boxes, all by
+/// the roadmap checker. The graph must consist of such pairs.
+void checkGeometry(Roadmap& rm, const CollisionChecker& checker, const PrmParams& p,
+                   size_t check_nodes_until, const BuildProgress& progress) {
+  const int n = rm.dof;
+  const auto N = static_cast<size_t>(rm.numNodes());
+  rm.node_box.resize(N);
+  {
+    tbb::enumerable_thread_specific<CollisionWorkspace> wss(
+        [&checker] { return CollisionWorkspace(checker); });
+    parallelFor(N, p.threads, [&](const tbb::blocked_range<size_t>& r) {
+      CollisionWorkspace& ws = wss.local();
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        const auto col = static_cast<Eigen::Index>(i);
+        if (i < check_nodes_until)
+          rm.node_free[i] = checker.isValid(ws, rm.configs.col(col)) ? 1 : 0;
+        rm.node_box[i] = checker.linkAabb(ws, rm.configs.col(col));
+      }
+    });
+  }
+  // Motion checks in parallel, one workspace per thread.
+  const size_t P = static_cast<size_t>(rm.numEdges()) / 2;
+  rm.link_swept.resize(P * static_cast<size_t>(n));
+  tbb::enumerable_thread_specific<CollisionWorkspace> wss(
+      [&checker] { return CollisionWorkspace(checker); });
+  const size_t chunk = std::max<size_t>(1024, P / 50);
+  for (size_t begin = 0; begin < P; begin += chunk) {
+    const size_t end = std::min(P, begin + chunk);
+    parallelFor(end - begin, p.threads, [&](const tbb::blocked_range<size_t>& r) {
+      CollisionWorkspace& ws = wss.local();
+      std::vector<Aabb> links(static_cast<size_t>(n));
+      for (size_t k = r.begin() + begin; k != r.end() + begin; ++k) {
+        const auto e = static_cast<EdgeId>(2 * k);
+        const NodeId a = rm.graph.source(e), b = rm.graph.target(e);
+        const MotionCheck m = checker.checkMotion(ws, rm.configs.col(a), rm.configs.col(b),
+                                                  p.resolution, false, links);
+        for (size_t j = 0; j < links.size(); ++j)
+          rm.link_swept[k * links.size() + j] = AabbF(links[j]);
+        const std::uint8_t free =
+            m.valid && rm.node_free[static_cast<size_t>(a)] && rm.node_free[static_cast<size_t>(b)]
+                ? 1
+                : 0;
+        rm.collision_free[2 * k] = rm.collision_free[2 * k + 1] = free;
+        rm.swept[2 * k] = rm.swept[2 * k + 1] = m.swept;
+      }
+    });
+    if (progress) progress("checking", end, P);
+  }
+}
+
 }  // namespace
 
 SamplerKind samplerFromName(std::string_view name) {
@@ -302,23 +353,6 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
     }
   }
 
-  // Node validity and link boxes by the roadmap checker. Sampled nodes passed it already;
-  // required nodes passed the unpadded check only, and their edges need the padded one.
-  rm.node_free.assign(static_cast<size_t>(N), 1);
-  rm.node_box.resize(static_cast<size_t>(N));
-  {
-    tbb::enumerable_thread_specific<CollisionWorkspace> wss(
-        [&checker] { return CollisionWorkspace(checker); });
-    parallelFor(static_cast<size_t>(N), p.threads, [&](const tbb::blocked_range<size_t>& r) {
-      CollisionWorkspace& ws = wss.local();
-      for (size_t i = r.begin(); i != r.end(); ++i) {
-        const auto col = static_cast<Eigen::Index>(i);
-        if (i < required.size()) rm.node_free[i] = checker.isValid(ws, rm.configs.col(col)) ? 1 : 0;
-        rm.node_box[i] = checker.linkAabb(ws, rm.configs.col(col));
-      }
-    });
-  }
-
   // Connection candidates with OMPL's GNAT over joint-space Euclidean distance.
   std::vector<std::pair<NodeId, NodeId>> pairs;
   if (N > 1) {
@@ -342,51 +376,24 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
     pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   }
 
-  // Motion checks in parallel, one workspace per thread.
-  const size_t P = pairs.size();
-  std::vector<std::uint8_t> pair_free(P, 0);
-  std::vector<Aabb> pair_box(P);
-  rm.link_swept.resize(P * static_cast<size_t>(n));
-  {
-    tbb::enumerable_thread_specific<CollisionWorkspace> wss(
-        [&checker] { return CollisionWorkspace(checker); });
-    const size_t chunk = std::max<size_t>(1024, P / 50);
-    for (size_t begin = 0; begin < P; begin += chunk) {
-      const size_t end = std::min(P, begin + chunk);
-      parallelFor(end - begin, p.threads, [&](const tbb::blocked_range<size_t>& r) {
-        CollisionWorkspace& ws = wss.local();
-        std::vector<Aabb> links(static_cast<size_t>(n));
-        for (size_t k = r.begin() + begin; k != r.end() + begin; ++k) {
-          const MotionCheck m =
-              checker.checkMotion(ws, rm.configs.col(pairs[k].first),
-                                  rm.configs.col(pairs[k].second), p.resolution, false, links);
-          for (size_t j = 0; j < links.size(); ++j)
-            rm.link_swept[k * links.size() + j] = AabbF(links[j]);
-          pair_free[k] = m.valid && rm.node_free[static_cast<size_t>(pairs[k].first)] &&
-                                 rm.node_free[static_cast<size_t>(pairs[k].second)]
-                             ? 1
-                             : 0;
-          pair_box[k] = m.swept;
-        }
-      });
-      if (progress) progress("checking", end, P);
-    }
-  }
-
   // Directed edges 2k (a → b) and 2k+1 (b → a).
   std::vector<std::pair<NodeId, NodeId>> directed;
-  directed.reserve(2 * P);
+  directed.reserve(2 * pairs.size());
   for (const auto& [a, b] : pairs) {
     directed.emplace_back(a, b);
     directed.emplace_back(b, a);
   }
   rm.graph = DirectedGraph(N, directed);
   const size_t E = directed.size();
+  // Sampled nodes passed the roadmap checker already; required nodes passed the unpadded check
+  // only, and their edges need the padded one.
+  rm.node_free.assign(static_cast<size_t>(N), 1);
+  rm.collision_free.resize(E);
+  rm.swept.resize(E);
+  checkGeometry(rm, checker, p, required.size(), progress);
   rm.reverse.resize(E);
   rm.length.resize(E);
   rm.duration.resize(E);
-  rm.collision_free.resize(E);
-  rm.swept.resize(E);
   rm.hazard.assign(E, 1.0);
   rm.energy.assign(E, std::numeric_limits<double>::quiet_NaN());
   rm.joint_energy.assign(E * static_cast<size_t>(n), std::numeric_limits<double>::quiet_NaN());
@@ -394,13 +401,10 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   const double min_duration =
       sim ? sim->controller().min_duration : ControllerParams{}.min_duration;
   for (size_t e = 0; e < E; ++e) {
-    const size_t k = e / 2;
     rm.reverse[e] = static_cast<EdgeId>(e ^ 1u);
     rm.length[e] = (rm.configs.col(directed[e].second) - rm.configs.col(directed[e].first)).norm();
     rm.duration[e] = quinticDuration(model, rm.configs.col(directed[e].first),
                                      rm.configs.col(directed[e].second), min_duration);
-    rm.collision_free[e] = pair_free[k];
-    rm.swept[e] = pair_box[k];
   }
   if (!checker.world().hazards.empty()) {
     std::vector<EdgeId> all(E);
@@ -410,6 +414,61 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   if (sim) fillEdgeEnergies(rm, *sim, p.threads, progress);
   computeCosts(rm, weights, sim ? sim->energyBoundFactor() : 0.0);
   return rm;
+}
+
+void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const PrmParams& p) {
+  const RobotModel& model = user_checker.model();
+  const int n = model.dof();
+  const auto N = static_cast<size_t>(rm.numNodes()), E = static_cast<size_t>(rm.numEdges());
+  auto bad = [](const std::string& what) { throw Error("roadmap is corrupted: " + what); };
+  if (rm.dof != n || rm.configs.rows() != n) bad("it is for a robot with another joint count");
+  if (E % 2 != 0 || rm.reverse.size() != E || rm.length.size() != E || rm.duration.size() != E ||
+      rm.energy.size() != E || rm.joint_energy.size() != E * static_cast<size_t>(n) ||
+      rm.energy_status.size() != E || rm.hazard.size() != E || rm.cost.size() != E)
+    bad("per-edge arrays do not match the edge count");
+  for (size_t u = 0; u < N; ++u) {
+    const auto col = static_cast<Eigen::Index>(u);
+    if (!rm.configs.col(col).allFinite() || !model.withinLimits(rm.configs.col(col)))
+      bad("node " + std::to_string(u) + " is outside the joint limits");
+  }
+  for (size_t e = 0; e < E; ++e) {
+    const auto id = static_cast<EdgeId>(e);
+    if (rm.reverse[e] != static_cast<EdgeId>(e ^ 1u) ||
+        rm.graph.source(id) != rm.graph.target(rm.reverse[e]) ||
+        rm.graph.target(id) != rm.graph.source(rm.reverse[e]) ||
+        rm.graph.source(id) == rm.graph.target(id))
+      bad("edge " + std::to_string(e) + " and its reverse do not pair up");
+    const double en = rm.energy[e];
+    if (!(rm.duration[e] > 0.0 && std::isfinite(rm.duration[e])) || en < 0.0 ||
+        static_cast<int>(rm.energy_status[e]) < 0 ||
+        static_cast<int>(rm.energy_status[e]) > static_cast<int>(EdgeStatus::SettleTimeout))
+      bad("edge " + std::to_string(e) + " has an invalid duration, energy or status");
+    for (int j = 0; j < n; ++j)
+      if (rm.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] < 0.0)
+        bad("edge " + std::to_string(e) + " has a negative joint energy");
+  }
+  // Everything geometric is recomputed, as a build would make it.
+  Workspace ws(model);
+  rm.tips.resize(3, static_cast<Eigen::Index>(N));
+  rm.potential.resize(N);
+  for (size_t u = 0; u < N; ++u) {
+    const auto col = static_cast<Eigen::Index>(u);
+    forwardKinematics(model, ws, rm.configs.col(col));
+    rm.tips.col(col) = tipPose(model, ws).translation();
+    rm.potential[u] = potentialEnergy(model, ws);
+  }
+  for (size_t e = 0; e < E; ++e)
+    rm.length[e] = (rm.configs.col(rm.graph.target(static_cast<EdgeId>(e))) -
+                    rm.configs.col(rm.graph.source(static_cast<EdgeId>(e))))
+                       .norm();
+  const std::unique_ptr<CollisionChecker> padded = roadmapChecker(user_checker, p);
+  rm.node_free.assign(N, 1);
+  rm.collision_free.resize(E);
+  rm.swept.resize(E);
+  checkGeometry(rm, *padded, p, N, {});
+  std::vector<EdgeId> all(E);
+  std::iota(all.begin(), all.end(), 0);
+  updateHazards(rm, model, user_checker.world().hazards, all, p.resolution, p.threads);
 }
 
 void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, int threads,

@@ -232,6 +232,17 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   return out;
 }
 
+std::vector<EdgeId> edgesMissingEnergy(const Roadmap& rm) {
+  std::vector<EdgeId> out;
+  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
+    const auto i = static_cast<size_t>(e);
+    if (rm.collision_free[i] && !std::isfinite(rm.energy[i]) &&
+        rm.energy_status[i] == EdgeStatus::Ok)
+      out.push_back(e);
+  }
+  return out;
+}
+
 void updateHazards(Roadmap& rm, const RobotModel& model, const std::vector<HazardZone>& zones,
                    const std::vector<EdgeId>& edges, double resolution, int threads) {
   for (EdgeId e : edges) rm.hazard[static_cast<size_t>(e)] = 1.0;

@@ -161,6 +161,19 @@ std::unique_ptr<Setup> prepare(const Scenario& s, const ExecutionOptions& o) {
   const std::uint64_t hash = roadmapHash(s, *m.model, setup->prm, m.sim.get(), q0, q1);
   if (file && std::filesystem::exists(*file) && !o.force) {
     setup->roadmap = loadRoadmap(*file, hash);
+    // The file is not trusted: its structure is checked and everything geometric recomputed.
+    try {
+      recheckRoadmap(setup->roadmap, *m.checker, setup->prm);
+    } catch (const Error& e) {
+      throw Error(s.where("roadmap.file") + *file + ": " + e.what() +
+                  " (use --force to rebuild it)");
+    }
+    if (m.sim) {
+      if (!setup->roadmap.has_energy)
+        throw Error(s.where("roadmap.file") + *file + ": holds no energies");
+      fillEdgeEnergies(setup->roadmap, *m.sim, edgesMissingEnergy(setup->roadmap),
+                       setup->prm.threads);
+    }
     computeCosts(setup->roadmap, s.costs, setup->kappa);
     setup->roadmap_source = "loaded from " + *file;
   } else {
@@ -301,8 +314,9 @@ std::unique_ptr<PlanningSession> makeSession(const Scenario& s, const Setup& set
   if (setup.sim)
     sim = std::make_unique<EdgeSimulator>(*setup.model, setup.sim->motors(),
                                           setup.sim->controller(), setup.sim->simulation());
+  // prepare() built the roadmap, or loaded and re-checked it.
   return std::make_unique<PlanningSession>(*setup.model, std::move(sim), s.world, setup.roadmap,
-                                           setup.start, setup.goal, so);
+                                           setup.start, setup.goal, so, RoadmapTrust::Checked);
 }
 
 std::unique_ptr<PlanningSession> makeSession(const Scenario& s, const ExecutionOptions& o) {

@@ -94,7 +94,7 @@ PlanningSession::PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSi
 
 PlanningSession::PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim,
                                  World world, Roadmap roadmap, NodeId start, NodeId goal,
-                                 SessionOptions options)
+                                 SessionOptions options, RoadmapTrust trust)
     : model_(model),
       sim_(std::move(sim)),
       world_(std::move(world)),
@@ -111,7 +111,13 @@ PlanningSession::PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSi
     throw Error("PlanningSession: the roadmap's arrays do not fit this robot or each other");
   if (sim_ && sim_->model().dof() != model_.dof())
     throw Error("PlanningSession: the simulator is for another robot");
-  (void)CollisionChecker(model_, world_, options_.collision);  // validates the world
+  const CollisionChecker base(model_, world_, options_.collision);  // validates the world
+  if (trust == RoadmapTrust::Recheck) {
+    recheckRoadmap(roadmap_, base, options_.roadmap);
+    if (sim_ && roadmap_.has_energy)
+      fillEdgeEnergies(roadmap_, *sim_, edgesMissingEnergy(roadmap_), options_.roadmap.threads);
+    roadmap_.cost.clear();  // recomputed by init
+  }
   init(start, goal);
 }
 

@@ -77,6 +77,9 @@ RoadmapRecheck recheckRegion(Roadmap& roadmap, const CollisionChecker& checker,
 void updateHazards(Roadmap& roadmap, const RobotModel& model, const std::vector<HazardZone>& zones,
                    const std::vector<EdgeId>& edges, double resolution, int threads = 0);
 
+/// Collision-free edges that have no energy yet and whose simulation has not failed.
+[[nodiscard]] std::vector<EdgeId> edgesMissingEnergy(const Roadmap& roadmap);
+
 /// Simulates the energies of the listed edges (collision-free ones; the others get +∞).
 void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, const std::vector<EdgeId>& edges,
                       int threads = 0, const BuildProgress& progress = {});

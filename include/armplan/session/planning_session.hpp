@@ -103,6 +103,12 @@ struct EdgeReference {
   Eigen::MatrixXd qdd;    ///< [rad/s²|m/s²]
 };
 
+/// Whether a roadmap handed to a session is re-checked first.
+enum class RoadmapTrust {
+  Recheck,  ///< re-derive its geometry in the session's world (safe for any source)
+  Checked,  ///< built or re-checked in this world with these options already
+};
+
 class PlanningSession {
  public:
   /// Builds the roadmap in `world` with `start` and `goal` as its required nodes 0 and 1 (each
@@ -111,9 +117,14 @@ class PlanningSession {
   PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
                   const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
                   SessionOptions options = {});
-  /// Takes a roadmap built (or loaded) for this robot, simulator and `world`.
+  /// Takes a roadmap built (or loaded) for this robot and simulator. By default it is not
+  /// trusted: recheckRoadmap re-derives all its geometry in `world` (the cost of a build's
+  /// collision checks, not of its energies), free edges without an energy are simulated and
+  /// the costs recomputed. RoadmapTrust::Checked skips that for a roadmap just built or
+  /// re-checked in this very world with these options.
   PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
-                  Roadmap roadmap, NodeId start, NodeId goal, SessionOptions options = {});
+                  Roadmap roadmap, NodeId start, NodeId goal, SessionOptions options = {},
+                  RoadmapTrust trust = RoadmapTrust::Recheck);
   ~PlanningSession();
   PlanningSession(const PlanningSession&) = delete;
   PlanningSession& operator=(const PlanningSession&) = delete;
