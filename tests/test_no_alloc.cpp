@@ -129,6 +129,7 @@ TEST(NoAlloc, EdgeSimulationDoesNotAllocatePerStep) {
 }
 
 TEST(NoAlloc, SessionSteadyStateReplanCycle) {
+  const bool counts = counting();  // probed before anything is counted
   // After set-up and a first plan: cost batches, start moves and budgeted replans into a
   // reserved buffer allocate nothing and throw nothing, for every planner.
   RobotSpec spec = planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}, 0.03);
@@ -190,7 +191,7 @@ TEST(NoAlloc, SessionSteadyStateReplanCycle) {
     } catch (...) {
       ADD_FAILURE() << "the steady-state cycle threw";
     }
-    if (counting()) {
+    if (counts) {
       EXPECT_EQ(g_mallocs.load() - before, 0) << session.planner().name();
     }
     EXPECT_GT(found, 20);
