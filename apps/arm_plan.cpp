@@ -7,6 +7,7 @@
 //
 // Exit codes: 0 ok, 1 no path to the goal, 2 bad input (message names file:line:col: field),
 // 3 internal inconsistency (e.g. planners disagree).
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -148,13 +149,49 @@ Args parse(int argc, char** argv) {
   return a;
 }
 
+/// The scenario name as one safe path component: letters, digits, '.', '_' and '-' kept (no
+/// leading '.'), everything else '_', at most 64 bytes.
+std::string safeName(const std::string& name) {
+  std::string out;
+  for (const char c : name) {
+    if (out.size() >= 64) break;
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ||
+                    (c == '.' && !out.empty());
+    out += ok ? c : '_';
+  }
+  return out.empty() ? "scenario" : out;
+}
+
 std::string freshFolder(const std::string& name) {
   const std::time_t now = std::time(nullptr);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  std::string base = "armplan-" + name + "-" + stamp, dir = base;
+  std::string base = "armplan-" + safeName(name) + "-" + stamp, dir = base;
   for (int k = 2; std::filesystem::exists(dir); ++k) dir = base + "-" + std::to_string(k);
   return dir;
+}
+
+/// Refuses, before any long work, an --out that cannot be an output folder: an existing
+/// non-directory, a symlink loop, a path whose parent is not a directory.
+void checkOutputFolder(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw Error(dir + ": cannot be used as the output folder (" + ec.message() + ")");
+  if (fs::exists(st) && !fs::is_directory(st))
+    throw Error(dir + ": exists and is not a folder; choose another --out");
+  // The nearest existing ancestor must be a folder (the rest is created).
+  for (fs::path p = fs::absolute(fs::path(dir)).parent_path(); !fs::exists(st) && !p.empty();
+       p = p.parent_path()) {
+    const fs::file_status ps = fs::status(p, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      throw Error(dir + ": cannot be used as the output folder (" + p.string() + ": " +
+                  ec.message() + ")");
+    if (!fs::exists(ps)) continue;
+    if (!fs::is_directory(ps)) throw Error(dir + ": " + p.string() + " is not a folder");
+    break;
+  }
 }
 
 ExecutionOptions options(const Args& a) {
@@ -178,6 +215,7 @@ int run(const Args& a) {
   if (a.roadmap_json) s.outputs.roadmap_json = true;
   const ExecutionOptions o = options(a);
   const std::string dir = a.out ? *a.out : freshFolder(s.name);
+  if (a.out) checkOutputFolder(dir);
   if (a.out && !a.force) {  // refuse before the (long) work, not after
     for (const std::string& f : outputFiles(s))
       if (std::filesystem::exists(std::filesystem::path(dir) / f))
@@ -261,6 +299,9 @@ int main(int argc, char** argv) {
     if (a.command == "compare") return compare(a);
     return run(a);
   } catch (const Error& e) {
+    std::cerr << "arm_plan: " << e.what() << "\n";
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {  // the user's paths, not a bug
     std::cerr << "arm_plan: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -35,9 +36,10 @@ Output sh(const std::string& cmd) {
 
 const std::string kCli = ARMPLAN_CLI;
 
-/// A fresh directory per test.
+/// A fresh directory per test, unique per process (concurrent test runs do not collide).
 std::string tempDir(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / ("armplan_cli_" + name);
+  const fs::path d =
+      fs::path(::testing::TempDir()) / ("armplan_cli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
@@ -212,4 +214,36 @@ TEST(ScenarioParser, NumbersAndDefaults) {
   }
   // The embedded default scenario parses and names itself.
   EXPECT_EQ(parseScenario(defaultScenarioYaml(), "default").name, "case1_divider");
+}
+
+TEST(Cli, HostileNamesAndOutputFoldersAreRefusedOrContained) {
+  const std::string d = tempDir("hostile");
+  // Invalid UTF-8 in a name is refused with its position (it would break summary.json).
+  std::string raw = tiny();
+  raw.replace(raw.find("name: tiny"), 10, "name: bad\xff\xfe");
+  const Output utf = sh(kCli + " check " + write(d, "raw.yaml", raw));
+  EXPECT_EQ(utf.code, 2) << utf.text;
+  EXPECT_NE(utf.text.find("raw.yaml:1:7: name: is not valid UTF-8"), std::string::npos) << utf.text;
+  // A name with path separators stays one folder inside the working directory.
+  std::string esc = tiny();
+  esc.replace(esc.find("name: tiny"), 10, "name: x/../../../escaped");
+  const std::string f = write(d, "esc.yaml", esc);
+  const Output run = sh("cd " + d + " && " + kCli + " run " + f + " --quiet");
+  EXPECT_EQ(run.code, 0) << run.text;
+  int inside = 0;
+  for (const auto& entry : fs::directory_iterator(d))
+    if (entry.is_directory() && entry.path().filename().string().rfind("armplan-x_", 0) == 0)
+      ++inside;
+  EXPECT_EQ(inside, 1);
+  EXPECT_FALSE(fs::exists(fs::path(d).parent_path().parent_path() / "escaped"));
+  // --out that is a file, a symlink loop or under a file: exit 2 before any work.
+  write(d, "afile", "x");
+  fs::create_symlink("loop_b", fs::path(d) / "loop_a");
+  fs::create_symlink("loop_a", fs::path(d) / "loop_b");
+  for (const std::string out : {"afile", "loop_a", "afile/sub"}) {
+    const Output o = sh("cd " + d + " && " + kCli + " run " + f + " --quiet --out " + out);
+    EXPECT_EQ(o.code, 2) << out << ": " << o.text;
+    EXPECT_NE(o.text.find(out + ":"), std::string::npos) << o.text;
+    EXPECT_EQ(o.text.find("internal error"), std::string::npos) << o.text;
+  }
 }

@@ -2,8 +2,11 @@
 // determinism across thread counts, samplers, IK, hazards, costs vs the heuristic bound, files.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <queue>
 #include <random>
 #include <set>
@@ -309,7 +312,8 @@ TEST(RoadmapFile, RoundTripAndEveryKindOfBadFile) {
   p.nodes = 20;
   const Roadmap rm = buildRoadmap(checker, p, {}, &sim);
   const std::uint64_t hash = setupHash(arm, world, p, &sim);
-  const std::string path = ::testing::TempDir() + "/armplan_roadmap.bin";
+  const std::string path =
+      ::testing::TempDir() + "/armplan_roadmap_" + std::to_string(::getpid()) + ".bin";
   saveRoadmap(rm, hash, path);
   const Roadmap back = loadRoadmap(path, hash);
   EXPECT_EQ(back.configs, rm.configs);
@@ -346,7 +350,7 @@ TEST(RoadmapFile, RoundTripAndEveryKindOfBadFile) {
   std::ifstream in(path, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto write = [&](const std::string& name, const std::string& content) {
-    const std::string f = ::testing::TempDir() + "/" + name;
+    const std::string f = ::testing::TempDir() + "/" + std::to_string(::getpid()) + "_" + name;
     std::ofstream(f, std::ios::binary) << content;
     return f;
   };
@@ -364,6 +368,16 @@ TEST(RoadmapFile, RoundTripAndEveryKindOfBadFile) {
   EXPECT_NE(json.find("\"nodes\""), std::string::npos);
   EXPECT_NE(json.find("\"id\": " + std::to_string(rm.numEdges() - 1) + ", \"from\""),
             std::string::npos);
+  // +∞ (blocked edges) and NaN (not computed) stay distinguishable.
+  Roadmap marked = rm;
+  marked.cost[0] = std::numeric_limits<double>::infinity();
+  marked.energy[0] = std::numeric_limits<double>::quiet_NaN();
+  const std::string j0 = roadmapToJson(marked);
+  const size_t edge0 = j0.find("{\"id\": 0, \"from\"");
+  ASSERT_NE(edge0, std::string::npos);
+  const std::string line = j0.substr(edge0, j0.find('}', edge0) - edge0);
+  EXPECT_NE(line.find("\"energy\": null"), std::string::npos) << line;
+  EXPECT_NE(line.find("\"cost\": \"inf\""), std::string::npos) << line;
   std::remove(path.c_str());
 }
 

@@ -69,8 +69,11 @@ void hashShape(SetupHash& h, const Shape& s) {
   for (const auto& t : s.triangles) h.add(t.data(), sizeof(t));
 }
 
+/// JSON has no infinities: +∞ (blocked, failed) is the string "inf", −∞ "-inf", NaN (not
+/// computed) null.
 std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
+  if (std::isnan(v)) return "null";
+  if (std::isinf(v)) return v > 0 ? "\"inf\"" : "\"-inf\"";
   std::ostringstream os;
   os.precision(17);
   os << v;

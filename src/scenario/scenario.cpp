@@ -161,9 +161,51 @@ bool boolean(const Ctx& c, const YAML::Node& n, const std::string& field) {
   c.fail(n, field, "expected true or false, got '" + s + "'");
 }
 
+/// True if `s` is well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool validUtf8(const std::string& s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    int len = 0;
+    std::uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      len = 2;
+      cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      len = 3;
+      cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      len = 4;
+      cp = c & 0x07;
+    } else {
+      return false;
+    }
+    if (i + static_cast<size_t>(len) > s.size()) return false;
+    for (int k = 1; k < len; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + static_cast<size_t>(k)]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) ||
+        cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
+      return false;
+    i += static_cast<size_t>(len);
+  }
+  return true;
+}
+
 std::string string(const Ctx& c, const YAML::Node& n, const std::string& field) {
   if (!n.IsScalar()) c.fail(n, field, "expected a string");
-  return n.Scalar();
+  const std::string& v = n.Scalar();
+  if (!validUtf8(v)) c.fail(n, field, "is not valid UTF-8");
+  for (const char ch : v)
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F)
+      c.fail(n, field, "contains a control character");
+  if (v.size() > 1000) c.fail(n, field, "is longer than 1000 bytes");
+  return v;
 }
 
 std::vector<double> numbers(const Ctx& c, const YAML::Node& n, const std::string& field,

@@ -48,7 +48,9 @@ void saveRoadmap(const Roadmap& roadmap, std::uint64_t setup_hash, const std::st
 [[nodiscard]] Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash);
 
 /// JSON with "nodes" (id, q, tip, potential) and "edges" (id, from, to, length, duration,
-/// energy, joint_energy, collision_free, hazard, cost); non-finite numbers are written as null.
+/// energy, joint_energy, collision_free, hazard, cost). JSON has no infinities: +∞ (a blocked
+/// edge's cost, a failed or blocked edge's energy, a forbidden zone's multiplier) is written as
+/// the string "inf"; NaN (not computed, e.g. energies without a simulator) as null.
 [[nodiscard]] std::string roadmapToJson(const Roadmap& roadmap);
 
 }  // namespace armplan
