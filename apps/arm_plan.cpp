@@ -55,6 +55,7 @@ options:
   --roadmap FILE     roadmap cache: loaded if it matches the setup, else built and saved
   --roadmap-json     also write roadmap.json (all nodes and edges with costs)
   --force            overwrite existing outputs and rebuild a stale roadmap file
+  --budget FACTOR    scale the work limits (docs/scenario.md, "Limits") by FACTOR
   --quiet            no console summary
   -h, --help         this help
 )";
@@ -85,6 +86,7 @@ struct Args {
   std::optional<int> threads;
   std::optional<std::uint64_t> seed;
   bool force = false, roadmap_json = false, quiet = false, help = false;
+  double budget = 1.0;  // --budget: scales every work limit
 };
 
 [[noreturn]] void usageError(const std::string& msg) {
@@ -133,7 +135,16 @@ Args parse(int argc, char** argv) {
       a.seed = static_cast<std::uint64_t>(parseInt(s, value(s), 0, 1ll << 62));
     else if (s == "--force")
       a.force = true;
-    else if (s == "--roadmap-json")
+    else if (s == "--budget") {
+      const std::string f = value(s);
+      try {
+        size_t used = 0;
+        a.budget = std::stod(f, &used);
+        if (used != f.size() || !(a.budget > 0.0 && a.budget <= 1e6)) throw std::out_of_range(f);
+      } catch (const std::exception&) {
+        usageError("--budget expects a factor in (0, 1e6], got '" + f + "'");
+      }
+    } else if (s == "--roadmap-json")
       a.roadmap_json = true;
     else if (s == "--quiet")
       a.quiet = true;
@@ -201,6 +212,7 @@ ExecutionOptions options(const Args& a) {
   o.seed = a.seed;
   o.roadmap_file = a.roadmap;
   o.force = a.force;
+  o.budget_scale = a.budget;
   o.progress = stderrProgress(1.0);
   return o;
 }

@@ -247,3 +247,58 @@ TEST(Cli, HostileNamesAndOutputFoldersAreRefusedOrContained) {
     EXPECT_EQ(o.text.find("internal error"), std::string::npos) << o.text;
   }
 }
+
+TEST(Cli, NumbersOutsideTheirValidatedRangesAndOverBudgetWorkAreRefused) {
+  // Each is refused by `check` with exit 2, the field's position and the range or budget; the
+  // same file with --budget large enough (work limits only) passes that check.
+  const std::string d = tempDir("ranges");
+  struct Case {
+    std::string yaml, message;
+    bool budget;  ///< a work limit (else a validated range)
+  };
+  const std::string simulated =
+      "name: sim\nrobot:\n  lengths: [0.5, 0.4]\n  masses: [1.0, 1.0]\n"
+      "roadmap: {nodes: 40, k: 6, seed: 3}\nstart: {q: [0.3, 0.2]}\ngoal: {q: [2.0, -0.4]}\n";
+  const std::vector<Case> cases = {
+      {"name: r\nrobot:\n  lengths: [0.5, 0.4]\n  masses: [1.0, 1.0]\n  limits: {lower: -1e12, "
+       "upper: 1e12}\nsimulation: {energy: false}\nstart: {q: [0.3, 0.2]}\ngoal: {q: [2.0, "
+       "-0.4]}\n",
+       "limits: must be within", false},
+      {tiny("obstacles:\n  - {name: big, shape: box, xyz: [0, 3, 0], size: [1e78, 1e78, 1e78]}\n"),
+       "size must be in (0, 10000", false},
+      {tiny("obstacles:\n  - {name: far, shape: sphere, xyz: [1e9, 0, 0], radius: 1}\n"),
+       "position must be finite and within", false},
+      {tiny("events:\n  - {name: grow, at: {time: 0}, add_obstacle: {name: b, shape: box, "
+            "xyz: [0, 3, 0], size: [1, 1, 1]}}\n  - {name: huge, at: {time: 0}, "
+            "resize_obstacle: {name: b, scale: 1e308}}\n"),
+       "", false},  // checked when the event fires: see below
+      {std::string(tiny()).replace(tiny().find("seed: 3}"), 8, "seed: 3, resolution: 1e-9}"),
+       "roadmap.resolution: the roadmap implies up to", true},
+      {std::string(simulated).replace(simulated.find("name: sim\n"), 10,
+                                      "name: sim\nsimulation: {dt: 1e-9}\n"),
+       "simulation.dt: the longest possible edge", true},
+      {std::string(simulated).replace(simulated.find("  masses: [1.0, 1.0]\n"), 21,
+                                      "  masses: [1.0, 1.0]\n  limits: {velocity: 1e-6}\n"),
+       "RK4 steps, above the budget", true},
+      {std::string(tiny()).replace(tiny().find("nodes: 40, k: 6"), 15, "nodes: 2000000, k: 1000"),
+       "roadmap.nodes: the roadmap implies up to", true},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const std::string f = write(d, "case" + std::to_string(i) + ".yaml", c.yaml);
+    if (c.message.empty()) {  // the event's resize: refused when it fires, exit 2
+      const Output o = sh(kCli + " run " + f + " --quiet --out " + d + "/out" + std::to_string(i));
+      EXPECT_EQ(o.code, 2) << o.text;
+      EXPECT_NE(o.text.find("must be in (0, 10000"), std::string::npos) << o.text;
+      continue;
+    }
+    const Output o = sh(kCli + " check " + f);
+    EXPECT_EQ(o.code, 2) << c.yaml << o.text;
+    EXPECT_NE(o.text.find(c.message), std::string::npos) << o.text;
+    EXPECT_NE(o.text.find(f + ":"), std::string::npos) << o.text;
+    if (c.budget) {
+      const Output big = sh(kCli + " check " + f + " --budget 1e6");
+      EXPECT_EQ(big.text.find(c.message), std::string::npos) << big.text;
+    }
+  }
+}

@@ -29,13 +29,16 @@ bool segmentsCross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eig
          d4 != 0;
 }
 
-void finite(double v, const std::string& where, const char* field) {
-  if (!std::isfinite(v)) throw Error(where + ": " + field + " must be finite");
+void positive(double v, const std::string& where, const char* field) {
+  if (!std::isfinite(v) || v <= 0.0 || v > kMaxWorldExtent)
+    throw Error(where + ": " + field + " must be in (0, " + std::to_string(kMaxWorldExtent) +
+                "] m, got " + std::to_string(v));
 }
 
-void positive(double v, const std::string& where, const char* field) {
-  if (!std::isfinite(v) || v <= 0.0)
-    throw Error(where + ": " + field + " must be finite and > 0, got " + std::to_string(v));
+void withinWorld(double v, const std::string& where, const char* field) {
+  if (!std::isfinite(v) || std::abs(v) > kMaxWorldExtent)
+    throw Error(where + ": " + field + " must be finite and within ±" +
+                std::to_string(kMaxWorldExtent) + " m, got " + std::to_string(v));
 }
 
 }  // namespace
@@ -93,6 +96,7 @@ std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Eigen::Vect
 
 void validateShape(const Shape& s, const std::string& where) {
   if (!s.pose.matrix().allFinite()) throw Error(where + ": pose must be finite");
+  for (int i = 0; i < 3; ++i) withinWorld(s.pose.translation()[i], where, "position");
   switch (s.kind) {
     case Shape::Kind::Box:
       for (int i = 0; i < 3; ++i) positive(s.size[i], where, "size");
@@ -110,9 +114,12 @@ void validateShape(const Shape& s, const std::string& where) {
       if (s.polygon.size() < 3)
         throw Error(where + ": polygon needs at least 3 vertices, got " +
                     std::to_string(s.polygon.size()));
+      if (s.polygon.size() > kMaxPolygonVertices)
+        throw Error(where + ": polygon has " + std::to_string(s.polygon.size()) +
+                    " vertices, more than the limit of " + std::to_string(kMaxPolygonVertices));
       for (const auto& v : s.polygon) {
-        finite(v.x(), where, "polygon");
-        finite(v.y(), where, "polygon");
+        withinWorld(v.x(), where, "polygon");
+        withinWorld(v.y(), where, "polygon");
       }
       const size_t n = s.polygon.size();
       for (size_t i = 0; i < n; ++i)
@@ -133,8 +140,11 @@ void validateShape(const Shape& s, const std::string& where) {
     case Shape::Kind::Mesh:
       if (s.vertices.empty() || s.triangles.empty())
         throw Error(where + ": mesh needs vertices and triangles");
+      if (s.vertices.size() > kMaxMeshElements || s.triangles.size() > kMaxMeshElements)
+        throw Error(where + ": mesh has more than " + std::to_string(kMaxMeshElements) +
+                    " vertices or triangles");
       for (const auto& v : s.vertices)
-        if (!v.allFinite()) throw Error(where + ": mesh vertices must be finite");
+        for (int i = 0; i < 3; ++i) withinWorld(v[i], where, "mesh vertex");
       for (const auto& t : s.triangles)
         for (int k : t)
           if (k < 0 || k >= static_cast<int>(s.vertices.size()))

@@ -108,6 +108,16 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     requireFinite(spec_, i, "offset", j.offset);
     requireFinite(spec_, i, "limits.lower", j.limits.lower);
     requireFinite(spec_, i, "limits.upper", j.limits.upper);
+    for (const double l : {j.limits.lower, j.limits.upper})
+      if (std::abs(l) > kMaxJointLimit)
+        fail(spec_, i, "limits",
+             "must be within ±" + std::to_string(kMaxJointLimit) + " rad (or m), got " +
+                 std::to_string(l));
+    for (const double g : {j.a, j.d, j.geometry.radius})
+      if (std::abs(g) > kMaxRobotDimension)
+        fail(spec_, i, "a, d, geometry.radius",
+             "must be within ±" + std::to_string(kMaxRobotDimension) + " m, got " +
+                 std::to_string(g));
     if (j.limits.lower > j.limits.upper) {
       std::ostringstream os;
       os << "inverted: lower " << j.limits.lower << " > upper " << j.limits.upper;

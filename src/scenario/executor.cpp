@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "armplan/actuation/reference_profile.hpp"
 #include "armplan/error.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
 #include "armplan/roadmap/roadmap_update.hpp"
@@ -129,11 +130,56 @@ Models buildModels(const Scenario& s) {
   return m;
 }
 
+std::string sci(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << v;
+  return os.str();
+}
+
+/// Refuses, before any allocation, a scenario whose worst-case work exceeds the budget.
+void checkBudget(const Scenario& s, const RobotModel& model, const EdgeSimulator* sim,
+                 const PrmParams& prm, double scale) {
+  if (!(std::isfinite(scale) && scale > 0.0))
+    throw Error("the budget scale must be finite and > 0");
+  const WorkBudget b;
+  const double N = static_cast<double>(prm.nodes) + 2.0;
+  const double conn = prm.radius ? N * (N - 1.0) / 2.0 : N * static_cast<double>(prm.k);
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  const double span = (hi - lo).maxCoeff();
+  const double points = conn * std::max(1.0, std::ceil(span / prm.resolution));
+  const std::string how = " (raise it with --budget FACTOR)";
+  if (conn > b.connections * scale)
+    throw Error(s.where("roadmap.nodes") + "the roadmap implies up to " + sci(conn) +
+                " connections (nodes x k), above the budget of " + sci(b.connections * scale) +
+                how);
+  if (points > b.check_points * scale)
+    throw Error(s.where("roadmap.resolution") + "the roadmap implies up to " + sci(points) +
+                " motion-check points (connections x largest joint range / resolution), above "
+                "the budget of " +
+                sci(b.check_points * scale) + "; raise the resolution, narrow the joint limits" +
+                " or lower nodes or k" + how);
+  if (!sim) return;
+  const double T = quinticDuration(model, lo, hi, sim->controller().min_duration) +
+                   sim->controller().max_settle_time;
+  const double per_edge = T / sim->simulation().dt;
+  if (per_edge > b.steps_per_edge * scale)
+    throw Error(s.where("simulation.dt") + "the longest possible edge (" + sci(T) +
+                " s at the velocity and acceleration limits) needs " + sci(per_edge) +
+                " RK4 steps, above the budget of " + sci(b.steps_per_edge * scale) +
+                " per edge; raise dt or the joint velocity limits" + how);
+  if (2.0 * conn * per_edge > b.steps * scale)
+    throw Error(s.where("simulation.dt") + "the roadmap's energies imply up to " +
+                sci(2.0 * conn * per_edge) + " RK4 steps, above the budget of " +
+                sci(b.steps * scale) + how);
+}
+
 }  // namespace
 
 std::pair<Eigen::VectorXd, Eigen::VectorXd> validateSetup(const Scenario& s,
                                                           const ExecutionOptions& o) {
   Models m = buildModels(s);
+  checkBudget(s, *m.model, m.sim.get(), effectivePrm(s, o), o.budget_scale);
   const Eigen::VectorXd mid = 0.5 * (m.model->lowerLimits() + m.model->upperLimits());
   const auto padded = roadmapChecker(*m.checker, effectivePrm(s, o));
   const Eigen::VectorXd q0 = resolveTarget(s, *m.checker, *padded, s.start, "start", mid);

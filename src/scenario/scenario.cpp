@@ -789,6 +789,8 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
           c.fail(rm.get("sampler"), "roadmap.sampler", e.what());
         }
       }
+      for (const char* key : {"nodes", "k", "radius", "resolution"})
+        if (rm.has(key)) s.locations[std::string("roadmap.") + key] = c.loc(rm.get(key));
       if (rm.has("nodes"))
         s.roadmap.nodes =
             static_cast<int>(integer(c, rm.get("nodes"), "roadmap.nodes", 0, 2000000));

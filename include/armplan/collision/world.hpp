@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,8 +59,17 @@ struct World {
   [[nodiscard]] std::optional<size_t> findObstacle(const std::string& name) const;
 };
 
+/// Largest shape dimension and coordinate [m]: FCL's narrow phase loses contacts with much
+/// larger shapes.
+inline constexpr double kMaxWorldExtent = 1e4;
+/// Most polygon vertices of a prism (its validation is quadratic in them).
+inline constexpr size_t kMaxPolygonVertices = 10000;
+/// Most vertices and most triangles of a mesh.
+inline constexpr size_t kMaxMeshElements = 1000000;
+
 /// Throws armplan::Error naming `where` and the field for a non-finite or out-of-range
-/// parameter (non-positive sizes, polygon with < 3 vertices or self-overlap, bad indices).
+/// parameter (sizes not in (0, kMaxWorldExtent], positions or vertices beyond ±kMaxWorldExtent,
+/// polygon with < 3 or more than kMaxPolygonVertices vertices or self-overlap, bad indices).
 void validateShape(const Shape& shape, const std::string& where);
 
 /// World-frame bounding box of a shape.

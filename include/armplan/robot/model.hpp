@@ -15,6 +15,11 @@ namespace armplan {
 enum class JointType { Revolute, Prismatic };
 
 /// Position, velocity, acceleration and effort limits of one joint.
+/// Largest |joint limit| [rad|m]: motion checks and references are sized from the ranges.
+inline constexpr double kMaxJointLimit = 1000.0;
+/// Largest |a|, |d| and link radius [m] (the collision world's extent, collision/world.hpp).
+inline constexpr double kMaxRobotDimension = 1e4;
+
 struct JointLimits {
   double lower = -3.141592653589793;  ///< [rad] or [m]
   double upper = 3.141592653589793;   ///< [rad] or [m]

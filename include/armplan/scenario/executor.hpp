@@ -23,6 +23,15 @@
 
 namespace armplan {
 
+/// Worst-case work a scenario may imply, checked before anything is allocated (docs/scenario.md,
+/// "Limits"). Estimates assume every connection spans the joints' whole ranges.
+struct WorkBudget {
+  double connections = 1e7;   ///< undirected connections: nodes · k (all pairs with a radius)
+  double check_points = 2e9;  ///< motion-check points: connections · (largest range / resolution)
+  double steps_per_edge = 2e6;  ///< RK4 steps of the longest possible edge (and trace rows)
+  double steps = 1e10;          ///< RK4 steps over all directed edges
+};
+
 /// Command-line style overrides of a scenario.
 struct ExecutionOptions {
   std::optional<PlannerKind> planner;
@@ -30,6 +39,7 @@ struct ExecutionOptions {
   std::optional<int> threads;
   std::optional<std::string> roadmap_file;  ///< overrides roadmap.file
   bool force = false;                       ///< rebuild and overwrite a stale roadmap file
+  double budget_scale = 1.0;                ///< multiplies every WorkBudget limit, > 0
   BuildProgress progress;                   ///< progress of long phases (none if empty)
 };
 
@@ -46,9 +56,9 @@ struct Setup {
   std::string roadmap_source;          ///< "built", "built and saved to F", "loaded from F"
 };
 
-/// Checks everything that can be checked without building the roadmap: models, dt, start and
-/// goal validity (goal tip by IK), a stale roadmap file. Throws armplan::Error with
-/// `file:line:col: field:`. Returns the resolved start and goal configurations.
+/// Checks everything that can be checked without building the roadmap: models, dt, the work
+/// budget, start and goal validity (goal tip by IK), a stale roadmap file. Throws armplan::Error
+/// with `file:line:col: field:`. Returns the resolved start and goal configurations.
 std::pair<Eigen::VectorXd, Eigen::VectorXd> validateSetup(const Scenario& scenario,
                                                           const ExecutionOptions& options = {});
 
