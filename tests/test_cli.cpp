@@ -236,6 +236,14 @@ TEST(Cli, HostileNamesAndOutputFoldersAreRefusedOrContained) {
       ++inside;
   EXPECT_EQ(inside, 1);
   EXPECT_FALSE(fs::exists(fs::path(d).parent_path().parent_path() / "escaped"));
+  // --force replaces only armplan's own roadmap files.
+  const std::string victim = write(d, "victim.txt", "precious");
+  const Output v =
+      sh(kCli + " run " + f + " --quiet --force --out " + d + "/vout --roadmap " + victim);
+  EXPECT_EQ(v.code, 2) << v.text;
+  EXPECT_NE(v.text.find("not an armplan roadmap file"), std::string::npos) << v.text;
+  std::ifstream vin(victim);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(vin), {}), "precious");
   // --out that is a file, a symlink loop or under a file: exit 2 before any work.
   write(d, "afile", "x");
   fs::create_symlink("loop_b", fs::path(d) / "loop_a");

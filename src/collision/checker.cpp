@@ -233,8 +233,10 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
       const Eigen::Vector3d d = b - a;
       const double len = d.norm();
       fcl::Capsuled& cap = *w.capsules[ui];
-      if (std::abs(cap.lz - len) > 1e-12) {
-        cap.lz = std::max(len, 1e-9);
+      // Exactly this configuration's length (not "close enough"), so boxes and results do not
+      // depend on what the workspace placed before.
+      if (const double lz = std::max(len, 1e-9); cap.lz != lz) {
+        cap.lz = lz;
         cap.computeLocalAABB();
       }
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

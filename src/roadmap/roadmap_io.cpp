@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -154,6 +155,16 @@ std::uint64_t setupHash(const RobotModel& robot, const World& world, const PrmPa
     h.add(static_cast<std::int64_t>(s.regeneration)).add(s.regeneration_efficiency);
   }
   return h.value();
+}
+
+bool isRoadmapFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
+  std::ifstream in(path, std::ios::binary);
+  char head[sizeof(kMagic)] = {};
+  in.read(head, sizeof head);
+  return in.gcount() == static_cast<std::streamsize>(sizeof head) &&
+         std::memcmp(head, kMagic, sizeof kMagic) == 0;
 }
 
 void saveRoadmap(const Roadmap& rm, std::uint64_t setup_hash, const std::string& path) {

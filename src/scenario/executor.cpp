@@ -185,6 +185,11 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> validateSetup(const Scenario& s,
   const Eigen::VectorXd q0 = resolveTarget(s, *m.checker, *padded, s.start, "start", mid);
   const Eigen::VectorXd q1 = resolveTarget(s, *m.checker, *padded, s.goal, "goal", q0);
   const auto file = o.roadmap_file ? o.roadmap_file : s.roadmap_file;
+  // Only armplan's own roadmap files are ever replaced, --force or not (checked before the
+  // long work).
+  if (file && std::filesystem::exists(*file) && !isRoadmapFile(*file))
+    throw Error(s.where("roadmap.file") + *file +
+                ": exists and is not an armplan roadmap file; not overwriting it");
   if (file && std::filesystem::exists(*file) && !o.force) {
     const PrmParams prm = effectivePrm(s, o);
     try {

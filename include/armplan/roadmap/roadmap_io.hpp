@@ -39,6 +39,10 @@ class SetupHash {
 [[nodiscard]] std::uint64_t setupHash(const RobotModel& robot, const World& world,
                                       const PrmParams& prm, const EdgeSimulator* sim);
 
+/// True if `path` is a regular file that starts like a roadmap file written by saveRoadmap (any
+/// version): the only kind of existing file armplan overwrites with a roadmap.
+[[nodiscard]] bool isRoadmapFile(const std::string& path);
+
 /// Writes the roadmap; throws armplan::Error naming the file on I/O failure.
 void saveRoadmap(const Roadmap& roadmap, std::uint64_t setup_hash, const std::string& path);
 
