@@ -18,6 +18,7 @@
 #include "armplan/search/astar.hpp"
 #include "armplan/search/mpd_star_lite.hpp"
 #include "armplan/session/planning_session.hpp"
+#include "bench_worlds.hpp"
 #include "search_graphs.hpp"
 
 using namespace armplan;
@@ -28,23 +29,6 @@ using Clock = std::chrono::steady_clock;
 
 double ms(Clock::duration d) {
   return 1e3 * std::chrono::duration<double>(d).count();
-}
-
-/// 20 boxes on a ring around the PUMA's base (as bench_roadmap's cell).
-World pumaRing() {
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  World w;
-  for (int i = 0; i < 20; ++i) {
-    const double a = 2.0 * M_PI * u(rng), r = 0.55 + 0.35 * u(rng);
-    Obstacle o;
-    o.name = "box" + std::to_string(i);
-    o.shape.pose = Eigen::Translation3d(r * std::cos(a), r * std::sin(a), 0.2 + 0.9 * u(rng)) *
-                   Eigen::Isometry3d::Identity();
-    o.shape.size = Eigen::Vector3d(0.1 + 0.2 * u(rng), 0.1 + 0.2 * u(rng), 0.1 + 0.2 * u(rng));
-    w.obstacles.push_back(o);
-  }
-  return w;
 }
 
 enum SessionId { kPumaCell, kPuma1e4 };
@@ -59,7 +43,7 @@ PlanningSession& sessionFor(int id) {
       SessionOptions o;
       o.roadmap.nodes = 10000;
       o.costs = {0.0, 1.0, 0.0};
-      slot = std::make_unique<PlanningSession>(RobotModel(puma560()), nullptr, pumaRing(),
+      slot = std::make_unique<PlanningSession>(RobotModel(puma560()), nullptr, bench::pumaCell(),
                                                Puma560Poses::qz(), Puma560Poses::qr(), o);
     }
   }
