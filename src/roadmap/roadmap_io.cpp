@@ -218,8 +218,12 @@ void saveRoadmap(const Roadmap& rm, std::uint64_t setup_hash, const std::string&
 Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open roadmap file");
-  const std::vector<char> buf((std::istreambuf_iterator<char>(in)),
-                              std::istreambuf_iterator<char>());
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parseRoadmap(bytes, path, expected_hash);
+}
+
+Roadmap parseRoadmap(std::string_view bytes, const std::string& path, std::uint64_t expected_hash) {
+  const std::vector<char> buf(bytes.begin(), bytes.end());
   constexpr size_t header = sizeof(kMagic) + 4 + 8;
   if (buf.size() < sizeof(kMagic) || std::memcmp(buf.data(), kMagic, sizeof(kMagic)) != 0)
     throw Error(path + ": not an armplan roadmap file");

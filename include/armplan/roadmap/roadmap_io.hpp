@@ -51,6 +51,10 @@ void saveRoadmap(const Roadmap& roadmap, std::uint64_t setup_hash, const std::st
 /// (hash differs from `expected_hash`).
 [[nodiscard]] Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash);
 
+/// The same for the bytes of such a file; `name` names them in messages.
+[[nodiscard]] Roadmap parseRoadmap(std::string_view bytes, const std::string& name,
+                                   std::uint64_t expected_hash);
+
 /// JSON with "nodes" (id, q, tip, potential) and "edges" (id, from, to, length, duration,
 /// energy, joint_energy, collision_free, hazard, cost). JSON has no infinities: +∞ (a blocked
 /// edge's cost, a failed or blocked edge's energy, a forbidden zone's multiplier) is written as
