@@ -44,6 +44,7 @@ class Reader {
     return v;
   }
   void getDoubles(double* p, size_t n) {
+    if (n == 0) return;  // p may be null (an empty matrix)
     need(n * sizeof(double));
     std::memcpy(p, buf_.data() + pos_, n * sizeof(double));
     pos_ += n * sizeof(double);
