@@ -265,9 +265,9 @@ TEST(Session, BudgetedPlansResumeToTheUnboundedCost) {
     EXPECT_NEAR(s.lastCost(), dijkstraCost(s), 1e-9);
     (void)s.addObstacle(box("late", -0.2, 0.9, 0.3, 0.3));
     SearchBudget past;
-    past.deadline = std::chrono::steady_clock::now();  // already over: 16 expansions at most
+    past.deadline = std::chrono::steady_clock::now();  // already over: 4 expansions at most
     PlanStatus st = s.plan(path, past);
-    EXPECT_LE(s.lastStats().search.expansions, 16);
+    EXPECT_LE(s.lastStats().search.expansions, 4);
     while (st == PlanStatus::BudgetExhausted) st = s.plan(path, one);
     if (std::isfinite(dijkstraCost(s))) {
       EXPECT_NEAR(s.lastCost(), dijkstraCost(s), 1e-9);

@@ -116,7 +116,7 @@ class BudgetClock {
   /// True when `done` expansions exhaust the budget.
   [[nodiscard]] bool exhausted(std::int64_t done) const {
     if (done >= limit_) return true;
-    return timed_ && (done & 15) == 0 && done > 0 && std::chrono::steady_clock::now() >= deadline_;
+    return timed_ && (done & 3) == 0 && done > 0 && std::chrono::steady_clock::now() >= deadline_;
   }
 
  private:

@@ -26,7 +26,7 @@ struct SearchStats {
 /// Limits of one plan call. The default is unbounded.
 struct SearchBudget {
   std::int64_t max_expansions = 0;  ///< node expansions allowed (0: no limit)
-  /// Wall-clock deadline, checked every 16 expansions.
+  /// Wall-clock deadline, checked every 4 expansions.
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
   [[nodiscard]] bool unlimited() const {
     return max_expansions <= 0 && deadline == std::chrono::steady_clock::time_point::max();
