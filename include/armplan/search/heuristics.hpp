@@ -111,7 +111,7 @@ class Heuristic {
 /// Consistent when every edge costs at least weight times its straight-line length.
 [[nodiscard]] Heuristic euclideanHeuristic(const Eigen::MatrixXd& points, double weight = 1.0);
 
-/// The energy bound of DESIGN.md: h = w_E · κ · max(0, PE(to) − PE(from)) + w_L · ‖q_to − q_from‖,
+/// The energy bound: h = w_E · κ · max(0, PE(to) − PE(from)) + w_L · ‖q_to − q_from‖,
 /// with `potential` the arm's potential energy per node [J] and `configs` the joint values.
 [[nodiscard]] Heuristic energyBoundHeuristic(const std::vector<double>& potential,
                                              const Eigen::MatrixXd& configs, double w_energy,
