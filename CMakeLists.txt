@@ -61,6 +61,7 @@ add_library(armplan
   src/scenario/scenario.cpp
   src/scenario/executor.cpp
   src/scenario/report.cpp
+  src/scenario/output_folder.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp
   src/search/graph.cpp
   src/search/edge_costs.cpp
@@ -80,7 +81,7 @@ target_compile_features(armplan PUBLIC cxx_std_20)
 set_target_properties(armplan PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(ARMPLAN_BUILD_APPS)
-  add_executable(arm_plan apps/arm_plan.cpp)
+  add_executable(arm_plan apps/arm_plan.cpp apps/cli_args.cpp)
   target_link_libraries(arm_plan PRIVATE armplan armplan_warnings)
   install(TARGETS arm_plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
@@ -105,12 +106,14 @@ if(ARMPLAN_BUILD_EXAMPLES)
 endif()
 
 if(ARMPLAN_BUILD_FUZZER)
-  foreach(target fuzz_scenario fuzz_roadmap)
+  foreach(target fuzz_scenario fuzz_roadmap fuzz_cli)
     add_executable(${target} fuzz/${target}.cpp)
     target_link_libraries(${target} PRIVATE armplan armplan_warnings)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endforeach()
+  target_sources(fuzz_cli PRIVATE apps/cli_args.cpp)
+  target_include_directories(fuzz_cli PRIVATE apps)
 endif()
 
 # Install and package config: find_package(armplan) → armplan::armplan.

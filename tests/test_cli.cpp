@@ -12,6 +12,7 @@
 #include <string>
 
 #include "armplan/error.hpp"
+#include "armplan/scenario/output_folder.hpp"
 #include "armplan/scenario/scenario.hpp"
 
 using namespace armplan;
@@ -140,6 +141,69 @@ TEST(Cli, RunWritesOutputsAndNeverOverwritesWithoutForce) {
   EXPECT_EQ(fs::last_write_time(fs::path(d) / "out" / "summary.json"), before);
   o = sh(kCli + " run " + f + " --out " + d + "/out --force --quiet --planner astar");
   EXPECT_EQ(o.code, 0) << o.text;
+}
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+}  // namespace
+
+TEST(Cli, ForceReplacesOnlyOutputsArmPlanWroteAndAFailedRunLeavesNoSummary) {
+  const std::string d = tempDir("force");
+  const std::string f = write(d, "tiny.yaml", tiny());
+  const fs::path out = fs::path(d) / "out";
+  const std::string run = kCli + " run " + f + " --quiet --out " + out.string();
+  // A folder armplan did not write into: its files are never replaced, even with --force.
+  fs::create_directories(out);
+  write(out.string(), "summary.json", "mine");
+  Output o = sh(run + " --force");
+  EXPECT_EQ(o.code, 2) << o.text;
+  EXPECT_NE(o.text.find("was not written by arm_plan"), std::string::npos) << o.text;
+  EXPECT_EQ(slurp(out / "summary.json"), "mine");
+  fs::remove(out / "summary.json");
+  // armplan's own outputs are replaced with --force; an earlier run's extra outputs go too.
+  o = sh(run + " --roadmap-json");
+  ASSERT_EQ(o.code, 0) << o.text;
+  EXPECT_TRUE(fs::exists(out / "roadmap.json"));
+  EXPECT_TRUE(fs::exists(out / kOutputManifest));
+  o = sh(run + " --force --planner astar");
+  ASSERT_EQ(o.code, 0) << o.text;
+  EXPECT_FALSE(fs::exists(out / "roadmap.json"));
+  EXPECT_NE(slurp(out / "summary.json").find("\"planner\": \"astar\""), std::string::npos);
+  // An output changed since armplan wrote it is the user's now.
+  const std::string edited = slurp(out / "path.csv") + "# my note\n";
+  write(out.string(), "path.csv", edited);
+  o = sh(run + " --force");
+  EXPECT_EQ(o.code, 2) << o.text;
+  EXPECT_NE(o.text.find("path.csv: was not written by arm_plan, or was changed since"),
+            std::string::npos)
+      << o.text;
+  EXPECT_EQ(slurp(out / "path.csv"), edited);
+  // A symlink in place of an output is not followed, even when the manifest names the file.
+  const std::string victim = write(d, "victim.txt", "precious");
+  fs::remove(out / "path.csv");
+  fs::create_symlink(victim, out / "path.csv");
+  o = sh(run + " --force");
+  EXPECT_EQ(o.code, 2) << o.text;
+  EXPECT_EQ(slurp(victim), "precious");
+  fs::remove(out / "path.csv");
+  // A forced run that then fails leaves no summary of the earlier run behind.
+  o = sh(run + " --force");
+  ASSERT_EQ(o.code, 0) << o.text;
+  ASSERT_TRUE(fs::exists(out / "summary.json"));
+  o = sh(run + " --force --budget 1e-9");
+  EXPECT_EQ(o.code, 2) << o.text;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+  // Options a command does not use are refused, not ignored.
+  for (const std::string& bad : {" check " + f + " --out x", " check " + f + " --force",
+                                 " compare " + f + " --planner astar", " run " + f + " a b"}) {
+    o = sh(kCli + bad);
+    EXPECT_EQ(o.code, 2) << bad << ": " << o.text;
+  }
 }
 
 TEST(Cli, DefaultRunWorksFromAnyDirectoryIntoAFreshFolder) {

@@ -219,13 +219,6 @@ std::vector<std::vector<Eigen::Vector2d>> armPolyline(const RobotModel& model, W
   return {pts};
 }
 
-void writeFile(const std::string& path, const std::string& content) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error(path + ": cannot open for writing");
-  out << content;
-  if (!out) throw Error(path + ": write failed");
-}
-
 }  // namespace
 
 Trajectory executedTrajectory(const Setup& setup, const RunResult& run) {
@@ -519,23 +512,12 @@ std::string seriesSvg(const std::string& title, const std::string& y_label,
   return svg.str(ml, mt, W + ml + 80, H + mt + 50, header.str());
 }
 
-std::vector<std::string> writeOutputs(const std::string& dir, const Scenario& s, const Setup& setup,
-                                      const RunResult& run, bool force) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw Error(dir + ": cannot create output directory: " + ec.message());
-  if (!force)
-    for (const std::string& f : outputFiles(s))
-      if (fs::exists(fs::path(dir) / f))
-        throw Error((fs::path(dir) / f).string() + ": exists; not overwriting it (use --force)");
+std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, const Setup& setup,
+                                      const RunResult& run) {
   std::vector<std::string> written;
   auto put = [&](const std::string& name, const std::string& content) {
-    const std::string path = (fs::path(dir) / name).string();
-    writeFile(path, content);
-    written.push_back(path);
+    written.push_back(folder.write(name, content));
   };
-  put("summary.json", summaryJson(s, setup, run));
   const Roadmap& rm = run.roadmap;
   const int n = rm.dof;
   {
@@ -585,6 +567,8 @@ std::vector<std::string> writeOutputs(const std::string& dir, const Scenario& s,
       put("energy.svg", seriesSvg(s.name + ": cumulative electrical energy per joint", "energy [J]",
                                   tr.t, tr.energy, n));
   }
+  // Last: a summary exists only once every other output of the run has been written.
+  put("summary.json", summaryJson(s, setup, run));
   return written;
 }
 

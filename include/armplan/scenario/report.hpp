@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "armplan/scenario/executor.hpp"
+#include "armplan/scenario/output_folder.hpp"
 #include "armplan/scenario/scenario.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 
@@ -32,13 +33,13 @@ struct Trajectory {
 /// summary.json text.
 [[nodiscard]] std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& run);
 
-/// Files this run would write into a directory (for the overwrite check).
+/// Files this run writes into its output folder (declared to OutputFolder).
 [[nodiscard]] std::vector<std::string> outputFiles(const Scenario& s);
 
-/// Writes every output into `dir` (created if needed). Refuses, naming the file, to overwrite
-/// an existing output unless `force`. Returns the paths written.
-std::vector<std::string> writeOutputs(const std::string& dir, const Scenario& s, const Setup& setup,
-                                      const RunResult& run, bool force);
+/// Writes every output of the run into `folder` (opened; declared with outputFiles(s)),
+/// summary.json last. Returns the paths written.
+std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, const Setup& setup,
+                                      const RunResult& run);
 
 /// The thesis-style comparison table (Tables 4.3/4.4) of runs with different planners.
 [[nodiscard]] std::string compareTable(const Setup& setup, const std::vector<RunResult>& runs);
