@@ -7,6 +7,8 @@
 //
 // Exit codes: 0 ok, 1 no path to the goal, 2 bad input (message names file:line:col: field),
 // 3 internal inconsistency (e.g. planners disagree).
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -54,7 +56,7 @@ options:
   --roadmap-json     also write roadmap.json (all nodes and edges with costs)
   --force            overwrite existing outputs and rebuild a stale roadmap file
   --budget FACTOR    scale the work limits (docs/scenario.md, "Limits") by FACTOR
-  --quiet            no console summary
+  --quiet            no console summary and no progress bar
   -h, --help         this help
 )";
 
@@ -90,7 +92,8 @@ ExecutionOptions options(const Args& a) {
   o.roadmap_file = a.roadmap;
   o.force = a.force;
   o.budget_scale = a.budget;
-  o.progress = stderrProgress(1.0);
+  if (!a.quiet && ::isatty(STDERR_FILENO))
+    o.progress = stderrProgress(1.0);  // a bar, not log lines
   return o;
 }
 

@@ -21,3 +21,7 @@ target_compile_definitions(test_cli PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>
 add_dependencies(test_cli arm_plan)
 armplan_test(test_roadmap_update test_roadmap_update.cpp)
 armplan_test(test_session test_session.cpp)
+# End-to-end: seeded random scenarios through the arm_plan binary (ARMPLAN_STRESS_RUNS).
+armplan_test(test_stress test_stress.cpp)
+target_compile_definitions(test_stress PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>")
+add_dependencies(test_stress arm_plan)

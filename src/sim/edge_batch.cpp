@@ -7,6 +7,7 @@
 
 #include <algorithm>
 
+#include "../util/parallel.hpp"
 #include "armplan/error.hpp"
 
 namespace armplan {
@@ -35,7 +36,7 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
   out.joint_energy.assign(edges.size() * static_cast<size_t>(n), 0.0);
 
   tbb::enumerable_thread_specific<EdgeWorkspace> workspaces([&sim] { return EdgeWorkspace(sim); });
-  tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : threads);
+  tbb::task_arena arena(detail::arenaThreads(threads));
   const size_t chunk = progress ? std::max<size_t>(256, edges.size() / 100) : edges.size();
   for (size_t begin = 0; begin < edges.size(); begin += chunk) {
     const size_t end = std::min(edges.size(), begin + chunk);
