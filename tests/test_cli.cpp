@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -331,7 +332,7 @@ TEST(Cli, NumbersOutsideTheirValidatedRangesAndOverBudgetWorkAreRefused) {
   const std::string simulated =
       "name: sim\nrobot:\n  lengths: [0.5, 0.4]\n  masses: [1.0, 1.0]\n"
       "roadmap: {nodes: 40, k: 6, seed: 3}\nstart: {q: [0.3, 0.2]}\ngoal: {q: [2.0, -0.4]}\n";
-  const std::vector<Case> cases = {
+  std::vector<Case> cases = {
       {"name: r\nrobot:\n  lengths: [0.5, 0.4]\n  masses: [1.0, 1.0]\n  limits: {lower: -1e12, "
        "upper: 1e12}\nsimulation: {energy: false}\nstart: {q: [0.3, 0.2]}\ngoal: {q: [2.0, "
        "-0.4]}\n",
@@ -355,6 +356,13 @@ TEST(Cli, NumbersOutsideTheirValidatedRangesAndOverBudgetWorkAreRefused) {
       {std::string(tiny()).replace(tiny().find("nodes: 40, k: 6"), 15, "nodes: 2000000, k: 1000"),
        "roadmap.nodes: the roadmap implies up to", true},
   };
+  std::string polygon = "[";
+  for (int k = 0; k <= 2000; ++k)
+    polygon += (k ? ", [" : "[") + std::to_string(std::cos(k * 2 * M_PI / 2001)) + ", " +
+               std::to_string(std::sin(k * 2 * M_PI / 2001)) + "]";
+  cases.push_back({tiny("obstacles:\n  - {name: fine, shape: prism, xyz: [0, 3, 0], polygon: " +
+                        polygon + "]}\n"),
+                   "obstacles[0]: polygon has 2001 vertices, more than the limit of 2000", false});
   for (size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     const std::string f = write(d, "case" + std::to_string(i) + ".yaml", c.yaml);

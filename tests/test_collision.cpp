@@ -192,3 +192,56 @@ TEST(Collision, SphereClearanceAndMeshWall) {
   q << std::atan2(0.5, 1.0), 0.0;  // straight through the ball's centre
   EXPECT_EQ(c.firstObstacleHit(ws, q), 0);
 }
+
+TEST(Collision, EarClippingTilesRandomSimplePolygons) {
+  // Random star-shaped (simple, mostly non-convex) polygons of 3 to 2000 vertices, either
+  // orientation, some with a third of the vertices on one circle: n − 2 triangles, each
+  // counter-clockwise with positive area, on the polygon's vertices, whose areas sum to the
+  // polygon's (shoelace).
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = trial < 280 ? 3 + static_cast<int>(u(rng) * 60) : 500 + trial * 5;
+    std::vector<Eigen::Vector2d> p;
+    for (int k = 0; k < n; ++k) {
+      const double a = 2 * M_PI * (k + 0.8 * u(rng)) / n;
+      const double r = (trial % 5 == 0 && k % 3 == 1) ? 1.0 : 0.3 + u(rng);
+      p.emplace_back(r * std::cos(a), r * std::sin(a));
+    }
+    if (trial % 2) std::reverse(p.begin(), p.end());
+    double area = 0.0;
+    for (int k = 0; k < n; ++k)
+      area += p[k].x() * p[(k + 1) % n].y() - p[(k + 1) % n].x() * p[k].y();
+    area = std::abs(0.5 * area);
+    const auto tris = triangulatePolygon(p);
+    ASSERT_EQ(static_cast<int>(tris.size()), n - 2) << "trial " << trial;
+    double sum = 0.0;
+    for (const auto& t : tris) {
+      for (int k : t) ASSERT_TRUE(k >= 0 && k < n);
+      const Eigen::Vector2d &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
+      const double twice = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+      EXPECT_GT(twice, 0.0) << "trial " << trial;
+      sum += 0.5 * twice;
+    }
+    EXPECT_NEAR(sum, area, 1e-9 * std::max(1.0, area)) << "trial " << trial;
+    // The triangles tile the polygon: a random point is inside the polygon (crossing number)
+    // exactly when it is inside one triangle, and never inside two.
+    for (int m = 0; m < 200; ++m) {
+      const Eigen::Vector2d q(2.6 * u(rng) - 1.3, 2.6 * u(rng) - 1.3);
+      bool inside = false;
+      for (int k = 0, j = n - 1; k < n; j = k++)
+        if ((p[k].y() > q.y()) != (p[j].y() > q.y()) &&
+            q.x() < (p[j].x() - p[k].x()) * (q.y() - p[k].y()) / (p[j].y() - p[k].y()) + p[k].x())
+          inside = !inside;
+      int covering = 0;
+      for (const auto& t : tris) {
+        auto side = [&](int i, int j) {
+          const Eigen::Vector2d &a = p[t[i]], &b = p[t[j]];
+          return (b - a).x() * (q - a).y() - (b - a).y() * (q - a).x();
+        };
+        if (side(0, 1) > 0 && side(1, 2) > 0 && side(2, 0) > 0) ++covering;
+      }
+      EXPECT_EQ(covering, inside ? 1 : 0) << "trial " << trial << " point " << q.transpose();
+    }
+  }
+}

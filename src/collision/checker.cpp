@@ -141,13 +141,16 @@ struct CollisionWorkspace::Impl {
 CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
     : robot(checker.model()), impl(std::make_unique<Impl>()) {
   const RobotModel& model = checker.model();
+  std::vector<fcl::CollisionObjectd*> objects;
   for (const ObstacleGeometry& g : checker.impl_->obstacles) {
     auto obj = std::make_unique<fcl::CollisionObjectd>(g.geometry, g.pose);
     obj->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(g.obstacle + 1)));
     obj->computeAABB();
-    impl->manager.registerObject(obj.get());
+    objects.push_back(obj.get());
     impl->obstacles.push_back(std::move(obj));
   }
+  // In one batch: the tree is built top-down (balanced), not by one insertion per piece.
+  impl->manager.registerObjects(objects);
   impl->manager.setup();
   const double pad = checker.options().padding;
   for (int i = 0; i < model.dof(); ++i) {

@@ -60,37 +60,91 @@ std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Eigen::Vect
   const int n = static_cast<int>(polygon.size());
   if (n < 3 || std::abs(signedArea(polygon)) < 1e-14)
     throw Error("polygon must have at least 3 vertices and non-zero area");
-  std::vector<int> idx(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) idx[static_cast<size_t>(i)] = i;
-  if (signedArea(polygon) < 0) std::reverse(idx.begin(), idx.end());  // make it CCW
-  std::vector<std::array<int, 3>> tris;
-  auto pt = [&](int k) -> const Eigen::Vector2d& { return polygon[static_cast<size_t>(k)]; };
-  int guard = 0;
-  while (idx.size() > 3) {
-    const int m = static_cast<int>(idx.size());
-    bool clipped = false;
-    for (int i = 0; i < m; ++i) {
-      const int a = idx[static_cast<size_t>((i + m - 1) % m)], b = idx[static_cast<size_t>(i)],
-                c = idx[static_cast<size_t>((i + 1) % m)];
-      if (cross(pt(a), pt(b), pt(c)) <= 1e-15) continue;  // reflex or flat corner
-      bool empty = true;
-      for (int k : idx) {
-        if (k == a || k == b || k == c) continue;
-        if (cross(pt(a), pt(b), pt(k)) >= 0 && cross(pt(b), pt(c), pt(k)) >= 0 &&
-            cross(pt(c), pt(a), pt(k)) >= 0) {
-          empty = false;
-          break;
-        }
-      }
-      if (!empty) continue;
-      tris.push_back({a, b, c});
-      idx.erase(idx.begin() + i);
-      clipped = true;
-      break;
-    }
-    if (!clipped || ++guard > 4 * n) throw Error("polygon is not simple (self-intersecting)");
+  // Ear clipping on a circular list, O(n^2): clipping an ear changes the ear status of its
+  // two neighbours only, so only they are re-tested; a full re-scan runs before giving up.
+  const bool ccw = signedArea(polygon) > 0;
+  std::vector<int> prev(static_cast<size_t>(n)), next(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const int a = (i + n - 1) % n, c = (i + 1) % n;
+    prev[static_cast<size_t>(i)] = ccw ? a : c;
+    next[static_cast<size_t>(i)] = ccw ? c : a;
   }
-  tris.push_back({idx[0], idx[1], idx[2]});
+  auto pt = [&](int k) -> const Eigen::Vector2d& { return polygon[static_cast<size_t>(k)]; };
+  // Only reflex (or flat) corners can lie inside a convex corner's triangle; a clip can turn a
+  // neighbour from reflex to convex, never back, so the reflex list only shrinks.
+  auto corner = [&](int b) {
+    return cross(pt(prev[static_cast<size_t>(b)]), pt(b), pt(next[static_cast<size_t>(b)]));
+  };
+  std::vector<char> reflex(static_cast<size_t>(n)), removed(static_cast<size_t>(n), 0);
+  std::vector<int> reflex_list;
+  for (int k = 0; k < n; ++k)
+    if ((reflex[static_cast<size_t>(k)] = corner(k) <= 1e-15)) reflex_list.push_back(k);
+  size_t live_reflex = reflex_list.size();
+  auto isEar = [&](int b) {
+    const int a = prev[static_cast<size_t>(b)], c = next[static_cast<size_t>(b)];
+    if (reflex[static_cast<size_t>(b)]) return false;
+    for (int k : reflex_list) {
+      if (removed[static_cast<size_t>(k)] || !reflex[static_cast<size_t>(k)] || k == a || k == c)
+        continue;
+      if (cross(pt(a), pt(b), pt(k)) >= 0 && cross(pt(b), pt(c), pt(k)) >= 0 &&
+          cross(pt(c), pt(a), pt(k)) >= 0)
+        return false;
+    }
+    return true;
+  };
+  std::vector<char> ear(static_cast<size_t>(n));
+  std::vector<int> stack;
+  auto rescan = [&](int from) {
+    int k = from;
+    do {
+      ear[static_cast<size_t>(k)] = isEar(k) ? 1 : 0;
+      if (ear[static_cast<size_t>(k)]) stack.push_back(k);
+      k = next[static_cast<size_t>(k)];
+    } while (k != from);
+  };
+  rescan(0);
+  std::vector<std::array<int, 3>> tris;
+  tris.reserve(static_cast<size_t>(n - 2));
+  int remaining = n, last = 0;
+  bool rescanned = false;
+  while (remaining > 3) {
+    if (stack.empty()) {
+      if (rescanned) throw Error("polygon is not simple (self-intersecting)");
+      rescanned = true;
+      rescan(last);
+      continue;
+    }
+    const int b = stack.back();
+    stack.pop_back();
+    if (removed[static_cast<size_t>(b)] || !ear[static_cast<size_t>(b)]) continue;
+    const int a = prev[static_cast<size_t>(b)], c = next[static_cast<size_t>(b)];
+    tris.push_back({a, b, c});
+    removed[static_cast<size_t>(b)] = 1;
+    next[static_cast<size_t>(a)] = c;
+    prev[static_cast<size_t>(c)] = a;
+    --remaining;
+    rescanned = false;
+    last = a;
+    for (int k : {a, c}) {
+      const bool was = reflex[static_cast<size_t>(k)], now = corner(k) <= 1e-15;
+      reflex[static_cast<size_t>(k)] = now;
+      if (was && !now) --live_reflex;
+      if (!was && now) {  // only through rounding; kept so no corner is missed
+        reflex_list.push_back(k);
+        ++live_reflex;
+      }
+    }
+    if (2 * live_reflex < reflex_list.size())
+      std::erase_if(reflex_list, [&](int k) {
+        return removed[static_cast<size_t>(k)] || !reflex[static_cast<size_t>(k)];
+      });
+    for (int k : {a, c}) {
+      ear[static_cast<size_t>(k)] = isEar(k) ? 1 : 0;
+      if (ear[static_cast<size_t>(k)]) stack.push_back(k);
+    }
+  }
+  const int a = prev[static_cast<size_t>(last)], c = next[static_cast<size_t>(last)];
+  tris.push_back({a, last, c});
   return tris;
 }
 

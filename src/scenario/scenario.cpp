@@ -325,7 +325,9 @@ Shape shape(const Ctx& c, const MapNode& m) {
   try {
     validateShape(s, m.path());
   } catch (const Error& e) {
-    c.fail(m.node(), m.path(), e.what());
+    std::string what = e.what();
+    if (what.rfind(m.path() + ": ", 0) == 0) what.erase(0, m.path().size() + 2);  // c.fail adds it
+    c.fail(m.node(), m.path(), what);
   }
   return s;
 }

@@ -62,8 +62,9 @@ struct World {
 /// Largest shape dimension and coordinate [m]: FCL's narrow phase loses contacts with much
 /// larger shapes.
 inline constexpr double kMaxWorldExtent = 1e4;
-/// Most polygon vertices of a prism (its validation is quadratic in them).
-inline constexpr size_t kMaxPolygonVertices = 10000;
+/// Most polygon vertices of a prism: its simplicity test and ear clipping are quadratic in
+/// them (under 0.1 s at this limit); finer outlines are meshes.
+inline constexpr size_t kMaxPolygonVertices = 2000;
 /// Most vertices and most triangles of a mesh.
 inline constexpr size_t kMaxMeshElements = 1000000;
 
