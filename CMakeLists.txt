@@ -12,6 +12,8 @@ option(ARMPLAN_BUILD_TESTS "Build the unit tests" ON)
 option(ARMPLAN_BUILD_BENCHMARKS "Build the Google Benchmark harness" ON)
 option(ARMPLAN_BUILD_APPS "Build the arm_plan command-line tool" ON)
 option(ARMPLAN_BUILD_EXAMPLES "Build the examples (and run them as tests)" ON)
+option(BUILD_SHARED_LIBS "Build armplan as a shared library (default: static)" OFF)
+option(ARMPLAN_ASSERTIONS "Internal consistency checks in armplan's header code (exported)" OFF)
 option(ARMPLAN_BUILD_FUZZER "Build the libFuzzer harnesses of the scenario and roadmap loaders (clang)" OFF)
 set(ARMPLAN_SANITIZE "" CACHE STRING "Sanitizers for our own targets, e.g. address,undefined")
 
@@ -22,6 +24,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(fcl 0.7 REQUIRED)
 find_package(ompl REQUIRED)
+include(cmake/armplanOmpl.cmake)
 find_package(yaml-cpp REQUIRED)
 
 # Flags for armplan's own targets only (never for dependencies).
@@ -62,6 +65,7 @@ add_library(armplan
   src/scenario/executor.cpp
   src/scenario/report.cpp
   src/scenario/output_folder.cpp
+  src/util/abi.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp
   src/search/graph.cpp
   src/search/edge_costs.cpp
@@ -72,13 +76,34 @@ add_library(armplan
   src/search/dstar_lite.cpp
 )
 add_library(armplan::armplan ALIAS armplan)
+# Generated header: armplan/version.hpp.
+set(ARMPLAN_GENERATED_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/include)
+configure_file(cmake/version.hpp.in ${ARMPLAN_GENERATED_INCLUDE}/armplan/version.hpp @ONLY)
 target_include_directories(armplan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${ARMPLAN_GENERATED_INCLUDE}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(armplan PUBLIC Eigen3::Eigen PRIVATE TBB::tbb fcl yaml-cpp ${OMPL_LIBRARIES} $<BUILD_INTERFACE:armplan_warnings>)
-target_include_directories(armplan SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(armplan PUBLIC Eigen3::Eigen
+  PRIVATE TBB::tbb fcl yaml-cpp armplan::ompl)
+# Warnings and sanitizers as plain options (a link dependency on armplan_warnings would appear,
+# empty, in the exported link interface of the static library).
+target_compile_options(armplan PRIVATE $<TARGET_PROPERTY:armplan_warnings,INTERFACE_COMPILE_OPTIONS>)
+target_link_options(armplan PRIVATE $<TARGET_PROPERTY:armplan_warnings,INTERFACE_LINK_OPTIONS>)
 target_compile_features(armplan PUBLIC cxx_std_20)
-set_target_properties(armplan PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The Eigen layout contract (include/armplan/config.hpp): the same alignment and allocator in
+# armplan and in every program that includes its headers, whatever their -m flags.
+target_compile_definitions(armplan PUBLIC
+  EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
+if(ARMPLAN_ASSERTIONS)
+  target_compile_definitions(armplan PUBLIC ARMPLAN_ENABLE_ASSERTIONS)
+endif()
+# A 0.y library: minor versions may break the ABI, so the soname carries major.minor.
+set_target_properties(armplan PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
 
 if(ARMPLAN_BUILD_APPS)
   add_executable(arm_plan apps/arm_plan.cpp apps/cli_args.cpp)
@@ -119,14 +144,22 @@ endif()
 # Install and package config: find_package(armplan) → armplan::armplan.
 install(TARGETS armplan EXPORT armplanTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/armplan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/armplan ${ARMPLAN_GENERATED_INCLUDE}/armplan
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES cmake/armplanOmpl.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armplan/scenarios
+  FILES_MATCHING PATTERN "*.yaml")
+install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(EXPORT armplanTargets NAMESPACE armplan:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)
 configure_package_config_file(cmake/armplanConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/armplanConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)
+# 0.y: a newer minor version is not compatible (SameMinorVersion); patch releases are.
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/armplanConfigVersion.cmake
-  COMPATIBILITY SameMajorVersion)
+  COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/armplanConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/armplanConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)

@@ -111,7 +111,7 @@ int run(const Args& a) {
   OutputFolder folder(a.out ? *a.out : freshOutputFolder(s.name), outputFiles(s), a.force);
   folder.open();
   const auto setup = prepare(s, o);
-  const RunResult r = execute(s, *setup, a.planner.value_or(s.planner), o);
+  const RunResult r = execute(s, *setup, a.planner.value_or(s.planner));
   if (!a.quiet) std::cout << consoleSummary(s, *setup, r);
   const auto files = writeOutputs(folder, s, *setup, r);
   if (!a.quiet) std::cout << "outputs    " << folder.dir() << "/ (" << files.size() << " files)\n";
@@ -142,7 +142,7 @@ int compare(const Args& a) {
   const auto setup = prepare(s, o);
   std::vector<RunResult> runs;
   for (PlannerKind k : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar})
-    runs.push_back(execute(s, *setup, k, o));
+    runs.push_back(execute(s, *setup, k));
   const std::string table = compareTable(*setup, runs);
   std::cout << "scenario " << s.name << ": " << setup->roadmap.numNodes() << " nodes, roadmap "
             << setup->roadmap_source << " in " << setup->preprocessing_seconds << " s\n"

@@ -14,6 +14,7 @@ armplan_test(test_search test_search.cpp)
 armplan_test(test_sim test_sim.cpp)
 armplan_test(test_collision test_collision.cpp)
 armplan_test(test_roadmap test_roadmap.cpp)
+target_link_libraries(test_roadmap PRIVATE armplan::ompl)  # OMPL's log level
 armplan_test(test_scenarios test_scenarios.cpp)
 target_compile_definitions(test_scenarios PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 armplan_test(test_cli test_cli.cpp)

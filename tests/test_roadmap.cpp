@@ -12,6 +12,8 @@
 #include <set>
 #include <tuple>
 
+#include <ompl/util/Console.h>
+
 #include "armplan/error.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
@@ -84,6 +86,19 @@ EdgeSimulator thesisSim(const RobotModel& arm) {
 }
 
 }  // namespace
+
+TEST(Roadmap, BuildingLeavesOmplsProcessWideLogLevelAlone) {
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, {});
+  PrmParams p;
+  p.nodes = 30;
+  for (const ompl::msg::LogLevel level : {ompl::msg::LOG_DEBUG, ompl::msg::LOG_ERROR}) {
+    ompl::msg::setLogLevel(level);
+    (void)buildRoadmap(checker, p, {});
+    EXPECT_EQ(ompl::msg::getLogLevel(), level);
+  }
+  ompl::msg::setLogLevel(ompl::msg::LOG_INFO);
+}
 
 TEST(Roadmap, FreeSpaceRoadmapIsConnected) {
   const RobotModel arm = planar3();

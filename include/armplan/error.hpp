@@ -6,11 +6,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "armplan/config.hpp"
+
 namespace armplan {
 
 /// Thrown for invalid models, invalid arguments and bad input files. Expected outcomes (no path,
 /// a failed edge) are reported through `[[nodiscard]]` result structs instead.
-class Error : public std::runtime_error {
+class ARMPLAN_API Error : public std::runtime_error {
  public:
   explicit Error(const std::string& what) : std::runtime_error(what) {}
 };

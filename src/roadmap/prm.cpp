@@ -89,7 +89,6 @@ std::vector<Eigen::VectorXd> sampleNodes(const CollisionChecker& checker, const 
     return cells.insert(cellOf(q)).second;
   };
 
-  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   // OMPL set-up: bounds = joint limits, seeded state sampler, our validity checker.
   auto space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(n));
   ob::RealVectorBounds bounds(static_cast<unsigned>(n));

@@ -392,8 +392,7 @@ WorldUpdate applyEvent(PlanningSession& session, const EventEffect& e) {
   return session.reshapeObstacle(e.target, w.obstacles[*w.findObstacle(e.target)].shape);
 }
 
-RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
-                  const ExecutionOptions& o) {
+RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   RunResult out;
   out.planner = kind;
   const std::unique_ptr<PlanningSession> session = makeSession(s, setup, kind);
@@ -526,7 +525,6 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind,
   out.duration = t;
   out.status = out.executed.empty() ? PlanStatus::StartIsGoal : PlanStatus::Found;
   out.roadmap = rm;
-  (void)o;
   return out;
 }
 

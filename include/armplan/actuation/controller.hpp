@@ -4,6 +4,8 @@
 /// ends an edge (settle, then lock).
 /// Thread safety: plain values; concurrent reads are safe, a write needs exclusive access.
 
+#include "armplan/config.hpp"
+
 namespace armplan {
 
 /// Which voltage law drives the motors.
@@ -34,7 +36,7 @@ enum class ControlLaw {
 /// loop of gain K_c = max(0, (L/R)/τ_c − 1) on the measured current. It shortens the electrical
 /// time constant to min(L/R, τ_c) and does nothing for fast motors (L/R <= τ_c). In the
 /// quasi-static electrical model the current has no lag and the loop is off.
-struct ControllerParams {
+struct ARMPLAN_API ControllerParams {
   ControlLaw law = ControlLaw::FeedforwardPD;
   double bandwidth = 20.0;                   ///< ω [rad/s], > 0 (FeedforwardPD)
   double damping_ratio = 1.0;                ///< ζ, > 0 (FeedforwardPD)

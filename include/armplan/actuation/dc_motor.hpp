@@ -11,10 +11,12 @@
 #include <string_view>
 #include <vector>
 
+#include "armplan/config.hpp"
+
 namespace armplan {
 
 /// Parameters of one DC motor and its gearbox.
-struct MotorParams {
+struct ARMPLAN_API MotorParams {
   double resistance = 1.0;              ///< armature resistance R [Ω], > 0
   double inductance = 0.5;              ///< armature inductance L [H], > 0
   double torque_constant = 0.01;        ///< K_t [N·m/A], > 0
@@ -49,13 +51,13 @@ enum class MotorPreset {
 };
 
 /// The parameters of a preset.
-[[nodiscard]] MotorParams motorPreset(MotorPreset preset);
+[[nodiscard]] ARMPLAN_API MotorParams motorPreset(MotorPreset preset);
 
 /// Preset by name ("thesis", "geared"); throws armplan::Error naming the known presets.
-[[nodiscard]] MotorPreset motorPresetFromName(std::string_view name);
+[[nodiscard]] ARMPLAN_API MotorPreset motorPresetFromName(std::string_view name);
 
 /// Throws armplan::Error naming `where` (e.g. "motor 2") and the field if a parameter is
 /// non-finite or out of range.
-void validateMotor(const MotorParams& motor, const std::string& where);
+ARMPLAN_API void validateMotor(const MotorParams& motor, const std::string& where);
 
 }  // namespace armplan

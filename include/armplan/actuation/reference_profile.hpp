@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "armplan/config.hpp"
 #include "armplan/robot/model.hpp"
 
 namespace armplan {
@@ -18,14 +19,14 @@ inline constexpr double kQuinticPeakAcceleration = 5.773502691896258;
 /// Duration [s] of the synchronized quintic from q0 to q1 that respects every joint's velocity
 /// and acceleration limit: T = max_j max(15/8·|Δq_j|/v_max_j, sqrt(10/√3·|Δq_j|/a_max_j)),
 /// never below `min_duration`.
-[[nodiscard]] double quinticDuration(const RobotModel& model,
-                                     const Eigen::Ref<const Eigen::VectorXd>& q0,
-                                     const Eigen::Ref<const Eigen::VectorXd>& q1,
-                                     double min_duration);
+[[nodiscard]] ARMPLAN_API double quinticDuration(const RobotModel& model,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& q1,
+                                                 double min_duration);
 
 /// Rest-to-rest quintic q(t) = q0 + s(t/T)·(q1 − q0); holds q1 for t >= T and q0 for t <= 0.
 /// Evaluation allocates nothing.
-class QuinticProfile {
+class ARMPLAN_API QuinticProfile {
  public:
   QuinticProfile() = default;
   /// Throws armplan::Error if sizes differ or T is not finite and > 0.

@@ -7,10 +7,12 @@
 #include <cmath>
 #include <limits>
 
+#include "armplan/config.hpp"
+
 namespace armplan {
 
 /// Axis-aligned box [lower, upper] [m]; empty when lower > upper on any axis (the default).
-struct Aabb {
+struct ARMPLAN_API Aabb {
   Eigen::Vector3d lower = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d upper = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
 
@@ -38,7 +40,7 @@ struct Aabb {
 
 /// A box in single precision, rounded outward from the double box it was made from (so it
 /// still contains it): compact storage for many boxes.
-struct AabbF {
+struct ARMPLAN_API AabbF {
   float lower[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
                     std::numeric_limits<float>::infinity()};
   float upper[3] = {-std::numeric_limits<float>::infinity(),

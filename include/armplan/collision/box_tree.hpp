@@ -8,12 +8,13 @@
 #include <vector>
 
 #include "armplan/collision/aabb.hpp"
+#include "armplan/config.hpp"
 
 namespace armplan {
 
 /// Immutable box tree (median split on the longest axis of the box centres, up to 8 boxes a
 /// leaf). Empty input boxes are never reported. Thread-safe for concurrent queries.
-class BoxTree {
+class ARMPLAN_API BoxTree {
  public:
   BoxTree() = default;
   /// Builds the tree over `boxes`; item ids are their indices.

@@ -10,19 +10,20 @@
 
 #include "armplan/collision/aabb.hpp"
 #include "armplan/collision/world.hpp"
+#include "armplan/config.hpp"
 #include "armplan/robot/model.hpp"
 #include "armplan/robot/workspace.hpp"
 
 namespace armplan {
 
 /// Options of a CollisionChecker.
-struct CheckerOptions {
+struct ARMPLAN_API CheckerOptions {
   bool self_collision = false;  ///< also test non-adjacent links against each other
   double padding = 0.0;         ///< added to every link's capsule radius / box half-extents [m]
 };
 
 /// Result of a straight joint-space motion check.
-struct [[nodiscard]] MotionCheck {
+struct [[nodiscard]] ARMPLAN_API MotionCheck {
   bool valid = true;
   /// Bounding box of all links over the whole segment: the union of the link boxes at every
   /// check point, inflated by a bound on how far any point of the arm moves between two check
@@ -35,7 +36,7 @@ struct [[nodiscard]] MotionCheck {
 class CollisionChecker;
 
 /// Per-thread scratch of a CollisionChecker: robot workspace and this thread's FCL objects.
-class CollisionWorkspace {
+class ARMPLAN_API CollisionWorkspace {
  public:
   explicit CollisionWorkspace(const CollisionChecker& checker);
   ~CollisionWorkspace();
@@ -48,7 +49,7 @@ class CollisionWorkspace {
 };
 
 /// Immutable checker of one robot in one world. Thread-safe with one workspace per thread.
-class CollisionChecker {
+class ARMPLAN_API CollisionChecker {
  public:
   /// Validates the world (names the obstacle and field) and builds the FCL geometry.
   CollisionChecker(const RobotModel& model, World world, CheckerOptions options = {});

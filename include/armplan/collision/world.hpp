@@ -14,11 +14,12 @@
 #include <vector>
 
 #include "armplan/collision/aabb.hpp"
+#include "armplan/config.hpp"
 
 namespace armplan {
 
 /// One rigid shape placed in the world.
-struct Shape {
+struct ARMPLAN_API Shape {
   enum class Kind { Box, Sphere, Cylinder, Capsule, Prism, Mesh };
   Kind kind = Kind::Box;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< world ← shape frame
@@ -37,13 +38,13 @@ struct Shape {
 };
 
 /// A named obstacle.
-struct Obstacle {
+struct ARMPLAN_API Obstacle {
   std::string name;
   Shape shape;
 };
 
 /// A region the arm may cross at a price (cost multiplier >= 1) or not at all (forbidden).
-struct HazardZone {
+struct ARMPLAN_API HazardZone {
   std::string name;
   Shape shape;
   double multiplier = 2.0;  ///< edge cost factor when any link passes through the zone, >= 1
@@ -51,7 +52,7 @@ struct HazardZone {
 };
 
 /// Obstacles and hazard zones.
-struct World {
+struct ARMPLAN_API World {
   std::vector<Obstacle> obstacles;
   std::vector<HazardZone> hazards;
 
@@ -71,17 +72,17 @@ inline constexpr size_t kMaxMeshElements = 1000000;
 /// Throws armplan::Error naming `where` and the field for a non-finite or out-of-range
 /// parameter (sizes not in (0, kMaxWorldExtent], positions or vertices beyond ±kMaxWorldExtent,
 /// polygon with < 3 or more than kMaxPolygonVertices vertices or self-overlap, bad indices).
-void validateShape(const Shape& shape, const std::string& where);
+ARMPLAN_API void validateShape(const Shape& shape, const std::string& where);
 
 /// World-frame bounding box of a shape.
-[[nodiscard]] Aabb shapeAabb(const Shape& shape);
+[[nodiscard]] ARMPLAN_API Aabb shapeAabb(const Shape& shape);
 
 /// Splits a simple polygon into triangles (ear clipping); returns index triples into `polygon`.
 /// Throws armplan::Error if the polygon is degenerate.
-[[nodiscard]] std::vector<std::array<int, 3>> triangulatePolygon(
+[[nodiscard]] ARMPLAN_API std::vector<std::array<int, 3>> triangulatePolygon(
     const std::vector<Eigen::Vector2d>& polygon);
 
 /// True if the polygon is convex (collinear vertices allowed).
-[[nodiscard]] bool isConvexPolygon(const std::vector<Eigen::Vector2d>& polygon);
+[[nodiscard]] ARMPLAN_API bool isConvexPolygon(const std::vector<Eigen::Vector2d>& polygon);
 
 }  // namespace armplan

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "armplan/collision/checker.hpp"
+#include "armplan/config.hpp"
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 
@@ -30,11 +31,11 @@ enum class SamplerKind {
 };
 
 /// Sampler by name ("uniform", "gaussian", "obstacle_based", "bridge_test", "halton", "beta").
-[[nodiscard]] SamplerKind samplerFromName(std::string_view name);
-[[nodiscard]] const char* toString(SamplerKind kind);
+[[nodiscard]] ARMPLAN_API SamplerKind samplerFromName(std::string_view name);
+[[nodiscard]] ARMPLAN_API const char* toString(SamplerKind kind);
 
 /// PRM parameters. Plain data with defaults.
-struct PrmParams {
+struct ARMPLAN_API PrmParams {
   SamplerKind sampler = SamplerKind::Uniform;
   int nodes = 200;               ///< sampled nodes (required nodes come on top), >= 0
   int k = 10;                    ///< neighbours per node for k-nearest connection, >= 1
@@ -48,23 +49,22 @@ struct PrmParams {
   std::optional<double> tip_cell;  ///< keep one node per cubic tip cell of this size [m]
   int attempts_per_node = 200;     ///< sampler calls per wanted node before giving up
   int threads = 0;                 ///< 0: all cores
-  bool progress = true;            ///< progress bar on stderr for builds over a second
 };
 
 /// Link padding [m] that makes a motion check at `resolution` conservative: half the bound on
 /// how far any point of the arm moves in one check step (every |Δq_j| <= resolution).
-[[nodiscard]] double motionPadding(const CollisionChecker& checker, double resolution);
+[[nodiscard]] ARMPLAN_API double motionPadding(const CollisionChecker& checker, double resolution);
 
 /// The checker the roadmap's nodes and edges are checked with: `checker` with its padding
 /// increased by motionPadding when params.conservative.
-[[nodiscard]] std::unique_ptr<CollisionChecker> roadmapChecker(const CollisionChecker& checker,
-                                                               const PrmParams& params);
+[[nodiscard]] ARMPLAN_API std::unique_ptr<CollisionChecker> roadmapChecker(
+    const CollisionChecker& checker, const PrmParams& params);
 
 /// Progress callback: (phase name, done, total).
 using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 
 /// A progress bar on stderr that appears only after `delay` seconds.
-[[nodiscard]] BuildProgress stderrProgress(double delay = 1.0);
+[[nodiscard]] ARMPLAN_API BuildProgress stderrProgress(double delay = 1.0);
 
 /// Builds a roadmap. `required` configurations (e.g. start and goal) become nodes 0, 1, ...;
 /// each must be valid (without the conservative padding) or armplan::Error names it and the
@@ -74,11 +74,12 @@ using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 /// obstacle than the padding keeps no free edge. If `sim` is given, every collision-free
 /// directed edge gets its simulated energy. Costs are computed with `weights` (see
 /// computeCosts); hazard zones of the checker's world set edge multipliers.
-[[nodiscard]] Roadmap buildRoadmap(const CollisionChecker& checker, const PrmParams& params,
-                                   const std::vector<Eigen::VectorXd>& required,
-                                   const EdgeSimulator* sim = nullptr,
-                                   const CostWeights& weights = {},
-                                   const BuildProgress& progress = {});
+[[nodiscard]] ARMPLAN_API Roadmap buildRoadmap(const CollisionChecker& checker,
+                                               const PrmParams& params,
+                                               const std::vector<Eigen::VectorXd>& required,
+                                               const EdgeSimulator* sim = nullptr,
+                                               const CostWeights& weights = {},
+                                               const BuildProgress& progress = {});
 
 /// Makes a roadmap from elsewhere (a file) as trustworthy as a fresh build for `checker`'s world
 /// and `params`: checks its structure (edge pairs 2k, 2k + 1 that are each other's reverse,
@@ -86,10 +87,11 @@ using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 /// armplan::Error naming what is wrong; then recomputes everything geometric (tips, potentials,
 /// lengths, node validity and boxes, collision flags, swept and per-link boxes, hazard
 /// multipliers). Energies and durations are kept; costs are not recomputed.
-void recheckRoadmap(Roadmap& roadmap, const CollisionChecker& checker, const PrmParams& params);
+ARMPLAN_API void recheckRoadmap(Roadmap& roadmap, const CollisionChecker& checker,
+                                const PrmParams& params);
 
 /// Simulates the energy of every collision-free directed edge (the others get +∞).
-void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, int threads = 0,
-                      const BuildProgress& progress = {});
+ARMPLAN_API void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, int threads = 0,
+                                  const BuildProgress& progress = {});
 
 }  // namespace armplan

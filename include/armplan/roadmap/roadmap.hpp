@@ -10,13 +10,14 @@
 #include <vector>
 
 #include "armplan/collision/aabb.hpp"
+#include "armplan/config.hpp"
 #include "armplan/search/graph.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 
 namespace armplan {
 
 /// Edge cost c = (w_E·E + w_L·‖Δq‖ + w_T·T)·(hazard multiplier); blocked edges cost +∞.
-struct CostWeights {
+struct ARMPLAN_API CostWeights {
   double energy = 1.0;  ///< w_E [1/J]
   double length = 0.0;  ///< w_L [1/rad]
   double time = 0.0;    ///< w_T [1/s]
@@ -24,7 +25,7 @@ struct CostWeights {
 
 /// Roadmap data. Every undirected connection is two directed edges (ids e and its reverse),
 /// each with its own energy and cost.
-struct Roadmap {
+struct ARMPLAN_API Roadmap {
   int dof = 0;
   Eigen::MatrixXd configs;        ///< dof × nodes [rad|m]
   Eigen::Matrix3Xd tips;          ///< tool-frame origin per node, world [m]
@@ -66,10 +67,10 @@ struct Roadmap {
 /// max(E, κ·max(0, PE(v) − PE(u))) so the energy-bound heuristic (search/heuristics.hpp) is
 /// consistent on every edge; a failed energy, a collision or a forbidden zone gives +∞.
 /// Without energies the energy term is 0 (w_E ignored).
-void computeCosts(Roadmap& roadmap, const CostWeights& weights, double kappa);
+ARMPLAN_API void computeCosts(Roadmap& roadmap, const CostWeights& weights, double kappa);
 
 /// Cost of one edge by the rule of computeCosts.
-[[nodiscard]] double edgeCost(const Roadmap& roadmap, EdgeId e, const CostWeights& weights,
-                              double kappa);
+[[nodiscard]] ARMPLAN_API double edgeCost(const Roadmap& roadmap, EdgeId e,
+                                          const CostWeights& weights, double kappa);
 
 }  // namespace armplan

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "armplan/collision/world.hpp"
+#include "armplan/config.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/robot/model.hpp"
@@ -21,7 +22,7 @@ namespace armplan {
 inline constexpr std::uint32_t kRoadmapFileVersion = 2;
 
 /// 64-bit FNV-1a accumulator over plain values.
-class SetupHash {
+class ARMPLAN_API SetupHash {
  public:
   SetupHash& add(const void* data, size_t bytes);
   SetupHash& add(double v);
@@ -36,29 +37,30 @@ class SetupHash {
 /// Hash of the robot (every DH row, inertial, limit, geometry and friction field, base, tool,
 /// payload, gravity), the motors, controller and integration settings (if `sim`), the world
 /// (obstacles and hazard zones) and the PRM parameters except the thread count.
-[[nodiscard]] std::uint64_t setupHash(const RobotModel& robot, const World& world,
-                                      const PrmParams& prm, const EdgeSimulator* sim);
+[[nodiscard]] ARMPLAN_API std::uint64_t setupHash(const RobotModel& robot, const World& world,
+                                                  const PrmParams& prm, const EdgeSimulator* sim);
 
 /// True if `path` is a regular file that starts like a roadmap file written by saveRoadmap (any
 /// version): the only kind of existing file armplan overwrites with a roadmap.
-[[nodiscard]] bool isRoadmapFile(const std::string& path);
+[[nodiscard]] ARMPLAN_API bool isRoadmapFile(const std::string& path);
 
 /// Writes the roadmap; throws armplan::Error naming the file on I/O failure.
-void saveRoadmap(const Roadmap& roadmap, std::uint64_t setup_hash, const std::string& path);
+ARMPLAN_API void saveRoadmap(const Roadmap& roadmap, std::uint64_t setup_hash,
+                             const std::string& path);
 
 /// Reads a roadmap written by saveRoadmap. Throws armplan::Error naming the file for a missing,
 /// truncated or corrupted file, a newer format version, or a file built for another setup
 /// (hash differs from `expected_hash`).
-[[nodiscard]] Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash);
+[[nodiscard]] ARMPLAN_API Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash);
 
 /// The same for the bytes of such a file; `name` names them in messages.
-[[nodiscard]] Roadmap parseRoadmap(std::string_view bytes, const std::string& name,
-                                   std::uint64_t expected_hash);
+[[nodiscard]] ARMPLAN_API Roadmap parseRoadmap(std::string_view bytes, const std::string& name,
+                                               std::uint64_t expected_hash);
 
 /// JSON with "nodes" (id, q, tip, potential) and "edges" (id, from, to, length, duration,
 /// energy, joint_energy, collision_free, hazard, cost). JSON has no infinities: +∞ (a blocked
 /// edge's cost, a failed or blocked edge's energy, a forbidden zone's multiplier) is written as
 /// the string "inf"; NaN (not computed, e.g. energies without a simulator) as null.
-[[nodiscard]] std::string roadmapToJson(const Roadmap& roadmap);
+[[nodiscard]] ARMPLAN_API std::string roadmapToJson(const Roadmap& roadmap);
 
 }  // namespace armplan

@@ -10,6 +10,7 @@
 
 #include "armplan/collision/box_tree.hpp"
 #include "armplan/collision/checker.hpp"
+#include "armplan/config.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/sim/edge_simulator.hpp"
@@ -19,7 +20,7 @@ namespace armplan {
 /// Spatial index of a roadmap's node boxes and swept boxes (one per undirected connection).
 /// Immutable; valid while the roadmap's nodes and edges are (boxes do not depend on the world).
 /// Thread-safe for concurrent queries.
-class RoadmapIndex {
+class ARMPLAN_API RoadmapIndex {
  public:
   RoadmapIndex() = default;
   explicit RoadmapIndex(const Roadmap& roadmap);
@@ -57,7 +58,7 @@ enum class RecheckScope {
 /// (either pass is skipped when it has no shapes); or World over both boxes.
 
 /// What a re-check found.
-struct RoadmapRecheck {
+struct ARMPLAN_API RoadmapRecheck {
   std::vector<NodeId> nodes_checked;  ///< ascending
   std::vector<NodeId> nodes_changed;  ///< nodes whose validity flipped, ascending
   std::vector<EdgeId> edges_checked;  ///< directed edges re-evaluated, ascending
@@ -68,20 +69,24 @@ struct RoadmapRecheck {
 /// valid iff checker.isValid, a connection is free iff both its nodes are valid and every
 /// interior check point at `resolution` is valid. `checker` must carry the roadmap's padding
 /// (roadmapChecker). Updates node_free and collision_free of both directions.
-RoadmapRecheck recheckRegion(Roadmap& roadmap, const CollisionChecker& checker,
-                             const RoadmapIndex& index, const Aabb& region, double resolution,
-                             RecheckScope scope = RecheckScope::World, int threads = 0);
+ARMPLAN_API RoadmapRecheck recheckRegion(Roadmap& roadmap, const CollisionChecker& checker,
+                                         const RoadmapIndex& index, const Aabb& region,
+                                         double resolution,
+                                         RecheckScope scope = RecheckScope::World, int threads = 0);
 
 /// Hazard multiplier of the given edges (1 outside every zone, the largest multiplier of the
 /// zones any link crosses, +∞ for a forbidden zone), from the swept boxes and exact checks.
-void updateHazards(Roadmap& roadmap, const RobotModel& model, const std::vector<HazardZone>& zones,
-                   const std::vector<EdgeId>& edges, double resolution, int threads = 0);
+ARMPLAN_API void updateHazards(Roadmap& roadmap, const RobotModel& model,
+                               const std::vector<HazardZone>& zones,
+                               const std::vector<EdgeId>& edges, double resolution,
+                               int threads = 0);
 
 /// Collision-free edges that have no energy yet and whose simulation has not failed.
-[[nodiscard]] std::vector<EdgeId> edgesMissingEnergy(const Roadmap& roadmap);
+[[nodiscard]] ARMPLAN_API std::vector<EdgeId> edgesMissingEnergy(const Roadmap& roadmap);
 
 /// Simulates the energies of the listed edges (collision-free ones; the others get +∞).
-void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, const std::vector<EdgeId>& edges,
-                      int threads = 0, const BuildProgress& progress = {});
+ARMPLAN_API void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim,
+                                  const std::vector<EdgeId>& edges, int threads = 0,
+                                  const BuildProgress& progress = {});
 
 }  // namespace armplan

@@ -9,11 +9,12 @@
 #include <optional>
 
 #include "armplan/collision/checker.hpp"
+#include "armplan/config.hpp"
 
 namespace armplan {
 
 /// Options of inverseKinematics.
-struct IkOptions {
+struct ARMPLAN_API IkOptions {
   int seeds = 32;           ///< random restarts besides the given seeds
   int iterations = 300;     ///< damped least-squares iterations per seed
   double tolerance = 1e-4;  ///< tip position error [m]
@@ -24,7 +25,7 @@ struct IkOptions {
 /// Joint configuration whose tool-frame origin is at `target` (world [m]), within limits and
 /// collision-free in `checker`'s world, closest (joint space) to `reference` among the
 /// solutions found from `reference`, then seeded random restarts. nullopt if none is found.
-[[nodiscard]] std::optional<Eigen::VectorXd> inverseKinematics(
+[[nodiscard]] ARMPLAN_API std::optional<Eigen::VectorXd> inverseKinematics(
     const CollisionChecker& checker, const Eigen::Vector3d& target,
     const Eigen::Ref<const Eigen::VectorXd>& reference, const IkOptions& options = {});
 

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "armplan/config.hpp"
+
 namespace armplan {
 
 enum class JointType { Revolute, Prismatic };
@@ -20,7 +22,7 @@ inline constexpr double kMaxJointLimit = 1000.0;
 /// Largest |a|, |d| and link radius [m] (the collision world's extent, collision/world.hpp).
 inline constexpr double kMaxRobotDimension = 1e4;
 
-struct JointLimits {
+struct ARMPLAN_API JointLimits {
   double lower = -3.141592653589793;  ///< [rad] or [m]
   double upper = 3.141592653589793;   ///< [rad] or [m]
   double velocity = 1.0;              ///< [rad/s] or [m/s], > 0
@@ -29,7 +31,7 @@ struct JointLimits {
 };
 
 /// Collision geometry of a link, rigid in the link frame.
-struct LinkGeometry {
+struct ARMPLAN_API LinkGeometry {
   enum class Kind { Capsule, Box };
   Kind kind = Kind::Capsule;
   /// Capsule radius [m]: the capsule runs from the origin of frame i-1 to the origin of frame i.
@@ -44,7 +46,7 @@ struct LinkGeometry {
 ///
 /// Standard DH (thesis eq. 2-1): A_i = Rz(θ)·Tz(d)·Tx(a)·Rx(α). Revolute: θ = q + offset,
 /// d fixed. Prismatic: d = q + d (the row's d is the offset), θ = offset fixed.
-struct JointSpec {
+struct ARMPLAN_API JointSpec {
   std::string name;  ///< defaults to "joint<i>" (1-based)
   JointType type = JointType::Revolute;
   double a = 0.0;       ///< [m]
@@ -66,14 +68,14 @@ struct JointSpec {
 };
 
 /// Load carried at the tool frame.
-struct Payload {
+struct ARMPLAN_API Payload {
   double mass = 0.0;                                  ///< [kg]
   Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< in the tool frame [m]
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM, tool axes [kg·m²]
 };
 
 /// Everything needed to build a RobotModel. Plain data; validated by RobotModel's constructor.
-struct RobotSpec {
+struct ARMPLAN_API RobotSpec {
   std::string name = "robot";
   std::vector<JointSpec> joints;
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  ///< world ← frame 0
@@ -84,7 +86,7 @@ struct RobotSpec {
 };
 
 /// Inertial parameters of one rigid body, in its own link frame.
-struct RigidBodyInertia {
+struct ARMPLAN_API RigidBodyInertia {
   double mass = 0.0;                                  ///< [kg]
   Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< [m]
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM [kg·m²]
@@ -92,7 +94,7 @@ struct RigidBodyInertia {
 
 /// Validated, immutable serial-chain model. Algorithms take `const RobotModel&` plus a
 /// Workspace (see workspace.hpp); the model itself never changes after construction.
-class RobotModel {
+class ARMPLAN_API RobotModel {
  public:
   /// Validates `spec` and precomputes per-link constants. Throws armplan::Error naming the joint
   /// and field on negative mass, non-positive-definite inertia, non-finite values or inverted
@@ -124,10 +126,11 @@ class RobotModel {
 
 /// Inertia of a uniform solid cylinder of mass m, radius r and length L about its centre, with
 /// its axis along the unit vector `axis` [kg·m²].
-[[nodiscard]] Eigen::Matrix3d solidCylinderInertia(double mass, double radius, double length,
-                                                   const Eigen::Vector3d& axis);
+[[nodiscard]] ARMPLAN_API Eigen::Matrix3d solidCylinderInertia(double mass, double radius,
+                                                               double length,
+                                                               const Eigen::Vector3d& axis);
 
 /// Throws armplan::Error if `q` does not have model.dof() entries.
-void checkSize(const RobotModel& model, Eigen::Index size, const char* what);
+ARMPLAN_API void checkSize(const RobotModel& model, Eigen::Index size, const char* what);
 
 }  // namespace armplan

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstdint>
 
+#include "armplan/config.hpp"
+
 namespace armplan {
 
-struct SinCos {
+struct ARMPLAN_API SinCos {
   double s;  ///< sin(x)
   double c;  ///< cos(x)
 };

@@ -6,13 +6,14 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/robot/model.hpp"
 
 namespace armplan {
 
 /// Per-thread scratch memory (Pinocchio's Data). Sized once for a model; every algorithm that
 /// takes a Workspace performs no heap allocation. Not thread-safe: use one per thread.
-struct Workspace {
+struct ARMPLAN_API Workspace {
   explicit Workspace(const RobotModel& model);
 
   int n = 0;

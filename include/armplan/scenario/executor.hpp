@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "armplan/collision/checker.hpp"
+#include "armplan/config.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/scenario/scenario.hpp"
@@ -25,7 +26,7 @@ namespace armplan {
 
 /// Worst-case work a scenario may imply, checked before anything is allocated (docs/scenario.md,
 /// "Limits"). Estimates assume every connection spans the joints' whole ranges.
-struct WorkBudget {
+struct ARMPLAN_API WorkBudget {
   double connections = 1e7;   ///< undirected connections: nodes · k (all pairs with a radius)
   double check_points = 2e9;  ///< motion-check points: connections · (largest range / resolution)
   double steps_per_edge = 2e6;  ///< RK4 steps of the longest possible edge (and trace rows)
@@ -33,7 +34,7 @@ struct WorkBudget {
 };
 
 /// Command-line style overrides of a scenario.
-struct ExecutionOptions {
+struct ARMPLAN_API ExecutionOptions {
   std::optional<PlannerKind> planner;
   std::optional<std::uint64_t> seed;
   std::optional<int> threads;
@@ -44,7 +45,7 @@ struct ExecutionOptions {
 };
 
 /// Everything built once per scenario (shared by the planners of `compare`).
-struct Setup {
+struct ARMPLAN_API Setup {
   std::unique_ptr<RobotModel> model;
   std::unique_ptr<EdgeSimulator> sim;         ///< null when simulation.energy is false
   std::unique_ptr<CollisionChecker> checker;  ///< initial world, no roadmap padding
@@ -59,15 +60,15 @@ struct Setup {
 /// Checks everything that can be checked without building the roadmap: models, dt, the work
 /// budget, start and goal validity (goal tip by IK), a stale roadmap file. Throws armplan::Error
 /// with `file:line:col: field:`. Returns the resolved start and goal configurations.
-std::pair<Eigen::VectorXd, Eigen::VectorXd> validateSetup(const Scenario& scenario,
-                                                          const ExecutionOptions& options = {});
+ARMPLAN_API std::pair<Eigen::VectorXd, Eigen::VectorXd> validateSetup(
+    const Scenario& scenario, const ExecutionOptions& options = {});
 
 /// Builds models, checker, simulator and the roadmap (or loads a fresh roadmap file).
-[[nodiscard]] std::unique_ptr<Setup> prepare(const Scenario& scenario,
-                                             const ExecutionOptions& options = {});
+[[nodiscard]] ARMPLAN_API std::unique_ptr<Setup> prepare(const Scenario& scenario,
+                                                         const ExecutionOptions& options = {});
 
 /// One replanning after events.
-struct ReplanRecord {
+struct ARMPLAN_API ReplanRecord {
   std::vector<std::string> events;  ///< names of the events that fired together
   std::string trigger;              ///< human-readable trigger, e.g. "path index 3"
   NodeId at = kNoNode;              ///< node the arm was at
@@ -82,7 +83,7 @@ struct ReplanRecord {
 };
 
 /// One edge the arm executed.
-struct ExecutedEdge {
+struct ARMPLAN_API ExecutedEdge {
   EdgeId edge = -1;
   NodeId from = kNoNode, to = kNoNode;
   double start_time = 0.0;  ///< [s]
@@ -90,7 +91,7 @@ struct ExecutedEdge {
 };
 
 /// Result of one execution.
-struct RunResult {
+struct ARMPLAN_API RunResult {
   PlannerKind planner = PlannerKind::MPDStarLite;
   PlanStatus status = PlanStatus::NoPath;  ///< Found / StartIsGoal when the goal was reached
   std::vector<NodeId> initial_path;
@@ -116,24 +117,25 @@ struct RunResult {
 };
 
 /// Executes the scenario with `planner` on the prepared roadmap.
-[[nodiscard]] RunResult execute(const Scenario& scenario, const Setup& setup, PlannerKind planner,
-                                const ExecutionOptions& options = {});
+[[nodiscard]] ARMPLAN_API RunResult execute(const Scenario& scenario, const Setup& setup,
+                                            PlannerKind planner);
 
 /// A planning session over the prepared roadmap (copied), the scenario's world and settings.
-[[nodiscard]] std::unique_ptr<PlanningSession> makeSession(const Scenario& scenario,
-                                                           const Setup& setup, PlannerKind planner);
+[[nodiscard]] ARMPLAN_API std::unique_ptr<PlanningSession> makeSession(const Scenario& scenario,
+                                                                       const Setup& setup,
+                                                                       PlannerKind planner);
 /// prepare() then makeSession() with the scenario's planner (or the override).
-[[nodiscard]] std::unique_ptr<PlanningSession> makeSession(const Scenario& scenario,
-                                                           const ExecutionOptions& options = {});
+[[nodiscard]] ARMPLAN_API std::unique_ptr<PlanningSession> makeSession(
+    const Scenario& scenario, const ExecutionOptions& options = {});
 
 /// Applies an event's effect to the session's world (through its world-update calls).
-WorldUpdate applyEvent(PlanningSession& session, const EventEffect& effect);
+ARMPLAN_API WorldUpdate applyEvent(PlanningSession& session, const EventEffect& effect);
 
 /// Applies an event's effect to a world (throws armplan::Error if its target is missing).
-void applyEffect(World& world, const EventEffect& effect);
+ARMPLAN_API void applyEffect(World& world, const EventEffect& effect);
 
 /// The shape an event is about after it happens (for sensing distance): the added obstacle or
 /// zone, the moved/resized obstacle, or the obstacle being removed.
-[[nodiscard]] Shape eventShape(const World& before, const EventEffect& effect);
+[[nodiscard]] ARMPLAN_API Shape eventShape(const World& before, const EventEffect& effect);
 
 }  // namespace armplan

@@ -13,21 +13,23 @@
 #include <string>
 #include <vector>
 
+#include "armplan/config.hpp"
+
 namespace armplan {
 
 /// The scenario name as one safe path component: letters, digits, '.', '_' and '-' kept (no
 /// leading '.'), everything else '_', at most 64 bytes; "scenario" if nothing is left.
-[[nodiscard]] std::string outputFolderName(const std::string& name);
+[[nodiscard]] ARMPLAN_API std::string outputFolderName(const std::string& name);
 
 /// A folder path `armplan-<name>-<yyyymmdd-hhmmss>[-k]` relative to the working directory that
 /// does not exist yet.
-[[nodiscard]] std::string freshOutputFolder(const std::string& name);
+[[nodiscard]] ARMPLAN_API std::string freshOutputFolder(const std::string& name);
 
 /// Manifest file name inside an output folder.
 inline constexpr const char* kOutputManifest = ".armplan-outputs";
 
 /// An output folder and the files a run will write into it.
-class OutputFolder {
+class ARMPLAN_API OutputFolder {
  public:
   /// Checks, without touching anything, that `dir` can be the output folder (an existing
   /// folder, or a path whose nearest existing ancestor is a folder; not a file, not a symlink

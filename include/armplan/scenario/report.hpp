@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/output_folder.hpp"
 #include "armplan/scenario/scenario.hpp"
@@ -16,7 +17,7 @@
 namespace armplan {
 
 /// Time series of the executed motion, edge after edge (row-major, k·dof + j).
-struct Trajectory {
+struct ARMPLAN_API Trajectory {
   int dof = 0;
   std::vector<double> t;
   std::vector<double> q, qd, current, voltage, energy;
@@ -24,32 +25,36 @@ struct Trajectory {
 };
 
 /// Re-simulates the executed edges with traces (or samples the reference without energies).
-[[nodiscard]] Trajectory executedTrajectory(const Setup& setup, const RunResult& run);
+[[nodiscard]] ARMPLAN_API Trajectory executedTrajectory(const Setup& setup, const RunResult& run);
 
 /// Multi-line console summary of one run.
-[[nodiscard]] std::string consoleSummary(const Scenario& s, const Setup& setup,
-                                         const RunResult& run);
+[[nodiscard]] ARMPLAN_API std::string consoleSummary(const Scenario& s, const Setup& setup,
+                                                     const RunResult& run);
 
 /// summary.json text.
-[[nodiscard]] std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& run);
+[[nodiscard]] ARMPLAN_API std::string summaryJson(const Scenario& s, const Setup& setup,
+                                                  const RunResult& run);
 
 /// Files this run writes into its output folder (declared to OutputFolder).
-[[nodiscard]] std::vector<std::string> outputFiles(const Scenario& s);
+[[nodiscard]] ARMPLAN_API std::vector<std::string> outputFiles(const Scenario& s);
 
 /// Writes every output of the run into `folder` (opened; declared with outputFiles(s)),
 /// summary.json last. Returns the paths written.
-std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, const Setup& setup,
-                                      const RunResult& run);
+ARMPLAN_API std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s,
+                                                  const Setup& setup, const RunResult& run);
 
 /// The thesis-style comparison table (Tables 4.3/4.4) of runs with different planners.
-[[nodiscard]] std::string compareTable(const Setup& setup, const std::vector<RunResult>& runs);
+[[nodiscard]] ARMPLAN_API std::string compareTable(const Setup& setup,
+                                                   const std::vector<RunResult>& runs);
 
 /// SVG of the workspace projected on the plane of the world x axis and "up" (−gravity).
-[[nodiscard]] std::string workspaceSvg(const Scenario& s, const Setup& setup, const RunResult& run);
+[[nodiscard]] ARMPLAN_API std::string workspaceSvg(const Scenario& s, const Setup& setup,
+                                                   const RunResult& run);
 
 /// SVG line chart of per-joint series vs time (rows k·dof + j).
-[[nodiscard]] std::string seriesSvg(const std::string& title, const std::string& y_label,
-                                    const std::vector<double>& t, const std::vector<double>& y,
-                                    int dof);
+[[nodiscard]] ARMPLAN_API std::string seriesSvg(const std::string& title,
+                                                const std::string& y_label,
+                                                const std::vector<double>& t,
+                                                const std::vector<double>& y, int dof);
 
 }  // namespace armplan

@@ -18,6 +18,7 @@
 #include "armplan/actuation/dc_motor.hpp"
 #include "armplan/collision/checker.hpp"
 #include "armplan/collision/world.hpp"
+#include "armplan/config.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/robot/model.hpp"
@@ -27,13 +28,13 @@
 namespace armplan {
 
 /// A start or goal: joint values, or a tip position solved by inverse kinematics.
-struct Target {
+struct ARMPLAN_API Target {
   std::optional<Eigen::VectorXd> q;    ///< [rad|m]
   std::optional<Eigen::Vector3d> tip;  ///< world [m]
 };
 
 /// When an event fires.
-struct EventTrigger {
+struct ARMPLAN_API EventTrigger {
   enum class Kind {
     PathIndex,  ///< after the arm has traversed `path_index` edges
     Time,       ///< at the first node reached at or after `time` [s] of motion
@@ -47,7 +48,7 @@ struct EventTrigger {
 };
 
 /// What an event changes.
-struct EventEffect {
+struct ARMPLAN_API EventEffect {
   enum class Kind { AddObstacle, MoveObstacle, ResizeObstacle, RemoveObstacle, AddHazard };
   Kind kind = Kind::AddObstacle;
   std::string target;                       ///< obstacle name (move, resize, remove)
@@ -60,7 +61,7 @@ struct EventEffect {
   HazardZone hazard;  ///< the new zone (add_hazard)
 };
 
-struct Event {
+struct ARMPLAN_API Event {
   std::string name;
   EventTrigger trigger;
   EventEffect effect;
@@ -68,14 +69,14 @@ struct Event {
 };
 
 /// Output switches.
-struct OutputOptions {
+struct ARMPLAN_API OutputOptions {
   bool plots = true;          ///< workspace.svg, joints.svg, energy.svg
   bool trajectory = true;     ///< trajectory.csv (re-simulates the executed edges with traces)
   bool roadmap_json = false;  ///< roadmap.json
 };
 
 /// A validated scenario.
-struct Scenario {
+struct ARMPLAN_API Scenario {
   std::string name = "scenario";
   std::string description;
   std::string source;  ///< file name used in messages
@@ -103,16 +104,16 @@ struct Scenario {
 };
 
 /// Parses and validates YAML text; `source` names it in messages (e.g. the file path).
-[[nodiscard]] Scenario parseScenario(std::string_view yaml, const std::string& source);
+[[nodiscard]] ARMPLAN_API Scenario parseScenario(std::string_view yaml, const std::string& source);
 
 /// Reads and parses a scenario file.
-[[nodiscard]] Scenario loadScenario(const std::string& path);
+[[nodiscard]] ARMPLAN_API Scenario loadScenario(const std::string& path);
 
 /// The default scenario's YAML (embedded in the library; scenarios/default.yaml).
-[[nodiscard]] std::string_view defaultScenarioYaml();
+[[nodiscard]] ARMPLAN_API std::string_view defaultScenarioYaml();
 
 /// Planner by name: "mpdstar", "dstar", "astar".
-[[nodiscard]] PlannerKind plannerFromName(std::string_view name);
-[[nodiscard]] const char* plannerName(PlannerKind kind);
+[[nodiscard]] ARMPLAN_API PlannerKind plannerFromName(std::string_view name);
+[[nodiscard]] ARMPLAN_API const char* plannerName(PlannerKind kind);
 
 }  // namespace armplan

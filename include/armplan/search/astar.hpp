@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/search/indexed_heap.hpp"
 #include "armplan/search/planner.hpp"
 
@@ -17,7 +18,7 @@ namespace armplan {
 /// keys); ties on f are broken by heap order. With a consistent heuristic each node is
 /// expanded at most once; an inconsistent one re-opens closed nodes, so the result stays
 /// optimal for admissible h.
-class AStarPlanner final : public Planner {
+class ARMPLAN_API AStarPlanner final : public Planner {
  public:
   AStarPlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
                Heuristic heuristic = {});
@@ -48,7 +49,8 @@ class AStarPlanner final : public Planner {
 };
 
 /// Single-source shortest-path costs from `source` over edges with `costs` (>= 0, +∞ allowed).
-[[nodiscard]] std::vector<double> dijkstra(const DirectedGraph& graph,
-                                           const std::vector<double>& costs, NodeId source);
+[[nodiscard]] ARMPLAN_API std::vector<double> dijkstra(const DirectedGraph& graph,
+                                                       const std::vector<double>& costs,
+                                                       NodeId source);
 
 }  // namespace armplan

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/search/indexed_heap.hpp"
 #include "armplan/search/planner.hpp"
 
@@ -25,7 +26,7 @@ namespace armplan {
 /// scanning successors for argmin c + g); true is MPD* Lite (each node's rhs-giving successor
 /// is stored and kept right on cost increases, decreases and blocks, and the path is followed
 /// pointer by pointer in O(path length)). Use DStarLitePlanner or MPDStarLitePlanner.
-class DStarLiteSearch : public Planner {
+class ARMPLAN_API DStarLiteSearch : public Planner {
  protected:
   DStarLiteSearch(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
                   Heuristic heuristic, bool store_best_successor);
@@ -82,10 +83,12 @@ class DStarLiteSearch : public Planner {
   /// (a start move makes k1 stale, never k2). So a heap entry is 16 bytes, as in A*, and the
   /// comparator reads k2 from the node state on the rare ties of k1 and hops. Packed to 12
   /// bytes, so that key + id is 16 (see IndexedHeap::Entry).
-  struct [[gnu::packed]] Key {
+#pragma pack(push, 4)
+  struct Key {
     double k1;
     std::int32_t hops;
   };
+#pragma pack(pop)
   struct KeyLess {
     const NodeState* state;
     [[nodiscard]] double k2(NodeId u) const {
@@ -147,7 +150,7 @@ class DStarLiteSearch : public Planner {
 };
 
 /// D* Lite: backward incremental search; the path is read off by scanning successors.
-class DStarLitePlanner final : public DStarLiteSearch {
+class ARMPLAN_API DStarLitePlanner final : public DStarLiteSearch {
  public:
   DStarLitePlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
                    Heuristic heuristic = {})

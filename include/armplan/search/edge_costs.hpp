@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/search/graph.hpp"
 
 namespace armplan {
@@ -16,7 +17,7 @@ namespace armplan {
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 /// A requested change: edge `edge` now costs `cost` (>= 0, may be +∞).
-struct EdgeCostChange {
+struct ARMPLAN_API EdgeCostChange {
   EdgeId edge;
   double cost;
 };
@@ -26,7 +27,7 @@ struct EdgeCostChange {
 /// predecessor-arc orders, so a search's inner loop reads one contiguous cost per arc and needs
 /// no block checks. Every change to an effective cost is logged with the value it had before,
 /// until the log is taken.
-class EdgeCosts {
+class ARMPLAN_API EdgeCosts {
  public:
   struct Logged {
     EdgeId edge;
@@ -48,13 +49,13 @@ class EdgeCosts {
   [[nodiscard]] const double* predecessorCosts() const { return in_cost_.data(); }
   /// Prefetches u's successor (predecessor) ids and their costs: what expanding u in a forward
   /// (backward) search reads (see DirectedGraph::prefetchSuccessors, also on always_inline).
-  [[gnu::always_inline]] void prefetchSuccessors(NodeId u) const {
+  ARMPLAN_ALWAYS_INLINE void prefetchSuccessors(NodeId u) const {
     const std::span<const NodeId> s = graph_->successorNodes(u);
     DirectedGraph::prefetchRange(s.data(), s.data() + s.size());
     const double* c = out_cost_.data() + graph_->successorOffset(u);
     DirectedGraph::prefetchRange(c, c + s.size());
   }
-  [[gnu::always_inline]] void prefetchPredecessors(NodeId u) const {
+  ARMPLAN_ALWAYS_INLINE void prefetchPredecessors(NodeId u) const {
     const std::span<const NodeId> s = graph_->predecessorNodes(u);
     DirectedGraph::prefetchRange(s.data(), s.data() + s.size());
     const double* c = in_cost_.data() + graph_->predecessorOffset(u);

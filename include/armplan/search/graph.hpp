@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/search/huge_page_allocator.hpp"
 
 namespace armplan {
@@ -18,14 +19,14 @@ using EdgeId = std::int32_t;
 inline constexpr NodeId kNoNode = -1;
 
 /// One arc of a node's adjacency: the node at the other end and the directed edge's id.
-struct Arc {
+struct ARMPLAN_API Arc {
   NodeId node;
   EdgeId edge;
 };
 
 /// A node's arcs: the neighbour ids and edge ids are stored in separate arrays (searches read
 /// only the ids of the neighbours), and this view zips them back into Arc values.
-class ArcView {
+class ARMPLAN_API ArcView {
  public:
   class iterator {
    public:
@@ -69,7 +70,7 @@ class ArcView {
 
 /// Immutable directed graph (topology only; costs live with the planners). Edge ids are the
 /// indices of the edge list given to the constructor. Parallel edges are allowed.
-class DirectedGraph {
+class ARMPLAN_API DirectedGraph {
  public:
   DirectedGraph() = default;
   /// Builds the CSR from (source, target) pairs; throws armplan::Error on an out-of-range node.
@@ -115,20 +116,20 @@ class DirectedGraph {
   /// The prefetch helpers are always_inline: GCC's IPA pure-const pass counts
   /// __builtin_prefetch as free of side effects, marks an out-of-line helper `const` and
   /// deletes the call, so without forced inlining the prefetches silently vanish.
-  [[gnu::always_inline]] void prefetchSuccessors(NodeId u) const {
+  ARMPLAN_ALWAYS_INLINE void prefetchSuccessors(NodeId u) const {
     const std::span<const NodeId> s = successorNodes(u);
     prefetchRange(s.data(), s.data() + s.size());
   }
-  [[gnu::always_inline]] void prefetchPredecessors(NodeId u) const {
+  ARMPLAN_ALWAYS_INLINE void prefetchPredecessors(NodeId u) const {
     const std::span<const NodeId> s = predecessorNodes(u);
     prefetchRange(s.data(), s.data() + s.size());
   }
   /// Prefetches the cache lines of [first, last) for reading (no-op for an empty range).
   template <typename T>
-  [[gnu::always_inline]] static void prefetchRange(const T* first, const T* last) {
+  ARMPLAN_ALWAYS_INLINE static void prefetchRange(const T* first, const T* last) {
     if (first == last) return;
-    __builtin_prefetch(first, 0, 2);
-    __builtin_prefetch(last - 1, 0, 2);
+    ARMPLAN_PREFETCH(first, 0, 2);
+    ARMPLAN_PREFETCH(last - 1, 0, 2);
   }
   /// Heap memory held by the graph [bytes].
   [[nodiscard]] size_t memoryBytes() const;

@@ -14,6 +14,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/search/graph.hpp"
 #include "armplan/search/huge_page_allocator.hpp"
 
@@ -30,7 +31,7 @@ namespace armplan {
 ///
 /// A callable's values are clamped to max(0, h): that keeps a consistent h consistent (and a
 /// NaN becomes 0, still a valid bound), and the planners rely on keys being >= +0.
-class Heuristic {
+class ARMPLAN_API Heuristic {
  public:
   Heuristic() = default;
   // Copy only (a move is a copy): the closed form's raw pointers stay valid in every copy, and
@@ -62,11 +63,11 @@ class Heuristic {
   }
   /// Hints the CPU to fetch what h(·, u) and h(u, ·) read about each u in `nodes` (their
   /// coordinates and potentials). Searches call it for the nodes they are about to relax.
-  [[gnu::always_inline]] void prefetch(std::span<const NodeId> nodes) const {
+  ARMPLAN_ALWAYS_INLINE void prefetch(std::span<const NodeId> nodes) const {
     if (!closed_) return;
-    for (const NodeId u : nodes) __builtin_prefetch(x_ + dim_ * u, 0, 3);
+    for (const NodeId u : nodes) ARMPLAN_PREFETCH(x_ + dim_ * u, 0, 3);
     if (p_ != nullptr)
-      for (const NodeId u : nodes) __builtin_prefetch(p_ + u, 0, 3);
+      for (const NodeId u : nodes) ARMPLAN_PREFETCH(p_ + u, 0, 3);
   }
   /// True for h = 0 (nothing set).
   [[nodiscard]] bool isZero() const { return !closed_ && !fn_; }
@@ -105,16 +106,18 @@ class Heuristic {
 };
 
 /// h = 0 (Dijkstra / uninformed D* Lite).
-[[nodiscard]] Heuristic zeroHeuristic();
+[[nodiscard]] ARMPLAN_API Heuristic zeroHeuristic();
 
 /// h = weight · ‖x_to − x_from‖₂ over node coordinates (columns of `points`, e.g. joint values).
 /// Consistent when every edge costs at least weight times its straight-line length.
-[[nodiscard]] Heuristic euclideanHeuristic(const Eigen::MatrixXd& points, double weight = 1.0);
+[[nodiscard]] ARMPLAN_API Heuristic euclideanHeuristic(const Eigen::MatrixXd& points,
+                                                       double weight = 1.0);
 
 /// The energy bound: h = w_E · κ · max(0, PE(to) − PE(from)) + w_L · ‖q_to − q_from‖,
 /// with `potential` the arm's potential energy per node [J] and `configs` the joint values.
-[[nodiscard]] Heuristic energyBoundHeuristic(const std::vector<double>& potential,
-                                             const Eigen::MatrixXd& configs, double w_energy,
-                                             double w_length, double kappa = 1.0);
+[[nodiscard]] ARMPLAN_API Heuristic energyBoundHeuristic(const std::vector<double>& potential,
+                                                         const Eigen::MatrixXd& configs,
+                                                         double w_energy, double w_length,
+                                                         double kappa = 1.0);
 
 }  // namespace armplan

@@ -7,15 +7,17 @@
 #include <new>
 #include <vector>
 
+#include "armplan/config.hpp"
+
 namespace armplan {
 
 namespace detail {
 /// Fresh anonymous memory of `bytes` (>= kHugePage), 2 MiB-aligned, with every whole 2 MiB
 /// of it advised for transparent huge pages; throws std::bad_alloc. Linux only.
-[[nodiscard]] void* allocateHugePages(std::size_t bytes);
-void freeHugePages(void* p, std::size_t bytes) noexcept;
+[[nodiscard]] ARMPLAN_API void* allocateHugePages(std::size_t bytes);
+ARMPLAN_API void freeHugePages(void* p, std::size_t bytes) noexcept;
 /// True where allocateHugePages is available (Linux).
-[[nodiscard]] bool hugePagesSupported() noexcept;
+[[nodiscard]] ARMPLAN_API bool hugePagesSupported() noexcept;
 inline constexpr std::size_t kHugePage = std::size_t{2} << 20;
 }  // namespace detail
 

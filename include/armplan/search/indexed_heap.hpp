@@ -4,12 +4,12 @@
 /// Thread safety: one thread at a time per heap.
 
 #include <algorithm>
-#include <cassert>
 #include <cstdint>
 #include <functional>
 #include <type_traits>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/search/huge_page_allocator.hpp"
 
 namespace armplan {
@@ -44,13 +44,13 @@ class IndexedHeap {
     return pos_[static_cast<size_t>(id)] != kAbsent;
   }
   [[nodiscard]] const Entry& top() const {
-    assert(!empty());
+    ARMPLAN_ASSERT(!empty());
     return heap_.front();
   }
   /// The entry that becomes the top if the top is popped (the smallest child of the root);
   /// requires size() >= 2. Searches prefetch its data one expansion ahead.
   [[nodiscard]] const Entry& runnerUp() const {
-    assert(size() >= 2);
+    ARMPLAN_ASSERT(size() >= 2);
     return heap_[static_cast<size_t>(minChild(heap_.data(), 1, size()))];
   }
   [[nodiscard]] const Key& key(std::int32_t id) const {
@@ -59,7 +59,7 @@ class IndexedHeap {
 
   /// Inserts id (must not be present).
   void push(std::int32_t id, const Key& key) {
-    assert(!contains(id));
+    ARMPLAN_ASSERT(!contains(id));
     // Past 64 entries grow by 1.5x, not the usual 2x: the open list is a large share of a
     // planner's memory (up to 44% of the nodes in a D* Lite repair), and doubling alone can
     // add 16 bytes/node.
@@ -73,7 +73,7 @@ class IndexedHeap {
   /// changed together with the key is handled too.
   void update(std::int32_t id, const Key& key) {
     const std::int32_t i = pos_[static_cast<size_t>(id)];
-    assert(i != kAbsent);
+    ARMPLAN_ASSERT(i != kAbsent);
     heap_[static_cast<size_t>(i)].key = key;
     if (i > 0 && before(heap_[static_cast<size_t>(i)], heap_[static_cast<size_t>((i - 1) / D)]))
       siftUp(i);
@@ -179,7 +179,7 @@ class IndexedHeap {
     place(i, e);
   }
   void removeAt(std::int32_t i) {
-    assert(i >= 0 && i < size());
+    ARMPLAN_ASSERT(i >= 0 && i < size());
     pos_[static_cast<size_t>(heap_[static_cast<size_t>(i)].id)] = kAbsent;
     const Entry last = heap_.back();
     heap_.pop_back();

@@ -7,12 +7,13 @@
 #include <utility>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/search/dstar_lite.hpp"
 
 namespace armplan {
 
 /// MPD* Lite. Same search, statistics and thread-safety rules as DStarLitePlanner.
-class MPDStarLitePlanner final : public DStarLiteSearch {
+class ARMPLAN_API MPDStarLitePlanner final : public DStarLiteSearch {
  public:
   MPDStarLitePlanner(const DirectedGraph& graph, std::vector<double> costs, NodeId start,
                      NodeId goal, Heuristic heuristic = {})

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/search/edge_costs.hpp"
 #include "armplan/search/graph.hpp"
 #include "armplan/search/heuristics.hpp"
@@ -35,7 +36,7 @@ enum class PlannerKind { AStar, DStarLite, MPDStarLite };
 /// Thread safety: a planner is not thread-safe (every call, const ones included during a
 /// plan, must come from one thread at a time); different planners may run concurrently on one
 /// shared graph.
-class Planner {
+class ARMPLAN_API Planner {
  public:
   Planner(const DirectedGraph& graph, std::vector<double> costs, NodeId start, NodeId goal,
           Heuristic heuristic);
@@ -86,9 +87,9 @@ class Planner {
   /// Prefetches what a search is about to read for each of `nodes`: its slot in `state` and
   /// what the heuristic reads about it.
   template <typename State>
-  [[gnu::always_inline]] void prefetchNodes(const State* state,
-                                            std::span<const NodeId> nodes) const {
-    for (const NodeId u : nodes) __builtin_prefetch(state + u, 1, 3);
+  ARMPLAN_ALWAYS_INLINE void prefetchNodes(const State* state,
+                                           std::span<const NodeId> nodes) const {
+    for (const NodeId u : nodes) ARMPLAN_PREFETCH(state + u, 1, 3);
     heuristic_.prefetch(nodes);
   }
 
@@ -107,7 +108,7 @@ class Planner {
 };
 
 /// Counts expansions against a SearchBudget inside a search loop.
-class BudgetClock {
+class ARMPLAN_API BudgetClock {
  public:
   explicit BudgetClock(const SearchBudget& b)
       : limit_(b.max_expansions > 0 ? b.max_expansions : INT64_MAX),
@@ -126,8 +127,10 @@ class BudgetClock {
 };
 
 /// Creates a planner of the given kind.
-[[nodiscard]] std::unique_ptr<Planner> makePlanner(PlannerKind kind, const DirectedGraph& graph,
-                                                   std::vector<double> costs, NodeId start,
-                                                   NodeId goal, Heuristic heuristic = {});
+[[nodiscard]] ARMPLAN_API std::unique_ptr<Planner> makePlanner(PlannerKind kind,
+                                                               const DirectedGraph& graph,
+                                                               std::vector<double> costs,
+                                                               NodeId start, NodeId goal,
+                                                               Heuristic heuristic = {});
 
 }  // namespace armplan

@@ -7,12 +7,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/search/graph.hpp"
 
 namespace armplan {
 
 /// Work done by one plan() call.
-struct SearchStats {
+struct ARMPLAN_API SearchStats {
   std::int64_t expansions = 0;  ///< nodes popped and processed
   std::int64_t heap_pushes = 0;
   std::int64_t heap_pops = 0;      ///< pops and removals
@@ -24,7 +25,7 @@ struct SearchStats {
 };
 
 /// Limits of one plan call. The default is unbounded.
-struct SearchBudget {
+struct ARMPLAN_API SearchBudget {
   std::int64_t max_expansions = 0;  ///< node expansions allowed (0: no limit)
   /// Wall-clock deadline, checked every 4 expansions.
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
@@ -42,7 +43,7 @@ enum class PlanStatus {
 };
 
 /// Outcome of a plan() call. "No path" is a status, not an exception.
-struct [[nodiscard]] PlanResult {
+struct [[nodiscard]] ARMPLAN_API PlanResult {
   PlanStatus status = PlanStatus::NoPath;
   std::vector<NodeId> path;  ///< start ... goal (empty for NoPath)
   double cost = 0.0;         ///< sum of edge costs along path (+∞ for NoPath)
@@ -52,6 +53,6 @@ struct [[nodiscard]] PlanResult {
   }
 };
 
-[[nodiscard]] const char* toString(PlanStatus s);
+[[nodiscard]] ARMPLAN_API const char* toString(PlanStatus s);
 
 }  // namespace armplan

@@ -24,6 +24,7 @@
 
 #include "armplan/collision/checker.hpp"
 #include "armplan/collision/world.hpp"
+#include "armplan/config.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/roadmap/roadmap_update.hpp"
@@ -34,7 +35,7 @@
 namespace armplan {
 
 /// Settings of a PlanningSession. Plain data with defaults.
-struct SessionOptions {
+struct ARMPLAN_API SessionOptions {
   CheckerOptions collision;  ///< self-collision and extra link padding [m]
   /// Roadmap build; its resolution and conservative padding also govern every later check.
   PrmParams roadmap;
@@ -46,7 +47,7 @@ struct SessionOptions {
 };
 
 /// What one world update changed.
-struct WorldUpdate {
+struct ARMPLAN_API WorldUpdate {
   int nodes_checked = 0;              ///< nodes re-checked
   int edges_checked = 0;              ///< directed edges re-checked (or re-priced for a zone)
   std::vector<NodeId> nodes_blocked;  ///< nodes that became invalid
@@ -61,7 +62,7 @@ struct WorldUpdate {
 };
 
 /// Work and time of the last plan call, with the world updates since the one before.
-struct ReplanStats {
+struct ARMPLAN_API ReplanStats {
   SearchStats search;
   int world_updates = 0;              ///< updates applied since the previous plan call
   double world_update_seconds = 0.0;  ///< their total time [s]
@@ -78,16 +79,16 @@ enum class AttachStatus {
   Isolated,       ///< valid, but no edge to a nearby node is collision-free
   WrongSize,      ///< the vector does not have one value per joint
 };
-[[nodiscard]] const char* toString(AttachStatus status);
+[[nodiscard]] ARMPLAN_API const char* toString(AttachStatus status);
 
-struct [[nodiscard]] AttachResult {
+struct [[nodiscard]] ARMPLAN_API AttachResult {
   AttachStatus status = AttachStatus::Attached;
   NodeId node = kNoNode;  ///< the node that stands for the configuration (Attached)
   int free_edges = 0;     ///< collision-free directed edges to and from it
 };
 
 /// One edge of a path: what the roadmap knows about it.
-struct PathEdge {
+struct ARMPLAN_API PathEdge {
   EdgeId edge = -1;
   NodeId from = kNoNode, to = kNoNode;
   double duration = 0.0;  ///< reference duration, or simulated until lock [s]
@@ -96,7 +97,7 @@ struct PathEdge {
 };
 
 /// The quintic reference an edge's energy was simulated on, sampled at a fixed rate.
-struct EdgeReference {
+struct ARMPLAN_API EdgeReference {
   std::vector<double> t;  ///< sample times from 0 to the reference duration [s]
   Eigen::MatrixXd q;      ///< dof × samples [rad|m]
   Eigen::MatrixXd qd;     ///< [rad/s|m/s]
@@ -109,7 +110,7 @@ enum class RoadmapTrust {
   Checked,  ///< built or re-checked in this world with these options already
 };
 
-class PlanningSession {
+class ARMPLAN_API PlanningSession {
  public:
   /// Builds the roadmap in `world` with `start` and `goal` as its required nodes 0 and 1 (each
   /// valid with the roadmap's padding, else armplan::Error). `sim` null: no energies, costs use

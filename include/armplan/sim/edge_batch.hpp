@@ -9,18 +9,19 @@
 #include <span>
 #include <vector>
 
+#include "armplan/config.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 
 namespace armplan {
 
 /// A directed edge between two columns of a configuration matrix.
-struct EdgeEndpoints {
+struct ARMPLAN_API EdgeEndpoints {
   int from = 0;
   int to = 0;
 };
 
 /// Compact per-edge results of a batch (sized edges × dof for the per-joint table).
-struct EdgeEnergies {
+struct ARMPLAN_API EdgeEnergies {
   int dof = 0;
   std::vector<EdgeStatus> status;
   std::vector<double> energy;        ///< total [J], +∞ on failure
@@ -35,9 +36,8 @@ using BatchProgress = std::function<void(size_t, size_t)>;
 
 /// Simulates `edges` between columns of `configs` (dof × nodes). `threads` = 0 uses all cores.
 /// Throws armplan::Error on an out-of-range endpoint or a wrong row count.
-[[nodiscard]] EdgeEnergies simulateEdges(const EdgeSimulator& sim,
-                                         const Eigen::Ref<const Eigen::MatrixXd>& configs,
-                                         std::span<const EdgeEndpoints> edges, int threads = 0,
-                                         const BatchProgress& progress = {});
+[[nodiscard]] ARMPLAN_API EdgeEnergies simulateEdges(
+    const EdgeSimulator& sim, const Eigen::Ref<const Eigen::MatrixXd>& configs,
+    std::span<const EdgeEndpoints> edges, int threads = 0, const BatchProgress& progress = {});
 
 }  // namespace armplan

@@ -13,6 +13,7 @@
 #include "armplan/actuation/controller.hpp"
 #include "armplan/actuation/dc_motor.hpp"
 #include "armplan/actuation/reference_profile.hpp"
+#include "armplan/config.hpp"
 #include "armplan/robot/model.hpp"
 #include "armplan/robot/workspace.hpp"
 #include "armplan/sim/rk4.hpp"
@@ -34,7 +35,7 @@ enum class ElectricalModel {
 };
 
 /// Integration settings. Plain data; validated by EdgeSimulator.
-struct SimulationParams {
+struct ARMPLAN_API SimulationParams {
   double dt = 1e-3;  ///< RK4 step [s], > 0
   ElectricalModel electrical = ElectricalModel::Dynamic;
   bool regeneration = false;             ///< count negative power as η·p (else 0)
@@ -55,11 +56,11 @@ enum class EdgeStatus {
 };
 
 /// Short human-readable name of a status ("ok", "diverged", ...).
-[[nodiscard]] const char* toString(EdgeStatus status);
+[[nodiscard]] ARMPLAN_API const char* toString(EdgeStatus status);
 
 /// Result of one edge. On failure `energy` is +∞ and the per-joint figures describe the state
 /// when the simulation stopped (for diagnostics only).
-struct [[nodiscard]] EdgeResult {
+struct [[nodiscard]] ARMPLAN_API EdgeResult {
   EdgeStatus status = EdgeStatus::Ok;
   double energy = 0.0;           ///< total electrical energy [J] (+∞ on failure)
   Eigen::VectorXd joint_energy;  ///< per joint [J], including ½·L·i₀² to energize the motor
@@ -81,7 +82,7 @@ struct [[nodiscard]] EdgeResult {
 
 /// Time series of one edge, sampled at every step (for reports). Row-major: sample k, joint j
 /// at index k·n + j.
-struct EdgeTrace {
+struct ARMPLAN_API EdgeTrace {
   int dof = 0;
   std::vector<double> t;        ///< [s]
   std::vector<double> q, qd;    ///< [rad|m], [rad/s|m/s]
@@ -96,7 +97,7 @@ class EdgeSimulator;
 
 /// Per-thread scratch of an EdgeSimulator. Buffers grow to the longest edge seen, then every
 /// further edge of that length or shorter is allocation-free per step.
-struct EdgeWorkspace {
+struct ARMPLAN_API EdgeWorkspace {
   explicit EdgeWorkspace(const EdgeSimulator& sim);
 
   Workspace dyn;
@@ -110,7 +111,7 @@ struct EdgeWorkspace {
 
 /// Immutable simulator of rest-to-rest edges for one arm + motors + controller + integrator.
 /// Thread-safe: call simulate() concurrently with one EdgeWorkspace per thread.
-class EdgeSimulator {
+class ARMPLAN_API EdgeSimulator {
  public:
   /// Validates the motors (one per joint), controller and integration settings; the motors'
   /// reflected rotor inertia N²·J_m and viscous friction N²·B_m are added to the arm's joint

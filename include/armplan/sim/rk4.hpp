@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include "armplan/config.hpp"
+
 namespace armplan {
 
 /// Stage storage of one RK4 integrator; sized once, then every step is allocation-free.
