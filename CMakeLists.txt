@@ -53,6 +53,7 @@ add_library(armplan
   src/actuation/reference_profile.cpp
   src/sim/edge_simulator.cpp
   src/sim/edge_batch.cpp
+  src/sim/nominal_energy.cpp
   src/collision/world.cpp
   src/collision/checker.cpp
   src/collision/box_tree.cpp

@@ -271,7 +271,6 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
   const int n = model.dof();
   checkSize(model, q0.size(), "EdgeSimulator::simulate: q0");
   checkSize(model, q1.size(), "EdgeSimulator::simulate: q1");
-  const double dt = sim_.dt;
   const bool quasi = electrical_ == ElectricalModel::QuasiStatic;
   const ControllerParams& c = controller_;
 
@@ -279,7 +278,11 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
   res.motion_duration = quinticDuration(model, q0, q1, c.min_duration);
   const double T = res.motion_duration;
   ws.profile.reset(q0, q1, T);
-  const int motion_steps = static_cast<int>(std::ceil(T / dt - 1e-9));
+  // The step divides the motion exactly: dt = T / ceil(T / dt_max) <= dt_max, so the last step
+  // ends on T and no hold time is added to reach a multiple of the step (which would cost more
+  // than RK4's own O(dt^4) error).
+  const int motion_steps = std::max(1, static_cast<int>(std::ceil(T / sim_.dt - 1e-9)));
+  const double dt = T / motion_steps;
   const int samples = 2 * motion_steps + 1;
   const auto grid_size = static_cast<size_t>(samples) * static_cast<size_t>(n);
   if (ws.grid_q.size() < grid_size) {

@@ -36,7 +36,9 @@ enum class ElectricalModel {
 
 /// Integration settings. Plain data; validated by EdgeSimulator.
 struct ARMPLAN_API SimulationParams {
-  double dt = 1e-3;  ///< RK4 step [s], > 0
+  /// Largest RK4 step [s], > 0. Each edge uses T / ceil(T / dt), so the last step ends on
+  /// the reference's end.
+  double dt = 1e-3;
   ElectricalModel electrical = ElectricalModel::Dynamic;
   bool regeneration = false;             ///< count negative power as η·p (else 0)
   double regeneration_efficiency = 0.7;  ///< η in [0, 1]
@@ -93,6 +95,28 @@ struct ARMPLAN_API EdgeTrace {
   [[nodiscard]] size_t samples() const { return t.size(); }
 };
 
+/// The nominal energy of an edge: what the motors draw when the arm follows the quintic
+/// reference exactly. With the FeedforwardPD law the feedforward inverts the model, so the
+/// simulated arm tracks the reference to within integration error and this equals the RK4
+/// simulation's energy without integrating anything: τ(t) from inverse dynamics on the
+/// reference, i = τ/(N·K_t), V = R·i + K_e·N·q̇ (+ L·di/dt with dynamic current), and per joint
+/// E_j = ∫₀ᵀ p_j dt over p_j = V_j·i_j clipped to 0 (or η·p_j with regeneration) where negative,
+/// plus ½·L·i₀² with dynamic current, as EdgeResult counts it.
+struct [[nodiscard]] ARMPLAN_API NominalEnergy {
+  EdgeStatus status =
+      EdgeStatus::Ok;            ///< CurrentLimit / TorqueLimit if the nominal motion exceeds one
+  double energy = 0.0;           ///< [J] (+∞ when status is not Ok)
+  Eigen::VectorXd joint_energy;  ///< per joint [J]
+  double duration = 0.0;         ///< reference duration T [s]
+  double error_estimate = 0.0;   ///< bound on the quadrature error of `energy` [J]
+  int dynamics_calls = 0;        ///< inverse-dynamics evaluations used
+  /// The RK4 simulation reproduces this value (to its own integration error): FeedforwardPD,
+  /// the inductance fed forward with dynamic current, no voltage limit reached, the quadrature
+  /// converged. Otherwise only simulate() is authoritative.
+  bool exact = true;
+  [[nodiscard]] bool ok() const { return status == EdgeStatus::Ok; }
+};
+
 class EdgeSimulator;
 
 /// Per-thread scratch of an EdgeSimulator. Buffers grow to the longest edge seen, then every
@@ -107,6 +131,9 @@ struct ARMPLAN_API EdgeWorkspace {
   QuinticProfile profile;
   // Reference and feedforward voltage on the half-step grid, sample-major (k·n + j).
   std::vector<double> grid_q, grid_qd, grid_v, grid_iff;
+  // Nominal energy: panels to refine, Legendre coefficients of τ and dτ/dx per joint.
+  std::vector<std::pair<double, double>> panels;
+  std::vector<double> coef, dcoef, node_tau;
 };
 
 /// Immutable simulator of rest-to-rest edges for one arm + motors + controller + integrator.
@@ -124,6 +151,15 @@ class ARMPLAN_API EdgeSimulator {
   EdgeResult simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
                       const Eigen::Ref<const Eigen::VectorXd>& q1,
                       EdgeTrace* trace = nullptr) const;
+
+  /// The nominal energy of q0 → q1 (see NominalEnergy) by panel-wise Legendre interpolation of
+  /// τ(t) on 16 Gauss–Legendre nodes, panels bisected until the series' tail is below
+  /// `tolerance` relative, and the power's sign changes located on the interpolant so that the
+  /// clipped integrand is integrated piecewise-smooth. Typically 64–128 inverse-dynamics calls
+  /// per edge where simulate() needs thousands of dynamics calls.
+  NominalEnergy nominalEnergy(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
+                              const Eigen::Ref<const Eigen::VectorXd>& q1,
+                              double tolerance = 1e-8) const;
 
   /// The arm with the motors' reflected inertia and friction (what is integrated).
   [[nodiscard]] const RobotModel& model() const { return *model_; }
