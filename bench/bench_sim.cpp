@@ -58,6 +58,46 @@ void BM_Edge(benchmark::State& state) {
 }
 BENCHMARK(BM_Edge)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMillisecond);
 
+// The nominal energy of the same edges (no integration), and the two interleaved in one loop so
+// that the ratio is immune to the machine's drift.
+void BM_EdgeNominal(benchmark::State& state) {
+  Fixture fx(static_cast<int>(state.range(0)));
+  size_t k = 0;
+  double calls = 0.0;
+  for (auto _ : state) {
+    const EdgeEndpoints& e = fx.edges[k++ % fx.edges.size()];
+    const NominalEnergy r =
+        fx.sim.nominalEnergy(fx.ws, fx.configs.col(e.from), fx.configs.col(e.to));
+    calls += r.dynamics_calls;
+    benchmark::DoNotOptimize(r.energy);
+  }
+  state.counters["calls/edge"] = calls / static_cast<double>(state.iterations());
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK(BM_EdgeNominal)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMicrosecond);
+
+void BM_EdgeNominalSpeedup(benchmark::State& state) {
+  Fixture fx(static_cast<int>(state.range(0)));
+  using Clock = std::chrono::steady_clock;
+  double rk4 = 0.0, nominal = 0.0, worst_rel = 0.0;
+  size_t k = 0;
+  for (auto _ : state) {
+    const EdgeEndpoints& e = fx.edges[k++ % fx.edges.size()];
+    const auto t0 = Clock::now();
+    const EdgeResult r = fx.sim.simulate(fx.ws, fx.configs.col(e.from), fx.configs.col(e.to));
+    const auto t1 = Clock::now();
+    const NominalEnergy q =
+        fx.sim.nominalEnergy(fx.ws, fx.configs.col(e.from), fx.configs.col(e.to));
+    const auto t2 = Clock::now();
+    rk4 += std::chrono::duration<double>(t1 - t0).count();
+    nominal += std::chrono::duration<double>(t2 - t1).count();
+    if (r.ok() && q.ok()) worst_rel = std::max(worst_rel, std::abs(q.energy - r.energy) / r.energy);
+  }
+  state.counters["speedup"] = rk4 / nominal;
+  state.counters["max_rel_diff"] = worst_rel;
+}
+BENCHMARK(BM_EdgeNominalSpeedup)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMillisecond);
+
 /// What one RK4 step needs from the dynamics: forward dynamics at 4 stages plus the
 /// feedforward inverse dynamics at the two new half-step reference samples.
 void BM_StepDynamicsBudget(benchmark::State& state) {

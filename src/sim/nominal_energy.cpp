@@ -179,9 +179,13 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
       }
       return Electrical{i, V, V * i};
     };
+    // The quintic's joint-j velocity and acceleration in closed form (one joint, no profile
+    // evaluation of all n): q̇ = Δq/T·30s²(1−s)², q̈ = Δq/T²·60s(1−s)(1−2s), s = t/T.
     auto powerAt = [&](int j, double x) {
-      ws.profile.evaluate(c + h * x, ws.q_ref, ws.qd_ref, ws.qdd_ref);
-      return power(j, x, ws.qd_ref[j], ws.qdd_ref[j]);
+      const double sn = std::clamp((c + h * x) / T, 0.0, 1.0), dq = q1[j] - q0[j];
+      const double qd = dq / T * 30.0 * sn * sn * (1.0 - sn) * (1.0 - sn);
+      const double qdd = dq / (T * T) * 60.0 * sn * (1.0 - sn) * (1.0 - 2.0 * sn);
+      return power(j, x, qd, qdd);
     };
     auto clipped = [eta](double p) { return p >= 0.0 ? p : eta * p; };
     for (int j = 0; j < n; ++j) {
@@ -204,7 +208,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
           out.status = EdgeStatus::TorqueLimit;
         if ((p > 0.0) != (p_prev > 0.0)) {
           double lo = x_prev, hi = x, plo = p_prev;
-          for (int it = 0; it < 60 && hi - lo > 1e-15; ++it) {
+          for (int it = 0; it < 60 && hi - lo > 1e-13; ++it) {
             const double mid = 0.5 * (lo + hi);
             const double pm = powerAt(j, mid).p;
             if ((pm > 0.0) == (plo > 0.0)) {
@@ -222,7 +226,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
       roots[nroots++] = 1.0;
       // ∫ clipped(p_j) over each piece between sign changes: adaptive GL16 on the closed form
       // (cheap: no dynamics), bisected where the friction term turns over.
-      const double piece_tol = tolerance * p_scale * 2.0;
+      const double piece_tol = std::max(tolerance, 1e-9) * p_scale;
       auto gl16 = [&](double lo, double hi) {
         const double cm = 0.5 * (lo + hi), hm = 0.5 * (hi - lo);
         double sum = 0.0;
