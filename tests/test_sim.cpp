@@ -452,3 +452,29 @@ TEST(EdgeSimulator, Rk4ConvergesToTheNominalEnergyAtFourthOrder) {
               ratios[ratios.size() / 2], ratios.front(), ratios.back());
   EXPECT_GT(ratios.front(), 12.0);
 }
+
+TEST(EdgeSimulator, Rk4ConvergesToTheNominalEnergyOnThePuma560) {
+  // PUMA 560 with geared motors and its Coulomb friction: at dt = 1 ms RK4 is off by up to
+  // ~1e-4 (the friction term is stiff where a joint starts or stops), at 0.25 ms it agrees with
+  // the nominal integral to 1e-7.
+  const RobotModel arm(puma560());
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-0.8, 0.8);
+  SimulationParams sp;
+  sp.dt = 2.5e-4;
+  sp.electrical = ElectricalModel::QuasiStatic;
+  const EdgeSimulator sim(arm, motors(6, motorPreset(MotorPreset::Geared)), {}, sp);
+  EdgeWorkspace ws(sim);
+  for (int t = 0; t < 6; ++t) {
+    Eigen::VectorXd q0(6), q1(6);
+    for (int j = 0; j < 6; ++j) {
+      q0[j] = u(rng);
+      q1[j] = u(rng);
+    }
+    const EdgeResult r = sim.simulate(ws, q0, q1);
+    const NominalEnergy e = sim.nominalEnergy(ws, q0, q1);
+    ASSERT_TRUE(r.ok() && e.ok() && e.exact);
+    EXPECT_NEAR(e.energy, r.energy, 1e-7 * r.energy) << "edge " << t;
+    EXPECT_LE(e.dynamics_calls, 128);
+  }
+}
