@@ -2,7 +2,8 @@
 # puma560.md: DH, masses, COMs, inertias, gear ratios, motor inertia and friction reflected to
 # the joints) in a work cell with a table and a shelf, moving a 2 kg payload from the table to
 # the shelf. The preset already carries the real drives' armature and friction, so the motors
-# here add only their electrical model (rotor inertia and viscous friction set to zero).
+# here add only their electrical model (rotor inertia and viscous friction set to zero), with
+# each joint's real gear ratio |G| (the preset's reflected inertia and friction use the same).
 name: puma560_cell
 description: PUMA 560 moves a 2 kg payload from a table to a shelf
 robot:
@@ -10,11 +11,17 @@ robot:
   payload: {mass: 2.0, com: [0.0, 0.0, 0.05]}
 motors:
   preset: geared
-  gear_ratio: 62.6
   rotor_inertia: 0.0
   rotor_viscous: 0.0
   voltage_limit: none
   current_limit: none
+  joints:
+    - {joint: 1, gear_ratio: 62.6111}
+    - {joint: 2, gear_ratio: 107.815}
+    - {joint: 3, gear_ratio: 53.7063}
+    - {joint: 4, gear_ratio: 76.0364}
+    - {joint: 5, gear_ratio: 71.923}
+    - {joint: 6, gear_ratio: 76.686}
 simulation: {dt: 0.002, electrical: quasi_static}
 obstacles:
   - {name: table, shape: box, xyz: [0.6, -0.35, 0.25], size: [0.6, 0.5, 0.05]}

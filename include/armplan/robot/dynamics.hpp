@@ -44,7 +44,10 @@ ARMPLAN_API void coriolisTorques(const RobotModel& model, Workspace& ws,
                                  const Eigen::Ref<const Eigen::VectorXd>& qd,
                                  Eigen::Ref<Eigen::VectorXd> c);
 
-/// Coriolis matrix C(q,q̇) with Ḋ − 2C skew-symmetric (Christoffel-consistent), n x n.
+/// A Coriolis matrix C(q,q̇), n x n: C·q̇ is the Coriolis and centrifugal torque and Ḋ − 2C is
+/// skew-symmetric (C + Cᵀ = Ḋ). It is the factorization C = Σ m·Jvᵀ·J̇v + Jωᵀ·I·J̇ω +
+/// Jωᵀ·[ω]×·I·Jω, not the Christoffel-symbol matrix: the two can differ entry by entry while
+/// giving the same C·q̇.
 ARMPLAN_API void coriolisMatrix(const RobotModel& model, Workspace& ws,
                                 const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd,
