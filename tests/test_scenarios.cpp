@@ -4,6 +4,8 @@
 // events cause replans that avoid the changed region, and the three planners agree on costs.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <string>
 
@@ -103,6 +105,27 @@ TEST_P(ScenarioRun, EndToEnd) {
   // The energy-optimal path never costs more energy than the shortest one (same roadmap).
   if (s.energy && s.costs.length == 0 && s.costs.time == 0) {
     EXPECT_LE(r.initial_energy, r.shortest_energy * (1 + 1e-12));
+  }
+  // Lazy evaluation (nominal energies, RK4 only on the paths found) reaches the eager optimum:
+  // the same initial and executed cost, within the nominal energies' gap to RK4 (which is
+  // RK4's integration error), and its paths are simulated throughout.
+  if (s.energy && s.simulation.evaluation == EnergyEvaluation::Eager) {
+    Scenario lazy = s;
+    lazy.simulation.evaluation = EnergyEvaluation::Lazy;
+    const auto lazy_setup = prepare(lazy);
+    const RunResult l = execute(lazy, *lazy_setup, s.planner);
+    checkRun(lazy, *lazy_setup, l);
+    const double gap = std::max(l.lazy_worst_difference, 1e-9);
+    EXPECT_LE(l.lazy_worst_difference, 1e-3);  // RK4 at the scenario's dt vs the exact integral
+    EXPECT_NEAR(l.initial_cost, r.initial_cost, 2.0 * gap * r.initial_cost);
+    EXPECT_NEAR(l.cost, r.cost, 2.0 * gap * r.cost);
+    for (const ExecutedEdge& ex : l.executed)
+      EXPECT_TRUE(l.roadmap.energy_simulated[static_cast<size_t>(ex.edge)]) << "edge " << ex.edge;
+    EXPECT_GT(l.lazily_simulated, 0);
+    EXPECT_LT(l.lazily_simulated, setup->roadmap.numEdges() / 4);
+    std::printf("%s: lazy simulated %d of %d edges, worst nominal gap %.1e, cost %.10g vs %.10g\n",
+                s.name.c_str(), l.lazily_simulated, setup->roadmap.numEdges(),
+                l.lazy_worst_difference, l.cost, r.cost);
   }
 }
 

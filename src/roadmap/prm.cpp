@@ -397,6 +397,7 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   rm.energy.assign(E, std::numeric_limits<double>::quiet_NaN());
   rm.joint_energy.assign(E * static_cast<size_t>(n), std::numeric_limits<double>::quiet_NaN());
   rm.energy_status.assign(E, EdgeStatus::Ok);
+  rm.energy_simulated.assign(E, 1);
   const double min_duration =
       sim ? sim->controller().min_duration : ControllerParams{}.min_duration;
   for (size_t e = 0; e < E; ++e) {
@@ -423,7 +424,8 @@ void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const Prm
   if (rm.dof != n || rm.configs.rows() != n) bad("it is for a robot with another joint count");
   if (E % 2 != 0 || rm.reverse.size() != E || rm.length.size() != E || rm.duration.size() != E ||
       rm.energy.size() != E || rm.joint_energy.size() != E * static_cast<size_t>(n) ||
-      rm.energy_status.size() != E || rm.hazard.size() != E || rm.cost.size() != E)
+      rm.energy_status.size() != E || rm.energy_simulated.size() != E || rm.hazard.size() != E ||
+      rm.cost.size() != E)
     bad("per-edge arrays do not match the edge count");
   for (size_t u = 0; u < N; ++u) {
     const auto col = static_cast<Eigen::Index>(u);

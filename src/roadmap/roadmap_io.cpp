@@ -154,6 +154,7 @@ std::uint64_t setupHash(const RobotModel& robot, const World& world, const PrmPa
     const SimulationParams& s = sim->simulation();
     h.add(s.dt).add(static_cast<std::int64_t>(sim->electricalModel()));
     h.add(static_cast<std::int64_t>(s.regeneration)).add(s.regeneration_efficiency);
+    h.add(static_cast<std::int64_t>(s.evaluation));
   }
   return h.value();
 }
@@ -200,6 +201,7 @@ void saveRoadmap(const Roadmap& rm, std::uint64_t setup_hash, const std::string&
     w.put(rm.energy[i]);
     w.putDoubles(rm.joint_energy.data() + i * n, n);
     w.put(static_cast<std::uint8_t>(rm.energy_status[i]));
+    w.put(rm.energy_simulated[i]);
     w.put(rm.collision_free[i]);
     w.put(rm.hazard[i]);
     w.putDoubles(rm.swept[i].lower.data(), 3);
@@ -247,7 +249,7 @@ Roadmap parseRoadmap(std::string_view bytes, const std::string& path, std::uint6
   (void)r.get<std::uint32_t>();
   const auto hash = r.get<std::uint64_t>();
   const auto n = r.get<std::uint32_t>(), N = r.get<std::uint32_t>(), E = r.get<std::uint32_t>();
-  const size_t per_edge = 3 * 4 + 3 * 8 + 8 * n + 2 + 8 + 6 * 8 + 8;
+  const size_t per_edge = 3 * 4 + 3 * 8 + 8 * n + 3 + 8 + 6 * 8 + 8;
   const size_t expected = header + 12 + 1 +
                           8 * (static_cast<size_t>(n) * N + 4 * static_cast<size_t>(N)) +
                           (1 + 6 * 8) * static_cast<size_t>(N) + per_edge * E +
@@ -282,6 +284,7 @@ Roadmap parseRoadmap(std::string_view bytes, const std::string& path, std::uint6
   rm.energy.resize(E);
   rm.joint_energy.resize(static_cast<size_t>(E) * n);
   rm.energy_status.resize(E);
+  rm.energy_simulated.resize(E);
   rm.collision_free.resize(E);
   rm.hazard.resize(E);
   rm.swept.resize(E);
@@ -299,6 +302,7 @@ Roadmap parseRoadmap(std::string_view bytes, const std::string& path, std::uint6
     rm.energy[i] = r.get<double>();
     r.getDoubles(rm.joint_energy.data() + i * n, n);
     rm.energy_status[i] = static_cast<EdgeStatus>(r.get<std::uint8_t>());
+    rm.energy_simulated[i] = r.get<std::uint8_t>() != 0 ? 1 : 0;
     rm.collision_free[i] = r.get<std::uint8_t>();
     rm.hazard[i] = r.get<double>();
     r.getDoubles(rm.swept[i].lower.data(), 3);

@@ -300,6 +300,7 @@ void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, const std::vector<E
     const auto i = static_cast<size_t>(ids[k]);
     rm.energy[i] = res.energy[k];
     rm.energy_status[i] = res.status[k];
+    rm.energy_simulated[i] = res.simulated[k];
     rm.duration[i] = res.duration[k];
     for (int j = 0; j < n; ++j)
       rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] =

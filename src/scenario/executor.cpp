@@ -434,6 +434,8 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   }
   if (!res.found()) {
     out.roadmap = rm;
+    out.lazily_simulated = session->lazilySimulatedEdges();
+    out.lazy_worst_difference = session->lazyWorstDifference();
     return out;
   }
 
@@ -499,6 +501,8 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
       if (!r.found()) {
         out.status = PlanStatus::NoPath;
         out.roadmap = rm;
+        out.lazily_simulated = session->lazilySimulatedEdges();
+        out.lazy_worst_difference = session->lazyWorstDifference();
         return out;
       }
       path = r.path;
@@ -525,6 +529,8 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   out.duration = t;
   out.status = out.executed.empty() ? PlanStatus::StartIsGoal : PlanStatus::Found;
   out.roadmap = rm;
+  out.lazily_simulated = session->lazilySimulatedEdges();
+  out.lazy_worst_difference = session->lazyWorstDifference();
   return out;
 }
 

@@ -325,6 +325,16 @@ std::string consoleSummary(const Scenario& s, const Setup& setup, const RunResul
   return os.str();
 }
 
+namespace {
+/// Collision-free edges whose energy is an RK4 simulation's.
+long simulatedEdges(const Roadmap& rm) {
+  long count = 0;
+  for (size_t i = 0; i < rm.energy_simulated.size(); ++i)
+    count += rm.collision_free[i] && rm.energy_simulated[i] ? 1 : 0;
+  return count;
+}
+}  // namespace
+
 std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& run) {
   const Roadmap& rm = setup.roadmap;
   std::ostringstream os;
@@ -343,6 +353,13 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
      << ",\n  \"start_node\": " << setup.start << ",\n  \"goal_node\": " << setup.goal
      << ",\n  \"roadmap_source\": " << jsonString(setup.roadmap_source)
      << ",\n  \"preprocessing_seconds\": " << num(setup.preprocessing_seconds)
+     << ",\n  \"energy_evaluation\": "
+     << jsonString(s.simulation.evaluation == EnergyEvaluation::Eager  ? "eager"
+                   : s.simulation.evaluation == EnergyEvaluation::Fast ? "fast"
+                                                                       : "lazy")
+     << ",\n  \"simulated_edges\": " << simulatedEdges(run.roadmap)
+     << ",\n  \"lazily_simulated_edges\": " << run.lazily_simulated
+     << ",\n  \"lazy_worst_relative_difference\": " << num(run.lazy_worst_difference)
      << ",\n  \"initial_path\": " << jsonIds(run.initial_path)
      << ",\n  \"initial_cost\": " << num(run.initial_cost, 12)
      << ",\n  \"initial_search\": " << stats(run.initial_stats)

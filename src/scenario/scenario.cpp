@@ -715,8 +715,9 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
     }
     if (m.has("controller")) s.controller = controller(c, m.get("controller"));
     if (m.has("simulation")) {
-      const MapNode sm(c, m.get("simulation"), "simulation",
-                       {"dt", "electrical", "regeneration", "regeneration_efficiency", "energy"});
+      const MapNode sm(
+          c, m.get("simulation"), "simulation",
+          {"dt", "electrical", "regeneration", "regeneration_efficiency", "energy", "evaluation"});
       s.locations["simulation"] = c.loc(sm.node());
       if (sm.has("dt")) {
         s.simulation.dt = positiveNumber(c, sm.get("dt"), "simulation.dt");
@@ -744,6 +745,18 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
                  "must be in [0, 1]");
       }
       if (sm.has("energy")) s.energy = boolean(c, sm.get("energy"), "simulation.energy");
+      if (sm.has("evaluation")) {
+        const std::string e = string(c, sm.get("evaluation"), "simulation.evaluation");
+        if (e == "eager")
+          s.simulation.evaluation = EnergyEvaluation::Eager;
+        else if (e == "fast")
+          s.simulation.evaluation = EnergyEvaluation::Fast;
+        else if (e == "lazy")
+          s.simulation.evaluation = EnergyEvaluation::Lazy;
+        else
+          c.fail(sm.get("evaluation"), "simulation.evaluation",
+                 "expected eager, fast or lazy, got '" + e + "'");
+      }
     }
     if (s.energy) {  // an unstable dt or a bad controller is a scenario error
       try {

@@ -15,6 +15,8 @@
 namespace armplan {
 namespace {
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
 using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t0) {
@@ -107,6 +109,7 @@ PlanningSession::PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSi
       rm.collision_free.size() != E || rm.swept.size() != E || rm.hazard.size() != E ||
       rm.energy.size() != E || rm.duration.size() != E || rm.length.size() != E ||
       rm.joint_energy.size() != E * static_cast<size_t>(rm.dof) || rm.energy_status.size() != E ||
+      rm.energy_simulated.size() != E ||
       rm.link_swept.size() != E / 2 * static_cast<size_t>(rm.dof))
     throw Error("PlanningSession: the roadmap's arrays do not fit this robot or each other");
   if (sim_ && sim_->model().dof() != model_.dof())
@@ -483,6 +486,7 @@ void PlanningSession::rebuildAttachments() {
   rm.energy.resize(E);
   rm.joint_energy.resize(E * static_cast<size_t>(n));
   rm.energy_status.resize(E);
+  rm.energy_simulated.resize(E, 1);
   rm.collision_free.resize(E);
   rm.hazard.resize(E);
   rm.swept.resize(E);
@@ -512,6 +516,7 @@ void PlanningSession::rebuildAttachments() {
         std::copy(d.joint_energy.begin(), d.joint_energy.end(),
                   rm.joint_energy.begin() + static_cast<std::ptrdiff_t>(edge * n));
         rm.energy_status[edge] = d.status;
+        rm.energy_simulated[edge] = 1;
         rm.collision_free[edge] = d.free;
         rm.hazard[edge] = d.hazard;
         rm.swept[edge] = d.swept;
@@ -532,8 +537,40 @@ bool PlanningSession::setEdgeCosts(std::span<const EdgeCostChange> changes) noex
   return true;
 }
 
+bool PlanningSession::simulatePathEdges(const std::vector<NodeId>& path) {
+  std::vector<EdgeId> edges;
+  Roadmap& rm = roadmap_;
+  const int n = rm.dof;
+  for (size_t k = 1; k < path.size(); ++k) {
+    const EdgeId e = rm.findEdge(path[k - 1], path[k]);
+    const auto i = static_cast<size_t>(e);
+    if (e < 0 || rm.energy_simulated[i] || !rm.collision_free[i]) continue;
+    if (!lazy_ws_) lazy_ws_ = std::make_unique<EdgeWorkspace>(*sim_);
+    const EdgeResult r =
+        sim_->simulate(*lazy_ws_, rm.configs.col(path[k - 1]), rm.configs.col(path[k]));
+    if (r.ok() && rm.energy[i] != 0.0)
+      lazy_worst_ = std::max(lazy_worst_, std::abs(r.energy - rm.energy[i]) / std::abs(r.energy));
+    rm.energy[i] = r.energy;
+    rm.energy_status[i] = r.status;
+    rm.duration[i] = r.duration;
+    for (int j = 0; j < n; ++j)
+      rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] =
+          r.ok() ? r.joint_energy[j] : kInf;
+    rm.energy_simulated[i] = 1;
+    edges.push_back(e);
+    ++lazy_simulated_;
+  }
+  if (edges.empty()) return false;
+  WorldUpdate ignored;
+  reprice(edges, ignored);
+  return true;
+}
+
 PlanStatus PlanningSession::plan(std::vector<NodeId>& path, const SearchBudget& budget) {
-  const PlanStatus status = planner_->plan(budget, path);
+  PlanStatus status = planner_->plan(budget, path);
+  if (sim_ && sim_->simulation().evaluation == EnergyEvaluation::Lazy)
+    while (status == PlanStatus::Found && simulatePathEdges(path))
+      status = planner_->plan(budget, path);
   stats_ = pending_;
   stats_.search = planner_->lastStats();
   stats_.search_seconds = stats_.search.search_seconds + stats_.search.readoff_seconds;

@@ -34,6 +34,8 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
   out.duration.assign(edges.size(), 0.0);
   out.peak_current.assign(edges.size(), 0.0);
   out.joint_energy.assign(edges.size() * static_cast<size_t>(n), 0.0);
+  out.simulated.assign(edges.size(), 1);
+  const bool nominal = sim.simulation().evaluation != EnergyEvaluation::Eager;
 
   tbb::enumerable_thread_specific<EdgeWorkspace> workspaces([&sim] { return EdgeWorkspace(sim); });
   tbb::task_arena arena(detail::arenaThreads(threads));
@@ -45,6 +47,19 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
           tbb::blocked_range<size_t>(begin, end, 4), [&](const tbb::blocked_range<size_t>& r) {
             EdgeWorkspace& ws = workspaces.local();
             for (size_t e = r.begin(); e != r.end(); ++e) {
+              if (nominal) {
+                const NominalEnergy q =
+                    sim.nominalEnergy(ws, configs.col(edges[e].from), configs.col(edges[e].to));
+                if (q.ok() && q.exact) {
+                  out.energy[e] = q.energy;
+                  out.duration[e] = q.duration;
+                  out.simulated[e] = 0;
+                  for (int j = 0; j < n; ++j)
+                    out.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] =
+                        q.joint_energy[j];
+                  continue;
+                }
+              }
               const EdgeResult res =
                   sim.simulate(ws, configs.col(edges[e].from), configs.col(edges[e].to));
               out.status[e] = res.status;

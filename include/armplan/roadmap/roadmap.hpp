@@ -42,6 +42,9 @@ struct ARMPLAN_API Roadmap {
                                      ///< energies were not computed)
   std::vector<double> joint_energy;  ///< edge e, joint j at e·dof + j [J]
   std::vector<EdgeStatus> energy_status;
+  /// 1 where the energy is an RK4 simulation's, 0 where it is the nominal energy
+  /// (EnergyEvaluation::Fast / Lazy).
+  std::vector<std::uint8_t> energy_simulated;
   /// Motion check in the current world: both nodes and every check point between them valid
   /// by the roadmap's checker.
   std::vector<std::uint8_t> collision_free;

@@ -110,9 +110,11 @@ struct ARMPLAN_API RunResult {
   // Energy-optimal vs shortest, on the initial roadmap and world.
   double initial_energy = 0.0;  ///< energy of the initial path [J]
   std::vector<NodeId> shortest_path;
-  double shortest_energy = 0.0;  ///< [J] (NaN without energies)
-  double shortest_length = 0.0;  ///< [rad]
-  Roadmap roadmap;               ///< after all events
+  double shortest_energy = 0.0;        ///< [J] (NaN without energies)
+  double shortest_length = 0.0;        ///< [rad]
+  Roadmap roadmap;                     ///< after all events
+  int lazily_simulated = 0;            ///< edges simulated on demand (EnergyEvaluation::Lazy)
+  double lazy_worst_difference = 0.0;  ///< largest relative RK4 − nominal gap among them
   [[nodiscard]] bool reachedGoal() const { return status != PlanStatus::NoPath; }
 };
 

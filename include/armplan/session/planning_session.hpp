@@ -161,13 +161,21 @@ class ARMPLAN_API PlanningSession {
   /// update re-prices the edges it touches from the roadmap data. Allocation-free.
   bool setEdgeCosts(std::span<const EdgeCostChange> changes) noexcept;
   /// Plans or repairs the best path from the start to the goal within `budget` into `path`.
-  /// BudgetExhausted: call again (after more changes, if any) to resume.
+  /// BudgetExhausted: call again (after more changes, if any) to resume. With
+  /// EnergyEvaluation::Lazy, the edges of a path found whose energies are nominal are simulated
+  /// with RK4 and re-priced, and the search repairs the plan, until the returned path is
+  /// simulated throughout (LazySP's path evaluation).
   [[nodiscard]] PlanStatus plan(std::vector<NodeId>& path, const SearchBudget& budget = {});
   /// Unbudgeted plan returning a new path.
   [[nodiscard]] PlanResult plan();
   /// Cost of the last path found (+∞ if none).
   [[nodiscard]] double lastCost() const;
   [[nodiscard]] const ReplanStats& lastStats() const { return stats_; }
+  /// Edges simulated on demand so far by the lazy evaluation (EnergyEvaluation::Lazy).
+  [[nodiscard]] int lazilySimulatedEdges() const { return lazy_simulated_; }
+  /// Largest |E_RK4 − E_nominal| / |E_RK4| over those edges: if every nominal energy is that
+  /// close, a path's energy is within the same factor of the eager optimum's.
+  [[nodiscard]] double lazyWorstDifference() const { return lazy_worst_; }
 
   // --- Reading the plan.
   /// The edges of a node path, with their durations, energies and costs.
@@ -202,6 +210,8 @@ class ARMPLAN_API PlanningSession {
   AttachResult attach(const Eigen::VectorXd& q, bool as_start);
   void rebuildAttachments();
   void makePlanner(NodeId start, NodeId goal);
+  /// Simulates the path's edges that carry nominal energies; false if there were none.
+  bool simulatePathEdges(const std::vector<NodeId>& path);
 
   RobotModel model_;
   std::unique_ptr<EdgeSimulator> sim_;
@@ -216,6 +226,9 @@ class ARMPLAN_API PlanningSession {
   std::unique_ptr<Planner> planner_;
   double kappa_ = 0.0;
   ReplanStats stats_, pending_;
+  std::unique_ptr<EdgeWorkspace> lazy_ws_;
+  int lazy_simulated_ = 0;
+  double lazy_worst_ = 0.0;
 };
 
 }  // namespace armplan

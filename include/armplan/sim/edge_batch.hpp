@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <span>
 #include <vector>
@@ -24,17 +25,20 @@ struct ARMPLAN_API EdgeEndpoints {
 struct ARMPLAN_API EdgeEnergies {
   int dof = 0;
   std::vector<EdgeStatus> status;
-  std::vector<double> energy;        ///< total [J], +∞ on failure
-  std::vector<double> duration;      ///< until lock [s]
-  std::vector<double> peak_current;  ///< [A]
-  std::vector<double> joint_energy;  ///< edge e, joint j at e·dof + j [J]
+  std::vector<double> energy;           ///< total [J], +∞ on failure
+  std::vector<double> duration;         ///< until lock [s]
+  std::vector<double> peak_current;     ///< [A]
+  std::vector<double> joint_energy;     ///< edge e, joint j at e·dof + j [J]
+  std::vector<std::uint8_t> simulated;  ///< 1: RK4, 0: the (exact) nominal energy
   [[nodiscard]] size_t size() const { return energy.size(); }
 };
 
 /// Called on the calling thread between chunks with (edges done, edges total).
 using BatchProgress = std::function<void(size_t, size_t)>;
 
-/// Simulates `edges` between columns of `configs` (dof × nodes). `threads` = 0 uses all cores.
+/// Energies of `edges` between columns of `configs` (dof × nodes): simulated with RK4, or with
+/// EnergyEvaluation::Fast / Lazy the nominal energy wherever it is exact (RK4 elsewhere).
+/// `threads` = 0 uses all cores.
 /// Throws armplan::Error on an out-of-range endpoint or a wrong row count.
 [[nodiscard]] ARMPLAN_API EdgeEnergies simulateEdges(
     const EdgeSimulator& sim, const Eigen::Ref<const Eigen::MatrixXd>& configs,

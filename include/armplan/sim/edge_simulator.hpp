@@ -34,6 +34,18 @@ enum class ElectricalModel {
   Auto,
 };
 
+/// How a roadmap's edge energies are obtained.
+enum class EnergyEvaluation {
+  /// Every edge simulated with RK4.
+  Eager,
+  /// The nominal energy where it is exact (EdgeSimulator::nominalEnergy), RK4 elsewhere.
+  Fast,
+  /// As Fast when the roadmap is built; a planning session then simulates with RK4 the edges
+  /// of each path it finds that are not simulated yet, re-prices them and replans, until the
+  /// path it returns is simulated throughout.
+  Lazy,
+};
+
 /// Integration settings. Plain data; validated by EdgeSimulator.
 struct ARMPLAN_API SimulationParams {
   /// Largest RK4 step [s], > 0. Each edge uses T / ceil(T / dt), so the last step ends on
@@ -42,6 +54,7 @@ struct ARMPLAN_API SimulationParams {
   ElectricalModel electrical = ElectricalModel::Dynamic;
   bool regeneration = false;             ///< count negative power as η·p (else 0)
   double regeneration_efficiency = 0.7;  ///< η in [0, 1]
+  EnergyEvaluation evaluation = EnergyEvaluation::Eager;  ///< roadmap energies
 };
 
 /// Largest |RK4 amplification| <= 1 on the negative real axis: stable iff dt·R/L <= this.
