@@ -76,9 +76,11 @@ int reachable(const Roadmap& rm, NodeId from) {
   return count;
 }
 
-EdgeSimulator thesisSim(const RobotModel& arm) {
+EdgeSimulator thesisSim(const RobotModel& arm,
+                        EnergyEvaluation evaluation = EnergyEvaluation::Eager) {
   SimulationParams sp;
   sp.dt = 2e-3;
+  sp.evaluation = evaluation;
   return EdgeSimulator(
       arm,
       std::vector<MotorParams>(static_cast<size_t>(arm.dof()), motorPreset(MotorPreset::Thesis)),
@@ -318,6 +320,36 @@ TEST(Roadmap, HazardZonesMultiplyOrForbidEdges) {
   EXPECT_GT(forbidden, 0);
 }
 
+TEST(Roadmap, FastEnergiesAreTheNominalOnesAndEqualRk4) {
+  // EnergyEvaluation::Fast: every collision-free edge gets the nominal energy (exact with the
+  // default controller), marked as not simulated, within RK4's error of the eager roadmap's;
+  // the evaluation mode is part of the setup hash, and the flags survive a round trip.
+  const RobotModel arm = planar3();
+  const World world = clutter();
+  const CollisionChecker checker(arm, world);
+  PrmParams p;
+  p.nodes = 25;
+  const EdgeSimulator eager = thesisSim(arm), fast = thesisSim(arm, EnergyEvaluation::Fast);
+  const Roadmap a = buildRoadmap(checker, p, {}, &eager);
+  const Roadmap b = buildRoadmap(checker, p, {}, &fast);
+  ASSERT_EQ(a.numEdges(), b.numEdges());
+  int nominal = 0;
+  for (size_t i = 0; i < a.energy.size(); ++i) {
+    EXPECT_EQ(a.energy_simulated[i], 1);
+    if (!a.collision_free[i]) continue;
+    nominal += b.energy_simulated[i] ? 0 : 1;
+    EXPECT_NEAR(b.energy[i], a.energy[i], 1e-5 * std::abs(a.energy[i])) << "edge " << i;
+    EXPECT_NEAR(b.duration[i], a.duration[i], 1e-9) << "edge " << i;
+  }
+  EXPECT_GT(nominal, 0);
+  EXPECT_NE(setupHash(arm, world, p, &eager), setupHash(arm, world, p, &fast));
+  const std::string path =
+      ::testing::TempDir() + "/armplan_fast_" + std::to_string(::getpid()) + ".bin";
+  saveRoadmap(b, 7, path);
+  EXPECT_EQ(loadRoadmap(path, 7).energy_simulated, b.energy_simulated);
+  std::remove(path.c_str());
+}
+
 TEST(RoadmapFile, RoundTripAndEveryKindOfBadFile) {
   const RobotModel arm = planar3();
   const World world = clutter();
@@ -338,6 +370,7 @@ TEST(RoadmapFile, RoundTripAndEveryKindOfBadFile) {
   EXPECT_EQ(back.cost, rm.cost);
   EXPECT_EQ(back.collision_free, rm.collision_free);
   EXPECT_EQ(back.reverse, rm.reverse);
+  EXPECT_EQ(back.energy_simulated, rm.energy_simulated);
   ASSERT_EQ(back.numEdges(), rm.numEdges());
   for (EdgeId e = 0; e < rm.numEdges(); ++e) {
     EXPECT_EQ(back.graph.source(e), rm.graph.source(e));
