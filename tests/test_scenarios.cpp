@@ -13,6 +13,7 @@
 #include "armplan/error.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/scenario/executor.hpp"
+#include "armplan/scenario/report.hpp"
 #include "armplan/scenario/scenario.hpp"
 
 using namespace armplan;
@@ -352,4 +353,36 @@ TEST(Events, ObstacleBetweenCheckPointsIsSensed) {
   }
   EXPECT_GE(tried, 3);
   EXPECT_GE(reached, 2);
+}
+
+TEST(Scenario, Puma560CellTrajectoryDoesNotChatter) {
+  // Where a joint is nearly at rest, a step too large for the stiff Coulomb smoothing makes the
+  // recorded velocity alternate from step to step. Count, per edge and joint, the steps where
+  // the velocity increment changes sign twice in a row (…, up, down, up, …).
+  const Scenario s = loadScenario(path("puma560_cell"));
+  const auto setup = prepare(s);
+  const RunResult r = execute(s, *setup, s.planner);
+  ASSERT_TRUE(r.reachedGoal());
+  const Trajectory tr = executedTrajectory(*setup, r);
+  const int n = tr.dof;
+  int worst = 0;
+  size_t begin = 0;
+  while (begin + 3 < tr.samples()) {
+    size_t end = begin + 1;  // one edge: until time stops increasing (edges repeat their joint)
+    while (end < tr.samples() && tr.t[end] > tr.t[end - 1]) ++end;
+    for (int j = 0; j < n; ++j) {
+      int flips = 0;
+      auto qd = [&](size_t k) {
+        return tr.qd[k * static_cast<size_t>(n) + static_cast<size_t>(j)];
+      };
+      for (size_t k = begin + 2; k + 1 < end; ++k) {
+        const double d0 = qd(k - 1) - qd(k - 2), d1 = qd(k) - qd(k - 1), d2 = qd(k + 1) - qd(k);
+        if (d0 * d1 < 0 && d1 * d2 < 0 && std::abs(d1) > 1e-6) ++flips;
+      }
+      worst = std::max(worst, flips);
+    }
+    begin = end;
+  }
+  std::printf("puma560_cell: at most %d velocity alternations per edge and joint\n", worst);
+  EXPECT_LE(worst, 5);
 }

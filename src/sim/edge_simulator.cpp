@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <sstream>
+#include <string>
 
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
@@ -136,6 +138,95 @@ EdgeSimulator::EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> mot
       omega_[j] = std::min(omega_[j], controller_.damping_ratio / loopTimeConstant(j));
     }
   }
+
+  // The mechanical loop must be stable too (see mechanicalStepLimit).
+  int joint = 0;
+  std::string term;
+  const double mech = mechanicalStepLimit(&joint, &term);
+  if (sim_.dt > mech)
+    throw Error("simulation.dt = " + fmt(sim_.dt) + " s is unstable for explicit RK4: joint " +
+                std::to_string(joint + 1) + " (" + model_->joint(joint).name + "), where " + term +
+                ", needs dt <= " + fmt(mech) +
+                " s; use a smaller dt (or, for Coulomb friction, a larger robot.coulomb_epsilon)");
+}
+
+namespace {
+
+/// |R(z)| of the RK4 stability polynomial R(z) = 1 + z + z²/2 + z³/6 + z⁴/24.
+double rk4Amplification(std::complex<double> z) {
+  return std::abs(1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0))));
+}
+
+}  // namespace
+
+double EdgeSimulator::mechanicalStepLimit(int* worst_joint, std::string* worst_term) const {
+  const RobotModel& model = *model_;
+  const int n = model.dof();
+  // Smallest D_jj over the joint space, from a fixed deterministic sample of configurations
+  // within the limits (the corners of a Halton set), less 10 % for what the sample misses.
+  Workspace ws(model);
+  Eigen::MatrixXd M(n, n);
+  Eigen::VectorXd dmin = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+  Eigen::VectorXd q(n);
+  const int primes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
+  for (int k = 0; k < 128; ++k) {
+    for (int j = 0; j < n; ++j) {
+      double f = 1.0, r = 0.0;
+      for (int i = k + 1; i > 0; i /= primes[j % 16]) {
+        f /= primes[j % 16];
+        r += f * (i % primes[j % 16]);
+      }
+      const JointLimits& l = model.joint(j).limits;
+      q[j] = l.lower + r * (l.upper - l.lower);
+    }
+    massMatrix(model, ws, q, M, true);
+    for (int j = 0; j < n; ++j) dmin[j] = std::min(dmin[j], M(j, j));
+  }
+  const bool quasi = electrical_ == ElectricalModel::QuasiStatic;
+  const double eps = model.spec().coulomb_epsilon;
+  double best = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < n; ++j) {
+    const MotorParams& m = motors_[static_cast<size_t>(j)];
+    const double D = 0.9 * dmin[j];
+    if (!(D > 0.0)) continue;
+    // Linearised tracking error of joint j about rest: D·ë + b·ė + k·e = 0, with b the damping
+    // of the PD loop, of the back-EMF (quasi-static current) and of friction at q̇ = 0 (the
+    // Coulomb smoothing's slope F_s/ε), and k the loop's stiffness.
+    const double b_emf = quasi ? nkt_[j] * ken_[j] / m.resistance : 0.0;
+    const double b_fr = viscous_[j] + coulomb_[j] / eps;
+    double b = b_emf + b_fr, k;
+    if (controller_.law == ControlLaw::FeedforwardPD) {
+      b += 2.0 * controller_.damping_ratio * omega_[j] * D;
+      k = omega_[j] * omega_[j] * D;
+    } else {
+      k = nkt_[j] * controller_.thesis_kp / m.resistance;
+    }
+    const std::complex<double> disc = std::sqrt(std::complex<double>(b * b - 4.0 * D * k));
+    const std::complex<double> l1 = (-b + disc) / (2.0 * D), l2 = (-b - disc) / (2.0 * D);
+    auto stable = [&](double dt) {
+      return rk4Amplification(l1 * dt) <= 1.0 + 1e-12 && rk4Amplification(l2 * dt) <= 1.0 + 1e-12;
+    };
+    // The stable steps form an interval [0, limit] for these left-half-plane poles.
+    double lo = 0.0, hi = 10.0 / std::max(std::abs(l1), std::abs(l2));
+    if (stable(hi)) continue;
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (stable(mid) ? lo : hi) = mid;
+    }
+    if (lo < best) {
+      best = lo;
+      if (worst_joint) *worst_joint = j;
+      if (worst_term) {
+        const double parts[] = {b_emf, b_fr, b - b_emf - b_fr};
+        const char* names[] = {"the back-EMF damping", "friction (Coulomb slope F_s/eps at rest)",
+                               "the PD loop"};
+        const int w = static_cast<int>(std::max_element(parts, parts + 3) - parts);
+        *worst_term = std::string(names[w]) + " dominates (" +
+                      fmt(std::max(std::abs(l1), std::abs(l2))) + " 1/s, D_jj >= " + fmt(D) + ")";
+      }
+    }
+  }
+  return best;
 }
 
 double EdgeSimulator::loopTimeConstant(int j) const {

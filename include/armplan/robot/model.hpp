@@ -82,7 +82,10 @@ struct ARMPLAN_API RobotSpec {
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< frame n ← tool
   Payload payload;
   Eigen::Vector3d gravity{0.0, -9.81, 0.0};  ///< world frame [m/s²]
-  double coulomb_epsilon = 1e-3;             ///< ε of tanh(q̇/ε) [rad/s], > 0
+  /// ε of the Coulomb smoothing tanh(q̇/ε) [rad/s], > 0. Its slope at rest, F_s/ε, is the
+  /// stiffest term RK4 integrates for a robot with Coulomb friction (EdgeSimulator refuses a
+  /// step it makes unstable); 0.02 rad/s keeps millisecond steps stable for the PUMA 560.
+  double coulomb_epsilon = 0.02;
 };
 
 /// Inertial parameters of one rigid body, in its own link frame.

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "armplan/actuation/controller.hpp"
@@ -184,6 +185,13 @@ class ARMPLAN_API EdgeSimulator {
   /// Largest dt [s] that is stable with dynamic current: 2.785·min_j τ_j, τ_j = L_j/R_j, or
   /// the current-loop time constant when that is shorter (FeedforwardPD).
   [[nodiscard]] double stableStepLimit() const;
+  /// Largest dt [s] for which RK4 keeps every joint's linearised tracking loop stable about
+  /// rest: D_jj·ë + b·ė + k·e = 0 with b the PD loop's, the back-EMF's (quasi-static current) and
+  /// friction's damping (viscous, plus the Coulomb smoothing's slope F_s/ε, steepest at q̇ = 0),
+  /// k the loop stiffness, and D_jj the joint's smallest inertia over the joint space. A larger
+  /// simulation dt is refused at construction. Optionally names the worst joint and term.
+  [[nodiscard]] double mechanicalStepLimit(int* worst_joint = nullptr,
+                                           std::string* worst_term = nullptr) const;
   /// κ of the consistent bound E >= κ·max(0, ΔPE): min(1, min_j K_e/K_t) without regeneration;
   /// with regeneration 1 if every K_e == K_t (relative 1e-12), otherwise 0.
   [[nodiscard]] double energyBoundFactor() const;
