@@ -13,6 +13,7 @@
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
+#include "armplan/scenario/scenario.hpp"
 #include "armplan/sim/edge_batch.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 #include "armplan/sim/rk4.hpp"
@@ -211,6 +212,38 @@ TEST(EdgeSimulator, UnstableStepIsRefusedWithTheLimit) {
   MotorParams bad = m;
   bad.resistance = -1.0;
   EXPECT_THROW(EdgeSimulator(arm, motors(2, bad), {}, sp), Error);
+  // The mechanical loop: the PUMA 560's Coulomb friction smoothed over 1e-3 rad/s has a slope
+  // at rest that needs steps below 0.25 ms; refused at 2 ms with the joint, the term and the
+  // limit, accepted below the limit it reports, and at 2 ms with the default smoothing.
+  RobotSpec puma = puma560();
+  puma.coulomb_epsilon = 1e-3;
+  SimulationParams qs;
+  qs.dt = 2e-3;
+  qs.electrical = ElectricalModel::QuasiStatic;
+  try {
+    const EdgeSimulator sim(RobotModel(puma), motors(6, m), {}, qs);
+    FAIL() << "dt = 2 ms must be refused for eps = 1e-3";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("joint 1"), std::string::npos) << what;
+    EXPECT_NE(what.find("friction"), std::string::npos) << what;
+    EXPECT_NE(what.find("coulomb_epsilon"), std::string::npos) << what;
+  }
+  qs.dt = 2e-4;
+  const EdgeSimulator fine(RobotModel(puma), motors(6, m), {}, qs);
+  EXPECT_GT(fine.mechanicalStepLimit(), 2e-4);
+  EXPECT_LT(fine.mechanicalStepLimit(), 2.5e-4);
+  qs.dt = 2e-3;
+  EXPECT_NO_THROW(EdgeSimulator(RobotModel(puma560()), motors(6, m), {}, qs));
+  // Quasi-static current: the default scenario's geared wrist joint has a back-EMF pole near
+  // 400 1/s (coupled through D(q)), so 10 ms is refused and 6 ms (every edge succeeds) is not.
+  const Scenario def = parseScenario(defaultScenarioYaml(), "default");
+  SimulationParams coarse = def.simulation;
+  coarse.dt = 0.01;
+  coarse.electrical = ElectricalModel::QuasiStatic;
+  EXPECT_THROW(EdgeSimulator(RobotModel(def.robot), def.motors, def.controller, coarse), Error);
+  coarse.dt = 0.006;
+  EXPECT_NO_THROW(EdgeSimulator(RobotModel(def.robot), def.motors, def.controller, coarse));
 }
 
 TEST(EdgeSimulator, StiffModeWithinOnePercentOfFineReference) {
@@ -356,6 +389,7 @@ TEST(EdgeSimulator, RegenerationCountsNegativePowerByEfficiency) {
   double previous = std::numeric_limits<double>::infinity();
   for (double eta : {-1.0, 0.5, 1.0}) {
     SimulationParams sp;
+    sp.dt = 5e-4;  // this arm's light wrist with geared motors needs steps below 1 ms
     sp.electrical = ElectricalModel::QuasiStatic;
     sp.regeneration = eta >= 0.0;
     sp.regeneration_efficiency = std::max(eta, 0.0);
@@ -381,6 +415,7 @@ TEST(EdgeSimulator, NominalEnergyEqualsTheRk4SimulationOnRandomEdges) {
     const int n = trial % 3 == 0 ? 3 : (trial % 3 == 1 ? 6 : 7);
     const RobotModel arm(test::randomChain(rng, n, false, trial % 4 != 0));
     SimulationParams sp;
+    sp.dt = 5e-4;  // random chains with light links and geared motors need steps below 1 ms
     sp.regeneration = trial % 2 == 1;
     MotorParams m = motorPreset(trial % 4 < 2 ? MotorPreset::Geared : MotorPreset::Thesis);
     m.voltage_limit.reset();
@@ -408,7 +443,7 @@ TEST(EdgeSimulator, NominalEnergyEqualsTheRk4SimulationOnRandomEdges) {
   ASSERT_GE(rel.size(), 40u);
   std::sort(rel.begin(), rel.end());
   std::printf(
-      "nominal vs RK4 (dt = 1 ms), %zu edges: relative difference median %.2e, 90%% %.2e, "
+      "nominal vs RK4 (dt = 0.5 ms), %zu edges: relative difference median %.2e, 90%% %.2e, "
       "max %.2e; fewest RK4 dynamics calls per nominal call: %.0f\n",
       rel.size(), rel[rel.size() / 2], rel[rel.size() * 9 / 10], rel.back(), worst_ratio);
   EXPECT_GE(worst_ratio, 100.0);
@@ -429,7 +464,12 @@ TEST(EdgeSimulator, Rk4ConvergesToTheNominalEnergyAtFourthOrder) {
     m.current_limit.reset();
     const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
     double prev = 0.0;
-    for (const double dt : {2e-3, 1e-3, 5e-4}) {
+    SimulationParams probe;
+    probe.dt = 1e-6;
+    probe.electrical = ElectricalModel::QuasiStatic;
+    const double coarsest =
+        std::min(2e-3, 0.5 * EdgeSimulator(arm, motors(n, m), {}, probe).mechanicalStepLimit());
+    for (const double dt : {coarsest, coarsest / 2, coarsest / 4}) {
       SimulationParams sp;
       sp.dt = dt;
       sp.electrical = ElectricalModel::QuasiStatic;
@@ -446,7 +486,7 @@ TEST(EdgeSimulator, Rk4ConvergesToTheNominalEnergyAtFourthOrder) {
       prev = err;
     }
   }
-  ASSERT_GE(ratios.size(), 12u);
+  ASSERT_GE(ratios.size(), 10u);  // pairs whose error is at round-off are skipped
   std::sort(ratios.begin(), ratios.end());
   std::printf("RK4 energy error ratio per halving of dt: median %.1f, range %.1f to %.1f\n",
               ratios[ratios.size() / 2], ratios.front(), ratios.back());

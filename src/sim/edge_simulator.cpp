@@ -10,6 +10,8 @@
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
 
+#include <Eigen/Eigenvalues>
+
 namespace armplan {
 namespace {
 
@@ -162,70 +164,85 @@ double rk4Amplification(std::complex<double> z) {
 double EdgeSimulator::mechanicalStepLimit(int* worst_joint, std::string* worst_term) const {
   const RobotModel& model = *model_;
   const int n = model.dof();
-  // Smallest D_jj over the joint space, from a fixed deterministic sample of configurations
-  // within the limits (the corners of a Halton set), less 10 % for what the sample misses.
+  const bool quasi = electrical_ == ElectricalModel::QuasiStatic;
+  const double eps = model.spec().coulomb_epsilon;
+  // Per-joint damping that does not scale with the inertia: back-EMF (quasi-static current)
+  // and friction at q̇ = 0, where the Coulomb smoothing is steepest.
+  Eigen::VectorXd b_emf(n), b_fr(n);
+  for (int j = 0; j < n; ++j) {
+    const MotorParams& m = motors_[static_cast<size_t>(j)];
+    b_emf[j] = quasi ? nkt_[j] * ken_[j] / m.resistance : 0.0;
+    b_fr[j] = viscous_[j] + coulomb_[j] / eps;
+  }
+  // The coupled linearised tracking error about rest at configuration q:
+  //   D(q)·ë + B·ė + K·e = 0,  B = diag(b_pd + b_emf + b_fr),  K = diag(k),
+  // with the PD gains from diag(D(q)) as simulate() sets them. Its 2n poles, at a fixed
+  // deterministic sample of configurations (a Halton set within the limits), bound the step.
   Workspace ws(model);
-  Eigen::MatrixXd M(n, n);
-  Eigen::VectorXd dmin = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
-  Eigen::VectorXd q(n);
+  Eigen::MatrixXd D(n, n), A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  Eigen::VectorXd q(n), k(n), b(n);
   const int primes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
-  for (int k = 0; k < 128; ++k) {
+  double best = std::numeric_limits<double>::infinity();
+  int best_joint = 0;
+  std::string best_term;
+  for (int sample = 0; sample < 64; ++sample) {
     for (int j = 0; j < n; ++j) {
+      const int base = primes[j % 16];
       double f = 1.0, r = 0.0;
-      for (int i = k + 1; i > 0; i /= primes[j % 16]) {
-        f /= primes[j % 16];
-        r += f * (i % primes[j % 16]);
+      for (int i = sample + 1; i > 0; i /= base) {
+        f /= base;
+        r += f * (i % base);
       }
       const JointLimits& l = model.joint(j).limits;
       q[j] = l.lower + r * (l.upper - l.lower);
     }
-    massMatrix(model, ws, q, M, true);
-    for (int j = 0; j < n; ++j) dmin[j] = std::min(dmin[j], M(j, j));
-  }
-  const bool quasi = electrical_ == ElectricalModel::QuasiStatic;
-  const double eps = model.spec().coulomb_epsilon;
-  double best = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < n; ++j) {
-    const MotorParams& m = motors_[static_cast<size_t>(j)];
-    const double D = 0.9 * dmin[j];
-    if (!(D > 0.0)) continue;
-    // Linearised tracking error of joint j about rest: D·ë + b·ė + k·e = 0, with b the damping
-    // of the PD loop, of the back-EMF (quasi-static current) and of friction at q̇ = 0 (the
-    // Coulomb smoothing's slope F_s/ε), and k the loop's stiffness.
-    const double b_emf = quasi ? nkt_[j] * ken_[j] / m.resistance : 0.0;
-    const double b_fr = viscous_[j] + coulomb_[j] / eps;
-    double b = b_emf + b_fr, k;
-    if (controller_.law == ControlLaw::FeedforwardPD) {
-      b += 2.0 * controller_.damping_ratio * omega_[j] * D;
-      k = omega_[j] * omega_[j] * D;
-    } else {
-      k = nkt_[j] * controller_.thesis_kp / m.resistance;
+    massMatrix(model, ws, q, D, true);
+    for (int j = 0; j < n; ++j) {
+      const MotorParams& m = motors_[static_cast<size_t>(j)];
+      if (controller_.law == ControlLaw::FeedforwardPD) {
+        k[j] = omega_[j] * omega_[j] * D(j, j);
+        b[j] = 2.0 * controller_.damping_ratio * omega_[j] * D(j, j);
+      } else {
+        k[j] = nkt_[j] * controller_.thesis_kp / m.resistance;
+        b[j] = 0.0;
+      }
+      b[j] += b_emf[j] + b_fr[j];
     }
-    const std::complex<double> disc = std::sqrt(std::complex<double>(b * b - 4.0 * D * k));
-    const std::complex<double> l1 = (-b + disc) / (2.0 * D), l2 = (-b - disc) / (2.0 * D);
+    const Eigen::MatrixXd Dinv = D.inverse();
+    A.topRightCorner(n, n).setIdentity();
+    A.bottomLeftCorner(n, n) = -Dinv * k.asDiagonal();
+    A.bottomRightCorner(n, n) = -Dinv * b.asDiagonal();
+    const Eigen::VectorXcd poles = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+    double fastest = 0.0;
+    for (Eigen::Index i = 0; i < poles.size(); ++i) fastest = std::max(fastest, std::abs(poles[i]));
+    if (!(fastest > 0.0)) continue;
     auto stable = [&](double dt) {
-      return rk4Amplification(l1 * dt) <= 1.0 + 1e-12 && rk4Amplification(l2 * dt) <= 1.0 + 1e-12;
+      for (Eigen::Index i = 0; i < poles.size(); ++i)
+        if (rk4Amplification(poles[i] * dt) > 1.0 + 1e-12) return false;
+      return true;
     };
-    // The stable steps form an interval [0, limit] for these left-half-plane poles.
-    double lo = 0.0, hi = 10.0 / std::max(std::abs(l1), std::abs(l2));
+    double lo = 0.0, hi = 10.0 / fastest;
     if (stable(hi)) continue;
     for (int it = 0; it < 60; ++it) {
       const double mid = 0.5 * (lo + hi);
       (stable(mid) ? lo : hi) = mid;
     }
-    if (lo < best) {
-      best = lo;
-      if (worst_joint) *worst_joint = j;
-      if (worst_term) {
-        const double parts[] = {b_emf, b_fr, b - b_emf - b_fr};
-        const char* names[] = {"the back-EMF damping", "friction (Coulomb slope F_s/eps at rest)",
-                               "the PD loop"};
-        const int w = static_cast<int>(std::max_element(parts, parts + 3) - parts);
-        *worst_term = std::string(names[w]) + " dominates (" +
-                      fmt(std::max(std::abs(l1), std::abs(l2))) + " 1/s, D_jj >= " + fmt(D) + ")";
-      }
-    }
+    if (lo >= best) continue;
+    best = lo;
+    // The joint and term most to blame: the largest damping rate b_j / D_jj and its biggest part.
+    for (int j = 0; j < n; ++j)
+      if (b[j] / D(j, j) > b[best_joint] / D(best_joint, best_joint)) best_joint = j;
+    const int j = best_joint;
+    const double parts[] = {b_emf[j], b_fr[j], b[j] - b_emf[j] - b_fr[j]};
+    const char* names[] = {"the back-EMF damping", "friction (Coulomb slope F_s/eps at rest)",
+                           "the PD loop"};
+    const int w = static_cast<int>(std::max_element(parts, parts + 3) - parts);
+    best_term = std::string(names[w]) + " dominates (fastest pole " + fmt(fastest) + " 1/s)";
   }
+  // 10 % margin for the configurations between the samples.
+  best *= 0.9;
+  if (worst_joint) *worst_joint = best_joint;
+  if (worst_term) *worst_term = best_term;
   return best;
 }
 
