@@ -15,26 +15,15 @@
 #include "armplan/error.hpp"
 #include "armplan/scenario/output_folder.hpp"
 #include "armplan/scenario/scenario.hpp"
+#include "shell.hpp"
 
 using namespace armplan;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Output {
-  int code = -1;
-  std::string text;
-};
-
-Output sh(const std::string& cmd) {
-  Output o;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  char buf[4096];
-  while (p && fgets(buf, sizeof buf, p)) o.text += buf;
-  const int status = p ? pclose(p) : -1;
-  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
-}
+using test::Output;
+using test::sh;
 
 const std::string kCli = ARMPLAN_CLI;
 

@@ -35,6 +35,7 @@
 #include "armplan/robot/model.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/scenario.hpp"
+#include "shell.hpp"
 
 using namespace armplan;
 namespace fs = std::filesystem;
@@ -43,22 +44,8 @@ namespace {
 
 const std::string kCli = ARMPLAN_CLI;
 
-struct Output {
-  int code = -1;
-  bool signalled = false;
-  std::string text;
-};
-
-Output sh(const std::string& cmd) {
-  Output o;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  char buf[4096];
-  while (p && fgets(buf, sizeof buf, p)) o.text += buf;
-  const int status = p ? pclose(p) : -1;
-  o.signalled = !WIFEXITED(status);
-  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
-}
+using test::Output;
+using test::sh;
 
 std::string shq(const std::string& s) {
   return "'" + s + "'";
