@@ -29,7 +29,7 @@ int main() {
   const RobotModel arm(planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}, 0.03));
   auto motors = std::make_unique<EdgeSimulator>(  // RK4 at 1 ms, the controller's rate
       arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Geared)), ControllerParams{},
-      SimulationParams{1e-3, ElectricalModel::Auto});
+      SimulationParams{.dt = 1e-3, .electrical = ElectricalModel::Auto});
   SessionOptions options;
   options.roadmap.nodes = 150;
   PlanningSession session(arm, std::move(motors), World{}, Eigen::Vector3d(-2.0, 0.5, 0.3),

@@ -26,7 +26,7 @@ struct Cell {  // what both processes set up in code
   std::unique_ptr<EdgeSimulator> motors() const {
     return std::make_unique<EdgeSimulator>(
         arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Geared)), ControllerParams{},
-        SimulationParams{2e-3, ElectricalModel::Auto});
+        SimulationParams{.dt = 2e-3, .electrical = ElectricalModel::Auto});
   }
   std::uint64_t hash() const {
     const auto sim = motors();

@@ -99,6 +99,12 @@ TEST(Cli, BadInputNamesFileLineColumnAndField) {
       {tiny("events:\n  - {at: {time: 1}, remove_obstacle: {name: ghost}}\n"),
        "no obstacle named 'ghost'"},
       {tiny("costs: {energy: 0, length: 0}\n"), "costs: at least one weight"},
+      {"name: t\nrobot: {lengths: [0.5, 0.4]}\nsimulation: {plant: {mass_scale: 0}}\n"
+       "start: {q: [0, 0]}\ngoal: {q: [1, 0]}\n",
+       "bad.yaml:3:34: simulation.plant.mass_scale: must be in (0, 1000], got 0"},
+      {"name: t\nrobot: {lengths: [0.5, 0.4]}\nsimulation: {plant: {payload: 1}}\n"
+       "start: {q: [0, 0]}\ngoal: {q: [1, 0]}\n",
+       "simulation.plant.payload: unknown key"},
   };
   for (const Case& c : cases) {
     const std::string f = write(d, "bad.yaml", c.yaml);

@@ -338,7 +338,8 @@ TEST(Roadmap, FastEnergiesAreTheNominalOnesAndEqualRk4) {
     EXPECT_EQ(a.energy_simulated[i], 1);
     if (!a.collision_free[i]) continue;
     nominal += b.energy_simulated[i] ? 0 : 1;
-    EXPECT_NEAR(b.energy[i], a.energy[i], 1e-5 * std::abs(a.energy[i])) << "edge " << i;
+    // RK4 at dt = 2 ms is second order where the clipped power has kinks.
+    EXPECT_NEAR(b.energy[i], a.energy[i], 5e-5 * std::abs(a.energy[i])) << "edge " << i;
     EXPECT_NEAR(b.duration[i], a.duration[i], 1e-9) << "edge " << i;
   }
   EXPECT_GT(nominal, 0);

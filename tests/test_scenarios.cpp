@@ -84,6 +84,52 @@ void checkRun(const Scenario& s, const Setup& setup, const RunResult& r) {
   }
 }
 
+/// Lazy evaluation (nominal energies, RK4 only on the paths found) against the eager run `r` of
+/// the same scenario. Both roadmaps have the same nodes and edges, and the lazy one holds the
+/// nominal values before it plans, so b_all = max(0, E_nominal / E_RK4 − 1) over every edge is
+/// known here: the lazy path, priced with RK4 throughout, costs between the eager optimum and
+/// (1 + b_all) times it, and the bound the run reports (over the edges it simulated) is at most
+/// b_all. With exact nominal values b_all is RK4's integration error.
+void checkLazyAgainstEager(const Scenario& s, const Setup& eager_setup, const RunResult& r,
+                           bool exact) {
+  Scenario lazy = s;
+  lazy.simulation.evaluation = EnergyEvaluation::Lazy;
+  const auto lazy_setup = prepare(lazy);
+  const Roadmap& le = lazy_setup->roadmap;
+  const Roadmap& ee = eager_setup.roadmap;
+  ASSERT_EQ(le.numEdges(), ee.numEdges());
+  double b_all = 0.0;
+  int nominal = 0;
+  for (size_t e = 0; e < ee.energy.size(); ++e) {
+    if (!ee.collision_free[e] || le.energy_simulated[e]) continue;
+    ++nominal;
+    if (std::isfinite(ee.energy[e]) && ee.energy[e] > 0.0)
+      b_all = std::max(b_all, le.energy[e] / ee.energy[e] - 1.0);
+  }
+  EXPECT_GT(nominal, 0);
+  const RunResult l = execute(lazy, *lazy_setup, s.planner);
+  checkRun(lazy, *lazy_setup, l);
+  const double fp = 1e-11;  // summation order
+  EXPECT_GE(l.initial_cost, r.initial_cost * (1.0 - fp));
+  EXPECT_LE(l.initial_cost, r.initial_cost * (1.0 + b_all + fp));
+  EXPECT_LE(l.lazy_suboptimality_bound, b_all + fp);
+  if (exact) {
+    EXPECT_LE(b_all, 1e-4);  // RK4 at the scenario's dt vs the exact integral
+    EXPECT_NEAR(l.initial_cost, r.initial_cost, 1e-9 * r.initial_cost);
+    if (s.events.empty()) {
+      EXPECT_NEAR(l.cost, r.cost, 1e-9 * r.cost);
+    }
+  }
+  for (const ExecutedEdge& ex : l.executed)
+    EXPECT_TRUE(l.roadmap.energy_simulated[static_cast<size_t>(ex.edge)]) << "edge " << ex.edge;
+  EXPECT_GT(l.lazily_simulated, 0);
+  EXPECT_LT(l.lazily_simulated, ee.numEdges() / 4);
+  std::printf(
+      "%s: lazy simulated %d of %d edges, b_all %.1e, reported bound %.1e, cost %.12g vs %.12g\n",
+      s.name.c_str(), l.lazily_simulated, ee.numEdges(), b_all, l.lazy_suboptimality_bound,
+      l.initial_cost, r.initial_cost);
+}
+
 class ScenarioRun : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ScenarioRun, EndToEnd) {
@@ -107,27 +153,8 @@ TEST_P(ScenarioRun, EndToEnd) {
   if (s.energy && s.costs.length == 0 && s.costs.time == 0) {
     EXPECT_LE(r.initial_energy, r.shortest_energy * (1 + 1e-12));
   }
-  // Lazy evaluation (nominal energies, RK4 only on the paths found) reaches the eager optimum:
-  // the same initial and executed cost, within the nominal energies' gap to RK4 (which is
-  // RK4's integration error), and its paths are simulated throughout.
-  if (s.energy && s.simulation.evaluation == EnergyEvaluation::Eager) {
-    Scenario lazy = s;
-    lazy.simulation.evaluation = EnergyEvaluation::Lazy;
-    const auto lazy_setup = prepare(lazy);
-    const RunResult l = execute(lazy, *lazy_setup, s.planner);
-    checkRun(lazy, *lazy_setup, l);
-    const double gap = std::max(l.lazy_worst_difference, 1e-9);
-    EXPECT_LE(l.lazy_worst_difference, 1e-3);  // RK4 at the scenario's dt vs the exact integral
-    EXPECT_NEAR(l.initial_cost, r.initial_cost, 2.0 * gap * r.initial_cost);
-    EXPECT_NEAR(l.cost, r.cost, 2.0 * gap * r.cost);
-    for (const ExecutedEdge& ex : l.executed)
-      EXPECT_TRUE(l.roadmap.energy_simulated[static_cast<size_t>(ex.edge)]) << "edge " << ex.edge;
-    EXPECT_GT(l.lazily_simulated, 0);
-    EXPECT_LT(l.lazily_simulated, setup->roadmap.numEdges() / 4);
-    std::printf("%s: lazy simulated %d of %d edges, worst nominal gap %.1e, cost %.10g vs %.10g\n",
-                s.name.c_str(), l.lazily_simulated, setup->roadmap.numEdges(),
-                l.lazy_worst_difference, l.cost, r.cost);
-  }
+  if (s.energy && s.simulation.evaluation == EnergyEvaluation::Eager)
+    checkLazyAgainstEager(s, *setup, r, true);
 }
 
 INSTANTIATE_TEST_SUITE_P(Planar, ScenarioRun,
@@ -140,6 +167,27 @@ INSTANTIATE_TEST_SUITE_P(Planar, ScenarioRun,
                          [](const auto& info) { return info.param; });
 INSTANTIATE_TEST_SUITE_P(ThreeD, ScenarioRun, ::testing::Values("puma560_cell", "generic7dof_cell"),
                          [](const auto& info) { return info.param; });
+
+TEST(Scenario, LazyEvaluationOfInexactNominalEnergiesStaysWithinItsBound) {
+  // Where the nominal energy is not the simulation's (a plant the controller does not know, the
+  // voltage limit that clips the law), lazy evaluation still plans with it and verifies the
+  // path with RK4.
+  for (int variant = 0; variant < 2; ++variant) {
+    Scenario s = loadScenario(path("default"));
+    if (variant == 0) {
+      s.simulation.plant.payload_mass = 0.3;
+      s.simulation.plant.mass_scale = 1.1;
+      s.simulation.plant.friction_scale = 2.0;
+      s.controller.position_tolerance = 0.01;
+    } else {
+      for (MotorParams& m : s.motors) m.voltage_limit = 12.0;
+    }
+    const auto setup = prepare(s);
+    const RunResult r = execute(s, *setup, s.planner);
+    ASSERT_TRUE(r.reachedGoal()) << "variant " << variant;
+    checkLazyAgainstEager(s, *setup, r, false);
+  }
+}
 
 TEST(Scenario, NewObstacleForcesADifferentPath) {
   const Scenario s = loadScenario(path("case7_new_obstacle"));

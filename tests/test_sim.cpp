@@ -151,7 +151,7 @@ TEST(EdgeSimulator, EnergyBalanceOnRandomEdges) {
       const double L = sim.motors()[static_cast<size_t>(j)].inductance;
       const double m0 = 0.5 * L * r.initial_current[j] * r.initial_current[j];
       magnetic += 0.5 * L * r.final_current[j] * r.final_current[j] - m0;
-      drawn += r.joint_energy[j] - m0;
+      drawn += r.joint_energy[j];
     }
     const double losses = r.copper_loss.sum() + r.friction_loss.sum();
     const double rhs = losses + dPE + KE + magnetic;
@@ -161,6 +161,137 @@ TEST(EdgeSimulator, EnergyBalanceOnRandomEdges) {
     ++checked;
   }
   EXPECT_EQ(checked, 24);
+}
+
+TEST(EdgeSimulator, PathEnergyCountsTheEnergizingOnce) {
+  // Along a path the current is continuous: each edge ends at rest with the next node's holding
+  // current. The supply energy of the whole path, energizeEnergy(first node) plus the sum of the
+  // edges, must then balance the path's losses, its potential rise and the final magnetic
+  // energy, with no ½·L·i² counted again at interior nodes.
+  std::mt19937_64 rng(23);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int n = 3 + trial % 2;
+    const RobotModel arm(test::randomChain(rng, n, false));
+    MotorParams m = consistentMotor();
+    m.inductance = 50e-3;
+    SimulationParams sp;
+    sp.dt = 0.5e-3;
+    sp.regeneration = true;
+    sp.regeneration_efficiency = 1.0;
+    const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+    ASSERT_EQ(sim.electricalModel(), ElectricalModel::Dynamic);
+    EdgeWorkspace ws(sim);
+    Workspace dws(sim.model());
+    std::vector<Eigen::VectorXd> nodes;
+    for (int k = 0; k < 5; ++k) nodes.push_back(randomConfig(rng, arm, 1.2));
+    double drawn = sim.energizeEnergy(ws, nodes[0]), losses = 0.0, interior_magnetic = 0.0;
+    EdgeResult last;
+    for (size_t k = 1; k < nodes.size(); ++k) {
+      const EdgeResult r = sim.simulate(ws, nodes[k - 1], nodes[k]);
+      ASSERT_TRUE(r.ok()) << toString(r.status) << " trial " << trial;
+      if (k > 1) {
+        // Continuity: this edge starts with the current the previous one ended with.
+        for (int j = 0; j < n; ++j)
+          EXPECT_NEAR(r.initial_current[j], last.final_current[j],
+                      2e-2 * std::abs(r.initial_current[j]) + 1e-3);
+        interior_magnetic += sim.energizeEnergy(ws, nodes[k - 1]);
+      }
+      drawn += r.energy;
+      losses += r.copper_loss.sum() + r.friction_loss.sum();
+      last = r;
+    }
+    double magnetic_end = 0.0;
+    for (int j = 0; j < n; ++j)
+      magnetic_end += 0.5 * m.inductance * last.final_current[j] * last.final_current[j];
+    const double dPE = potentialEnergy(sim.model(), dws, last.final_q) -
+                       potentialEnergy(sim.model(), dws, nodes[0]);
+    const double KE = kineticEnergy(sim.model(), dws, last.final_q, last.final_qd);
+    const double rhs = losses + dPE + KE + magnetic_end;
+    const double tol = 2e-4 * (losses + std::abs(dPE) + KE + magnetic_end);
+    EXPECT_NEAR(drawn, rhs, tol) << "trial " << trial;
+    // Counting ½·L·i² again at every interior node would break the balance.
+    EXPECT_GT(interior_magnetic, 5.0 * tol) << "trial " << trial;
+  }
+}
+
+TEST(EdgeSimulator, PlantMismatchIsIntegratedAndKeepsTheEnergyBalance) {
+  // The controller inverts the model; the integrated plant carries an unmodelled payload,
+  // heavier links and more friction. The plant's energy balance must close (losses, potential
+  // and kinetic energy of the plant, not of the model), the nominal energy must say it is not
+  // exact, and the extra load must cost energy on lifting edges. The PD law has no integral
+  // action, so it settles off the goal by about k_p⁻¹·Δg: the tolerance allows for it.
+  std::mt19937_64 rng(31);
+  ControllerParams cp;
+  cp.position_tolerance = 0.02;
+  int lifting = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    const int n = trial % 2 == 0 ? 3 : 6;
+    const RobotModel arm(test::randomChain(rng, n, false));
+    SimulationParams sp;
+    sp.dt = 0.5e-3;
+    sp.regeneration = true;
+    sp.regeneration_efficiency = 1.0;
+    const EdgeSimulator ideal(arm, motors(n, consistentMotor()), cp, sp);
+    sp.plant.payload_mass = 0.3;
+    sp.plant.payload_com = Eigen::Vector3d(0.05, 0.0, 0.02);
+    sp.plant.mass_scale = 1.15;
+    sp.plant.friction_scale = 1.5;
+    const EdgeSimulator sim(arm, motors(n, consistentMotor()), cp, sp);
+    double model_mass = 0.0, plant_mass = 0.0;
+    for (int j = 0; j < n; ++j) {
+      model_mass += sim.model().body(j).mass;
+      plant_mass += sim.plant().body(j).mass;
+      EXPECT_DOUBLE_EQ(sim.plant().joint(j).viscous_friction,
+                       1.5 * sim.model().joint(j).viscous_friction);
+    }
+    EXPECT_NEAR(plant_mass,
+                1.15 * (model_mass - arm.spec().payload.mass) + arm.spec().payload.mass + 0.3,
+                1e-12 * plant_mass);
+    EdgeWorkspace ws(sim);
+    const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.2), q1 = randomConfig(rng, arm, 1.2);
+    const EdgeResult r = sim.simulate(ws, q0, q1);
+    ASSERT_TRUE(r.ok()) << toString(r.status) << " trial " << trial;
+    const NominalEnergy nom = sim.nominalEnergy(ws, q0, q1);
+    EXPECT_FALSE(nom.exact);
+    const NominalEnergy nom_ideal = ideal.nominalEnergy(ws, q0, q1);
+    EXPECT_TRUE(nom_ideal.exact);
+    EXPECT_NEAR(nom.energy, nom_ideal.energy,
+                1e-12 * std::abs(nom.energy));  // the model is unchanged
+    Workspace dws(sim.plant());
+    const double dPE =
+        potentialEnergy(sim.plant(), dws, r.final_q) - potentialEnergy(sim.plant(), dws, q0);
+    const double KE = kineticEnergy(sim.plant(), dws, r.final_q, r.final_qd);
+    double magnetic = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double L = sim.motors()[static_cast<size_t>(j)].inductance;
+      magnetic +=
+          0.5 * L *
+          (r.final_current[j] * r.final_current[j] - r.initial_current[j] * r.initial_current[j]);
+    }
+    const double losses = r.copper_loss.sum() + r.friction_loss.sum();
+    EXPECT_NEAR(r.energy, losses + dPE + KE + magnetic,
+                1e-3 * (losses + std::abs(dPE) + KE + std::abs(magnetic)))
+        << "trial " << trial;
+    const double model_dPE =
+        potentialEnergy(sim.model(), dws, q1) - potentialEnergy(sim.model(), dws, q0);
+    if (model_dPE > 0.2 * nom.energy) {
+      ++lifting;
+      EXPECT_GT(r.energy, nom.energy) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(lifting, 0);
+}
+
+TEST(EdgeSimulator, PlantMismatchIsValidated) {
+  const RobotModel arm(planarArm({0.5, 0.4}, {2.0, 1.5}));
+  for (int k = 0; k < 4; ++k) {
+    SimulationParams sp;
+    if (k == 0) sp.plant.payload_mass = -1.0;
+    if (k == 1) sp.plant.mass_scale = 0.0;
+    if (k == 2) sp.plant.friction_scale = std::numeric_limits<double>::quiet_NaN();
+    if (k == 3) sp.plant.payload_com.x() = std::numeric_limits<double>::infinity();
+    EXPECT_THROW(EdgeSimulator(arm, motors(2, consistentMotor()), {}, sp), Error) << k;
+  }
 }
 
 TEST(EdgeSimulator, ConsistentHeuristicBoundHolds) {

@@ -60,8 +60,8 @@
   X(EdgeResult) X(EdgeSimulator) X(EdgeTrace) X(EdgeWorkspace) X(Error) X(Event)             \
   X(EventEffect) X(EventTrigger) X(ExecutedEdge) X(ExecutionOptions) X(HazardZone) X(Heuristic)              \
   X(IkOptions) X(JointLimits) X(JointSpec) X(LinkGeometry) X(MPDStarLitePlanner)             \
-  X(MotionCheck) X(MotorParams) X(Obstacle) X(OutputFolder) X(OutputOptions) X(PathEdge)     \
-  X(Payload) X(PlanResult) X(Planner) X(PlanningSession) X(PrmParams) X(Puma560Poses)        \
+  X(MotionCheck) X(MotorParams) X(NominalEnergy) X(Obstacle) X(OutputFolder) X(OutputOptions) X(PathEdge) \
+  X(Payload) X(PlanResult) X(PlantMismatch) X(Planner) X(PlanningSession) X(PrmParams) X(Puma560Poses) \
   X(QuinticProfile) X(ReplanRecord) X(ReplanStats) X(RigidBodyInertia) X(Roadmap)            \
   X(RoadmapIndex) X(RoadmapRecheck) X(RobotModel) X(RobotSpec) X(RunResult) X(Scenario)      \
   X(SearchBudget) X(SearchStats) X(SessionOptions) X(Setup) X(SetupHash) X(Shape)            \

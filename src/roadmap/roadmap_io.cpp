@@ -155,6 +155,8 @@ std::uint64_t setupHash(const RobotModel& robot, const World& world, const PrmPa
     h.add(s.dt).add(static_cast<std::int64_t>(sim->electricalModel()));
     h.add(static_cast<std::int64_t>(s.regeneration)).add(s.regeneration_efficiency);
     h.add(static_cast<std::int64_t>(s.evaluation));
+    h.add(s.plant.payload_mass).add(s.plant.payload_com.x()).add(s.plant.payload_com.y());
+    h.add(s.plant.payload_com.z()).add(s.plant.mass_scale).add(s.plant.friction_scale);
   }
   return h.value();
 }

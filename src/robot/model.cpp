@@ -51,7 +51,8 @@ void requireInertia(const RobotSpec& spec, size_t i, const std::string& field,
   }
 }
 
-/// Merges body b (expressed in frame a's coordinates by `pose`) into body a.
+}  // namespace
+
 void mergeInto(RigidBodyInertia& a, const RigidBodyInertia& b, const Eigen::Isometry3d& pose) {
   const double m = a.mass + b.mass;
   if (m <= 0.0) return;
@@ -67,8 +68,6 @@ void mergeInto(RigidBodyInertia& a, const RigidBodyInertia& b, const Eigen::Isom
   a.mass = m;
   a.com = c;
 }
-
-}  // namespace
 
 Eigen::Matrix3d solidCylinderInertia(double mass, double radius, double length,
                                      const Eigen::Vector3d& axis) {

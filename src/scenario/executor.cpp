@@ -406,6 +406,12 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   out.status = res.status;
   out.initial_path = res.path;
   out.joint_energy = Eigen::VectorXd::Zero(n);
+  if (setup.sim && rm.has_energy) {
+    EdgeWorkspace ws(*setup.sim);
+    out.energize_energy =
+        setup.sim->energizeEnergy(ws, rm.configs.col(setup.start), &out.joint_energy);
+    out.energy = out.energize_energy;
+  }
 
   // Length-optimal path on the same roadmap and world, for the energy comparison.
   {
@@ -422,7 +428,7 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
     out.shortest_length = rm.pathLength(sp.path);
     auto pathEnergy = [&](const std::vector<NodeId>& path) {
       if (!rm.has_energy) return std::numeric_limits<double>::quiet_NaN();
-      double e = 0.0;
+      double e = out.energize_energy;
       for (size_t k = 1; k < path.size(); ++k)
         e += rm.energy[static_cast<size_t>(rm.findEdge(path[k - 1], path[k]))];
       return e;
@@ -436,6 +442,7 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
     out.roadmap = rm;
     out.lazily_simulated = session->lazilySimulatedEdges();
     out.lazy_worst_difference = session->lazyWorstDifference();
+    out.lazy_suboptimality_bound = session->lazySuboptimalityBound();
     return out;
   }
 
@@ -503,6 +510,7 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
         out.roadmap = rm;
         out.lazily_simulated = session->lazilySimulatedEdges();
         out.lazy_worst_difference = session->lazyWorstDifference();
+        out.lazy_suboptimality_bound = session->lazySuboptimalityBound();
         return out;
       }
       path = r.path;
@@ -531,6 +539,7 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   out.roadmap = rm;
   out.lazily_simulated = session->lazilySimulatedEdges();
   out.lazy_worst_difference = session->lazyWorstDifference();
+  out.lazy_suboptimality_bound = session->lazySuboptimalityBound();
   return out;
 }
 

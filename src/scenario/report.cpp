@@ -241,6 +241,11 @@ Trajectory executedTrajectory(const Setup& setup, const RunResult& run) {
   if (setup.sim) {
     EdgeWorkspace ws(*setup.sim);
     EdgeTrace trace;
+    if (!run.executed.empty()) {
+      Eigen::VectorXd energize;
+      (void)setup.sim->energizeEnergy(ws, rm.configs.col(run.executed.front().from), &energize);
+      for (int j = 0; j < n; ++j) offset[static_cast<size_t>(j)] = energize[j];
+    }
     for (const ExecutedEdge& ex : run.executed) {
       const EdgeResult r =
           setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
@@ -360,6 +365,7 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
      << ",\n  \"simulated_edges\": " << simulatedEdges(run.roadmap)
      << ",\n  \"lazily_simulated_edges\": " << run.lazily_simulated
      << ",\n  \"lazy_worst_relative_difference\": " << num(run.lazy_worst_difference)
+     << ",\n  \"lazy_suboptimality_bound\": " << num(run.lazy_suboptimality_bound)
      << ",\n  \"initial_path\": " << jsonIds(run.initial_path)
      << ",\n  \"initial_cost\": " << num(run.initial_cost, 12)
      << ",\n  \"initial_search\": " << stats(run.initial_stats)
@@ -370,6 +376,7 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
      << ",\n  \"energy_saving_percent\": "
      << num(100.0 * (run.shortest_energy - run.initial_energy) / run.shortest_energy)
      << ",\n  \"executed_path\": " << jsonIds(run.executed_path)
+     << ",\n  \"energize_energy\": " << num(run.energize_energy, 12)
      << ",\n  \"joint_energy\": " << jsonArray(run.joint_energy, 12)
      << ",\n  \"energy\": " << num(run.energy, 12)
      << ",\n  \"path_length\": " << num(run.length, 12)
@@ -542,7 +549,7 @@ std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, c
     os << "step,node,time";
     for (int j = 0; j < n; ++j) os << ",q" << j + 1;
     os << ",tip_x,tip_y,tip_z,edge_energy,cumulative_energy\n";
-    double cum = 0.0;
+    double cum = rm.has_energy ? run.energize_energy : 0.0;
     for (size_t k = 0; k < run.executed_path.size(); ++k) {
       const NodeId u = run.executed_path[k];
       double edge_e = 0.0, time = run.duration;

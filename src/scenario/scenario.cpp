@@ -715,9 +715,9 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
     }
     if (m.has("controller")) s.controller = controller(c, m.get("controller"));
     if (m.has("simulation")) {
-      const MapNode sm(
-          c, m.get("simulation"), "simulation",
-          {"dt", "electrical", "regeneration", "regeneration_efficiency", "energy", "evaluation"});
+      const MapNode sm(c, m.get("simulation"), "simulation",
+                       {"dt", "electrical", "regeneration", "regeneration_efficiency", "energy",
+                        "evaluation", "plant"});
       s.locations["simulation"] = c.loc(sm.node());
       if (sm.has("dt")) {
         s.simulation.dt = positiveNumber(c, sm.get("dt"), "simulation.dt");
@@ -756,6 +756,31 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
         else
           c.fail(sm.get("evaluation"), "simulation.evaluation",
                  "expected eager, fast or lazy, got '" + e + "'");
+      }
+      if (sm.has("plant")) {
+        const MapNode pm(c, sm.get("plant"), "simulation.plant",
+                         {"payload_mass", "payload_com", "mass_scale", "friction_scale"});
+        PlantMismatch& p = s.simulation.plant;
+        // A value in [lo, hi] (lo excluded when open_lo); `range` spells the interval.
+        auto bounded = [&](const char* key, double lo, double hi, bool open_lo, const char* range) {
+          const std::string field = std::string("simulation.plant.") + key;
+          const double v = number(c, pm.get(key), field);
+          if (v < lo || (open_lo && v == lo) || v > hi)
+            c.fail(pm.get(key), field,
+                   std::string("must be in ") + range + ", got " + pm.get(key).Scalar());
+          return v;
+        };
+        if (pm.has("payload_mass"))
+          p.payload_mass = bounded("payload_mass", 0.0, 1e4, false, "[0, 10000] kg");
+        if (pm.has("payload_com")) {
+          p.payload_com = vec3(c, pm.get("payload_com"), "simulation.plant.payload_com");
+          if (p.payload_com.cwiseAbs().maxCoeff() > kMaxRobotDimension)
+            c.fail(pm.get("payload_com"), "simulation.plant.payload_com",
+                   "must lie within 10000 m of the tool frame");
+        }
+        if (pm.has("mass_scale")) p.mass_scale = bounded("mass_scale", 0.0, 1e3, true, "(0, 1000]");
+        if (pm.has("friction_scale"))
+          p.friction_scale = bounded("friction_scale", 0.0, 1e3, false, "[0, 1000]");
       }
     }
     if (s.energy) {  // an unstable dt or a bad controller is a scenario error

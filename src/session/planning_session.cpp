@@ -548,8 +548,10 @@ bool PlanningSession::simulatePathEdges(const std::vector<NodeId>& path) {
     if (!lazy_ws_) lazy_ws_ = std::make_unique<EdgeWorkspace>(*sim_);
     const EdgeResult r =
         sim_->simulate(*lazy_ws_, rm.configs.col(path[k - 1]), rm.configs.col(path[k]));
-    if (r.ok() && rm.energy[i] != 0.0)
+    if (r.ok() && r.energy != 0.0) {
       lazy_worst_ = std::max(lazy_worst_, std::abs(r.energy - rm.energy[i]) / std::abs(r.energy));
+      lazy_bound_ = std::max(lazy_bound_, rm.energy[i] / r.energy - 1.0);
+    }
     rm.energy[i] = r.energy;
     rm.energy_status[i] = r.status;
     rm.duration[i] = r.duration;

@@ -36,6 +36,9 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
   out.joint_energy.assign(edges.size() * static_cast<size_t>(n), 0.0);
   out.simulated.assign(edges.size(), 1);
   const bool nominal = sim.simulation().evaluation != EnergyEvaluation::Eager;
+  // Lazy evaluation plans with every nominal value and simulates the paths; fast keeps only
+  // the exact ones.
+  const bool inexact_ok = sim.simulation().evaluation == EnergyEvaluation::Lazy;
 
   tbb::enumerable_thread_specific<EdgeWorkspace> workspaces([&sim] { return EdgeWorkspace(sim); });
   tbb::task_arena arena(detail::arenaThreads(threads));
@@ -50,7 +53,7 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
               if (nominal) {
                 const NominalEnergy q =
                     sim.nominalEnergy(ws, configs.col(edges[e].from), configs.col(edges[e].to));
-                if (q.ok() && q.exact) {
+                if (q.ok() && (q.exact || inexact_ok)) {
                   out.energy[e] = q.energy;
                   out.duration[e] = q.duration;
                   out.simulated[e] = 0;

@@ -100,6 +100,31 @@ EdgeSimulator::EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> mot
     js.armature += n2 * m.rotor_inertia;
     js.viscous_friction += n2 * m.rotor_viscous;
   }
+  const PlantMismatch& pm = sim_.plant;
+  if (!(std::isfinite(pm.payload_mass) && pm.payload_mass >= 0.0))
+    throw Error("simulation.plant.payload_mass must be finite and >= 0, got " +
+                fmt(pm.payload_mass));
+  if (!pm.payload_com.allFinite() || pm.payload_com.cwiseAbs().maxCoeff() > kMaxRobotDimension)
+    throw Error("simulation.plant.payload_com must be finite and within " +
+                fmt(kMaxRobotDimension) + " m");
+  if (!(std::isfinite(pm.mass_scale) && pm.mass_scale > 0.0 && pm.mass_scale <= 1e3))
+    throw Error("simulation.plant.mass_scale must be in (0, 1000], got " + fmt(pm.mass_scale));
+  if (!(std::isfinite(pm.friction_scale) && pm.friction_scale >= 0.0 && pm.friction_scale <= 1e3))
+    throw Error("simulation.plant.friction_scale must be in [0, 1000], got " +
+                fmt(pm.friction_scale));
+  if (!pm.identity()) {
+    RobotSpec ps = spec;
+    for (JointSpec& js : ps.joints) {
+      js.mass *= pm.mass_scale;
+      if (js.inertia) *js.inertia *= pm.mass_scale;
+      js.viscous_friction *= pm.friction_scale;
+      js.coulomb_friction *= pm.friction_scale;
+    }
+    RigidBodyInertia load{ps.payload.mass, ps.payload.com, ps.payload.inertia};
+    mergeInto(load, RigidBodyInertia{pm.payload_mass, pm.payload_com, Eigen::Matrix3d::Zero()});
+    ps.payload = Payload{load.mass, load.com, load.inertia};
+    plant_ = std::make_unique<RobotModel>(std::move(ps));
+  }
   model_ = std::make_unique<RobotModel>(std::move(spec));
 
   const double limit = stableStepLimit();
@@ -122,6 +147,8 @@ EdgeSimulator::EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> mot
   volts_per_torque_.resize(n);
   viscous_.resize(n);
   coulomb_.resize(n);
+  plant_viscous_.resize(n);
+  plant_coulomb_.resize(n);
   omega_.resize(n);
   kc_.resize(n);
   for (int j = 0; j < n; ++j) {
@@ -131,6 +158,8 @@ EdgeSimulator::EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> mot
     volts_per_torque_[j] = m.resistance / nkt_[j];
     viscous_[j] = model_->joint(j).viscous_friction;
     coulomb_[j] = model_->joint(j).coulomb_friction;
+    plant_viscous_[j] = plant().joint(j).viscous_friction;
+    plant_coulomb_[j] = plant().joint(j).coulomb_friction;
     omega_[j] = controller_.bandwidth;
     kc_[j] = 0.0;
     if (electrical_ == ElectricalModel::Dynamic) {
@@ -172,14 +201,15 @@ double EdgeSimulator::mechanicalStepLimit(int* worst_joint, std::string* worst_t
   for (int j = 0; j < n; ++j) {
     const MotorParams& m = motors_[static_cast<size_t>(j)];
     b_emf[j] = quasi ? nkt_[j] * ken_[j] / m.resistance : 0.0;
-    b_fr[j] = viscous_[j] + coulomb_[j] / eps;
+    b_fr[j] = plant_viscous_[j] + plant_coulomb_[j] / eps;
   }
   // The coupled linearised tracking error about rest at configuration q:
   //   D(q)·ë + B·ė + K·e = 0,  B = diag(b_pd + b_emf + b_fr),  K = diag(k),
-  // with the PD gains from diag(D(q)) as simulate() sets them. Its 2n poles, at a fixed
-  // deterministic sample of configurations (a Halton set within the limits), bound the step.
+  // with D the plant's and the PD gains from the model's diag(D(q)) as simulate() sets them.
+  // Its 2n poles, at a fixed deterministic sample of configurations (a Halton set within the
+  // limits), bound the step.
   Workspace ws(model);
-  Eigen::MatrixXd D(n, n), A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  Eigen::MatrixXd D(n, n), Dm(n, n), A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
   Eigen::VectorXd q(n), k(n), b(n);
   const int primes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
   double best = std::numeric_limits<double>::infinity();
@@ -196,12 +226,14 @@ double EdgeSimulator::mechanicalStepLimit(int* worst_joint, std::string* worst_t
       const JointLimits& l = model.joint(j).limits;
       q[j] = l.lower + r * (l.upper - l.lower);
     }
-    massMatrix(model, ws, q, D, true);
+    massMatrix(plant(), ws, q, D, true);
+    if (plant_) massMatrix(model, ws, q, Dm, true);
+    const Eigen::MatrixXd& Dgain = plant_ ? Dm : D;
     for (int j = 0; j < n; ++j) {
       const MotorParams& m = motors_[static_cast<size_t>(j)];
       if (controller_.law == ControlLaw::FeedforwardPD) {
-        k[j] = omega_[j] * omega_[j] * D(j, j);
-        b[j] = 2.0 * controller_.damping_ratio * omega_[j] * D(j, j);
+        k[j] = omega_[j] * omega_[j] * Dgain(j, j);
+        b[j] = 2.0 * controller_.damping_ratio * omega_[j] * Dgain(j, j);
       } else {
         k[j] = nkt_[j] * controller_.thesis_kp / m.resistance;
         b[j] = 0.0;
@@ -260,6 +292,27 @@ double EdgeSimulator::stableStepLimit() const {
   return kRk4RealStabilityLimit * tau;
 }
 
+double EdgeSimulator::energizeEnergy(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                     Eigen::VectorXd* per_joint) const {
+  const RobotModel& model = *model_;
+  const int n = model.dof();
+  checkSize(model, q.size(), "EdgeSimulator::energizeEnergy: q");
+  if (per_joint) per_joint->setZero(n);
+  if (electrical_ == ElectricalModel::QuasiStatic) return 0.0;
+  ws.qd_ref.setZero();
+  ws.qdd_ref.setZero();
+  ws.q_ref = q;
+  inverseDynamics(model, ws.dyn, ws.q_ref, ws.qd_ref, ws.qdd_ref, ws.tau);
+  double total = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double i = ws.tau[j] / nkt_[j];
+    const double e = 0.5 * motors_[static_cast<size_t>(j)].inductance * i * i;
+    if (per_joint) (*per_joint)[j] = e;
+    total += e;
+  }
+  return total;
+}
+
 double EdgeSimulator::energyBoundFactor() const {
   if (sim_.regeneration) {
     for (const MotorParams& m : motors_)
@@ -291,7 +344,6 @@ struct EdgeSimulator::Run {
   double max_error = 0.0;
   double peak_current = 0.0;
   EdgeStatus limit_status = EdgeStatus::Ok;
-  const Eigen::VectorXd* magnetic0 = nullptr;  // ½·L·i₀² per joint (for the trace)
 
   /// Voltage law and current at grid index `k` for state x: fills ws.v and ws.cur.
   void controls(int k, const Eigen::VectorXd& x) {
@@ -340,7 +392,8 @@ struct EdgeSimulator::Run {
       const double p = ws.v[j] * i;
       dx[3 * n + j] = p >= 0.0 ? p : eta * p;
       dx[4 * n + j] = m.resistance * i * i;
-      dx[5 * n + j] = sim.viscous_[j] * qd * qd + sim.coulomb_[j] * qd * std::tanh(qd / eps);
+      dx[5 * n + j] =
+          sim.plant_viscous_[j] * qd * qd + sim.plant_coulomb_[j] * qd * std::tanh(qd / eps);
     }
     if (first_stage) {
       for (int j = 0; j < n; ++j) {
@@ -355,7 +408,7 @@ struct EdgeSimulator::Run {
       if (trace) record(t, x);
       first_stage = false;
     }
-    forwardDynamics(*sim.model_, ws.dyn, x.segment(0, n), x.segment(n, n), ws.tau, ws.qdd);
+    forwardDynamics(sim.plant(), ws.dyn, x.segment(0, n), x.segment(n, n), ws.tau, ws.qdd);
     dx.segment(0, n) = x.segment(n, n);
     dx.segment(n, n) = ws.qdd;
   }
@@ -367,7 +420,7 @@ struct EdgeSimulator::Run {
       trace->qd.push_back(x[n + j]);
       trace->current.push_back(ws.cur[j]);
       trace->voltage.push_back(ws.v[j]);
-      trace->energy.push_back(x[3 * n + j] + (*magnetic0)[j]);
+      trace->energy.push_back(x[3 * n + j]);
     }
   }
 };
@@ -444,19 +497,14 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
   x.setZero();
   x.segment(0, n) = q0;
   res.initial_current.resize(n);
-  Eigen::VectorXd magnetic0 = Eigen::VectorXd::Zero(n);
   for (int j = 0; j < n; ++j) {
     const double i0 = ws.grid_iff[static_cast<size_t>(j)];
     res.initial_current[j] = i0;
-    if (!quasi) {
-      x[2 * n + j] = i0;
-      magnetic0[j] = 0.5 * motors_[static_cast<size_t>(j)].inductance * i0 * i0;
-    }
+    if (!quasi) x[2 * n + j] = i0;
   }
 
   if (trace) trace->clear(n);
   Run run{*this, ws, trace, n, samples, dt, quasi};
-  run.magnetic0 = &magnetic0;
   auto f = [&run](double t, const Eigen::VectorXd& xs, Eigen::VectorXd& dx) {
     run.derivative(t, xs, dx);
   };
@@ -512,7 +560,7 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
   res.peak_current = run.peak_current;
   res.max_tracking_error = run.max_error;
   res.saturated = run.saturated;
-  res.joint_energy = x.segment(3 * n, n) + magnetic0;
+  res.joint_energy = x.segment(3 * n, n);
   res.copper_loss = x.segment(4 * n, n);
   res.friction_loss = x.segment(5 * n, n);
   res.final_q = x.segment(0, n);

@@ -92,8 +92,8 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
   out.duration = quinticDuration(model, q0, q1, controller_.min_duration);
   const double T = out.duration;
   ws.profile.reset(q0, q1, T);
-  out.exact =
-      controller_.law == ControlLaw::FeedforwardPD && (quasi || controller_.inductance_feedforward);
+  out.exact = controller_.law == ControlLaw::FeedforwardPD &&
+              (quasi || controller_.inductance_feedforward) && !plant_;
   out.joint_energy = Eigen::VectorXd::Zero(n);
 
   const auto nn = static_cast<size_t>(n);
@@ -261,15 +261,6 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
                               nkt_[j]);
   }
   out.error_estimate = dp_dtau * tail_error * T / std::max(accepted, 1);
-  if (!quasi) {
-    ws.profile.evaluate(0.0, ws.q_ref, ws.qd_ref, ws.qdd_ref);
-    inverseDynamics(model, ws.dyn, ws.q_ref, ws.qd_ref, ws.qdd_ref, ws.tau);  // at rest
-    ++out.dynamics_calls;
-    for (int j = 0; j < n; ++j) {
-      const double i0 = ws.tau[j] / nkt_[j];
-      out.joint_energy[j] += 0.5 * motors_[static_cast<size_t>(j)].inductance * i0 * i0;
-    }
-  }
   out.energy = out.ok() ? out.joint_energy.sum() : std::numeric_limits<double>::infinity();
   return out;
 }

@@ -95,6 +95,11 @@ struct ARMPLAN_API RigidBodyInertia {
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM [kg·m²]
 };
 
+/// Merges body b, whose frame is `pose` in a's frame, into body a: total mass, combined centre
+/// of mass, and the inertia about it (parallel-axis theorem).
+ARMPLAN_API void mergeInto(RigidBodyInertia& a, const RigidBodyInertia& b,
+                           const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
+
 /// Validated, immutable serial-chain model. Algorithms take `const RobotModel&` plus a
 /// Workspace (see workspace.hpp); the model itself never changes after construction.
 class ARMPLAN_API RobotModel {

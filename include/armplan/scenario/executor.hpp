@@ -102,19 +102,23 @@ struct ARMPLAN_API RunResult {
   std::vector<ReplanRecord> replans;
   std::vector<World> worlds;       ///< world versions (0 = initial, +1 per event)
   std::vector<std::string> fired;  ///< event names in firing order
-  Eigen::VectorXd joint_energy;    ///< executed motion, per joint [J]
-  double energy = 0.0;             ///< executed motion [J]
-  double length = 0.0;             ///< executed joint-space length [rad]
-  double duration = 0.0;           ///< executed motion time [s]
-  double cost = 0.0;               ///< sum of edge costs when executed
+  /// Energizing the motors at the start (EdgeSimulator::energizeEnergy) [J]; included once in
+  /// every path energy below.
+  double energize_energy = 0.0;
+  Eigen::VectorXd joint_energy;  ///< executed motion, per joint [J]
+  double energy = 0.0;           ///< executed motion [J]
+  double length = 0.0;           ///< executed joint-space length [rad]
+  double duration = 0.0;         ///< executed motion time [s]
+  double cost = 0.0;             ///< sum of edge costs when executed
   // Energy-optimal vs shortest, on the initial roadmap and world.
   double initial_energy = 0.0;  ///< energy of the initial path [J]
   std::vector<NodeId> shortest_path;
-  double shortest_energy = 0.0;        ///< [J] (NaN without energies)
-  double shortest_length = 0.0;        ///< [rad]
-  Roadmap roadmap;                     ///< after all events
-  int lazily_simulated = 0;            ///< edges simulated on demand (EnergyEvaluation::Lazy)
-  double lazy_worst_difference = 0.0;  ///< largest relative RK4 − nominal gap among them
+  double shortest_energy = 0.0;           ///< [J] (NaN without energies)
+  double shortest_length = 0.0;           ///< [rad]
+  Roadmap roadmap;                        ///< after all events
+  int lazily_simulated = 0;               ///< edges simulated on demand (EnergyEvaluation::Lazy)
+  double lazy_worst_difference = 0.0;     ///< largest relative RK4 − nominal gap among them
+  double lazy_suboptimality_bound = 0.0;  ///< PlanningSession::lazySuboptimalityBound()
   [[nodiscard]] bool reachedGoal() const { return status != PlanStatus::NoPath; }
 };
 

@@ -173,9 +173,14 @@ class ARMPLAN_API PlanningSession {
   [[nodiscard]] const ReplanStats& lastStats() const { return stats_; }
   /// Edges simulated on demand so far by the lazy evaluation (EnergyEvaluation::Lazy).
   [[nodiscard]] int lazilySimulatedEdges() const { return lazy_simulated_; }
-  /// Largest |E_RK4 − E_nominal| / |E_RK4| over those edges: if every nominal energy is that
-  /// close, a path's energy is within the same factor of the eager optimum's.
+  /// Largest |E_RK4 − E_nominal| / |E_RK4| over those edges.
   [[nodiscard]] double lazyWorstDifference() const { return lazy_worst_; }
+  /// b = max(0, E_nominal / E_RK4 − 1) over those edges: the largest overestimate seen. If no
+  /// edge's nominal energy overestimates its RK4 energy by more than b, a returned path costs
+  /// at most (1 + b) times the optimum over the fully simulated roadmap (the path is priced
+  /// with RK4 throughout and was optimal under costs that are at most (1 + b) times the
+  /// true ones); b = 0 when the nominal values only underestimate.
+  [[nodiscard]] double lazySuboptimalityBound() const { return lazy_bound_; }
 
   // --- Reading the plan.
   /// The edges of a node path, with their durations, energies and costs.
@@ -229,6 +234,7 @@ class ARMPLAN_API PlanningSession {
   std::unique_ptr<EdgeWorkspace> lazy_ws_;
   int lazy_simulated_ = 0;
   double lazy_worst_ = 0.0;
+  double lazy_bound_ = 0.0;
 };
 
 }  // namespace armplan

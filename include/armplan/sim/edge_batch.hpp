@@ -29,7 +29,7 @@ struct ARMPLAN_API EdgeEnergies {
   std::vector<double> duration;         ///< until lock [s]
   std::vector<double> peak_current;     ///< [A]
   std::vector<double> joint_energy;     ///< edge e, joint j at e·dof + j [J]
-  std::vector<std::uint8_t> simulated;  ///< 1: RK4, 0: the (exact) nominal energy
+  std::vector<std::uint8_t> simulated;  ///< 1: RK4, 0: the nominal energy
   [[nodiscard]] size_t size() const { return energy.size(); }
 };
 
@@ -37,7 +37,8 @@ struct ARMPLAN_API EdgeEnergies {
 using BatchProgress = std::function<void(size_t, size_t)>;
 
 /// Energies of `edges` between columns of `configs` (dof × nodes): simulated with RK4, or with
-/// EnergyEvaluation::Fast / Lazy the nominal energy wherever it is exact (RK4 elsewhere).
+/// the nominal energy wherever it is exact (EnergyEvaluation::Fast) or within the limits
+/// (EnergyEvaluation::Lazy), RK4 elsewhere.
 /// `threads` = 0 uses all cores.
 /// Throws armplan::Error on an out-of-range endpoint or a wrong row count.
 [[nodiscard]] ARMPLAN_API EdgeEnergies simulateEdges(

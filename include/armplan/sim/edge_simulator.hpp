@@ -41,10 +41,24 @@ enum class EnergyEvaluation {
   Eager,
   /// The nominal energy where it is exact (EdgeSimulator::nominalEnergy), RK4 elsewhere.
   Fast,
-  /// As Fast when the roadmap is built; a planning session then simulates with RK4 the edges
-  /// of each path it finds that are not simulated yet, re-prices them and replans, until the
-  /// path it returns is simulated throughout.
+  /// The nominal energy of every edge where the nominal motion is within the limits, exact or
+  /// not (saturation, the ThesisP law, a plant mismatch), RK4 elsewhere; a planning session
+  /// then simulates with RK4 the edges of each path it finds that are not simulated yet,
+  /// re-prices them and replans, until the path it returns is simulated throughout.
   Lazy,
+};
+
+/// How the simulated arm (the plant) differs from the model the controller inverts for its
+/// feedforward and gains, as a real controller faces it. The identity by default; otherwise
+/// the nominal energy is not exact and only the RK4 simulation gives an edge's energy.
+struct ARMPLAN_API PlantMismatch {
+  double payload_mass = 0.0;                              ///< unmodelled mass at the tool [kg]
+  Eigen::Vector3d payload_com = Eigen::Vector3d::Zero();  ///< where, in the tool frame [m]
+  double mass_scale = 1.0;      ///< every link's mass and inertia × this, > 0
+  double friction_scale = 1.0;  ///< every joint's viscous and Coulomb friction × this, >= 0
+  [[nodiscard]] bool identity() const {
+    return payload_mass == 0.0 && mass_scale == 1.0 && friction_scale == 1.0;
+  }
 };
 
 /// Integration settings. Plain data; validated by EdgeSimulator.
@@ -56,6 +70,7 @@ struct ARMPLAN_API SimulationParams {
   bool regeneration = false;             ///< count negative power as η·p (else 0)
   double regeneration_efficiency = 0.7;  ///< η in [0, 1]
   EnergyEvaluation evaluation = EnergyEvaluation::Eager;  ///< roadmap energies
+  PlantMismatch plant{};                                  ///< simulated arm vs the model
 };
 
 /// Largest |RK4 amplification| <= 1 on the negative real axis: stable iff dt·R/L <= this.
@@ -78,9 +93,11 @@ enum class EdgeStatus {
 /// when the simulation stopped (for diagnostics only).
 struct [[nodiscard]] ARMPLAN_API EdgeResult {
   EdgeStatus status = EdgeStatus::Ok;
-  double energy = 0.0;           ///< total electrical energy [J] (+∞ on failure)
-  Eigen::VectorXd joint_energy;  ///< per joint [J], including ½·L·i₀² to energize the motor
-  Eigen::VectorXd copper_loss;   ///< ∫ R i² dt per joint [J]
+  double energy = 0.0;  ///< total electrical energy [J] (+∞ on failure)
+  /// Per joint [J]: drawn during the edge by motors already energized at q0 with the holding
+  /// current (the energizing ½·L·i₀² is counted once per path, see energizeEnergy()).
+  Eigen::VectorXd joint_energy;
+  Eigen::VectorXd copper_loss;  ///< ∫ R i² dt per joint [J]
   Eigen::VectorXd friction_loss;  ///< ∫ (F_v + N²B_m) q̇² + F_s q̇ tanh(q̇/ε) dt per joint [J]
   Eigen::VectorXd initial_current;  ///< holding current at the start [A]
   Eigen::VectorXd final_current;    ///< at lock [A]
@@ -115,7 +132,8 @@ struct ARMPLAN_API EdgeTrace {
 /// simulation's energy without integrating anything: τ(t) from inverse dynamics on the
 /// reference, i = τ/(N·K_t), V = R·i + K_e·N·q̇ (+ L·di/dt with dynamic current), and per joint
 /// E_j = ∫₀ᵀ p_j dt over p_j = V_j·i_j clipped to 0 (or η·p_j with regeneration) where negative,
-/// plus ½·L·i₀² with dynamic current, as EdgeResult counts it.
+/// the same per-edge convention as EdgeResult (motors energized at the start, see
+/// EdgeSimulator::energizeEnergy()).
 struct [[nodiscard]] ARMPLAN_API NominalEnergy {
   EdgeStatus status =
       EdgeStatus::Ok;            ///< CurrentLimit / TorqueLimit if the nominal motion exceeds one
@@ -125,8 +143,8 @@ struct [[nodiscard]] ARMPLAN_API NominalEnergy {
   double error_estimate = 0.0;   ///< bound on the quadrature error of `energy` [J]
   int dynamics_calls = 0;        ///< inverse-dynamics evaluations used
   /// The RK4 simulation reproduces this value (to its own integration error): FeedforwardPD,
-  /// the inductance fed forward with dynamic current, no voltage limit reached, the quadrature
-  /// converged. Otherwise only simulate() is authoritative.
+  /// the inductance fed forward with dynamic current, no plant mismatch, no voltage limit
+  /// reached, the quadrature converged. Otherwise only simulate() is authoritative.
   bool exact = true;
   [[nodiscard]] bool ok() const { return status == EdgeStatus::Ok; }
 };
@@ -175,8 +193,18 @@ class ARMPLAN_API EdgeSimulator {
                               const Eigen::Ref<const Eigen::VectorXd>& q1,
                               double tolerance = 1e-8) const;
 
-  /// The arm with the motors' reflected inertia and friction (what is integrated).
+  /// Energy [J] that energizes the motors holding the arm at rest at q: Σ_j ½·L_j·i_j² with
+  /// i_j the holding current (0 with quasi-static current). Edge energies assume the motors are
+  /// already energized, since the current is continuous from one edge to the next, so a path's
+  /// energy is this at its first node plus the sum of its edges. Optionally per joint.
+  double energizeEnergy(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                        Eigen::VectorXd* per_joint = nullptr) const;
+
+  /// The arm with the motors' reflected inertia and friction: the model the controller
+  /// inverts and the planner's nominal energies use.
   [[nodiscard]] const RobotModel& model() const { return *model_; }
+  /// The arm that is integrated: model() with SimulationParams::plant applied.
+  [[nodiscard]] const RobotModel& plant() const { return plant_ ? *plant_ : *model_; }
   [[nodiscard]] const std::vector<MotorParams>& motors() const { return motors_; }
   [[nodiscard]] const ControllerParams& controller() const { return controller_; }
   [[nodiscard]] const SimulationParams& simulation() const { return sim_; }
@@ -200,6 +228,7 @@ class ARMPLAN_API EdgeSimulator {
   friend struct EdgeWorkspace;
   struct Run;
   std::unique_ptr<RobotModel> model_;
+  std::unique_ptr<RobotModel> plant_;  ///< null when SimulationParams::plant is the identity
   std::vector<MotorParams> motors_;
   ControllerParams controller_;
   SimulationParams sim_;
@@ -207,8 +236,10 @@ class ARMPLAN_API EdgeSimulator {
   /// Electrical time constant [s] of joint j as seen by the PD loop (current loop included).
   [[nodiscard]] double loopTimeConstant(int j) const;
 
-  // Per joint: N·K_t, K_e·N, R/(N·K_t), coupled viscous, Coulomb, bandwidth, current-loop gain.
-  Eigen::VectorXd nkt_, ken_, volts_per_torque_, viscous_, coulomb_, omega_, kc_;
+  // Per joint: N·K_t, K_e·N, R/(N·K_t), coupled viscous, Coulomb (model, then plant),
+  // bandwidth, current-loop gain.
+  Eigen::VectorXd nkt_, ken_, volts_per_torque_, viscous_, coulomb_, plant_viscous_, plant_coulomb_,
+      omega_, kc_;
 };
 
 }  // namespace armplan
