@@ -107,8 +107,16 @@ set_target_properties(armplan PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON)
 
 if(ARMPLAN_BUILD_APPS)
+  # The benchmark harness behind `arm_plan bench` (part of the command line, not installed).
+  add_library(armplan_harness STATIC harness/bench_harness.cpp harness/bench_report.cpp)
+  target_include_directories(armplan_harness PUBLIC ${PROJECT_SOURCE_DIR}/harness)
+  target_link_libraries(armplan_harness PUBLIC armplan PRIVATE armplan_warnings yaml-cpp)
+  string(TOUPPER "${CMAKE_BUILD_TYPE}" _armplan_bt)
+  target_compile_definitions(armplan_harness PRIVATE
+    ARMPLAN_HARNESS_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_armplan_bt}}"
+    ARMPLAN_HARNESS_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
   add_executable(arm_plan apps/arm_plan.cpp apps/cli_args.cpp)
-  target_link_libraries(arm_plan PRIVATE armplan armplan_warnings)
+  target_link_libraries(arm_plan PRIVATE armplan armplan_harness armplan_warnings)
   install(TARGETS arm_plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

@@ -4,6 +4,7 @@
 //   arm_plan run FILE [options]   run a scenario file
 //   arm_plan check FILE           validate a scenario without planning
 //   arm_plan compare FILE         all three planners on the same roadmap and events
+//   arm_plan bench FILE...        the benchmark harness: JSON, CSV, Markdown report, plots
 //
 // Exit codes: 0 ok, 1 no path to the goal, 2 bad input (message names file:line:col: field),
 // 3 internal inconsistency (e.g. planners disagree).
@@ -11,8 +12,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +24,7 @@
 #include "armplan/scenario/output_folder.hpp"
 #include "armplan/scenario/report.hpp"
 #include "armplan/scenario/scenario.hpp"
+#include "bench_harness.hpp"
 #include "cli_args.hpp"
 
 using namespace armplan;
@@ -36,7 +40,9 @@ commands:
   (none)          run the built-in default scenario into a fresh output folder
   run FILE        run a scenario file
   check FILE      validate a scenario (syntax, values, start/goal, dt, roadmap file) only
-  compare FILE    run MPD* Lite, D* Lite and A* on the same roadmap and events; print a table
+  compare FILE    time MPD* Lite, D* Lite and A* on the same roadmap and events; print a table
+  bench FILE...   the benchmark harness: every planner and phase of each scenario, interleaved,
+                  and graphs of 10^2 to 10^6 nodes; writes JSON, CSV, a report and plots
 
 Run `arm_plan COMMAND --help` for the options of a command. Exit codes: 0 ok, 1 no path,
 2 bad input, 3 internal inconsistency.
@@ -69,14 +75,40 @@ existing roadmap file matches the setup. Prints "ok" and exits 0, or the error a
 
 constexpr const char* kCompareHelp = R"(usage: arm_plan compare FILE [OPTIONS]
 
-Runs MPD* Lite, D* Lite and A* on the same roadmap with the same events and prints a table like
-the thesis's Tables 4.3/4.4 (nodes, path length, time, expansions, max open list). The three
-path costs must be identical (exit 3 otherwise).
+Times MPD* Lite, D* Lite and A* on the same roadmap, start, goal and events (the initial plan
+and every replan), interleaved, and prints a table like the thesis's Tables 4.3/4.4: path
+nodes, cost, plan / search / read-off / update time, expansions, max open list, ratio to A*.
+A quick `arm_plan bench` of one scenario without graphs. The path costs must be identical in
+every phase (exit 3 otherwise).
 
 options:
-  --out DIR          also write compare.txt and one summary per planner into DIR
+  --out DIR          also write compare.txt and bench.json into DIR
   --threads N, --seed S, --roadmap FILE, --force   as for `run`
   -h, --help         this help
+)";
+
+constexpr const char* kBenchHelp = R"(usage: arm_plan bench [FILE...] [OPTIONS]
+
+For each scenario, builds (or loads) its roadmap once and replays its initial plan and every
+replan for A*, D* Lite and MPD* Lite, interleaved (the order cycles through every permutation
+from one sample to the next), each sample timing many runs; then times first searches and
+replans on generated 6-D k-NN graphs of 10^2 nodes up to --scaling. Fails (exit 3) if the
+planners' path costs differ in any phase. Writes bench.json (schema: docs/bench.schema.json),
+bench.csv, scaling.csv, report.md and SVG plots (the thesis's Figures 4.4 and 4.5 and the
+scaling plots) into the output folder.
+
+options:
+  --out DIR                output folder (default: a fresh folder named bench)
+  --repetitions N          timing samples per planner (default 21; 6 with --quick)
+  --quick                  fewer samples, shorter samples, graphs up to 10^4 nodes
+  --scaling N              largest generated graph [nodes] (default 10^6; 10^4 with --quick;
+                           0: none)
+  --planner NAME           time one planner only (to compare with the interleaved ratios)
+  --google-benchmark F     include a Google Benchmark JSON output as tables (repeatable)
+  --append F               append a Markdown file to the report (repeatable)
+  --image-dir P            path prefix of the plots in report.md (default: none)
+  --threads N, --seed S, --roadmap FILE, --force   as for `run`
+  -h, --help               this help
 )";
 
 [[noreturn]] void usageError(const std::string& msg) {
@@ -128,46 +160,107 @@ int check(const Args& a) {
   return 0;
 }
 
-int compare(const Args& a) {
-  const Scenario s = load(a);
-  const ExecutionOptions o = options(a);
+harness::BenchOptions benchOptions(const Args& a) {
+  harness::BenchOptions b;
+  b.quick = a.quick || a.command == "compare";
+  if (b.quick) {
+    b.repetitions = 6;
+    b.min_sample_seconds = 1e-3;
+    b.max_sample_wall_seconds = 0.02;
+    b.scaling_max_nodes = 10000;
+  }
+  if (a.command == "compare") b.scaling_max_nodes = 0;
+  if (a.repetitions) b.repetitions = *a.repetitions;
+  if (a.scaling) b.scaling_max_nodes = *a.scaling;
+  if (a.planner) b.planners = {*a.planner};
+  return b;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (ss.str().size() > (64u << 20)) throw Error(path + ": larger than 64 MiB");
+  return ss.str();
+}
+
+std::string commandLine(int argc, char** argv) {
+  std::string c = "arm_plan";
+  for (int i = 1; i < argc; ++i) c += std::string(" ") + argv[i];
+  return c;
+}
+
+/// Every planner on every scenario (and the generated graphs); the report's files.
+harness::BenchReport benchmark(const Args& a, const std::string& command) {
+  harness::BenchReport report;
+  report.machine = harness::thisMachine();
+  report.options = benchOptions(a);
+  report.command = command;
+  if (a.image_dir) report.image_dir = *a.image_dir;
+  for (const std::string& f : a.google_benchmark)
+    report.google_benchmark.push_back({f, readText(f)});
+  for (const std::string& f : a.appendices) report.appendices.push_back({f, readText(f)});
+  ExecutionOptions o = options(a);
+  for (const std::string& f : a.files) {
+    const Scenario s = loadScenario(f);
+    const auto setup = prepare(s, o);
+    if (!a.quiet && a.command == "bench") std::cerr << "bench: " << s.name << "\n";
+    report.scenarios.push_back(harness::benchScenario(s, *setup, report.options));
+  }
+  if (report.options.scaling_max_nodes > 0) {
+    if (a.command == "bench") std::cerr << "bench: generated graphs\n";
+    report.scaling = harness::benchScaling(report.options);
+  }
+  return report;
+}
+
+int compare(const Args& a, const std::string& command) {
   std::optional<OutputFolder> folder;
-  if (a.out) {
-    std::vector<std::string> files = {"compare.txt"};
-    for (PlannerKind k : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar})
-      files.push_back(std::string("summary_") + plannerName(k) + ".json");
-    folder.emplace(*a.out, files, a.force);
-  }
+  if (a.out) folder.emplace(*a.out, std::vector<std::string>{"compare.txt", "bench.json"}, a.force);
   if (folder) folder->open();
-  const auto setup = prepare(s, o);
-  std::vector<RunResult> runs;
-  for (PlannerKind k : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar})
-    runs.push_back(execute(s, *setup, k));
-  const std::string table = compareTable(*setup, runs);
-  std::cout << "scenario " << s.name << ": " << setup->roadmap.numNodes() << " nodes, roadmap "
-            << setup->roadmap_source << " in " << setup->preprocessing_seconds << " s\n"
-            << table;
-  bool same = true;
-  for (const RunResult& r : runs) {
-    const auto close = [](double x, double y) {
-      return (std::isinf(x) && std::isinf(y)) ||
-             std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(y));
-    };
-    same = same && close(r.initial_cost, runs[0].initial_cost) && close(r.cost, runs[0].cost) &&
-           r.reachedGoal() == runs[0].reachedGoal();
-  }
-  std::cout << (same ? "identical path costs: yes\n" : "identical path costs: NO\n");
+  Args one = a;
+  one.files = {*a.file};
+  const harness::BenchReport report = benchmark(one, command);
+  const harness::ScenarioBench& b = report.scenarios.front();
+  const std::string table = harness::consoleTable(b);
+  std::cout << table;
   if (folder) {
     folder->write("compare.txt", table);
-    for (const RunResult& r : runs)
-      folder->write(std::string("summary_") + plannerName(r.planner) + ".json",
-                    summaryJson(s, *setup, r));
+    folder->write("bench.json", harness::benchJson(report));
   }
-  if (!same) {
+  if (!b.costs_agree) {
+    std::cerr << "arm_plan: the planners returned different path costs (" << b.disagreement
+              << ")\n";
+    return 3;
+  }
+  return b.phases.front().planners.front().status == PlanStatus::NoPath ? 1 : 0;
+}
+
+int bench(const Args& a, const std::string& command) {
+  const std::vector<std::string> files = {"bench.json",
+                                          "bench.csv",
+                                          "scaling.csv",
+                                          "report.md",
+                                          "fig4_4_open_list.svg",
+                                          "fig4_5_time.svg",
+                                          "scaling_first_search.svg",
+                                          "scaling_replan.svg"};
+  OutputFolder folder(a.out ? *a.out : freshOutputFolder("bench"), files, a.force);
+  folder.open();
+  const harness::BenchReport report = benchmark(a, command);
+  for (const harness::ScenarioBench& b : report.scenarios) std::cout << harness::consoleTable(b);
+  for (const auto& [name, svg] : harness::benchPlots(report)) folder.write(name, svg);
+  if (!report.scenarios.empty()) folder.write("bench.csv", harness::benchCsv(report));
+  if (!report.scaling.empty()) folder.write("scaling.csv", harness::scalingCsv(report));
+  folder.write("report.md", harness::benchMarkdown(report));
+  folder.write("bench.json", harness::benchJson(report));
+  std::cout << "outputs    " << folder.dir() << "/\n";
+  if (!report.ok()) {
     std::cerr << "arm_plan: the planners returned different path costs\n";
     return 3;
   }
-  return runs[0].reachedGoal() ? 0 : 1;
+  return 0;
 }
 
 }  // namespace
@@ -183,12 +276,14 @@ int main(int argc, char** argv) {
     std::cout << (a.command == "run"       ? kRunHelp
                   : a.command == "check"   ? kCheckHelp
                   : a.command == "compare" ? kCompareHelp
+                  : a.command == "bench"   ? kBenchHelp
                                            : kUsage);
     return 0;
   }
   try {
     if (a.command == "check") return check(a);
-    if (a.command == "compare") return compare(a);
+    if (a.command == "compare") return compare(a, commandLine(argc, argv));
+    if (a.command == "bench") return bench(a, commandLine(argc, argv));
     return run(a);
   } catch (const Error& e) {
     std::cerr << "arm_plan: " << e.what() << "\n";

@@ -57,7 +57,8 @@ Args parseArgs(const std::vector<std::string>& v) {
                        " bytes ('" + shown(s) + "')");
   Args a;
   size_t i = 0;
-  if (i < v.size() && (v[i] == "run" || v[i] == "check" || v[i] == "compare")) a.command = v[i++];
+  if (i < v.size() && (v[i] == "run" || v[i] == "check" || v[i] == "compare" || v[i] == "bench"))
+    a.command = v[i++];
   auto value = [&](const std::string& flag) -> const std::string& {
     if (i + 1 >= v.size()) throw UsageError(flag + " needs a value");
     return v[++i];
@@ -95,20 +96,49 @@ Args parseArgs(const std::vector<std::string>& v) {
       a.roadmap_json = true;
     } else if (s == "--quiet") {
       a.quiet = true;
+    } else if (s == "--repetitions") {
+      a.repetitions = static_cast<int>(parseInt(s, value(s), 1, 10000));
+    } else if (s == "--scaling") {
+      a.scaling = static_cast<int>(parseInt(s, value(s), 0, 10000000));
+    } else if (s == "--quick") {
+      a.quick = true;
+    } else if (s == "--google-benchmark") {
+      a.google_benchmark.push_back(path(s));
+    } else if (s == "--append") {
+      a.appendices.push_back(path(s));
+    } else if (s == "--image-dir") {
+      const std::string& d = value(s);
+      if (d.find('\0') != std::string::npos || d.find_first_of("()<>\"\n") != std::string::npos)
+        throw UsageError("--image-dir expects a relative path prefix, got '" + shown(d) + "'");
+      a.image_dir = d;
     } else if (!s.empty() && s[0] == '-') {
       throw UsageError("unknown option '" + shown(s) + "'");
     } else if (a.command.empty()) {
       throw UsageError("unknown command '" + shown(s) + "'");
-    } else if (!a.file) {
+    } else if (!a.file || a.command == "bench") {
       if (s.empty() || s.find('\0') != std::string::npos)
         throw UsageError("expected a scenario FILE, got '" + shown(s) + "'");
-      a.file = s;
+      if (a.files.size() >= 256) throw UsageError("bench takes at most 256 scenario files");
+      if (!a.file) a.file = s;
+      a.files.push_back(s);
     } else {
       throw UsageError("unexpected argument '" + shown(s) + "'");
     }
   }
-  if (!a.help && !a.command.empty() && !a.file)
+  const bool bench = a.command == "bench";
+  const bool bench_only_inputs =
+      bench && (a.scaling.value_or(0) > 0 || !a.google_benchmark.empty());
+  if (!a.help && !a.command.empty() && !a.file && !bench_only_inputs)
     throw UsageError(a.command + " needs a scenario FILE");
+  if (!bench && (a.repetitions || a.scaling || a.quick || !a.google_benchmark.empty() ||
+                 !a.appendices.empty() || a.image_dir))
+    throw UsageError(
+        "--repetitions, --scaling, --quick, --google-benchmark, --append and --image-dir are "
+        "options of bench");
+  if (bench && (a.roadmap_json || a.quiet))
+    throw UsageError("bench takes no --roadmap-json or --quiet");
+  if (bench && a.roadmap && a.files.size() > 1)
+    throw UsageError("--roadmap names one roadmap file: give bench one scenario with it");
   if (a.command == "check" && (a.out || a.planner || a.force || a.roadmap_json))
     throw UsageError("check takes FILE, --roadmap, --seed, --threads, --budget and --quiet only");
   if (a.command == "compare" && (a.planner || a.roadmap_json || a.quiet))

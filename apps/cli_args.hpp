@@ -18,8 +18,16 @@ class UsageError : public std::runtime_error {
 };
 
 struct Args {
-  std::string command;  ///< "", "run", "check" or "compare"
+  std::string command;  ///< "", "run", "check", "compare" or "bench"
   std::optional<std::string> file, out, roadmap;
+  std::vector<std::string> files;  ///< bench: every scenario FILE (file is the first)
+  // bench only.
+  std::optional<int> repetitions;  ///< --repetitions: timing samples per planner
+  std::optional<int> scaling;      ///< --scaling: largest generated graph [nodes], 0 = none
+  bool quick = false;              ///< --quick
+  std::vector<std::string> google_benchmark;  ///< --google-benchmark FILE.json (repeatable)
+  std::vector<std::string> appendices;        ///< --append FILE.md (repeatable)
+  std::optional<std::string> image_dir;       ///< --image-dir: plots' path prefix in report.md
   std::optional<PlannerKind> planner;
   std::optional<int> threads;
   std::optional<std::uint64_t> seed;

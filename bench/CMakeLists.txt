@@ -3,6 +3,7 @@ find_package(benchmark REQUIRED)
 function(armplan_bench name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE armplan armplan_warnings benchmark::benchmark benchmark::benchmark_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/harness)
 endfunction()
 
 armplan_bench(bench_dynamics bench_dynamics.cpp)

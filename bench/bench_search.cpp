@@ -186,26 +186,6 @@ void BM_Readoff(benchmark::State& state) {
   state.counters["path_nodes"] = static_cast<double>(path.size());
 }
 
-/// The blocked patch: on the grid a 10x10 block of cells around `centre`; on k-NN graphs the
-/// centre and its 9 nearest nodes by coordinates (about 100 edges each way).
-std::vector<NodeId> patchAround(const TestGraph& t, NodeId centre) {
-  std::vector<NodeId> patch;
-  if (t.width > 0) {
-    const int r0 = centre / t.width, c0 = centre % t.width;
-    for (int r = r0 - 5; r < r0 + 5; ++r)
-      for (int c = c0 - 5; c < c0 + 5; ++c)
-        if (r >= 0 && c >= 0 && r < t.width && c < t.width) patch.push_back(r * t.width + c);
-  } else {
-    std::vector<std::pair<double, NodeId>> d;
-    for (NodeId i = 0; i < t.graph.numNodes(); ++i)
-      d.push_back({(t.points.col(i) - t.points.col(centre)).squaredNorm(), i});
-    const size_t k = std::min<size_t>(d.size(), 10);
-    std::partial_sort(d.begin(), d.begin() + static_cast<long>(k), d.end());
-    for (size_t i = 0; i < k; ++i) patch.push_back(d[i].second);
-  }
-  return patch;
-}
-
 /// Robot at path[10% of the way]; block a patch near it (just ahead), near the goal, or far
 /// from the path; time the replan. The block is undone (untimed) before the next iteration.
 void BM_Replan(benchmark::State& state) {
@@ -214,29 +194,9 @@ void BM_Replan(benchmark::State& state) {
   const int where = static_cast<int>(state.range(2));  // 0 near robot, 1 near goal, 2 far
   auto p = make(kind, t);
   const PlanResult first = p->plan();
-  const size_t len = first.path.size();
-  const NodeId robot = first.path[len / 10];
-  NodeId centre;
-  if (where == 0)
-    centre = first.path[std::min(len - 2, len / 10 + 6)];
-  else if (where == 1)
-    centre = first.path[len - 1 - std::max<size_t>(1, len / 20)];
-  else {  // the node farthest from every path node
-    NodeId best = 0;
-    double bd = -1;
-    for (NodeId i = 0; i < t.graph.numNodes(); i += 7) {
-      double dmin = 1e300;
-      for (NodeId q : first.path)
-        dmin = std::min(dmin, (t.points.col(i) - t.points.col(q)).squaredNorm());
-      if (dmin > bd) {
-        bd = dmin;
-        best = i;
-      }
-    }
-    centre = best;
-  }
-  std::vector<NodeId> patch = patchAround(t, centre);
-  std::erase_if(patch, [&](NodeId u) { return u == robot || u == t.goal; });
+  const bench::ReplanCase rc = bench::replanCase(t, first.path, where);
+  const NodeId robot = rc.robot;
+  const std::vector<NodeId>& patch = rc.patch;
   p->setStart(robot);
   (void)p->plan();
   PlanResult last;

@@ -14,3 +14,7 @@ obstacles:
 roadmap: {sampler: halton, nodes: 89, k: 10, seed: 1}
 start: {q: [0.2, -0.5, 0.2]}
 goal: {q: [1.5, -1.2, -0.6]}
+events:                           # an obstacle appears on the rest of the path part-way
+  - name: box on the path
+    at: {path_index: 1}
+    add_obstacle: {name: intruder, shape: sphere, xyz: [0.69, -0.06, 0], radius: 0.05}

@@ -14,3 +14,7 @@ obstacles:
 roadmap: {sampler: halton, nodes: 89, k: 3, seed: 1}
 start: {q: [0.2, -0.5, 0.2]}
 goal: {q: [3.0, -1.5, -1.0]}
+events:                           # an obstacle appears on the rest of the path part-way
+  - name: box on the path
+    at: {path_index: 2}
+    add_obstacle: {name: intruder, shape: sphere, xyz: [0.44, 0.53, 0], radius: 0.05}

@@ -14,3 +14,7 @@ obstacles:
 roadmap: {sampler: halton, nodes: 89, k: 3, seed: 1}
 start: {q: [-1.0, 1.2, 1.2]}
 goal: {q: [2.9, -1.2, -1.2]}
+events:                           # an obstacle appears on the rest of the path part-way
+  - name: box on the path
+    at: {path_index: 3}
+    add_obstacle: {name: intruder, shape: sphere, xyz: [-0.59, 1.04, 0], radius: 0.05}

@@ -14,3 +14,7 @@ obstacles:
 roadmap: {sampler: halton, nodes: 180, k: 2, seed: 1}
 start: {q: [-1.0, 1.4, 1.4]}
 goal: {q: [2.6, -1.2, -1.2]}
+events:                           # an obstacle appears on the rest of the path part-way
+  - name: box on the path
+    at: {path_index: 4}
+    add_obstacle: {name: intruder, shape: sphere, xyz: [0.53, -0.34, 0], radius: 0.05}

@@ -14,3 +14,7 @@ obstacles:
 roadmap: {sampler: halton, nodes: 271, k: 2, seed: 1}
 start: {q: [-1.2, 2.0, 1.5]}
 goal: {q: [1.8, -1.2, -0.8]}
+events:                           # an obstacle appears on the rest of the path part-way
+  - name: box on the path
+    at: {path_index: 7}
+    add_obstacle: {name: intruder, shape: sphere, xyz: [-0.78, -0.4, 0], radius: 0.05}

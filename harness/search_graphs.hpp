@@ -1,6 +1,7 @@
 #pragma once
-// Graph generators for the planner benchmarks: k-NN graphs of random points (PRM-like) and an
-// 8-connected grid with random cell costs. Built once per process.
+// Graph generators for the planner benchmarks (bench/ and `arm_plan bench`): k-NN graphs of
+// random points (PRM-like) and an 8-connected grid with random cell costs, and the blocked
+// patches of the replanning benchmarks.
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -146,6 +147,62 @@ inline TestGraph gridGraph(int W, unsigned seed) {
   t.start = 0;
   t.goal = n - 1;
   return t;
+}
+
+/// The blocked patch: on the grid a 10x10 block of cells around `centre`; on k-NN graphs the
+/// centre and its 9 nearest nodes by coordinates (about 100 edges each way).
+inline std::vector<NodeId> patchAround(const TestGraph& t, NodeId centre) {
+  std::vector<NodeId> patch;
+  if (t.width > 0) {
+    const int r0 = centre / t.width, c0 = centre % t.width;
+    for (int r = r0 - 5; r < r0 + 5; ++r)
+      for (int c = c0 - 5; c < c0 + 5; ++c)
+        if (r >= 0 && c >= 0 && r < t.width && c < t.width) patch.push_back(r * t.width + c);
+  } else {
+    std::vector<std::pair<double, NodeId>> d;
+    for (NodeId i = 0; i < t.graph.numNodes(); ++i)
+      d.push_back({(t.points.col(i) - t.points.col(centre)).squaredNorm(), i});
+    const size_t k = std::min<size_t>(d.size(), 10);
+    std::partial_sort(d.begin(), d.begin() + static_cast<long>(k), d.end());
+    for (size_t i = 0; i < k; ++i) patch.push_back(d[i].second);
+  }
+  return patch;
+}
+
+/// A replanning benchmark on `t` after a first search found `path` (start ... goal).
+struct ReplanCase {
+  NodeId robot = 0;           ///< the arm, 10 % along the path
+  std::vector<NodeId> patch;  ///< nodes to block (never the robot or the goal)
+};
+
+/// where: 0 blocks a patch just ahead of the robot (6 nodes further along the path), 1 near the
+/// goal, 2 around the node farthest from the path (sampled every 7th node).
+inline ReplanCase replanCase(const TestGraph& t, const std::vector<NodeId>& path, int where) {
+  ReplanCase c;
+  const size_t len = path.size();
+  c.robot = path[len / 10];
+  NodeId centre;
+  if (where == 0) {
+    centre = path[std::min(len - 2, len / 10 + 6)];
+  } else if (where == 1) {
+    centre = path[len - 1 - std::max<size_t>(1, len / 20)];
+  } else {
+    NodeId best = 0;
+    double bd = -1;
+    for (NodeId i = 0; i < t.graph.numNodes(); i += 7) {
+      double dmin = 1e300;
+      for (NodeId q : path)
+        dmin = std::min(dmin, (t.points.col(i) - t.points.col(q)).squaredNorm());
+      if (dmin > bd) {
+        bd = dmin;
+        best = i;
+      }
+    }
+    centre = best;
+  }
+  c.patch = patchAround(t, centre);
+  std::erase_if(c.patch, [&](NodeId u) { return u == c.robot || u == t.goal; });
+  return c;
 }
 
 }  // namespace armplan::bench

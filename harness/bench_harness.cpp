@@ -1,0 +1,358 @@
+#include "bench_harness.hpp"
+
+#include <sys/utsname.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <thread>
+
+#include "armplan/error.hpp"
+#include "armplan/search/heuristics.hpp"
+#include "armplan/session/planning_session.hpp"
+#include "armplan/version.hpp"
+#include "search_graphs.hpp"
+
+namespace armplan::harness {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// Every order of `n` planners, so that sample r runs them in orders[r % size].
+std::vector<std::vector<int>> permutations(int n) {
+  std::vector<int> p(static_cast<size_t>(n));
+  std::iota(p.begin(), p.end(), 0);
+  std::vector<std::vector<int>> out;
+  do out.push_back(p);
+  while (std::next_permutation(p.begin(), p.end()));
+  return out;
+}
+
+bool sameCost(double a, double b) {
+  if (std::isinf(a) || std::isinf(b)) return std::isinf(a) && std::isinf(b);
+  return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
+}
+
+SearchStats countsOnly(SearchStats s) {
+  s.search_seconds = s.readoff_seconds = 0.0;
+  return s;
+}
+
+}  // namespace
+
+Spread spreadOf(std::vector<double> v) {
+  Spread s;
+  s.samples = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) {  // linear interpolation between order statistics
+    const double x = q * static_cast<double>(v.size() - 1);
+    const auto i = static_cast<size_t>(x);
+    const double f = x - static_cast<double>(i);
+    return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+  };
+  s.median = at(0.5);
+  s.q1 = at(0.25);
+  s.q3 = at(0.75);
+  s.min = v.front();
+  s.max = v.back();
+  return s;
+}
+
+Machine thisMachine() {
+  Machine m;
+  std::ifstream cpu("/proc/cpuinfo");
+  for (std::string line; std::getline(cpu, line);)
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) m.cpu = line.substr(colon + 2);
+      break;
+    }
+  if (m.cpu.empty()) m.cpu = "unknown";
+  m.cores = static_cast<int>(std::thread::hardware_concurrency());
+#if defined(__clang__)
+  m.compiler = std::string("clang ") + __clang_version__;
+#elif defined(__GNUC__)
+  m.compiler = std::string("gcc ") + __VERSION__;
+#else
+  m.compiler = "unknown";
+#endif
+#ifdef ARMPLAN_HARNESS_FLAGS
+  m.flags = ARMPLAN_HARNESS_FLAGS;
+#endif
+#ifdef ARMPLAN_HARNESS_BUILD_TYPE
+  m.build_type = ARMPLAN_HARNESS_BUILD_TYPE;
+#endif
+  m.version = ARMPLAN_VERSION_STRING;
+  utsname u{};
+  if (uname(&u) == 0) m.os = std::string(u.sysname) + " " + u.release + " " + u.machine;
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  m.date = buf;
+  return m;
+}
+
+ScenarioBench benchScenario(const Scenario& s, const Setup& setup, const BenchOptions& o) {
+  if (o.planners.empty()) throw Error("bench: no planner to run");
+  if (o.repetitions < 1) throw Error("bench: repetitions must be >= 1");
+  ScenarioBench b;
+  b.name = s.name;
+  b.source = s.source;
+  b.nodes = setup.roadmap.numNodes();
+  b.edges = setup.roadmap.numEdges();
+  b.roadmap_seconds = setup.preprocessing_seconds;
+  b.roadmap_source = setup.roadmap_source;
+
+  // The reference execution fixes the phases: which events fire together, and where the arm is.
+  const RunResult ref = execute(s, setup, PlannerKind::MPDStarLite);
+  b.best_path_nodes = static_cast<int>(ref.initial_path.size());
+  struct PhaseDef {
+    std::vector<const EventEffect*> effects;
+    NodeId at = kNoNode;
+  };
+  std::vector<PhaseDef> defs(1);
+  defs[0].at = setup.start;
+  b.phases.push_back({"initial", {}, setup.start, 0, {}});
+  for (size_t k = 0; k < ref.replans.size(); ++k) {
+    const ReplanRecord& rec = ref.replans[k];
+    PhaseDef d;
+    d.at = rec.at;
+    for (const std::string& name : rec.events)
+      for (const Event& ev : s.events)
+        if (ev.name == name) d.effects.push_back(&ev.effect);
+    defs.push_back(d);
+    b.phases.push_back(
+        {"replan " + std::to_string(k + 1), rec.events, rec.at, rec.affected_edges, {}});
+  }
+  const size_t F = defs.size();
+  const int P = static_cast<int>(o.planners.size());
+
+  struct Acc {
+    std::vector<double> plan, search, readoff, update;
+    PlannerPhase last;
+  };
+  std::vector<std::vector<Acc>> acc(static_cast<size_t>(P), std::vector<Acc>(F));
+  std::vector<NodeId> path;
+
+  // Replays the sequence on `runs` fresh sessions; returns the plan time of one replay [s].
+  auto replay = [&](int p, int runs, bool record) {
+    const PlannerKind kind = o.planners[static_cast<size_t>(p)];
+    std::vector<std::unique_ptr<PlanningSession>> sessions;
+    sessions.reserve(static_cast<size_t>(runs));
+    for (int r = 0; r < runs; ++r) sessions.push_back(makeSession(s, setup, kind));
+    double total = 0.0;
+    for (size_t f = 0; f < F; ++f) {
+      double t_plan = 0.0, t_search = 0.0, t_read = 0.0, t_update = 0.0;
+      PlanStatus status = PlanStatus::NoPath;
+      for (auto& session : sessions) {
+        if (f > 0) {
+          const auto t0 = Clock::now();
+          for (const EventEffect* e : defs[f].effects) (void)applyEvent(*session, *e);
+          (void)session->setStart(defs[f].at);
+          t_update += since(t0);
+        }
+        const auto t0 = Clock::now();
+        status = session->plan(path);
+        t_plan += since(t0);
+        t_search += session->lastStats().search.search_seconds;
+        t_read += session->lastStats().search.readoff_seconds;
+      }
+      total += t_plan / runs;
+      if (!record) continue;
+      Acc& a = acc[static_cast<size_t>(p)][f];
+      a.plan.push_back(t_plan / runs);
+      a.search.push_back(t_search / runs);
+      a.readoff.push_back(t_read / runs);
+      a.update.push_back(t_update / runs);
+      PlannerPhase& l = a.last;
+      const PlanningSession& last = *sessions.back();
+      l.planner = kind;
+      l.status = status;
+      l.cost = last.lastCost();
+      l.path_nodes = status == PlanStatus::NoPath ? 0 : static_cast<int>(path.size());
+      l.stats = countsOnly(last.lastStats().search);
+      l.memory_bytes = last.planner().memoryBytes();
+    }
+    return total;
+  };
+
+  // Enough replays per sample that a sample's plans take min_sample_seconds, bounded so that
+  // a sample's wall time (fresh sessions and world updates included) stays near
+  // max_sample_wall_seconds and the sessions' roadmap copies stay small.
+  double slowest = 0.0, slowest_wall = 0.0;
+  for (int p = 0; p < P; ++p) {
+    const auto t0 = Clock::now();
+    slowest = std::max(slowest, replay(p, 1, false));
+    slowest_wall = std::max(slowest_wall, since(t0));
+  }
+  const int cap = std::max(1, static_cast<int>(4e6 / std::max(1, b.edges)));
+  const int wall_cap =
+      std::max(1, static_cast<int>(o.max_sample_wall_seconds / std::max(slowest_wall, 1e-9)));
+  b.runs_per_sample =
+      std::clamp(static_cast<int>(std::ceil(o.min_sample_seconds / std::max(slowest, 1e-9))), 1,
+                 std::min({cap, wall_cap, 1000}));
+  b.samples = o.repetitions;
+  const auto orders = permutations(P);
+  for (int r = 0; r < o.repetitions; ++r)
+    for (int p : orders[static_cast<size_t>(r) % orders.size()])
+      (void)replay(p, b.runs_per_sample, true);
+
+  const auto astar = std::find(o.planners.begin(), o.planners.end(), PlannerKind::AStar);
+  for (size_t f = 0; f < F; ++f) {
+    for (int p = 0; p < P; ++p) {
+      Acc& a = acc[static_cast<size_t>(p)][f];
+      PlannerPhase ph = a.last;
+      if (astar != o.planners.end()) {
+        const Acc& ref = acc[static_cast<size_t>(astar - o.planners.begin())][f];
+        std::vector<double> ratios;
+        for (size_t r = 0; r < a.plan.size(); ++r) ratios.push_back(a.plan[r] / ref.plan[r]);
+        ph.vs_astar = spreadOf(ratios);
+      }
+      ph.plan = spreadOf(a.plan);
+      ph.search = spreadOf(a.search);
+      ph.readoff = spreadOf(a.readoff);
+      ph.update = spreadOf(a.update);
+      b.phases[f].planners.push_back(ph);
+    }
+    const PlannerPhase& first = b.phases[f].planners.front();
+    for (const PlannerPhase& ph : b.phases[f].planners)
+      if (!sameCost(ph.cost, first.cost) && b.costs_agree) {
+        b.costs_agree = false;
+        b.disagreement = b.phases[f].name + ": " + plannerName(first.planner) + " cost " +
+                         std::to_string(first.cost) + ", " + plannerName(ph.planner) + " cost " +
+                         std::to_string(ph.cost);
+      }
+  }
+  return b;
+}
+
+std::vector<ScalingPoint> benchScaling(const BenchOptions& o) {
+  std::vector<ScalingPoint> out;
+  const int P = static_cast<int>(o.planners.size());
+  const auto orders = permutations(P);
+  for (int n = 100; n <= o.scaling_max_nodes && n > 0; n *= 10) {
+    const bench::TestGraph t = bench::knnGraph(n, 6, 10, static_cast<unsigned>(n));
+    const Heuristic h = euclideanHeuristic(t.points);
+    ScalingPoint pt;
+    pt.nodes = n;
+    pt.edges = t.graph.numEdges();
+    pt.samples = o.quick ? std::min(o.repetitions, 5)
+                         : (n <= 10000 ? o.repetitions : std::max(3, o.repetitions / 4));
+    auto make = [&](int p) {
+      return makePlanner(o.planners[static_cast<size_t>(p)], t.graph, t.cost, t.start, t.goal, h);
+    };
+
+    // The reference path places the robot and the blocked patches.
+    auto ref = make(0);
+    const PlanResult first = ref->plan();
+    if (!first.found()) throw Error("bench: the generated graph has no path (bug)");
+    pt.path_nodes = static_cast<int>(first.path.size());
+    bench::ReplanCase cases[3];
+    for (int w = 0; w < 3; ++w) cases[w] = bench::replanCase(t, first.path, w);
+    pt.blocked_nodes = static_cast<int>(cases[0].patch.size());
+
+    // First search: fresh planners built outside the timed region; replans on one planner per
+    // kind, the patch blocked (timed plan) and unblocked (untimed plan) each run.
+    std::vector<std::unique_ptr<Planner>> replanners;
+    for (int p = 0; p < P; ++p) {
+      replanners.push_back(make(p));
+      (void)replanners.back()->plan();
+      replanners.back()->setStart(cases[0].robot);  // the same robot node for all three cases
+      (void)replanners.back()->plan();
+    }
+    auto timeFirst = [&](int p, int runs, ScalingResult* res) {
+      std::vector<std::unique_ptr<Planner>> fresh;
+      for (int r = 0; r < runs; ++r) fresh.push_back(make(p));
+      double total = 0.0;
+      for (auto& planner : fresh) {
+        const auto t0 = Clock::now();
+        const PlanResult r = planner->plan();
+        total += since(t0);
+        if (res) {
+          res->first_stats = countsOnly(r.stats);
+          res->cost = r.cost;
+          res->memory_bytes = planner->memoryBytes();
+        }
+      }
+      return total / runs;
+    };
+    auto timeReplan = [&](int p, int w, int runs, ScalingResult* res) {
+      Planner& planner = *replanners[static_cast<size_t>(p)];
+      double total = 0.0;
+      for (int r = 0; r < runs; ++r) {
+        for (NodeId u : cases[w].patch) planner.blockNode(u);
+        const auto t0 = Clock::now();
+        const PlanResult pr = planner.plan();
+        total += since(t0);
+        if (res) {
+          res->replan_stats[w] = countsOnly(pr.stats);
+          res->replan_cost[w] = pr.cost;
+        }
+        for (NodeId u : cases[w].patch) planner.unblockNode(u);
+        (void)planner.plan();
+      }
+      return total / runs;
+    };
+    // Runs per sample from one calibration pass: ~min_sample_seconds per sample, and never
+    // more fresh planners than fit comfortably (they hold per-node arrays).
+    double slow_first = 0.0, slow_replan = 0.0;
+    for (int p = 0; p < P; ++p) {
+      slow_first = std::max(slow_first, timeFirst(p, 1, nullptr));
+      for (int w = 0; w < 3; ++w) slow_replan = std::max(slow_replan, timeReplan(p, w, 1, nullptr));
+    }
+    const int cap = std::max(1, 2000000 / n);
+    const int runs_first =
+        std::clamp(static_cast<int>(std::ceil(o.min_sample_seconds / std::max(slow_first, 1e-9))),
+                   1, std::min(cap, 1000));
+    const int runs_replan = std::clamp(
+        static_cast<int>(std::ceil(o.min_sample_seconds / std::max(slow_replan, 1e-9))), 1, 1000);
+
+    std::vector<ScalingResult> res(static_cast<size_t>(P));
+    std::vector<std::vector<double>> firsts(static_cast<size_t>(P));
+    std::vector<std::vector<std::vector<double>>> replans(static_cast<size_t>(P),
+                                                          std::vector<std::vector<double>>(3));
+    for (int r = 0; r < pt.samples; ++r)
+      for (int p : orders[static_cast<size_t>(r) % orders.size()]) {
+        ScalingResult* rp = &res[static_cast<size_t>(p)];
+        firsts[static_cast<size_t>(p)].push_back(timeFirst(p, runs_first, rp));
+        for (int w = 0; w < 3; ++w)
+          replans[static_cast<size_t>(p)][static_cast<size_t>(w)].push_back(
+              timeReplan(p, w, runs_replan, rp));
+      }
+    for (int p = 0; p < P; ++p) {
+      ScalingResult& sr = res[static_cast<size_t>(p)];
+      sr.planner = o.planners[static_cast<size_t>(p)];
+      sr.first = spreadOf(firsts[static_cast<size_t>(p)]);
+      for (int w = 0; w < 3; ++w)
+        sr.replan[w] = spreadOf(replans[static_cast<size_t>(p)][static_cast<size_t>(w)]);
+      pt.costs_agree = pt.costs_agree && sameCost(sr.cost, res[0].cost);
+      for (int w = 0; w < 3; ++w)
+        pt.costs_agree = pt.costs_agree && sameCost(sr.replan_cost[w], res[0].replan_cost[w]);
+    }
+    pt.planners = std::move(res);
+    out.push_back(std::move(pt));
+  }
+  return out;
+}
+
+bool BenchReport::ok() const {
+  for (const ScenarioBench& s : scenarios)
+    if (!s.costs_agree) return false;
+  for (const ScalingPoint& p : scaling)
+    if (!p.costs_agree) return false;
+  return true;
+}
+
+}  // namespace armplan::harness
