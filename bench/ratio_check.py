@@ -3,12 +3,13 @@
 
 On the given scenarios (default: scenarios/cmp1-cmp5) it runs, one after the other:
   - `arm_plan bench` twice (all three planners interleaved);
-  - `arm_plan bench --planner P` once per planner, each in its own process.
+  - `arm_plan bench --planner P` for each planner in its own process, alternated over K rounds.
 Per scenario and phase it compares the D* Lite / A* and MPD* Lite / A* plan-time ratios of the
 two interleaved runs with each other, and with the ratio of the one-planner-per-process medians.
 Prints a Markdown section and exits 1 if any ratio differs by more than the tolerance.
 
-usage: bench/ratio_check.py ARM_PLAN OUT_DIR [--tolerance 0.15] [--repetitions N] [FILE...]
+usage: bench/ratio_check.py ARM_PLAN OUT_DIR [--tolerance 0.15] [--repetitions N] [--rounds K]
+                            [FILE...]
 """
 import argparse
 import glob
@@ -39,15 +40,28 @@ def main():
     ap.add_argument("files", nargs="*")
     ap.add_argument("--tolerance", type=float, default=0.15)
     ap.add_argument("--repetitions", type=int, default=21)
+    ap.add_argument("--rounds", type=int, default=5)
     a = ap.parse_args()
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     files = a.files or sorted(glob.glob(os.path.join(root, "scenarios", "cmp*.yaml")))
     os.makedirs(a.out, exist_ok=True)
     runs = [bench(a.arm_plan, os.path.join(a.out, f"interleaved{k}"), files, a.repetitions, [])
             for k in (1, 2)]
-    alone = {p: dict(phases(bench(a.arm_plan, os.path.join(a.out, f"alone_{p}"), files,
-                                  a.repetitions, ["--planner", p])))
-             for p in ("astar", "dstar", "mpdstar")}
+    # One planner per process, the processes alternated over several rounds (the machine's
+    # drift between processes is larger than the effect measured); per phase, the median over
+    # the rounds of each process's median.
+    planners = ["astar", "dstar", "mpdstar"]
+    rounds = {p: [] for p in planners}
+    for k in range(a.rounds):
+        for p in planners[k % 3:] + planners[:k % 3]:
+            rounds[p].append(dict(phases(bench(a.arm_plan, os.path.join(a.out, f"alone_{p}_{k}"),
+                                               files, a.repetitions, ["--planner", p]))))
+    alone = {}
+    for p in planners:
+        alone[p] = {}
+        for key in rounds[p][0]:
+            times = sorted(r[key][p]["plan_seconds"]["median"] for r in rounds[p])
+            alone[p][key] = {p: {"plan_seconds": {"median": times[len(times) // 2]}}}
     r1, r2 = dict(phases(runs[0])), dict(phases(runs[1]))
     worst = 0.0
     rows = []
@@ -64,9 +78,10 @@ def main():
     name = {"dstar": "D* Lite / A*", "mpdstar": "MPD* Lite / A*"}
     print("## Order effects and repeatability\n")
     print(f"`bench/ratio_check.py` ran `arm_plan bench` twice with the three planners "
-          f"interleaved, then once per planner in its own process ({a.repetitions} samples "
-          f"each), on {len(files)} scenarios. Plan-time ratios to A* (per-sample medians for "
-          f"the interleaved runs, ratios of the medians across processes):\n")
+          f"interleaved, then each planner in its own process, the processes alternated over "
+          f"{a.rounds} rounds ({a.repetitions} samples per run), on {len(files)} scenarios. "
+          f"Plan-time ratios to A*: per-sample medians for the interleaved runs; for the "
+          f"processes, the ratio of the medians over the rounds:\n")
     print("| scenario | phase | ratio | interleaved run 1 | run 2 | one planner per process "
           "| run 2 vs 1 | processes vs run 1 |")
     print("|---|---|---|---|---|---|---|---|")

@@ -47,8 +47,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   require(a.command.empty() || a.command == "run" || a.command == "check" ||
-          a.command == "compare");
-  require(a.help || a.command.empty() || (a.file && !a.file->empty()));
+          a.command == "compare" || a.command == "bench");
+  require(a.help || a.command.empty() || (a.file && !a.file->empty()) ||
+          (a.command == "bench" && (a.scaling.value_or(0) > 0 || !a.google_benchmark.empty())));
+  require(a.command == "bench" || a.files.size() <= 1);
+  require(a.files.size() <= 256 && (a.files.empty() || (a.file && *a.file == a.files.front())));
+  require(!a.repetitions || (*a.repetitions >= 1 && *a.repetitions <= 10000));
+  require(!a.scaling || (*a.scaling >= 0 && *a.scaling <= 10000000));
   require(a.budget > 0.0 && a.budget <= 1e6);
   require(!a.threads || (*a.threads >= 0 && *a.threads <= 1024));
   require(!a.out || !a.out->empty());

@@ -1,5 +1,6 @@
 #include "bench_harness.hpp"
 
+#include <malloc.h>
 #include <sys/utsname.h>
 
 #include <algorithm>
@@ -104,8 +105,21 @@ Machine thisMachine() {
   return m;
 }
 
+static void keepFreedMemory() {
+#ifdef M_TRIM_THRESHOLD
+  // Freed memory stays in the process and no allocation gets its own mapping: otherwise each
+  // batch of fresh sessions can land on pages the kernel hands out again (a page fault on first
+  // touch), depending on what the previous planner freed, and the order of the planners shows
+  // in their times.
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 64 << 20);
+#endif
+}
+
 ScenarioBench benchScenario(const Scenario& s, const Setup& setup, const BenchOptions& o) {
   if (o.planners.empty()) throw Error("bench: no planner to run");
+  keepFreedMemory();
   if (o.repetitions < 1) throw Error("bench: repetitions must be >= 1");
   ScenarioBench b;
   b.name = s.name;
@@ -146,28 +160,32 @@ ScenarioBench benchScenario(const Scenario& s, const Setup& setup, const BenchOp
   std::vector<std::vector<Acc>> acc(static_cast<size_t>(P), std::vector<Acc>(F));
   std::vector<NodeId> path;
 
-  // Replays the sequence on `runs` fresh sessions; returns the plan time of one replay [s].
+  // Replays the sequence on `runs` fresh sessions; returns the plan time of one replay [s]. One
+  // more session goes first, untimed, so that the planner's code and branch history are warm
+  // whichever planner ran before.
   auto replay = [&](int p, int runs, bool record) {
     const PlannerKind kind = o.planners[static_cast<size_t>(p)];
     std::vector<std::unique_ptr<PlanningSession>> sessions;
-    sessions.reserve(static_cast<size_t>(runs));
-    for (int r = 0; r < runs; ++r) sessions.push_back(makeSession(s, setup, kind));
+    sessions.reserve(static_cast<size_t>(runs) + 1);
+    for (int r = 0; r <= runs; ++r) sessions.push_back(makeSession(s, setup, kind));
     double total = 0.0;
     for (size_t f = 0; f < F; ++f) {
       double t_plan = 0.0, t_search = 0.0, t_read = 0.0, t_update = 0.0;
       PlanStatus status = PlanStatus::NoPath;
-      for (auto& session : sessions) {
+      for (size_t i = 0; i < sessions.size(); ++i) {
+        PlanningSession& session = *sessions[i];
+        const double counted = i == 0 ? 0.0 : 1.0;
         if (f > 0) {
           const auto t0 = Clock::now();
-          for (const EventEffect* e : defs[f].effects) (void)applyEvent(*session, *e);
-          (void)session->setStart(defs[f].at);
-          t_update += since(t0);
+          for (const EventEffect* e : defs[f].effects) (void)applyEvent(session, *e);
+          (void)session.setStart(defs[f].at);
+          t_update += counted * since(t0);
         }
         const auto t0 = Clock::now();
-        status = session->plan(path);
-        t_plan += since(t0);
-        t_search += session->lastStats().search.search_seconds;
-        t_read += session->lastStats().search.readoff_seconds;
+        status = session.plan(path);
+        t_plan += counted * since(t0);
+        t_search += counted * session.lastStats().search.search_seconds;
+        t_read += counted * session.lastStats().search.readoff_seconds;
       }
       total += t_plan / runs;
       if (!record) continue;
@@ -226,19 +244,13 @@ ScenarioBench benchScenario(const Scenario& s, const Setup& setup, const BenchOp
       ph.update = spreadOf(a.update);
       b.phases[f].planners.push_back(ph);
     }
-    const PlannerPhase& first = b.phases[f].planners.front();
-    for (const PlannerPhase& ph : b.phases[f].planners)
-      if (!sameCost(ph.cost, first.cost) && b.costs_agree) {
-        b.costs_agree = false;
-        b.disagreement = b.phases[f].name + ": " + plannerName(first.planner) + " cost " +
-                         std::to_string(first.cost) + ", " + plannerName(ph.planner) + " cost " +
-                         std::to_string(ph.cost);
-      }
   }
+  checkAgreement(b);
   return b;
 }
 
 std::vector<ScalingPoint> benchScaling(const BenchOptions& o) {
+  keepFreedMemory();
   std::vector<ScalingPoint> out;
   const int P = static_cast<int>(o.planners.size());
   const auto orders = permutations(P);
@@ -345,6 +357,22 @@ std::vector<ScalingPoint> benchScaling(const BenchOptions& o) {
     out.push_back(std::move(pt));
   }
   return out;
+}
+
+void checkAgreement(ScenarioBench& b) {
+  b.costs_agree = true;
+  b.disagreement.clear();
+  for (const Phase& ph : b.phases) {
+    if (ph.planners.empty()) continue;
+    const PlannerPhase& first = ph.planners.front();
+    for (const PlannerPhase& p : ph.planners)
+      if (!sameCost(p.cost, first.cost) && b.costs_agree) {
+        b.costs_agree = false;
+        b.disagreement = ph.name + ": " + plannerName(first.planner) + " cost " +
+                         std::to_string(first.cost) + ", " + plannerName(p.planner) + " cost " +
+                         std::to_string(p.cost);
+      }
+  }
 }
 
 bool BenchReport::ok() const {

@@ -110,6 +110,10 @@ struct Machine {
 [[nodiscard]] ScenarioBench benchScenario(const Scenario& scenario, const Setup& setup,
                                           const BenchOptions& options);
 
+/// Sets costs_agree and disagreement: every planner's path cost equals the first planner's in
+/// every phase (1e-9 relative; +∞ matches +∞).
+void checkAgreement(ScenarioBench& bench);
+
 /// The planners on seeded 6-D k-NN graphs (k = 10, asymmetric costs) of 10^2 ... max nodes:
 /// first search, and replanning after 10 nodes are blocked near the robot (10 % along the
 /// path), near the goal or far from the path, undone between samples.

@@ -342,8 +342,8 @@ std::string benchJson(const BenchReport& r) {
     const ThesisRow& t = kThesisRows[i];
     o << (i ? ", " : "") << "\n    {\"setup\": " << i + 1 << ", \"nodes\": " << t.nodes
       << ", \"best_path_nodes\": " << t.best_path_nodes
-      << ", \"seconds\": {\"mpdstar\": " << num(t.seconds[0])
-      << ", \"dstar\": " << num(t.seconds[1]) << ", \"astar\": " << num(t.seconds[2])
+      << ", \"seconds\": {\"mpdstar\": " << num(t.seconds[0], 9)
+      << ", \"dstar\": " << num(t.seconds[1], 9) << ", \"astar\": " << num(t.seconds[2], 9)
       << "}, \"open_list\": {\"mpdstar\": " << t.open_list[0] << ", \"dstar\": " << t.open_list[1]
       << ", \"astar\": " << t.open_list[2] << "}}";
   }
@@ -552,7 +552,8 @@ std::string benchMarkdown(const BenchReport& r) {
       const ScenarioBench* s = cmp[static_cast<size_t>(i)];
       o << "| " << i + 1 << " | " << t.nodes << " / " << (s ? std::to_string(s->nodes) : "—")
         << " | " << t.best_path_nodes << " / " << (s ? std::to_string(s->best_path_nodes) : "—")
-        << " | " << num(t.seconds[0]) << " | " << num(t.seconds[1]) << " | " << num(t.seconds[2]);
+        << " | " << num(t.seconds[0], 9) << " | " << num(t.seconds[1], 9) << " | "
+        << num(t.seconds[2], 9);
       const PlannerPhase* p[3] = {};
       for (int k = 0; k < 3; ++k) p[k] = s ? find(s->phases.front(), order[k]) : nullptr;
       for (int k = 0; k < 3; ++k) o << " | " << (p[k] ? us(p[k]->plan.median) : "—");

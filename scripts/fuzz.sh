@@ -19,6 +19,8 @@ cp ../scenarios/*.yaml corpus/
 k=0
 for line in "run s.yaml --out o --planner dstar --threads 2 --seed 7 --roadmap r.bin --roadmap-json --force --budget 2.5 --quiet" \
             "check s.yaml --roadmap r.bin --seed 3" "compare s.yaml --out o --force" "--help" "run --help" \
+            "bench a.yaml b.yaml --quick --repetitions 3 --scaling 1000 --planner astar --out o" \
+            "bench --scaling 100 --google-benchmark g.json --append x.md --image-dir bench/" \
             "run s.yaml --out ../x/../../y" "run s.yaml --budget 1e6 --threads 0"; do
   printf '%s' "$line" | tr ' ' '\0' >"corpus_cli/seed$((k++))"
 done

@@ -26,3 +26,10 @@ armplan_test(test_session test_session.cpp)
 armplan_test(test_stress test_stress.cpp)
 target_compile_definitions(test_stress PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>")
 add_dependencies(test_stress arm_plan)
+# The benchmark harness behind `arm_plan bench`.
+armplan_test(test_bench test_bench.cpp)
+target_link_libraries(test_bench PRIVATE armplan_harness)
+target_compile_definitions(test_bench PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+  ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARMPLAN_CLI="$<TARGET_FILE:arm_plan>")
+target_include_directories(test_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(test_bench arm_plan)
