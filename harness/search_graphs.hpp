@@ -5,8 +5,8 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
-#include <unordered_map>
 #include <vector>
 
 #include "armplan/search/graph.hpp"
@@ -31,41 +31,76 @@ inline TestGraph knnGraph(int n, int dim, int k, unsigned seed) {
   t.points.resize(dim, n);
   for (int i = 0; i < n; ++i)
     for (int d = 0; d < dim; ++d) t.points(d, i) = u(rng);
-  // Uniform bucket grid with ~2 points per cell; search rings of cells until k found for sure.
-  const int cells = std::max(1, static_cast<int>(std::floor(std::pow(n / 2.0, 1.0 / dim))));
+  // Uniform grid of cells, stored as one sorted index (cell-major), sized so that the k nearest
+  // neighbours usually lie within the 3^dim cells around a point; rings of cells grow until the
+  // k-th candidate is closer than the ring's guaranteed radius, so the result is exact.
+  const double unit_ball = std::pow(M_PI, dim / 2.0) / std::tgamma(dim / 2.0 + 1.0);
+  const double r_k = std::pow(static_cast<double>(k) / (unit_ball * n), 1.0 / dim);
+  const int cells = std::clamp(static_cast<int>(std::floor(1.0 / (1.1 * r_k))), 1,
+                               std::max(1, static_cast<int>(std::pow(n / 2.0, 1.0 / dim))));
   auto cellOf = [&](int i, int d) {
     return std::min(cells - 1, static_cast<int>(t.points(d, i) * cells));
   };
-  std::unordered_map<long long, std::vector<int>> buckets;
-  auto keyOf = [&](const std::vector<int>& c) {
+  long long total_cells = 1;
+  for (int d = 0; d < dim; ++d) total_cells *= cells;
+  std::vector<long long> cell_of(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
     long long key = 0;
-    for (int v : c) key = key * cells + v;
-    return key;
-  };
-  std::vector<int> c(static_cast<size_t>(dim));
-  for (int i = 0; i < n; ++i) {
-    for (int d = 0; d < dim; ++d) c[static_cast<size_t>(d)] = cellOf(i, d);
-    buckets[keyOf(c)].push_back(i);
+    for (int d = 0; d < dim; ++d) key = key * cells + cellOf(i, d);
+    cell_of[static_cast<size_t>(i)] = key;
   }
+  std::vector<int> order(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) order[static_cast<size_t>(i)] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return cell_of[static_cast<size_t>(a)] < cell_of[static_cast<size_t>(b)];
+  });
+  std::vector<int> cell_start(static_cast<size_t>(total_cells) + 1, 0);
+  for (int i = 0; i < n; ++i)
+    ++cell_start[static_cast<size_t>(cell_of[static_cast<size_t>(i)]) + 1];
+  for (size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
   std::vector<std::pair<NodeId, NodeId>> und;
-  std::vector<std::pair<double, int>> cand;
+  // The k best (squared distance, index) pairs so far as a max-heap: a candidate is computed
+  // only until its partial distance exceeds the k-th, and ties go to the smaller index, so the
+  // result equals a full sort's.
+  std::vector<std::pair<double, int>> best;
+  std::vector<int> lo(static_cast<size_t>(dim)), cur(static_cast<size_t>(dim));
+  const double* pts = t.points.data();
   for (int i = 0; i < n; ++i) {
+    const double* pi = pts + static_cast<size_t>(i) * static_cast<size_t>(dim);
     for (int ring = 1;; ++ring) {
-      cand.clear();
-      std::vector<int> lo(static_cast<size_t>(dim)), cur(static_cast<size_t>(dim));
+      best.clear();
       for (int d = 0; d < dim; ++d) lo[static_cast<size_t>(d)] = cellOf(i, d) - ring;
       cur = lo;
       for (;;) {
         bool inside = true;
-        for (int d = 0; d < dim; ++d)
-          if (cur[static_cast<size_t>(d)] < 0 || cur[static_cast<size_t>(d)] >= cells)
-            inside = false;
-        if (inside) {
-          auto it = buckets.find(keyOf(cur));
-          if (it != buckets.end())
-            for (int j : it->second)
-              if (j != i) cand.push_back({(t.points.col(j) - t.points.col(i)).squaredNorm(), j});
+        long long key = 0;
+        for (int d = 0; d < dim; ++d) {
+          const int v = cur[static_cast<size_t>(d)];
+          if (v < 0 || v >= cells) inside = false;
+          key = key * cells + v;
         }
+        if (inside)
+          for (int q = cell_start[static_cast<size_t>(key)];
+               q < cell_start[static_cast<size_t>(key) + 1]; ++q) {
+            const int j = order[static_cast<size_t>(q)];
+            if (j == i) continue;
+            const bool full = static_cast<int>(best.size()) == k;
+            const double bound =
+                full ? best.front().first : std::numeric_limits<double>::infinity();
+            const double* pj = pts + static_cast<size_t>(j) * static_cast<size_t>(dim);
+            double dd = 0.0;
+            for (int d = 0; d < dim && dd <= bound; ++d) dd += (pj[d] - pi[d]) * (pj[d] - pi[d]);
+            if (dd > bound) continue;
+            const std::pair<double, int> c{dd, j};
+            if (!full) {
+              best.push_back(c);
+              std::push_heap(best.begin(), best.end());
+            } else if (c < best.front()) {
+              std::pop_heap(best.begin(), best.end());
+              best.back() = c;
+              std::push_heap(best.begin(), best.end());
+            }
+          }
         int d = 0;
         while (d < dim && ++cur[static_cast<size_t>(d)] > lo[static_cast<size_t>(d)] + 2 * ring) {
           cur[static_cast<size_t>(d)] = lo[static_cast<size_t>(d)];
@@ -73,19 +108,15 @@ inline TestGraph knnGraph(int n, int dim, int k, unsigned seed) {
         }
         if (d == dim) break;
       }
-      // Exact once the k-th candidate lies within the ring's guaranteed radius.
       const double safe = static_cast<double>(ring) / cells;
-      if (static_cast<int>(cand.size()) >= k) {
-        std::nth_element(cand.begin(), cand.begin() + (k - 1), cand.end());
-        if (cand[static_cast<size_t>(k - 1)].first <= safe * safe || ring >= cells) break;
+      if (static_cast<int>(best.size()) >= k) {
+        if (best.front().first <= safe * safe || ring >= cells) break;
       } else if (ring >= cells) {
         break;
       }
     }
-    std::sort(cand.begin(), cand.end());
-    for (int j = 0; j < std::min<int>(k, static_cast<int>(cand.size())); ++j)
-      und.push_back({std::min(i, cand[static_cast<size_t>(j)].second),
-                     std::max(i, cand[static_cast<size_t>(j)].second)});
+    std::sort(best.begin(), best.end());
+    for (const auto& [dist, j] : best) und.push_back({std::min(i, j), std::max(i, j)});
   }
   std::sort(und.begin(), und.end());
   und.erase(std::unique(und.begin(), und.end()), und.end());

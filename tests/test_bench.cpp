@@ -7,11 +7,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/scenario.hpp"
 #include "bench_harness.hpp"
+#include "search_graphs.hpp"
 #include "shell.hpp"
 
 using namespace armplan;
@@ -179,4 +181,28 @@ TEST(Bench, CommandWritesEveryOutputAndItsJsonMatchesTheSchema) {
                (d / "out" / "bench.json").string());
   EXPECT_EQ(check.code, 0) << check.text;
   fs::remove_all(d);
+}
+
+TEST(Bench, GeneratedGraphIsTheExactKnnGraph) {
+  // Brute force: each point's k nearest (ties by index), symmetrized, both directions.
+  for (const int dim : {2, 3, 6}) {
+    const int n = 1500, k = 10;
+    const bench::TestGraph t = bench::knnGraph(n, dim, k, 7 + static_cast<unsigned>(dim));
+    std::set<std::pair<NodeId, NodeId>> expect;
+    for (int i = 0; i < n; ++i) {
+      std::vector<std::pair<double, int>> d;
+      for (int j = 0; j < n; ++j)
+        if (j != i) d.push_back({(t.points.col(j) - t.points.col(i)).squaredNorm(), j});
+      std::sort(d.begin(), d.end());
+      for (int m = 0; m < k; ++m) {
+        expect.insert({i, d[static_cast<size_t>(m)].second});
+        expect.insert({d[static_cast<size_t>(m)].second, i});
+      }
+    }
+    std::set<std::pair<NodeId, NodeId>> got;
+    for (NodeId u = 0; u < t.graph.numNodes(); ++u)
+      for (const Arc& a : t.graph.successors(u)) got.insert({u, a.node});
+    EXPECT_EQ(got, expect) << "dim " << dim;
+    EXPECT_EQ(t.cost.size(), expect.size());
+  }
 }

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Regenerates docs/benchmarks.md, its plots and JSON in docs/bench/, and the README's headline
+# table from one full benchmark run: the Google Benchmark programs (medians of 3 repetitions),
+# the order-effect check, the PUMA 560 cold runs and `arm_plan bench` on the comparison setups,
+# the event scenarios and the PUMA cell, with graphs up to 10^6 nodes. Run it on an otherwise
+# idle machine.
+#   bench/regenerate.sh [BUILD_DIR]        (a Release build with ARMPLAN_BUILD_BENCHMARKS=ON)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+work="$build/bench-report"
+rm -rf "$work"
+mkdir -p "$work"
+gb=()
+for b in dynamics sim roadmap search session; do
+  echo "bench_$b" >&2
+  reps=3
+  [ "$b" = roadmap ] && reps=1  # single builds of whole roadmaps with energies, seconds each
+  "$build/bench/bench_$b" --benchmark_repetitions=$reps --benchmark_report_aggregates_only=true \
+    --benchmark_out="$work/bench_$b.json" --benchmark_out_format=json >/dev/null
+  gb+=(--google-benchmark "$work/bench_$b.json")
+done
+echo "ratio check" >&2
+python3 bench/ratio_check.py "$build/arm_plan" "$work/ratio" >"$work/ratio_check.md" || true
+echo "cold runs" >&2
+bash bench/cold_run.sh "$build" >"$work/cold_run.md"
+echo "arm_plan bench" >&2
+"$build/arm_plan" bench scenarios/cmp1_91_nodes.yaml scenarios/cmp2_91_nodes.yaml \
+  scenarios/cmp3_91_nodes.yaml scenarios/cmp4_182_nodes.yaml scenarios/cmp5_273_nodes.yaml \
+  scenarios/case6_larger_obstacle.yaml scenarios/case7_new_obstacle.yaml \
+  scenarios/case8_hot_zones.yaml scenarios/puma560_cell.yaml \
+  --image-dir bench/ "${gb[@]}" --append "$work/ratio_check.md" --append "$work/cold_run.md" \
+  --out "$work/report" >/dev/null
+cp "$work/report/report.md" docs/benchmarks.md
+mkdir -p docs/bench
+cp "$work"/report/*.svg "$work/report/bench.json" docs/bench/
+# The README's headline: Table 4.3 of the report, between the bench:headline markers.
+python3 - docs/benchmarks.md README.md <<'PY'
+import re
+import sys
+
+report, readme = (open(p).read() for p in sys.argv[1:3])
+table = re.search(r"\*\*Table 4\.3\. Processing time\*\*\n\n(.*?)\n\n", report, re.S).group(1)
+date = re.search(r" on (\d{4}-\d{2}-\d{2})T", report).group(1)
+head = ("<!-- bench:headline -->\nFirst plan on the thesis's comparison setups, measured by "
+        f"`arm_plan bench` on {date} (machine and method in "
+        f"[docs/benchmarks.md](docs/benchmarks.md)):\n\n{table}\n<!-- /bench:headline -->")
+readme = re.sub(r"<!-- bench:headline -->.*?<!-- /bench:headline -->", lambda m: head, readme,
+                flags=re.S)
+open(sys.argv[2], "w").write(readme)
+PY
+echo "docs/benchmarks.md, docs/bench/ and README.md regenerated" >&2
