@@ -31,7 +31,8 @@ echo "arm_plan bench" >&2
   scenarios/case8_hot_zones.yaml scenarios/puma560_cell.yaml \
   --image-dir bench/ "${gb[@]}" --append "$work/ratio_check.md" --append "$work/cold_run.md" \
   --out "$work/report" >/dev/null
-cp "$work/report/report.md" docs/benchmarks.md
+sed 's|Do not edit by hand; run the command again.|Do not edit by hand: `bench/regenerate.sh` (which runs this command and the programs it reads) regenerates it.|' \
+  "$work/report/report.md" >docs/benchmarks.md
 mkdir -p docs/bench
 cp "$work"/report/*.svg "$work/report/bench.json" docs/bench/
 # The README's headline: Table 4.3 of the report, between the bench:headline markers.

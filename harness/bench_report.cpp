@@ -216,7 +216,7 @@ std::string googleBenchmarkTables(const std::string& file, const std::string& js
                                               "error_message"};
   std::ostringstream o;
   const YAML::Node ctx = root["context"];
-  o << "### " << file << "\n\n";
+  o << "### " << file.substr(file.find_last_of('/') + 1) << "\n\n";
   if (ctx && ctx.IsMap())
     o << "Google Benchmark "
       << (ctx["library_version"] ? ctx["library_version"].as<std::string>() : "") << ", "
