@@ -100,7 +100,7 @@ scaling plots) into the output folder.
 options:
   --out DIR                output folder (default: a fresh folder named bench)
   --repetitions N          timing samples per planner (default 21; 6 with --quick)
-  --quick                  fewer samples, shorter samples, graphs up to 10^4 nodes
+  --quick                  6 samples of fewer runs, graphs up to 10^4 nodes
   --scaling N              largest generated graph [nodes] (default 10^6; 10^4 with --quick;
                            0: none)
   --planner NAME           time one planner only (to compare with the interleaved ratios)
@@ -165,8 +165,8 @@ harness::BenchOptions benchOptions(const Args& a) {
   b.quick = a.quick || a.command == "compare";
   if (b.quick) {
     b.repetitions = 6;
-    b.min_sample_seconds = 1e-3;
-    b.max_sample_wall_seconds = 0.02;
+    b.edge_runs_per_sample = 1e4;
+    b.node_runs_per_sample = 5e4;
     b.scaling_max_nodes = 10000;
   }
   if (a.command == "compare") b.scaling_max_nodes = 0;

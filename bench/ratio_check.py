@@ -8,8 +8,8 @@ Per scenario and phase it compares the D* Lite / A* and MPD* Lite / A* plan-time
 two interleaved runs with each other, and with the ratio of the one-planner-per-process medians.
 Prints a Markdown section and exits 1 if any ratio differs by more than the tolerance.
 
-usage: bench/ratio_check.py ARM_PLAN OUT_DIR [--tolerance 0.15] [--repetitions N] [--rounds K]
-                            [FILE...]
+usage: bench/ratio_check.py ARM_PLAN OUT_DIR [--tolerance 0.15] [--repetitions N]
+                            [--alone-repetitions N] [--rounds K] [FILE...]
 """
 import argparse
 import glob
@@ -39,8 +39,10 @@ def main():
     ap.add_argument("out")
     ap.add_argument("files", nargs="*")
     ap.add_argument("--tolerance", type=float, default=0.15)
-    ap.add_argument("--repetitions", type=int, default=21)
-    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--repetitions", type=int, default=41, help="samples of an interleaved run")
+    ap.add_argument("--alone-repetitions", type=int, default=7,
+                    help="samples of a one-planner run")
+    ap.add_argument("--rounds", type=int, default=21, help="one-planner runs per planner")
     a = ap.parse_args()
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     files = a.files or sorted(glob.glob(os.path.join(root, "scenarios", "cmp*.yaml")))
@@ -55,7 +57,7 @@ def main():
     for k in range(a.rounds):
         for p in planners[k % 3:] + planners[:k % 3]:
             rounds[p].append(dict(phases(bench(a.arm_plan, os.path.join(a.out, f"alone_{p}_{k}"),
-                                               files, a.repetitions, ["--planner", p]))))
+                                               files, a.alone_repetitions, ["--planner", p]))))
     alone = {}
     for p in planners:
         alone[p] = {}
@@ -79,7 +81,8 @@ def main():
     print("## Order effects and repeatability\n")
     print(f"`bench/ratio_check.py` ran `arm_plan bench` twice with the three planners "
           f"interleaved, then each planner in its own process, the processes alternated over "
-          f"{a.rounds} rounds ({a.repetitions} samples per run), on {len(files)} scenarios. "
+          f"{a.rounds} rounds ({a.repetitions} samples per interleaved run, "
+          f"{a.alone_repetitions} per one-planner run), on {len(files)} scenarios. "
           f"Plan-time ratios to A*: per-sample medians for the interleaved runs; for the "
           f"processes, the ratio of the medians over the rounds:\n")
     print("| scenario | phase | ratio | interleaved run 1 | run 2 | one planner per process "

@@ -113,7 +113,6 @@ static void keepFreedMemory() {
   // in their times.
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  mallopt(M_TOP_PAD, 64 << 20);
 #endif
 }
 
@@ -206,21 +205,8 @@ ScenarioBench benchScenario(const Scenario& s, const Setup& setup, const BenchOp
     return total;
   };
 
-  // Enough replays per sample that a sample's plans take min_sample_seconds, bounded so that
-  // a sample's wall time (fresh sessions and world updates included) stays near
-  // max_sample_wall_seconds and the sessions' roadmap copies stay small.
-  double slowest = 0.0, slowest_wall = 0.0;
-  for (int p = 0; p < P; ++p) {
-    const auto t0 = Clock::now();
-    slowest = std::max(slowest, replay(p, 1, false));
-    slowest_wall = std::max(slowest_wall, since(t0));
-  }
-  const int cap = std::max(1, static_cast<int>(4e6 / std::max(1, b.edges)));
-  const int wall_cap =
-      std::max(1, static_cast<int>(o.max_sample_wall_seconds / std::max(slowest_wall, 1e-9)));
-  b.runs_per_sample =
-      std::clamp(static_cast<int>(std::ceil(o.min_sample_seconds / std::max(slowest, 1e-9))), 1,
-                 std::min({cap, wall_cap, 1000}));
+  b.runs_per_sample = std::clamp(
+      static_cast<int>(std::ceil(o.edge_runs_per_sample / std::max(1, b.edges))), 4, 1000);
   b.samples = o.repetitions;
   const auto orders = permutations(P);
   for (int r = 0; r < o.repetitions; ++r)
@@ -317,20 +303,8 @@ std::vector<ScalingPoint> benchScaling(const BenchOptions& o) {
       }
       return total / runs;
     };
-    // Runs per sample from one calibration pass: ~min_sample_seconds per sample, and never
-    // more fresh planners than fit comfortably (they hold per-node arrays).
-    double slow_first = 0.0, slow_replan = 0.0;
-    for (int p = 0; p < P; ++p) {
-      slow_first = std::max(slow_first, timeFirst(p, 1, nullptr));
-      for (int w = 0; w < 3; ++w) slow_replan = std::max(slow_replan, timeReplan(p, w, 1, nullptr));
-    }
-    const int cap = std::max(1, 2000000 / n);
-    const int runs_first =
-        std::clamp(static_cast<int>(std::ceil(o.min_sample_seconds / std::max(slow_first, 1e-9))),
-                   1, std::min(cap, 1000));
-    const int runs_replan = std::clamp(
-        static_cast<int>(std::ceil(o.min_sample_seconds / std::max(slow_replan, 1e-9))), 1, 1000);
-
+    const int runs = std::clamp(static_cast<int>(std::ceil(o.node_runs_per_sample / n)), 1, 1000);
+    const int runs_first = runs, runs_replan = runs;
     std::vector<ScalingResult> res(static_cast<size_t>(P));
     std::vector<std::vector<double>> firsts(static_cast<size_t>(P));
     std::vector<std::vector<std::vector<double>>> replans(static_cast<size_t>(P),

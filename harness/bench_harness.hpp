@@ -85,11 +85,13 @@ struct ScalingPoint {
 };
 
 struct BenchOptions {
-  int repetitions = 21;              ///< timing samples per planner, interleaved
-  double min_sample_seconds = 2e-3;  ///< a sample replays runs until its plans take this long
-  /// ... unless a sample would then take longer than this, fresh sessions and world updates
-  /// included [s]
-  double max_sample_wall_seconds = 0.05;
+  int repetitions = 21;  ///< timing samples per planner, interleaved
+  /// A sample replays a scenario's event sequence on ceil(this / directed edges) fresh sessions
+  /// (4 to 1000), and times ceil(node_runs_per_sample / nodes) searches (1 to 1000) on a
+  /// generated graph: counts that depend on the problem only, so that a planner is timed the
+  /// same way whichever planners run with it.
+  double edge_runs_per_sample = 3e4;
+  double node_runs_per_sample = 2e5;
   std::vector<PlannerKind> planners = {PlannerKind::AStar, PlannerKind::DStarLite,
                                        PlannerKind::MPDStarLite};
   int scaling_max_nodes = 1000000;  ///< largest generated graph (0: none); sizes 10^2, 10^3, ...

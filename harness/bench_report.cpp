@@ -275,7 +275,8 @@ std::string benchJson(const BenchReport& r) {
     << ", \"build_type\": " << jsonString(m.build_type) << ", \"os\": " << jsonString(m.os)
     << ", \"date\": " << jsonString(m.date) << ", \"armplan_version\": " << jsonString(m.version)
     << "},\n  \"options\": {\"repetitions\": " << r.options.repetitions
-    << ", \"min_sample_seconds\": " << num(r.options.min_sample_seconds)
+    << ", \"edge_runs_per_sample\": " << num(r.options.edge_runs_per_sample)
+    << ", \"node_runs_per_sample\": " << num(r.options.node_runs_per_sample)
     << ", \"quick\": " << (r.options.quick ? "true" : "false")
     << ", \"scaling_max_nodes\": " << r.options.scaling_max_nodes << ", \"planners\": [";
   for (size_t i = 0; i < r.options.planners.size(); ++i)
@@ -516,12 +517,13 @@ std::string benchMarkdown(const BenchReport& r) {
        "created outside the timed region: the same roadmap, start, goal, world updates and "
        "starts for all three;\n"
     << "- times " << r.options.repetitions
-    << " samples per planner. A sample replays the "
-       "sequence on enough sessions that its plans take at least "
-    << num(r.options.min_sample_seconds * 1e3, 3)
-    << " ms, and reports the mean per plan. The planners' order cycles through all six "
-       "permutations from one sample to the next, so allocator and cache state, and the "
-       "machine's drift, hit all three alike;\n"
+    << " samples per planner. A sample replays the sequence on ceil("
+    << num(r.options.edge_runs_per_sample, 3)
+    << " / directed edges) fresh sessions (4 to 1000; the same count whichever planners run) "
+       "after one untimed warm-up replay, and reports the mean per plan. The planners' order "
+       "cycles through all six permutations from one sample to the next, so allocator and "
+       "cache state, and the machine's drift, hit all three alike. Freed memory stays in the "
+       "process, so no batch of sessions pays page faults that another did not;\n"
     << "- reports per phase the median and quartiles of the samples. *Plan* is the whole plan "
        "call, *search* and *read-off* its two parts as the planner times them, *update* the "
        "world update and start change before a replan (collision re-checks included). "

@@ -29,8 +29,8 @@ std::string scenario(const std::string& name) {
 BenchOptions fastOptions() {
   BenchOptions o;
   o.repetitions = 3;
-  o.min_sample_seconds = 1e-4;
-  o.max_sample_wall_seconds = 1e-3;
+  o.edge_runs_per_sample = 1e3;
+  o.node_runs_per_sample = 1e3;
   o.scaling_max_nodes = 1000;
   o.quick = true;
   return o;
