@@ -26,6 +26,9 @@ find_package(fcl 0.7 REQUIRED)
 find_package(ompl REQUIRED)
 include(cmake/armplanOmpl.cmake)
 find_package(yaml-cpp REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(assimp REQUIRED)
+find_library(ARMPLAN_TINYXML tinyxml REQUIRED)
 
 # Flags for armplan's own targets only (never for dependencies).
 add_library(armplan_warnings INTERFACE)
@@ -49,6 +52,7 @@ add_library(armplan
   src/robot/dynamics.cpp
   src/robot/presets.cpp
   src/robot/inverse_kinematics.cpp
+  src/robot/urdf.cpp
   src/actuation/dc_motor.cpp
   src/actuation/reference_profile.cpp
   src/sim/edge_simulator.cpp
@@ -57,6 +61,7 @@ add_library(armplan
   src/collision/world.cpp
   src/collision/checker.cpp
   src/collision/box_tree.cpp
+  src/collision/mesh_io.cpp
   src/roadmap/roadmap.cpp
   src/roadmap/prm.cpp
   src/roadmap/roadmap_io.cpp
@@ -85,7 +90,8 @@ target_include_directories(armplan PUBLIC
   $<BUILD_INTERFACE:${ARMPLAN_GENERATED_INCLUDE}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(armplan PUBLIC Eigen3::Eigen
-  PRIVATE TBB::tbb fcl yaml-cpp armplan::ompl)
+  PRIVATE TBB::tbb fcl yaml-cpp armplan::ompl urdfdom::urdfdom_model assimp::assimp
+          ${ARMPLAN_TINYXML})
 # Warnings and sanitizers as plain options (a link dependency on armplan_warnings would appear,
 # empty, in the exported link interface of the static library).
 target_compile_options(armplan PRIVATE $<TARGET_PROPERTY:armplan_warnings,INTERFACE_COMPILE_OPTIONS>)

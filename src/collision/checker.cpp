@@ -12,6 +12,7 @@
 #include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -95,11 +96,74 @@ std::vector<std::pair<GeometryPtr, Eigen::Isometry3d>> fclGeometries(const Shape
   return out;
 }
 
+/// A closed triangle mesh in its geometry's frame, for the solid (containment) test.
+struct ClosedMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+/// What an FCL object is (its user data): an obstacle piece or a link piece, the closed mesh it
+/// bounds (if it is one), and a point of it in its frame. FCL's mesh tests are surface tests;
+/// two shapes whose surfaces do not meet are apart unless one lies inside a closed mesh, which
+/// the reference point of the other then tells (the shapes are connected).
+struct PieceTag {
+  int obstacle = -1;  // index in World::obstacles, or -1 for a link
+  std::shared_ptr<const ClosedMesh> mesh;
+  Eigen::Vector3d ref = Eigen::Vector3d::Zero();
+};
+
 struct ObstacleGeometry {
   GeometryPtr geometry;
   Eigen::Isometry3d pose;
-  int obstacle;  // index in World::obstacles
+  std::unique_ptr<PieceTag> tag;
 };
+
+/// One collision shape of a link: its geometry (shared by every workspace) and its pose in the
+/// link's frame; capsule links get a per-workspace capsule instead.
+struct LinkPiece {
+  GeometryPtr geometry;
+  Eigen::Isometry3d local;
+  std::unique_ptr<PieceTag> tag;
+};
+
+/// A point of the shape in its geometry's frame: the centre of primitives, a vertex of meshes,
+/// the centroid of the first triangle of prisms.
+Eigen::Vector3d referencePoint(const Shape& s) {
+  if (s.kind == Shape::Kind::Mesh) return s.vertices.front();
+  if (s.kind == Shape::Kind::Prism) {
+    const auto t = triangulatePolygon(s.polygon).front();
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (int k : t) c += s.polygon[static_cast<size_t>(k)] / 3.0;
+    return {c.x(), c.y(), 0.0};
+  }
+  return Eigen::Vector3d::Zero();
+}
+
+std::shared_ptr<const ClosedMesh> closedMesh(const Shape& s) {
+  if (s.kind != Shape::Kind::Mesh || !isClosedMesh(s.vertices, s.triangles)) return nullptr;
+  return std::make_shared<const ClosedMesh>(ClosedMesh{s.vertices, s.triangles});
+}
+
+const PieceTag& tagOf(const fcl::CollisionObjectd* o) {
+  return *static_cast<const PieceTag*>(o->getUserData());
+}
+
+/// True if the reference point of `inner` lies inside the closed mesh `outer`.
+bool insideMesh(const fcl::CollisionObjectd* outer, const fcl::CollisionObjectd* inner) {
+  const PieceTag& t = tagOf(outer);
+  if (!t.mesh) return false;
+  const Eigen::Vector3d p =
+      outer->getTransform().inverse() * (inner->getTransform() * tagOf(inner).ref);
+  return std::abs(windingNumber(t.mesh->vertices, t.mesh->triangles, p)) > 0.5;
+}
+
+/// Exact contact test of two pieces, closed meshes solid.
+bool touches(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b,
+             const fcl::CollisionRequestd& request, fcl::CollisionResultd& result) {
+  result.clear();
+  fcl::collide(a, b, request, result);
+  return result.isCollision() || insideMesh(a, b) || insideMesh(b, a);
+}
 
 struct CollideData {
   fcl::CollisionRequestd request;
@@ -111,30 +175,51 @@ struct CollideData {
 bool collideCallback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw) {
   auto* d = static_cast<CollideData*>(raw);
   if (d->hit) return true;
-  d->result.clear();
-  fcl::collide(a, b, d->request, d->result);
-  if (d->result.isCollision()) {
+  if (touches(a, b, d->request, d->result)) {
     d->hit = true;
-    // The obstacle's index is stored in its user data (links carry nullptr).
-    void* u = a->getUserData() ? a->getUserData() : b->getUserData();
-    d->obstacle = static_cast<int>(reinterpret_cast<std::intptr_t>(u)) - 1;
+    d->obstacle = std::max(tagOf(a).obstacle, tagOf(b).obstacle);
   }
   return d->hit;
+}
+
+/// The shape grown by `pad` [m] on every side (primitives; prisms and meshes are not grown).
+Shape padded(Shape s, double pad) {
+  switch (s.kind) {
+    case Shape::Kind::Box:
+      s.size += Eigen::Vector3d::Constant(2.0 * pad);
+      break;
+    case Shape::Kind::Sphere:
+    case Shape::Kind::Capsule:
+      s.radius += pad;
+      break;
+    case Shape::Kind::Cylinder:
+      s.radius += pad;
+      s.length += 2.0 * pad;
+      break;
+    case Shape::Kind::Prism:
+    case Shape::Kind::Mesh:
+      break;
+  }
+  return s;
 }
 
 }  // namespace
 
 struct CollisionChecker::Impl {
   std::vector<ObstacleGeometry> obstacles;
+  std::vector<std::vector<LinkPiece>> links;  // per link (capsule links: none)
+  PieceTag capsule_tag;                       // capsules: a link, its centre
 };
 
 struct CollisionWorkspace::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
   fcl::DynamicAABBTreeCollisionManagerd manager;
-  std::vector<std::shared_ptr<fcl::Capsuled>> capsules;  // per link (nullptr for boxes)
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> links;
-  std::vector<Eigen::Vector3d> capsule_a, capsule_b;  // segment ends per link (world)
-  std::vector<int> order;                             // bisection order scratch
+  std::vector<std::shared_ptr<fcl::Capsuled>> capsules;  // per piece (nullptr if not a capsule)
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> links;  // link pieces, link by link
+  std::vector<int> link_of;                                   // per piece: its link
+  std::vector<int> first_piece;                               // per link + 1: first piece
+  std::vector<Eigen::Vector3d> capsule_a, capsule_b;          // segment ends per link (world)
+  std::vector<int> order;                                     // bisection order scratch
   std::deque<std::pair<int, int>> intervals;
 };
 
@@ -144,7 +229,7 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
   std::vector<fcl::CollisionObjectd*> objects;
   for (const ObstacleGeometry& g : checker.impl_->obstacles) {
     auto obj = std::make_unique<fcl::CollisionObjectd>(g.geometry, g.pose);
-    obj->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(g.obstacle + 1)));
+    obj->setUserData(g.tag.get());
     obj->computeAABB();
     objects.push_back(obj.get());
     impl->obstacles.push_back(std::move(obj));
@@ -154,19 +239,24 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
   impl->manager.setup();
   const double pad = checker.options().padding;
   for (int i = 0; i < model.dof(); ++i) {
-    const LinkGeometry& lg = model.joint(i).geometry;
-    GeometryPtr geom;
-    if (lg.kind == LinkGeometry::Kind::Box) {
-      geom = std::make_shared<fcl::Boxd>(lg.box_size + Eigen::Vector3d::Constant(2.0 * pad));
-      impl->capsules.push_back(nullptr);
-    } else {
-      auto cap = std::make_shared<fcl::Capsuled>(lg.radius + pad, 1e-6);
+    impl->first_piece.push_back(static_cast<int>(impl->links.size()));
+    const auto& pieces = checker.impl_->links[static_cast<size_t>(i)];
+    if (model.linkGeometry(i).kind == LinkGeometry::Kind::Capsule) {
+      auto cap = std::make_shared<fcl::Capsuled>(model.linkGeometry(i).radius + pad, 1e-6);
+      cap->computeLocalAABB();
       impl->capsules.push_back(cap);
-      geom = cap;
+      impl->links.push_back(std::make_unique<fcl::CollisionObjectd>(cap));
+      impl->links.back()->setUserData(&checker.impl_->capsule_tag);
+      impl->link_of.push_back(i);
     }
-    geom->computeLocalAABB();
-    impl->links.push_back(std::make_unique<fcl::CollisionObjectd>(geom));
+    for (const LinkPiece& piece : pieces) {
+      impl->capsules.push_back(nullptr);
+      impl->links.push_back(std::make_unique<fcl::CollisionObjectd>(piece.geometry));
+      impl->links.back()->setUserData(piece.tag.get());
+      impl->link_of.push_back(i);
+    }
   }
+  impl->first_piece.push_back(static_cast<int>(impl->links.size()));
   impl->capsule_a.assign(static_cast<size_t>(model.dof()), Eigen::Vector3d::Zero());
   impl->capsule_b = impl->capsule_a;
 }
@@ -182,8 +272,34 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
   for (size_t k = 0; k < world_.obstacles.size(); ++k) {
     const Obstacle& o = world_.obstacles[k];
     validateShape(o.shape, "obstacle '" + o.name + "'");
-    for (auto& [geom, local] : fclGeometries(o.shape))
-      impl_->obstacles.push_back({geom, o.shape.pose * local, static_cast<int>(k)});
+    auto mesh = closedMesh(o.shape);
+    for (auto& [geom, local] : fclGeometries(o.shape)) {
+      auto tag = std::make_unique<PieceTag>(
+          PieceTag{static_cast<int>(k), mesh, local.inverse() * referencePoint(o.shape)});
+      impl_->obstacles.push_back({geom, o.shape.pose * local, std::move(tag)});
+    }
+  }
+  // Link pieces: a box or shapes in the link's frame (capsules are built per workspace).
+  for (int i = 0; i < model_.dof(); ++i) {
+    const LinkGeometry& g = model_.linkGeometry(i);
+    auto& pieces = impl_->links.emplace_back();
+    std::vector<Shape> shapes = g.shapes;
+    if (g.kind == LinkGeometry::Kind::Capsule) shapes.clear();
+    if (g.kind == LinkGeometry::Kind::Box) {
+      Shape box;
+      box.kind = Shape::Kind::Box;
+      box.size = g.box_size;
+      box.pose = g.box_pose;
+      shapes = {box};
+    }
+    for (const Shape& raw : shapes) {
+      const Shape sh = padded(raw, options_.padding);
+      auto mesh = closedMesh(sh);
+      for (auto& [geom, local] : fclGeometries(sh))
+        pieces.push_back(
+            {geom, sh.pose * local,
+             std::make_unique<PieceTag>(PieceTag{-1, mesh, local.inverse() * referencePoint(sh)})});
+    }
   }
   for (const HazardZone& z : world_.hazards) {
     validateShape(z.shape, "hazard zone '" + z.name + "'");
@@ -195,20 +311,31 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
   const int n = model_.dof();
   double extent = 0.0;
   for (int i = 0; i < n; ++i) {
-    const LinkGeometry& g = model_.joint(i).geometry;
-    extent = std::max(extent, g.kind == LinkGeometry::Kind::Box
-                                  ? g.box_pose.translation().norm() + 0.5 * g.box_size.norm()
-                                  : g.radius);
+    const LinkGeometry& g = model_.linkGeometry(i);
+    if (g.kind == LinkGeometry::Kind::Shapes)
+      for (const Shape& sh : g.shapes)
+        extent = std::max(extent, sh.pose.translation().norm() + shapeBoundingRadius(sh));
+    else
+      extent = std::max(extent, g.kind == LinkGeometry::Kind::Box
+                                    ? g.box_pose.translation().norm() + 0.5 * g.box_size.norm()
+                                    : g.radius);
   }
   extent += options_.padding;
   reach_.assign(static_cast<size_t>(n), 0.0);
   double tail = extent;
   for (int i = n - 1; i >= 0; --i) {
     const JointSpec& j = model_.joint(i);
-    double d = std::abs(j.d);
-    if (j.type == JointType::Prismatic)
-      d = std::max(std::abs(j.d + j.limits.lower), std::abs(j.d + j.limits.upper));
-    tail += std::hypot(j.a, d);
+    const double stroke = j.type == JointType::Prismatic
+                              ? std::max(std::abs(j.limits.lower), std::abs(j.limits.upper))
+                              : 0.0;
+    if (model_.hasPlacements()) {
+      tail += model_.jointTransform(i).translation().norm() + stroke;
+    } else {
+      double d = std::abs(j.d);
+      if (j.type == JointType::Prismatic)
+        d = std::max(std::abs(j.d + j.limits.lower), std::abs(j.d + j.limits.upper));
+      tail += std::hypot(j.a, d);
+    }
     reach_[static_cast<size_t>(i)] = tail;
   }
 }
@@ -221,21 +348,25 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
   CollisionWorkspace::Impl& w = *ws.impl;
   for (int i = 0; i < model_.dof(); ++i) {
     const auto ui = static_cast<size_t>(i);
-    fcl::CollisionObjectd& obj = *w.links[ui];
-    const LinkGeometry& g = model_.joint(i).geometry;
-    if (g.kind == LinkGeometry::Kind::Box) {
+    const auto& pieces = impl_->links[ui];
+    if (model_.linkGeometry(i).kind != LinkGeometry::Kind::Capsule) {
       Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
       frame.linear() = ws.robot.R[ui + 1];
       frame.translation() = ws.robot.o[ui + 1];
-      obj.setTransform(frame * g.box_pose);
+      for (size_t k = 0; k < pieces.size(); ++k) {
+        fcl::CollisionObjectd& obj = *w.links[static_cast<size_t>(w.first_piece[ui]) + k];
+        obj.setTransform(frame * pieces[k].local);
+        obj.computeAABB();
+      }
     } else {
+      fcl::CollisionObjectd& obj = *w.links[static_cast<size_t>(w.first_piece[ui])];
       const Eigen::Vector3d& a = ws.robot.o[ui];
       const Eigen::Vector3d& b = ws.robot.o[ui + 1];
       w.capsule_a[ui] = a;
       w.capsule_b[ui] = b;
       const Eigen::Vector3d d = b - a;
       const double len = d.norm();
-      fcl::Capsuled& cap = *w.capsules[ui];
+      fcl::Capsuled& cap = *w.capsules[static_cast<size_t>(w.first_piece[ui])];
       // Exactly this configuration's length (not "close enough"), so boxes and results do not
       // depend on what the workspace placed before.
       if (const double lz = std::max(len, 1e-9); cap.lz != lz) {
@@ -248,8 +379,8 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
                             .toRotationMatrix();
       pose.translation() = 0.5 * (a + b);
       obj.setTransform(pose);
+      obj.computeAABB();
     }
-    obj.computeAABB();
   }
 }
 
@@ -268,16 +399,15 @@ bool CollisionChecker::inCollision(CollisionWorkspace& ws,
                                    const Eigen::Ref<const Eigen::VectorXd>& q) const {
   if (firstObstacleHit(ws, q) >= 0) return true;
   if (!options_.self_collision) return false;
-  const int n = model_.dof();
   fcl::CollisionRequestd req;
   fcl::CollisionResultd res;
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 2; j < n; ++j) {
-      res.clear();
-      fcl::collide(ws.impl->links[static_cast<size_t>(i)].get(),
-                   ws.impl->links[static_cast<size_t>(j)].get(), req, res);
-      if (res.isCollision()) return true;
-    }
+  const auto& links = ws.impl->links;
+  const auto& link_of = ws.impl->link_of;
+  for (size_t a = 0; a < links.size(); ++a)
+    for (size_t b = a + 1; b < links.size(); ++b)
+      if (link_of[b] >= link_of[a] + 2 && links[a]->getAABB().overlap(links[b]->getAABB()) &&
+          touches(links[a].get(), links[b].get(), req, res))
+        return true;
   return false;
 }
 
@@ -298,7 +428,9 @@ double CollisionChecker::clearance(CollisionWorkspace& ws,
     for (auto& obs : ws.impl->obstacles) {
       res.clear();
       const double d = fcl::distance(link.get(), obs.get(), req, res);
-      best = std::min(best, std::max(d, 0.0));
+      const bool inside =
+          d > 0.0 && (insideMesh(link.get(), obs.get()) || insideMesh(obs.get(), link.get()));
+      best = std::min(best, inside ? 0.0 : std::max(d, 0.0));
     }
   return best;
 }
@@ -385,8 +517,9 @@ MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
       out.swept.extend(b.min_);
       out.swept.extend(b.max_);
       if (!link_swept.empty()) {
-        link_swept[i].extend(b.min_);
-        link_swept[i].extend(b.max_);
+        Aabb& l = link_swept[static_cast<size_t>(ws.impl->link_of[i])];
+        l.extend(b.min_);
+        l.extend(b.max_);
       }
     }
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "armplan/error.hpp"
 
@@ -241,6 +242,69 @@ Aabb shapeAabb(const Shape& s) {
       break;
   }
   return box;
+}
+
+double shapeBoundingRadius(const Shape& s) {
+  switch (s.kind) {
+    case Shape::Kind::Box:
+      return 0.5 * s.size.norm();
+    case Shape::Kind::Sphere:
+      return s.radius;
+    case Shape::Kind::Cylinder:
+      return std::hypot(s.radius, 0.5 * s.length);
+    case Shape::Kind::Capsule:
+      return s.radius + 0.5 * s.length;
+    case Shape::Kind::Prism: {
+      double r = 0.0;
+      for (const auto& v : s.polygon) r = std::max(r, std::hypot(v.norm(), 0.5 * s.height));
+      return r;
+    }
+    case Shape::Kind::Mesh: {
+      double r = 0.0;
+      for (const auto& v : s.vertices) r = std::max(r, v.norm());
+      return r;
+    }
+  }
+  return 0.0;
+}
+
+bool isClosedMesh(const std::vector<Eigen::Vector3d>& vertices,
+                  const std::vector<std::array<int, 3>>& triangles) {
+  // Canonical vertex per position, then each directed edge must appear once and its reverse
+  // once.
+  std::map<std::array<double, 3>, int> id;
+  std::vector<int> canon(vertices.size());
+  for (size_t i = 0; i < vertices.size(); ++i)
+    canon[i] =
+        id.try_emplace({vertices[i].x(), vertices[i].y(), vertices[i].z()}, static_cast<int>(i))
+            .first->second;
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& t : triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = canon[static_cast<size_t>(t[static_cast<size_t>(k)])];
+      const int b = canon[static_cast<size_t>(t[static_cast<size_t>((k + 1) % 3)])];
+      if (a == b) return false;  // degenerate triangle
+      if (++directed[{a, b}] > 1) return false;
+    }
+  for (const auto& [e, count] : directed)
+    if (!directed.contains({e.second, e.first})) return false;
+  return !triangles.empty();
+}
+
+double windingNumber(const std::vector<Eigen::Vector3d>& vertices,
+                     const std::vector<std::array<int, 3>>& triangles, const Eigen::Vector3d& p) {
+  // Van Oosterom & Strackee: tan(Ω/2) = a·(b×c) / (|a||b||c| + (a·b)|c| + (a·c)|b| + (b·c)|a|).
+  double total = 0.0;
+  for (const auto& t : triangles) {
+    const Eigen::Vector3d a = vertices[static_cast<size_t>(t[0])] - p;
+    const Eigen::Vector3d b = vertices[static_cast<size_t>(t[1])] - p;
+    const Eigen::Vector3d c = vertices[static_cast<size_t>(t[2])] - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+    total += 2.0 * std::atan2(num, den);
+  }
+  return total / (4.0 * 3.141592653589793);
 }
 
 }  // namespace armplan

@@ -121,6 +121,14 @@ std::uint64_t setupHash(const RobotModel& robot, const World& world, const PrmPa
     h.add(j.geometry.box_size.data(), 3 * sizeof(double));
     h.add(j.geometry.box_pose.matrix().data(), 16 * sizeof(double));
     h.add(j.viscous_friction).add(j.coulomb_friction).add(j.armature);
+    // Placements and link shapes (absent from DH robots, whose hash they leave unchanged).
+    if (j.placement) {
+      h.add(std::string_view("placement"));
+      h.add(j.placement->origin.matrix().data(), 16 * sizeof(double));
+      h.add(j.placement->axis.data(), 3 * sizeof(double));
+    }
+    if (!j.geometry.shapes.empty()) h.add(static_cast<std::int64_t>(j.geometry.shapes.size()));
+    for (const Shape& sh : j.geometry.shapes) hashShape(h, sh);
   }
   h.add(r.base.matrix().data(), 16 * sizeof(double));
   h.add(r.tool.matrix().data(), 16 * sizeof(double));

@@ -28,14 +28,23 @@ struct Ball {
 };
 
 /// Lower bound on the distance from the unpadded arm at the configuration last placed in `ws`
-/// (forward kinematics) to the balls: capsule links as segments with their radius, box links
-/// as their bounding spheres. Cheap: no narrow phase.
+/// (forward kinematics) to the balls: capsule links as segments with their radius, box and
+/// shape links as their bounding spheres. Cheap: no narrow phase.
 double clearanceBound(const RobotModel& model, const Workspace& ws,
                       const std::vector<Ball>& balls) {
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < model.dof(); ++i) {
     const auto ui = static_cast<size_t>(i);
-    const LinkGeometry& g = model.joint(i).geometry;
+    const LinkGeometry& g = model.linkGeometry(i);
+    if (g.kind == LinkGeometry::Kind::Shapes) {
+      for (const Shape& sh : g.shapes) {
+        const Eigen::Vector3d c = ws.o[ui + 1] + ws.R[ui + 1] * sh.pose.translation();
+        const double r = shapeBoundingRadius(sh);
+        for (const Ball& ball : balls)
+          best = std::min(best, (c - ball.centre).norm() - r - ball.radius);
+      }
+      continue;
+    }
     Eigen::Vector3d a, b;
     double r;
     if (g.kind == LinkGeometry::Kind::Box) {
@@ -150,7 +159,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   const RobotModel& model = checker.model();
   bool boxes = false;
   for (int j = 0; j < model.dof(); ++j)
-    boxes = boxes || model.joint(j).geometry.kind == LinkGeometry::Kind::Box;
+    boxes = boxes || model.linkGeometry(j).kind != LinkGeometry::Kind::Capsule;
   const double pad = checker.options().padding * (boxes ? std::sqrt(3.0) : 1.0);
   // Bounds certify obstacle clearance only: with self-collision checks on, they serve where
   // self-collision cannot have changed (additions).

@@ -35,12 +35,30 @@ Workspace::Workspace(const RobotModel& model) : n(model.dof()) {
 void forwardKinematics(const RobotModel& model, Workspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& q) {
   checkSize(model, q.size(), "forwardKinematics: q");
-  const RobotSpec& spec = model.spec();
-  ws.R[0] = spec.base.linear();
-  ws.o[0] = spec.base.translation();
+  ws.R[0] = model.base().linear();
+  ws.o[0] = model.base().translation();
+  const bool placed = model.hasPlacements();
   for (int i = 0; i < ws.n; ++i) {
     const JointSpec& j = model.joint(i);
     const bool revolute = j.type == JointType::Revolute;
+    if (placed) {
+      // Frame i = frame i-1 · motion_z(q) · G, G = jointTransform(i).
+      const SinCos sc = sinCos(revolute ? q[i] : 0.0);
+      const Eigen::Matrix3d& Rp = ws.R[static_cast<size_t>(i)];
+      Eigen::Matrix3d B;
+      B.col(0) = sc.c * Rp.col(0) + sc.s * Rp.col(1);
+      B.col(1) = sc.c * Rp.col(1) - sc.s * Rp.col(0);
+      B.col(2) = Rp.col(2);
+      const Eigen::Isometry3d& G = model.jointTransform(i);
+      ws.R[static_cast<size_t>(i) + 1].noalias() = B * G.linear();
+      Eigen::Vector3d& on = ws.o[static_cast<size_t>(i) + 1];
+      on = ws.o[static_cast<size_t>(i)];
+      on.noalias() += B * G.translation();
+      if (!revolute) on += q[i] * Rp.col(2);
+      ws.com[static_cast<size_t>(i)].noalias() =
+          on + ws.R[static_cast<size_t>(i) + 1] * model.body(i).com;
+      continue;
+    }
     const double theta = revolute ? q[i] + j.offset : j.offset;
     const double d = revolute ? j.d : q[i] + j.d;
     const SinCos sc = sinCos(theta);
@@ -84,7 +102,7 @@ Eigen::Isometry3d framePose(const Workspace& ws, int i) {
 }
 
 Eigen::Isometry3d tipPose(const RobotModel& model, const Workspace& ws) {
-  return framePose(ws, ws.n) * model.spec().tool;
+  return framePose(ws, ws.n) * model.tool();
 }
 
 Eigen::Isometry3d tipPose(const RobotModel& model, Workspace& ws,
@@ -113,7 +131,7 @@ void pointJacobian(const RobotModel& model, const Workspace& ws, int frame,
 }
 
 void tipJacobian(const RobotModel& model, const Workspace& ws, Eigen::Ref<Matrix6Xd> J) {
-  pointJacobian(model, ws, ws.n, model.spec().tool.translation(), J);
+  pointJacobian(model, ws, ws.n, model.tool().translation(), J);
 }
 
 double potentialEnergy(const RobotModel& model, const Workspace& ws) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "armplan/collision/world.hpp"
 #include "armplan/error.hpp"
 
 namespace armplan {
@@ -49,6 +50,30 @@ void requireInertia(const RobotSpec& spec, size_t i, const std::string& field,
     os << "must be positive semidefinite, smallest eigenvalue " << eig.eigenvalues().minCoeff();
     fail(spec, i, field, os.str());
   }
+}
+
+/// Rotation taking z to the unit vector `axis`.
+Eigen::Isometry3d turnZTo(const Eigen::Vector3d& axis) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+  return T;
+}
+
+/// Standard DH transform without the joint motion: Rz(offset)·Tz(d)·Tx(a)·Rx(α).
+Eigen::Isometry3d dhTransform(const JointSpec& j) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(j.offset, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(j.alpha, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(j.a * std::cos(j.offset), j.a * std::sin(j.offset), j.d);
+  return T;
+}
+
+bool isRotation(const Eigen::Matrix3d& R) {
+  return R.allFinite() &&
+         (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9 &&
+         R.determinant() > 0.0;
 }
 
 }  // namespace
@@ -98,6 +123,47 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
   bodies_.resize(n);
   cos_alpha_.resize(n);
   sin_alpha_.resize(n);
+  size_t placed = 0;
+  for (const JointSpec& j : spec_.joints) placed += j.placement.has_value();
+  if (placed != 0 && placed != n)
+    throw Error("robot '" + spec_.name +
+                "': give joint placements for every joint or for none (DH rows)");
+  placements_ = placed == n;
+  post_.resize(n);
+  link_frame_.assign(n, Eigen::Isometry3d::Identity());
+  // Joint frames turned so that each axis is z: A_i = origin_i · turn(z → axis_i).
+  std::vector<Eigen::Isometry3d> turn(n), joint_frame(n);
+  for (size_t i = 0; i < n && placements_; ++i) {
+    const JointSpec& j = spec_.joints[i];
+    const JointPlacement& p = *j.placement;
+    for (const auto& [field, v] : {std::pair{"a", j.a}, std::pair{"alpha", j.alpha},
+                                   std::pair{"d", j.d}, std::pair{"offset", j.offset}})
+      if (v != 0.0) fail(spec_, i, field, "must be 0 for a joint given by its placement");
+    if (!isRotation(p.origin.linear()))
+      fail(spec_, i, "placement.origin", "rotation must be finite and orthonormal");
+    if (!p.origin.translation().allFinite() ||
+        p.origin.translation().cwiseAbs().maxCoeff() > kMaxRobotDimension)
+      fail(spec_, i, "placement.origin",
+           "translation must be finite and within ±" + std::to_string(kMaxRobotDimension) + " m");
+    if (!p.axis.allFinite() || !(p.axis.norm() > 1e-9))
+      fail(spec_, i, "placement.axis", "must be finite and non-zero");
+    turn[i] = turnZTo(p.axis.normalized());
+    joint_frame[i] = p.origin * turn[i];
+  }
+  if (placements_) {
+    base_ = spec_.base * joint_frame[0];
+    tool_ = Eigen::Isometry3d::Identity();
+    for (size_t i = 0; i < n; ++i) {
+      const Eigen::Isometry3d next = i + 1 < n ? joint_frame[i + 1] : spec_.tool;
+      post_[i] = turn[i].inverse() * next;
+      link_frame_[i] = next.inverse();
+    }
+  } else {
+    base_ = spec_.base;
+    tool_ = spec_.tool;
+    for (size_t i = 0; i < n; ++i) post_[i] = dhTransform(spec_.joints[i]);
+  }
+  geometry_.resize(n);
   for (size_t i = 0; i < n; ++i) {
     JointSpec& j = spec_.joints[i];
     if (j.name.empty()) j.name = "joint" + std::to_string(i + 1);
@@ -136,6 +202,19 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
       if (!j.geometry.box_pose.matrix().allFinite())
         fail(spec_, i, "geometry.box_pose", "must be finite");
     }
+    if (j.geometry.kind == LinkGeometry::Kind::Shapes) {
+      for (size_t k = 0; k < j.geometry.shapes.size(); ++k) try {
+          validateShape(j.geometry.shapes[k], "shape " + std::to_string(k + 1));
+        } catch (const Error& e) {
+          fail(spec_, i, "geometry.shapes", e.what());
+        }
+    }
+    // Geometry in frame i.
+    const Eigen::Isometry3d& X = link_frame_[i];
+    LinkGeometry& g = geometry_[i];
+    g = j.geometry;
+    g.box_pose = X * g.box_pose;
+    for (Shape& sh : g.shapes) sh.pose = X * sh.pose;
     if (j.inertia && !j.com) fail(spec_, i, "inertia", "an explicit inertia needs an explicit com");
 
     cos_alpha_[i] = std::cos(j.alpha);
@@ -143,13 +222,16 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     RigidBodyInertia& b = bodies_[i];
     b.mass = j.mass;
     const double d = j.d;
-    // Origin of frame i-1 seen from frame i: -Rx(-α)·[a, 0, d].
-    const Eigen::Vector3d prev(-j.a, -d * sin_alpha_[i], -d * cos_alpha_[i]);
+    // Origin of frame i-1 seen from frame i (at q = 0): -Rx(-α)·[a, 0, d] for a DH row.
+    const Eigen::Vector3d prev =
+        placements_ ? Eigen::Vector3d(-(post_[i].linear().transpose() * post_[i].translation()))
+                    : Eigen::Vector3d(-j.a, -d * sin_alpha_[i], -d * cos_alpha_[i]);
     if (j.com) {
       if (!j.com->allFinite()) fail(spec_, i, "com", "must be finite");
-      b.com = *j.com;
       b.inertia = j.inertia ? *j.inertia : Eigen::Matrix3d::Zero();
       requireInertia(spec_, i, "inertia", b.inertia);
+      b.com = X * *j.com;
+      b.inertia = X.linear() * b.inertia * X.linear().transpose();
     } else {
       b.com = 0.5 * prev;
       const double length = prev.norm();
@@ -163,7 +245,8 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
   if (!p.com.allFinite()) fail(spec_, n - 1, "payload.com", "must be finite");
   requireInertia(spec_, n - 1, "payload.inertia", p.inertia);
   if (p.mass > 0.0)
-    mergeInto(bodies_.back(), RigidBodyInertia{p.mass, p.com, p.inertia}, spec_.tool);
+    mergeInto(bodies_.back(), RigidBodyInertia{p.mass, p.com, p.inertia},
+              link_frame_.back() * spec_.tool);
 }
 
 Eigen::VectorXd RobotModel::lowerLimits() const {
@@ -191,8 +274,23 @@ std::string RobotModel::summary() const {
   for (const auto& b : bodies_) total += b.mass;
   os << "robot '" << spec_.name << "': " << dof() << " DoF, total mass " << total
      << " kg, gravity [" << spec_.gravity.transpose() << "] m/s^2\n";
-  os << "  j  type  a[m]      alpha[rad] d[m]      offset    mass[kg]  limits\n";
-  for (int i = 0; i < dof(); ++i) {
+  if (placements_) {
+    os << "  j  type  origin xyz[m]                  axis                     mass[kg]  limits\n";
+    for (int i = 0; i < dof(); ++i) {
+      const JointSpec& j = joint(i);
+      const Eigen::Vector3d o = j.placement->origin.translation();
+      const Eigen::Vector3d u = j.placement->axis.normalized();
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "  %-2d %-5s [%8.4f %8.4f %8.4f] [%7.4f %7.4f %7.4f] %-9.4f [%.4f, %.4f]\n",
+                    i + 1, j.type == JointType::Revolute ? "R" : "P", o.x(), o.y(), o.z(), u.x(),
+                    u.y(), u.z(), bodies_[static_cast<size_t>(i)].mass, j.limits.lower,
+                    j.limits.upper);
+      os << line;
+    }
+  }
+  if (!placements_) os << "  j  type  a[m]      alpha[rad] d[m]      offset    mass[kg]  limits\n";
+  for (int i = 0; i < dof() && !placements_; ++i) {
     const JointSpec& j = joint(i);
     char line[256];
     std::snprintf(line, sizeof line,

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// Serial-chain robot description (standard DH) and the validated, immutable RobotModel.
+/// Serial-chain robot description (standard DH rows or general joint placements, the URDF
+/// convention) and the validated, immutable RobotModel.
 /// Thread safety: a RobotModel is immutable after construction and safe to share; RobotSpec and
 /// the other structs are plain values.
 
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "armplan/collision/shape.hpp"
 #include "armplan/config.hpp"
 
 namespace armplan {
@@ -32,20 +34,38 @@ struct ARMPLAN_API JointLimits {
 
 /// Collision geometry of a link, rigid in the link frame.
 struct ARMPLAN_API LinkGeometry {
-  enum class Kind { Capsule, Box };
+  enum class Kind { Capsule, Box, Shapes };
   Kind kind = Kind::Capsule;
-  /// Capsule radius [m]: the capsule runs from the origin of frame i-1 to the origin of frame i.
+  /// Capsule radius [m]: the capsule runs from the origin of frame i-1 to the origin of frame i
+  /// (with joint placements: from this joint's origin to the next joint's, or to the tool
+  /// origin for the last link).
   double radius = 0.05;
   /// Box full extents [m] along x, y, z of the box frame (Box only).
   Eigen::Vector3d box_size = Eigen::Vector3d::Zero();
   /// Box centre and orientation in the link frame (Box only).
   Eigen::Isometry3d box_pose = Eigen::Isometry3d::Identity();
+  /// Shapes only: boxes, spheres, cylinders, capsules, prisms or meshes, each posed in the link
+  /// frame (Shape::pose = link ← shape), as a URDF link's collision elements; none: the link is
+  /// not checked.
+  std::vector<Shape> shapes;
 };
 
-/// One joint and the link it moves (link i is rigid in DH frame i).
+/// A joint placed by a fixed transform and an axis (the URDF convention) instead of a DH row:
+/// the link's frame is `origin · motion(q)` in the previous link's frame (in the base frame for
+/// the first joint), where the motion rotates about, or translates along, `axis`.
+struct ARMPLAN_API JointPlacement {
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< previous link ← joint, at q = 0
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           ///< in the joint frame, non-zero
+};
+
+/// One joint and the link it moves.
 ///
 /// Standard DH (thesis eq. 2-1): A_i = Rz(θ)·Tz(d)·Tx(a)·Rx(α). Revolute: θ = q + offset,
-/// d fixed. Prismatic: d = q + d (the row's d is the offset), θ = offset fixed.
+/// d fixed. Prismatic: d = q + d (the row's d is the offset), θ = offset fixed. Link i is rigid
+/// in DH frame i.
+///
+/// With `placement` (on every joint of a robot or on none) the DH fields stay 0 and the link
+/// frame is the placement's (see JointPlacement); com, inertia and geometry are in that frame.
 struct ARMPLAN_API JointSpec {
   std::string name;  ///< defaults to "joint<i>" (1-based)
   JointType type = JointType::Revolute;
@@ -62,9 +82,10 @@ struct ARMPLAN_API JointSpec {
   /// Inertia tensor about the COM, link-frame axes [kg·m²]; requires `com`.
   std::optional<Eigen::Matrix3d> inertia;
   LinkGeometry geometry;
-  double viscous_friction = 0.0;  ///< F_v [N·m·s/rad], >= 0 (joint side)
-  double coulomb_friction = 0.0;  ///< F_s [N·m], >= 0, applied as F_s·tanh(q̇/ε)
-  double armature = 0.0;          ///< reflected rotor inertia N²·J_m [kg·m²], >= 0
+  double viscous_friction = 0.0;            ///< F_v [N·m·s/rad], >= 0 (joint side)
+  double coulomb_friction = 0.0;            ///< F_s [N·m], >= 0, applied as F_s·tanh(q̇/ε)
+  double armature = 0.0;                    ///< reflected rotor inertia N²·J_m [kg·m²], >= 0
+  std::optional<JointPlacement> placement;  ///< general placement instead of the DH row
 };
 
 /// Load carried at the tool frame.
@@ -102,6 +123,13 @@ ARMPLAN_API void mergeInto(RigidBodyInertia& a, const RigidBodyInertia& b,
 
 /// Validated, immutable serial-chain model. Algorithms take `const RobotModel&` plus a
 /// Workspace (see workspace.hpp); the model itself never changes after construction.
+///
+/// The model's frames: frame 0 is fixed to the base, frame i to link i, and joint i+1 moves
+/// about (or along) the z axis of frame i through its origin. For DH rows these are the DH
+/// frames. For joint placements, frame i (i < n) is the frame of joint i+1 turned so that its
+/// axis is z, frame 0 that of joint 1 in the base, and frame n the tool frame; linkFrame(i)
+/// relates them to the placements' link frames. Each joint is then a rotation or translation
+/// along z followed by the fixed transform jointTransform(i).
 class ARMPLAN_API RobotModel {
  public:
   /// Validates `spec` and precomputes per-link constants. Throws armplan::Error naming the joint
@@ -112,12 +140,31 @@ class ARMPLAN_API RobotModel {
   [[nodiscard]] int dof() const { return static_cast<int>(spec_.joints.size()); }
   [[nodiscard]] const RobotSpec& spec() const { return spec_; }
   [[nodiscard]] const JointSpec& joint(int i) const { return spec_.joints[static_cast<size_t>(i)]; }
-  /// Inertial parameters of link i (payload merged into the last link).
+  /// Inertial parameters of link i in frame i (payload merged into the last link).
   [[nodiscard]] const RigidBodyInertia& body(int i) const {
     return bodies_[static_cast<size_t>(i)];
   }
   [[nodiscard]] double cosAlpha(int i) const { return cos_alpha_[static_cast<size_t>(i)]; }
   [[nodiscard]] double sinAlpha(int i) const { return sin_alpha_[static_cast<size_t>(i)]; }
+  /// True if the joints are given as placements rather than DH rows.
+  [[nodiscard]] bool hasPlacements() const { return placements_; }
+  /// World ← frame 0.
+  [[nodiscard]] const Eigen::Isometry3d& base() const { return base_; }
+  /// Frame n ← tool (identity with joint placements, whose frame n is the tool frame).
+  [[nodiscard]] const Eigen::Isometry3d& tool() const { return tool_; }
+  /// Fixed part of joint i: frame i = frame i-1 · motion_z(q_i) · jointTransform(i). For a DH
+  /// row Rz(offset)·Tz(d)·Tx(a)·Rx(α).
+  [[nodiscard]] const Eigen::Isometry3d& jointTransform(int i) const {
+    return post_[static_cast<size_t>(i)];
+  }
+  /// Pose of link i's own frame (the DH frame, or the placement's link frame) in frame i.
+  [[nodiscard]] const Eigen::Isometry3d& linkFrame(int i) const {
+    return link_frame_[static_cast<size_t>(i)];
+  }
+  /// Collision geometry of link i in frame i.
+  [[nodiscard]] const LinkGeometry& linkGeometry(int i) const {
+    return geometry_[static_cast<size_t>(i)];
+  }
   [[nodiscard]] const Eigen::Vector3d& gravity() const { return spec_.gravity; }
   [[nodiscard]] Eigen::VectorXd lowerLimits() const;
   [[nodiscard]] Eigen::VectorXd upperLimits() const;
@@ -130,6 +177,11 @@ class ARMPLAN_API RobotModel {
   RobotSpec spec_;
   std::vector<RigidBodyInertia> bodies_;
   std::vector<double> cos_alpha_, sin_alpha_;
+  bool placements_ = false;
+  Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d tool_ = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Isometry3d> post_, link_frame_;
+  std::vector<LinkGeometry> geometry_;
 };
 
 /// Inertia of a uniform solid cylinder of mass m, radius r and length L about its centre, with
