@@ -88,12 +88,10 @@ TEST(Dynamics, ThreeLinkClosedFormMassMatrix) {
 }
 
 // Properties on seeded random chains (revolute and prismatic, friction, armature, payloads).
-TEST(Dynamics, RandomChainProperties) {
-  std::mt19937_64 rng(2024);
-  int states = 0;
-  for (int trial = 0; trial < 300; ++trial) {
-    const int n = 1 + trial % 7;
-    const RobotModel model(test::randomChain(rng, n));
+// The identities every chain's dynamics satisfy, on 4 random states of `model`.
+static void checkChainProperties(const RobotModel& model, std::mt19937_64& rng, int& states) {
+  const int n = model.dof();
+  {
     Workspace ws(model);
     for (int s = 0; s < 4; ++s, ++states) {
       const VectorXd q = test::randomVector(rng, n, 3.0), qd = test::randomVector(rng, n, 2.0),
@@ -143,15 +141,67 @@ TEST(Dynamics, RandomChainProperties) {
       }
     }
   }
+}
+
+TEST(Dynamics, RandomChainProperties) {
+  std::mt19937_64 rng(2024);
+  int states = 0;
+  for (int trial = 0; trial < 300; ++trial)
+    checkChainProperties(RobotModel(test::randomChain(rng, 1 + trial % 7)), rng, states);
   EXPECT_GE(states, 1000);
+}
+
+// Joints given by placements with arbitrary axes and origins (the URDF convention).
+TEST(Dynamics, RandomPlacementChainProperties) {
+  std::mt19937_64 rng(2025);
+  int states = 0;
+  for (int trial = 0; trial < 300; ++trial)
+    checkChainProperties(RobotModel(test::randomPlacementChain(rng, 1 + trial % 7)), rng, states);
+  EXPECT_GE(states, 1000);
+}
+
+// A DH chain and the same chain given by placements: every quantity equal to rounding.
+TEST(Dynamics, PlacementsEqualTheirDhRows) {
+  std::mt19937_64 rng(77);
+  for (int trial = 0; trial < 100; ++trial) {
+    const int n = 1 + trial % 7;
+    const RobotSpec dh = test::randomChain(rng, n);
+    const RobotModel a(dh), b(test::asPlacements(dh));
+    ASSERT_TRUE(b.hasPlacements());
+    Workspace wa(a), wb(b);
+    for (int s = 0; s < 3; ++s) {
+      const VectorXd q = test::randomVector(rng, n, 3.0), qd = test::randomVector(rng, n, 2.0),
+                     qdd = test::randomVector(rng, n, 5.0);
+      const Eigen::Isometry3d ta = tipPose(a, wa, q), tb = tipPose(b, wb, q);
+      EXPECT_LT((ta.matrix() - tb.matrix()).cwiseAbs().maxCoeff(), 1e-12) << trial;
+      for (int i = 0; i < n; ++i) {
+        EXPECT_LT((wa.com[static_cast<size_t>(i)] - wb.com[static_cast<size_t>(i)]).norm(), 1e-12);
+        EXPECT_LT((framePose(wa, i).matrix() - framePose(wb, i).matrix()).cwiseAbs().maxCoeff(),
+                  1e-12);
+      }
+      Matrix6Xd Ja(6, n), Jb(6, n);
+      tipJacobian(a, wa, Ja);
+      tipJacobian(b, wb, Jb);
+      EXPECT_LT((Ja - Jb).cwiseAbs().maxCoeff(), 1e-12);
+      VectorXd ta_(n), tb_(n);
+      inverseDynamics(a, wa, q, qd, qdd, ta_);
+      inverseDynamics(b, wb, q, qd, qdd, tb_);
+      EXPECT_LT((ta_ - tb_).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + ta_.cwiseAbs().maxCoeff()));
+      const MatrixXd Ma = massOf(a, wa, q), Mb = massOf(b, wb, q);
+      EXPECT_LT((Ma - Mb).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + Ma.cwiseAbs().maxCoeff()));
+      EXPECT_NEAR(potentialEnergy(a, wa, q), potentialEnergy(b, wb, q),
+                  1e-12 * (1.0 + std::abs(potentialEnergy(a, wa, q))));
+    }
+  }
 }
 
 // A frictionless arm falling freely: KE + PE conserved by a plain RK4 written here.
 TEST(Dynamics, FreeFallConservesEnergy) {
   std::mt19937_64 rng(99);
-  for (int trial = 0; trial < 3; ++trial) {
+  for (int trial = 0; trial < 4; ++trial) {
     const int n = 3 + trial;
-    const RobotModel model(test::randomChain(rng, n, false, false));
+    const RobotModel model(trial % 2 ? test::randomPlacementChain(rng, n, false, false)
+                                     : test::randomChain(rng, n, false, false));
     Workspace ws(model);
     const VectorXd zero = VectorXd::Zero(n);
     VectorXd q = test::randomVector(rng, n, 2.0), qd = VectorXd::Zero(n);

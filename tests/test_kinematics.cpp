@@ -63,9 +63,10 @@ TEST(Kinematics, PlanarClosedForm) {
 TEST(Kinematics, JacobianMatchesFiniteDifferences) {
   std::mt19937_64 rng(7);
   int prismatic = 0;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 400; ++trial) {
     const int n = 1 + trial % 7;
-    const RobotModel model(test::randomChain(rng, n));
+    const RobotModel model(trial % 2 ? test::randomPlacementChain(rng, n)
+                                     : test::randomChain(rng, n));
     for (int i = 0; i < n; ++i) prismatic += model.joint(i).type == JointType::Prismatic;
     Workspace ws(model);
     const Eigen::VectorXd q = test::randomVector(rng, n, 3.0);

@@ -5,8 +5,10 @@
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <system_error>
 
 #include "armplan/error.hpp"
@@ -63,6 +65,20 @@ Shape loadMesh(const std::string& path, const Eigen::Vector3d& scale) {
   out.kind = Shape::Kind::Mesh;
   collect(*scene, *scene->mRootNode, aiMatrix4x4(), scale, path, out);
   if (out.triangles.empty()) fail(path, "holds no triangles");
+  // One vertex per position (formats such as STL repeat them per triangle).
+  std::map<std::array<double, 3>, int> index;
+  std::vector<int> remap(out.vertices.size());
+  std::vector<Eigen::Vector3d> unique;
+  for (size_t i = 0; i < out.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = out.vertices[i];
+    const auto [it, added] =
+        index.try_emplace({v.x(), v.y(), v.z()}, static_cast<int>(unique.size()));
+    if (added) unique.push_back(v);
+    remap[i] = it->second;
+  }
+  out.vertices = std::move(unique);
+  for (auto& t : out.triangles)
+    for (int& k : t) k = remap[static_cast<size_t>(k)];
   try {
     validateShape(out, "mesh file '" + path + "'");
   } catch (const Error& e) {

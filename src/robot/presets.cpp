@@ -1,5 +1,6 @@
 #include "armplan/robot/presets.hpp"
 
+#include <array>
 #include <cmath>
 
 #include "armplan/error.hpp"
@@ -182,6 +183,53 @@ RobotSpec generic7Dof() {
     j.limits.acceleration = 3.0;
     j.armature = 0.1;
     j.viscous_friction = 0.5;
+    spec.joints.push_back(j);
+  }
+  return spec;
+}
+
+RobotSpec ur5e() {
+  // Universal Robots' published DH rows, link masses and centres of mass (in the DH frames);
+  // inertias of uniform solid cylinders of each link's mass, radius r and length L about `axis`
+  // (the published table gives none). scripts/make_ur5e_urdf.py writes the same arm as URDF.
+  struct Row {
+    double a, d, alpha, m;
+    Eigen::Vector3d com;
+    double r, L;
+    Eigen::Vector3d axis;
+    double lim, effort;
+  };
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(),
+                        z = Eigen::Vector3d::UnitZ();
+  const Row rows[6] = {
+      {0, 0.1625, kPi / 2, 3.761, {0, -0.02561, 0.00193}, 0.06, 0.15, y, 2 * kPi, 150},
+      {-0.425, 0, 0, 8.058, {0.2125, 0, 0.11336}, 0.06, 0.425, x, 2 * kPi, 150},
+      {-0.3922, 0, 0, 2.846, {0.15, 0, 0.0265}, 0.045, 0.3922, x, kPi, 150},
+      {0, 0.1333, kPi / 2, 1.37, {0, -0.0018, 0.01634}, 0.045, 0.12, z, 2 * kPi, 28},
+      {0, 0.0997, -kPi / 2, 1.3, {0, 0.0018, 0.01634}, 0.045, 0.12, z, 2 * kPi, 28},
+      {0, 0.0996, 0, 0.365, {0, 0, -0.001159}, 0.0375, 0.04, z, 2 * kPi, 28},
+  };
+  RobotSpec spec;
+  spec.name = "ur5e";
+  spec.gravity = Eigen::Vector3d(0.0, 0.0, -9.81);
+  for (int i = 0; i < 6; ++i) {
+    const Row& r = rows[i];
+    JointSpec j;
+    j.name = std::array<const char*, 6>{
+        "shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+        "wrist_1_joint",      "wrist_2_joint",       "wrist_3_joint"}[static_cast<size_t>(i)];
+    j.a = r.a;
+    j.d = r.d;
+    j.alpha = r.alpha;
+    j.mass = r.m;
+    j.com = r.com;
+    j.inertia = solidCylinderInertia(r.m, r.r, r.L, r.axis);
+    j.limits.lower = -r.lim;
+    j.limits.upper = r.lim;
+    j.limits.velocity = kPi;
+    j.limits.acceleration = 2.0;
+    j.limits.effort = r.effort;
+    j.geometry.radius = r.r;
     spec.joints.push_back(j);
   }
   return spec;

@@ -189,8 +189,9 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
 
   RobotSpec spec;
   spec.name = model->getName().empty() ? "robot" : model->getName();
-  RigidBodyInertia body;      // the current link, fixed children merged
-  std::vector<Shape> shapes;  // its collision shapes, in its frame
+  spec.gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  // URDF and ROS: z up
+  RigidBodyInertia body;                            // the current link, fixed children merged
+  std::vector<Shape> shapes;                        // its collision shapes, in its frame
   Eigen::Isometry3d pending = Eigen::Isometry3d::Identity();  // current link ← fixed descendant
 
   // Merges a link rigidly attached to the current moving link (at `pose` in its frame), with

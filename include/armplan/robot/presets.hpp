@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Ready-made robot descriptions: the thesis's planar arms, PUMA 560, a generic 7-DoF arm.
+/// Ready-made robot descriptions: the thesis's planar arms, PUMA 560, UR5e, a generic 7-DoF arm.
 /// Thread safety: the functions return new values and share no state.
 
 #include <vector>
@@ -33,5 +33,11 @@ struct ARMPLAN_API Puma560Poses {
 /// A generic 7-DoF anthropomorphic arm (spherical shoulder, elbow, spherical wrist) with
 /// cylinder links, about 20 kg in all. Gravity (0, 0, -9.81).
 [[nodiscard]] ARMPLAN_API RobotSpec generic7Dof();
+
+/// Universal Robots UR5e: the manufacturer's published standard DH rows, link masses and centres
+/// of mass; inertias of uniform solid cylinders of each link (none are published with them);
+/// joint ranges ±2π (elbow ±π), 180°/s, efforts 150/150/150/28/28/28 N·m. Joint names as in
+/// Universal Robots' URDF. Capsule links. Gravity (0, 0, -9.81).
+[[nodiscard]] ARMPLAN_API RobotSpec ur5e();
 
 }  // namespace armplan
