@@ -118,6 +118,64 @@ TEST(Cli, BadInputNamesFileLineColumnAndField) {
   EXPECT_NE(missing.text.find("nope.yaml: cannot open scenario file"), std::string::npos);
 }
 
+// URDF robots and mesh files named by a scenario (relative to it): a missing file, a malformed
+// URDF, a link that does not exist and a mesh that does not load are exit 2 with the scenario
+// position, the file and what is wrong; motors assigned by joint name must name a joint.
+TEST(Cli, UrdfAndMeshFileErrorsNameTheFileAndTheReason) {
+  const std::string d = tempDir("urdf");
+  write(d, "arm.urdf", R"(<robot name="arm"><link name="a"/><link name="b">
+  <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="c"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.5 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+</robot>
+)");
+  write(d, "broken.urdf", "<robot name=\"x\">\n  <link name=\"a\">\n</robot>\n");
+  write(d, "junk.stl", "solid junk\nnot a facet\n");
+  const std::string base =
+      "name: u\nsimulation: {energy: false}\nroadmap: {nodes: 30, k: 6, seed: 1}\n"
+      "start: {q: [0.1, 0.1]}\ngoal: {q: [1.0, 0.5]}\n";
+  struct Case {
+    std::string yaml, expect;
+  };
+  const std::vector<Case> cases = {
+      {"robot: {urdf: none.urdf}\n" + base, "bad.yaml:1:15: robot.urdf: ./none.urdf: cannot open"},
+      {"robot: {urdf: broken.urdf}\n" + base, "broken.urdf:3:"},
+      {"robot: {urdf: arm.urdf, tip_link: hand}\n" + base, "tip_link: there is no link 'hand'"},
+      {"robot: {urdf: arm.urdf, base_link: c, tip_link: b}\n" + base, "is not below link 'c'"},
+      {"robot: {lengths: [0.5, 0.4], tip_link: c}\n" + base, "robot.tip_link: only used with urdf"},
+      {"robot: {urdf: arm.urdf}\nmotors: {joints: [{joint: j3, gear_ratio: 10}]}\n" + base,
+       "bad.yaml:2:27: motors.joints[0].joint: no joint named 'j3' (joints: j1, j2"},
+      {"robot: {urdf: arm.urdf}\nobstacles:\n  - {name: m, shape: mesh, file: junk.stl}\n" + base,
+       "bad.yaml:3:34: obstacles[0].file: mesh file './junk.stl': cannot be read"},
+      {"robot: {urdf: arm.urdf}\nobstacles:\n  - {name: m, shape: mesh, file: gone.obj}\n" + base,
+       "gone.obj': no such file"},
+      {"robot: {urdf: arm.urdf}\nobstacles:\n  - {name: m, shape: mesh, file: junk.stl, vertices: "
+       "[]}\n" +
+           base,
+       "obstacles[0].vertices: not used"},
+      {"robot: {urdf: arm.urdf}\nobstacles:\n  - {name: m, shape: box, size: [1, 1, 1], scale: "
+       "2}\n" +
+           base,
+       "obstacles[0].scale: not used by shape 'box'"},
+  };
+  for (const Case& c : cases) {
+    write(d, "bad.yaml", c.yaml);
+    const Output o = sh("cd " + d + " && " + kCli + " check bad.yaml");
+    EXPECT_EQ(o.code, 2) << c.yaml << "\n" << o.text;
+    EXPECT_NE(o.text.find(c.expect), std::string::npos)
+        << "expected '" << c.expect << "' in: " << o.text;
+  }
+  // The good URDF plans, with a motor assigned by joint name and the scenario run from another
+  // folder (paths are relative to the scenario file).
+  write(d, "good.yaml",
+        "robot: {urdf: arm.urdf}\nmotors: {joints: [{joint: j2, gear_ratio: 20}]}\n" + base);
+  const Output ok = sh(kCli + " check " + d + "/good.yaml");
+  EXPECT_EQ(ok.code, 0) << ok.text;
+}
+
 TEST(Cli, RunWritesOutputsAndNeverOverwritesWithoutForce) {
   const std::string d = tempDir("run");
   const std::string f = write(d, "tiny.yaml", tiny("outputs: {roadmap_json: true}\n"));

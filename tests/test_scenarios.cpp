@@ -165,7 +165,8 @@ INSTANTIATE_TEST_SUITE_P(Planar, ScenarioRun,
                                            "cmp2_91_nodes", "cmp3_91_nodes", "cmp4_182_nodes",
                                            "cmp5_273_nodes"),
                          [](const auto& info) { return info.param; });
-INSTANTIATE_TEST_SUITE_P(ThreeD, ScenarioRun, ::testing::Values("puma560_cell", "generic7dof_cell"),
+INSTANTIATE_TEST_SUITE_P(ThreeD, ScenarioRun,
+                         ::testing::Values("puma560_cell", "generic7dof_cell", "ur5e_cell"),
                          [](const auto& info) { return info.param; });
 
 TEST(Scenario, LazyEvaluationOfInexactNominalEnergiesStaysWithinItsBound) {
@@ -433,4 +434,27 @@ TEST(Scenario, Puma560CellTrajectoryDoesNotChatter) {
   }
   std::printf("puma560_cell: at most %d velocity alternations per edge and joint\n", worst);
   EXPECT_LE(worst, 5);
+}
+
+// The UR5e cell: the robot from its URDF (joint placements, cylinder links), the fixture from
+// its STL (a closed mesh, so a solid), motors assigned by joint name, and a replan that really
+// changes the path.
+TEST(Scenario, Ur5eCellPlansFromItsUrdfAroundAMeshFixture) {
+  const Scenario s = loadScenario(path("ur5e_cell"));
+  const RobotModel model(s.robot);
+  EXPECT_TRUE(model.hasPlacements());
+  EXPECT_EQ(model.dof(), 6);
+  EXPECT_EQ(model.linkGeometry(1).kind, LinkGeometry::Kind::Shapes);
+  const auto fixture = s.world.findObstacle("fixture");
+  ASSERT_TRUE(fixture.has_value());
+  const Shape& mesh = s.world.obstacles[*fixture].shape;
+  EXPECT_EQ(mesh.kind, Shape::Kind::Mesh);
+  EXPECT_TRUE(isClosedMesh(mesh.vertices, mesh.triangles));
+  EXPECT_DOUBLE_EQ(s.motors[3].rotor_inertia, 2.0e-6);  // wrist_1_joint, by name
+  EXPECT_NE(s.motors[2].rotor_inertia, 2.0e-6);
+  const auto setup = prepare(s);
+  const RunResult r = execute(s, *setup, s.planner);
+  ASSERT_EQ(r.replans.size(), 1u);
+  EXPECT_TRUE(r.reachedGoal());
+  EXPECT_GT(r.cost, r.initial_cost * 1.01);  // the crate forces a costlier way round
 }

@@ -53,6 +53,8 @@ Shape loadMesh(const std::string& path, const Eigen::Vector3d& scale) {
     fail(path, "scale must be finite and > 0 on every axis");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such file");
+  if (std::filesystem::file_size(path, ec) > kMaxMeshFileBytes)
+    fail(path, "larger than " + std::to_string(kMaxMeshFileBytes) + " bytes");
   Assimp::Importer importer;
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
                               aiPrimitiveType_POINT | aiPrimitiveType_LINE);

@@ -293,6 +293,11 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
 }
 
 RobotSpec loadUrdf(const std::string& path, const UrdfOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error(path + ": cannot open the URDF file (not a regular file)");
+  if (std::filesystem::file_size(path, ec) > kMaxUrdfBytes)
+    throw Error(path + ": URDF file larger than " + std::to_string(kMaxUrdfBytes) + " bytes");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open the URDF file");
   std::ostringstream text;

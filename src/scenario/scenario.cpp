@@ -3,15 +3,19 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include "armplan/collision/mesh_io.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/presets.hpp"
+#include "armplan/robot/urdf.hpp"
 
 namespace armplan {
 
@@ -22,6 +26,13 @@ constexpr double kPi = 3.141592653589793;
 /// Parsing context: the source name for messages.
 struct Ctx {
   std::string src;
+  std::string dir = ".";  // the scenario file's folder: files it names are relative to it
+
+  /// `file` relative to the scenario's folder (absolute paths unchanged).
+  [[nodiscard]] std::string path(const std::string& file) const {
+    const std::filesystem::path p(file);
+    return p.is_absolute() ? file : (std::filesystem::path(dir) / p).string();
+  }
 
   [[nodiscard]] std::string loc(const YAML::Node& n) const {
     const YAML::Mark m = n.Mark();
@@ -245,9 +256,9 @@ Eigen::Isometry3d poseNode(const Ctx& c, const YAML::Node& n, const std::string&
   return pose(c, MapNode(c, n, field, {"xyz", "rpy"}));
 }
 
-const std::vector<std::string> kShapeKeys = {"name",   "shape",    "xyz",      "rpy",
-                                             "size",   "radius",   "length",   "polygon",
-                                             "height", "vertices", "triangles"};
+const std::vector<std::string> kShapeKeys = {"name",      "shape",  "xyz",     "rpy",    "size",
+                                             "radius",    "length", "polygon", "height", "vertices",
+                                             "triangles", "file",   "scale"};
 
 /// Shape fields of an obstacle or zone mapping (keys checked by the caller).
 Shape shape(const Ctx& c, const MapNode& m) {
@@ -279,17 +290,17 @@ Shape shape(const Ctx& c, const MapNode& m) {
       s.size = vec3(c, need("size"), m.field("size"));
       for (int i = 0; i < 3; ++i)
         if (s.size[i] <= 0) c.fail(m.get("size"), m.field("size"), "every extent must be > 0");
-      forbid({"radius", "length", "polygon", "height", "vertices", "triangles"});
+      forbid({"radius", "length", "polygon", "height", "vertices", "triangles", "file", "scale"});
       break;
     case Shape::Kind::Sphere:
       s.radius = positiveNumber(c, need("radius"), m.field("radius"));
-      forbid({"size", "length", "polygon", "height", "vertices", "triangles"});
+      forbid({"size", "length", "polygon", "height", "vertices", "triangles", "file", "scale"});
       break;
     case Shape::Kind::Cylinder:
     case Shape::Kind::Capsule:
       s.radius = positiveNumber(c, need("radius"), m.field("radius"));
       s.length = positiveNumber(c, need("length"), m.field("length"));
-      forbid({"size", "polygon", "height", "vertices", "triangles"});
+      forbid({"size", "polygon", "height", "vertices", "triangles", "file", "scale"});
       break;
     case Shape::Kind::Prism: {
       const YAML::Node poly = need("polygon");
@@ -300,10 +311,33 @@ Shape shape(const Ctx& c, const MapNode& m) {
         s.polygon.emplace_back(p[0], p[1]);
       }
       s.height = m.has("height") ? positiveNumber(c, m.get("height"), m.field("height")) : 1.0;
-      forbid({"size", "radius", "length", "vertices", "triangles"});
+      forbid({"size", "radius", "length", "vertices", "triangles", "file", "scale"});
       break;
     }
     case Shape::Kind::Mesh: {
+      forbid({"size", "radius", "length", "polygon", "height"});
+      if (m.has("file")) {
+        // A mesh file (STL, OBJ, DAE, ...) relative to the scenario file, scaled per axis.
+        forbid({"vertices", "triangles"});
+        Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+        if (m.has("scale")) {
+          const YAML::Node sc = m.get("scale");
+          scale = sc.IsSequence()
+                      ? vec3(c, sc, m.field("scale"))
+                      : Eigen::Vector3d::Constant(positiveNumber(c, sc, m.field("scale")));
+          if ((scale.array() <= 0.0).any())
+            c.fail(sc, m.field("scale"), "every factor must be > 0");
+        }
+        const Eigen::Isometry3d placed = s.pose;
+        try {
+          s = loadMesh(c.path(string(c, m.get("file"), m.field("file"))), scale);
+        } catch (const Error& e) {
+          c.fail(m.get("file"), m.field("file"), e.what());
+        }
+        s.pose = placed;
+        break;
+      }
+      if (m.has("scale")) c.fail(m.get("scale"), m.field("scale"), "only used with file");
       const YAML::Node v = need("vertices"), t = need("triangles");
       if (!v.IsSequence() || !t.IsSequence())
         c.fail(m.node(), m.path(), "mesh vertices and triangles must be lists");
@@ -318,7 +352,6 @@ Shape shape(const Ctx& c, const MapNode& m) {
               integer(c, t[i][k], f, 0, static_cast<long long>(s.vertices.size()) - 1));
         s.triangles.push_back(tri);
       }
-      forbid({"size", "radius", "length", "polygon", "height"});
       break;
     }
   }
@@ -412,23 +445,43 @@ JointSpec joint(const Ctx& c, const YAML::Node& n, const std::string& field) {
 }
 
 RobotSpec robot(const Ctx& c, const YAML::Node& n) {
-  const MapNode m(c, n, "robot",
-                  {"name", "preset", "lengths", "masses", "radius", "joints", "base", "tool",
-                   "payload", "gravity", "limits", "coulomb_epsilon"});
-  const int forms =
-      (m.has("preset") ? 1 : 0) + (m.has("lengths") ? 1 : 0) + (m.has("joints") ? 1 : 0);
+  const MapNode m(
+      c, n, "robot",
+      {"name", "preset", "lengths", "masses", "radius", "joints", "urdf", "base_link", "tip_link",
+       "continuous_range", "base", "tool", "payload", "gravity", "limits", "coulomb_epsilon"});
+  const int forms = (m.has("preset") ? 1 : 0) + (m.has("lengths") ? 1 : 0) +
+                    (m.has("joints") ? 1 : 0) + (m.has("urdf") ? 1 : 0);
   if (forms != 1)
-    c.fail(n, "robot", "give exactly one of preset, lengths (planar arm) or joints (DH rows)");
+    c.fail(n, "robot",
+           "give exactly one of preset, lengths (planar arm), joints (DH rows) or urdf");
+  if (!m.has("urdf"))
+    for (const char* k : {"base_link", "tip_link", "continuous_range"})
+      if (m.has(k)) c.fail(m.get(k), m.field(k), "only used with urdf");
   RobotSpec spec;
-  if (m.has("preset")) {
+  if (m.has("urdf")) {
+    UrdfOptions o;
+    if (m.has("base_link")) o.base_link = string(c, m.get("base_link"), "robot.base_link");
+    if (m.has("tip_link")) o.tip_link = string(c, m.get("tip_link"), "robot.tip_link");
+    if (m.has("continuous_range"))
+      o.continuous_range = positiveNumber(c, m.get("continuous_range"), "robot.continuous_range");
+    try {
+      spec = loadUrdf(c.path(string(c, m.get("urdf"), "robot.urdf")), o);
+    } catch (const Error& e) {
+      c.fail(m.get("urdf"), "robot.urdf", e.what());
+    }
+    for (const char* k : {"masses", "radius"})
+      if (m.has(k)) c.fail(m.get(k), m.field(k), "only used with lengths");
+  } else if (m.has("preset")) {
     const std::string p = string(c, m.get("preset"), "robot.preset");
     if (p == "puma560")
       spec = puma560();
+    else if (p == "ur5e")
+      spec = ur5e();
     else if (p == "generic7dof")
       spec = generic7Dof();
     else
       c.fail(m.get("preset"), "robot.preset",
-             "unknown preset '" + p + "' (expected puma560 or generic7dof)");
+             "unknown preset '" + p + "' (expected puma560, ur5e or generic7dof)");
     for (const char* k : {"masses", "radius"})
       if (m.has(k)) c.fail(m.get(k), m.field(k), "only used with lengths");
   } else if (m.has("lengths")) {
@@ -458,7 +511,11 @@ RobotSpec robot(const Ctx& c, const YAML::Node& n) {
     for (auto& j : spec.joints) limits(c, m.get("limits"), "robot.limits", j.limits);
   }
   if (m.has("base")) spec.base = poseNode(c, m.get("base"), "robot.base");
-  if (m.has("tool")) spec.tool = poseNode(c, m.get("tool"), "robot.tool");
+  if (m.has("tool")) {
+    // With a URDF the tool is placed in the tip link's frame.
+    const Eigen::Isometry3d tool = poseNode(c, m.get("tool"), "robot.tool");
+    spec.tool = m.has("urdf") ? Eigen::Isometry3d(spec.tool * tool) : tool;
+  }
   if (m.has("gravity")) spec.gravity = vec3(c, m.get("gravity"), "robot.gravity");
   if (m.has("coulomb_epsilon"))
     spec.coulomb_epsilon = positiveNumber(c, m.get("coulomb_epsilon"), "robot.coulomb_epsilon");
@@ -529,12 +586,35 @@ std::vector<MotorParams> motors(const Ctx& c, const YAML::Node& n, const RobotSp
     if (!js.IsSequence()) c.fail(js, "motors.joints", "expected a list of per-joint overrides");
     std::vector<std::string> jkeys = fields;
     jkeys.push_back("joint");
+    jkeys.push_back("preset");
     for (size_t i = 0; i < js.size(); ++i) {
       const std::string f = "motors.joints[" + std::to_string(i) + "]";
       const MapNode jm(c, js[i], f, jkeys);
-      const auto idx =
-          integer(c, jm.required("joint"), jm.field("joint"), 1, static_cast<long long>(dof));
-      motorField(c, jm, out[static_cast<size_t>(idx - 1)]);
+      // The joint by its 1-based index or by its name.
+      const YAML::Node jn = jm.required("joint");
+      long long idx = 0;
+      const std::string text = jn.IsScalar() ? jn.Scalar() : std::string();
+      for (size_t k = 0; k < dof && idx == 0; ++k)
+        if (!text.empty() && spec.joints[k].name == text) idx = static_cast<long long>(k) + 1;
+      if (idx == 0) {
+        if (text.empty() || std::isdigit(static_cast<unsigned char>(text[0])) == 0) {
+          std::string known;
+          for (const JointSpec& j : spec.joints) known += (known.empty() ? "" : ", ") + j.name;
+          c.fail(
+              jn, jm.field("joint"),
+              "no joint named '" + text + "' (joints: " + known + "; or give its 1-based index)");
+        }
+        idx = integer(c, jn, jm.field("joint"), 1, static_cast<long long>(dof));
+      }
+      MotorParams& mp = out[static_cast<size_t>(idx - 1)];
+      if (jm.has("preset")) {
+        try {
+          mp = motorPreset(motorPresetFromName(string(c, jm.get("preset"), jm.field("preset"))));
+        } catch (const Error& e) {
+          c.fail(jm.get("preset"), jm.field("preset"), e.what());
+        }
+      }
+      motorField(c, jm, mp);
     }
   }
   for (size_t j = 0; j < dof; ++j) {
@@ -685,7 +765,9 @@ const char* plannerName(PlannerKind kind) {
 }
 
 Scenario parseScenario(std::string_view yaml, const std::string& source) {
-  const Ctx c{source};
+  Ctx c{source};
+  if (const auto parent = std::filesystem::path(source).parent_path(); !parent.empty())
+    c.dir = parent.string();
   if (yaml.size() > (8u << 20)) throw Error(source + ": scenario file is larger than 8 MiB");
   YAML::Node root;
   try {

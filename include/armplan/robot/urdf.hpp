@@ -9,6 +9,9 @@
 
 namespace armplan {
 
+/// Largest URDF file loadUrdf reads [bytes].
+inline constexpr unsigned long long kMaxUrdfBytes = 64ull << 20;
+
 /// Which chain of a URDF to model, and the values URDF does not give.
 struct ARMPLAN_API UrdfOptions {
   std::string base_link;  ///< first link of the chain (fixed to the world); empty: the root
