@@ -146,7 +146,7 @@ if(ARMPLAN_BUILD_EXAMPLES)
 endif()
 
 if(ARMPLAN_BUILD_FUZZER)
-  foreach(target fuzz_scenario fuzz_roadmap fuzz_cli)
+  foreach(target fuzz_scenario fuzz_roadmap fuzz_cli fuzz_urdf)
     add_executable(${target} fuzz/${target}.cpp)
     target_link_libraries(${target} PRIVATE armplan armplan_warnings)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer)

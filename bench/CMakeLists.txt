@@ -7,6 +7,7 @@ function(armplan_bench name)
 endfunction()
 
 armplan_bench(bench_dynamics bench_dynamics.cpp)
+target_compile_definitions(bench_dynamics PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_bench(bench_search bench_search.cpp)
 armplan_bench(bench_sim bench_sim.cpp)
 armplan_bench(bench_roadmap bench_roadmap.cpp)

@@ -1,11 +1,15 @@
-// Rigid-body dynamics kernels on 3-DoF (thesis planar), 6-DoF (PUMA 560) and 7-DoF chains.
+// Rigid-body dynamics kernels on 3-DoF (thesis planar), 6-DoF (PUMA 560) and 7-DoF chains, and
+// the UR5e from its URDF (joint placements) against the same arm from its DH rows.
 #include <benchmark/benchmark.h>
 
+#include <array>
+#include <chrono>
 #include <random>
 
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
+#include "armplan/robot/urdf.hpp"
 #include "bench_arms.hpp"
 
 using namespace armplan;
@@ -89,8 +93,68 @@ void BM_ForwardKinematics(benchmark::State& state) {
   }
 }
 
+/// One kernel call: 0 forward kinematics, 1 RNEA, 2 mass matrix, 3 ABA.
+void kernel(int which, const RobotModel& m, Workspace& ws, const Eigen::VectorXd& q,
+            const Eigen::VectorXd& qd, const Eigen::VectorXd& x, Eigen::VectorXd& out,
+            Eigen::MatrixXd& M) {
+  switch (which) {
+    case 0:
+      forwardKinematics(m, ws, q);
+      benchmark::DoNotOptimize(ws.o.back().data());
+      break;
+    case 1:
+      inverseDynamics(m, ws, q, qd, x, out);
+      benchmark::DoNotOptimize(out.data());
+      break;
+    case 2:
+      massMatrix(m, ws, q, M);
+      benchmark::DoNotOptimize(M.data());
+      break;
+    default:
+      forwardDynamicsABA(m, ws, q, qd, x, out);
+      benchmark::DoNotOptimize(out.data());
+  }
+}
+
+/// The UR5e from its URDF against the same arm from its DH rows, interleaved: each iteration
+/// times 64 calls of one then 64 of the other (the order alternating), on the same states.
+/// Counters: ns per call of each, and their ratio urdf_over_dh.
+void BM_UrdfVsDh(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const RobotModel dh(ur5e());
+  const RobotModel urdf(loadUrdf(ARMPLAN_SOURCE_DIR "/scenarios/robots/ur5e.urdf"));
+  Workspace wd(dh), wu(urdf);
+  Fixture f(6);
+  using Clock = std::chrono::steady_clock;
+  double t_dh = 0.0, t_urdf = 0.0;
+  long calls = 0;
+  bool dh_first = true;
+  auto batch = [&](const RobotModel& m, Workspace& ws) {
+    const auto t0 = Clock::now();
+    for (size_t k = 0; k < 64; ++k) kernel(which, m, ws, f.qs[k], f.qds[k], f.xs[k], f.out, f.M);
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  for (auto _ : state) {
+    if (dh_first) {
+      t_dh += batch(dh, wd);
+      t_urdf += batch(urdf, wu);
+    } else {
+      t_urdf += batch(urdf, wu);
+      t_dh += batch(dh, wd);
+    }
+    dh_first = !dh_first;
+    calls += 64;
+  }
+  state.counters["dh_ns"] = 1e9 * t_dh / static_cast<double>(calls);
+  state.counters["urdf_ns"] = 1e9 * t_urdf / static_cast<double>(calls);
+  state.counters["urdf_over_dh"] = t_urdf / t_dh;
+  state.SetLabel(
+      std::array<const char*, 4>{"fk", "rnea", "mass_matrix", "aba"}[static_cast<size_t>(which)]);
+}
+
 }  // namespace
 
+BENCHMARK(BM_UrdfVsDh)->DenseRange(0, 3);
 BENCHMARK(BM_ForwardKinematics)->Arg(3)->Arg(6)->Arg(7);
 BENCHMARK(BM_RNEA)->Arg(3)->Arg(6)->Arg(7);
 BENCHMARK(BM_MassMatrix)->Arg(3)->Arg(6)->Arg(7);
