@@ -176,7 +176,9 @@ TEST(Dynamics, PlacementsEqualTheirDhRows) {
       EXPECT_LT((ta.matrix() - tb.matrix()).cwiseAbs().maxCoeff(), 1e-12) << trial;
       for (int i = 0; i < n; ++i) {
         EXPECT_LT((wa.com[static_cast<size_t>(i)] - wb.com[static_cast<size_t>(i)]).norm(), 1e-12);
-        EXPECT_LT((framePose(wa, i).matrix() - framePose(wb, i).matrix()).cwiseAbs().maxCoeff(),
+        // The same joint axes through the same points (the frames may turn about them).
+        EXPECT_LT((framePose(wa, i).translation() - framePose(wb, i).translation()).norm(), 1e-12);
+        EXPECT_LT((framePose(wa, i).linear().col(2) - framePose(wb, i).linear().col(2)).norm(),
                   1e-12);
       }
       Matrix6Xd Ja(6, n), Jb(6, n);

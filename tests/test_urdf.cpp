@@ -294,6 +294,23 @@ TEST(Urdf, ErrorsNameTheFileTheElementAndTheReason) {
   has(expectError(
           [&] { (void)parseUrdf(variant("revolute", "<mimic joint=\"j2\"/>"), {}, "m.urdf"); }),
       "mimic joints are not supported");
+  const std::string loop = R"(<robot name="t">
+  <link name="a"/><link name="b"/><link name="c"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="c"/><child link="CHILD"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>)";
+  auto closing = [&](const std::string& child) {
+    std::string s = loop;
+    s.replace(s.find("CHILD"), 5, child);
+    return s;
+  };
+  has(expectError([&] { (void)parseUrdf(closing("b"), {}, "c.urdf"); }),
+      "c.urdf:5: <joint name=\"j3\">: link 'b' already has the parent joint 'j1' (a closed chain");
+  has(expectError([&] { (void)parseUrdf(closing("c"), {}, "c.urdf"); }),
+      "link 'c' is its own parent");
+  has(expectError([&] { (void)parseUrdf(closing("a"), {}, "c.urdf"); }),
+      "the joints form a closed chain through link");
   const std::string branch = R"(<robot name="t">
   <link name="a"/><link name="b"/><link name="c"/><link name="d"/>
   <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>

@@ -37,30 +37,14 @@ void forwardKinematics(const RobotModel& model, Workspace& ws,
   checkSize(model, q.size(), "forwardKinematics: q");
   ws.R[0] = model.base().linear();
   ws.o[0] = model.base().translation();
-  const bool placed = model.hasPlacements();
   for (int i = 0; i < ws.n; ++i) {
     const JointSpec& j = model.joint(i);
     const bool revolute = j.type == JointType::Revolute;
-    if (placed) {
-      // Frame i = frame i-1 · motion_z(q) · G, G = jointTransform(i).
-      const SinCos sc = sinCos(revolute ? q[i] : 0.0);
-      const Eigen::Matrix3d& Rp = ws.R[static_cast<size_t>(i)];
-      Eigen::Matrix3d B;
-      B.col(0) = sc.c * Rp.col(0) + sc.s * Rp.col(1);
-      B.col(1) = sc.c * Rp.col(1) - sc.s * Rp.col(0);
-      B.col(2) = Rp.col(2);
-      const Eigen::Isometry3d& G = model.jointTransform(i);
-      ws.R[static_cast<size_t>(i) + 1].noalias() = B * G.linear();
-      Eigen::Vector3d& on = ws.o[static_cast<size_t>(i) + 1];
-      on = ws.o[static_cast<size_t>(i)];
-      on.noalias() += B * G.translation();
-      if (!revolute) on += q[i] * Rp.col(2);
-      ws.com[static_cast<size_t>(i)].noalias() =
-          on + ws.R[static_cast<size_t>(i) + 1] * model.body(i).com;
-      continue;
-    }
-    const double theta = revolute ? q[i] + j.offset : j.offset;
-    const double d = revolute ? j.d : q[i] + j.d;
+    // DH rows and placements alike: Rz(θ)·[shift]·Rx(α) with θ = q + θ₀ (revolute), and the
+    // shift's z component plus q for a prismatic joint.
+    const double theta = (revolute ? q[i] : 0.0) + model.thetaOffset(i);
+    const Eigen::Vector3d& shift = model.shift(i);
+    const double d = revolute ? shift.z() : q[i] + shift.z();
     const SinCos sc = sinCos(theta);
     const double ct = sc.c, st = sc.s;
     const double ca = model.cosAlpha(i), sa = model.sinAlpha(i);
@@ -72,7 +56,8 @@ void forwardKinematics(const RobotModel& model, Workspace& ws,
     Rn.col(0) = x;
     Rn.col(1) = ca * y + sa * Rp.col(2);
     Rn.col(2) = ca * Rp.col(2) - sa * y;
-    ws.o[static_cast<size_t>(i) + 1] = ws.o[static_cast<size_t>(i)] + j.a * x + d * Rp.col(2);
+    ws.o[static_cast<size_t>(i) + 1] = ws.o[static_cast<size_t>(i)] + shift.x() * x + d * Rp.col(2);
+    if (shift.y() != 0.0) ws.o[static_cast<size_t>(i) + 1] += shift.y() * y;
     const RigidBodyInertia& b = model.body(i);
     ws.com[static_cast<size_t>(i)].noalias() = ws.o[static_cast<size_t>(i) + 1] + Rn * b.com;
   }

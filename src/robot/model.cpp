@@ -129,8 +129,10 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     throw Error("robot '" + spec_.name +
                 "': give joint placements for every joint or for none (DH rows)");
   placements_ = placed == n;
-  post_.resize(n);
+  post_.assign(n, Eigen::Isometry3d::Identity());
   link_frame_.assign(n, Eigen::Isometry3d::Identity());
+  theta_offset_.assign(n, 0.0);
+  shift_.assign(n, Eigen::Vector3d::Zero());
   // Joint frames turned so that each axis is z: A_i = origin_i · turn(z → axis_i).
   std::vector<Eigen::Isometry3d> turn(n), joint_frame(n);
   for (size_t i = 0; i < n && placements_; ++i) {
@@ -153,15 +155,46 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
   if (placements_) {
     base_ = spec_.base * joint_frame[0];
     tool_ = Eigen::Isometry3d::Identity();
+    // G_i = turn_iᵀ · A_{i+1}. Its rotation is Rz(θ₀)·Rx(α)·Rz(γ); the trailing Rz(γ) commutes
+    // with the next joint's motion about z, so it moves into the next G (frame i turns by −γ
+    // about its z). Each joint is then a DH-like Rz(q + θ₀)·Rx(α) with a full translation, and
+    // forward kinematics costs what a DH row's does.
+    Eigen::Matrix3d carry = Eigen::Matrix3d::Identity();
     for (size_t i = 0; i < n; ++i) {
       const Eigen::Isometry3d next = i + 1 < n ? joint_frame[i + 1] : spec_.tool;
-      post_[i] = turn[i].inverse() * next;
-      link_frame_[i] = next.inverse();
+      const Eigen::Isometry3d G = turn[i].inverse() * next;
+      const Eigen::Matrix3d R = carry * G.linear();
+      const Eigen::Vector3d p = carry * G.translation();
+      const double sb = std::hypot(R(0, 2), R(1, 2));
+      const double alpha = std::atan2(sb, R(2, 2));
+      const double theta0 =
+          sb > 1e-12 ? std::atan2(R(0, 2), -R(1, 2)) : std::atan2(R(1, 0), R(0, 0));
+      const Eigen::Matrix3d head = (Eigen::AngleAxisd(theta0, Eigen::Vector3d::UnitZ()) *
+                                    Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX()))
+                                       .toRotationMatrix();
+      const Eigen::Matrix3d rest = head.transpose() * R;  // Rz(γ)
+      const double gamma = std::atan2(rest(1, 0), rest(0, 0));
+      theta_offset_[i] = theta0;
+      cos_alpha_[i] = std::cos(alpha);
+      sin_alpha_[i] = std::sin(alpha);
+      shift_[i] = Eigen::AngleAxisd(-theta0, Eigen::Vector3d::UnitZ()).toRotationMatrix() * p;
+      post_[i].linear() = head;
+      post_[i].translation() = p;
+      carry = Eigen::AngleAxisd(gamma, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      link_frame_[i] = Eigen::Isometry3d(carry) * next.inverse();
     }
+    tool_ = Eigen::Isometry3d(carry);
   } else {
     base_ = spec_.base;
     tool_ = spec_.tool;
-    for (size_t i = 0; i < n; ++i) post_[i] = dhTransform(spec_.joints[i]);
+    for (size_t i = 0; i < n; ++i) {
+      const JointSpec& j = spec_.joints[i];
+      post_[i] = dhTransform(j);
+      theta_offset_[i] = j.offset;
+      shift_[i] = Eigen::Vector3d(j.a, 0.0, j.d);
+      cos_alpha_[i] = std::cos(j.alpha);
+      sin_alpha_[i] = std::sin(j.alpha);
+    }
   }
   geometry_.resize(n);
   for (size_t i = 0; i < n; ++i) {
@@ -217,8 +250,6 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     for (Shape& sh : g.shapes) sh.pose = X * sh.pose;
     if (j.inertia && !j.com) fail(spec_, i, "inertia", "an explicit inertia needs an explicit com");
 
-    cos_alpha_[i] = std::cos(j.alpha);
-    sin_alpha_[i] = std::sin(j.alpha);
     RigidBodyInertia& b = bodies_[i];
     b.mass = j.mass;
     const double d = j.d;

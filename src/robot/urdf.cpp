@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -138,6 +139,36 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
   if (root == nullptr || root->ValueStr() != "robot")
     throw Error(source + ": not a URDF (the root element must be <robot>)");
   const Locator where(source, root);
+
+  // The joints must form a tree: one parent per link, no link its own ancestor. urdfdom builds
+  // its links with shared pointers before it checks this, so a cycle would leak there.
+  {
+    std::map<std::string, std::pair<std::string, std::string>> parent;  // child -> (parent, joint)
+    for (const TiXmlElement* j = root->FirstChildElement("joint"); j != nullptr;
+         j = j->NextSiblingElement("joint")) {
+      const TiXmlElement* pe = j->FirstChildElement("parent");
+      const TiXmlElement* ce = j->FirstChildElement("child");
+      const char* pl = pe != nullptr ? pe->Attribute("link") : nullptr;
+      const char* cl = ce != nullptr ? ce->Attribute("link") : nullptr;
+      const char* jn = j->Attribute("name");
+      if (pl == nullptr || cl == nullptr || jn == nullptr) continue;  // urdfdom reports it
+      const std::string at =
+          source + ":" + std::to_string(j->Row()) + ": <joint name=\"" + jn + "\">";
+      if (std::string(pl) == cl) throw Error(at + ": link '" + cl + "' is its own parent");
+      if (const auto [it, added] = parent.try_emplace(cl, pl, jn); !added)
+        throw Error(at + ": link '" + cl + "' already has the parent joint '" + it->second.second +
+                    "' (a closed chain: armplan models serial chains)");
+    }
+    for (const auto& [link, up] : parent) {
+      std::string l = up.first;
+      for (size_t steps = 0; parent.contains(l); ++steps) {
+        if (l == link || steps > parent.size())
+          throw Error(where("link", link) + ": the joints form a closed chain through link '" +
+                      link + "' (armplan models serial chains)");
+        l = parent.at(l).first;
+      }
+    }
+  }
 
   urdf::ModelInterfaceSharedPtr model;
   {

@@ -126,10 +126,10 @@ ARMPLAN_API void mergeInto(RigidBodyInertia& a, const RigidBodyInertia& b,
 ///
 /// The model's frames: frame 0 is fixed to the base, frame i to link i, and joint i+1 moves
 /// about (or along) the z axis of frame i through its origin. For DH rows these are the DH
-/// frames. For joint placements, frame i (i < n) is the frame of joint i+1 turned so that its
-/// axis is z, frame 0 that of joint 1 in the base, and frame n the tool frame; linkFrame(i)
-/// relates them to the placements' link frames. Each joint is then a rotation or translation
-/// along z followed by the fixed transform jointTransform(i).
+/// frames. For joint placements, frame i (i < n) is a frame of joint i+1 whose z is its axis,
+/// frame 0 one of joint 1 in the base, and frame n one of the tool (tool() places the tool in
+/// it); linkFrame(i) relates them to the placements' link frames. Each joint is then a
+/// rotation or translation along z followed by the fixed transform jointTransform(i).
 class ARMPLAN_API RobotModel {
  public:
   /// Validates `spec` and precomputes per-link constants. Throws armplan::Error naming the joint
@@ -150,13 +150,18 @@ class ARMPLAN_API RobotModel {
   [[nodiscard]] bool hasPlacements() const { return placements_; }
   /// World ← frame 0.
   [[nodiscard]] const Eigen::Isometry3d& base() const { return base_; }
-  /// Frame n ← tool (identity with joint placements, whose frame n is the tool frame).
+  /// Frame n ← tool (with joint placements a rotation about z: frame n is on the tool).
   [[nodiscard]] const Eigen::Isometry3d& tool() const { return tool_; }
-  /// Fixed part of joint i: frame i = frame i-1 · motion_z(q_i) · jointTransform(i). For a DH
-  /// row Rz(offset)·Tz(d)·Tx(a)·Rx(α).
+  /// Fixed part of joint i: frame i = frame i-1 · motion_z(q_i) · jointTransform(i), whose
+  /// rotation is Rz(thetaOffset(i))·Rx(α_i). For a DH row Rz(offset)·Tz(d)·Tx(a)·Rx(α).
   [[nodiscard]] const Eigen::Isometry3d& jointTransform(int i) const {
     return post_[static_cast<size_t>(i)];
   }
+  /// θ offset of joint i [rad] (a DH row's offset).
+  [[nodiscard]] double thetaOffset(int i) const { return theta_offset_[static_cast<size_t>(i)]; }
+  /// Translation of jointTransform(i) in the frame turned by q_i + thetaOffset(i) [m]: a DH
+  /// row's (a, 0, d).
+  [[nodiscard]] const Eigen::Vector3d& shift(int i) const { return shift_[static_cast<size_t>(i)]; }
   /// Pose of link i's own frame (the DH frame, or the placement's link frame) in frame i.
   [[nodiscard]] const Eigen::Isometry3d& linkFrame(int i) const {
     return link_frame_[static_cast<size_t>(i)];
@@ -181,6 +186,8 @@ class ARMPLAN_API RobotModel {
   Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d tool_ = Eigen::Isometry3d::Identity();
   std::vector<Eigen::Isometry3d> post_, link_frame_;
+  std::vector<double> theta_offset_;
+  std::vector<Eigen::Vector3d> shift_;
   std::vector<LinkGeometry> geometry_;
 };
 
