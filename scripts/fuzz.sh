@@ -3,7 +3,8 @@
 # importer and the command-line parser with clang (ASan + UBSan) and runs each for FUZZ_SECONDS (default 60):
 # the scenario loader from a seed corpus of the shipped scenarios, the roadmap loader from a
 # roadmap it saves itself, the URDF importer from the shipped URDF, the command line from the documented command lines (arguments
-# separated by NUL bytes). Exit non-zero on a finding (the crashing input is left in
+# separated by NUL bytes), from the seed FUZZ_SEED (default 1, so CI runs repeat; 0 picks one).
+# Exit non-zero on a finding (the crashing input is left in
 # build-fuzz/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,6 +32,6 @@ for target in scenario roadmap urdf cli; do
   dir=corpus
   [ "$target" != scenario ] && dir=corpus_$target
   echo "-- fuzz_$target"
-  ./fuzz_$target -max_total_time="${FUZZ_SECONDS:-60}" -timeout=10 -rss_limit_mb=4096 \
+  ./fuzz_$target -max_total_time="${FUZZ_SECONDS:-60}" -seed="${FUZZ_SEED:-1}" -timeout=10 -rss_limit_mb=4096 \
     -print_final_stats=1 "$dir" 2>&1 | tail -n 12
 done
