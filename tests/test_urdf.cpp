@@ -259,6 +259,9 @@ TEST(Urdf, ErrorsNameTheFileTheElementAndTheReason) {
       "bad.urdf:3:");
   has(expectError([&] { (void)parseUrdf("<robt/>", {}, "r.urdf"); }),
       "root element must be <robot>");
+  has(expectError([&] { (void)parseUrdf("<robot name=\"a\xdf", {}, "u.urdf"); }),
+      "u.urdf: not a URDF (not valid UTF-8)");
+  has(expectError([&] { (void)parseUrdf(std::string("<robot\0>", 8), {}, "n.urdf"); }), "NUL byte");
   has(expectError([&] {
         (void)parseUrdf("<robot name='x'><link name='a'/><link name='b'/></robot>", {}, "two.urdf");
       }),

@@ -15,6 +15,7 @@
 #include <set>
 #include <sstream>
 
+#include "../util/utf8.hpp"
 #include "armplan/collision/mesh_io.hpp"
 #include "armplan/error.hpp"
 
@@ -130,6 +131,10 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
                 "] rad");
   if (!(options.acceleration > 0.0) || !std::isfinite(options.acceleration))
     throw Error(source + ": acceleration must be finite and > 0");
+  // TinyXML (under urdfdom too) trusts UTF-8 lead bytes and can read past the end of text that
+  // is not UTF-8, so such text is refused first.
+  if (xml.find('\0') != std::string::npos) throw Error(source + ": not a URDF (holds a NUL byte)");
+  if (!validUtf8(xml)) throw Error(source + ": not a URDF (not valid UTF-8)");
   TiXmlDocument doc;
   doc.Parse(xml.c_str(), nullptr, TIXML_ENCODING_UTF8);
   if (doc.Error())
