@@ -143,21 +143,23 @@ static void checkChainProperties(const RobotModel& model, std::mt19937_64& rng, 
   }
 }
 
-TEST(Dynamics, RandomChainProperties) {
-  std::mt19937_64 rng(2024);
+// 300 random chains of 1 to 7 joints from `make`, 4 states each.
+template <class Make>
+void sweepChains(std::uint64_t seed, Make make) {
+  std::mt19937_64 rng(seed);
   int states = 0;
   for (int trial = 0; trial < 300; ++trial)
-    checkChainProperties(RobotModel(test::randomChain(rng, 1 + trial % 7)), rng, states);
+    checkChainProperties(RobotModel(make(rng, 1 + trial % 7)), rng, states);
   EXPECT_GE(states, 1000);
+}
+
+TEST(Dynamics, RandomChainProperties) {
+  sweepChains(2024, [](std::mt19937_64& rng, int n) { return test::randomChain(rng, n); });
 }
 
 // Joints given by placements with arbitrary axes and origins (the URDF convention).
 TEST(Dynamics, RandomPlacementChainProperties) {
-  std::mt19937_64 rng(2025);
-  int states = 0;
-  for (int trial = 0; trial < 300; ++trial)
-    checkChainProperties(RobotModel(test::randomPlacementChain(rng, 1 + trial % 7)), rng, states);
-  EXPECT_GE(states, 1000);
+  sweepChains(2025, [](std::mt19937_64& rng, int n) { return test::randomPlacementChain(rng, n); });
 }
 
 // A DH chain and the same chain given by placements: every quantity equal to rounding.
