@@ -53,6 +53,10 @@ constexpr const char* kRunHelp = R"(usage: arm_plan run FILE [OPTIONS]
 Builds (or loads) the roadmap, plans, executes the path with the scenario's events and writes
 summary.json, path.csv, trajectory.csv, SVG plots (and roadmap.json on request) into a folder.
 
+FILE is a scenario (docs/scenario.md). Its robot is a preset, DH rows or a URDF
+(robot: {urdf: arm.urdf, base_link: ..., tip_link: ...}); its obstacles are primitives, prisms
+or meshes (shape: mesh, file: part.stl, scale: ...). Files it names are relative to FILE.
+
 options:
   --out DIR          output folder (default: a fresh folder named after the scenario)
   --planner NAME     mpdstar | dstar | astar (default: the scenario's, else mpdstar)
