@@ -16,6 +16,7 @@
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/robot/urdf.hpp"
+#include "chain_properties.hpp"
 #include "random_robot.hpp"
 
 using namespace armplan;
@@ -241,6 +242,10 @@ TEST(Urdf, RandomChainsMatchTheirTransforms) {
       }
       EXPECT_NEAR(kineticEnergy(model, ws, q, qd), ke, 1e-7 * (1 + ke)) << "trial " << trial;
     }
+    // The Lagrangian identities (RNEA = Dq̈ + Cq̇ + G + friction, Ḋ − 2C skew, forward
+    // dynamics inverting RNEA, kinetic energy, G = ∂PE/∂q) on the imported model.
+    int states = 0;
+    test::checkChainProperties(model, rng, states);
     // Joint friction and limits came through.
     EXPECT_DOUBLE_EQ(model.joint(0).viscous_friction, 0.1);
     EXPECT_DOUBLE_EQ(model.joint(0).coulomb_friction, 0.05);
