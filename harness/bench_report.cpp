@@ -9,33 +9,15 @@
 #include <set>
 #include <sstream>
 
+#include "../src/util/json_text.hpp"
 #include "armplan/error.hpp"
 #include "bench_harness.hpp"
 
 namespace armplan::harness {
 namespace {
 
-std::string num(double v, int precision = 6) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream os;
-  os << std::setprecision(precision) << v;
-  return os.str();
-}
-
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
+using detail::jsonString;
+using detail::num;
 
 std::string jsonSpread(const Spread& s) {
   return "{\"median\": " + num(s.median, 9) + ", \"q1\": " + num(s.q1, 9) +

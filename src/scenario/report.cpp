@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "../util/json_text.hpp"
 #include "armplan/actuation/reference_profile.hpp"
 #include "armplan/error.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
@@ -17,27 +18,8 @@
 namespace armplan {
 namespace {
 
-std::string num(double v, int precision = 6) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream os;
-  os << std::setprecision(precision) << v;
-  return os.str();
-}
-
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
+using detail::jsonString;
+using detail::num;
 
 template <class V>
 std::string jsonArray(const V& v, int precision = 9) {
