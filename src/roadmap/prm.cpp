@@ -33,7 +33,6 @@ namespace ob = ompl::base;
 namespace armplan {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// OMPL's RealVectorStateSampler with its own seeded generator (OMPL otherwise seeds every
 /// sampler from one process-wide seed, so two builds in one process would differ).

@@ -149,7 +149,7 @@ std::vector<std::vector<Eigen::Vector2d>> outlines(const Shape& s, const Project
 class Svg {
  public:
   Svg(double x0, double y0, double x1, double y1, int width, int height)
-      : x0_(x0), y0_(y0), width_(width), height_(height) {
+      : x0_(x0), y0_(y0), height_(height) {
     sx_ = width / std::max(x1 - x0, 1e-9);
     sy_ = height / std::max(y1 - y0, 1e-9);
     s_ = std::min(sx_, sy_);
@@ -186,7 +186,7 @@ class Svg {
 
  private:
   double x0_, y0_;
-  int width_, height_;
+  int height_;
   double sx_, sy_, s_;
   std::ostringstream body_;
 };
