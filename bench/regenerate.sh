@@ -2,8 +2,8 @@
 # Regenerates docs/benchmarks.md, its plots and JSON in docs/bench/, and the README's headline
 # table from one full benchmark run: the Google Benchmark programs (medians of 3 repetitions),
 # the order-effect check, the PUMA 560 cold runs and `arm_plan bench` on the comparison setups,
-# the event scenarios and the PUMA cell, with graphs up to 10^6 nodes. Run it on an otherwise
-# idle machine.
+# the event scenarios and the PUMA and UR5e cells, with graphs up to 10^6 nodes. Run it on an
+# otherwise idle machine.
 #   bench/regenerate.sh [BUILD_DIR]        (a Release build with ARMPLAN_BUILD_BENCHMARKS=ON)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,7 +28,7 @@ echo "arm_plan bench" >&2
 "$build/arm_plan" bench scenarios/cmp1_91_nodes.yaml scenarios/cmp2_91_nodes.yaml \
   scenarios/cmp3_91_nodes.yaml scenarios/cmp4_182_nodes.yaml scenarios/cmp5_273_nodes.yaml \
   scenarios/case6_larger_obstacle.yaml scenarios/case7_new_obstacle.yaml \
-  scenarios/case8_hot_zones.yaml scenarios/puma560_cell.yaml \
+  scenarios/case8_hot_zones.yaml scenarios/puma560_cell.yaml scenarios/ur5e_cell.yaml \
   --image-dir bench/ "${gb[@]}" --append "$work/ratio_check.md" --append "$work/cold_run.md" \
   --out "$work/report" >/dev/null
 sed 's|Do not edit by hand; run the command again.|Do not edit by hand: `bench/regenerate.sh` (which runs this command and the programs it reads) regenerates it.|' \
