@@ -33,7 +33,6 @@ namespace ob = ompl::base;
 namespace armplan {
 namespace {
 
-
 /// OMPL's RealVectorStateSampler with its own seeded generator (OMPL otherwise seeds every
 /// sampler from one process-wide seed, so two builds in one process would differ).
 class SeededSampler : public ob::RealVectorStateSampler {
