@@ -66,7 +66,7 @@ add_library(armplan
   src/roadmap/prm.cpp
   src/roadmap/roadmap_io.cpp
   src/roadmap/roadmap_update.cpp
-  src/session/planning_session.cpp
+  src/planning/motion_planner.cpp
   src/scenario/scenario.cpp
   src/scenario/executor.cpp
   src/scenario/report.cpp

@@ -1,4 +1,4 @@
-// A PlanningSession's world update + replan latency for one obstacle appearing on the planned
+// A MotionPlanner's world update + replan latency for one obstacle appearing on the planned
 // path, split into its parts: on the shipped PUMA 560 cell (energies simulated) and on a
 // 10^4-node PUMA 560 roadmap. And a budgeted MPD* Lite repair on the 10^5-node benchmark graph:
 // the first call's wall time against its budget, then the calls that finish the repair, whose
@@ -11,13 +11,13 @@
 #include <memory>
 #include <random>
 
+#include "armplan/planning/motion_planner.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/scenario.hpp"
 #include "armplan/search/astar.hpp"
 #include "armplan/search/mpd_star_lite.hpp"
-#include "armplan/session/planning_session.hpp"
 #include "bench_worlds.hpp"
 #include "search_graphs.hpp"
 
@@ -33,18 +33,18 @@ double ms(Clock::duration d) {
 
 enum SessionId { kPumaCell, kPuma1e4 };
 
-PlanningSession& sessionFor(int id) {
-  static std::map<int, std::unique_ptr<PlanningSession>> cache;
+MotionPlanner& sessionFor(int id) {
+  static std::map<int, std::unique_ptr<MotionPlanner>> cache;
   auto& slot = cache[id];
   if (!slot) {
     if (id == kPumaCell) {
-      slot = makeSession(loadScenario(ARMPLAN_SCENARIO_DIR "/puma560_cell.yaml"));
+      slot = makeMotionPlanner(loadScenario(ARMPLAN_SCENARIO_DIR "/puma560_cell.yaml"));
     } else {
-      SessionOptions o;
+      MotionPlannerOptions o;
       o.roadmap.nodes = 10000;
       o.costs = {0.0, 1.0, 0.0};
-      slot = std::make_unique<PlanningSession>(RobotModel(puma560()), nullptr, bench::pumaCell(),
-                                               Puma560Poses::qz(), Puma560Poses::qr(), o);
+      slot = std::make_unique<MotionPlanner>(RobotModel(puma560()), nullptr, bench::pumaCell(),
+                                             Puma560Poses::qz(), Puma560Poses::qr(), o);
     }
   }
   return *slot;
@@ -53,7 +53,7 @@ PlanningSession& sessionFor(int id) {
 /// Per iteration: a 6 cm sphere appears where the current path's middle node puts the tip;
 /// timed are the world update and the replan from the start. It is removed (untimed) after.
 void BM_SessionObstacleOnPath(benchmark::State& state) {
-  PlanningSession& s = sessionFor(static_cast<int>(state.range(0)));
+  MotionPlanner& s = sessionFor(static_cast<int>(state.range(0)));
   std::vector<NodeId> path;
   path.reserve(static_cast<size_t>(s.numNodes()));
   if (s.plan(path) != PlanStatus::Found || path.size() < 3) {

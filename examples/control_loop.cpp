@@ -2,9 +2,9 @@
 // planned edges; part-way a new obstacle is sensed, the world is updated, and the session
 // replans from the arm's actual configuration within 0.5 ms per tick, resuming across ticks.
 // Prints the worst replan latency per tick and the allocations made by those replans.
+#include <armplan/planning/motion_planner.hpp>
 #include <armplan/robot/kinematics.hpp>
 #include <armplan/robot/presets.hpp>
-#include <armplan/session/planning_session.hpp>
 #include <atomic>
 #include <chrono>
 #include <iostream>
@@ -30,10 +30,10 @@ int main() {
   auto motors = std::make_unique<EdgeSimulator>(  // RK4 at 1 ms, the controller's rate
       arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Geared)), ControllerParams{},
       SimulationParams{.dt = 1e-3, .electrical = ElectricalModel::Auto});
-  SessionOptions options;
+  MotionPlannerOptions options;
   options.roadmap.nodes = 150;
-  PlanningSession session(arm, std::move(motors), World{}, Eigen::Vector3d(-2.0, 0.5, 0.3),
-                          Eigen::Vector3d(0.3, -0.6, 0.4), options);
+  MotionPlanner session(arm, std::move(motors), World{}, Eigen::Vector3d(-2.0, 0.5, 0.3),
+                        Eigen::Vector3d(0.3, -0.6, 0.4), options);
   std::vector<NodeId> path;
   path.reserve(static_cast<size_t>(session.numNodes()) + 2);
   if (session.plan(path) != PlanStatus::Found || path.size() < 4) return 1;

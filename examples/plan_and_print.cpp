@@ -1,8 +1,8 @@
 // Plans the energy-optimal motion of a planar 3-link arm around a box, all set up in code, and
 // prints the path with each edge's duration and electrical energy.
 #include <armplan/actuation/dc_motor.hpp>
+#include <armplan/planning/motion_planner.hpp>
 #include <armplan/robot/presets.hpp>
-#include <armplan/session/planning_session.hpp>
 #include <iostream>
 #include <memory>
 
@@ -31,10 +31,10 @@ int main() {
   box.shape.size = Eigen::Vector3d(0.15, 0.5, 1.0);
   world.obstacles.push_back(box);
 
-  SessionOptions options;
+  MotionPlannerOptions options;
   options.roadmap.nodes = 150;
-  PlanningSession session(arm, std::move(sim), world, Eigen::Vector3d(-2.0, 0.5, 0.3),
-                          Eigen::Vector3d(-0.3, -0.6, 0.4), options);
+  MotionPlanner session(arm, std::move(sim), world, Eigen::Vector3d(-2.0, 0.5, 0.3),
+                        Eigen::Vector3d(-0.3, -0.6, 0.4), options);
   const PlanResult plan = session.plan();
   if (!plan.found()) {
     std::cout << "no path\n";

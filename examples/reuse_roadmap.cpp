@@ -1,8 +1,8 @@
 // Builds a roadmap once and saves it; a second process (this program run again with `plan
 // FILE`) loads it, checks that it was built for the same robot, motors and world, and plans.
+#include <armplan/planning/motion_planner.hpp>
 #include <armplan/roadmap/roadmap_io.hpp>
 #include <armplan/robot/presets.hpp>
-#include <armplan/session/planning_session.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -15,7 +15,7 @@ using namespace armplan;
 struct Cell {  // what both processes set up in code
   RobotModel arm{planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}, 0.03)};
   World world;
-  SessionOptions options;
+  MotionPlannerOptions options;
   Cell() {
     Obstacle box{"box", {}};
     box.shape.pose.translation() = Eigen::Vector3d(0.8, 0.6, 0.0);
@@ -39,8 +39,8 @@ int main(int argc, char** argv) {
   const Cell cell;
   if (argc == 3 && std::string(argv[1]) == "plan") {  // the second process
     Roadmap roadmap = loadRoadmap(argv[2], cell.hash());
-    PlanningSession session(cell.arm, cell.motors(), cell.world, std::move(roadmap), 0, 1,
-                            cell.options);
+    MotionPlanner session(cell.arm, cell.motors(), cell.world, std::move(roadmap), 0, 1,
+                          cell.options);
     const PlanResult plan = session.plan();
     std::cout << "loaded " << session.numNodes() << " nodes; path of " << plan.path.size()
               << " nodes, cost " << plan.cost << "\n";
@@ -50,9 +50,8 @@ int main(int argc, char** argv) {
                    ("armplan_reuse_" + std::to_string(std::random_device{}()));
   std::filesystem::create_directory(dir);
   const std::string file = (dir / "cell.roadmap").string();
-  const PlanningSession session(cell.arm, cell.motors(), cell.world,
-                                Eigen::Vector3d(-2.0, 0.5, 0.3), Eigen::Vector3d(-0.3, -0.6, 0.4),
-                                cell.options);
+  const MotionPlanner session(cell.arm, cell.motors(), cell.world, Eigen::Vector3d(-2.0, 0.5, 0.3),
+                              Eigen::Vector3d(-0.3, -0.6, 0.4), cell.options);
   saveRoadmap(session.roadmap(), cell.hash(), file);
   std::cout << "built and saved " << session.numNodes() << " nodes to " << file << "\n";
   const int rc = std::system(("'" + std::string(argv[0]) + "' plan '" + file + "'").c_str());

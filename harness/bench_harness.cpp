@@ -14,8 +14,8 @@
 #include <thread>
 
 #include "armplan/error.hpp"
+#include "armplan/planning/motion_planner.hpp"
 #include "armplan/search/heuristics.hpp"
-#include "armplan/session/planning_session.hpp"
 #include "armplan/version.hpp"
 #include "search_graphs.hpp"
 
@@ -164,15 +164,15 @@ ScenarioBench benchScenario(const Scenario& s, const Setup& setup, const BenchOp
   // whichever planner ran before.
   auto replay = [&](int p, int runs, bool record) {
     const PlannerKind kind = o.planners[static_cast<size_t>(p)];
-    std::vector<std::unique_ptr<PlanningSession>> sessions;
+    std::vector<std::unique_ptr<MotionPlanner>> sessions;
     sessions.reserve(static_cast<size_t>(runs) + 1);
-    for (int r = 0; r <= runs; ++r) sessions.push_back(makeSession(s, setup, kind));
+    for (int r = 0; r <= runs; ++r) sessions.push_back(makeMotionPlanner(s, setup, kind));
     double total = 0.0;
     for (size_t f = 0; f < F; ++f) {
       double t_plan = 0.0, t_search = 0.0, t_read = 0.0, t_update = 0.0;
       PlanStatus status = PlanStatus::NoPath;
       for (size_t i = 0; i < sessions.size(); ++i) {
-        PlanningSession& session = *sessions[i];
+        MotionPlanner& session = *sessions[i];
         const double counted = i == 0 ? 0.0 : 1.0;
         if (f > 0) {
           const auto t0 = Clock::now();
@@ -194,7 +194,7 @@ ScenarioBench benchScenario(const Scenario& s, const Setup& setup, const BenchOp
       a.readoff.push_back(t_read / runs);
       a.update.push_back(t_update / runs);
       PlannerPhase& l = a.last;
-      const PlanningSession& last = *sessions.back();
+      const MotionPlanner& last = *sessions.back();
       l.planner = kind;
       l.status = status;
       l.cost = last.lastCost();

@@ -495,17 +495,18 @@ std::string benchMarkdown(const BenchReport& r) {
     << "`arm_plan bench` builds (or loads) each scenario's roadmap once, then:\n\n"
     << "- runs the scenario once with MPD* Lite to fix its phases: the initial plan, and one "
        "replan per group of events that fire together, with the node the arm was at;\n"
-    << "- replays that sequence for A*, D* Lite and MPD* Lite on fresh planning sessions, "
+    << "- replays that sequence for A*, D* Lite and MPD* Lite on fresh motion planners, "
        "created outside the timed region: the same roadmap, start, goal, world updates and "
        "starts for all three;\n"
     << "- times " << r.options.repetitions
     << " samples per planner. A sample replays the sequence on ceil("
     << num(r.options.edge_runs_per_sample, 3)
-    << " / directed edges) fresh sessions (4 to 1000; the same count whichever planners run) "
+    << " / directed edges) fresh motion planners (4 to 1000; the same count whichever planners "
+       "run) "
        "after one untimed warm-up replay, and reports the mean per plan. The planners' order "
        "cycles through all six permutations from one sample to the next, so allocator and "
        "cache state, and the machine's drift, hit all three alike. Freed memory stays in the "
-       "process, so no batch of sessions pays page faults that another did not;\n"
+       "process, so no batch of planners pays page faults that another did not;\n"
     << "- reports per phase the median and quartiles of the samples. *Plan* is the whole plan "
        "call, *search* and *read-off* its two parts as the planner times them, *update* the "
        "world update and start change before a replan (collision re-checks included). "
@@ -627,7 +628,7 @@ std::string benchMarkdown(const BenchReport& r) {
   if (!r.google_benchmark.empty()) {
     o << "## Google Benchmark programs\n\n"
       << "The programs in `bench/` time the kernels one by one (dynamics, edge energies, "
-         "roadmap construction, search, the planning session). Medians where repetitions were "
+         "roadmap construction, search, the motion planner). Medians where repetitions were "
          "run.\n\n";
     for (const auto& [file, json] : r.google_benchmark) o << googleBenchmarkTables(file, json);
   }

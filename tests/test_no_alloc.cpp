@@ -8,10 +8,10 @@
 #include <cstdlib>
 #include <random>
 
+#include "armplan/planning/motion_planner.hpp"
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
-#include "armplan/session/planning_session.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -145,18 +145,18 @@ TEST(NoAlloc, SessionSteadyStateReplanCycle) {
   box.shape.pose = Eigen::Translation3d(0.7, 0.3, 0.0) * Eigen::Isometry3d::Identity();
   box.shape.size = Eigen::Vector3d(0.2, 0.3, 1.0);
   world.obstacles.push_back(box);
-  SessionOptions opt;
+  MotionPlannerOptions opt;
   opt.roadmap.nodes = 150;
   SimulationParams sp;
   sp.dt = 2e-3;
   for (PlannerKind kind : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar}) {
     opt.planner = kind;
-    PlanningSession session(arm,
-                            std::make_unique<EdgeSimulator>(
-                                arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)),
-                                ControllerParams{}, sp),
-                            world, Eigen::Vector3d(-2.0, 0.5, 0.3),
-                            Eigen::Vector3d(-0.3, -0.6, 0.4), opt);
+    MotionPlanner session(arm,
+                          std::make_unique<EdgeSimulator>(
+                              arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)),
+                              ControllerParams{}, sp),
+                          world, Eigen::Vector3d(-2.0, 0.5, 0.3), Eigen::Vector3d(-0.3, -0.6, 0.4),
+                          opt);
     std::vector<NodeId> path;
     path.reserve(static_cast<size_t>(session.numNodes()));
     ASSERT_EQ(session.plan(path), PlanStatus::Found);

@@ -1,4 +1,4 @@
-// PlanningSession: world updates against a full re-check, hazards and costs recomputed from
+// MotionPlanner: world updates against a full re-check, hazards and costs recomputed from
 // scratch and Dijkstra; a newly covered node is avoided; attached start and goal
 // configurations; budgets; misuse; edge references against the quintic's derivatives.
 #include <gtest/gtest.h>
@@ -7,10 +7,10 @@
 #include <random>
 
 #include "armplan/error.hpp"
+#include "armplan/planning/motion_planner.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/search/astar.hpp"
-#include "armplan/session/planning_session.hpp"
 #include "roadmap_oracle.hpp"
 
 using namespace armplan;
@@ -57,7 +57,7 @@ Obstacle sphere(const std::string& name, const Eigen::Vector3d& c, double r) {
 const Eigen::Vector3d kStart(-2.0, 0.5, 0.3), kGoal(-0.3, -0.6, 0.4);
 
 /// Every check a fresh roadmap in the session's world would make, and the costs from scratch.
-void expectLikeFresh(const PlanningSession& s, const std::string& what) {
+void expectLikeFresh(const MotionPlanner& s, const std::string& what) {
   const Roadmap& rm = s.roadmap();
   expectFullRecheck(rm, s.roadmapChecker(), s.options().roadmap.resolution, what);
   Roadmap copy = rm;
@@ -76,11 +76,11 @@ void expectLikeFresh(const PlanningSession& s, const std::string& what) {
 }
 
 /// Dijkstra from scratch from the session's start, to its goal.
-double dijkstraCost(const PlanningSession& s) {
+double dijkstraCost(const MotionPlanner& s) {
   return dijkstra(s.roadmap().graph, s.roadmap().cost, s.start())[static_cast<size_t>(s.goal())];
 }
 
-bool denseFree(const PlanningSession& s, const std::vector<NodeId>& path) {
+bool denseFree(const MotionPlanner& s, const std::vector<NodeId>& path) {
   const CollisionChecker exact(s.model(), s.world());
   CollisionWorkspace ws(exact);
   for (size_t k = 1; k < path.size(); ++k)
@@ -98,13 +98,13 @@ TEST(Session, NewlyCoveredNodeIsAvoided) {
   // A small sphere placed where a node on the planned path puts the arm's tip: the node is
   // blocked, and the replan goes around it along edges that a dense re-check accepts.
   const RobotModel arm = planar3();
-  SessionOptions opt;
+  MotionPlannerOptions opt;
   opt.roadmap.nodes = 200;
   opt.costs = {0.0, 1.0, 0.0};  // shortest paths: long enough to cross interior nodes
   int covered = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     opt.roadmap.seed = seed;
-    PlanningSession s(arm, nullptr, World{}, kStart, kGoal, opt);
+    MotionPlanner s(arm, nullptr, World{}, kStart, kGoal, opt);
     const PlanResult first = s.plan();
     ASSERT_TRUE(first.found());
     if (first.path.size() < 3) continue;
@@ -130,14 +130,14 @@ TEST(Session, RandomWorldUpdatesMatchAFreshRecheckAndDijkstra) {
   const RobotModel arm = planar3();
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> u(-1.2, 1.2), r(0.03, 0.25);
-  SessionOptions opt;
+  MotionPlannerOptions opt;
   opt.roadmap.nodes = 80;
   opt.roadmap.k = 6;
   for (PlannerKind kind : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar}) {
     opt.planner = kind;
     World w;
     w.obstacles.push_back(box("wall", 0.8, 0.6, 0.15, 0.5));
-    PlanningSession s(arm, thesisSim(arm), w, kStart, kGoal, opt);
+    MotionPlanner s(arm, thesisSim(arm), w, kStart, kGoal, opt);
     int next = 0, simulated = 0, changed = 0;
     for (int step = 0; step < 24; ++step) {
       const int what = static_cast<int>(rng() % 6);
@@ -191,10 +191,10 @@ TEST(Session, RandomWorldUpdatesMatchAFreshRecheckAndDijkstra) {
 
 TEST(Session, AttachesStartAndGoalConfigurations) {
   const RobotModel arm = planar3();
-  SessionOptions opt;
+  MotionPlannerOptions opt;
   opt.roadmap.nodes = 120;
-  PlanningSession s(arm, thesisSim(arm), World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart,
-                    kGoal, opt);
+  MotionPlanner s(arm, thesisSim(arm), World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart, kGoal,
+                  opt);
   const int base = s.numNodes();
   const PlanResult first = s.plan();
   ASSERT_TRUE(first.found());
@@ -250,12 +250,12 @@ TEST(Session, AttachesStartAndGoalConfigurations) {
 
 TEST(Session, BudgetedPlansResumeToTheUnboundedCost) {
   const RobotModel arm = planar3();
-  SessionOptions opt;
+  MotionPlannerOptions opt;
   opt.roadmap.nodes = 150;
   for (PlannerKind kind : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar}) {
     opt.planner = kind;
-    PlanningSession s(arm, nullptr, World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart, kGoal,
-                      opt);
+    MotionPlanner s(arm, nullptr, World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart, kGoal,
+                    opt);
     std::vector<NodeId> path;
     SearchBudget one;
     one.max_expansions = 1;
@@ -277,10 +277,9 @@ TEST(Session, BudgetedPlansResumeToTheUnboundedCost) {
 
 TEST(Session, MisuseThrowsOrFailsAndChangesNothing) {
   const RobotModel arm = planar3();
-  SessionOptions opt;
+  MotionPlannerOptions opt;
   opt.roadmap.nodes = 60;
-  PlanningSession s(arm, nullptr, World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart, kGoal,
-                    opt);
+  MotionPlanner s(arm, nullptr, World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart, kGoal, opt);
   const std::vector<double> costs = s.roadmap().cost;
   EXPECT_THROW((void)s.addObstacle(box("wall", 0, 0, 1, 1)), Error);  // duplicate name
   EXPECT_THROW((void)s.removeObstacle("nothing"), Error);
@@ -306,9 +305,9 @@ TEST(Session, MisuseThrowsOrFailsAndChangesNothing) {
 
 TEST(Session, EdgeReferenceIsTheQuinticSampledAtTheRate) {
   const RobotModel arm = planar3();
-  SessionOptions opt;
+  MotionPlannerOptions opt;
   opt.roadmap.nodes = 40;
-  PlanningSession s(arm, thesisSim(arm), World{}, kStart, kGoal, opt);
+  MotionPlanner s(arm, thesisSim(arm), World{}, kStart, kGoal, opt);
   const PlanResult p = s.plan();
   ASSERT_TRUE(p.found());
   const std::vector<PathEdge> edges = s.pathEdges(p.path);

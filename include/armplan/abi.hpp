@@ -19,6 +19,7 @@
 #include "armplan/collision/world.hpp"
 #include "armplan/config.hpp"
 #include "armplan/error.hpp"
+#include "armplan/planning/motion_planner.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
@@ -44,7 +45,6 @@
 #include "armplan/search/mpd_star_lite.hpp"
 #include "armplan/search/planner.hpp"
 #include "armplan/search/search_stats.hpp"
-#include "armplan/session/planning_session.hpp"
 #include "armplan/sim/edge_batch.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 #include "armplan/sim/rk4.hpp"
@@ -61,10 +61,10 @@
   X(EventEffect) X(EventTrigger) X(ExecutedEdge) X(ExecutionOptions) X(HazardZone) X(Heuristic)              \
   X(IkOptions) X(JointLimits) X(JointSpec) X(LinkGeometry) X(MPDStarLitePlanner)             \
   X(MotionCheck) X(MotorParams) X(NominalEnergy) X(Obstacle) X(OutputFolder) X(OutputOptions) X(PathEdge) \
-  X(Payload) X(PlanResult) X(PlantMismatch) X(Planner) X(PlanningSession) X(PrmParams) X(Puma560Poses) \
+  X(Payload) X(PlanResult) X(PlantMismatch) X(Planner) X(MotionPlanner) X(PrmParams) X(Puma560Poses) \
   X(QuinticProfile) X(ReplanRecord) X(ReplanStats) X(RigidBodyInertia) X(Roadmap)            \
   X(RoadmapIndex) X(RoadmapRecheck) X(RobotModel) X(RobotSpec) X(RunResult) X(Scenario)      \
-  X(SearchBudget) X(SearchStats) X(SessionOptions) X(Setup) X(SetupHash) X(Shape)            \
+  X(SearchBudget) X(SearchStats) X(MotionPlannerOptions) X(Setup) X(SetupHash) X(Shape)            \
   X(SimulationParams) X(SinCos) X(Target) X(Trajectory) X(WorkBudget) X(Workspace) X(World)  \
   X(WorldUpdate)
 // clang-format on

@@ -353,9 +353,9 @@ double sensedDistance(const CollisionChecker& single, const Eigen::VectorXd& q0,
 
 }  // namespace
 
-std::unique_ptr<PlanningSession> makeSession(const Scenario& s, const Setup& setup,
-                                             PlannerKind planner) {
-  SessionOptions so;
+std::unique_ptr<MotionPlanner> makeMotionPlanner(const Scenario& s, const Setup& setup,
+                                                 PlannerKind planner) {
+  MotionPlannerOptions so;
   so.collision = s.collision;
   so.roadmap = setup.prm;
   so.costs = s.costs;
@@ -366,16 +366,16 @@ std::unique_ptr<PlanningSession> makeSession(const Scenario& s, const Setup& set
     sim = std::make_unique<EdgeSimulator>(*setup.model, setup.sim->motors(),
                                           setup.sim->controller(), setup.sim->simulation());
   // prepare() built the roadmap, or loaded and re-checked it.
-  return std::make_unique<PlanningSession>(*setup.model, std::move(sim), s.world, setup.roadmap,
-                                           setup.start, setup.goal, so, RoadmapTrust::Checked);
+  return std::make_unique<MotionPlanner>(*setup.model, std::move(sim), s.world, setup.roadmap,
+                                         setup.start, setup.goal, so, RoadmapTrust::Checked);
 }
 
-std::unique_ptr<PlanningSession> makeSession(const Scenario& s, const ExecutionOptions& o) {
+std::unique_ptr<MotionPlanner> makeMotionPlanner(const Scenario& s, const ExecutionOptions& o) {
   const std::unique_ptr<Setup> setup = prepare(s, o);
-  return makeSession(s, *setup, o.planner.value_or(s.planner));
+  return makeMotionPlanner(s, *setup, o.planner.value_or(s.planner));
 }
 
-WorldUpdate applyEvent(PlanningSession& session, const EventEffect& e) {
+WorldUpdate applyEvent(MotionPlanner& session, const EventEffect& e) {
   switch (e.kind) {
     case EventEffect::Kind::AddObstacle:
       return session.addObstacle(e.obstacle);
@@ -395,7 +395,7 @@ WorldUpdate applyEvent(PlanningSession& session, const EventEffect& e) {
 RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   RunResult out;
   out.planner = kind;
-  const std::unique_ptr<PlanningSession> session = makeSession(s, setup, kind);
+  const std::unique_ptr<MotionPlanner> session = makeMotionPlanner(s, setup, kind);
   const Roadmap& rm = session->roadmap();
   const RobotModel& model = session->model();
   const int n = model.dof();

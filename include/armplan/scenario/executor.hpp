@@ -15,11 +15,11 @@
 
 #include "armplan/collision/checker.hpp"
 #include "armplan/config.hpp"
+#include "armplan/planning/motion_planner.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/scenario/scenario.hpp"
 #include "armplan/search/planner.hpp"
-#include "armplan/session/planning_session.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 
 namespace armplan {
@@ -118,7 +118,7 @@ struct ARMPLAN_API RunResult {
   Roadmap roadmap;                        ///< after all events
   int lazily_simulated = 0;               ///< edges simulated on demand (EnergyEvaluation::Lazy)
   double lazy_worst_difference = 0.0;     ///< largest relative RK4 − nominal gap among them
-  double lazy_suboptimality_bound = 0.0;  ///< PlanningSession::lazySuboptimalityBound()
+  double lazy_suboptimality_bound = 0.0;  ///< MotionPlanner::lazySuboptimalityBound()
   [[nodiscard]] bool reachedGoal() const { return status != PlanStatus::NoPath; }
 };
 
@@ -126,16 +126,16 @@ struct ARMPLAN_API RunResult {
 [[nodiscard]] ARMPLAN_API RunResult execute(const Scenario& scenario, const Setup& setup,
                                             PlannerKind planner);
 
-/// A planning session over the prepared roadmap (copied), the scenario's world and settings.
-[[nodiscard]] ARMPLAN_API std::unique_ptr<PlanningSession> makeSession(const Scenario& scenario,
-                                                                       const Setup& setup,
-                                                                       PlannerKind planner);
-/// prepare() then makeSession() with the scenario's planner (or the override).
-[[nodiscard]] ARMPLAN_API std::unique_ptr<PlanningSession> makeSession(
+/// A motion planner over the prepared roadmap (copied), the scenario's world and settings.
+[[nodiscard]] ARMPLAN_API std::unique_ptr<MotionPlanner> makeMotionPlanner(const Scenario& scenario,
+                                                                           const Setup& setup,
+                                                                           PlannerKind planner);
+/// prepare() then makeMotionPlanner() with the scenario's planner (or the override).
+[[nodiscard]] ARMPLAN_API std::unique_ptr<MotionPlanner> makeMotionPlanner(
     const Scenario& scenario, const ExecutionOptions& options = {});
 
-/// Applies an event's effect to the session's world (through its world-update calls).
-ARMPLAN_API WorldUpdate applyEvent(PlanningSession& session, const EventEffect& effect);
+/// Applies an event's effect to the planner's world (through its world-update calls).
+ARMPLAN_API WorldUpdate applyEvent(MotionPlanner& planner, const EventEffect& effect);
 
 /// Applies an event's effect to a world (throws armplan::Error if its target is missing).
 ARMPLAN_API void applyEffect(World& world, const EventEffect& effect);

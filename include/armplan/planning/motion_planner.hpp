@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The embedding entry point. A PlanningSession owns the robot model, its motors and edge
+/// The embedding entry point. A MotionPlanner owns the robot model, its motors and edge
 /// simulator, the world, the roadmap with its costs and one planner. It turns world changes
 /// into roadmap updates that are as safe as a fresh build (nodes and edges re-checked with the
 /// same padded checker, endpoints included), simulates the energies of edges a change frees,
@@ -11,9 +11,9 @@
 /// (reserve numNodes()), allocates nothing and throws nothing; its failures are status codes.
 /// World updates and attaching arbitrary configurations allocate (they check and simulate).
 ///
-/// Thread safety: a session is not thread-safe; use it from one thread at a time (it runs its
-/// collision checks and simulations in parallel internally, see SessionOptions::threads).
-/// Different sessions are independent and may run concurrently.
+/// Thread safety: a MotionPlanner is not thread-safe; use it from one thread at a time (it runs its
+/// collision checks and simulations in parallel internally, see MotionPlannerOptions::threads).
+/// Different planners are independent and may run concurrently.
 
 #include <Eigen/Core>
 #include <memory>
@@ -34,8 +34,8 @@
 
 namespace armplan {
 
-/// Settings of a PlanningSession. Plain data with defaults.
-struct ARMPLAN_API SessionOptions {
+/// Settings of a MotionPlanner. Plain data with defaults.
+struct ARMPLAN_API MotionPlannerOptions {
   CheckerOptions collision;  ///< self-collision and extra link padding [m]
   /// Roadmap build; its resolution and conservative padding also govern every later check.
   PrmParams roadmap;
@@ -104,31 +104,31 @@ struct ARMPLAN_API EdgeReference {
   Eigen::MatrixXd qdd;    ///< [rad/s²|m/s²]
 };
 
-/// Whether a roadmap handed to a session is re-checked first.
+/// Whether a roadmap handed to a MotionPlanner is re-checked first.
 enum class RoadmapTrust {
-  Recheck,  ///< re-derive its geometry in the session's world (safe for any source)
+  Recheck,  ///< re-derive its geometry in the planner's world (safe for any source)
   Checked,  ///< built or re-checked in this world with these options already
 };
 
-class ARMPLAN_API PlanningSession {
+class ARMPLAN_API MotionPlanner {
  public:
   /// Builds the roadmap in `world` with `start` and `goal` as its required nodes 0 and 1 (each
   /// valid with the roadmap's padding, else armplan::Error). `sim` null: no energies, costs use
   /// length and time only.
-  PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
-                  const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
-                  SessionOptions options = {});
+  MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
+                const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                MotionPlannerOptions options = {});
   /// Takes a roadmap built (or loaded) for this robot and simulator. By default it is not
   /// trusted: recheckRoadmap re-derives all its geometry in `world` (the cost of a build's
   /// collision checks, not of its energies), free edges without an energy are simulated and
   /// the costs recomputed. RoadmapTrust::Checked skips that for a roadmap just built or
   /// re-checked in this very world with these options.
-  PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
-                  Roadmap roadmap, NodeId start, NodeId goal, SessionOptions options = {},
-                  RoadmapTrust trust = RoadmapTrust::Recheck);
-  ~PlanningSession();
-  PlanningSession(const PlanningSession&) = delete;
-  PlanningSession& operator=(const PlanningSession&) = delete;
+  MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
+                Roadmap roadmap, NodeId start, NodeId goal, MotionPlannerOptions options = {},
+                RoadmapTrust trust = RoadmapTrust::Recheck);
+  ~MotionPlanner();
+  MotionPlanner(const MotionPlanner&) = delete;
+  MotionPlanner& operator=(const MotionPlanner&) = delete;
 
   // --- World updates. Each leaves every node and edge flag equal to a full re-check of the
   // roadmap in the new world, simulates freed edges and hands changed costs to the planner.
@@ -193,7 +193,7 @@ class ARMPLAN_API PlanningSession {
   [[nodiscard]] const EdgeSimulator* simulator() const { return sim_.get(); }
   [[nodiscard]] const World& world() const { return world_; }
   [[nodiscard]] const Roadmap& roadmap() const { return roadmap_; }
-  [[nodiscard]] const SessionOptions& options() const { return options_; }
+  [[nodiscard]] const MotionPlannerOptions& options() const { return options_; }
   /// The checker every roadmap node and edge is checked with (current world, padding included).
   [[nodiscard]] const CollisionChecker& roadmapChecker() const;
   [[nodiscard]] const Planner& planner() const { return *planner_; }
@@ -221,7 +221,7 @@ class ARMPLAN_API PlanningSession {
   RobotModel model_;
   std::unique_ptr<EdgeSimulator> sim_;
   World world_;
-  SessionOptions options_;
+  MotionPlannerOptions options_;
   CheckerOptions roadmap_checks_;  ///< options of the roadmap checker (padding included)
   mutable std::unique_ptr<CollisionChecker> checker_;  ///< current world; built when needed
   Roadmap roadmap_;

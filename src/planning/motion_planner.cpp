@@ -1,4 +1,4 @@
-#include "armplan/session/planning_session.hpp"
+#include "armplan/planning/motion_planner.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -65,7 +65,7 @@ const char* toString(AttachStatus s) {
 }
 
 /// An attached configuration: its node and edges as last written into the roadmap.
-struct PlanningSession::Attachment {
+struct MotionPlanner::Attachment {
   Eigen::VectorXd q;
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();
   double potential = 0.0;
@@ -85,18 +85,18 @@ struct PlanningSession::Attachment {
   EdgeId first_edge = -1;         ///< id of out[0]; in[k] is first_edge + 2k + 1
 };
 
-PlanningSession::PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim,
-                                 World world, const Eigen::VectorXd& start,
-                                 const Eigen::VectorXd& goal, SessionOptions options)
+MotionPlanner::MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim,
+                             World world, const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                             MotionPlannerOptions options)
     : model_(model), sim_(std::move(sim)), world_(std::move(world)), options_(options) {
   const CollisionChecker base(model_, world_, options_.collision);
   roadmap_ = buildRoadmap(base, options_.roadmap, {start, goal}, sim_.get(), options_.costs);
   init(0, 1);
 }
 
-PlanningSession::PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim,
-                                 World world, Roadmap roadmap, NodeId start, NodeId goal,
-                                 SessionOptions options, RoadmapTrust trust)
+MotionPlanner::MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim,
+                             World world, Roadmap roadmap, NodeId start, NodeId goal,
+                             MotionPlannerOptions options, RoadmapTrust trust)
     : model_(model),
       sim_(std::move(sim)),
       world_(std::move(world)),
@@ -111,9 +111,9 @@ PlanningSession::PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSi
       rm.joint_energy.size() != E * static_cast<size_t>(rm.dof) || rm.energy_status.size() != E ||
       rm.energy_simulated.size() != E ||
       rm.link_swept.size() != E / 2 * static_cast<size_t>(rm.dof))
-    throw Error("PlanningSession: the roadmap's arrays do not fit this robot or each other");
+    throw Error("MotionPlanner: the roadmap's arrays do not fit this robot or each other");
   if (sim_ && sim_->model().dof() != model_.dof())
-    throw Error("PlanningSession: the simulator is for another robot");
+    throw Error("MotionPlanner: the simulator is for another robot");
   const CollisionChecker base(model_, world_, options_.collision);  // validates the world
   if (trust == RoadmapTrust::Recheck) {
     recheckRoadmap(roadmap_, base, options_.roadmap);
@@ -124,9 +124,9 @@ PlanningSession::PlanningSession(const RobotModel& model, std::unique_ptr<EdgeSi
   init(start, goal);
 }
 
-PlanningSession::~PlanningSession() = default;
+MotionPlanner::~MotionPlanner() = default;
 
-void PlanningSession::init(NodeId start, NodeId goal) {
+void MotionPlanner::init(NodeId start, NodeId goal) {
   const CollisionChecker base(model_, World{}, options_.collision);
   roadmap_checks_ = options_.collision;
   if (options_.roadmap.conservative)
@@ -140,7 +140,7 @@ void PlanningSession::init(NodeId start, NodeId goal) {
   makePlanner(start, goal);
 }
 
-void PlanningSession::makePlanner(NodeId start, NodeId goal) {
+void MotionPlanner::makePlanner(NodeId start, NodeId goal) {
   const Roadmap& rm = roadmap_;
   const double wE = rm.has_energy ? options_.costs.energy : 0.0;
   const Heuristic h =
@@ -151,14 +151,14 @@ void PlanningSession::makePlanner(NodeId start, NodeId goal) {
   planner_->reserveForReplanning(static_cast<size_t>(rm.numEdges()));
 }
 
-const CollisionChecker& PlanningSession::roadmapChecker() const {
+const CollisionChecker& MotionPlanner::roadmapChecker() const {
   if (!checker_) checker_ = std::make_unique<CollisionChecker>(model_, world_, roadmap_checks_);
   return *checker_;
 }
 
 // --- World updates -------------------------------------------------------------------------
 
-void PlanningSession::reprice(const std::vector<EdgeId>& edges, WorldUpdate& u) {
+void MotionPlanner::reprice(const std::vector<EdgeId>& edges, WorldUpdate& u) {
   std::vector<EdgeCostChange> changes;
   for (EdgeId e : edges) {
     const double c = edgeCost(roadmap_, e, options_.costs, kappa_);
@@ -171,7 +171,7 @@ void PlanningSession::reprice(const std::vector<EdgeId>& edges, WorldUpdate& u) 
   planner_->setEdgeCosts(changes);
 }
 
-void PlanningSession::finish(WorldUpdate& u, double seconds) {
+void MotionPlanner::finish(WorldUpdate& u, double seconds) {
   u.seconds = seconds;
   ++pending_.world_updates;
   pending_.world_update_seconds += seconds;
@@ -179,8 +179,8 @@ void PlanningSession::finish(WorldUpdate& u, double seconds) {
   pending_.energy_seconds += u.energy_seconds;
 }
 
-WorldUpdate PlanningSession::updateWorld(World next, std::vector<Obstacle> added,
-                                         const Aabb& removed) {
+WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added,
+                                       const Aabb& removed) {
   const auto t0 = Clock::now();
   WorldUpdate u;
   Roadmap& rm = roadmap_;
@@ -240,7 +240,7 @@ WorldUpdate PlanningSession::updateWorld(World next, std::vector<Obstacle> added
   return u;
 }
 
-WorldUpdate PlanningSession::updateHazardsIn(World next, const Aabb& region) {
+WorldUpdate MotionPlanner::updateHazardsIn(World next, const Aabb& region) {
   const auto t0 = Clock::now();
   WorldUpdate u;
   (void)CollisionChecker(model_, next, roadmap_checks_);  // validates the zones
@@ -260,7 +260,7 @@ WorldUpdate PlanningSession::updateHazardsIn(World next, const Aabb& region) {
   return u;
 }
 
-WorldUpdate PlanningSession::addObstacle(Obstacle obstacle) {
+WorldUpdate MotionPlanner::addObstacle(Obstacle obstacle) {
   if (world_.findObstacle(obstacle.name))
     throw Error("an obstacle named '" + obstacle.name + "' exists already");
   World next = world_;
@@ -268,13 +268,13 @@ WorldUpdate PlanningSession::addObstacle(Obstacle obstacle) {
   return updateWorld(std::move(next), {std::move(obstacle)}, Aabb{});
 }
 
-WorldUpdate PlanningSession::moveObstacle(const std::string& name, const Eigen::Isometry3d& pose) {
+WorldUpdate MotionPlanner::moveObstacle(const std::string& name, const Eigen::Isometry3d& pose) {
   Shape s = world_.obstacles[findObstacleOrThrow(world_, name)].shape;
   s.pose = pose;
   return reshapeObstacle(name, s);
 }
 
-WorldUpdate PlanningSession::reshapeObstacle(const std::string& name, const Shape& shape) {
+WorldUpdate MotionPlanner::reshapeObstacle(const std::string& name, const Shape& shape) {
   const size_t k = findObstacleOrThrow(world_, name);
   validateShape(shape, "obstacle '" + name + "'");
   World next = world_;
@@ -284,7 +284,7 @@ WorldUpdate PlanningSession::reshapeObstacle(const std::string& name, const Shap
   return updateWorld(std::move(next), std::move(added), old);
 }
 
-WorldUpdate PlanningSession::removeObstacle(const std::string& name) {
+WorldUpdate MotionPlanner::removeObstacle(const std::string& name) {
   const size_t k = findObstacleOrThrow(world_, name);
   World next = world_;
   const Aabb old = shapeAabb(next.obstacles[k].shape);
@@ -292,7 +292,7 @@ WorldUpdate PlanningSession::removeObstacle(const std::string& name) {
   return updateWorld(std::move(next), {}, old);
 }
 
-WorldUpdate PlanningSession::addHazard(HazardZone zone) {
+WorldUpdate MotionPlanner::addHazard(HazardZone zone) {
   for (const HazardZone& z : world_.hazards)
     if (z.name == zone.name) throw Error("a hazard zone named '" + zone.name + "' exists already");
   World next = world_;
@@ -300,7 +300,7 @@ WorldUpdate PlanningSession::addHazard(HazardZone zone) {
   return updateHazardsIn(std::move(next), shapeAabb(zone.shape));
 }
 
-WorldUpdate PlanningSession::removeHazard(const std::string& name) {
+WorldUpdate MotionPlanner::removeHazard(const std::string& name) {
   const size_t k = findZone(world_, name);
   World next = world_;
   const Aabb region = shapeAabb(next.hazards[k].shape);
@@ -308,7 +308,7 @@ WorldUpdate PlanningSession::removeHazard(const std::string& name) {
   return updateHazardsIn(std::move(next), region);
 }
 
-WorldUpdate PlanningSession::setWorld(World next) {
+WorldUpdate MotionPlanner::setWorld(World next) {
   Aabb removed, zones;
   std::vector<Obstacle> added;
   for (const Obstacle& o : next.obstacles) {
@@ -344,27 +344,27 @@ WorldUpdate PlanningSession::setWorld(World next) {
 
 // --- Start, goal and attached configurations ------------------------------------------------
 
-bool PlanningSession::setStart(NodeId node) noexcept {
+bool MotionPlanner::setStart(NodeId node) noexcept {
   if (node < 0 || node >= roadmap_.numNodes()) return false;
   planner_->setStart(node);
   return true;
 }
 
-bool PlanningSession::setGoal(NodeId node) {
+bool MotionPlanner::setGoal(NodeId node) {
   if (node < 0 || node >= roadmap_.numNodes()) return false;
   makePlanner(planner_->start(), node);
   return true;
 }
 
-AttachResult PlanningSession::setStart(const Eigen::VectorXd& q) {
+AttachResult MotionPlanner::setStart(const Eigen::VectorXd& q) {
   return attach(q, true);
 }
 
-AttachResult PlanningSession::setGoal(const Eigen::VectorXd& q) {
+AttachResult MotionPlanner::setGoal(const Eigen::VectorXd& q) {
   return attach(q, false);
 }
 
-AttachResult PlanningSession::attach(const Eigen::VectorXd& q, bool as_start) {
+AttachResult MotionPlanner::attach(const Eigen::VectorXd& q, bool as_start) {
   AttachResult out;
   Roadmap& rm = roadmap_;
   const int n = model_.dof();
@@ -464,7 +464,7 @@ AttachResult PlanningSession::attach(const Eigen::VectorXd& q, bool as_start) {
   return out;
 }
 
-void PlanningSession::rebuildAttachments() {
+void MotionPlanner::rebuildAttachments() {
   Roadmap& rm = roadmap_;
   const int n = rm.dof;
   const auto N0 = static_cast<size_t>(base_nodes_), E0 = static_cast<size_t>(base_edges_);
@@ -530,14 +530,14 @@ void PlanningSession::rebuildAttachments() {
 
 // --- Costs and planning ---------------------------------------------------------------------
 
-bool PlanningSession::setEdgeCosts(std::span<const EdgeCostChange> changes) noexcept {
+bool MotionPlanner::setEdgeCosts(std::span<const EdgeCostChange> changes) noexcept {
   if (!planner_->acceptsEdgeCosts(changes)) return false;
   for (const EdgeCostChange& c : changes) roadmap_.cost[static_cast<size_t>(c.edge)] = c.cost;
   planner_->setEdgeCosts(changes);
   return true;
 }
 
-bool PlanningSession::simulatePathEdges(const std::vector<NodeId>& path) {
+bool MotionPlanner::simulatePathEdges(const std::vector<NodeId>& path) {
   std::vector<EdgeId> edges;
   Roadmap& rm = roadmap_;
   const int n = rm.dof;
@@ -568,7 +568,7 @@ bool PlanningSession::simulatePathEdges(const std::vector<NodeId>& path) {
   return true;
 }
 
-PlanStatus PlanningSession::plan(std::vector<NodeId>& path, const SearchBudget& budget) {
+PlanStatus MotionPlanner::plan(std::vector<NodeId>& path, const SearchBudget& budget) {
   PlanStatus status = planner_->plan(budget, path);
   if (sim_ && sim_->simulation().evaluation == EnergyEvaluation::Lazy)
     while (status == PlanStatus::Found && simulatePathEdges(path))
@@ -580,7 +580,7 @@ PlanStatus PlanningSession::plan(std::vector<NodeId>& path, const SearchBudget& 
   return status;
 }
 
-PlanResult PlanningSession::plan() {
+PlanResult MotionPlanner::plan() {
   PlanResult r;
   r.status = plan(r.path);
   r.cost = lastCost();
@@ -588,11 +588,11 @@ PlanResult PlanningSession::plan() {
   return r;
 }
 
-double PlanningSession::lastCost() const {
+double MotionPlanner::lastCost() const {
   return planner_->lastCost();
 }
 
-std::vector<PathEdge> PlanningSession::pathEdges(std::span<const NodeId> path) const {
+std::vector<PathEdge> MotionPlanner::pathEdges(std::span<const NodeId> path) const {
   std::vector<PathEdge> out;
   for (size_t k = 1; k < path.size(); ++k) {
     const EdgeId e = roadmap_.findEdge(path[k - 1], path[k]);
@@ -606,7 +606,7 @@ std::vector<PathEdge> PlanningSession::pathEdges(std::span<const NodeId> path) c
   return out;
 }
 
-EdgeReference PlanningSession::edgeReference(EdgeId edge, double rate) const {
+EdgeReference MotionPlanner::edgeReference(EdgeId edge, double rate) const {
   if (edge < 0 || edge >= roadmap_.numEdges())
     throw Error("edgeReference: unknown edge " + std::to_string(edge));
   if (!(std::isfinite(rate) && rate > 0.0))
