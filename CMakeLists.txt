@@ -72,6 +72,7 @@ add_library(armplan
   src/scenario/report.cpp
   src/scenario/output_folder.cpp
   src/util/abi.cpp
+  src/util/parallel.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp
   src/search/graph.cpp
   src/search/edge_costs.cpp

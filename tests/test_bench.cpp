@@ -102,6 +102,32 @@ TEST(Bench, PhasesAreTheExecutionsAndEveryPlannerFindsItsCosts) {
   }
 }
 
+TEST(Bench, ThousandsOfPlannersAndWorldUpdatesHoldBoundedMemory) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's quarantine holds freed memory";
+#endif
+  auto resident = [] {  // [bytes], 0 where /proc is missing
+    std::ifstream statm("/proc/self/statm");
+    long pages = 0, rss = 0;
+    return statm >> pages >> rss ? rss * sysconf(_SC_PAGESIZE) : 0L;
+  };
+  if (resident() == 0) GTEST_SKIP() << "no /proc/self/statm";
+  // Every replay creates a motion planner and re-checks the roadmap around a new obstacle in
+  // parallel (all cores), as a controller does at its rate: the process must not grow with the
+  // number of planners and updates.
+  const Scenario s = loadScenario(scenario("cmp2_91_nodes"));
+  const auto setup = prepare(s);
+  BenchOptions o;
+  o.repetitions = 6;
+  (void)benchScenario(s, *setup, o);
+  const long before = resident();
+  o.repetitions = 60;
+  const ScenarioBench b = benchScenario(s, *setup, o);
+  const long grown = resident() - before;
+  ASSERT_GE(b.samples * b.runs_per_sample * 3, 5000) << "too few updates to tell";
+  EXPECT_LT(grown, 6L << 20) << "resident memory grew by " << grown << " bytes";
+}
+
 TEST(Bench, DifferentCostsAreADisagreement) {
   ScenarioBench b;
   b.phases.push_back({"initial", {}, 0, 0, {}});

@@ -41,7 +41,7 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
   const bool inexact_ok = sim.simulation().evaluation == EnergyEvaluation::Lazy;
 
   tbb::enumerable_thread_specific<EdgeWorkspace> workspaces([&sim] { return EdgeWorkspace(sim); });
-  tbb::task_arena arena(detail::arenaThreads(threads));
+  tbb::task_arena& arena = detail::sharedArena(threads);
   const size_t chunk = progress ? std::max<size_t>(256, edges.size() / 100) : edges.size();
   for (size_t begin = 0; begin < edges.size(); begin += chunk) {
     const size_t end = std::min(edges.size(), begin + chunk);

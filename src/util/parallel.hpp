@@ -19,11 +19,20 @@ inline int arenaThreads(int threads) {
   return threads <= 0 ? cores : std::min(threads, cores);
 }
 
+/// The process's arena of arenaThreads(threads) threads, created on first use and kept until
+/// the process exits. Arenas are made once because oneTBB's arena creation and destruction
+/// gets slower and holds more memory with every arena a process has made; world updates run
+/// parallel loops at a controller's rate. Safe to call from any thread.
+tbb::task_arena& sharedArena(int threads);
+
 template <class Body>
 void parallelFor(size_t count, int threads, Body&& body, size_t grain = 16) {
   if (count == 0) return;
-  tbb::task_arena arena(arenaThreads(threads));
-  arena.execute([&] {
+  if (count <= grain || arenaThreads(threads) == 1) {  // one chunk: no worker to wake
+    body(tbb::blocked_range<size_t>(0, count, grain));
+    return;
+  }
+  sharedArena(threads).execute([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, count, grain),
                       [&](const tbb::blocked_range<size_t>& r) { body(r); });
   });
