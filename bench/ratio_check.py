@@ -2,10 +2,18 @@
 """Checks that `arm_plan bench`'s planner ratios are free of order effects and repeatable.
 
 On the given scenarios (default: scenarios/cmp1-cmp5) it runs, one after the other:
-  - `arm_plan bench` twice (all three planners interleaved);
+  - `arm_plan bench` three times (all three planners interleaved), the first run discarded;
   - `arm_plan bench --planner P` for each planner in its own process, alternated over K rounds.
 Per scenario and phase it compares the D* Lite / A* and MPD* Lite / A* plan-time ratios of the
-two interleaved runs with each other, and with the ratio of the one-planner-per-process medians.
+two interleaved runs with each other, and with the ratio of the one-planner-per-process times.
+A process's time is its median over its samples; a planner's time is the 10th percentile of its
+processes' times. Work on a shared host only ever gains time from the host's other load
+(successive identical processes here differ by up to 3x, pinned to a CPU or not, with or without
+address-space randomisation), so a low order statistic over many processes estimates the time
+without that load (the reasoning of Chen and Revels, "Robust benchmarking in noisy
+environments", 2016, for the minimum; the 10th percentile is not decided by one lucky process).
+Within one interleaved process the three planners are timed side by side, so the load cancels
+in each sample's ratio.
 Prints a Markdown section and exits 1 if any ratio differs by more than the tolerance.
 
 usage: bench/ratio_check.py ARM_PLAN OUT_DIR [--tolerance 0.15] [--repetitions N]
@@ -27,6 +35,14 @@ def bench(arm_plan, out, files, reps, extra):
         return json.load(f)
 
 
+def quantile(values, q):
+    """Linear interpolation between order statistics (as the harness's quartiles)."""
+    v = sorted(values)
+    x = q * (len(v) - 1)
+    i = int(x)
+    return v[i] if i + 1 >= len(v) else v[i] * (1 - (x - i)) + v[i + 1] * (x - i)
+
+
 def phases(doc):
     for s in doc["scenarios"]:
         for ph in s["phases"]:
@@ -42,16 +58,17 @@ def main():
     ap.add_argument("--repetitions", type=int, default=41, help="samples of an interleaved run")
     ap.add_argument("--alone-repetitions", type=int, default=7,
                     help="samples of a one-planner run")
-    ap.add_argument("--rounds", type=int, default=21, help="one-planner runs per planner")
+    ap.add_argument("--rounds", type=int, default=31, help="one-planner runs per planner")
     a = ap.parse_args()
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     files = a.files or sorted(glob.glob(os.path.join(root, "scenarios", "cmp*.yaml")))
     os.makedirs(a.out, exist_ok=True)
+    # A first run, discarded, brings the machine from whatever ran before to this work.
+    bench(a.arm_plan, os.path.join(a.out, "warm-up"), files, a.repetitions, [])
     runs = [bench(a.arm_plan, os.path.join(a.out, f"interleaved{k}"), files, a.repetitions, [])
             for k in (1, 2)]
-    # One planner per process, the processes alternated over several rounds (the machine's
-    # drift between processes is larger than the effect measured); per phase, the median over
-    # the rounds of each process's median.
+    # One planner per process, the processes alternated over several rounds; per phase, the
+    # 10th percentile over the rounds of each process's median (see the module comment).
     planners = ["astar", "dstar", "mpdstar"]
     rounds = {p: [] for p in planners}
     for k in range(a.rounds):
@@ -62,8 +79,8 @@ def main():
     for p in planners:
         alone[p] = {}
         for key in rounds[p][0]:
-            times = sorted(r[key][p]["plan_seconds"]["median"] for r in rounds[p])
-            alone[p][key] = {p: {"plan_seconds": {"median": times[len(times) // 2]}}}
+            low = quantile([r[key][p]["plan_seconds"]["median"] for r in rounds[p]], 0.1)
+            alone[p][key] = {p: {"plan_seconds": {"median": low}}}
     r1, r2 = dict(phases(runs[0])), dict(phases(runs[1]))
     worst = 0.0
     rows = []
@@ -83,8 +100,12 @@ def main():
           f"interleaved, then each planner in its own process, the processes alternated over "
           f"{a.rounds} rounds ({a.repetitions} samples per interleaved run, "
           f"{a.alone_repetitions} per one-planner run), on {len(files)} scenarios. "
-          f"Plan-time ratios to A*: per-sample medians for the interleaved runs; for the "
-          f"processes, the ratio of the medians over the rounds:\n")
+          f"Plan-time ratios to A*: for the interleaved runs, the median of the per-sample "
+          f"ratios; for the processes, the ratio of the planners' 10th percentiles over their "
+          f"processes (a process's time: its median over its samples). Identical processes on "
+          f"this shared host differ by up to 3x in time, from the host's other load, which "
+          f"only ever adds time: a low percentile of many processes estimates the time without "
+          f"it, while in an interleaved run the load cancels in each sample's ratio.\n")
     print("| scenario | phase | ratio | interleaved run 1 | run 2 | one planner per process "
           "| run 2 vs 1 | processes vs run 1 |")
     print("|---|---|---|---|---|---|---|---|")

@@ -6,11 +6,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <ctime>
+#include <exception>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <numeric>
+#include <random>
 #include <thread>
 
 #include "armplan/error.hpp"
@@ -46,6 +52,67 @@ bool sameCost(double a, double b) {
 SearchStats countsOnly(SearchStats s) {
   s.search_seconds = s.readoff_seconds = 0.0;
   return s;
+}
+
+/// A thread that runs one job at a time for its caller, who waits. glibc gives each thread its
+/// own malloc arena and cache, so the memory one planner frees is not what the next planner of
+/// another kind is built from: each planner's heap evolves as it would in a process of its own.
+class Worker {
+ public:
+  Worker() : thread_([this] { loop(); }) {}
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+  ~Worker() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  /// Runs `job` on the thread and returns when it is done; rethrows what it threw.
+  void run(const std::function<void()>& job) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    job_ = &job;
+    error_ = nullptr;
+    wake_.notify_all();
+    done_.wait(lock, [this] { return job_ == nullptr; });
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [this] { return stop_ || job_ != nullptr; });
+      if (stop_) return;
+      try {
+        (*job_)();
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+      job_ = nullptr;
+      done_.notify_all();
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  const std::function<void()>* job_ = nullptr;
+  std::exception_ptr error_;
+  bool stop_ = false;
+  std::thread thread_;  // last: starts once the rest is built
+};
+
+/// The process's worker of planner `kind`: the same thread, and so the same heap, for every
+/// scenario, as in a process that runs only that planner.
+Worker& workerFor(PlannerKind kind, int sample) {
+  constexpr int kPerPlanner = 4;
+  static std::mutex mutex;
+  static std::map<std::pair<PlannerKind, int>, std::unique_ptr<Worker>> workers;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<Worker>& w = workers[{kind, sample % kPerPlanner}];
+  if (!w) w = std::make_unique<Worker>();
+  return *w;
 }
 
 }  // namespace
@@ -107,10 +174,9 @@ Machine thisMachine() {
 
 static void keepFreedMemory() {
 #ifdef M_TRIM_THRESHOLD
-  // Freed memory stays in the process and no allocation gets its own mapping: otherwise each
-  // batch of fresh sessions can land on pages the kernel hands out again (a page fault on first
-  // touch), depending on what the previous planner freed, and the order of the planners shows
-  // in their times.
+  // Freed memory stays in the process and no allocation gets its own mapping: otherwise a
+  // replay's planner can land on pages the kernel hands out again (a page fault on first
+  // touch), and the timed plans pay for it.
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
 #endif
@@ -159,50 +225,53 @@ ScenarioBench benchScenario(const Scenario& s, const Setup& setup, const BenchOp
   std::vector<std::vector<Acc>> acc(static_cast<size_t>(P), std::vector<Acc>(F));
   std::vector<NodeId> path;
 
-  // Replays the sequence on `runs` fresh sessions; returns the plan time of one replay [s]. One
-  // more session goes first, untimed, so that the planner's code and branch history are warm
-  // whichever planner ran before.
-  auto replay = [&](int p, int runs, bool record) {
+  // Replays the sequence `runs` times for planner p, each time on a motion planner created just
+  // before (untimed) and destroyed after, so that every timed plan finds the memory of its own
+  // planner as a controller's long-lived planner finds it. One more replay goes first,
+  // untimed, so that the planner's code and branch history are warm whichever planner ran
+  // before. Adds one sample per phase; the last replay records the counts.
+  std::vector<double> t_plan(F), t_search(F), t_read(F), t_update(F);
+  std::vector<std::minstd_rand> placement;
+  for (PlannerKind k : o.planners) placement.emplace_back(1 + static_cast<unsigned>(k));
+  auto replay = [&](int p, int runs) {
     const PlannerKind kind = o.planners[static_cast<size_t>(p)];
-    std::vector<std::unique_ptr<MotionPlanner>> sessions;
-    sessions.reserve(static_cast<size_t>(runs) + 1);
-    for (int r = 0; r <= runs; ++r) sessions.push_back(makeMotionPlanner(s, setup, kind));
-    double total = 0.0;
-    for (size_t f = 0; f < F; ++f) {
-      double t_plan = 0.0, t_search = 0.0, t_read = 0.0, t_update = 0.0;
-      PlanStatus status = PlanStatus::NoPath;
-      for (size_t i = 0; i < sessions.size(); ++i) {
-        MotionPlanner& session = *sessions[i];
-        const double counted = i == 0 ? 0.0 : 1.0;
+    for (auto* v : {&t_plan, &t_search, &t_read, &t_update}) std::fill(v->begin(), v->end(), 0.0);
+    for (int r = 0; r <= runs; ++r) {
+      // Where the planner's memory lands changes from replay to replay, by the same seeded
+      // sequence in every process: the times average over placements instead of keeping the
+      // cache conflicts of whichever placement the process's heap settled into.
+      const std::vector<char> shift(64 * (1 + placement[static_cast<size_t>(p)]() % 64));
+      const std::unique_ptr<MotionPlanner> planner = makeMotionPlanner(s, setup, kind);
+      const double counted = r == 0 ? 0.0 : 1.0;
+      for (size_t f = 0; f < F; ++f) {
         if (f > 0) {
           const auto t0 = Clock::now();
-          for (const EventEffect* e : defs[f].effects) (void)applyEvent(session, *e);
-          (void)session.setStart(defs[f].at);
-          t_update += counted * since(t0);
+          for (const EventEffect* e : defs[f].effects) (void)applyEvent(*planner, *e);
+          (void)planner->setStart(defs[f].at);
+          t_update[f] += counted * since(t0);
         }
         const auto t0 = Clock::now();
-        status = session.plan(path);
-        t_plan += counted * since(t0);
-        t_search += counted * session.lastStats().search.search_seconds;
-        t_read += counted * session.lastStats().search.readoff_seconds;
+        const PlanStatus status = planner->plan(path);
+        t_plan[f] += counted * since(t0);
+        t_search[f] += counted * planner->lastStats().search.search_seconds;
+        t_read[f] += counted * planner->lastStats().search.readoff_seconds;
+        if (r < runs) continue;
+        PlannerPhase& l = acc[static_cast<size_t>(p)][f].last;
+        l.planner = kind;
+        l.status = status;
+        l.cost = planner->lastCost();
+        l.path_nodes = status == PlanStatus::NoPath ? 0 : static_cast<int>(path.size());
+        l.stats = countsOnly(planner->lastStats().search);
+        l.memory_bytes = planner->planner().memoryBytes();
       }
-      total += t_plan / runs;
-      if (!record) continue;
-      Acc& a = acc[static_cast<size_t>(p)][f];
-      a.plan.push_back(t_plan / runs);
-      a.search.push_back(t_search / runs);
-      a.readoff.push_back(t_read / runs);
-      a.update.push_back(t_update / runs);
-      PlannerPhase& l = a.last;
-      const MotionPlanner& last = *sessions.back();
-      l.planner = kind;
-      l.status = status;
-      l.cost = last.lastCost();
-      l.path_nodes = status == PlanStatus::NoPath ? 0 : static_cast<int>(path.size());
-      l.stats = countsOnly(last.lastStats().search);
-      l.memory_bytes = last.planner().memoryBytes();
     }
-    return total;
+    for (size_t f = 0; f < F; ++f) {
+      Acc& a = acc[static_cast<size_t>(p)][f];
+      a.plan.push_back(t_plan[f] / runs);
+      a.search.push_back(t_search[f] / runs);
+      a.readoff.push_back(t_read[f] / runs);
+      a.update.push_back(t_update[f] / runs);
+    }
   };
 
   b.runs_per_sample = std::clamp(
@@ -211,7 +280,7 @@ ScenarioBench benchScenario(const Scenario& s, const Setup& setup, const BenchOp
   const auto orders = permutations(P);
   for (int r = 0; r < o.repetitions; ++r)
     for (int p : orders[static_cast<size_t>(r) % orders.size()])
-      (void)replay(p, b.runs_per_sample, true);
+      workerFor(o.planners[static_cast<size_t>(p)], r).run([&] { replay(p, b.runs_per_sample); });
 
   const auto astar = std::find(o.planners.begin(), o.planners.end(), PlannerKind::AStar);
   for (size_t f = 0; f < F; ++f) {

@@ -54,7 +54,7 @@ struct ScenarioBench {
   double roadmap_seconds = 0.0;
   std::string roadmap_source;
   int samples = 0;          ///< timing samples per planner and phase
-  int runs_per_sample = 0;  ///< event sequences replayed (fresh sessions) per sample
+  int runs_per_sample = 0;  ///< event sequences replayed (each on a new planner) per sample
   std::vector<Phase> phases;
   bool costs_agree = true;
   std::string disagreement;  ///< which phase and planners differ, when they do
@@ -86,11 +86,11 @@ struct ScalingPoint {
 
 struct BenchOptions {
   int repetitions = 21;  ///< timing samples per planner, interleaved
-  /// A sample replays a scenario's event sequence on ceil(this / directed edges) fresh sessions
+  /// A sample replays a scenario's event sequence on ceil(this / directed edges) fresh planners
   /// (4 to 1000), and times ceil(node_runs_per_sample / nodes) searches (1 to 1000) on a
   /// generated graph: counts that depend on the problem only, so that a planner is timed the
   /// same way whichever planners run with it.
-  double edge_runs_per_sample = 3e4;
+  double edge_runs_per_sample = 1e5;
   double node_runs_per_sample = 2e5;
   std::vector<PlannerKind> planners = {PlannerKind::AStar, PlannerKind::DStarLite,
                                        PlannerKind::MPDStarLite};
@@ -106,9 +106,10 @@ struct Machine {
 [[nodiscard]] Machine thisMachine();
 
 /// Runs the scenario's event sequence once (MPD* Lite) to fix the phases, then replays it for
-/// every planner: each sample times `runs_per_sample` replays on fresh sessions (created outside
-/// the timed region), and the planners' order cycles through every permutation from one
-/// sample to the next. Costs are compared per phase (the same graph and start for all).
+/// every planner: each sample times `runs_per_sample` replays, each on a planner created just
+/// before (outside the timed region), on threads (and so heaps) of that planner's own, and the
+/// planners' order cycles through every permutation from one sample to the next. Costs are
+/// compared per phase (the same graph and start for all).
 [[nodiscard]] ScenarioBench benchScenario(const Scenario& scenario, const Setup& setup,
                                           const BenchOptions& options);
 

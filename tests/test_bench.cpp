@@ -119,6 +119,7 @@ TEST(Bench, ThousandsOfPlannersAndWorldUpdatesHoldBoundedMemory) {
   const auto setup = prepare(s);
   BenchOptions o;
   o.repetitions = 6;
+  o.edge_runs_per_sample = 3e4;
   (void)benchScenario(s, *setup, o);
   const long before = resident();
   o.repetitions = 60;
