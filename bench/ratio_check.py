@@ -96,9 +96,10 @@ def main():
             rows.append((key[0], key[1], p, i1, i2, sep, d_rep, d_sep))
     name = {"dstar": "D* Lite / A*", "mpdstar": "MPD* Lite / A*"}
     print("## Order effects and repeatability\n")
-    print(f"`bench/ratio_check.py` ran `arm_plan bench` twice with the three planners "
-          f"interleaved, then each planner in its own process, the processes alternated over "
-          f"{a.rounds} rounds ({a.repetitions} samples per interleaved run, "
+    print(f"`bench/ratio_check.py` ran `arm_plan bench` three times with the three "
+          f"planners interleaved (the first run discarded: it brings the machine from what "
+          f"ran before to this work), then each planner in its own process, the processes "
+          f"alternated over {a.rounds} rounds ({a.repetitions} samples per interleaved run, "
           f"{a.alone_repetitions} per one-planner run), on {len(files)} scenarios. "
           f"Plan-time ratios to A*: for the interleaved runs, the median of the per-sample "
           f"ratios; for the processes, the ratio of the planners' 10th percentiles over their "
