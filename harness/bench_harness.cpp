@@ -103,8 +103,9 @@ class Worker {
   std::thread thread_;  // last: starts once the rest is built
 };
 
-/// The process's worker of planner `kind`: the same thread, and so the same heap, for every
-/// scenario, as in a process that runs only that planner.
+/// The worker of planner `kind` for sample `sample`: four threads per planner, taking turns by
+/// sample, kept for the process, so that a planner's heaps see the same sequence of scenarios as
+/// in a process that runs only that planner, and its times average over four heaps.
 Worker& workerFor(PlannerKind kind, int sample) {
   constexpr int kPerPlanner = 4;
   static std::mutex mutex;
