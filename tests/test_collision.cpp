@@ -6,6 +6,7 @@
 
 #include "armplan/collision/checker.hpp"
 #include "armplan/error.hpp"
+#include "armplan/roadmap/prm.hpp"
 #include "armplan/robot/presets.hpp"
 #include "random_robot.hpp"
 
@@ -243,5 +244,108 @@ TEST(Collision, EarClippingTilesRandomSimplePolygons) {
       }
       EXPECT_EQ(covering, inside ? 1 : 0) << "trial " << trial << " point " << q.transpose();
     }
+  }
+}
+
+namespace {
+
+/// A closed box mesh of full extents `size` centred on the shape frame's origin.
+Shape boxMesh(const Eigen::Vector3d& size) {
+  Shape s;
+  s.kind = Shape::Kind::Mesh;
+  for (int k = 0; k < 8; ++k)
+    s.vertices.emplace_back((k & 1 ? 0.5 : -0.5) * size.x(), (k & 2 ? 0.5 : -0.5) * size.y(),
+                            (k & 4 ? 0.5 : -0.5) * size.z());
+  // Outward-facing triangles of the six faces (vertex k has bits x, y, z).
+  s.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return s;
+}
+
+/// A planar arm whose links are thin bars of the given kind (mesh box or rectangular prism)
+/// along each link, 2 cm wide.
+RobotModel barArm(const std::vector<double>& lengths, Shape::Kind kind) {
+  RobotSpec spec = planarArm(lengths, std::vector<double>(lengths.size(), 1.0), 0.01);
+  for (size_t i = 0; i < lengths.size(); ++i) {
+    const double a = lengths[i];
+    Shape bar;
+    if (kind == Shape::Kind::Mesh) {
+      bar = boxMesh({a, 0.02, 0.02});
+    } else {
+      bar.kind = Shape::Kind::Prism;
+      bar.polygon = {{-0.5 * a, -0.01}, {0.5 * a, -0.01}, {0.5 * a, 0.01}, {-0.5 * a, 0.01}};
+      bar.height = 0.02;
+    }
+    bar.pose = Eigen::Translation3d(-0.5 * a, 0.0, 0.0) * Eigen::Isometry3d::Identity();
+    spec.joints[i].geometry.kind = LinkGeometry::Kind::Shapes;
+    spec.joints[i].geometry.shapes = {bar};
+  }
+  return RobotModel(spec);
+}
+
+}  // namespace
+
+TEST(Collision, PaddedMeshAndPrismLinksCatchWhatPassesBetweenCheckPoints) {
+  // A 2 cm obstacle corner at 0.1 rad, on the outer link's path: the motion 0 → 0.2 rad checked
+  // at resolution 0.2 tests its two ends only, where the bar is 11 cm clear of it. With the
+  // roadmap's motion padding the check must still catch it, whatever the link shape.
+  for (const Shape::Kind kind : {Shape::Kind::Mesh, Shape::Kind::Prism}) {
+    const RobotModel arm = barArm({1.0, 0.3}, kind);
+    World w;
+    w.obstacles.push_back(
+        box("corner", {1.15 * std::cos(0.1), 1.15 * std::sin(0.1), 0.0}, {0.02, 0.02, 0.02}));
+    const CollisionChecker bare(arm, w);
+    CollisionWorkspace ws(bare);
+    Eigen::VectorXd q0 = Eigen::VectorXd::Zero(2), q1(2);
+    q1 << 0.2, 0.0;
+    const double res = 0.2;
+    EXPECT_TRUE(bare.checkMotion(ws, q0, q1, res).valid);         // the ends are clear
+    EXPECT_FALSE(bare.checkMotion(ws, q0, q1, res / 100).valid);  // the motion is not
+    PrmParams p;
+    p.resolution = res;
+    const auto padded = roadmapChecker(bare, p);
+    const double pad = padded->options().padding;
+    ASSERT_GT(pad, 0.12);
+    CollisionWorkspace pws(*padded);
+    EXPECT_FALSE(padded->checkMotion(pws, q0, q1, res).valid);
+    // The padded bar's clearance is the bare bar's less the padding, and its boxes grow by it.
+    Eigen::VectorXd far(2);
+    far << 1.2, 0.0;
+    EXPECT_NEAR(padded->clearance(pws, far), bare.clearance(ws, far) - pad, 1e-6);
+    const Aabb a = bare.linkAabb(ws, far), b = padded->linkAabb(pws, far);
+    EXPECT_NEAR((b.upper - a.upper).minCoeff(), pad, 1e-9);
+    EXPECT_NEAR((a.lower - b.lower).minCoeff(), pad, 1e-9);
+  }
+}
+
+TEST(Collision, PaddedMeshAndPrismLinksAreConservativeOnRandomMotions) {
+  // Seeded sweep: random motions of a three-bar arm among random small boxes. Whenever a dense
+  // check of the bare arm finds a contact, the padded check at the coarse resolution does too.
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const Shape::Kind kind : {Shape::Kind::Mesh, Shape::Kind::Prism}) {
+    const RobotModel arm = barArm({0.5, 0.4, 0.3}, kind);
+    World w;
+    for (int k = 0; k < 12; ++k)
+      w.obstacles.push_back(box("b" + std::to_string(k), {1.1 * u(rng), 1.1 * u(rng), 0.0},
+                                {0.01 + 0.02 * (u(rng) + 1), 0.01 + 0.02 * (u(rng) + 1), 0.05}));
+    const CollisionChecker bare(arm, w);
+    PrmParams p;
+    p.resolution = 0.25;
+    const auto padded = roadmapChecker(bare, p);
+    CollisionWorkspace ws(bare), pws(*padded);
+    int hits = 0, missed_by_bare = 0;
+    for (int trial = 0; trial < 1500; ++trial) {
+      const Eigen::VectorXd q0 = test::randomVector(rng, 3, 3.1);
+      const Eigen::VectorXd q1 = q0 + test::randomVector(rng, 3, 0.4);
+      if (bare.inCollision(ws, q0) || bare.inCollision(ws, q1)) continue;
+      if (bare.checkMotion(ws, q0, q1, p.resolution / 30).valid) continue;
+      ++hits;
+      missed_by_bare += bare.checkMotion(ws, q0, q1, p.resolution).valid;
+      EXPECT_FALSE(padded->checkMotion(pws, q0, q1, p.resolution).valid)
+          << "trial " << trial << ": " << q0.transpose() << " -> " << q1.transpose();
+    }
+    EXPECT_GT(hits, 30);
+    EXPECT_GT(missed_by_bare, 5);  // the sweep does reach contacts between check points
   }
 }

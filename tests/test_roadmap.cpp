@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <numeric>
 #include <queue>
 #include <random>
 #include <set>
@@ -17,6 +18,7 @@
 #include "armplan/error.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
+#include "armplan/roadmap/roadmap_update.hpp"
 #include "armplan/robot/inverse_kinematics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
@@ -318,6 +320,55 @@ TEST(Roadmap, HazardZonesMultiplyOrForbidEdges) {
   }
   EXPECT_GT(hot_edges, 0);
   EXPECT_GT(forbidden, 0);
+}
+
+TEST(Roadmap, ThinForbiddenZonesAreCheckedWithTheRoadmapsPadding) {
+  // A 2 mm light curtain at x = 0.7, forbidden, on a roadmap checked at a coarse resolution:
+  // every edge whose motion crosses it (a dense check of the bare arm against it) is forbidden,
+  // also those whose check points all lie on one side of it (thin links, so there are some).
+  RobotSpec spec = planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}, 0.005);
+  const RobotModel arm(spec);
+  HazardZone curtain;
+  curtain.name = "curtain";
+  curtain.forbidden = true;
+  curtain.shape.kind = Shape::Kind::Box;
+  curtain.shape.size = Eigen::Vector3d(0.002, 3.0, 1.0);
+  curtain.shape.pose = Eigen::Translation3d(0.7, 0.0, 0.0) * Eigen::Isometry3d::Identity();
+  World w;
+  w.hazards = {curtain};
+  const CollisionChecker checker(arm, w);
+  PrmParams p;
+  p.nodes = 300;
+  p.k = 15;
+  p.resolution = 0.3;
+  CostWeights cw;
+  cw.energy = 0.0;
+  cw.length = 1.0;
+  const Roadmap rm = buildRoadmap(checker, p, {}, nullptr, cw);
+  World as_obstacle;
+  as_obstacle.obstacles.push_back({"curtain", curtain.shape});
+  const CollisionChecker bare(arm, as_obstacle);
+  CollisionWorkspace ws(bare);
+  int crossing = 0, between_check_points = 0;
+  for (EdgeId e = 0; e < rm.numEdges(); e += 2) {
+    const auto i = static_cast<size_t>(e);
+    const Eigen::VectorXd a = rm.configs.col(rm.graph.source(e)),
+                          b = rm.configs.col(rm.graph.target(e));
+    if (bare.checkMotion(ws, a, b, p.resolution / 50).valid) continue;
+    ++crossing;
+    between_check_points += bare.checkMotion(ws, a, b, p.resolution).valid;
+    EXPECT_TRUE(std::isinf(rm.hazard[i]) && std::isinf(rm.hazard[i + 1])) << "edge " << e;
+    EXPECT_TRUE(std::isinf(rm.cost[i])) << "edge " << e;
+  }
+  EXPECT_GT(crossing, 20);
+  EXPECT_GT(between_check_points, 3);  // an unpadded sampled check would miss these
+  // The same through updateHazards with the roadmap checker's padding.
+  Roadmap copy = rm;
+  std::vector<EdgeId> all(static_cast<size_t>(rm.numEdges()));
+  std::iota(all.begin(), all.end(), 0);
+  updateHazards(copy, arm, roadmapChecker(checker, p)->options().padding, w.hazards, all,
+                p.resolution);
+  EXPECT_EQ(copy.hazard, rm.hazard);
 }
 
 TEST(Roadmap, FastEnergiesAreTheNominalOnesAndEqualRk4) {

@@ -63,7 +63,8 @@ void expectLikeFresh(const MotionPlanner& s, const std::string& what) {
   Roadmap copy = rm;
   std::vector<EdgeId> all(static_cast<size_t>(rm.numEdges()));
   std::iota(all.begin(), all.end(), 0);
-  updateHazards(copy, s.model(), s.world().hazards, all, s.options().roadmap.resolution);
+  updateHazards(copy, s.model(), s.roadmapChecker().options().padding, s.world().hazards, all,
+                s.options().roadmap.resolution);
   computeCosts(copy, s.options().costs, s.kappa());
   for (EdgeId e = 0; e < rm.numEdges(); ++e) {
     const auto i = static_cast<size_t>(e);

@@ -106,10 +106,33 @@ struct ClosedMesh {
 /// bounds (if it is one), and a point of it in its frame. FCL's mesh tests are surface tests;
 /// two shapes whose surfaces do not meet are apart unless one lies inside a closed mesh, which
 /// the reference point of the other then tells (the shapes are connected).
+/// `margin` is the padding of a link piece whose shape cannot be grown (prisms and meshes): it
+/// touches what lies closer than `margin` to it, and its world box is grown by `margin`.
 struct PieceTag {
   int obstacle = -1;  // index in World::obstacles, or -1 for a link
   std::shared_ptr<const ClosedMesh> mesh;
   Eigen::Vector3d ref = Eigen::Vector3d::Zero();
+  double margin = 0.0;  // [m]
+};
+
+/// An FCL object whose world box can be grown by a margin after it is placed.
+class PieceObject final : public fcl::CollisionObjectd {
+ public:
+  using fcl::CollisionObjectd::CollisionObjectd;
+  /// Sets the pose and recomputes the world box, grown by the piece's margin.
+  void place(const Eigen::Isometry3d& pose) {
+    setTransform(pose);
+    computeAABB();
+    grow();
+  }
+
+ private:
+  void grow() {
+    const double m = static_cast<const PieceTag*>(getUserData())->margin;
+    if (m <= 0.0) return;
+    aabb.min_.array() -= m;
+    aabb.max_.array() += m;
+  }
 };
 
 struct ObstacleGeometry {
@@ -157,17 +180,36 @@ bool insideMesh(const fcl::CollisionObjectd* outer, const fcl::CollisionObjectd*
   return std::abs(windingNumber(t.mesh->vertices, t.mesh->triangles, p)) > 0.5;
 }
 
-/// Exact contact test of two pieces, closed meshes solid.
-bool touches(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b,
-             const fcl::CollisionRequestd& request, fcl::CollisionResultd& result) {
-  result.clear();
-  fcl::collide(a, b, request, result);
-  return result.isCollision() || insideMesh(a, b) || insideMesh(b, a);
+/// FCL's requests and results for one contact test.
+struct ContactQuery {
+  ContactQuery() {
+    distance.gjk_solver_type = fcl::GST_INDEP;
+    distance.distance_tolerance = 1e-9;
+  }
+  fcl::CollisionRequestd collision;
+  fcl::CollisionResultd collision_result;
+  fcl::DistanceRequestd distance;
+  fcl::DistanceResultd distance_result;
+};
+
+/// Contact test of two pieces, closed meshes solid: they touch if they intersect or, when their
+/// margins add up to m > 0, if they come closer than m.
+bool touches(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, ContactQuery& q) {
+  const double margin = tagOf(a).margin + tagOf(b).margin;
+  if (margin > 0.0) {
+    q.distance_result.clear();
+    // FCL returns a negative distance (or 0) for intersecting pieces.
+    if (fcl::distance(a, b, q.distance, q.distance_result) < margin) return true;
+  } else {
+    q.collision_result.clear();
+    fcl::collide(a, b, q.collision, q.collision_result);
+    if (q.collision_result.isCollision()) return true;
+  }
+  return insideMesh(a, b) || insideMesh(b, a);
 }
 
 struct CollideData {
-  fcl::CollisionRequestd request;
-  fcl::CollisionResultd result;
+  ContactQuery query;
   bool hit = false;
   int obstacle = -1;
 };
@@ -175,14 +217,15 @@ struct CollideData {
 bool collideCallback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw) {
   auto* d = static_cast<CollideData*>(raw);
   if (d->hit) return true;
-  if (touches(a, b, d->request, d->result)) {
+  if (touches(a, b, d->query)) {
     d->hit = true;
     d->obstacle = std::max(tagOf(a).obstacle, tagOf(b).obstacle);
   }
   return d->hit;
 }
 
-/// The shape grown by `pad` [m] on every side (primitives; prisms and meshes are not grown).
+/// The shape grown by `pad` [m] on every side. Prisms and meshes are returned unchanged: their
+/// pieces carry the padding as a distance margin (PieceTag::margin).
 Shape padded(Shape s, double pad) {
   switch (s.kind) {
     case Shape::Kind::Box:
@@ -203,6 +246,11 @@ Shape padded(Shape s, double pad) {
   return s;
 }
 
+/// The distance margin a padded link shape's pieces carry [m] (see padded).
+double marginOf(const Shape& s, double pad) {
+  return s.kind == Shape::Kind::Prism || s.kind == Shape::Kind::Mesh ? pad : 0.0;
+}
+
 }  // namespace
 
 struct CollisionChecker::Impl {
@@ -215,11 +263,11 @@ struct CollisionWorkspace::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
   fcl::DynamicAABBTreeCollisionManagerd manager;
   std::vector<std::shared_ptr<fcl::Capsuled>> capsules;  // per piece (nullptr if not a capsule)
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> links;  // link pieces, link by link
-  std::vector<int> link_of;                                   // per piece: its link
-  std::vector<int> first_piece;                               // per link + 1: first piece
-  std::vector<Eigen::Vector3d> capsule_a, capsule_b;          // segment ends per link (world)
-  std::vector<int> order;                                     // bisection order scratch
+  std::vector<std::unique_ptr<PieceObject>> links;       // link pieces, link by link
+  std::vector<int> link_of;                              // per piece: its link
+  std::vector<int> first_piece;                          // per link + 1: first piece
+  std::vector<Eigen::Vector3d> capsule_a, capsule_b;     // segment ends per link (world)
+  std::vector<int> order;                                // bisection order scratch
   std::deque<std::pair<int, int>> intervals;
 };
 
@@ -245,13 +293,13 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
       auto cap = std::make_shared<fcl::Capsuled>(model.linkGeometry(i).radius + pad, 1e-6);
       cap->computeLocalAABB();
       impl->capsules.push_back(cap);
-      impl->links.push_back(std::make_unique<fcl::CollisionObjectd>(cap));
+      impl->links.push_back(std::make_unique<PieceObject>(cap));
       impl->links.back()->setUserData(&checker.impl_->capsule_tag);
       impl->link_of.push_back(i);
     }
     for (const LinkPiece& piece : pieces) {
       impl->capsules.push_back(nullptr);
-      impl->links.push_back(std::make_unique<fcl::CollisionObjectd>(piece.geometry));
+      impl->links.push_back(std::make_unique<PieceObject>(piece.geometry));
       impl->links.back()->setUserData(piece.tag.get());
       impl->link_of.push_back(i);
     }
@@ -294,11 +342,12 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
     }
     for (const Shape& raw : shapes) {
       const Shape sh = padded(raw, options_.padding);
+      const double margin = marginOf(sh, options_.padding);
       auto mesh = closedMesh(sh);
       for (auto& [geom, local] : fclGeometries(sh))
-        pieces.push_back(
-            {geom, sh.pose * local,
-             std::make_unique<PieceTag>(PieceTag{-1, mesh, local.inverse() * referencePoint(sh)})});
+        pieces.push_back({geom, sh.pose * local,
+                          std::make_unique<PieceTag>(
+                              PieceTag{-1, mesh, local.inverse() * referencePoint(sh), margin})});
     }
   }
   for (const HazardZone& z : world_.hazards) {
@@ -354,12 +403,10 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
       frame.linear() = ws.robot.R[ui + 1];
       frame.translation() = ws.robot.o[ui + 1];
       for (size_t k = 0; k < pieces.size(); ++k) {
-        fcl::CollisionObjectd& obj = *w.links[static_cast<size_t>(w.first_piece[ui]) + k];
-        obj.setTransform(frame * pieces[k].local);
-        obj.computeAABB();
+        w.links[static_cast<size_t>(w.first_piece[ui]) + k]->place(frame * pieces[k].local);
       }
     } else {
-      fcl::CollisionObjectd& obj = *w.links[static_cast<size_t>(w.first_piece[ui])];
+      PieceObject& obj = *w.links[static_cast<size_t>(w.first_piece[ui])];
       const Eigen::Vector3d& a = ws.robot.o[ui];
       const Eigen::Vector3d& b = ws.robot.o[ui + 1];
       w.capsule_a[ui] = a;
@@ -378,8 +425,7 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
         pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d / len)
                             .toRotationMatrix();
       pose.translation() = 0.5 * (a + b);
-      obj.setTransform(pose);
-      obj.computeAABB();
+      obj.place(pose);
     }
   }
 }
@@ -399,14 +445,13 @@ bool CollisionChecker::inCollision(CollisionWorkspace& ws,
                                    const Eigen::Ref<const Eigen::VectorXd>& q) const {
   if (firstObstacleHit(ws, q) >= 0) return true;
   if (!options_.self_collision) return false;
-  fcl::CollisionRequestd req;
-  fcl::CollisionResultd res;
+  ContactQuery query;
   const auto& links = ws.impl->links;
   const auto& link_of = ws.impl->link_of;
   for (size_t a = 0; a < links.size(); ++a)
     for (size_t b = a + 1; b < links.size(); ++b)
       if (link_of[b] >= link_of[a] + 2 && links[a]->getAABB().overlap(links[b]->getAABB()) &&
-          touches(links[a].get(), links[b].get(), req, res))
+          touches(links[a].get(), links[b].get(), query))
         return true;
   return false;
 }
@@ -430,7 +475,7 @@ double CollisionChecker::clearance(CollisionWorkspace& ws,
       const double d = fcl::distance(link.get(), obs.get(), req, res);
       const bool inside =
           d > 0.0 && (insideMesh(link.get(), obs.get()) || insideMesh(obs.get(), link.get()));
-      best = std::min(best, inside ? 0.0 : std::max(d, 0.0));
+      best = std::min(best, inside ? 0.0 : std::max(d - tagOf(link.get()).margin, 0.0));
     }
   return best;
 }

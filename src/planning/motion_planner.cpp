@@ -250,8 +250,8 @@ WorldUpdate MotionPlanner::updateHazardsIn(World next, const Aabb& region) {
     cand.push_back(roadmap_.reverse[static_cast<size_t>(cand[k])]);
   std::sort(cand.begin(), cand.end());
   const auto t1 = Clock::now();
-  updateHazards(roadmap_, model_, next.hazards, cand, options_.roadmap.resolution,
-                options_.roadmap.threads);
+  updateHazards(roadmap_, model_, roadmap_checks_.padding, next.hazards, cand,
+                options_.roadmap.resolution, options_.roadmap.threads);
   u.recheck_seconds = since(t1);
   u.edges_checked = static_cast<int>(cand.size());
   world_.hazards = std::move(next.hazards);
@@ -453,8 +453,8 @@ AttachResult MotionPlanner::attach(const Eigen::VectorXd& q, bool as_start) {
     edges.push_back(fresh->first_edge + 2 * static_cast<EdgeId>(j) + 1);
   }
   if (!world_.hazards.empty())
-    updateHazards(rm, model_, world_.hazards, edges, options_.roadmap.resolution,
-                  options_.roadmap.threads);
+    updateHazards(rm, model_, roadmap_checks_.padding, world_.hazards, edges,
+                  options_.roadmap.resolution, options_.roadmap.threads);
   if (sim_) fillEdgeEnergies(rm, *sim_, edges, options_.roadmap.threads);
   for (EdgeId e : edges) rm.cost[static_cast<size_t>(e)] = edgeCost(rm, e, options_.costs, kappa_);
   const NodeId kept_node = kept ? kept->node : other;

@@ -407,7 +407,8 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   if (!checker.world().hazards.empty()) {
     std::vector<EdgeId> all(E);
     std::iota(all.begin(), all.end(), 0);
-    updateHazards(rm, model, checker.world().hazards, all, p.resolution, p.threads);
+    updateHazards(rm, model, checker.options().padding, checker.world().hazards, all, p.resolution,
+                  p.threads);
   }
   if (sim) fillEdgeEnergies(rm, *sim, p.threads, progress);
   computeCosts(rm, weights, sim ? sim->energyBoundFactor() : 0.0);
@@ -467,7 +468,8 @@ void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const Prm
   checkGeometry(rm, *padded, p, N, {});
   std::vector<EdgeId> all(E);
   std::iota(all.begin(), all.end(), 0);
-  updateHazards(rm, model, user_checker.world().hazards, all, p.resolution, p.threads);
+  updateHazards(rm, model, padded->options().padding, user_checker.world().hazards, all,
+                p.resolution, p.threads);
 }
 
 void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, int threads,

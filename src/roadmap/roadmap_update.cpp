@@ -252,13 +252,16 @@ std::vector<EdgeId> edgesMissingEnergy(const Roadmap& rm) {
   return out;
 }
 
-void updateHazards(Roadmap& rm, const RobotModel& model, const std::vector<HazardZone>& zones,
-                   const std::vector<EdgeId>& edges, double resolution, int threads) {
+void updateHazards(Roadmap& rm, const RobotModel& model, double padding,
+                   const std::vector<HazardZone>& zones, const std::vector<EdgeId>& edges,
+                   double resolution, int threads) {
   for (EdgeId e : edges) rm.hazard[static_cast<size_t>(e)] = 1.0;
+  CheckerOptions options;
+  options.padding = padding;
   for (const HazardZone& z : zones) {
     World w;
     w.obstacles.push_back({z.name, z.shape});
-    const CollisionChecker zone(model, w);
+    const CollisionChecker zone(model, w, options);
     const Aabb zbox = shapeAabb(z.shape);
     std::vector<EdgeId> cand;
     for (EdgeId e : edges)

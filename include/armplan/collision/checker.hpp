@@ -19,7 +19,9 @@ namespace armplan {
 /// Options of a CollisionChecker.
 struct ARMPLAN_API CheckerOptions {
   bool self_collision = false;  ///< also test non-adjacent links against each other
-  double padding = 0.0;         ///< added to every link's capsule radius / box half-extents [m]
+  /// Every link shape grows by this on every side [m]: capsule, sphere and cylinder radii, box
+  /// half-extents; prism and mesh links count as touching what comes closer than it.
+  double padding = 0.0;
 };
 
 /// Result of a straight joint-space motion check.

@@ -76,7 +76,10 @@ ARMPLAN_API RoadmapRecheck recheckRegion(Roadmap& roadmap, const CollisionChecke
 
 /// Hazard multiplier of the given edges (1 outside every zone, the largest multiplier of the
 /// zones any link crosses, +∞ for a forbidden zone), from the swept boxes and exact checks.
-ARMPLAN_API void updateHazards(Roadmap& roadmap, const RobotModel& model,
+/// The links are padded by `padding` [m], the roadmap's padding (user + motion padding, as
+/// roadmapChecker), so a zone that a motion crosses between two check points is found as an
+/// obstacle would be.
+ARMPLAN_API void updateHazards(Roadmap& roadmap, const RobotModel& model, double padding,
                                const std::vector<HazardZone>& zones,
                                const std::vector<EdgeId>& edges, double resolution,
                                int threads = 0);
