@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -461,6 +463,9 @@ TEST(RoadmapFile, RoundTripAndEveryKindOfBadFile) {
   std::string newer = bytes;
   newer[8] = 9;
   expectError(write("newer.bin", newer), hash, "newer");
+  std::string older = bytes;
+  older[8] = static_cast<char>(kRoadmapFileVersion - 1);
+  expectError(write("older.bin", older), hash, "older armplan");
   expectError(write("junk.bin", "hello world, not a roadmap"), hash, "not an armplan roadmap");
   expectError(::testing::TempDir() + "/does_not_exist.bin", hash, "cannot open");
   // JSON export names every node and edge.
@@ -479,6 +484,123 @@ TEST(RoadmapFile, RoundTripAndEveryKindOfBadFile) {
   EXPECT_NE(line.find("\"energy\": null"), std::string::npos) << line;
   EXPECT_NE(line.find("\"cost\": \"inf\""), std::string::npos) << line;
   std::remove(path.c_str());
+}
+
+namespace {
+
+template <class T>
+std::string bytesOf(const std::vector<T>& a) {
+  return {reinterpret_cast<const char*>(a.data()), a.size() * sizeof(T)};
+}
+template <class M>
+std::string bytesOf(const M& a) {
+  return {reinterpret_cast<const char*>(a.data()),
+          static_cast<size_t>(a.size()) * sizeof(typename M::Scalar)};
+}
+template <class T>
+void growByOne(std::vector<T>& a) {
+  a.emplace_back();
+}
+template <class M>
+void growByOne(M& a) {
+  a.conservativeResize(a.rows(), a.cols() + 1);
+}
+
+/// A roadmap with every array filled by a build with energies.
+Roadmap builtRoadmap() {
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, clutter());
+  const EdgeSimulator sim = thesisSim(arm, EnergyEvaluation::Fast);
+  PrmParams p;
+  p.nodes = 25;
+  return buildRoadmap(checker, p, {}, &sim);
+}
+
+}  // namespace
+
+// The array list of forEachRoadmapArray drives resizing, the layout check and the file: each
+// listed array is checked here through all three, so an array added to the list is covered
+// without a line more; RoadmapLayout.ListsEveryMember fails for a member left off the list.
+TEST(RoadmapLayout, EveryListedArrayIsResizedCheckedAndStored) {
+  const Roadmap rm = builtRoadmap();
+  const int N = rm.numNodes(), E = rm.numEdges();
+  ASSERT_NO_THROW(rm.checkLayout("built"));
+  const std::string path =
+      ::testing::TempDir() + "/armplan_layout_" + std::to_string(::getpid()) + ".bin";
+  saveRoadmap(rm, 1, path);
+  const Roadmap back = loadRoadmap(path, 1);
+  std::remove(path.c_str());
+  std::vector<std::string> names;
+  forEachRoadmapArray(rm, [&](const auto& a, RoadmapItem item, int width, auto fill,
+                              const char* name) {
+    names.emplace_back(name);
+    // The file stores it bit for bit.
+    forEachRoadmapArray(back, [&](const auto& b, RoadmapItem, int, auto, const char* other) {
+      if (std::string(other) == name) {
+        EXPECT_EQ(bytesOf(b), bytesOf(a)) << name;
+      }
+    });
+    // Resizing keeps the entries and fills the new ones.
+    Roadmap grown = rm;
+    grown.resize(N + 2, E + 4);
+    forEachRoadmapArray(grown, [&](const auto& g, RoadmapItem, int, auto, const char* other) {
+      if (std::string(other) != name) return;
+      const std::string old = bytesOf(a), now = bytesOf(g);
+      ASSERT_GT(now.size(), old.size()) << name;
+      EXPECT_EQ(now.substr(0, old.size()), old) << name;
+      const size_t items = item == RoadmapItem::Node ? 2 : item == RoadmapItem::Edge ? 4 : 2;
+      using Fill = decltype(fill);
+      const size_t bytes = sizeof(Fill);
+      ASSERT_EQ(now.size() - old.size(), items * static_cast<size_t>(width) * bytes) << name;
+      const std::string f(reinterpret_cast<const char*>(&fill), bytes);
+      for (size_t k = old.size(); k < now.size(); k += bytes)
+        EXPECT_EQ(now.substr(k, bytes), f) << name << " entry " << (k - old.size()) / bytes;
+    });
+    EXPECT_EQ(grown.reverse.size(), static_cast<size_t>(E + 4));
+    for (size_t e = 0; e < grown.reverse.size(); ++e)
+      EXPECT_EQ(grown.reverse[e], static_cast<EdgeId>(e ^ 1u));
+    // One entry too many is named by the layout check and refused by the file writer.
+    Roadmap wrong = rm;
+    forEachRoadmapArray(wrong, [&](auto& w, RoadmapItem, int, auto, const char* other) {
+      if (std::string(other) == name) growByOne(w);
+    });
+    try {
+      wrong.checkLayout("here");
+      ADD_FAILURE() << name << ": a wrong size passed";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("here: the roadmap's ") + name),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_THROW(saveRoadmap(wrong, 1, path), Error) << name;
+  });
+  EXPECT_GE(names.size(), 16u);
+}
+
+TEST(RoadmapLayout, ListsEveryMember) {
+  // Roadmap's members are the listed arrays plus dof, graph, reverse and has_energy: their
+  // byte ranges must tile the struct up to alignment padding.
+  Roadmap rm;
+  const char* base = reinterpret_cast<const char*>(&rm);
+  std::vector<std::tuple<size_t, size_t, size_t>> ranges;  // offset, size, alignment
+  auto add = [&](const auto& member) {
+    ranges.emplace_back(static_cast<size_t>(reinterpret_cast<const char*>(&member) - base),
+                        sizeof(member), alignof(std::remove_cvref_t<decltype(member)>));
+  };
+  forEachRoadmapArray(rm, [&](const auto& a, RoadmapItem, int, auto, const char*) { add(a); });
+  add(rm.dof);
+  add(rm.graph);
+  add(rm.reverse);
+  add(rm.has_energy);
+  std::sort(ranges.begin(), ranges.end());
+  size_t end = 0;
+  for (const auto& [offset, size, align] : ranges) {
+    EXPECT_LT(offset - end, align)  // more than padding before this member
+        << "bytes " << end << " to " << offset << " of Roadmap are a member the list lacks";
+    end = offset + size;
+  }
+  EXPECT_LT(sizeof(Roadmap) - end, alignof(Roadmap))
+      << "Roadmap ends with a member the list lacks";
 }
 
 TEST(Roadmap, RequiredNodeInCollisionIsNamed) {

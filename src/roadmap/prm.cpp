@@ -178,7 +178,6 @@ void checkGeometry(Roadmap& rm, const CollisionChecker& checker, const PrmParams
                    size_t check_nodes_until, const BuildProgress& progress) {
   const int n = rm.dof;
   const auto N = static_cast<size_t>(rm.numNodes());
-  rm.node_box.resize(N);
   {
     tbb::enumerable_thread_specific<CollisionWorkspace> wss(
         [&checker] { return CollisionWorkspace(checker); });
@@ -194,7 +193,6 @@ void checkGeometry(Roadmap& rm, const CollisionChecker& checker, const PrmParams
   }
   // Motion checks in parallel, one workspace per thread.
   const size_t P = static_cast<size_t>(rm.numEdges()) / 2;
-  rm.link_swept.resize(P * static_cast<size_t>(n));
   tbb::enumerable_thread_specific<CollisionWorkspace> wss(
       [&checker] { return CollisionWorkspace(checker); });
   const size_t chunk = std::max<size_t>(1024, P / 50);
@@ -337,9 +335,7 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   rm.dof = n;
   const std::vector<Eigen::VectorXd> nodes = sampleNodes(checker, p, required, progress);
   const int N = static_cast<int>(nodes.size());
-  rm.configs.resize(n, N);
-  rm.tips.resize(3, N);
-  rm.potential.resize(static_cast<size_t>(N));
+  rm.resize(N, 0);
   {
     Workspace ws(model);
     for (int i = 0; i < N; ++i) {
@@ -382,24 +378,13 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   }
   rm.graph = DirectedGraph(N, directed);
   const size_t E = directed.size();
-  // Sampled nodes passed the roadmap checker already; required nodes passed the unpadded check
-  // only, and their edges need the padded one.
-  rm.node_free.assign(static_cast<size_t>(N), 1);
-  rm.collision_free.resize(E);
-  rm.swept.resize(E);
+  rm.resize(N, static_cast<int>(E));
+  // Sampled nodes passed the roadmap checker already (node_free is 1); required nodes passed
+  // the unpadded check only, and their edges need the padded one.
   checkGeometry(rm, checker, p, required.size(), progress);
-  rm.reverse.resize(E);
-  rm.length.resize(E);
-  rm.duration.resize(E);
-  rm.hazard.assign(E, 1.0);
-  rm.energy.assign(E, std::numeric_limits<double>::quiet_NaN());
-  rm.joint_energy.assign(E * static_cast<size_t>(n), std::numeric_limits<double>::quiet_NaN());
-  rm.energy_status.assign(E, EdgeStatus::Ok);
-  rm.energy_simulated.assign(E, 1);
   const double min_duration =
       sim ? sim->controller().min_duration : ControllerParams{}.min_duration;
   for (size_t e = 0; e < E; ++e) {
-    rm.reverse[e] = static_cast<EdgeId>(e ^ 1u);
     rm.length[e] = (rm.configs.col(directed[e].second) - rm.configs.col(directed[e].first)).norm();
     rm.duration[e] = quinticDuration(model, rm.configs.col(directed[e].first),
                                      rm.configs.col(directed[e].second), min_duration);
@@ -420,24 +405,14 @@ void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const Prm
   const int n = model.dof();
   const auto N = static_cast<size_t>(rm.numNodes()), E = static_cast<size_t>(rm.numEdges());
   auto bad = [](const std::string& what) { throw Error("roadmap is corrupted: " + what); };
-  if (rm.dof != n || rm.configs.rows() != n) bad("it is for a robot with another joint count");
-  if (E % 2 != 0 || rm.reverse.size() != E || rm.length.size() != E || rm.duration.size() != E ||
-      rm.energy.size() != E || rm.joint_energy.size() != E * static_cast<size_t>(n) ||
-      rm.energy_status.size() != E || rm.energy_simulated.size() != E || rm.hazard.size() != E ||
-      rm.cost.size() != E)
-    bad("per-edge arrays do not match the edge count");
+  if (rm.dof != n) bad("it is for a robot with another joint count");
+  rm.checkLayout("roadmap is corrupted");
   for (size_t u = 0; u < N; ++u) {
     const auto col = static_cast<Eigen::Index>(u);
     if (!rm.configs.col(col).allFinite() || !model.withinLimits(rm.configs.col(col)))
       bad("node " + std::to_string(u) + " is outside the joint limits");
   }
   for (size_t e = 0; e < E; ++e) {
-    const auto id = static_cast<EdgeId>(e);
-    if (rm.reverse[e] != static_cast<EdgeId>(e ^ 1u) ||
-        rm.graph.source(id) != rm.graph.target(rm.reverse[e]) ||
-        rm.graph.target(id) != rm.graph.source(rm.reverse[e]) ||
-        rm.graph.source(id) == rm.graph.target(id))
-      bad("edge " + std::to_string(e) + " and its reverse do not pair up");
     const double en = rm.energy[e];
     if (!(rm.duration[e] > 0.0 && std::isfinite(rm.duration[e])) || en < 0.0 ||
         static_cast<int>(rm.energy_status[e]) < 0 ||
@@ -449,8 +424,6 @@ void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const Prm
   }
   // Everything geometric is recomputed, as a build would make it.
   Workspace ws(model);
-  rm.tips.resize(3, static_cast<Eigen::Index>(N));
-  rm.potential.resize(N);
   for (size_t u = 0; u < N; ++u) {
     const auto col = static_cast<Eigen::Index>(u);
     forwardKinematics(model, ws, rm.configs.col(col));
@@ -462,9 +435,6 @@ void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const Prm
                     rm.configs.col(rm.graph.source(static_cast<EdgeId>(e))))
                        .norm();
   const std::unique_ptr<CollisionChecker> padded = roadmapChecker(user_checker, p);
-  rm.node_free.assign(N, 1);
-  rm.collision_free.resize(E);
-  rm.swept.resize(E);
   checkGeometry(rm, *padded, p, N, {});
   std::vector<EdgeId> all(E);
   std::iota(all.begin(), all.end(), 0);

@@ -3,8 +3,97 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+
+#include "armplan/error.hpp"
 
 namespace armplan {
+
+namespace {
+
+size_t itemCount(RoadmapItem item, size_t nodes, size_t edges) {
+  return item == RoadmapItem::Node ? nodes : item == RoadmapItem::Edge ? edges : edges / 2;
+}
+
+template <class T>
+void resizeArray(std::vector<T>& a, size_t items, int width, const T& fill) {
+  a.resize(items * static_cast<size_t>(width), fill);
+}
+
+void resizeArray(Eigen::MatrixXd& a, size_t items, int width, double fill) {
+  const Eigen::Index old = a.rows() == width ? a.cols() : 0;
+  a.conservativeResize(width, static_cast<Eigen::Index>(items));
+  if (static_cast<Eigen::Index>(items) > old) a.rightCols(a.cols() - old).setConstant(fill);
+}
+
+void resizeArray(Eigen::Matrix3Xd& a, size_t items, int /*width*/, double fill) {
+  const Eigen::Index old = a.cols();
+  a.conservativeResize(3, static_cast<Eigen::Index>(items));
+  if (static_cast<Eigen::Index>(items) > old) a.rightCols(a.cols() - old).setConstant(fill);
+}
+
+template <class T>
+bool fits(const std::vector<T>& a, size_t items, int width) {
+  return a.size() == items * static_cast<size_t>(width);
+}
+
+template <class M>
+bool fits(const M& a, size_t items, int width) {
+  return a.rows() == width && static_cast<size_t>(a.cols()) == items;
+}
+
+template <class T>
+size_t totalSize(const std::vector<T>& a) {
+  return a.size();
+}
+
+template <class M>
+size_t totalSize(const M& a) {
+  return static_cast<size_t>(a.size());
+}
+
+}  // namespace
+
+void Roadmap::resize(int nodes, int edges) {
+  if (nodes < 0 || edges < 0 || edges % 2 != 0)
+    throw Error("Roadmap::resize: " + std::to_string(nodes) + " nodes and " +
+                std::to_string(edges) + " edges (an even count) expected");
+  if (dof < 1) throw Error("Roadmap::resize: dof must be set first");
+  const auto N = static_cast<size_t>(nodes), E = static_cast<size_t>(edges);
+  forEachRoadmapArray(*this, [&](auto& a, RoadmapItem item, int width, auto fill, const char*) {
+    resizeArray(a, itemCount(item, N, E), width, fill);
+  });
+  const size_t old = reverse.size();
+  reverse.resize(E);
+  for (size_t e = std::min(old, E); e < E; ++e) reverse[e] = static_cast<EdgeId>(e ^ 1u);
+}
+
+void Roadmap::checkLayout(const std::string& where) const {
+  auto bad = [&](const std::string& what) { throw Error(where + ": the roadmap's " + what); };
+  if (dof < 1 || dof > 64) bad("dof is " + std::to_string(dof) + " (1 to 64 expected)");
+  const auto N = static_cast<size_t>(graph.numNodes());
+  const auto E = static_cast<size_t>(graph.numEdges());
+  if (E % 2 != 0) bad("edge count " + std::to_string(E) + " is odd");
+  forEachRoadmapArray(*this, [&](const auto& a, RoadmapItem item, int width, auto, const char* name) {
+    const size_t want = itemCount(item, N, E);
+    if (!fits(a, want, width))
+      bad(std::string(name) + " has " + std::to_string(totalSize(a)) + " entries, " +
+          std::to_string(want * static_cast<size_t>(width)) + " expected (" +
+          std::to_string(width) + " per " +
+          (item == RoadmapItem::Node ? "node" : item == RoadmapItem::Edge ? "edge" : "connection") +
+          ")");
+  });
+  if (reverse.size() != E)
+    bad("reverse has " + std::to_string(reverse.size()) + " entries, " + std::to_string(E) +
+        " expected");
+  for (size_t e = 0; e < E; ++e) {
+    const auto id = static_cast<EdgeId>(e);
+    const auto r = static_cast<EdgeId>(e ^ 1u);
+    if (reverse[e] != r || graph.source(id) != graph.target(r) ||
+        graph.target(id) != graph.source(r) || graph.source(id) == graph.target(id))
+      bad("edge " + std::to_string(e) + " and its reverse do not pair up");
+  }
+}
 
 double Roadmap::pathLength(const std::vector<NodeId>& path) const {
   double len = 0.0;

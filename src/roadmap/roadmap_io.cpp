@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <type_traits>
 
 #include "armplan/error.hpp"
 
@@ -53,6 +54,10 @@ class Reader {
     if (pos_ + bytes > end_) throw Error(path_ + ": roadmap file is truncated");
   }
   [[nodiscard]] size_t pos() const { return pos_; }
+  void skip(size_t bytes) {
+    need(bytes);
+    pos_ += bytes;
+  }
 
  private:
   const std::vector<char>& buf_;
@@ -179,46 +184,84 @@ bool isRoadmapFile(const std::string& path) {
          std::memcmp(head, kMagic, sizeof kMagic) == 0;
 }
 
+namespace {
+
+template <class T>
+size_t elementSize(const std::vector<T>&) {
+  return sizeof(T);
+}
+template <class M>
+size_t elementSize(const M&) {
+  return sizeof(typename M::Scalar);
+}
+template <class T>
+char* bytesOf(std::vector<T>& a) {
+  return reinterpret_cast<char*>(a.data());
+}
+template <class M>
+char* bytesOf(M& a) {
+  return reinterpret_cast<char*>(a.data());
+}
+template <class T>
+const char* bytesOf(const std::vector<T>& a) {
+  return reinterpret_cast<const char*>(a.data());
+}
+template <class M>
+const char* bytesOf(const M& a) {
+  return reinterpret_cast<const char*>(a.data());
+}
+template <class T>
+size_t countOf(const std::vector<T>& a) {
+  return a.size();
+}
+template <class M>
+size_t countOf(const M& a) {
+  return static_cast<size_t>(a.size());
+}
+/// Flags read from a file are 0 or 1.
+template <class T>
+void normalize(std::vector<T>& a) {
+  if constexpr (std::is_same_v<T, std::uint8_t>)
+    for (auto& x : a) x = x != 0 ? 1 : 0;
+}
+template <class M>
+void normalize(M&) {}
+
+constexpr size_t kHeaderBytes = sizeof(kMagic) + 4 + 8;  // magic, version, setup hash
+
+/// Bytes of the roadmap arrays of a roadmap with n joints, N nodes and E edges.
+size_t arrayBytes(std::uint32_t n, std::uint32_t N, std::uint32_t E) {
+  Roadmap shape;
+  shape.dof = static_cast<int>(n);
+  size_t bytes = 0;
+  forEachRoadmapArray(shape, [&](const auto& a, RoadmapItem item, int width, auto, const char*) {
+    const size_t items = item == RoadmapItem::Node ? N : item == RoadmapItem::Edge ? E : E / 2;
+    bytes += elementSize(a) * items * static_cast<size_t>(width);
+  });
+  return bytes;
+}
+
+}  // namespace
+
 void saveRoadmap(const Roadmap& rm, std::uint64_t setup_hash, const std::string& path) {
+  rm.checkLayout(path);
   Writer w;
   for (char c : kMagic) w.put(c);
   w.put(kRoadmapFileVersion);
   w.put(setup_hash);
-  const auto n = static_cast<std::uint32_t>(rm.dof);
-  const auto N = static_cast<std::uint32_t>(rm.numNodes());
-  const auto E = static_cast<std::uint32_t>(rm.numEdges());
-  w.put(n);
-  w.put(N);
-  w.put(E);
+  w.put(static_cast<std::uint32_t>(rm.dof));
+  w.put(static_cast<std::uint32_t>(rm.numNodes()));
+  w.put(static_cast<std::uint32_t>(rm.numEdges()));
   w.put(static_cast<std::uint8_t>(rm.has_energy));
-  w.putDoubles(rm.configs.data(), static_cast<size_t>(n) * N);
-  w.putDoubles(rm.tips.data(), 3 * static_cast<size_t>(N));
-  w.putDoubles(rm.potential.data(), N);
-  for (size_t i = 0; i < N; ++i) {
-    w.put(rm.node_free[i]);
-    w.putDoubles(rm.node_box[i].lower.data(), 3);
-    w.putDoubles(rm.node_box[i].upper.data(), 3);
-  }
-  if (rm.link_swept.size() != static_cast<size_t>(E / 2) * n)
-    throw Error(path + ": the roadmap has no per-link swept boxes to write");
-  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
-    const auto i = static_cast<size_t>(e);
+  // Connection c: edge 2c from its source to its target (edge 2c + 1 is the reverse).
+  for (EdgeId e = 0; e < rm.numEdges(); e += 2) {
     w.put(rm.graph.source(e));
     w.put(rm.graph.target(e));
-    w.put(rm.reverse[i]);
-    w.put(rm.length[i]);
-    w.put(rm.duration[i]);
-    w.put(rm.energy[i]);
-    w.putDoubles(rm.joint_energy.data() + i * n, n);
-    w.put(static_cast<std::uint8_t>(rm.energy_status[i]));
-    w.put(rm.energy_simulated[i]);
-    w.put(rm.collision_free[i]);
-    w.put(rm.hazard[i]);
-    w.putDoubles(rm.swept[i].lower.data(), 3);
-    w.putDoubles(rm.swept[i].upper.data(), 3);
-    w.put(rm.cost[i]);
   }
-  for (const AabbF& b : rm.link_swept) w.put(b);
+  forEachRoadmapArray(rm, [&](const auto& a, RoadmapItem, int, auto, const char*) {
+    const char* p = bytesOf(a);
+    w.buffer().insert(w.buffer().end(), p, p + countOf(a) * elementSize(a));
+  });
   SetupHash check;
   check.add(w.buffer().data(), w.buffer().size());
   w.put(check.value());
@@ -237,17 +280,18 @@ Roadmap loadRoadmap(const std::string& path, std::uint64_t expected_hash) {
 
 Roadmap parseRoadmap(std::string_view bytes, const std::string& path, std::uint64_t expected_hash) {
   const std::vector<char> buf(bytes.begin(), bytes.end());
-  constexpr size_t header = sizeof(kMagic) + 4 + 8;
   if (buf.size() < sizeof(kMagic) || std::memcmp(buf.data(), kMagic, sizeof(kMagic)) != 0)
     throw Error(path + ": not an armplan roadmap file");
-  if (buf.size() < header + 8) throw Error(path + ": roadmap file is truncated");
+  if (buf.size() < kHeaderBytes + 8) throw Error(path + ": roadmap file is truncated");
   std::uint32_t version;
   std::memcpy(&version, buf.data() + sizeof(kMagic), 4);
   if (version > kRoadmapFileVersion)
     throw Error(path + ": roadmap file format version " + std::to_string(version) +
                 " is newer than this build reads (" + std::to_string(kRoadmapFileVersion) + ")");
   if (version != kRoadmapFileVersion)
-    throw Error(path + ": unsupported roadmap file format version " + std::to_string(version));
+    throw Error(path + ": roadmap file format version " + std::to_string(version) +
+                " was written by an older armplan (this build reads version " +
+                std::to_string(kRoadmapFileVersion) + "); rebuild it (--force) or remove it");
   const size_t body = buf.size() - 8;
   std::uint64_t stored;
   std::memcpy(&stored, buf.data() + body, 8);
@@ -259,12 +303,10 @@ Roadmap parseRoadmap(std::string_view bytes, const std::string& path, std::uint6
   (void)r.get<std::uint32_t>();
   const auto hash = r.get<std::uint64_t>();
   const auto n = r.get<std::uint32_t>(), N = r.get<std::uint32_t>(), E = r.get<std::uint32_t>();
-  const size_t per_edge = 3 * 4 + 3 * 8 + 8 * n + 3 + 8 + 6 * 8 + 8;
-  const size_t expected = header + 12 + 1 +
-                          8 * (static_cast<size_t>(n) * N + 4 * static_cast<size_t>(N)) +
-                          (1 + 6 * 8) * static_cast<size_t>(N) + per_edge * E +
-                          sizeof(AabbF) * n * static_cast<size_t>(E / 2);
-  if (n == 0 || n > 64 || body < expected) throw Error(path + ": roadmap file is truncated");
+  if (n == 0 || n > 64 || E % 2 != 0 || N > (1u << 30) || E > (1u << 30))
+    throw Error(path + ": roadmap file is corrupted (header)");
+  const size_t expected = kHeaderBytes + 12 + 1 + 2 * sizeof(NodeId) * (E / 2) + arrayBytes(n, N, E);
+  if (body < expected) throw Error(path + ": roadmap file is truncated");
   if (check.value() != stored)
     throw Error(path + ": roadmap file is corrupted (checksum mismatch)");
   if (hash != expected_hash)
@@ -274,54 +316,23 @@ Roadmap parseRoadmap(std::string_view bytes, const std::string& path, std::uint6
   Roadmap rm;
   rm.dof = static_cast<int>(n);
   rm.has_energy = r.get<std::uint8_t>() != 0;
-  rm.configs.resize(n, N);
-  rm.tips.resize(3, N);
-  rm.potential.resize(N);
-  r.getDoubles(rm.configs.data(), static_cast<size_t>(n) * N);
-  r.getDoubles(rm.tips.data(), 3 * static_cast<size_t>(N));
-  r.getDoubles(rm.potential.data(), N);
-  rm.node_free.resize(N);
-  rm.node_box.resize(N);
-  for (size_t i = 0; i < N; ++i) {
-    rm.node_free[i] = r.get<std::uint8_t>();
-    r.getDoubles(rm.node_box[i].lower.data(), 3);
-    r.getDoubles(rm.node_box[i].upper.data(), 3);
-  }
   std::vector<std::pair<NodeId, NodeId>> edges(E);
-  rm.reverse.resize(E);
-  rm.length.resize(E);
-  rm.duration.resize(E);
-  rm.energy.resize(E);
-  rm.joint_energy.resize(static_cast<size_t>(E) * n);
-  rm.energy_status.resize(E);
-  rm.energy_simulated.resize(E);
-  rm.collision_free.resize(E);
-  rm.hazard.resize(E);
-  rm.swept.resize(E);
-  rm.cost.resize(E);
-  for (size_t i = 0; i < E; ++i) {
-    edges[i].first = r.get<NodeId>();
-    edges[i].second = r.get<NodeId>();
-    rm.reverse[i] = r.get<EdgeId>();
-    if (edges[i].first < 0 || edges[i].first >= static_cast<NodeId>(N) || edges[i].second < 0 ||
-        edges[i].second >= static_cast<NodeId>(N) || rm.reverse[i] < 0 ||
-        rm.reverse[i] >= static_cast<EdgeId>(E))
-      throw Error(path + ": roadmap file is corrupted (edge " + std::to_string(i) + ")");
-    rm.length[i] = r.get<double>();
-    rm.duration[i] = r.get<double>();
-    rm.energy[i] = r.get<double>();
-    r.getDoubles(rm.joint_energy.data() + i * n, n);
-    rm.energy_status[i] = static_cast<EdgeStatus>(r.get<std::uint8_t>());
-    rm.energy_simulated[i] = r.get<std::uint8_t>() != 0 ? 1 : 0;
-    rm.collision_free[i] = r.get<std::uint8_t>();
-    rm.hazard[i] = r.get<double>();
-    r.getDoubles(rm.swept[i].lower.data(), 3);
-    r.getDoubles(rm.swept[i].upper.data(), 3);
-    rm.cost[i] = r.get<double>();
+  for (size_t c = 0; c < E / 2; ++c) {
+    const auto a = r.get<NodeId>(), b = r.get<NodeId>();
+    if (a < 0 || a >= static_cast<NodeId>(N) || b < 0 || b >= static_cast<NodeId>(N))
+      throw Error(path + ": roadmap file is corrupted (edge " + std::to_string(2 * c) + ")");
+    edges[2 * c] = {a, b};
+    edges[2 * c + 1] = {b, a};
   }
-  rm.link_swept.resize(static_cast<size_t>(E / 2) * n);
-  for (AabbF& b : rm.link_swept) b = r.get<AabbF>();
   rm.graph = DirectedGraph(static_cast<int>(N), edges);
+  rm.resize(static_cast<int>(N), static_cast<int>(E));
+  forEachRoadmapArray(rm, [&](auto& a, RoadmapItem, int, auto, const char*) {
+    const size_t bytes = countOf(a) * elementSize(a);
+    r.need(bytes);
+    if (bytes > 0) std::memcpy(bytesOf(a), buf.data() + r.pos(), bytes);
+    r.skip(bytes);
+    normalize(a);
+  });
   return rm;
 }
 

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "armplan/config.hpp"
 
@@ -16,6 +17,12 @@ struct ARMPLAN_API Aabb {
   Eigen::Vector3d lower = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d upper = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
 
+  /// The box that holds all of space.
+  [[nodiscard]] static Aabb everything() {
+    Aabb b;
+    std::swap(b.lower, b.upper);
+    return b;
+  }
   [[nodiscard]] bool empty() const { return (lower.array() > upper.array()).any(); }
   void extend(const Eigen::Vector3d& p) {
     lower = lower.cwiseMin(p);

@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "armplan/collision/aabb.hpp"
@@ -23,8 +25,18 @@ struct ARMPLAN_API CostWeights {
   double time = 0.0;    ///< w_T [1/s]
 };
 
-/// Roadmap data. Every undirected connection is two directed edges (ids e and its reverse),
-/// each with its own energy and cost.
+/// What one entry of a roadmap array belongs to.
+enum class RoadmapItem {
+  Node,        ///< one per node
+  Edge,        ///< one per directed edge
+  Connection,  ///< one per connection (edges 2c and 2c + 1)
+};
+
+/// Roadmap data. Every undirected connection is two directed edges, 2c and 2c + 1 (each the
+/// other's reverse), each with its own energy and cost.
+///
+/// The arrays and their layout are listed once, in forEachRoadmapArray: resize sizes and fills
+/// them, checkLayout checks them, and the roadmap file stores them, all from that list.
 struct ARMPLAN_API Roadmap {
   int dof = 0;
   Eigen::MatrixXd configs;        ///< dof × nodes [rad|m]
@@ -35,7 +47,7 @@ struct ARMPLAN_API Roadmap {
   std::vector<std::uint8_t> node_free;
   std::vector<Aabb> node_box;  ///< links' box at each node, roadmap padding included (world)
   DirectedGraph graph;
-  std::vector<EdgeId> reverse;       ///< the opposite directed edge of each edge
+  std::vector<EdgeId> reverse;       ///< the opposite directed edge of each edge: e ^ 1
   std::vector<double> length;        ///< ‖q_to − q_from‖₂ [rad|m]
   std::vector<double> duration;      ///< reference duration, or simulated until lock [s]
   std::vector<double> energy;        ///< total electrical energy [J] (+∞ on failure, NaN if
@@ -55,6 +67,15 @@ struct ARMPLAN_API Roadmap {
   std::vector<double> cost;  ///< planner cost (+∞: blocked)
   bool has_energy = false;
 
+  /// Sizes every array for `nodes` nodes and `edges` directed edges (even), keeping the
+  /// entries there are; new entries get the layout's fill values (forEachRoadmapArray), and
+  /// `reverse` is e ^ 1 throughout. The graph is not changed.
+  void resize(int nodes, int edges);
+  /// Throws armplan::Error("<where>: the roadmap's <array> ...") if an array's size does not
+  /// fit the dof, the graph's node and edge counts and its item, or if edges 2c and 2c + 1 are
+  /// not each other's reverse.
+  void checkLayout(const std::string& where) const;
+
   [[nodiscard]] int numNodes() const { return static_cast<int>(configs.cols()); }
   [[nodiscard]] int numEdges() const { return graph.numEdges(); }
   /// Joint-space length of a node path [rad|m].
@@ -65,6 +86,34 @@ struct ARMPLAN_API Roadmap {
   /// Directed edge from u to v, or -1.
   [[nodiscard]] EdgeId findEdge(NodeId u, NodeId v) const;
 };
+
+/// Calls f(array, item, width, fill, name) for every per-node and per-edge array of `rm` (a
+/// Roadmap or a const Roadmap), in the order the roadmap file stores them: `array` is a
+/// std::vector or an Eigen matrix (configs and tips: one column per node), `width` the entries
+/// per item, `fill` what new entries get. `reverse` is derived (e ^ 1) and not listed. Unknown
+/// data (boxes) fills conservatively: a box that holds everything.
+template <class R, class F>
+void forEachRoadmapArray(R& rm, F&& f) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const int n = rm.dof;
+  f(rm.configs, RoadmapItem::Node, n, nan, "configs");
+  f(rm.tips, RoadmapItem::Node, 3, nan, "tips");
+  f(rm.potential, RoadmapItem::Node, 1, nan, "potential");
+  f(rm.node_free, RoadmapItem::Node, 1, std::uint8_t{1}, "node_free");
+  f(rm.node_box, RoadmapItem::Node, 1, Aabb::everything(), "node_box");
+  f(rm.length, RoadmapItem::Edge, 1, nan, "length");
+  f(rm.duration, RoadmapItem::Edge, 1, nan, "duration");
+  f(rm.energy, RoadmapItem::Edge, 1, nan, "energy");
+  f(rm.joint_energy, RoadmapItem::Edge, n, nan, "joint_energy");
+  f(rm.energy_status, RoadmapItem::Edge, 1, EdgeStatus::Ok, "energy_status");
+  f(rm.energy_simulated, RoadmapItem::Edge, 1, std::uint8_t{1}, "energy_simulated");
+  f(rm.collision_free, RoadmapItem::Edge, 1, std::uint8_t{0}, "collision_free");
+  f(rm.hazard, RoadmapItem::Edge, 1, 1.0, "hazard");
+  f(rm.swept, RoadmapItem::Edge, 1, Aabb::everything(), "swept");
+  f(rm.link_swept, RoadmapItem::Connection, n, AabbF(Aabb::everything()), "link_swept");
+  f(rm.cost, RoadmapItem::Edge, 1, inf, "cost");
+}
 
 /// Recomputes roadmap.cost from the stored edge data: the energy term uses
 /// max(E, κ·max(0, PE(v) − PE(u))) so the energy-bound heuristic (search/heuristics.hpp) is

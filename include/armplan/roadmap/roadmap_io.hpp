@@ -19,7 +19,7 @@
 namespace armplan {
 
 /// Current roadmap file format version.
-inline constexpr std::uint32_t kRoadmapFileVersion = 4;
+inline constexpr std::uint32_t kRoadmapFileVersion = 5;
 
 /// 64-bit FNV-1a accumulator over plain values.
 class ARMPLAN_API SetupHash {
