@@ -67,6 +67,9 @@ add_library(armplan
   src/roadmap/roadmap_io.cpp
   src/roadmap/roadmap_update.cpp
   src/planning/motion_planner.cpp
+  src/planning/attachments.cpp
+  src/planning/lazy_evaluation.cpp
+  src/planning/world_updates.cpp
   src/scenario/scenario.cpp
   src/scenario/executor.cpp
   src/scenario/report.cpp

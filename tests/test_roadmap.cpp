@@ -531,49 +531,49 @@ TEST(RoadmapLayout, EveryListedArrayIsResizedCheckedAndStored) {
   const Roadmap back = loadRoadmap(path, 1);
   std::remove(path.c_str());
   std::vector<std::string> names;
-  forEachRoadmapArray(rm, [&](const auto& a, RoadmapItem item, int width, auto fill,
-                              const char* name) {
-    names.emplace_back(name);
-    // The file stores it bit for bit.
-    forEachRoadmapArray(back, [&](const auto& b, RoadmapItem, int, auto, const char* other) {
-      if (std::string(other) == name) {
-        EXPECT_EQ(bytesOf(b), bytesOf(a)) << name;
-      }
-    });
-    // Resizing keeps the entries and fills the new ones.
-    Roadmap grown = rm;
-    grown.resize(N + 2, E + 4);
-    forEachRoadmapArray(grown, [&](const auto& g, RoadmapItem, int, auto, const char* other) {
-      if (std::string(other) != name) return;
-      const std::string old = bytesOf(a), now = bytesOf(g);
-      ASSERT_GT(now.size(), old.size()) << name;
-      EXPECT_EQ(now.substr(0, old.size()), old) << name;
-      const size_t items = item == RoadmapItem::Node ? 2 : item == RoadmapItem::Edge ? 4 : 2;
-      using Fill = decltype(fill);
-      const size_t bytes = sizeof(Fill);
-      ASSERT_EQ(now.size() - old.size(), items * static_cast<size_t>(width) * bytes) << name;
-      const std::string f(reinterpret_cast<const char*>(&fill), bytes);
-      for (size_t k = old.size(); k < now.size(); k += bytes)
-        EXPECT_EQ(now.substr(k, bytes), f) << name << " entry " << (k - old.size()) / bytes;
-    });
-    EXPECT_EQ(grown.reverse.size(), static_cast<size_t>(E + 4));
-    for (size_t e = 0; e < grown.reverse.size(); ++e)
-      EXPECT_EQ(grown.reverse[e], static_cast<EdgeId>(e ^ 1u));
-    // One entry too many is named by the layout check and refused by the file writer.
-    Roadmap wrong = rm;
-    forEachRoadmapArray(wrong, [&](auto& w, RoadmapItem, int, auto, const char* other) {
-      if (std::string(other) == name) growByOne(w);
-    });
-    try {
-      wrong.checkLayout("here");
-      ADD_FAILURE() << name << ": a wrong size passed";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(std::string("here: the roadmap's ") + name),
-                std::string::npos)
-          << e.what();
-    }
-    EXPECT_THROW(saveRoadmap(wrong, 1, path), Error) << name;
-  });
+  forEachRoadmapArray(
+      rm, [&](const auto& a, RoadmapItem item, int width, auto fill, const char* name) {
+        names.emplace_back(name);
+        // The file stores it bit for bit.
+        forEachRoadmapArray(back, [&](const auto& b, RoadmapItem, int, auto, const char* other) {
+          if (std::string(other) == name) {
+            EXPECT_EQ(bytesOf(b), bytesOf(a)) << name;
+          }
+        });
+        // Resizing keeps the entries and fills the new ones.
+        Roadmap grown = rm;
+        grown.resize(N + 2, E + 4);
+        forEachRoadmapArray(grown, [&](const auto& g, RoadmapItem, int, auto, const char* other) {
+          if (std::string(other) != name) return;
+          const std::string old = bytesOf(a), now = bytesOf(g);
+          ASSERT_GT(now.size(), old.size()) << name;
+          EXPECT_EQ(now.substr(0, old.size()), old) << name;
+          const size_t items = item == RoadmapItem::Node ? 2 : item == RoadmapItem::Edge ? 4 : 2;
+          using Fill = decltype(fill);
+          const size_t bytes = sizeof(Fill);
+          ASSERT_EQ(now.size() - old.size(), items * static_cast<size_t>(width) * bytes) << name;
+          const std::string f(reinterpret_cast<const char*>(&fill), bytes);
+          for (size_t k = old.size(); k < now.size(); k += bytes)
+            EXPECT_EQ(now.substr(k, bytes), f) << name << " entry " << (k - old.size()) / bytes;
+        });
+        EXPECT_EQ(grown.reverse.size(), static_cast<size_t>(E + 4));
+        for (size_t e = 0; e < grown.reverse.size(); ++e)
+          EXPECT_EQ(grown.reverse[e], static_cast<EdgeId>(e ^ 1u));
+        // One entry too many is named by the layout check and refused by the file writer.
+        Roadmap wrong = rm;
+        forEachRoadmapArray(wrong, [&](auto& w, RoadmapItem, int, auto, const char* other) {
+          if (std::string(other) == name) growByOne(w);
+        });
+        try {
+          wrong.checkLayout("here");
+          ADD_FAILURE() << name << ": a wrong size passed";
+        } catch (const Error& e) {
+          EXPECT_NE(std::string(e.what()).find(std::string("here: the roadmap's ") + name),
+                    std::string::npos)
+              << e.what();
+        }
+        EXPECT_THROW(saveRoadmap(wrong, 1, path), Error) << name;
+      });
   EXPECT_GE(names.size(), 16u);
 }
 
@@ -599,8 +599,7 @@ TEST(RoadmapLayout, ListsEveryMember) {
         << "bytes " << end << " to " << offset << " of Roadmap are a member the list lacks";
     end = offset + size;
   }
-  EXPECT_LT(sizeof(Roadmap) - end, alignof(Roadmap))
-      << "Roadmap ends with a member the list lacks";
+  EXPECT_LT(sizeof(Roadmap) - end, alignof(Roadmap)) << "Roadmap ends with a member the list lacks";
 }
 
 TEST(Roadmap, RequiredNodeInCollisionIsNamed) {

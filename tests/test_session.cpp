@@ -8,6 +8,7 @@
 
 #include "armplan/error.hpp"
 #include "armplan/planning/motion_planner.hpp"
+#include "armplan/roadmap/roadmap_update.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/search/astar.hpp"

@@ -74,15 +74,18 @@ void Roadmap::checkLayout(const std::string& where) const {
   const auto N = static_cast<size_t>(graph.numNodes());
   const auto E = static_cast<size_t>(graph.numEdges());
   if (E % 2 != 0) bad("edge count " + std::to_string(E) + " is odd");
-  forEachRoadmapArray(*this, [&](const auto& a, RoadmapItem item, int width, auto, const char* name) {
-    const size_t want = itemCount(item, N, E);
-    if (!fits(a, want, width))
-      bad(std::string(name) + " has " + std::to_string(totalSize(a)) + " entries, " +
-          std::to_string(want * static_cast<size_t>(width)) + " expected (" +
-          std::to_string(width) + " per " +
-          (item == RoadmapItem::Node ? "node" : item == RoadmapItem::Edge ? "edge" : "connection") +
-          ")");
-  });
+  forEachRoadmapArray(*this,
+                      [&](const auto& a, RoadmapItem item, int width, auto, const char* name) {
+                        const size_t want = itemCount(item, N, E);
+                        if (!fits(a, want, width))
+                          bad(std::string(name) + " has " + std::to_string(totalSize(a)) +
+                              " entries, " + std::to_string(want * static_cast<size_t>(width)) +
+                              " expected (" + std::to_string(width) + " per " +
+                              (item == RoadmapItem::Node   ? "node"
+                               : item == RoadmapItem::Edge ? "edge"
+                                                           : "connection") +
+                              ")");
+                      });
   if (reverse.size() != E)
     bad("reverse has " + std::to_string(reverse.size()) + " entries, " + std::to_string(E) +
         " expected");

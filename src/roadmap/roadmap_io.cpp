@@ -305,7 +305,8 @@ Roadmap parseRoadmap(std::string_view bytes, const std::string& path, std::uint6
   const auto n = r.get<std::uint32_t>(), N = r.get<std::uint32_t>(), E = r.get<std::uint32_t>();
   if (n == 0 || n > 64 || E % 2 != 0 || N > (1u << 30) || E > (1u << 30))
     throw Error(path + ": roadmap file is corrupted (header)");
-  const size_t expected = kHeaderBytes + 12 + 1 + 2 * sizeof(NodeId) * (E / 2) + arrayBytes(n, N, E);
+  const size_t expected =
+      kHeaderBytes + 12 + 1 + 2 * sizeof(NodeId) * (E / 2) + arrayBytes(n, N, E);
   if (body < expected) throw Error(path + ": roadmap file is truncated");
   if (check.value() != stored)
     throw Error(path + ": roadmap file is corrupted (checksum mismatch)");

@@ -27,12 +27,13 @@
 #include "armplan/config.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap.hpp"
-#include "armplan/roadmap/roadmap_update.hpp"
 #include "armplan/robot/model.hpp"
 #include "armplan/search/planner.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 
 namespace armplan {
+
+class RoadmapIndex;
 
 /// Settings of a MotionPlanner. Plain data with defaults.
 struct ARMPLAN_API MotionPlannerOptions {
@@ -205,7 +206,7 @@ class ARMPLAN_API MotionPlanner {
 
  private:
   struct Attachment;
-  void init(NodeId start, NodeId goal);
+  void init(NodeId start, NodeId goal, bool recompute_costs);
   /// `next` differs from the current world by the `added` obstacles (new, or new shapes) and
   /// by what lay in the `removed` box (old shapes).
   WorldUpdate updateWorld(World next, std::vector<Obstacle> added, const Aabb& removed);
@@ -225,7 +226,7 @@ class ARMPLAN_API MotionPlanner {
   CheckerOptions roadmap_checks_;  ///< options of the roadmap checker (padding included)
   mutable std::unique_ptr<CollisionChecker> checker_;  ///< current world; built when needed
   Roadmap roadmap_;
-  RoadmapIndex index_;
+  std::unique_ptr<RoadmapIndex> index_;  ///< boxes of the roadmap items, for world updates
   int base_nodes_ = 0, base_edges_ = 0;  ///< the roadmap without attached configurations
   std::vector<std::unique_ptr<Attachment>> attachments_;
   std::unique_ptr<Planner> planner_;
