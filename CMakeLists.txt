@@ -71,6 +71,11 @@ add_library(armplan
   src/planning/lazy_evaluation.cpp
   src/planning/world_updates.cpp
   src/scenario/scenario.cpp
+  src/scenario/scenario_events.cpp
+  src/scenario/scenario_roadmap.cpp
+  src/scenario/scenario_robot.cpp
+  src/scenario/scenario_world.cpp
+  src/scenario/yaml_fields.cpp
   src/scenario/executor.cpp
   src/scenario/report.cpp
   src/scenario/output_folder.cpp

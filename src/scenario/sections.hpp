@@ -1,0 +1,34 @@
+#pragma once
+// The section parsers of a scenario file, each filling its part of a Scenario: robot, motors
+// and controller (scenario_robot.cpp); collision options, obstacles and hazard zones
+// (scenario_world.cpp); simulation, roadmap and costs (scenario_roadmap.cpp); start and goal
+// targets and events (scenario_events.cpp).
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "armplan/scenario/scenario.hpp"
+#include "yaml_fields.hpp"
+
+namespace armplan::yaml {
+
+RobotSpec robot(const Ctx& c, const YAML::Node& n);
+std::vector<MotorParams> motors(const Ctx& c, const YAML::Node& n, const RobotSpec& spec);
+ControllerParams controller(const Ctx& c, const YAML::Node& n);
+
+Obstacle obstacle(const Ctx& c, const YAML::Node& n, const std::string& field);
+HazardZone hazard(const Ctx& c, const YAML::Node& n, const std::string& field);
+/// collision, obstacles and hazards of the root mapping; returns the obstacles' names.
+std::set<std::string> worldSection(const Ctx& c, const MapNode& m, Scenario& s);
+
+void simulationSection(const Ctx& c, const YAML::Node& n, Scenario& s);
+/// roadmap and costs of the root mapping.
+void roadmapSection(const Ctx& c, const MapNode& m, Scenario& s);
+
+Target target(const Ctx& c, const YAML::Node& n, const std::string& field, size_t dof);
+/// The events list; `names` are the obstacles before the first event.
+void eventsSection(const Ctx& c, const YAML::Node& n, const std::set<std::string>& names,
+                   Scenario& s);
+
+}  // namespace armplan::yaml
