@@ -77,9 +77,12 @@ add_library(armplan
   src/scenario/scenario_world.cpp
   src/scenario/yaml_fields.cpp
   src/scenario/executor.cpp
+  src/scenario/event_effects.cpp
+  src/scenario/setup.cpp
   src/scenario/report.cpp
   src/scenario/output_folder.cpp
   src/util/abi.cpp
+  src/util/chart.cpp
   src/util/parallel.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp
   src/search/graph.cpp

@@ -8,8 +8,8 @@
 #include <memory>
 #include <random>
 
-#include "armplan/search/astar.hpp"
-#include "armplan/search/dstar_lite.hpp"
+#include "armplan/search/detail/astar.hpp"
+#include "armplan/search/detail/dstar_lite.hpp"
 #include "search_graphs.hpp"
 
 using namespace armplan;

@@ -12,7 +12,7 @@ work="$build/bench-report"
 rm -rf "$work"
 mkdir -p "$work"
 gb=()
-for b in dynamics sim roadmap search session; do
+for b in dynamics sim roadmap search planner; do
   echo "bench_$b" >&2
   reps=3
   [ "$b" = roadmap ] && reps=1  # single builds of whole roadmaps with energies, seconds each

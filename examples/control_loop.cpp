@@ -1,5 +1,5 @@
 // A simulated 1 kHz controller: the arm (the motor model, integrated by the plant) tracks the
-// planned edges; part-way a new obstacle is sensed, the world is updated, and the session
+// planned edges; part-way a new obstacle is sensed, the world is updated, and the planner
 // replans from the arm's actual configuration within 0.5 ms per tick, resuming across ticks.
 // Prints the worst replan latency per tick and the allocations made by those replans.
 #include <armplan/planning/motion_planner.hpp>
@@ -32,18 +32,18 @@ int main() {
       SimulationParams{.dt = 1e-3, .electrical = ElectricalModel::Auto});
   MotionPlannerOptions options;
   options.roadmap.nodes = 150;
-  MotionPlanner session(arm, std::move(motors), World{}, Eigen::Vector3d(-2.0, 0.5, 0.3),
+  MotionPlanner planner(arm, std::move(motors), World{}, Eigen::Vector3d(-2.0, 0.5, 0.3),
                         Eigen::Vector3d(0.3, -0.6, 0.4), options);
   std::vector<NodeId> path;
-  path.reserve(static_cast<size_t>(session.numNodes()) + 2);
-  if (session.plan(path) != PlanStatus::Found || path.size() < 4) return 1;
+  path.reserve(static_cast<size_t>(planner.numNodes()) + 2);
+  if (planner.plan(path) != PlanStatus::Found || path.size() < 4) return 1;
 
-  const EdgeSimulator& plant = *session.simulator();
+  const EdgeSimulator& plant = *planner.simulator();
   EdgeWorkspace plant_ws(plant);
   EdgeTrace trace;
   size_t edge = 0, sample = 0;  // the arm is at `sample` of the simulated edge path[edge] → +1
   auto track = [&] {            // the plant integrates arm and motors along the next edge
-    const Eigen::MatrixXd& c = session.roadmap().configs;
+    const Eigen::MatrixXd& c = planner.roadmap().configs;
     (void)plant.simulate(plant_ws, c.col(path[edge]), c.col(path[edge + 1]), &trace);
     sample = 0;
   };
@@ -54,7 +54,7 @@ int main() {
   int ticks = 0, replan_ticks = 0;
   for (; ticks < 100000; ++ticks) {
     if (!replanning && ++sample >= trace.samples()) {  // plant: reached the next node
-      if (path[++edge] == session.goal()) break;
+      if (path[++edge] == planner.goal()) break;
       track();
     }
     for (int j = 0; j < 3; ++j) q[j] = trace.q[sample * 3 + static_cast<size_t>(j)];
@@ -62,20 +62,20 @@ int main() {
     if (!sensed && edge == 1 && sample == trace.samples() / 2) {  // sensing: not steady state
       sensed = true;
       Workspace ws(arm);
-      forwardKinematics(arm, ws, session.roadmap().configs.col(path[3]));
+      forwardKinematics(arm, ws, planner.roadmap().configs.col(path[3]));
       Obstacle ball{"ball", {}};  // a 5 cm sphere where the path's third node puts the tip
       ball.shape.kind = Shape::Kind::Sphere;
       ball.shape.radius = 0.05;
       ball.shape.pose.translation() = tipPose(arm, ws).translation();
-      (void)session.addObstacle(ball);
-      if (session.setStart(q).status != AttachStatus::Attached) return 1;
+      (void)planner.addObstacle(ball);
+      if (planner.setStart(q).status != AttachStatus::Attached) return 1;
       update_ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count();
       replanning = true;
       continue;
     }
     if (!replanning) continue;  // a real controller would also watch its sensors here
     g_counting = true;          // resumable, budgeted replan: at most 0.5 ms of this tick
-    const PlanStatus st = session.plan(path, {0, t0 + std::chrono::microseconds(500)});
+    const PlanStatus st = planner.plan(path, {0, t0 + std::chrono::microseconds(500)});
     g_counting = false;
     worst = std::max(worst, std::chrono::duration<double>(Clock::now() - t0).count());
     ++replan_ticks;

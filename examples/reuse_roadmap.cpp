@@ -39,10 +39,10 @@ int main(int argc, char** argv) {
   const Cell cell;
   if (argc == 3 && std::string(argv[1]) == "plan") {  // the second process
     Roadmap roadmap = loadRoadmap(argv[2], cell.hash());
-    MotionPlanner session(cell.arm, cell.motors(), cell.world, std::move(roadmap), 0, 1,
+    MotionPlanner planner(cell.arm, cell.motors(), cell.world, std::move(roadmap), 0, 1,
                           cell.options);
-    const PlanResult plan = session.plan();
-    std::cout << "loaded " << session.numNodes() << " nodes; path of " << plan.path.size()
+    const PlanResult plan = planner.plan();
+    std::cout << "loaded " << planner.numNodes() << " nodes; path of " << plan.path.size()
               << " nodes, cost " << plan.cost << "\n";
     return plan.found() ? 0 : 1;
   }
@@ -50,10 +50,10 @@ int main(int argc, char** argv) {
                    ("armplan_reuse_" + std::to_string(std::random_device{}()));
   std::filesystem::create_directory(dir);
   const std::string file = (dir / "cell.roadmap").string();
-  const MotionPlanner session(cell.arm, cell.motors(), cell.world, Eigen::Vector3d(-2.0, 0.5, 0.3),
+  const MotionPlanner planner(cell.arm, cell.motors(), cell.world, Eigen::Vector3d(-2.0, 0.5, 0.3),
                               Eigen::Vector3d(-0.3, -0.6, 0.4), cell.options);
-  saveRoadmap(session.roadmap(), cell.hash(), file);
-  std::cout << "built and saved " << session.numNodes() << " nodes to " << file << "\n";
+  saveRoadmap(planner.roadmap(), cell.hash(), file);
+  std::cout << "built and saved " << planner.numNodes() << " nodes to " << file << "\n";
   const int rc = std::system(("'" + std::string(argv[0]) + "' plan '" + file + "'").c_str());
   std::filesystem::remove_all(dir);
   return rc == 0 ? 0 : 1;

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "../src/util/chart.hpp"
 #include "../src/util/json_text.hpp"
 #include "armplan/error.hpp"
 #include "bench_harness.hpp"
@@ -84,92 +85,22 @@ std::string displayName(PlannerKind k) {
                                        : "A*";
 }
 
-struct Series {
-  std::string name, colour;
-  std::vector<double> x, y;
-  bool dashed = false;
-};
+using Series = detail::ChartSeries;
 
 /// A line chart with markers; log axes where asked (non-positive values are dropped there).
 std::string chartSvg(const std::string& title, const std::string& x_label,
-                     const std::string& y_label, const std::vector<Series>& series, bool logx,
-                     bool logy) {
-  const int W = 640, H = 360, ml = 80, mt = 40, mr = 170, mb = 50;
-  auto tx = [&](double v) { return logx ? std::log10(v) : v; };
-  auto ty = [&](double v) { return logy ? std::log10(v) : v; };
-  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  for (const Series& s : series)
-    for (size_t i = 0; i < s.x.size(); ++i) {
-      if ((logx && !(s.x[i] > 0)) || (logy && !(s.y[i] > 0)) || !std::isfinite(s.y[i])) continue;
-      x0 = std::min(x0, tx(s.x[i]));
-      x1 = std::max(x1, tx(s.x[i]));
-      y0 = std::min(y0, ty(s.y[i]));
-      y1 = std::max(y1, ty(s.y[i]));
-    }
-  if (x0 > x1) x0 = 0, x1 = 1;
-  if (y0 > y1) y0 = 0, y1 = 1;
-  if (logx) x0 = std::floor(x0), x1 = std::ceil(x1);
-  if (logy) y0 = std::floor(y0), y1 = std::ceil(y1);
-  if (x1 - x0 < 1e-12) x1 = x0 + 1;
-  if (y1 - y0 < 1e-12) y1 = y0 + 1;
-  if (!logy) {
-    const double pad = 0.05 * (y1 - y0);
-    y0 = std::min(y0, 0.0) - (y0 > 0 ? 0 : pad);
-    y1 += pad;
-  }
-  auto X = [&](double v) { return ml + (tx(v) - x0) / (x1 - x0) * W; };
-  auto Y = [&](double v) { return mt + H - (ty(v) - y0) / (y1 - y0) * H; };
-  std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << ml + W + mr << "\" height=\""
-    << mt + H + mb << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
-    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"" << ml << "\" y=\"24\" font-size=\"15\">" << title << "</text>\n";
-  auto tick = [&](double v, bool log) { return log ? num(std::pow(10.0, v), 3) : num(v, 4); };
-  const int xt = logx ? static_cast<int>(x1 - x0) : 5, yt = logy ? static_cast<int>(y1 - y0) : 5;
-  for (int k = 0; k <= xt; ++k) {
-    const double v = x0 + (x1 - x0) * k / xt;
-    const double px = ml + (v - x0) / (x1 - x0) * W;
-    o << "<line x1=\"" << px << "\" y1=\"" << mt << "\" x2=\"" << px << "\" y2=\"" << mt + H
-      << "\" stroke=\"#eee\"/><text x=\"" << px << "\" y=\"" << mt + H + 16
-      << "\" text-anchor=\"middle\">" << tick(v, logx) << "</text>\n";
-  }
-  for (int k = 0; k <= yt; ++k) {
-    const double v = y0 + (y1 - y0) * k / yt;
-    const double py = mt + H - (v - y0) / (y1 - y0) * H;
-    o << "<line x1=\"" << ml << "\" y1=\"" << py << "\" x2=\"" << ml + W << "\" y2=\"" << py
-      << "\" stroke=\"#eee\"/><text x=\"" << ml - 6 << "\" y=\"" << py + 4
-      << "\" text-anchor=\"end\">" << tick(v, logy) << "</text>\n";
-  }
-  o << "<rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << W << "\" height=\"" << H
-    << "\" fill=\"none\" stroke=\"#333\"/>\n"
-    << "<text x=\"" << ml + W / 2 << "\" y=\"" << mt + H + 38 << "\" text-anchor=\"middle\">"
-    << x_label << "</text>\n"
-    << "<text transform=\"translate(" << 18 << "," << mt + H / 2
-    << ") rotate(-90)\" text-anchor=\"middle\">" << y_label << "</text>\n";
-  int legend = 0;
-  for (const Series& s : series) {
-    std::ostringstream pts;
-    int count = 0;
-    for (size_t i = 0; i < s.x.size(); ++i) {
-      if ((logx && !(s.x[i] > 0)) || (logy && !(s.y[i] > 0)) || !std::isfinite(s.y[i])) continue;
-      pts << (count++ ? " " : "") << X(s.x[i]) << "," << Y(s.y[i]);
-      o << "<circle cx=\"" << X(s.x[i]) << "\" cy=\"" << Y(s.y[i]) << "\" r=\"3\" fill=\""
-        << s.colour << "\"/>\n";
-    }
-    o << "<polyline fill=\"none\" stroke=\"" << s.colour << "\" stroke-width=\"1.8\""
-      << (s.dashed ? " stroke-dasharray=\"5,4\"" : "") << " points=\"" << pts.str() << "\"/>\n";
-    o << "<line x1=\"" << ml + W + 12 << "\" y1=\"" << mt + 10 + 18 * legend << "\" x2=\""
-      << ml + W + 34 << "\" y2=\"" << mt + 10 + 18 * legend << "\" stroke=\"" << s.colour
-      << "\" stroke-width=\"2\"" << (s.dashed ? " stroke-dasharray=\"5,4\"" : "") << "/><text x=\""
-      << ml + W + 40 << "\" y=\"" << mt + 14 + 18 * legend << "\">" << s.name << "</text>\n";
-    ++legend;
-  }
-  o << "</svg>\n";
-  return o.str();
+                     const std::string& y_label, std::vector<Series> series, bool logx, bool logy) {
+  detail::ChartOptions o;
+  o.title = title;
+  o.x_label = x_label;
+  o.y_label = y_label;
+  o.log_x = logx;
+  o.log_y = logy;
+  o.y_from_zero = !logy;
+  for (Series& s : series) s.markers = true;
+  return detail::lineChartSvg(o, series);
 }
 
-/// Markdown tables of one Google Benchmark JSON file, one per benchmark family (the name up
-/// to its first '/'), with that family's counters as columns.
 std::string googleBenchmarkTables(const std::string& file, const std::string& json) {
   YAML::Node root;
   try {

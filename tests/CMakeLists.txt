@@ -13,9 +13,10 @@ target_compile_definitions(test_urdf PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOU
 # Own binary: it replaces malloc to count allocations (not under sanitizers).
 armplan_test(test_no_alloc test_no_alloc.cpp)
 armplan_test(test_search test_search.cpp)
-armplan_test(test_sim test_sim.cpp)
+armplan_test(test_sim test_sim.cpp test_nominal_energy.cpp)
 armplan_test(test_collision test_collision.cpp)
-armplan_test(test_roadmap test_roadmap.cpp)
+armplan_test(test_chart test_chart.cpp)
+armplan_test(test_roadmap test_roadmap.cpp test_roadmap_file.cpp)
 target_link_libraries(test_roadmap PRIVATE armplan::ompl)  # OMPL's log level
 armplan_test(test_scenarios test_scenarios.cpp)
 target_compile_definitions(test_scenarios PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
@@ -23,7 +24,7 @@ armplan_test(test_cli test_cli.cpp)
 target_compile_definitions(test_cli PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>")
 add_dependencies(test_cli arm_plan)
 armplan_test(test_roadmap_update test_roadmap_update.cpp)
-armplan_test(test_session test_session.cpp)
+armplan_test(test_motion_planner test_motion_planner.cpp)
 # End-to-end: seeded random scenarios through the arm_plan binary (ARMPLAN_STRESS_RUNS).
 armplan_test(test_stress test_stress.cpp)
 target_compile_definitions(test_stress PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>")

@@ -303,7 +303,7 @@ TEST(Collision, PaddedMeshAndPrismLinksCatchWhatPassesBetweenCheckPoints) {
     EXPECT_FALSE(bare.checkMotion(ws, q0, q1, res / 100).valid);  // the motion is not
     PrmParams p;
     p.resolution = res;
-    const auto padded = roadmapChecker(bare, p);
+    const auto padded = makeRoadmapChecker(bare, p);
     const double pad = padded->options().padding;
     ASSERT_GT(pad, 0.12);
     CollisionWorkspace pws(*padded);
@@ -332,7 +332,7 @@ TEST(Collision, PaddedMeshAndPrismLinksAreConservativeOnRandomMotions) {
     const CollisionChecker bare(arm, w);
     PrmParams p;
     p.resolution = 0.25;
-    const auto padded = roadmapChecker(bare, p);
+    const auto padded = makeRoadmapChecker(bare, p);
     CollisionWorkspace ws(bare), pws(*padded);
     int hits = 0, missed_by_bare = 0;
     for (int trial = 0; trial < 1500; ++trial) {

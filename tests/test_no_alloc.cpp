@@ -1,4 +1,4 @@
-// Proves that the dynamics hot path and a planning session's steady-state replan cycle perform
+// Proves that the dynamics hot path and a MotionPlanner's steady-state replan cycle perform
 // no heap allocation, by interposing malloc for this binary (counts every allocation: Eigen,
 // std, everything), or under AddressSanitizer through its malloc hook.
 #include <gtest/gtest.h>
@@ -128,7 +128,7 @@ TEST(NoAlloc, EdgeSimulationDoesNotAllocatePerStep) {
   }
 }
 
-TEST(NoAlloc, SessionSteadyStateReplanCycle) {
+TEST(NoAlloc, MotionPlannerSteadyStateReplanCycle) {
   const bool counts = counting();  // probed before anything is counted
   // After set-up and a first plan: cost batches, start moves and budgeted replans into a
   // reserved buffer allocate nothing and throw nothing, for every planner.
@@ -151,48 +151,48 @@ TEST(NoAlloc, SessionSteadyStateReplanCycle) {
   sp.dt = 2e-3;
   for (PlannerKind kind : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar}) {
     opt.planner = kind;
-    MotionPlanner session(arm,
+    MotionPlanner planner(arm,
                           std::make_unique<EdgeSimulator>(
                               arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)),
                               ControllerParams{}, sp),
                           world, Eigen::Vector3d(-2.0, 0.5, 0.3), Eigen::Vector3d(-0.3, -0.6, 0.4),
                           opt);
     std::vector<NodeId> path;
-    path.reserve(static_cast<size_t>(session.numNodes()));
-    ASSERT_EQ(session.plan(path), PlanStatus::Found);
+    path.reserve(static_cast<size_t>(planner.numNodes()));
+    ASSERT_EQ(planner.plan(path), PlanStatus::Found);
     std::mt19937 rng(7);
     std::array<EdgeCostChange, 4> batch{};
     const std::array<EdgeCostChange, 1> bad{{{-1, 1.0}}};
-    const auto E = static_cast<unsigned>(session.roadmap().numEdges());
+    const auto E = static_cast<unsigned>(planner.roadmap().numEdges());
     int found = 0, exhausted = 0;
     const long before = g_mallocs.load();
     try {
       for (int cycle = 0; cycle < 60; ++cycle) {
         for (EdgeCostChange& c : batch) {
           c.edge = static_cast<EdgeId>(rng() % E);
-          const double old = session.roadmap().cost[static_cast<size_t>(c.edge)];
+          const double old = planner.roadmap().cost[static_cast<size_t>(c.edge)];
           c.cost = rng() % 4 == 0 ? kInfinity
                                   : (std::isfinite(old) ? old : 1.0) * (0.5 + (rng() % 100) / 50.0);
         }
         if (path.size() > 2) {  // make the current path dearer, so the repair has work to do
-          batch[0].edge = session.roadmap().findEdge(path[path.size() - 2], path.back());
-          batch[0].cost = 3.0 * session.roadmap().cost[static_cast<size_t>(batch[0].edge)];
+          batch[0].edge = planner.roadmap().findEdge(path[path.size() - 2], path.back());
+          batch[0].cost = 3.0 * planner.roadmap().cost[static_cast<size_t>(batch[0].edge)];
         }
-        if (!session.setEdgeCosts(batch)) ADD_FAILURE() << "valid batch refused";
-        if (session.setEdgeCosts(bad)) ADD_FAILURE() << "invalid batch accepted";
-        if (cycle % 3 == 2 && path.size() > 2) (void)session.setStart(path[1]);
+        if (!planner.setEdgeCosts(batch)) ADD_FAILURE() << "valid batch refused";
+        if (planner.setEdgeCosts(bad)) ADD_FAILURE() << "invalid batch accepted";
+        if (cycle % 3 == 2 && path.size() > 2) (void)planner.setStart(path[1]);
         SearchBudget budget;
         budget.max_expansions = 1 + cycle % 4;
         PlanStatus st;
-        while ((st = session.plan(path, budget)) == PlanStatus::BudgetExhausted) ++exhausted;
+        while ((st = planner.plan(path, budget)) == PlanStatus::BudgetExhausted) ++exhausted;
         found += st == PlanStatus::Found;
-        if (st == PlanStatus::NoPath) (void)session.setStart(session.goal() == 0 ? 1 : 0);
+        if (st == PlanStatus::NoPath) (void)planner.setStart(planner.goal() == 0 ? 1 : 0);
       }
     } catch (...) {
       ADD_FAILURE() << "the steady-state cycle threw";
     }
     if (counts) {
-      EXPECT_EQ(g_mallocs.load() - before, 0) << session.planner().name();
+      EXPECT_EQ(g_mallocs.load() - before, 0) << planner.planner().name();
     }
     EXPECT_GT(found, 20);
     EXPECT_GT(exhausted, 20);

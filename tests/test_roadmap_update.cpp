@@ -147,7 +147,7 @@ TEST(RoadmapUpdate, FreshBuildFlagsIncludeEndpoints) {
     p.seed = static_cast<std::uint64_t>(trial);
     const Roadmap rm = buildRoadmap(checker, p, {});
     ASSERT_EQ(rm.node_free.size(), static_cast<size_t>(rm.numNodes()));
-    expectFullRecheck(rm, *roadmapChecker(checker, p), p.resolution,
+    expectFullRecheck(rm, *makeRoadmapChecker(checker, p), p.resolution,
                       "trial " + std::to_string(trial));
   }
 }
@@ -210,7 +210,7 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
         if (what != 3) region.extend(shapeAabb(world.obstacles[k].shape));
       }
       const CollisionChecker base(model, world, co);
-      const auto padded = roadmapChecker(base, p);
+      const auto padded = makeRoadmapChecker(base, p);
       RoadmapRecheck rc;
       auto merge = [&rc](const RoadmapRecheck& r) {
         rc.nodes_changed.insert(rc.nodes_changed.end(), r.nodes_changed.begin(),
@@ -221,14 +221,14 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
       if (additive) {
         World added;
         added.obstacles.push_back(world.obstacles.back());
-        const auto only = roadmapChecker(CollisionChecker(model, added, co), p);
+        const auto only = makeRoadmapChecker(CollisionChecker(model, added, co), p);
         rc = recheckRegion(rm, *only, index, region, p.resolution, RecheckScope::Added, 2);
       } else if (what != 0 && std::bernoulli_distribution(0.5)(rng)) {
         // Two passes: the new shape (Added over its box), then the old shape's box (Removed).
         if (what != 3) {
           World added;
           added.obstacles.push_back(world.obstacles[changed]);
-          const auto only = roadmapChecker(CollisionChecker(model, added, co), p);
+          const auto only = makeRoadmapChecker(CollisionChecker(model, added, co), p);
           merge(recheckRegion(rm, *only, index, shapeAabb(added.obstacles[0].shape), p.resolution,
                               RecheckScope::Added, 1));
         }

@@ -8,11 +8,11 @@
 #include <set>
 
 #include "armplan/error.hpp"
-#include "armplan/search/astar.hpp"
-#include "armplan/search/dstar_lite.hpp"
-#include "armplan/search/huge_page_allocator.hpp"
-#include "armplan/search/indexed_heap.hpp"
-#include "armplan/search/mpd_star_lite.hpp"
+#include "armplan/search/detail/astar.hpp"
+#include "armplan/search/detail/dstar_lite.hpp"
+#include "armplan/search/detail/huge_page_allocator.hpp"
+#include "armplan/search/detail/indexed_heap.hpp"
+#include "armplan/search/detail/mpd_star_lite.hpp"
 
 using namespace armplan;
 

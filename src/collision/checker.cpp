@@ -327,20 +327,12 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
       impl_->obstacles.push_back({geom, o.shape.pose * local, std::move(tag)});
     }
   }
-  // Link pieces: a box or shapes in the link's frame (capsules are built per workspace).
+  // Link pieces: shapes in the link's frame (capsules are built per workspace).
   for (int i = 0; i < model_.dof(); ++i) {
     const LinkGeometry& g = model_.linkGeometry(i);
     auto& pieces = impl_->links.emplace_back();
-    std::vector<Shape> shapes = g.shapes;
-    if (g.kind == LinkGeometry::Kind::Capsule) shapes.clear();
-    if (g.kind == LinkGeometry::Kind::Box) {
-      Shape box;
-      box.kind = Shape::Kind::Box;
-      box.size = g.box_size;
-      box.pose = g.box_pose;
-      shapes = {box};
-    }
-    for (const Shape& raw : shapes) {
+    if (g.kind == LinkGeometry::Kind::Capsule) continue;
+    for (const Shape& raw : g.shapes) {
       const Shape sh = padded(raw, options_.padding);
       const double margin = marginOf(sh, options_.padding);
       auto mesh = closedMesh(sh);
@@ -361,13 +353,9 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
   double extent = 0.0;
   for (int i = 0; i < n; ++i) {
     const LinkGeometry& g = model_.linkGeometry(i);
-    if (g.kind == LinkGeometry::Kind::Shapes)
-      for (const Shape& sh : g.shapes)
-        extent = std::max(extent, sh.pose.translation().norm() + shapeBoundingRadius(sh));
-    else
-      extent = std::max(extent, g.kind == LinkGeometry::Kind::Box
-                                    ? g.box_pose.translation().norm() + 0.5 * g.box_size.norm()
-                                    : g.radius);
+    if (g.kind == LinkGeometry::Kind::Capsule) extent = std::max(extent, g.radius);
+    for (const Shape& sh : g.shapes)
+      extent = std::max(extent, sh.pose.translation().norm() + shapeBoundingRadius(sh));
   }
   extent += options_.padding;
   reach_.assign(static_cast<size_t>(n), 0.0);

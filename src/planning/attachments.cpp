@@ -115,7 +115,7 @@ AttachResult MotionPlanner::attach(const Eigen::VectorXd& q, bool as_start) {
   if (sim_) fillEdgeEnergies(rm, *sim_, edges, options_.roadmap.threads);
   for (EdgeId e : edges) rm.cost[static_cast<size_t>(e)] = edgeCost(rm, e, options_.costs, kappa_);
   const NodeId kept_node = kept ? kept->node : other;
-  makePlanner(as_start ? fresh->node : kept_node, as_start ? kept_node : fresh->node);
+  restartSearch(as_start ? fresh->node : kept_node, as_start ? kept_node : fresh->node);
   out.status = AttachStatus::Attached;
   out.node = fresh->node;
   return out;

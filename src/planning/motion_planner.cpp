@@ -79,10 +79,10 @@ void MotionPlanner::init(NodeId start, NodeId goal, bool recompute_costs) {
   base_nodes_ = roadmap_.numNodes();
   base_edges_ = roadmap_.numEdges();
   index_ = std::make_unique<RoadmapIndex>(roadmap_);
-  makePlanner(start, goal);
+  restartSearch(start, goal);
 }
 
-void MotionPlanner::makePlanner(NodeId start, NodeId goal) {
+void MotionPlanner::restartSearch(NodeId start, NodeId goal) {
   const Roadmap& rm = roadmap_;
   const double wE = rm.has_energy ? options_.costs.energy : 0.0;
   const Heuristic h =
@@ -108,7 +108,7 @@ bool MotionPlanner::setStart(NodeId node) noexcept {
 
 bool MotionPlanner::setGoal(NodeId node) {
   if (node < 0 || node >= roadmap_.numNodes()) return false;
-  makePlanner(planner_->start(), node);
+  restartSearch(planner_->start(), node);
   return true;
 }
 

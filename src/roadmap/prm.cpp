@@ -292,8 +292,8 @@ double motionPadding(const CollisionChecker& checker, double resolution) {
   return 0.5 * checker.motionBound(Eigen::VectorXd::Constant(checker.model().dof(), resolution));
 }
 
-std::unique_ptr<CollisionChecker> roadmapChecker(const CollisionChecker& checker,
-                                                 const PrmParams& params) {
+std::unique_ptr<CollisionChecker> makeRoadmapChecker(const CollisionChecker& checker,
+                                                     const PrmParams& params) {
   CheckerOptions o = checker.options();
   if (params.conservative) o.padding += motionPadding(checker, params.resolution);
   return std::make_unique<CollisionChecker>(checker.model(), checker.world(), o);
@@ -329,7 +329,7 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
     }
   }
 
-  const std::unique_ptr<CollisionChecker> padded = roadmapChecker(user_checker, p);
+  const std::unique_ptr<CollisionChecker> padded = makeRoadmapChecker(user_checker, p);
   const CollisionChecker& checker = *padded;
   Roadmap rm;
   rm.dof = n;
@@ -395,7 +395,11 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
     updateHazards(rm, model, checker.options().padding, checker.world().hazards, all, p.resolution,
                   p.threads);
   }
-  if (sim) fillEdgeEnergies(rm, *sim, p.threads, progress);
+  if (sim) {
+    std::vector<EdgeId> all(E);
+    std::iota(all.begin(), all.end(), 0);
+    fillEdgeEnergies(rm, *sim, all, p.threads, progress);
+  }
   computeCosts(rm, weights, sim ? sim->energyBoundFactor() : 0.0);
   return rm;
 }
@@ -434,19 +438,12 @@ void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const Prm
     rm.length[e] = (rm.configs.col(rm.graph.target(static_cast<EdgeId>(e))) -
                     rm.configs.col(rm.graph.source(static_cast<EdgeId>(e))))
                        .norm();
-  const std::unique_ptr<CollisionChecker> padded = roadmapChecker(user_checker, p);
+  const std::unique_ptr<CollisionChecker> padded = makeRoadmapChecker(user_checker, p);
   checkGeometry(rm, *padded, p, N, {});
   std::vector<EdgeId> all(E);
   std::iota(all.begin(), all.end(), 0);
   updateHazards(rm, model, padded->options().padding, user_checker.world().hazards, all,
                 p.resolution, p.threads);
-}
-
-void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, int threads,
-                      const BuildProgress& progress) {
-  std::vector<EdgeId> all(static_cast<size_t>(rm.numEdges()));
-  std::iota(all.begin(), all.end(), 0);
-  fillEdgeEnergies(rm, sim, all, threads, progress);
 }
 
 }  // namespace armplan

@@ -42,16 +42,6 @@ bool fits(const M& a, size_t items, int width) {
   return a.rows() == width && static_cast<size_t>(a.cols()) == items;
 }
 
-template <class T>
-size_t totalSize(const std::vector<T>& a) {
-  return a.size();
-}
-
-template <class M>
-size_t totalSize(const M& a) {
-  return static_cast<size_t>(a.size());
-}
-
 }  // namespace
 
 void Roadmap::resize(int nodes, int edges) {
@@ -78,7 +68,7 @@ void Roadmap::checkLayout(const std::string& where) const {
                       [&](const auto& a, RoadmapItem item, int width, auto, const char* name) {
                         const size_t want = itemCount(item, N, E);
                         if (!fits(a, want, width))
-                          bad(std::string(name) + " has " + std::to_string(totalSize(a)) +
+                          bad(std::string(name) + " has " + std::to_string(a.size()) +
                               " entries, " + std::to_string(want * static_cast<size_t>(width)) +
                               " expected (" + std::to_string(width) + " per " +
                               (item == RoadmapItem::Node   ? "node"

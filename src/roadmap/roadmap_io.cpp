@@ -8,6 +8,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "../util/json_text.hpp"
 #include "armplan/error.hpp"
 
 namespace armplan {
@@ -76,15 +77,9 @@ void hashShape(SetupHash& h, const Shape& s) {
   for (const auto& t : s.triangles) h.add(t.data(), sizeof(t));
 }
 
-/// JSON has no infinities: +∞ (blocked, failed) is the string "inf", −∞ "-inf", NaN (not
-/// computed) null.
+/// Full precision, with the JSON convention of detail::num.
 std::string num(double v) {
-  if (std::isnan(v)) return "null";
-  if (std::isinf(v)) return v > 0 ? "\"inf\"" : "\"-inf\"";
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  return detail::num(v, 17);
 }
 
 }  // namespace
@@ -186,37 +181,19 @@ bool isRoadmapFile(const std::string& path) {
 
 namespace {
 
-template <class T>
-size_t elementSize(const std::vector<T>&) {
-  return sizeof(T);
+// A roadmap array (std::vector or Eigen matrix) as raw entries.
+template <class A>
+size_t elementSize(const A& a) {
+  return sizeof(*a.data());
 }
-template <class M>
-size_t elementSize(const M&) {
-  return sizeof(typename M::Scalar);
-}
-template <class T>
-char* bytesOf(std::vector<T>& a) {
-  return reinterpret_cast<char*>(a.data());
-}
-template <class M>
-char* bytesOf(M& a) {
-  return reinterpret_cast<char*>(a.data());
-}
-template <class T>
-const char* bytesOf(const std::vector<T>& a) {
-  return reinterpret_cast<const char*>(a.data());
-}
-template <class M>
-const char* bytesOf(const M& a) {
-  return reinterpret_cast<const char*>(a.data());
-}
-template <class T>
-size_t countOf(const std::vector<T>& a) {
-  return a.size();
-}
-template <class M>
-size_t countOf(const M& a) {
+template <class A>
+size_t countOf(const A& a) {
   return static_cast<size_t>(a.size());
+}
+template <class A>
+auto bytesOf(A& a) {
+  using Byte = std::conditional_t<std::is_const_v<A>, const char, char>;
+  return reinterpret_cast<Byte*>(a.data());
 }
 /// Flags read from a file are 0 or 1.
 template <class T>

@@ -28,8 +28,8 @@ struct Ball {
 };
 
 /// Lower bound on the distance from the unpadded arm at the configuration last placed in `ws`
-/// (forward kinematics) to the balls: capsule links as segments with their radius, box and
-/// shape links as their bounding spheres. Cheap: no narrow phase.
+/// (forward kinematics) to the balls: capsule links as segments with their radius, shape links
+/// (boxes included) as their shapes' bounding spheres. Cheap: no narrow phase.
 double clearanceBound(const RobotModel& model, const Workspace& ws,
                       const std::vector<Ball>& balls) {
   double best = std::numeric_limits<double>::infinity();
@@ -45,16 +45,9 @@ double clearanceBound(const RobotModel& model, const Workspace& ws,
       }
       continue;
     }
-    Eigen::Vector3d a, b;
-    double r;
-    if (g.kind == LinkGeometry::Kind::Box) {
-      a = b = ws.o[ui + 1] + ws.R[ui + 1] * g.box_pose.translation();
-      r = 0.5 * g.box_size.norm();
-    } else {
-      a = ws.o[ui];
-      b = ws.o[ui + 1];
-      r = g.radius;
-    }
+    const Eigen::Vector3d& a = ws.o[ui];
+    const Eigen::Vector3d& b = ws.o[ui + 1];
+    const double r = g.radius;
     const Eigen::Vector3d d = b - a;
     const double dd = d.squaredNorm();
     for (const Ball& ball : balls) {

@@ -246,7 +246,14 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     const Eigen::Isometry3d& X = link_frame_[i];
     LinkGeometry& g = geometry_[i];
     g = j.geometry;
-    g.box_pose = X * g.box_pose;
+    if (g.kind == LinkGeometry::Kind::Box) {  // one form for the checks: shapes
+      Shape box;
+      box.kind = Shape::Kind::Box;
+      box.size = g.box_size;
+      box.pose = g.box_pose;
+      g.kind = LinkGeometry::Kind::Shapes;
+      g.shapes = {box};
+    }
     for (Shape& sh : g.shapes) sh.pose = X * sh.pose;
     if (j.inertia && !j.com) fail(spec_, i, "inertia", "an explicit inertia needs an explicit com");
 

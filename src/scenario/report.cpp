@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "../util/chart.hpp"
 #include "../util/json_text.hpp"
 #include "armplan/actuation/reference_profile.hpp"
 #include "armplan/error.hpp"
@@ -457,7 +458,7 @@ std::string workspaceSvg(const Scenario& s, const Setup& setup, const RunResult&
     svg.circle(P(rm.tips.col(setup.goal)), 6, "fill=\"#ffb300\" stroke=\"#333\"");
   }
   std::ostringstream header;
-  header << "<text x=\"20\" y=\"22\" font-size=\"15\">" << s.name
+  header << "<text x=\"20\" y=\"22\" font-size=\"15\">" << detail::xmlEscape(s.name)
          << ": workspace (world x right, up = −gravity)</text>\n"
          << "<text x=\"20\" y=\"40\" fill=\"#d32f2f\">initial path</text>"
          << "<text x=\"120\" y=\"40\" fill=\"#2e7d32\">replanned (executed)</text>"
@@ -468,54 +469,23 @@ std::string workspaceSvg(const Scenario& s, const Setup& setup, const RunResult&
 
 std::string seriesSvg(const std::string& title, const std::string& y_label,
                       const std::vector<double>& t, const std::vector<double>& y, int dof) {
-  const int W = 760, H = 360, ml = 70, mt = 40;
-  double t1 = t.empty() ? 1.0 : std::max(t.back(), 1e-9);
-  double y0 = 1e300, y1 = -1e300;
-  for (double v : y) {
-    y0 = std::min(y0, v);
-    y1 = std::max(y1, v);
-  }
-  if (y.empty()) y0 = 0, y1 = 1;
-  if (y1 - y0 < 1e-12) y1 = y0 + 1.0;
-  const double pad = 0.05 * (y1 - y0);
-  y0 -= pad;
-  y1 += pad;
-  Svg svg(0.0, y0, t1, y1, W, H);
-  std::ostringstream axes;
-  for (int k = 0; k <= 5; ++k) {
-    const double tx = t1 * k / 5, yv = y0 + (y1 - y0) * k / 5;
-    axes << "<line x1=\"" << svg.X(tx) << "\" y1=\"0\" x2=\"" << svg.X(tx) << "\" y2=\"" << H
-         << "\" stroke=\"#eee\"/><text x=\"" << svg.X(tx) << "\" y=\"" << H + 16
-         << "\" text-anchor=\"middle\">" << num(tx, 3) << "</text>\n";
-    axes << "<line x1=\"0\" y1=\"" << svg.Y(yv) << "\" x2=\"" << W << "\" y2=\"" << svg.Y(yv)
-         << "\" stroke=\"#eee\"/><text x=\"-6\" y=\"" << svg.Y(yv) + 4 << "\" text-anchor=\"end\">"
-         << num(yv, 4) << "</text>\n";
-  }
-  axes << "<rect x=\"0\" y=\"0\" width=\"" << W << "\" height=\"" << H
-       << "\" fill=\"none\" stroke=\"#333\"/>\n";
-  axes << "<text x=\"" << W / 2 << "\" y=\"" << H + 34
-       << "\" text-anchor=\"middle\">time [s]</text>\n";
-  axes << "<text transform=\"translate(-55," << H / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-       << y_label << "</text>\n";
-  svg.raw(axes.str());
-  const size_t samples = t.size();
-  const size_t stride = std::max<size_t>(1, samples / 800);  // ≤ ~800 points per line
+  detail::ChartOptions o;
+  o.title = title;
+  o.x_label = "time [s]";
+  o.y_label = y_label;
+  o.width = 760;
+  o.x_tight = true;
+  std::vector<detail::ChartSeries> lines(static_cast<size_t>(std::max(dof, 0)));
   for (int j = 0; j < dof; ++j) {
-    std::vector<Eigen::Vector2d> pts;
-    for (size_t k = 0; k < samples; k += stride)
-      pts.emplace_back(t[k], y[k * static_cast<size_t>(dof) + static_cast<size_t>(j)]);
-    if (samples)
-      pts.emplace_back(t[samples - 1],
-                       y[(samples - 1) * static_cast<size_t>(dof) + static_cast<size_t>(j)]);
-    svg.polyline(pts, std::string("stroke=\"") + kPalette[j % 10] + "\" stroke-width=\"1.8\"");
-    std::ostringstream leg;
-    leg << "<text x=\"" << W + 8 << "\" y=\"" << 14 + 16 * j << "\" fill=\"" << kPalette[j % 10]
-        << "\">joint " << j + 1 << "</text>\n";
-    svg.raw(leg.str());
+    detail::ChartSeries& c = lines[static_cast<size_t>(j)];
+    c.name = "joint " + std::to_string(j + 1);
+    c.colour = kPalette[j % 10];
+    c.x = t;
+    c.y.reserve(t.size());
+    for (size_t k = 0; k < t.size(); ++k)
+      c.y.push_back(y[k * static_cast<size_t>(dof) + static_cast<size_t>(j)]);
   }
-  std::ostringstream header;
-  header << "<text x=\"" << ml << "\" y=\"24\" font-size=\"15\">" << title << "</text>\n";
-  return svg.str(ml, mt, W + ml + 80, H + mt + 50, header.str());
+  return detail::lineChartSvg(o, lines);
 }
 
 std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, const Setup& setup,

@@ -1,4 +1,4 @@
-#include "armplan/search/astar.hpp"
+#include "armplan/search/detail/astar.hpp"
 
 #include <algorithm>
 #include <chrono>

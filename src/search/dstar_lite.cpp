@@ -1,4 +1,4 @@
-#include "armplan/search/dstar_lite.hpp"
+#include "armplan/search/detail/dstar_lite.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "armplan/search/huge_page_allocator.hpp"
+#include "armplan/search/detail/huge_page_allocator.hpp"
 
 #include <cstdint>
 

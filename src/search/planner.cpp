@@ -3,9 +3,9 @@
 #include <algorithm>
 
 #include "armplan/error.hpp"
-#include "armplan/search/astar.hpp"
-#include "armplan/search/dstar_lite.hpp"
-#include "armplan/search/mpd_star_lite.hpp"
+#include "armplan/search/detail/astar.hpp"
+#include "armplan/search/detail/dstar_lite.hpp"
+#include "armplan/search/detail/mpd_star_lite.hpp"
 
 namespace armplan {
 

@@ -8,9 +8,12 @@
 
 namespace armplan::detail {
 
-/// `v` with `precision` significant digits; JSON's null for NaN and infinities.
+/// `v` as a JSON value with `precision` significant digits. JSON has no infinities, so every
+/// JSON file armplan writes spells +∞ (no path, a blocked or failed edge, a forbidden zone) as
+/// the string "inf", −∞ as "-inf", and NaN (a value not computed) as null.
 inline std::string num(double v, int precision = 6) {
-  if (!std::isfinite(v)) return "null";
+  if (std::isnan(v)) return "null";
+  if (std::isinf(v)) return v > 0 ? "\"inf\"" : "\"-inf\"";
   std::ostringstream os;
   os << std::setprecision(precision) << v;
   return os.str();

@@ -45,7 +45,10 @@ class ARMPLAN_API CollisionWorkspace {
   CollisionWorkspace(CollisionWorkspace&&) noexcept;
   CollisionWorkspace& operator=(CollisionWorkspace&&) noexcept;
 
-  Workspace robot;
+  Workspace robot;  ///< forward kinematics of the configuration last placed [m]
+
+ private:
+  friend class CollisionChecker;
   struct Impl;
   std::unique_ptr<Impl> impl;
 };
@@ -98,9 +101,8 @@ class ARMPLAN_API CollisionChecker {
   /// Bound on how far any point of the arm moves for a joint step δq [m].
   [[nodiscard]] double motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq) const;
 
-  struct Impl;
-
  private:
+  struct Impl;
   friend class CollisionWorkspace;
   void placeLinks(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
   RobotModel model_;

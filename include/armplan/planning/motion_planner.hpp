@@ -215,7 +215,8 @@ class ARMPLAN_API MotionPlanner {
   void finish(WorldUpdate& update, double seconds);
   AttachResult attach(const Eigen::VectorXd& q, bool as_start);
   void rebuildAttachments();
-  void makePlanner(NodeId start, NodeId goal);
+  /// A new planner over the roadmap from `start` to `goal` (the search starts afresh).
+  void restartSearch(NodeId start, NodeId goal);
   /// Simulates the path's edges that carry nominal energies; false if there were none.
   bool simulatePathEdges(const std::vector<NodeId>& path);
 

@@ -57,7 +57,7 @@ struct ARMPLAN_API PrmParams {
 
 /// The checker the roadmap's nodes and edges are checked with: `checker` with its padding
 /// increased by motionPadding when params.conservative.
-[[nodiscard]] ARMPLAN_API std::unique_ptr<CollisionChecker> roadmapChecker(
+[[nodiscard]] ARMPLAN_API std::unique_ptr<CollisionChecker> makeRoadmapChecker(
     const CollisionChecker& checker, const PrmParams& params);
 
 /// Progress callback: (phase name, done, total).
@@ -68,8 +68,8 @@ using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 
 /// Builds a roadmap. `required` configurations (e.g. start and goal) become nodes 0, 1, ...;
 /// each must be valid (without the conservative padding) or armplan::Error names it and the
-/// obstacle it hits. Every node and edge is checked with roadmapChecker(checker, params): a node
-/// is valid iff that checker accepts it (node_free), an edge is collision-free iff both its
+/// obstacle it hits. Every node and edge is checked with makeRoadmapChecker(checker, params): a
+/// node is valid iff that checker accepts it (node_free), an edge is collision-free iff both its
 /// nodes are valid and so is every check point between them, so a required node closer to an
 /// obstacle than the padding keeps no free edge. If `sim` is given, every collision-free
 /// directed edge gets its simulated energy. Costs are computed with `weights` (see
@@ -89,9 +89,5 @@ using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 /// multipliers). Energies and durations are kept; costs are not recomputed.
 ARMPLAN_API void recheckRoadmap(Roadmap& roadmap, const CollisionChecker& checker,
                                 const PrmParams& params);
-
-/// Simulates the energy of every collision-free directed edge (the others get +∞).
-ARMPLAN_API void fillEdgeEnergies(Roadmap& roadmap, const EdgeSimulator& sim, int threads = 0,
-                                  const BuildProgress& progress = {});
 
 }  // namespace armplan

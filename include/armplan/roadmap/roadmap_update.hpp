@@ -45,8 +45,10 @@ class ARMPLAN_API RoadmapIndex {
 enum class RecheckScope {
   World,  ///< the whole new world: every node and connection in the region is re-checked
   /// Only obstacles just added (or an obstacle's new shape): only valid nodes and free edges
-  /// are checked, and they can only become invalid. Items whose exact distance to the added
-  /// obstacles at their nodes rules out any contact along the edge are decided without sampling.
+  /// are checked, and they can only become invalid. At each check point a cheap lower bound on
+  /// the clearance (links as segments and spheres, the added obstacles as bounding balls)
+  /// certifies that point and as many following ones as the arm's motion bound allows; only the
+  /// other points get an exact check.
   Added,
   /// The whole new world after obstacles were removed from the region (or an obstacle's old
   /// shape): only invalid nodes and blocked edges are checked, and they can only become valid.
@@ -68,7 +70,7 @@ struct ARMPLAN_API RoadmapRecheck {
 /// Re-checks the nodes and connections whose boxes overlap `region` (world [m]): a node is
 /// valid iff checker.isValid, a connection is free iff both its nodes are valid and every
 /// interior check point at `resolution` is valid. `checker` must carry the roadmap's padding
-/// (roadmapChecker). Updates node_free and collision_free of both directions.
+/// (makeRoadmapChecker). Updates node_free and collision_free of both directions.
 ARMPLAN_API RoadmapRecheck recheckRegion(Roadmap& roadmap, const CollisionChecker& checker,
                                          const RoadmapIndex& index, const Aabb& region,
                                          double resolution,
@@ -77,7 +79,7 @@ ARMPLAN_API RoadmapRecheck recheckRegion(Roadmap& roadmap, const CollisionChecke
 /// Hazard multiplier of the given edges (1 outside every zone, the largest multiplier of the
 /// zones any link crosses, +∞ for a forbidden zone), from the swept boxes and exact checks.
 /// The links are padded by `padding` [m], the roadmap's padding (user + motion padding, as
-/// roadmapChecker), so a zone that a motion crosses between two check points is found as an
+/// makeRoadmapChecker), so a zone that a motion crosses between two check points is found as an
 /// obstacle would be.
 ARMPLAN_API void updateHazards(Roadmap& roadmap, const RobotModel& model, double padding,
                                const std::vector<HazardZone>& zones,

@@ -40,7 +40,8 @@ struct ARMPLAN_API LinkGeometry {
   /// (with joint placements: from this joint's origin to the next joint's, or to the tool
   /// origin for the last link).
   double radius = 0.05;
-  /// Box full extents [m] along x, y, z of the box frame (Box only).
+  /// Box full extents [m] along x, y, z of the box frame (Box only). A RobotModel keeps a box
+  /// link as Shapes with that one box (linkGeometry).
   Eigen::Vector3d box_size = Eigen::Vector3d::Zero();
   /// Box centre and orientation in the link frame (Box only).
   Eigen::Isometry3d box_pose = Eigen::Isometry3d::Identity();

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "armplan/config.hpp"
-#include "armplan/search/huge_page_allocator.hpp"
+#include "armplan/search/detail/huge_page_allocator.hpp"
 
 namespace armplan {
 

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "armplan/config.hpp"
+#include "armplan/search/detail/huge_page_allocator.hpp"
 #include "armplan/search/graph.hpp"
-#include "armplan/search/huge_page_allocator.hpp"
 
 namespace armplan {
 

@@ -42,7 +42,7 @@ enum class EnergyEvaluation {
   /// The nominal energy where it is exact (EdgeSimulator::nominalEnergy), RK4 elsewhere.
   Fast,
   /// The nominal energy of every edge where the nominal motion is within the limits, exact or
-  /// not (saturation, the ThesisP law, a plant mismatch), RK4 elsewhere; a planning session
+  /// not (saturation, the ThesisP law, a plant mismatch), RK4 elsewhere; a planner
   /// then simulates with RK4 the edges of each path it finds that are not simulated yet,
   /// re-prices them and replans, until the path it returns is simulated throughout.
   Lazy,

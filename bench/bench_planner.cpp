@@ -16,8 +16,8 @@
 #include "armplan/robot/presets.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/scenario.hpp"
-#include "armplan/search/astar.hpp"
-#include "armplan/search/mpd_star_lite.hpp"
+#include "armplan/search/detail/astar.hpp"
+#include "armplan/search/detail/mpd_star_lite.hpp"
 #include "bench_worlds.hpp"
 #include "search_graphs.hpp"
 
@@ -31,9 +31,9 @@ double ms(Clock::duration d) {
   return 1e3 * std::chrono::duration<double>(d).count();
 }
 
-enum SessionId { kPumaCell, kPuma1e4 };
+enum PlannerId { kPumaCell, kPuma1e4 };
 
-MotionPlanner& sessionFor(int id) {
+MotionPlanner& plannerFor(int id) {
   static std::map<int, std::unique_ptr<MotionPlanner>> cache;
   auto& slot = cache[id];
   if (!slot) {
@@ -52,8 +52,8 @@ MotionPlanner& sessionFor(int id) {
 
 /// Per iteration: a 6 cm sphere appears where the current path's middle node puts the tip;
 /// timed are the world update and the replan from the start. It is removed (untimed) after.
-void BM_SessionObstacleOnPath(benchmark::State& state) {
-  MotionPlanner& s = sessionFor(static_cast<int>(state.range(0)));
+void BM_PlannerObstacleOnPath(benchmark::State& state) {
+  MotionPlanner& s = plannerFor(static_cast<int>(state.range(0)));
   std::vector<NodeId> path;
   path.reserve(static_cast<size_t>(s.numNodes()));
   if (s.plan(path) != PlanStatus::Found || path.size() < 3) {
@@ -95,7 +95,7 @@ void BM_SessionObstacleOnPath(benchmark::State& state) {
   state.counters["roadmap_nodes"] = s.numNodes();
   state.SetLabel(state.range(0) == kPumaCell ? "puma560_cell" : "puma560_1e4");
 }
-BENCHMARK(BM_SessionObstacleOnPath)
+BENCHMARK(BM_PlannerObstacleOnPath)
     ->Arg(kPumaCell)
     ->Arg(kPuma1e4)
     ->Unit(benchmark::kMillisecond)

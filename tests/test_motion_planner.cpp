@@ -11,7 +11,7 @@
 #include "armplan/roadmap/roadmap_update.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
-#include "armplan/search/astar.hpp"
+#include "armplan/search/detail/astar.hpp"
 #include "roadmap_oracle.hpp"
 
 using namespace armplan;
@@ -57,7 +57,7 @@ Obstacle sphere(const std::string& name, const Eigen::Vector3d& c, double r) {
 
 const Eigen::Vector3d kStart(-2.0, 0.5, 0.3), kGoal(-0.3, -0.6, 0.4);
 
-/// Every check a fresh roadmap in the session's world would make, and the costs from scratch.
+/// Every check a fresh roadmap in the planner's world would make, and the costs from scratch.
 void expectLikeFresh(const MotionPlanner& s, const std::string& what) {
   const Roadmap& rm = s.roadmap();
   expectFullRecheck(rm, s.roadmapChecker(), s.options().roadmap.resolution, what);
@@ -77,7 +77,7 @@ void expectLikeFresh(const MotionPlanner& s, const std::string& what) {
   }
 }
 
-/// Dijkstra from scratch from the session's start, to its goal.
+/// Dijkstra from scratch from the planner's start, to its goal.
 double dijkstraCost(const MotionPlanner& s) {
   return dijkstra(s.roadmap().graph, s.roadmap().cost, s.start())[static_cast<size_t>(s.goal())];
 }
@@ -96,7 +96,7 @@ bool denseFree(const MotionPlanner& s, const std::vector<NodeId>& path) {
 
 }  // namespace
 
-TEST(Session, NewlyCoveredNodeIsAvoided) {
+TEST(MotionPlanner, NewlyCoveredNodeIsAvoided) {
   // A small sphere placed where a node on the planned path puts the arm's tip: the node is
   // blocked, and the replan goes around it along edges that a dense re-check accepts.
   const RobotModel arm = planar3();
@@ -128,7 +128,7 @@ TEST(Session, NewlyCoveredNodeIsAvoided) {
   EXPECT_GE(covered, 4);
 }
 
-TEST(Session, RandomWorldUpdatesMatchAFreshRecheckAndDijkstra) {
+TEST(MotionPlanner, RandomWorldUpdatesMatchAFreshRecheckAndDijkstra) {
   const RobotModel arm = planar3();
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> u(-1.2, 1.2), r(0.03, 0.25);
@@ -191,7 +191,7 @@ TEST(Session, RandomWorldUpdatesMatchAFreshRecheckAndDijkstra) {
   }
 }
 
-TEST(Session, AttachesStartAndGoalConfigurations) {
+TEST(MotionPlanner, AttachesStartAndGoalConfigurations) {
   const RobotModel arm = planar3();
   MotionPlannerOptions opt;
   opt.roadmap.nodes = 120;
@@ -250,7 +250,7 @@ TEST(Session, AttachesStartAndGoalConfigurations) {
   EXPECT_EQ(s.numNodes(), base + 2);
 }
 
-TEST(Session, BudgetedPlansResumeToTheUnboundedCost) {
+TEST(MotionPlanner, BudgetedPlansResumeToTheUnboundedCost) {
   const RobotModel arm = planar3();
   MotionPlannerOptions opt;
   opt.roadmap.nodes = 150;
@@ -277,7 +277,7 @@ TEST(Session, BudgetedPlansResumeToTheUnboundedCost) {
   }
 }
 
-TEST(Session, MisuseThrowsOrFailsAndChangesNothing) {
+TEST(MotionPlanner, MisuseThrowsOrFailsAndChangesNothing) {
   const RobotModel arm = planar3();
   MotionPlannerOptions opt;
   opt.roadmap.nodes = 60;
@@ -305,7 +305,7 @@ TEST(Session, MisuseThrowsOrFailsAndChangesNothing) {
   EXPECT_FALSE(s.setGoal(NodeId{s.numNodes()}));
 }
 
-TEST(Session, EdgeReferenceIsTheQuinticSampledAtTheRate) {
+TEST(MotionPlanner, EdgeReferenceIsTheQuinticSampledAtTheRate) {
   const RobotModel arm = planar3();
   MotionPlannerOptions opt;
   opt.roadmap.nodes = 40;

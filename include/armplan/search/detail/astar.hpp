@@ -1,5 +1,7 @@
 #pragma once
 /// \file
+/// Internal (detail/): not a stable API; plan through armplan/search/planner.hpp (makePlanner,
+/// Planner).
 /// A* (forward, closed set, memory reused between queries) and Dijkstra.
 /// Thread safety: as Planner (one thread at a time per planner); dijkstra() is reentrant.
 
@@ -7,7 +9,7 @@
 #include <vector>
 
 #include "armplan/config.hpp"
-#include "armplan/search/indexed_heap.hpp"
+#include "armplan/search/detail/indexed_heap.hpp"
 #include "armplan/search/planner.hpp"
 
 namespace armplan {

@@ -1,7 +1,9 @@
 #pragma once
 /// \file
+/// Internal (detail/): not a stable API; plan through armplan/search/planner.hpp (makePlanner,
+/// Planner).
 /// D* Lite (Koenig & Likhachev 2002, optimized version), and the search it shares with MPD* Lite
-/// (search/mpd_star_lite.hpp).
+/// (search/detail/mpd_star_lite.hpp).
 /// Thread safety: as Planner (one thread at a time per planner; planners may share a graph).
 
 #include <cstdint>
@@ -9,7 +11,7 @@
 #include <vector>
 
 #include "armplan/config.hpp"
-#include "armplan/search/indexed_heap.hpp"
+#include "armplan/search/detail/indexed_heap.hpp"
 #include "armplan/search/planner.hpp"
 
 namespace armplan {

@@ -1,5 +1,7 @@
 #pragma once
 /// \file
+/// Internal (detail/): not a stable API; plan through armplan/search/planner.hpp (makePlanner,
+/// Planner).
 /// Indexed d-ary min-heap keyed by node id: every operation O(log n), no lazy duplicates.
 /// Thread safety: one thread at a time per heap.
 
@@ -10,7 +12,7 @@
 #include <vector>
 
 #include "armplan/config.hpp"
-#include "armplan/search/huge_page_allocator.hpp"
+#include "armplan/search/detail/huge_page_allocator.hpp"
 
 namespace armplan {
 

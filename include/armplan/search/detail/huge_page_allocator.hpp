@@ -1,5 +1,7 @@
 #pragma once
 /// \file
+/// Internal (detail/): not a stable API; plan through armplan/search/planner.hpp (makePlanner,
+/// Planner).
 /// Allocator for the large arrays of graphs and searches, backed by transparent huge pages.
 /// Thread safety: the allocator is stateless; each container is as thread-safe as std::vector.
 

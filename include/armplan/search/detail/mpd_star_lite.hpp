@@ -1,5 +1,7 @@
 #pragma once
 /// \file
+/// Internal (detail/): not a stable API; plan through armplan/search/planner.hpp (makePlanner,
+/// Planner).
 /// MPD* Lite, the thesis's D* Lite variant: every node keeps its best successor (the one that
 /// gives its rhs), kept right on cost increases, decreases and blocks, so the path is read off
 /// pointer by pointer in O(path length) instead of scanning successors at every step.
@@ -8,7 +10,7 @@
 #include <vector>
 
 #include "armplan/config.hpp"
-#include "armplan/search/dstar_lite.hpp"
+#include "armplan/search/detail/dstar_lite.hpp"
 
 namespace armplan {
 

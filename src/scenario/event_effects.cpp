@@ -1,0 +1,95 @@
+// Scenario events' effects: on a World (applyEffect, eventShape) and on a MotionPlanner
+// (applyEvent).
+#include "armplan/error.hpp"
+#include "armplan/scenario/executor.hpp"
+
+namespace armplan {
+
+void applyEffect(World& w, const EventEffect& e) {
+  auto find = [&]() -> Obstacle& {
+    const auto i = w.findObstacle(e.target);
+    if (!i) throw Error("event: no obstacle named '" + e.target + "'");
+    return w.obstacles[*i];
+  };
+  switch (e.kind) {
+    case EventEffect::Kind::AddObstacle:
+      w.obstacles.push_back(e.obstacle);
+      break;
+    case EventEffect::Kind::MoveObstacle: {
+      Obstacle& o = find();
+      if (e.xyz) o.shape.pose.translation() = *e.xyz;
+      if (e.rotation) o.shape.pose.linear() = *e.rotation;
+      break;
+    }
+    case EventEffect::Kind::ResizeObstacle: {
+      Shape& sh = find().shape;
+      if (e.scale) {
+        sh.size *= *e.scale;
+        sh.radius *= *e.scale;
+        sh.length *= *e.scale;
+        sh.height *= *e.scale;
+        Eigen::Vector2d c = Eigen::Vector2d::Zero();  // scale polygons about their centroid
+        for (const auto& v : sh.polygon) c += v;
+        if (!sh.polygon.empty()) c /= static_cast<double>(sh.polygon.size());
+        for (auto& v : sh.polygon) v = c + (v - c) * *e.scale;
+        Eigen::Vector3d mc = Eigen::Vector3d::Zero();
+        for (const auto& v : sh.vertices) mc += v;
+        if (!sh.vertices.empty()) mc /= static_cast<double>(sh.vertices.size());
+        for (auto& v : sh.vertices) v = mc + (v - mc) * *e.scale;
+      }
+      if (e.size) sh.size = *e.size;
+      if (e.radius) sh.radius = *e.radius;
+      if (e.length) sh.length = *e.length;
+      if (e.height) sh.height = *e.height;
+      validateShape(sh, "resized obstacle '" + e.target + "'");
+      break;
+    }
+    case EventEffect::Kind::RemoveObstacle: {
+      const auto i = w.findObstacle(e.target);
+      if (!i) throw Error("event: no obstacle named '" + e.target + "'");
+      w.obstacles.erase(w.obstacles.begin() + static_cast<std::ptrdiff_t>(*i));
+      break;
+    }
+    case EventEffect::Kind::AddHazard:
+      w.hazards.push_back(e.hazard);
+      break;
+  }
+}
+
+Shape eventShape(const World& before, const EventEffect& e) {
+  switch (e.kind) {
+    case EventEffect::Kind::AddObstacle:
+      return e.obstacle.shape;
+    case EventEffect::Kind::AddHazard:
+      return e.hazard.shape;
+    case EventEffect::Kind::RemoveObstacle: {
+      const auto i = before.findObstacle(e.target);
+      if (!i) throw Error("event: no obstacle named '" + e.target + "'");
+      return before.obstacles[*i].shape;
+    }
+    default: {
+      World after = before;
+      applyEffect(after, e);
+      return after.obstacles[*after.findObstacle(e.target)].shape;
+    }
+  }
+}
+
+WorldUpdate applyEvent(MotionPlanner& planner, const EventEffect& e) {
+  switch (e.kind) {
+    case EventEffect::Kind::AddObstacle:
+      return planner.addObstacle(e.obstacle);
+    case EventEffect::Kind::AddHazard:
+      return planner.addHazard(e.hazard);
+    case EventEffect::Kind::RemoveObstacle:
+      return planner.removeObstacle(e.target);
+    case EventEffect::Kind::MoveObstacle:
+    case EventEffect::Kind::ResizeObstacle:
+      break;
+  }
+  World w = planner.world();
+  applyEffect(w, e);
+  return planner.reshapeObstacle(e.target, w.obstacles[*w.findObstacle(e.target)].shape);
+}
+
+}  // namespace armplan

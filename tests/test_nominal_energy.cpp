@@ -1,0 +1,131 @@
+// The nominal energy of an edge (the exact integral over its quintic reference) against the RK4
+// simulation: equal on random edges, and RK4 converging to it at fourth order.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "armplan/actuation/dc_motor.hpp"
+#include "armplan/robot/presets.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+#include "random_robot.hpp"
+#include "sim_fixtures.hpp"
+
+using namespace armplan;
+using namespace armplan::test;
+
+TEST(EdgeSimulator, NominalEnergyEqualsTheRk4SimulationOnRandomEdges) {
+  // Seeded random edges of 3-, 6- and 7-DoF chains, thesis and geared motors, quasi-static and
+  // dynamic current, regeneration on and off: the nominal integral equals the RK4 simulation
+  // to the simulation's own error, with at least 100× fewer dynamics calls.
+  std::mt19937_64 rng(11);
+  std::vector<double> rel;
+  double worst_ratio = 1e300;
+  for (int trial = 0; trial < 48; ++trial) {
+    const int n = trial % 3 == 0 ? 3 : (trial % 3 == 1 ? 6 : 7);
+    const RobotModel arm(test::randomChain(rng, n, false, trial % 4 != 0));
+    SimulationParams sp;
+    sp.dt = 5e-4;  // random chains with light links and geared motors need steps below 1 ms
+    sp.regeneration = trial % 2 == 1;
+    MotorParams m = motorPreset(trial % 4 < 2 ? MotorPreset::Geared : MotorPreset::Thesis);
+    m.voltage_limit.reset();
+    m.current_limit.reset();
+    sp.electrical = trial % 4 < 2 ? ElectricalModel::QuasiStatic : ElectricalModel::Dynamic;
+    const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+    EdgeWorkspace ws(sim);
+    const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
+    const EdgeResult r = sim.simulate(ws, q0, q1);
+    if (!r.ok()) continue;
+    const NominalEnergy e = sim.nominalEnergy(ws, q0, q1);
+    ASSERT_TRUE(e.ok()) << "trial " << trial;
+    EXPECT_TRUE(e.exact) << "trial " << trial;
+    EXPECT_EQ(e.duration, r.motion_duration);
+    // Relative to the energy turned over (with regeneration a joint's net energy can be ~0).
+    const double scale = r.joint_energy.cwiseAbs().sum();
+    const double d = std::abs(e.energy - r.energy) / scale;
+    rel.push_back(d);
+    EXPECT_LT(d, 1e-5) << "trial " << trial << " n " << n << " nominal " << e.energy << " rk4 "
+                       << r.energy;
+    for (int j = 0; j < n; ++j)
+      EXPECT_NEAR(e.joint_energy[j], r.joint_energy[j], 1e-5 * scale) << "trial " << trial;
+    worst_ratio = std::min(worst_ratio, 6.0 * r.steps / e.dynamics_calls);
+  }
+  ASSERT_GE(rel.size(), 40u);
+  std::sort(rel.begin(), rel.end());
+  std::printf(
+      "nominal vs RK4 (dt = 0.5 ms), %zu edges: relative difference median %.2e, 90%% %.2e, "
+      "max %.2e; fewest RK4 dynamics calls per nominal call: %.0f\n",
+      rel.size(), rel[rel.size() / 2], rel[rel.size() * 9 / 10], rel.back(), worst_ratio);
+  EXPECT_GE(worst_ratio, 100.0);
+}
+
+TEST(EdgeSimulator, Rk4ConvergesToTheNominalEnergyAtFourthOrder) {
+  // With the step dividing each edge's duration, the simulated energy converges to the nominal
+  // integral at RK4's order: halving dt divides the error by about 16. (Clipping negative power
+  // to 0 puts kinks in the integrand, where RK4 drops to second order; the nominal quadrature
+  // splits at them, so this runs with linear regeneration.)
+  std::mt19937_64 rng(5);
+  std::vector<double> ratios;
+  for (int trial = 0; trial < 12; ++trial) {
+    const int n = trial % 2 == 0 ? 3 : 6;
+    const RobotModel arm(test::randomChain(rng, n, false, false));
+    MotorParams m = motorPreset(MotorPreset::Geared);
+    m.voltage_limit.reset();
+    m.current_limit.reset();
+    const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
+    double prev = 0.0;
+    SimulationParams probe;
+    probe.dt = 1e-6;
+    probe.electrical = ElectricalModel::QuasiStatic;
+    const double coarsest =
+        std::min(2e-3, 0.5 * EdgeSimulator(arm, motors(n, m), {}, probe).mechanicalStepLimit());
+    for (const double dt : {coarsest, coarsest / 2, coarsest / 4}) {
+      SimulationParams sp;
+      sp.dt = dt;
+      sp.electrical = ElectricalModel::QuasiStatic;
+      sp.regeneration = true;  // p counted linearly: no kink where a joint's power turns negative
+      sp.regeneration_efficiency = 1.0;
+      const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+      EdgeWorkspace ws(sim);
+      const EdgeResult r = sim.simulate(ws, q0, q1);
+      const NominalEnergy e = sim.nominalEnergy(ws, q0, q1);
+      ASSERT_TRUE(r.ok() && e.ok())
+          << "trial " << trial << " dt " << dt << ": " << toString(r.status);
+      const double err = std::abs(r.energy - e.energy);
+      if (prev > 0.0 && err > 1e-12 * e.energy) ratios.push_back(prev / err);
+      prev = err;
+    }
+  }
+  ASSERT_GE(ratios.size(), 10u);  // pairs whose error is at round-off are skipped
+  std::sort(ratios.begin(), ratios.end());
+  std::printf("RK4 energy error ratio per halving of dt: median %.1f, range %.1f to %.1f\n",
+              ratios[ratios.size() / 2], ratios.front(), ratios.back());
+  EXPECT_GT(ratios.front(), 12.0);
+}
+
+TEST(EdgeSimulator, Rk4ConvergesToTheNominalEnergyOnThePuma560) {
+  // PUMA 560 with geared motors and its Coulomb friction: at dt = 1 ms RK4 is off by up to
+  // ~1e-4 (the friction term is stiff where a joint starts or stops), at 0.25 ms it agrees with
+  // the nominal integral to 1e-7.
+  const RobotModel arm(puma560());
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-0.8, 0.8);
+  SimulationParams sp;
+  sp.dt = 2.5e-4;
+  sp.electrical = ElectricalModel::QuasiStatic;
+  const EdgeSimulator sim(arm, motors(6, motorPreset(MotorPreset::Geared)), {}, sp);
+  EdgeWorkspace ws(sim);
+  for (int t = 0; t < 6; ++t) {
+    Eigen::VectorXd q0(6), q1(6);
+    for (int j = 0; j < 6; ++j) {
+      q0[j] = u(rng);
+      q1[j] = u(rng);
+    }
+    const EdgeResult r = sim.simulate(ws, q0, q1);
+    const NominalEnergy e = sim.nominalEnergy(ws, q0, q1);
+    ASSERT_TRUE(r.ok() && e.ok() && e.exact);
+    EXPECT_NEAR(e.energy, r.energy, 1e-7 * r.energy) << "edge " << t;
+    EXPECT_LE(e.dynamics_calls, 128);
+  }
+}
