@@ -250,6 +250,46 @@ TEST(MotionPlanner, AttachesStartAndGoalConfigurations) {
   EXPECT_EQ(s.numNodes(), base + 2);
 }
 
+TEST(MotionPlanner, KeptAttachmentsKeepEveryEdgeArray) {
+  // With nominal energies (fast evaluation), a goal attached, then a start attached: the goal's
+  // edges keep every array entry they had, the nominal-energy flag included, and the planner
+  // still equals Dijkstra.
+  const RobotModel arm = planar3();
+  SimulationParams sp;
+  sp.dt = 2e-3;
+  sp.evaluation = EnergyEvaluation::Fast;
+  auto sim = std::make_unique<EdgeSimulator>(
+      arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+  MotionPlannerOptions opt;
+  opt.roadmap.nodes = 80;
+  MotionPlanner s(arm, std::move(sim), World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart,
+                  kGoal, opt);
+  const int base_edges = s.roadmap().numEdges();
+  ASSERT_EQ(s.setGoal(Eigen::VectorXd(Eigen::Vector3d(-0.2, -0.7, 0.5))).status,
+            AttachStatus::Attached);
+  const Roadmap before = s.roadmap();
+  ASSERT_EQ(s.setStart(Eigen::VectorXd(Eigen::Vector3d(-1.9, 0.45, 0.3))).status,
+            AttachStatus::Attached);
+  const Roadmap& after = s.roadmap();
+  int nominal = 0;
+  for (EdgeId e = base_edges; e < before.numEdges(); ++e) {
+    // The goal's edges keep their endpoints' roles; find each by its base-roadmap end.
+    const bool out = before.graph.source(e) == s.goal();
+    const NodeId v = out ? before.graph.target(e) : before.graph.source(e);
+    const EdgeId now = out ? after.findEdge(s.goal(), v) : after.findEdge(v, s.goal());
+    ASSERT_GE(now, 0);
+    const auto i = static_cast<size_t>(e), k = static_cast<size_t>(now);
+    EXPECT_EQ(after.energy_simulated[k], before.energy_simulated[i]) << "edge " << e;
+    EXPECT_EQ(after.energy[k], before.energy[i]) << "edge " << e;
+    EXPECT_EQ(after.cost[k], before.cost[i]) << "edge " << e;
+    EXPECT_EQ(after.duration[k], before.duration[i]) << "edge " << e;
+    nominal += before.collision_free[i] && !before.energy_simulated[i];
+  }
+  EXPECT_GT(nominal, 0);  // the flag that used to be lost
+  expectLikeFresh(s, "goal kept, start attached");
+  EXPECT_NEAR(s.plan().cost, dijkstraCost(s), 1e-9);
+}
+
 TEST(MotionPlanner, BudgetedPlansResumeToTheUnboundedCost) {
   const RobotModel arm = planar3();
   MotionPlannerOptions opt;

@@ -2,32 +2,23 @@
 // The record of a configuration attached to a MotionPlanner's roadmap (its start or goal away
 // from the roadmap's nodes): what the attachments unit writes into the roadmap's arrays.
 
-#include <Eigen/Core>
 #include <vector>
 
 #include "armplan/planning/motion_planner.hpp"
+#include "armplan/roadmap/roadmap.hpp"
 
 namespace armplan {
 
-/// An attached configuration: its node and edges as last written into the roadmap.
+/// An attached configuration: its node and edges as last written into the roadmap, kept as a
+/// roadmap of its own (node 0; edges 2k to and 2k + 1 from neighbours[k]) with every array of
+/// the layout, so nothing is lost when the roadmap's arrays are rebuilt.
 struct MotionPlanner::Attachment {
-  Eigen::VectorXd q;
-  Eigen::Vector3d tip = Eigen::Vector3d::Zero();
-  double potential = 0.0;
-  std::uint8_t node_free = 1;
-  Aabb box;
+  Roadmap part;
   std::vector<NodeId> neighbours;  ///< base roadmap nodes
-  struct Directed {
-    double length = 0.0, duration = 0.0, energy = 0.0, hazard = 1.0, cost = 0.0;
-    std::vector<double> joint_energy;
-    EdgeStatus status = EdgeStatus::Ok;
-    std::uint8_t free = 0;
-    Aabb swept;
-  };
-  std::vector<Directed> out, in;  ///< to and from neighbours[k]
-  std::vector<AabbF> link_swept;  ///< per neighbour k, link j at k·dof + j
-  NodeId node = kNoNode;          ///< its id in the roadmap now
-  EdgeId first_edge = -1;         ///< id of out[0]; in[k] is first_edge + 2k + 1
+  NodeId node = kNoNode;           ///< its id in the roadmap now
+  EdgeId first_edge = -1;          ///< its first edge's id in the roadmap now
+
+  [[nodiscard]] int edges() const { return 2 * static_cast<int>(neighbours.size()); }
 };
 
 }  // namespace armplan

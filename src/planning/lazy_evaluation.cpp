@@ -32,7 +32,8 @@ bool MotionPlanner::simulatePathEdges(const std::vector<NodeId>& path) {
     }
     rm.energy[i] = r.energy;
     rm.energy_status[i] = r.status;
-    rm.duration[i] = r.duration;
+    rm.duration[i] = r.motion_duration;
+    rm.settle[i] = std::max(0.0, r.duration - r.motion_duration);
     for (int j = 0; j < n; ++j)
       rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] =
           r.ok() ? r.joint_energy[j] : kInf;

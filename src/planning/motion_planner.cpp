@@ -153,8 +153,8 @@ std::vector<PathEdge> MotionPlanner::pathEdges(std::span<const NodeId> path) con
       throw Error("pathEdges: no edge from node " + std::to_string(path[k - 1]) + " to node " +
                   std::to_string(path[k]));
     const auto i = static_cast<size_t>(e);
-    out.push_back(
-        {e, path[k - 1], path[k], roadmap_.duration[i], roadmap_.energy[i], roadmap_.cost[i]});
+    out.push_back({e, path[k - 1], path[k], roadmap_.duration[i] + roadmap_.settle[i],
+                   roadmap_.energy[i], roadmap_.cost[i]});
   }
   return out;
 }

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "armplan/error.hpp"
 
@@ -86,6 +88,58 @@ void Roadmap::checkLayout(const std::string& where) const {
         graph.target(id) != graph.source(r) || graph.source(id) == graph.target(id))
       bad("edge " + std::to_string(e) + " and its reverse do not pair up");
   }
+}
+
+namespace {
+
+template <class T>
+void copyEntries(const std::vector<T>& src, std::vector<T>& dst, size_t from, size_t to,
+                 size_t count) {
+  std::copy(src.begin() + static_cast<std::ptrdiff_t>(from),
+            src.begin() + static_cast<std::ptrdiff_t>(from + count),
+            dst.begin() + static_cast<std::ptrdiff_t>(to));
+}
+
+template <class M>
+void copyEntries(const M& src, M& dst, size_t from, size_t to, size_t count) {
+  // Matrices: one column per item; `from`, `to` and `count` are in entries.
+  const auto rows = static_cast<size_t>(src.rows());
+  dst.middleCols(static_cast<Eigen::Index>(to / rows), static_cast<Eigen::Index>(count / rows)) =
+      src.middleCols(static_cast<Eigen::Index>(from / rows),
+                     static_cast<Eigen::Index>(count / rows));
+}
+
+}  // namespace
+
+void copyRoadmapItems(const Roadmap& from, Roadmap& to, NodeId from_node, NodeId to_node, int nodes,
+                      EdgeId from_edge, EdgeId to_edge, int edges) {
+  if (from.dof != to.dof) throw Error("copyRoadmapItems: the roadmaps' dof differ");
+  if (from_edge % 2 != 0 || to_edge % 2 != 0 || edges % 2 != 0)
+    throw Error("copyRoadmapItems: edge ids and counts must be even (whole connections)");
+  forEachRoadmapArray(to, [&](auto& dst, RoadmapItem item, int width, auto, const char* name) {
+    forEachRoadmapArray(from, [&](const auto& src, RoadmapItem, int, auto, const char* other) {
+      if constexpr (std::is_same_v<std::remove_cvref_t<decltype(src)>,
+                                   std::remove_cvref_t<decltype(dst)>>) {
+        if (std::strcmp(name, other) != 0) return;
+        const auto w = static_cast<size_t>(width);
+        size_t a = 0, b = 0, count = 0;
+        if (item == RoadmapItem::Node) {
+          a = static_cast<size_t>(from_node), b = static_cast<size_t>(to_node);
+          count = static_cast<size_t>(nodes);
+        } else if (item == RoadmapItem::Edge) {
+          a = static_cast<size_t>(from_edge), b = static_cast<size_t>(to_edge);
+          count = static_cast<size_t>(edges);
+        } else {
+          a = static_cast<size_t>(from_edge / 2), b = static_cast<size_t>(to_edge / 2);
+          count = static_cast<size_t>(edges / 2);
+        }
+        if ((a + count) * w > static_cast<size_t>(src.size()) ||
+            (b + count) * w > static_cast<size_t>(dst.size()))
+          throw Error(std::string("copyRoadmapItems: ") + name + " is too small");
+        copyEntries(src, dst, a * w, b * w, count * w);
+      }
+    });
+  });
 }
 
 double Roadmap::pathLength(const std::vector<NodeId>& path) const {

@@ -307,6 +307,7 @@ void fillEdgeEnergies(Roadmap& rm, const EdgeSimulator& sim, const std::vector<E
     rm.energy_status[i] = res.status[k];
     rm.energy_simulated[i] = res.simulated[k];
     rm.duration[i] = res.duration[k];
+    rm.settle[i] = res.settle[k];
     for (int j = 0; j < n; ++j)
       rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)] =
           res.joint_energy[k * static_cast<size_t>(n) + static_cast<size_t>(j)];

@@ -187,7 +187,7 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
     const EdgeId e = rm.findEdge(current, next);
     const auto ei = static_cast<size_t>(e);
     out.executed.push_back({e, current, next, t, static_cast<int>(out.worlds.size()) - 1});
-    t += rm.duration[ei];
+    t += rm.duration[ei] + rm.settle[ei];
     out.cost += rm.cost[ei];
     out.length += rm.length[ei];
     if (rm.has_energy) {

@@ -32,6 +32,7 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
   out.status.assign(edges.size(), EdgeStatus::Ok);
   out.energy.assign(edges.size(), 0.0);
   out.duration.assign(edges.size(), 0.0);
+  out.settle.assign(edges.size(), 0.0);
   out.peak_current.assign(edges.size(), 0.0);
   out.joint_energy.assign(edges.size() * static_cast<size_t>(n), 0.0);
   out.simulated.assign(edges.size(), 1);
@@ -67,7 +68,8 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
                   sim.simulate(ws, configs.col(edges[e].from), configs.col(edges[e].to));
               out.status[e] = res.status;
               out.energy[e] = res.energy;
-              out.duration[e] = res.duration;
+              out.duration[e] = res.motion_duration;
+              out.settle[e] = std::max(0.0, res.duration - res.motion_duration);
               out.peak_current[e] = res.peak_current;
               for (int j = 0; j < n; ++j)
                 out.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] =

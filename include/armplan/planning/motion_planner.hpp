@@ -92,7 +92,7 @@ struct [[nodiscard]] ARMPLAN_API AttachResult {
 struct ARMPLAN_API PathEdge {
   EdgeId edge = -1;
   NodeId from = kNoNode, to = kNoNode;
-  double duration = 0.0;  ///< reference duration, or simulated until lock [s]
+  double duration = 0.0;  ///< until the joints lock: reference duration + settle time [s]
   double energy = 0.0;    ///< electrical energy [J] (NaN without a simulator)
   double cost = 0.0;      ///< planner cost
 };

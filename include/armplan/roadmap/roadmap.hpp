@@ -47,9 +47,11 @@ struct ARMPLAN_API Roadmap {
   std::vector<std::uint8_t> node_free;
   std::vector<Aabb> node_box;  ///< links' box at each node, roadmap padding included (world)
   DirectedGraph graph;
-  std::vector<EdgeId> reverse;       ///< the opposite directed edge of each edge: e ^ 1
-  std::vector<double> length;        ///< ‖q_to − q_from‖₂ [rad|m]
-  std::vector<double> duration;      ///< reference duration, or simulated until lock [s]
+  std::vector<EdgeId> reverse;   ///< the opposite directed edge of each edge: e ^ 1
+  std::vector<double> length;    ///< ‖q_to − q_from‖₂ [rad|m]
+  std::vector<double> duration;  ///< duration T of the quintic reference [s] (w_T weighs it)
+  /// Time after T until the joints lock in an RK4-simulated edge (0 for nominal energies) [s].
+  std::vector<double> settle;
   std::vector<double> energy;        ///< total electrical energy [J] (+∞ on failure, NaN if
                                      ///< energies were not computed)
   std::vector<double> joint_energy;  ///< edge e, joint j at e·dof + j [J]
@@ -104,6 +106,7 @@ void forEachRoadmapArray(R& rm, F&& f) {
   f(rm.node_box, RoadmapItem::Node, 1, Aabb::everything(), "node_box");
   f(rm.length, RoadmapItem::Edge, 1, nan, "length");
   f(rm.duration, RoadmapItem::Edge, 1, nan, "duration");
+  f(rm.settle, RoadmapItem::Edge, 1, 0.0, "settle");
   f(rm.energy, RoadmapItem::Edge, 1, nan, "energy");
   f(rm.joint_energy, RoadmapItem::Edge, n, nan, "joint_energy");
   f(rm.energy_status, RoadmapItem::Edge, 1, EdgeStatus::Ok, "energy_status");
@@ -114,6 +117,14 @@ void forEachRoadmapArray(R& rm, F&& f) {
   f(rm.link_swept, RoadmapItem::Connection, n, AabbF(Aabb::everything()), "link_swept");
   f(rm.cost, RoadmapItem::Edge, 1, inf, "cost");
 }
+
+/// Copies every listed array's entries of `nodes` nodes from `from_node` on and of `edges`
+/// directed edges from `from_edge` on (with their connections; edge ids and counts even) of
+/// `from` into `to` at `to_node` and `to_edge`. The graphs are not touched; both roadmaps have
+/// the same dof and are large enough.
+ARMPLAN_API void copyRoadmapItems(const Roadmap& from, Roadmap& to, NodeId from_node,
+                                  NodeId to_node, int nodes, EdgeId from_edge, EdgeId to_edge,
+                                  int edges);
 
 /// Recomputes roadmap.cost from the stored edge data: the energy term uses
 /// max(E, κ·max(0, PE(v) − PE(u))) so the energy-bound heuristic (search/heuristics.hpp) is

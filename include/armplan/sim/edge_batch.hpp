@@ -26,7 +26,8 @@ struct ARMPLAN_API EdgeEnergies {
   int dof = 0;
   std::vector<EdgeStatus> status;
   std::vector<double> energy;           ///< total [J], +∞ on failure
-  std::vector<double> duration;         ///< until lock [s]
+  std::vector<double> duration;         ///< reference duration T [s]
+  std::vector<double> settle;           ///< RK4: time after T until lock (0 nominal) [s]
   std::vector<double> peak_current;     ///< [A]
   std::vector<double> joint_energy;     ///< edge e, joint j at e·dof + j [J]
   std::vector<std::uint8_t> simulated;  ///< 1: RK4, 0: the nominal energy
