@@ -55,6 +55,7 @@ add_library(armplan
   src/robot/urdf.cpp
   src/actuation/dc_motor.cpp
   src/actuation/reference_profile.cpp
+  src/trajectory/smooth_trajectory.cpp
   src/sim/edge_simulator.cpp
   src/sim/edge_batch.cpp
   src/sim/nominal_energy.cpp

@@ -16,6 +16,7 @@ armplan_test(test_search test_search.cpp)
 armplan_test(test_sim test_sim.cpp test_nominal_energy.cpp)
 armplan_test(test_collision test_collision.cpp)
 armplan_test(test_chart test_chart.cpp)
+armplan_test(test_smooth_trajectory test_smooth_trajectory.cpp)
 armplan_test(test_roadmap test_roadmap.cpp test_roadmap_file.cpp)
 target_link_libraries(test_roadmap PRIVATE armplan::ompl)  # OMPL's log level
 armplan_test(test_scenarios test_scenarios.cpp)

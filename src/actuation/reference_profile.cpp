@@ -42,6 +42,12 @@ void QuinticProfile::reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
 void QuinticProfile::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q,
                               Eigen::Ref<Eigen::VectorXd> qd,
                               Eigen::Ref<Eigen::VectorXd> qdd) const {
+  if (t >= duration_) {  // the goal exactly (q0 + (q1 − q0) may differ from q1 in the last bit)
+    q = goal_;
+    qd.setZero();
+    qdd.setZero();
+    return;
+  }
   const double tau = std::clamp(t / duration_, 0.0, 1.0);
   const double t2 = tau * tau, t3 = t2 * tau;
   const double s = t3 * (10.0 - 15.0 * tau + 6.0 * t2);
@@ -53,6 +59,13 @@ void QuinticProfile::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q,
   q = q0_ + s * dq_;
   qd = sd * dq_;
   qdd = sdd * dq_;
+}
+
+void QuinticProfile::evaluateJoint(int j, double t, double& qd, double& qdd) const {
+  // q̇ = Δq/T·30s²(1−s)², q̈ = Δq/T²·60s(1−s)(1−2s), s = t/T.
+  const double T = duration_, sn = std::clamp(t / T, 0.0, 1.0), dq = dq_[j];
+  qd = dq / T * 30.0 * sn * sn * (1.0 - sn) * (1.0 - sn);
+  qdd = dq / (T * T) * 60.0 * sn * (1.0 - sn) * (1.0 - 2.0 * sn);
 }
 
 }  // namespace armplan

@@ -62,7 +62,7 @@ EdgeWorkspace::EdgeWorkspace(const EdgeSimulator& sim) : dyn(sim.model()) {
   rk.resize(6 * n);
   x.setZero(6 * n);
   tau.setZero(n);
-  qdd = q_ref = qd_ref = qdd_ref = v = cur = kp = kd = hold_v = tau;
+  qdd = q_ref = qd_ref = qdd_ref = q_goal = v = cur = kp = kd = hold_v = tau;
   M.setZero(n, n);
 }
 
@@ -429,16 +429,28 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
                                    const Eigen::Ref<const Eigen::VectorXd>& q1,
                                    EdgeTrace* trace) const {
   const RobotModel& model = *model_;
-  const int n = model.dof();
   checkSize(model, q0.size(), "EdgeSimulator::simulate: q0");
   checkSize(model, q1.size(), "EdgeSimulator::simulate: q1");
+  ws.profile.reset(q0, q1, quinticDuration(model, q0, q1, controller_.min_duration));
+  return simulate(ws, ws.profile, trace);
+}
+
+EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const JointReference& ref,
+                                   EdgeTrace* trace) const {
+  const RobotModel& model = *model_;
+  const int n = model.dof();
+  checkSize(model, ref.dof(), "EdgeSimulator::simulate: the reference");
   const bool quasi = electrical_ == ElectricalModel::QuasiStatic;
   const ControllerParams& c = controller_;
 
   EdgeResult res;
-  res.motion_duration = quinticDuration(model, q0, q1, c.min_duration);
+  res.motion_duration = ref.duration();
   const double T = res.motion_duration;
-  ws.profile.reset(q0, q1, T);
+  if (!(std::isfinite(T) && T > 0.0))
+    throw Error("EdgeSimulator::simulate: the reference's duration must be finite and > 0");
+  if (!(T / sim_.dt <= 1e8))
+    throw Error("EdgeSimulator::simulate: a reference of " + std::to_string(T) +
+                " s needs more than 10^8 steps of dt");
   // The step divides the motion exactly: dt = T / ceil(T / dt_max) <= dt_max, so the last step
   // ends on T and no hold time is added to reach a multiple of the step (which would cost more
   // than RK4's own O(dt^4) error).
@@ -455,7 +467,7 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
 
   // Reference and feedforward current on the half-step grid t_k = k·dt/2.
   for (int k = 0; k < samples; ++k) {
-    ws.profile.evaluate(0.5 * dt * k, ws.q_ref, ws.qd_ref, ws.qdd_ref);
+    ref.evaluate(0.5 * dt * k, ws.q_ref, ws.qd_ref, ws.qdd_ref);
     inverseDynamics(model, ws.dyn, ws.q_ref, ws.qd_ref, ws.qdd_ref, ws.tau);
     const auto off = static_cast<size_t>(k) * static_cast<size_t>(n);
     for (int j = 0; j < n; ++j) {
@@ -485,17 +497,24 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eig
     ws.hold_v[j] =
         motors_[static_cast<size_t>(j)].resistance * ws.grid_iff[last + static_cast<size_t>(j)];
 
-  // PD gains from the bandwidth and the diagonal of D(q0) (rotor inertia included).
+  // The reference's start and end; PD gains from the bandwidth and the diagonal of D(q0)
+  // (rotor inertia included).
+  ref.evaluate(0.0, ws.q_ref, ws.qd_ref, ws.qdd_ref);
+  const Eigen::VectorXd& q0 = ws.q_ref;
+  ref.evaluate(T, ws.q_goal, ws.qdd_ref, ws.qdd_ref);
+  const Eigen::VectorXd& q1 = ws.q_goal;
   massMatrix(model, ws.dyn, q0, ws.M, true);
   for (int j = 0; j < n; ++j) {
     ws.kp[j] = ws.M(j, j) * omega_[j] * omega_[j];
     ws.kd[j] = 2.0 * c.damping_ratio * omega_[j] * ws.M(j, j);
   }
 
-  // Initial state: at rest at q0, motors already energized with the holding current.
+  // Initial state: on the reference at t = 0 (at rest for an edge), motors already energized
+  // with the feedforward current there (the holding current at rest).
   Eigen::VectorXd& x = ws.x;
   x.setZero();
   x.segment(0, n) = q0;
+  x.segment(n, n) = ws.qd_ref;
   res.initial_current.resize(n);
   for (int j = 0; j < n; ++j) {
     const double i0 = ws.grid_iff[static_cast<size_t>(j)];

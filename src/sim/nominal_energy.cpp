@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <span>
 
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
@@ -79,9 +80,17 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
                                            const Eigen::Ref<const Eigen::VectorXd>& q1,
                                            double tolerance) const {
   const RobotModel& model = *model_;
-  const int n = model.dof();
   checkSize(model, q0.size(), "EdgeSimulator::nominalEnergy: q0");
   checkSize(model, q1.size(), "EdgeSimulator::nominalEnergy: q1");
+  ws.profile.reset(q0, q1, quinticDuration(model, q0, q1, controller_.min_duration));
+  return nominalEnergy(ws, ws.profile, tolerance);
+}
+
+NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReference& ref,
+                                           double tolerance) const {
+  const RobotModel& model = *model_;
+  const int n = model.dof();
+  checkSize(model, ref.dof(), "EdgeSimulator::nominalEnergy: the reference");
   if (!(tolerance > 0.0 && tolerance < 1.0))
     throw Error("EdgeSimulator::nominalEnergy: tolerance must be in (0, 1)");
   const GaussLegendre& gl = gaussLegendre();
@@ -89,9 +98,10 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
   const double eta = sim_.regeneration ? sim_.regeneration_efficiency : 0.0;
 
   NominalEnergy out;
-  out.duration = quinticDuration(model, q0, q1, controller_.min_duration);
+  out.duration = ref.duration();
   const double T = out.duration;
-  ws.profile.reset(q0, q1, T);
+  if (!(std::isfinite(T) && T > 0.0))
+    throw Error("EdgeSimulator::nominalEnergy: the reference's duration must be finite and > 0");
   out.exact = controller_.law == ControlLaw::FeedforwardPD &&
               (quasi || controller_.inductance_feedforward) && !plant_;
   out.joint_energy = Eigen::VectorXd::Zero(n);
@@ -101,11 +111,18 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
   ws.coef.resize(nn * stride);
   ws.dcoef.resize(nn * stride);
   ws.node_tau.resize(nn * stride);
-  // Initial panels: quarters of [0, T]. Friction is not interpolated (F_s·tanh(q̇/ε) turns
-  // over within a few milliseconds of each end, where q̇ ≈ 0): it is added in closed form.
+  // Initial panels: quarters of every smooth piece of [0, T] (between the reference's
+  // breakpoints). Friction is not interpolated (F_s·tanh(q̇/ε) turns over within a few
+  // milliseconds where q̇ ≈ 0): it is added in closed form.
   ws.panels.clear();
-  for (int p = kInitialPanels - 1; p >= 0; --p)
-    ws.panels.emplace_back(T * p / kInitialPanels, T * (p + 1) / kInitialPanels);
+  const std::span<const double> breaks = ref.breakpoints();
+  for (size_t piece = breaks.size() + 1; piece-- > 0;) {
+    const double lo = piece == 0 ? 0.0 : breaks[piece - 1];
+    const double hi = piece == breaks.size() ? T : breaks[piece];
+    for (int p = kInitialPanels - 1; p >= 0; --p)
+      ws.panels.emplace_back(lo + (hi - lo) * p / kInitialPanels,
+                             lo + (hi - lo) * (p + 1) / kInitialPanels);
+  }
   const double eps = model.spec().coulomb_epsilon;
   DynamicsTerms rigid;
   rigid.friction = false;
@@ -119,7 +136,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
     ws.panels.pop_back();
     const double c = 0.5 * (a + b), h = 0.5 * (b - a);
     for (int i = 0; i < kNodes; ++i) {
-      ws.profile.evaluate(c + h * gl.x[static_cast<size_t>(i)], ws.q_ref, ws.qd_ref, ws.qdd_ref);
+      ref.evaluate(c + h * gl.x[static_cast<size_t>(i)], ws.q_ref, ws.qd_ref, ws.qdd_ref);
       inverseDynamics(model, ws.dyn, ws.q_ref, ws.qd_ref, ws.qdd_ref, ws.tau, rigid);
       ++out.dynamics_calls;
       for (int j = 0; j < n; ++j) {
@@ -179,12 +196,10 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
       }
       return Electrical{i, V, V * i};
     };
-    // The quintic's joint-j velocity and acceleration in closed form (one joint, no profile
-    // evaluation of all n): q̇ = Δq/T·30s²(1−s)², q̈ = Δq/T²·60s(1−s)(1−2s), s = t/T.
+    // Joint j's velocity and acceleration alone (the quintic's in closed form).
     auto powerAt = [&](int j, double x) {
-      const double sn = std::clamp((c + h * x) / T, 0.0, 1.0), dq = q1[j] - q0[j];
-      const double qd = dq / T * 30.0 * sn * sn * (1.0 - sn) * (1.0 - sn);
-      const double qdd = dq / (T * T) * 60.0 * sn * (1.0 - sn) * (1.0 - 2.0 * sn);
+      double qd = 0.0, qdd = 0.0;
+      ref.evaluateJoint(j, c + h * x, qd, qdd);
       return power(j, x, qd, qdd);
     };
     auto clipped = [eta](double p) { return p >= 0.0 ? p : eta * p; };

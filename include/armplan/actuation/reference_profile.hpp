@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "armplan/actuation/joint_reference.hpp"
 #include "armplan/config.hpp"
 #include "armplan/robot/model.hpp"
 
@@ -26,7 +27,7 @@ inline constexpr double kQuinticPeakAcceleration = 5.773502691896258;
 
 /// Rest-to-rest quintic q(t) = q0 + s(t/T)·(q1 − q0); holds q1 for t >= T and q0 for t <= 0.
 /// Evaluation allocates nothing.
-class ARMPLAN_API QuinticProfile {
+class ARMPLAN_API QuinticProfile final : public JointReference {
  public:
   QuinticProfile() = default;
   /// Throws armplan::Error if sizes differ or T is not finite and > 0.
@@ -39,9 +40,12 @@ class ARMPLAN_API QuinticProfile {
 
   /// Position [rad|m], velocity and acceleration of the reference at time t [s].
   void evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
-                Eigen::Ref<Eigen::VectorXd> qdd) const;
+                Eigen::Ref<Eigen::VectorXd> qdd) const override;
+  /// Joint j's velocity and acceleration at t, in closed form.
+  void evaluateJoint(int j, double t, double& qd, double& qdd) const override;
 
-  [[nodiscard]] double duration() const { return duration_; }
+  [[nodiscard]] int dof() const override { return static_cast<int>(q0_.size()); }
+  [[nodiscard]] double duration() const override { return duration_; }
   [[nodiscard]] const Eigen::VectorXd& start() const { return q0_; }
   [[nodiscard]] const Eigen::VectorXd& goal() const { return goal_; }
 

@@ -158,7 +158,7 @@ struct ARMPLAN_API EdgeWorkspace {
 
   Workspace dyn;
   Rk4Scratch<Eigen::VectorXd> rk;
-  Eigen::VectorXd x, tau, qdd, q_ref, qd_ref, qdd_ref, v, cur, kp, kd, hold_v;
+  Eigen::VectorXd x, tau, qdd, q_ref, qd_ref, qdd_ref, q_goal, v, cur, kp, kd, hold_v;
   Eigen::MatrixXd M;
   QuinticProfile profile;
   // Reference and feedforward voltage on the half-step grid, sample-major (k·n + j).
@@ -179,9 +179,16 @@ class ARMPLAN_API EdgeSimulator {
   EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> motors,
                 ControllerParams controller = {}, SimulationParams sim = {});
 
-  /// Simulates the move q0 → q1 (rest to rest). Fills `trace` if given.
+  /// Simulates the move q0 → q1 (rest to rest, the quintic reference). Fills `trace` if given.
   EdgeResult simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
                       const Eigen::Ref<const Eigen::VectorXd>& q1,
+                      EdgeTrace* trace = nullptr) const;
+  /// Simulates the arm tracking any reference that ends at rest (e.g. a SmoothTrajectory): the
+  /// arm starts on the reference at t = 0 (its position and velocity), the motors carry the
+  /// feedforward current there, and the run ends when the joints lock at the reference's end.
+  /// Throws armplan::Error for a reference of another dof or a duration that is not finite,
+  /// > 0 and below 10^8 steps.
+  EdgeResult simulate(EdgeWorkspace& ws, const JointReference& reference,
                       EdgeTrace* trace = nullptr) const;
 
   /// The nominal energy of q0 → q1 (see NominalEnergy) by panel-wise Legendre interpolation of
@@ -191,6 +198,11 @@ class ARMPLAN_API EdgeSimulator {
   /// per edge where simulate() needs thousands of dynamics calls.
   NominalEnergy nominalEnergy(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
                               const Eigen::Ref<const Eigen::VectorXd>& q1,
+                              double tolerance = 1e-8) const;
+  /// The nominal energy of any reference (the same integral and panels, started on every
+  /// smooth piece between its breakpoints): what the motors draw when the arm follows it
+  /// exactly, motors energized at its start.
+  NominalEnergy nominalEnergy(EdgeWorkspace& ws, const JointReference& reference,
                               double tolerance = 1e-8) const;
 
   /// Energy [J] that energizes the motors holding the arm at rest at q: Σ_j ½·L_j·i_j² with
