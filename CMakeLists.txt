@@ -28,6 +28,7 @@ include(cmake/armplanOmpl.cmake)
 find_package(yaml-cpp REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(assimp REQUIRED)
+find_package(NLopt REQUIRED)
 find_library(ARMPLAN_TINYXML tinyxml REQUIRED)
 
 # Flags for armplan's own targets only (never for dependencies).
@@ -56,6 +57,7 @@ add_library(armplan
   src/actuation/dc_motor.cpp
   src/actuation/reference_profile.cpp
   src/trajectory/smooth_trajectory.cpp
+  src/trajectory/trajectory_stage.cpp
   src/sim/edge_simulator.cpp
   src/sim/edge_batch.cpp
   src/sim/nominal_energy.cpp
@@ -103,7 +105,7 @@ target_include_directories(armplan PUBLIC
   $<BUILD_INTERFACE:${ARMPLAN_GENERATED_INCLUDE}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(armplan PUBLIC Eigen3::Eigen
-  PRIVATE TBB::tbb fcl yaml-cpp armplan::ompl urdfdom::urdfdom_model assimp::assimp
+  PRIVATE TBB::tbb fcl yaml-cpp armplan::ompl urdfdom::urdfdom_model assimp::assimp NLopt::nlopt
           ${ARMPLAN_TINYXML})
 # Warnings and sanitizers as plain options (a link dependency on armplan_warnings would appear,
 # empty, in the exported link interface of the static library).

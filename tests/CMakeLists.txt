@@ -37,3 +37,5 @@ target_compile_definitions(test_bench PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SO
   ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARMPLAN_CLI="$<TARGET_FILE:arm_plan>")
 target_include_directories(test_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(test_bench arm_plan)
+armplan_test(test_trajectory_stage test_trajectory_stage.cpp)
+target_compile_definitions(test_trajectory_stage PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

@@ -107,6 +107,16 @@ void SmoothTrajectory::evaluateJoint(int j, double t, double& qd, double& qdd) c
   qdd = (2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]))) / (h * h);
 }
 
+double SmoothTrajectory::velocityBound(int k, int j) const {
+  const double h = times_[static_cast<size_t>(k) + 1] - times_[static_cast<size_t>(k)];
+  const double* c =
+      &coef_[(static_cast<size_t>(k) * static_cast<size_t>(dof()) + static_cast<size_t>(j)) * 6];
+  // |Σ m·c_m·s^(m−1)| <= Σ m·|c_m| on s in [0, 1].
+  double b = 0.0;
+  for (int m = 1; m < 6; ++m) b += m * std::abs(c[m]);
+  return b / h;
+}
+
 std::span<const double> SmoothTrajectory::breakpoints() const {
   if (times_.size() < 3) return {};
   return {times_.data() + 1, times_.size() - 2};

@@ -45,6 +45,8 @@ class ARMPLAN_API SmoothTrajectory final : public JointReference {
   /// The interior waypoint times.
   [[nodiscard]] std::span<const double> breakpoints() const override;
 
+  /// A bound on |q̇_j| over segment k from its coefficients [rad/s|m/s].
+  [[nodiscard]] double velocityBound(int k, int j) const;
   [[nodiscard]] int segments() const { return static_cast<int>(times_.size()) - 1; }
   [[nodiscard]] const std::vector<double>& times() const { return times_; }  ///< [s]
   [[nodiscard]] const Eigen::MatrixXd& waypoints() const { return q_; }      ///< dof × m

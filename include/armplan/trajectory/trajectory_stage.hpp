@@ -1,0 +1,84 @@
+#pragma once
+/// \file
+/// The trajectory stage after the search: it turns a route (the planned node sequence) into one
+/// smooth joint trajectory that passes the waypoints without stopping and minimises the motors'
+/// electrical energy (+ w_T·duration), under joint position, velocity and acceleration limits
+/// and motor current, voltage and torque limits. It shortcuts the route where the straight
+/// motion is collision-free, optimises the via velocities and segment durations of a C²
+/// piecewise quintic with NLopt (COBYLA), checks the result along its own path with the
+/// roadmap's conservative padding and on a dense grid of the limits, and simulates it closed
+/// loop with RK4. The rest-to-rest chain of the route's edges is the baseline and the fallback:
+/// the result is never worse than it.
+/// Thread safety: smoothRoute is reentrant (the simulator and checker are only read).
+
+#include <Eigen/Core>
+#include <string>
+
+#include "armplan/collision/checker.hpp"
+#include "armplan/config.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+#include "armplan/trajectory/smooth_trajectory.hpp"
+
+namespace armplan {
+
+/// Settings of the trajectory stage. Plain data with defaults.
+struct ARMPLAN_API TrajectoryOptions {
+  double time_weight = 0.0;  ///< w_T [J/s]: the stage minimises E + w_T·T
+  /// Largest |Δq_j| between two collision-check points of the trajectory [rad|m]: the
+  /// roadmap's resolution, so the roadmap checker's motion padding covers what lies between.
+  double resolution = 0.02;
+  /// The optimiser keeps every limit within (1 − margin) of it; the dense check of the result
+  /// allows the full limit.
+  double limit_margin = 0.03;
+  /// No stop inside: between the first and last 10 % of the motion the joint speed ‖q̇‖ stays
+  /// above this fraction of its peak (0 allows stops).
+  double min_speed_fraction = 0.06;
+  bool shortcut = true;        ///< drop waypoints where the straight motion is collision-free
+  int max_evaluations = 3000;  ///< the optimiser's objective evaluations per attempt
+  int check_samples = 100;     ///< limit-check samples per segment (dense grid)
+};
+
+/// What the stage returned.
+enum class TrajectoryStatus {
+  Smooth,      ///< the optimised trajectory: checked, simulated and better than rest-to-rest
+  RestToRest,  ///< the route's rest-to-rest chain (see TrajectoryResult::reason)
+};
+[[nodiscard]] ARMPLAN_API const char* toString(TrajectoryStatus status);
+
+/// The trajectory to execute and what it costs, beside the rest-to-rest baseline.
+struct [[nodiscard]] ARMPLAN_API TrajectoryResult {
+  SmoothTrajectory trajectory;  ///< the motion to track (one reference, rest to rest)
+  TrajectoryStatus status = TrajectoryStatus::RestToRest;
+  std::string reason;                  ///< why the rest-to-rest chain was kept; empty when smooth
+  double energy = 0.0;                 ///< RK4 closed-loop energy of `trajectory` [J]
+  double rest_to_rest_energy = 0.0;    ///< RK4 energy of the rest-to-rest chain [J]
+  double duration = 0.0;               ///< of `trajectory` [s]
+  double rest_to_rest_duration = 0.0;  ///< [s]
+  double peak_velocity = 0.0;          ///< max over joints and the dense grid of |q̇_j| / v_max_j
+  double peak_current = 0.0;           ///< max |i| over joints in the RK4 run [A]
+  double max_tracking_error = 0.0;     ///< max |q_ref − q| in the RK4 run [rad|m]
+  int waypoints = 0;                   ///< waypoints the trajectory passes (after shortcuts)
+  int evaluations = 0;                 ///< optimiser objective evaluations, all attempts
+  /// The objective of the returned trajectory: energy + w_T·duration [J].
+  [[nodiscard]] double objective(double time_weight) const {
+    return energy + time_weight * duration;
+  }
+};
+
+/// Smooths `route` (dof × m, m >= 2: the planned nodes' configurations, all valid with
+/// `checker`, consecutive ones joined by collision-free edges) into the trajectory to execute.
+/// `checker` is the roadmap's checker (its padding includes the motion padding of
+/// options.resolution). Throws armplan::Error for a route of the wrong size or bad options.
+ARMPLAN_API TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
+                                         const Eigen::MatrixXd& route,
+                                         const TrajectoryOptions& options = {});
+
+/// True if every configuration of `trajectory` is valid by `checker`, checked at points where no
+/// joint moves more than `resolution` between two of them (from a bound on each piece's
+/// velocity), so with the roadmap checker's padding the whole motion is collision-free as a
+/// roadmap edge is. `first_hit`, if given, receives the time of the first invalid point [s].
+[[nodiscard]] ARMPLAN_API bool trajectoryIsValid(const CollisionChecker& checker,
+                                                 const SmoothTrajectory& trajectory,
+                                                 double resolution, double* first_hit = nullptr);
+
+}  // namespace armplan

@@ -1,0 +1,388 @@
+// The trajectory stage (trajectory_stage.hpp): shortcut, optimise, check, simulate, compare.
+#include "armplan/trajectory/trajectory_stage.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "../util/gauss_legendre.hpp"
+#include "armplan/error.hpp"
+#include "armplan/robot/dynamics.hpp"
+
+namespace armplan {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// The waypoints kept by greedy shortcutting: from each kept waypoint, the farthest later one
+/// that a straight collision-free motion reaches.
+std::vector<int> shortcut(const CollisionChecker& checker, const Eigen::MatrixXd& route,
+                          double resolution) {
+  CollisionWorkspace ws(checker);
+  const int m = static_cast<int>(route.cols());
+  std::vector<int> kept{0};
+  int i = 0;
+  while (i < m - 1) {
+    int next = i + 1;  // the route's own edge is free
+    for (int j = m - 1; j > i + 1; --j)
+      if (checker.checkMotion(ws, route.col(i), route.col(j), resolution).valid) {
+        next = j;
+        break;
+      }
+    kept.push_back(next);
+    i = next;
+  }
+  return kept;
+}
+
+/// The decision variables' meaning for waypoints w (dof × m): x[k] scales segment k's
+/// rest-to-rest duration (k < m − 1); x[m − 1 + (k − 1)·dof + j] is via waypoint k's velocity of
+/// joint j as a fraction of its limit. Accelerations at the vias are the central difference of
+/// the velocities, so every choice is C².
+struct Problem {
+  const EdgeSimulator& sim;
+  const TrajectoryOptions& options;
+  Eigen::MatrixXd w;
+  std::vector<double> h_rr;     // rest-to-rest duration of each segment [s]
+  double time_cap = 0.0;        // the route's rest-to-rest duration [s]
+  double velocity_scale = 1.0;  // multiplies the via velocities (a blend shrunk toward rest)
+  double time_scale = 1.0;      // stretches the whole trajectory in time (same path)
+  Workspace dyn;
+  Eigen::VectorXd q, qd, qdd, tau;
+  std::vector<double> speeds;
+  int evaluations = 0;
+
+  Problem(const EdgeSimulator& s, const TrajectoryOptions& o, Eigen::MatrixXd waypoints, double cap)
+      : sim(s), options(o), w(std::move(waypoints)), time_cap(cap), dyn(s.model()) {
+    const int n = s.model().dof();
+    q.resize(n), qd.resize(n), qdd.resize(n), tau.resize(n);
+    for (Eigen::Index k = 0; k + 1 < w.cols(); ++k)
+      h_rr.push_back(
+          quinticDuration(s.model(), w.col(k), w.col(k + 1), s.controller().min_duration));
+  }
+  [[nodiscard]] int segments() const { return static_cast<int>(w.cols()) - 1; }
+  [[nodiscard]] int variables() const { return segments() + (segments() - 1) * sim.model().dof(); }
+  [[nodiscard]] int constraints() const { return 1 + 5 * segments(); }
+
+  [[nodiscard]] SmoothTrajectory build(const double* x) const {
+    const RobotModel& model = sim.model();
+    const int n = model.dof(), m = static_cast<int>(w.cols());
+    std::vector<double> t{0.0}, h;
+    for (int k = 0; k < segments(); ++k) {
+      h.push_back(time_scale * x[k] * h_rr[static_cast<size_t>(k)]);
+      t.push_back(t.back() + h.back());
+    }
+    Eigen::MatrixXd v = Eigen::MatrixXd::Zero(n, m), a = Eigen::MatrixXd::Zero(n, m);
+    for (int k = 1; k + 1 < m; ++k)
+      for (int j = 0; j < n; ++j)
+        v(j, k) = velocity_scale * x[segments() + (k - 1) * n + j] *
+                  model.joint(j).limits.velocity / time_scale;
+    for (int k = 1; k + 1 < m; ++k)
+      a.col(k) = (v.col(k + 1) - v.col(k - 1)) /
+                 (h[static_cast<size_t>(k) - 1] + h[static_cast<size_t>(k)]);
+    return {w, v, a, t};
+  }
+
+  /// The optimiser's energy (Gauss–Legendre on every segment, the power clipped at the nodes)
+  /// plus w_T·T, and the constraints (<= 0) if `c` is given.
+  double evaluate(const double* x, double* c) {
+    ++evaluations;
+    const RobotModel& model = sim.model();
+    const int n = model.dof();
+    const SmoothTrajectory tr = build(x);
+    const auto& gl = detail::gaussLegendre();
+    const double eta =
+        sim.simulation().regeneration ? sim.simulation().regeneration_efficiency : 0.0;
+    const double keep = 1.0 - options.limit_margin;
+    double energy = 0.0, peak_speed = 0.0;
+    speeds.assign(static_cast<size_t>(segments()), kInf);  // slowest interior speed per segment
+    for (int k = 0; k < segments(); ++k) {
+      const double t0 = tr.times()[static_cast<size_t>(k)];
+      const double h = tr.times()[static_cast<size_t>(k) + 1] - t0;
+      double vel = 0.0, acc = 0.0, elec = 0.0, pos = -1.0;
+      auto kinematics = [&] {
+        for (int j = 0; j < n; ++j) {
+          const JointLimits& l = model.joint(j).limits;
+          vel = std::max(vel, std::abs(qd[j]) / l.velocity);
+          acc = std::max(acc, std::abs(qdd[j]) / l.acceleration);
+          const double range = std::max(l.upper - l.lower, 1e-9);
+          pos = std::max(pos, std::max(q[j] - l.upper, l.lower - q[j]) / range);
+        }
+      };
+      for (int i = 0; i < detail::kNodes; ++i) {
+        tr.sample(t0 + 0.5 * h * (1.0 + gl.x[static_cast<size_t>(i)]), q, qd, qdd);
+        kinematics();
+        inverseDynamics(model, dyn, q, qd, qdd, tau);
+        for (int j = 0; j < n; ++j) {
+          const MotorParams& mot = sim.motors()[static_cast<size_t>(j)];
+          const double nkt = mot.gear_ratio * mot.torque_constant;
+          const double cur = tau[j] / nkt;
+          const double volt = mot.resistance * cur + mot.back_emf_constant * mot.gear_ratio * qd[j];
+          const double p = volt * cur;
+          energy += 0.5 * h * gl.w[static_cast<size_t>(i)] * (p >= 0.0 ? p : eta * p);
+          if (mot.current_limit) elec = std::max(elec, std::abs(cur) / *mot.current_limit);
+          if (mot.voltage_limit) elec = std::max(elec, std::abs(volt) / *mot.voltage_limit);
+          if (const auto& e = model.joint(j).limits.effort)
+            elec = std::max(elec, std::abs(tau[j]) / *e);
+        }
+      }
+      if (c) {
+        for (int i = 0; i <= 12; ++i) {  // the kinematic limits between the nodes too
+          const double t = t0 + h * i / 12.0;
+          tr.sample(t, q, qd, qdd);
+          kinematics();
+          const double speed = qd.norm();
+          peak_speed = std::max(peak_speed, speed);
+          if (t > 0.1 * tr.duration() && t < 0.9 * tr.duration())
+            speeds[static_cast<size_t>(k)] = std::min(speeds[static_cast<size_t>(k)], speed);
+        }
+        c[1 + 5 * k] = vel - keep;
+        c[2 + 5 * k] = acc - keep;
+        c[3 + 5 * k] = elec - keep;
+        c[4 + 5 * k] = pos;
+      }
+    }
+    if (c) {
+      c[0] = tr.duration() / time_cap - 1.0;
+      // The no-stop condition with a margin, relative to the peak speed.
+      const double floor = (options.min_speed_fraction * 1.5) * peak_speed;
+      for (int k = 0; k < segments(); ++k)
+        c[5 + 5 * k] = std::isfinite(speeds[static_cast<size_t>(k)])
+                           ? (floor - speeds[static_cast<size_t>(k)]) / std::max(peak_speed, 1e-9)
+                           : -1.0;
+    }
+    return energy + options.time_weight * tr.duration();
+  }
+};
+
+double objective(unsigned, const double* x, double*, void* data) {
+  return static_cast<Problem*>(data)->evaluate(x, nullptr);
+}
+
+void constraints(unsigned, double* result, unsigned, const double* x, double*, void* data) {
+  (void)static_cast<Problem*>(data)->evaluate(x, result);
+}
+
+/// The optimiser's via velocities and durations for the waypoints, from a Catmull–Rom start.
+std::vector<double> optimise(Problem& p) {
+  const RobotModel& model = p.sim.model();
+  const int n = model.dof(), S = p.segments(), N = p.variables();
+  std::vector<double> x(static_cast<size_t>(N)), lo(x.size()), hi(x.size());
+  for (int k = 0; k < S; ++k) {
+    x[static_cast<size_t>(k)] = 1.0;
+    lo[static_cast<size_t>(k)] = 0.2;
+    hi[static_cast<size_t>(k)] = 2.0;
+  }
+  for (int k = 1; k < S; ++k)
+    for (int j = 0; j < n; ++j) {
+      const auto i = static_cast<size_t>(S + (k - 1) * n + j);
+      const double v = (p.w(j, k + 1) - p.w(j, k - 1)) /
+                       (p.h_rr[static_cast<size_t>(k) - 1] + p.h_rr[static_cast<size_t>(k)]);
+      x[i] = std::clamp(0.5 * v / model.joint(j).limits.velocity, -0.9, 0.9);
+      lo[i] = -1.0;
+      hi[i] = 1.0;
+    }
+  if (N == 0) return x;
+  nlopt_opt opt = nlopt_create(NLOPT_LN_COBYLA, static_cast<unsigned>(N));
+  if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
+  std::vector<double> tol(static_cast<size_t>(p.constraints()), 1e-6);
+  nlopt_set_lower_bounds(opt, lo.data());
+  nlopt_set_upper_bounds(opt, hi.data());
+  nlopt_set_min_objective(opt, objective, &p);
+  nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(p.constraints()), constraints, &p,
+                                   tol.data());
+  nlopt_set_maxeval(opt, p.options.max_evaluations);
+  nlopt_set_ftol_rel(opt, 1e-7);
+  double f = 0.0;
+  const nlopt_result r = nlopt_optimize(opt, x.data(), &f);
+  nlopt_destroy(opt);
+  if (r < 0 && r != NLOPT_ROUNDOFF_LIMITED) {
+    // A failed run leaves x at its start or last point; the checks below decide.
+  }
+  return x;
+}
+
+/// Why `tr` cannot be executed (empty if it can): the limits on the dense grid, the nominal
+/// currents and torques, collisions along its path, and the RK4 run (`run` receives it).
+/// `stretch` receives the time scaling that would bring the velocities and accelerations
+/// within their limits (1 if they are).
+std::string rejectReason(const EdgeSimulator& sim, const CollisionChecker& checker,
+                         const SmoothTrajectory& tr, const TrajectoryOptions& o, EdgeWorkspace& ws,
+                         EdgeResult& run, double& peak_velocity, double& stretch) {
+  const RobotModel& model = sim.model();
+  const int n = model.dof();
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  peak_velocity = 0.0;
+  stretch = 1.0;
+  double peak_speed = 0.0, slowest = kInf;
+  bool position = false;
+  for (int k = 0; k < tr.segments(); ++k) {
+    const double t0 = tr.times()[static_cast<size_t>(k)];
+    const double h = tr.times()[static_cast<size_t>(k) + 1] - t0;
+    for (int i = 0; i <= o.check_samples; ++i) {
+      const double t = t0 + h * i / o.check_samples;
+      tr.sample(t, q, qd, qdd);
+      peak_speed = std::max(peak_speed, qd.norm());
+      if (t > 0.1 * tr.duration() && t < 0.9 * tr.duration())
+        slowest = std::min(slowest, qd.norm());
+      for (int j = 0; j < n; ++j) {
+        const JointLimits& l = model.joint(j).limits;
+        peak_velocity = std::max(peak_velocity, std::abs(qd[j]) / l.velocity);
+        stretch = std::max(
+            {stretch, std::abs(qd[j]) / l.velocity, std::sqrt(std::abs(qdd[j]) / l.acceleration)});
+        position = position || q[j] < l.lower || q[j] > l.upper;
+      }
+    }
+  }
+  if (position) return "joint limit";
+  if (stretch > 1.0 + 1e-9) return "velocity or acceleration limit";
+  if (std::isfinite(slowest) && slowest < o.min_speed_fraction * peak_speed) return "stops";
+  const NominalEnergy nominal = sim.nominalEnergy(ws, tr);
+  if (!nominal.ok()) return toString(nominal.status);
+  if (!trajectoryIsValid(checker, tr, o.resolution)) return "collision";
+  run = sim.simulate(ws, tr);
+  if (!run.ok()) return std::string("RK4: ") + toString(run.status);
+  if (run.saturated) return "voltage limit";
+  return {};
+}
+
+}  // namespace
+
+const char* toString(TrajectoryStatus s) {
+  switch (s) {
+    case TrajectoryStatus::Smooth:
+      return "smooth";
+    case TrajectoryStatus::RestToRest:
+      return "rest_to_rest";
+  }
+  return "?";
+}
+
+bool trajectoryIsValid(const CollisionChecker& checker, const SmoothTrajectory& tr,
+                       double resolution, double* first_hit) {
+  if (!(std::isfinite(resolution) && resolution > 0.0))
+    throw Error("trajectoryIsValid: resolution must be finite and > 0");
+  checkSize(checker.model(), tr.dof(), "trajectoryIsValid: the trajectory");
+  CollisionWorkspace ws(checker);
+  const int n = tr.dof();
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  for (int k = 0; k < tr.segments(); ++k) {
+    const double t0 = tr.times()[static_cast<size_t>(k)];
+    const double h = tr.times()[static_cast<size_t>(k) + 1] - t0;
+    double vmax = 0.0;
+    for (int j = 0; j < n; ++j) vmax = std::max(vmax, tr.velocityBound(k, j));
+    const double steps = std::ceil(h * vmax / resolution - 1e-12);
+    if (!(steps <= CollisionChecker::kMaxCheckSegments))
+      throw Error("trajectoryIsValid: a segment needs more than 10^7 check points");
+    const int count = std::max(1, static_cast<int>(steps));
+    for (int i = k == 0 ? 0 : 1; i <= count; ++i) {
+      const double t = t0 + h * i / count;
+      tr.sample(t, q, qd, qdd);
+      if (!checker.isValid(ws, q)) {
+        if (first_hit) *first_hit = t;
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
+                             const Eigen::MatrixXd& route, const TrajectoryOptions& o) {
+  const RobotModel& model = sim.model();
+  if (route.rows() != model.dof() || route.cols() < 2)
+    throw Error("smoothRoute: the route must be dof × m with m >= 2, got " +
+                std::to_string(route.rows()) + " × " + std::to_string(route.cols()));
+  if (!(std::isfinite(o.time_weight) && o.time_weight >= 0.0))
+    throw Error("smoothRoute: time_weight must be finite and >= 0");
+  if (!(o.limit_margin >= 0.0 && o.limit_margin < 0.5))
+    throw Error("smoothRoute: limit_margin must be in [0, 0.5)");
+  if (!(o.min_speed_fraction >= 0.0 && o.min_speed_fraction < 0.5))
+    throw Error("smoothRoute: min_speed_fraction must be in [0, 0.5)");
+  if (o.max_evaluations < 1 || o.check_samples < 1)
+    throw Error("smoothRoute: max_evaluations and check_samples must be >= 1");
+  EdgeWorkspace ws(sim);
+  TrajectoryResult out;
+  // The baseline: the route's rest-to-rest chain, simulated as one reference.
+  SmoothTrajectory chain =
+      SmoothTrajectory::restToRest(model, route, sim.controller().min_duration);
+  const EdgeResult base = sim.simulate(ws, chain);
+  out.trajectory = chain;
+  out.rest_to_rest_energy = base.ok() ? base.energy : kInf;
+  out.rest_to_rest_duration = chain.duration();
+  out.energy = out.rest_to_rest_energy;
+  out.duration = chain.duration();
+  out.peak_current = base.peak_current;
+  out.max_tracking_error = base.max_tracking_error;
+  out.waypoints = static_cast<int>(route.cols());
+  out.reason = route.cols() == 2 ? "a single edge" : "";
+  {
+    Eigen::VectorXd q(model.dof()), qd(model.dof()), qdd(model.dof());
+    for (int k = 0; k < chain.segments(); ++k)
+      for (int i = 0; i <= o.check_samples; ++i) {
+        const double t0 = chain.times()[static_cast<size_t>(k)];
+        chain.sample(t0 + (chain.times()[static_cast<size_t>(k) + 1] - t0) * i / o.check_samples, q,
+                     qd, qdd);
+        for (int j = 0; j < model.dof(); ++j)
+          out.peak_velocity =
+              std::max(out.peak_velocity, std::abs(qd[j]) / model.joint(j).limits.velocity);
+      }
+  }
+  const double base_objective = out.objective(o.time_weight);
+
+  // Attempts: the shortcut route, then every waypoint, then that blend shrunk toward rest.
+  std::vector<std::vector<int>> attempts;
+  if (o.shortcut) attempts.push_back(shortcut(checker, route, o.resolution));
+  std::vector<int> all(static_cast<size_t>(route.cols()));
+  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+  if (attempts.empty() || attempts.front() != all) attempts.push_back(all);
+  std::string last_reason = out.reason;
+  for (const std::vector<int>& keep : attempts) {
+    Eigen::MatrixXd w(model.dof(), static_cast<Eigen::Index>(keep.size()));
+    for (size_t k = 0; k < keep.size(); ++k)
+      w.col(static_cast<Eigen::Index>(k)) = route.col(keep[k]);
+    Problem p(sim, o, w, chain.duration());
+    const std::vector<double> x = optimise(p);
+    out.evaluations += p.evaluations;
+    for (const double scale : {1.0, 0.5, 0.25}) {
+      p.velocity_scale = scale;
+      p.time_scale = 1.0;
+      SmoothTrajectory tr = p.build(x.data());
+      EdgeResult run;
+      double peak = 0.0, stretch = 1.0;
+      std::string why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch);
+      if (stretch > 1.0 + 1e-9 && stretch * tr.duration() <= chain.duration()) {
+        // Slower along the same path: velocities scale with 1/s, accelerations with 1/s².
+        p.time_scale = stretch * 1.005;  // 0.5 % below the limits found on the grid
+        tr = p.build(x.data());
+        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch);
+      }
+      if (!why.empty()) {
+        last_reason = why;
+        continue;
+      }
+      const double objective = run.energy + o.time_weight * tr.duration();
+      if (!(objective < base_objective)) {
+        last_reason = "no saving";
+        continue;
+      }
+      out.trajectory = std::move(tr);
+      out.status = TrajectoryStatus::Smooth;
+      out.reason.clear();
+      out.energy = run.energy;
+      out.duration = out.trajectory.duration();
+      out.peak_velocity = peak;
+      out.peak_current = run.peak_current;
+      out.max_tracking_error = run.max_tracking_error;
+      out.waypoints = static_cast<int>(keep.size());
+      return out;
+    }
+  }
+  out.reason = last_reason.empty() ? "no saving" : last_reason;
+  return out;
+}
+
+}  // namespace armplan
