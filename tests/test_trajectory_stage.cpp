@@ -6,9 +6,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <string>
 
 #include "armplan/planning/motion_planner.hpp"
+#include "armplan/robot/presets.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/scenario.hpp"
 #include "armplan/trajectory/trajectory_stage.hpp"
@@ -98,3 +100,74 @@ INSTANTIATE_TEST_SUITE_P(Shipped, TrajectoryStage,
                                            "case5_tight_workspace", "puma560_cell",
                                            "generic7dof_cell"),
                          [](const auto& info) { return info.param; });
+
+TEST(TrajectoryStage, RandomArmsWorldsAndRoutesKeepEveryPromise) {
+  // Seeded: planar arms of random link lengths among random boxes, random start and goal; the
+  // stage's output through MotionPlanner::smoothTrajectory is within every limit on a dense
+  // grid, collision-free by a dense check of the bare arm, and never worse than rest-to-rest.
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int smooth = 0, cases = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    RobotSpec spec = planarArm({0.3 + 0.3 * u(rng), 0.2 + 0.3 * u(rng), 0.1 + 0.2 * u(rng)},
+                               {2.0, 1.5, 1.0}, 0.03);
+    for (auto& j : spec.joints) {
+      j.limits.velocity = 1.0 + u(rng);
+      j.limits.acceleration = 2.0 + 2.0 * u(rng);
+    }
+    const RobotModel arm(spec);
+    World world;
+    for (int k = 0; k < 3; ++k) {
+      Obstacle o;
+      o.name = "box" + std::to_string(k);
+      o.shape.kind = Shape::Kind::Box;
+      const double a = 2 * M_PI * u(rng), r = 0.5 + 0.5 * u(rng);
+      o.shape.pose = Eigen::Translation3d(r * std::cos(a), r * std::sin(a), 0.0) *
+                     Eigen::Isometry3d::Identity();
+      o.shape.size = Eigen::Vector3d(0.05 + 0.15 * u(rng), 0.05 + 0.15 * u(rng), 1.0);
+      world.obstacles.push_back(o);
+    }
+    SimulationParams sp;
+    sp.dt = 1e-3;
+    sp.evaluation = EnergyEvaluation::Fast;
+    auto sim = std::make_unique<EdgeSimulator>(
+        arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+    MotionPlannerOptions opt;
+    opt.roadmap.nodes = 80;
+    opt.roadmap.seed = static_cast<std::uint64_t>(trial + 1);
+    const CollisionChecker base(arm, world);
+    const auto padded = makeRoadmapChecker(base, opt.roadmap);
+    CollisionWorkspace pws(*padded);
+    Eigen::VectorXd start(3), goal(3);
+    bool found = false;
+    for (int attempt = 0; attempt < 200 && !found; ++attempt) {
+      for (int j = 0; j < 3; ++j) start[j] = -3.0 + 6.0 * u(rng), goal[j] = -3.0 + 6.0 * u(rng);
+      found =
+          padded->isValid(pws, start) && padded->isValid(pws, goal) && (goal - start).norm() > 2.0;
+    }
+    ASSERT_TRUE(found);
+    MotionPlanner planner(arm, std::move(sim), world, start, goal, opt);
+    const PlanResult plan = planner.plan();
+    if (!plan.found() || plan.path.size() < 3) continue;
+    ++cases;
+    const TrajectoryResult t = planner.smoothTrajectory(plan.path);
+    smooth += t.status == TrajectoryStatus::Smooth;
+    EXPECT_LE(t.energy, t.rest_to_rest_energy * (1 + 1e-12)) << "trial " << trial;
+    EXPECT_LE(t.duration, t.rest_to_rest_duration * (1 + 1e-9)) << "trial " << trial;
+    const RobotModel& model = planner.simulator()->model();
+    CollisionWorkspace ws(base);
+    Eigen::VectorXd q(3), qd(3), qdd(3);
+    for (double s = 0.0; s <= t.duration; s += 5e-4) {
+      t.trajectory.sample(s, q, qd, qdd);
+      ASSERT_TRUE(base.isValid(ws, q)) << "trial " << trial << " t " << s;
+      for (int j = 0; j < 3; ++j) {
+        const JointLimits& l = model.joint(j).limits;
+        ASSERT_LE(std::abs(qd[j]), l.velocity * (1 + 1e-6)) << "trial " << trial;
+        ASSERT_LE(std::abs(qdd[j]), l.acceleration * (1 + 1e-6)) << "trial " << trial;
+      }
+    }
+  }
+  EXPECT_GE(cases, 5);
+  EXPECT_GE(smooth, cases / 2);  // most routes do get a smooth trajectory
+  std::printf("%d of %d random routes smooth\n", smooth, cases);
+}

@@ -193,4 +193,18 @@ EdgeReference MotionPlanner::edgeReference(EdgeId edge, double rate) const {
   return r;
 }
 
+TrajectoryResult MotionPlanner::smoothTrajectory(std::span<const NodeId> path,
+                                                 TrajectoryOptions options) const {
+  if (!sim_) throw Error("smoothTrajectory: the planner has no simulator (no energies)");
+  if (path.size() < 2) throw Error("smoothTrajectory: a path of at least 2 nodes expected");
+  Eigen::MatrixXd route(model_.dof(), static_cast<Eigen::Index>(path.size()));
+  for (size_t k = 0; k < path.size(); ++k) {
+    if (path[k] < 0 || path[k] >= roadmap_.numNodes())
+      throw Error("smoothTrajectory: unknown node " + std::to_string(path[k]));
+    route.col(static_cast<Eigen::Index>(k)) = roadmap_.configs.col(path[k]);
+  }
+  options.resolution = options_.roadmap.resolution;
+  return smoothRoute(*sim_, roadmapChecker(), route, options);
+}
+
 }  // namespace armplan

@@ -59,7 +59,10 @@ double sensedDistance(const CollisionChecker& single, const Eigen::VectorXd& q0,
 
 }  // namespace
 
-RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
+namespace {
+
+/// Follows the plan edge by edge, firing events and replanning: the route as executed.
+RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   RunResult out;
   out.planner = kind;
   const std::unique_ptr<MotionPlanner> planner = makeMotionPlanner(s, setup, kind);
@@ -186,7 +189,8 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
     }
     const EdgeId e = rm.findEdge(current, next);
     const auto ei = static_cast<size_t>(e);
-    out.executed.push_back({e, current, next, t, static_cast<int>(out.worlds.size()) - 1});
+    out.executed.push_back({e, current, next, t, static_cast<int>(out.worlds.size()) - 1,
+                            rm.has_energy ? rm.energy[ei] : 0.0});
     t += rm.duration[ei] + rm.settle[ei];
     out.cost += rm.cost[ei];
     out.length += rm.length[ei];
@@ -207,6 +211,133 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   out.lazily_simulated = planner->lazilySimulatedEdges();
   out.lazy_worst_difference = planner->lazyWorstDifference();
   out.lazy_suboptimality_bound = planner->lazySuboptimalityBound();
+  return out;
+}
+
+/// The time [s] and cumulative energy [J] at which the traced motion passes closest to each
+/// configuration of `nodes` in turn (searched forward from the previous one).
+void passages(const EdgeTrace& trace, const Eigen::MatrixXd& nodes, std::vector<double>& time,
+              std::vector<double>& energy) {
+  const int n = trace.dof;
+  size_t from = 0;
+  time.clear();
+  energy.clear();
+  for (Eigen::Index k = 0; k < nodes.cols(); ++k) {
+    size_t best = from;
+    double best_d = kInf;
+    for (size_t i = from; i < trace.samples(); ++i) {
+      double d = 0.0;
+      for (int j = 0; j < n; ++j) {
+        const double e = trace.q[i * static_cast<size_t>(n) + static_cast<size_t>(j)] - nodes(j, k);
+        d += e * e;
+      }
+      if (d < best_d) best_d = d, best = i;
+    }
+    double e = 0.0;
+    for (int j = 0; j < n; ++j)
+      e += trace.energy[best * static_cast<size_t>(n) + static_cast<size_t>(j)];
+    time.push_back(trace.t[best]);
+    energy.push_back(e);
+    from = best;
+  }
+}
+
+/// Smooth mode: each leg of the executed route (the edges between the start, the nodes where an
+/// event stopped the arm, and the end) through the trajectory stage in the world of that leg,
+/// kept where it beats the leg's edges; the run's times and energies follow the motion.
+void smoothLegs(const Scenario& s, const Setup& setup, RunResult& out) {
+  const EdgeSimulator& sim = *setup.sim;
+  const Roadmap& rm = out.roadmap;
+  const int n = rm.dof;
+  TrajectoryOptions o;
+  o.time_weight = s.trajectory.time_weight;
+  o.resolution = setup.prm.resolution;
+  EdgeWorkspace ws(sim);
+  EdgeTrace trace;
+  std::vector<double> times, energies;
+  const double energize = out.rest_to_rest_energy - [&] {
+    double e = 0.0;
+    for (const ExecutedEdge& ex : out.executed) e += ex.energy;
+    return e;
+  }();
+  Eigen::VectorXd joint = out.joint_energy;  // energizing, then the legs
+  {
+    Eigen::VectorXd per_joint;
+    (void)sim.energizeEnergy(ws, rm.configs.col(out.executed.front().from), &per_joint);
+    joint = per_joint;
+  }
+  double t = 0.0, energy = energize;
+  for (size_t first = 0; first < out.executed.size();) {
+    size_t last = first + 1;
+    while (last < out.executed.size() &&
+           out.executed[last].world_version == out.executed[first].world_version)
+      ++last;
+    ExecutedLeg leg;
+    leg.first = first;
+    leg.last = last;
+    leg.start_time = t;
+    Eigen::MatrixXd route(n, static_cast<Eigen::Index>(last - first + 1));
+    for (size_t k = first; k < last; ++k) {
+      const ExecutedEdge& ex = out.executed[k];
+      route.col(static_cast<Eigen::Index>(k - first)) = rm.configs.col(ex.from);
+      leg.rest_to_rest_energy += ex.energy;
+      const auto i = static_cast<size_t>(ex.edge);
+      leg.rest_to_rest_duration += rm.duration[i] + rm.settle[i];
+    }
+    route.col(route.cols() - 1) = rm.configs.col(out.executed[last - 1].to);
+    const auto checker = makeRoadmapChecker(
+        CollisionChecker(*setup.model,
+                         out.worlds[static_cast<size_t>(out.executed[first].world_version)],
+                         s.collision),
+        setup.prm);
+    leg.motion = smoothRoute(sim, *checker, route, o);
+    const bool smooth = leg.motion.status == TrajectoryStatus::Smooth &&
+                        leg.motion.objective(o.time_weight) <
+                            leg.rest_to_rest_energy + o.time_weight * leg.rest_to_rest_duration;
+    if (smooth) {
+      (void)sim.simulate(ws, leg.motion.trajectory, &trace);
+      passages(trace, route, times, energies);
+      for (size_t k = first; k < last; ++k) {
+        ExecutedEdge& ex = out.executed[k];
+        ex.start_time = t + times[k - first];
+        ex.energy = energies[k - first + 1] - energies[k - first];
+      }
+      t += leg.motion.duration;
+      energy += leg.motion.energy;
+      joint += leg.motion.joint_energy;
+    } else {
+      if (leg.motion.status == TrajectoryStatus::Smooth)
+        leg.motion.reason = "no saving over the edges";
+      leg.motion.status = TrajectoryStatus::RestToRest;
+      for (size_t k = first; k < last; ++k) {
+        ExecutedEdge& ex = out.executed[k];
+        const auto i = static_cast<size_t>(ex.edge);
+        ex.start_time = t;
+        t += rm.duration[i] + rm.settle[i];
+        energy += ex.energy;
+        for (int j = 0; j < n; ++j)
+          joint[j] += rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)];
+      }
+    }
+    out.legs.push_back(std::move(leg));
+    first = last;
+  }
+  out.energy = energy;
+  out.joint_energy = joint;
+  out.duration = t;
+}
+
+}  // namespace
+
+RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
+  RunResult out = followRoute(s, setup, kind);
+  out.rest_to_rest_energy = out.energy;
+  out.rest_to_rest_duration = out.duration;
+  if (s.trajectory.mode == TrajectoryMode::Smooth && setup.sim && out.roadmap.has_energy &&
+      !out.executed.empty()) {
+    out.mode = TrajectoryMode::Smooth;
+    smoothLegs(s, setup, out);
+  }
   return out;
 }
 

@@ -229,15 +229,32 @@ Trajectory executedTrajectory(const Setup& setup, const RunResult& run) {
       (void)setup.sim->energizeEnergy(ws, rm.configs.col(run.executed.front().from), &energize);
       for (int j = 0; j < n; ++j) offset[static_cast<size_t>(j)] = energize[j];
     }
-    for (const ExecutedEdge& ex : run.executed) {
-      const EdgeResult r =
-          setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
+    // Each leg as it was moved: its smooth trajectory tracked, or its edges one by one.
+    auto traced = [&](double start, const EdgeResult& r) {
       for (size_t k = 0; k < trace.samples(); ++k) {
         const size_t o = k * static_cast<size_t>(n);
-        push(ex.start_time + trace.t[k], &trace.q[o], &trace.qd[o], &trace.current[o],
-             &trace.voltage[o], &trace.energy[o]);
+        push(start + trace.t[k], &trace.q[o], &trace.qd[o], &trace.current[o], &trace.voltage[o],
+             &trace.energy[o]);
       }
       for (int j = 0; j < n; ++j) offset[static_cast<size_t>(j)] += r.joint_energy[j];
+    };
+    size_t next = 0;
+    for (const ExecutedLeg& leg : run.legs) {
+      if (leg.motion.status != TrajectoryStatus::Smooth) continue;
+      for (; next < leg.first; ++next) {
+        const ExecutedEdge& ex = run.executed[next];
+        const EdgeResult r =
+            setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
+        traced(ex.start_time, r);
+      }
+      traced(leg.start_time, setup.sim->simulate(ws, leg.motion.trajectory, &trace));
+      next = leg.last;
+    }
+    for (; next < run.executed.size(); ++next) {
+      const ExecutedEdge& ex = run.executed[next];
+      const EdgeResult r =
+          setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
+      traced(ex.start_time, r);
     }
   } else {
     QuinticProfile prof;
@@ -307,6 +324,16 @@ std::string consoleSummary(const Scenario& s, const Setup& setup, const RunResul
     }
     os << "motion     length " << std::setprecision(3) << run.length << " rad, time "
        << run.duration << " s, cost " << std::setprecision(6) << run.cost << "\n";
+    if (run.mode == TrajectoryMode::Smooth) {
+      int smooth = 0;
+      for (const ExecutedLeg& l : run.legs) smooth += l.motion.status == TrajectoryStatus::Smooth;
+      os << "trajectory " << smooth << " of " << run.legs.size()
+         << " legs smooth: " << std::setprecision(4) << run.energy << " J in " << run.duration
+         << " s; rest-to-rest " << run.rest_to_rest_energy << " J in " << run.rest_to_rest_duration
+         << " s (" << std::setprecision(3)
+         << 100.0 * (run.rest_to_rest_energy - run.energy) / run.rest_to_rest_energy
+         << " % less energy)\n";
+    }
   } else {
     os << "result     NO PATH to the goal\n";
   }
@@ -364,7 +391,31 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
      << ",\n  \"energy\": " << num(run.energy, 12)
      << ",\n  \"path_length\": " << num(run.length, 12)
      << ",\n  \"motion_time\": " << num(run.duration, 12) << ",\n  \"cost\": " << num(run.cost, 12)
-     << ",\n  \"replans\": [";
+     << ",\n  \"trajectory_mode\": "
+     << jsonString(run.mode == TrajectoryMode::Smooth ? "smooth" : "rest_to_rest")
+     << ",\n  \"rest_to_rest_energy\": " << num(run.rest_to_rest_energy, 12)
+     << ",\n  \"rest_to_rest_motion_time\": " << num(run.rest_to_rest_duration, 12)
+     << ",\n  \"trajectory_saving_percent\": "
+     << num(100.0 * (run.rest_to_rest_energy - run.energy) / run.rest_to_rest_energy)
+     << ",\n  \"legs\": [";
+  for (size_t k = 0; k < run.legs.size(); ++k) {
+    const ExecutedLeg& l = run.legs[k];
+    const TrajectoryResult& m = l.motion;
+    const bool smooth = m.status == TrajectoryStatus::Smooth;
+    os << (k ? "," : "") << "\n    {\"edges\": [" << l.first << ", " << l.last
+       << "], \"start_time\": " << num(l.start_time, 12)
+       << ", \"mode\": " << jsonString(toString(m.status))
+       << ", \"reason\": " << jsonString(m.reason)
+       << ", \"energy\": " << num(smooth ? m.energy : l.rest_to_rest_energy, 12)
+       << ", \"rest_to_rest_energy\": " << num(l.rest_to_rest_energy, 12)
+       << ", \"motion_time\": " << num(smooth ? m.duration : l.rest_to_rest_duration, 12)
+       << ", \"rest_to_rest_motion_time\": " << num(l.rest_to_rest_duration, 12)
+       << ", \"waypoints\": " << (smooth ? m.waypoints : static_cast<int>(l.last - l.first + 1))
+       << ", \"peak_velocity\": " << num(m.peak_velocity)
+       << ", \"peak_current\": " << num(m.peak_current)
+       << ", \"tracking_error\": " << num(m.max_tracking_error) << "}";
+  }
+  os << "\n  ],\n  \"replans\": [";
   for (size_t k = 0; k < run.replans.size(); ++k) {
     const ReplanRecord& r = run.replans[k];
     os << (k ? "," : "") << "\n    {\"events\": [";
@@ -507,7 +558,7 @@ std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, c
       double edge_e = 0.0, time = run.duration;
       if (k > 0) {
         const ExecutedEdge& ex = run.executed[k - 1];
-        edge_e = rm.has_energy ? rm.energy[static_cast<size_t>(ex.edge)] : 0.0;
+        edge_e = rm.has_energy ? ex.energy : 0.0;
         cum += edge_e;
       }
       if (k < run.executed.size()) time = run.executed[k].start_time;

@@ -59,7 +59,7 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
     const MapNode m(c, root, "",
                     {"name", "description", "robot", "motors", "controller", "simulation",
                      "collision", "obstacles", "hazards", "roadmap", "costs", "start", "goal",
-                     "planner", "heuristic", "events", "outputs", "threads"});
+                     "planner", "heuristic", "events", "outputs", "threads", "trajectory"});
     if (m.has("name")) s.name = string(c, m.get("name"), "name");
     if (m.has("description")) s.description = string(c, m.get("description"), "description");
     s.locations["robot"] = c.loc(m.required("robot"));
@@ -107,6 +107,7 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
         c.fail(m.get("heuristic"), "heuristic", "expected energy or zero, got '" + h + "'");
     }
     if (m.has("events")) eventsSection(c, m.get("events"), names, s);
+    if (m.has("trajectory")) trajectorySection(c, m.get("trajectory"), s);
     if (m.has("outputs")) {
       const MapNode om(c, m.get("outputs"), "outputs", {"plots", "trajectory", "roadmap_json"});
       if (om.has("plots")) s.outputs.plots = boolean(c, om.get("plots"), "outputs.plots");

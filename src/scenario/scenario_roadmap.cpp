@@ -1,4 +1,4 @@
-// The simulation, roadmap and costs sections of a scenario file.
+// The simulation, roadmap, costs and trajectory sections of a scenario file.
 #include "sections.hpp"
 
 namespace armplan::yaml {
@@ -116,6 +116,23 @@ void roadmapSection(const Ctx& c, const MapNode& m, Scenario& s) {
     if (s.costs.energy == 0 && s.costs.length == 0 && s.costs.time == 0)
       c.fail(cm.node(), "costs", "at least one weight must be > 0");
   }
+}
+
+void trajectorySection(const Ctx& c, const YAML::Node& n, Scenario& s) {
+  const MapNode tm(c, n, "trajectory", {"mode", "time_weight"});
+  if (tm.has("mode")) {
+    const std::string mode = string(c, tm.get("mode"), "trajectory.mode");
+    if (mode == "smooth")
+      s.trajectory.mode = TrajectoryMode::Smooth;
+    else if (mode == "rest_to_rest")
+      s.trajectory.mode = TrajectoryMode::RestToRest;
+    else
+      c.fail(tm.get("mode"), "trajectory.mode",
+             "expected smooth or rest_to_rest, got '" + mode + "'");
+  }
+  if (tm.has("time_weight"))
+    s.trajectory.time_weight =
+        nonNegativeNumber(c, tm.get("time_weight"), "trajectory.time_weight");
 }
 
 }  // namespace armplan::yaml

@@ -25,6 +25,8 @@ std::set<std::string> worldSection(const Ctx& c, const MapNode& m, Scenario& s);
 void simulationSection(const Ctx& c, const YAML::Node& n, Scenario& s);
 /// roadmap and costs of the root mapping.
 void roadmapSection(const Ctx& c, const MapNode& m, Scenario& s);
+/// The trajectory section: mode and time weight.
+void trajectorySection(const Ctx& c, const YAML::Node& n, Scenario& s);
 
 Target target(const Ctx& c, const YAML::Node& n, const std::string& field, size_t dof);
 /// The events list; `names` are the obstacles before the first event.

@@ -314,6 +314,7 @@ TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& c
   out.rest_to_rest_energy = base.ok() ? base.energy : kInf;
   out.rest_to_rest_duration = chain.duration();
   out.energy = out.rest_to_rest_energy;
+  out.joint_energy = base.joint_energy;
   out.duration = chain.duration();
   out.peak_current = base.peak_current;
   out.max_tracking_error = base.max_tracking_error;
@@ -373,6 +374,7 @@ TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& c
       out.status = TrajectoryStatus::Smooth;
       out.reason.clear();
       out.energy = run.energy;
+      out.joint_energy = run.joint_energy;
       out.duration = out.trajectory.duration();
       out.peak_velocity = peak;
       out.peak_current = run.peak_current;

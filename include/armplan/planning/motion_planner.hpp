@@ -30,6 +30,7 @@
 #include "armplan/robot/model.hpp"
 #include "armplan/search/planner.hpp"
 #include "armplan/sim/edge_simulator.hpp"
+#include "armplan/trajectory/trajectory_stage.hpp"
 
 namespace armplan {
 
@@ -188,6 +189,12 @@ class ARMPLAN_API MotionPlanner {
   [[nodiscard]] std::vector<PathEdge> pathEdges(std::span<const NodeId> path) const;
   /// The reference of directed edge `edge` sampled every `1 / rate` seconds [Hz], end included.
   [[nodiscard]] EdgeReference edgeReference(EdgeId edge, double rate) const;
+  /// The motion to execute along a node path: the trajectory stage (smoothRoute) on the path's
+  /// configurations with the roadmap checker and resolution, never worse than the path's
+  /// rest-to-rest chain. `result.trajectory.sample(t, q, qd, qdd)` is allocation-free for a
+  /// control loop. Throws armplan::Error without a simulator or for a path of fewer than 2 nodes.
+  [[nodiscard]] TrajectoryResult smoothTrajectory(std::span<const NodeId> path,
+                                                  TrajectoryOptions options = {}) const;
 
   // --- State.
   [[nodiscard]] const RobotModel& model() const { return model_; }

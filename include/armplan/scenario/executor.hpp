@@ -21,6 +21,7 @@
 #include "armplan/scenario/scenario.hpp"
 #include "armplan/search/planner.hpp"
 #include "armplan/sim/edge_simulator.hpp"
+#include "armplan/trajectory/trajectory_stage.hpp"
 
 namespace armplan {
 
@@ -86,8 +87,22 @@ struct ARMPLAN_API ReplanRecord {
 struct ARMPLAN_API ExecutedEdge {
   EdgeId edge = -1;
   NodeId from = kNoNode, to = kNoNode;
-  double start_time = 0.0;  ///< [s]
-  int world_version = 0;    ///< index into RunResult::worlds of the world it moved in
+  /// When the arm left `from` [s] (in a smooth leg: when it passed closest to it).
+  double start_time = 0.0;
+  int world_version = 0;  ///< index into RunResult::worlds of the world it moved in
+  double energy = 0.0;    ///< electrical energy from `from` to `to` as executed [J]
+};
+
+/// A stretch of the executed motion from rest to rest: from the start, or a node where the arm
+/// stopped for an event, to the next such node or the goal.
+struct ARMPLAN_API ExecutedLeg {
+  size_t first = 0, last = 0;  ///< its edges in RunResult::executed, [first, last)
+  double start_time = 0.0;     ///< [s]
+  /// The motion: smooth, or (status RestToRest) the leg's edges one by one, the arm stopping at
+  /// every node.
+  TrajectoryResult motion;
+  double rest_to_rest_energy = 0.0;    ///< the sum of its edges' energies [J]
+  double rest_to_rest_duration = 0.0;  ///< [s]
 };
 
 /// Result of one execution.
@@ -105,11 +120,17 @@ struct ARMPLAN_API RunResult {
   /// Energizing the motors at the start (EdgeSimulator::energizeEnergy) [J]; included once in
   /// every path energy below.
   double energize_energy = 0.0;
-  Eigen::VectorXd joint_energy;  ///< executed motion, per joint [J]
-  double energy = 0.0;           ///< executed motion [J]
-  double length = 0.0;           ///< executed joint-space length [rad]
-  double duration = 0.0;         ///< executed motion time [s]
-  double cost = 0.0;             ///< sum of edge costs when executed
+  Eigen::VectorXd joint_energy;                      ///< executed motion, per joint [J]
+  double energy = 0.0;                               ///< executed motion [J]
+  double length = 0.0;                               ///< executed joint-space length [rad]
+  double duration = 0.0;                             ///< executed motion time [s]
+  double cost = 0.0;                                 ///< sum of edge costs when executed
+  TrajectoryMode mode = TrajectoryMode::RestToRest;  ///< how the motion was made
+  std::vector<ExecutedLeg> legs;  ///< smooth mode: the legs (empty without energies)
+  /// The executed route's rest-to-rest energy (energizing and its edges) and duration: the
+  /// baseline of the smooth motion, equal to `energy` and `duration` in rest-to-rest mode.
+  double rest_to_rest_energy = 0.0;
+  double rest_to_rest_duration = 0.0;
   // Energy-optimal vs shortest, on the initial roadmap and world.
   double initial_energy = 0.0;  ///< energy of the initial path [J]
   std::vector<NodeId> shortest_path;

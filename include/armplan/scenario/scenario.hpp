@@ -76,6 +76,18 @@ struct ARMPLAN_API OutputOptions {
 };
 
 /// A validated scenario.
+/// How the executed motion is made from the planned route.
+enum class TrajectoryMode {
+  Smooth,      ///< the trajectory stage: one smooth trajectory per leg (trajectory_stage.hpp)
+  RestToRest,  ///< the roadmap's edges, the arm stopping at every node
+};
+
+/// The `trajectory` section.
+struct ARMPLAN_API TrajectorySpec {
+  TrajectoryMode mode = TrajectoryMode::Smooth;
+  double time_weight = 0.0;  ///< w_T [J/s] of the stage's objective E + w_T·T
+};
+
 struct ARMPLAN_API Scenario {
   std::string name = "scenario";
   std::string description;
@@ -95,6 +107,7 @@ struct ARMPLAN_API Scenario {
   bool energy_heuristic = true;  ///< consistent energy bound (else zero heuristic)
   std::vector<Event> events;
   OutputOptions outputs;
+  TrajectorySpec trajectory;
   /// "file:line:col" of named fields ("start", "goal", "simulation.dt", "roadmap.file", ...)
   /// for errors found after parsing.
   std::map<std::string, std::string> locations;

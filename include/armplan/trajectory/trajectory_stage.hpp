@@ -51,6 +51,7 @@ struct [[nodiscard]] ARMPLAN_API TrajectoryResult {
   TrajectoryStatus status = TrajectoryStatus::RestToRest;
   std::string reason;                  ///< why the rest-to-rest chain was kept; empty when smooth
   double energy = 0.0;                 ///< RK4 closed-loop energy of `trajectory` [J]
+  Eigen::VectorXd joint_energy;        ///< the same per joint [J]
   double rest_to_rest_energy = 0.0;    ///< RK4 energy of the rest-to-rest chain [J]
   double duration = 0.0;               ///< of `trajectory` [s]
   double rest_to_rest_duration = 0.0;  ///< [s]
