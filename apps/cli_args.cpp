@@ -1,3 +1,4 @@
+// The command line of arm_plan: subcommands, options and their errors.
 #include "cli_args.hpp"
 
 #include <string_view>

@@ -1,3 +1,4 @@
+// The benchmark harness behind `arm_plan bench`: interleaved timed replays of every planner.
 #include "bench_harness.hpp"
 
 #include <malloc.h>

@@ -1,3 +1,4 @@
+// Dynamics against closed forms, finite differences and identities (RNEA, CRBA, forward dynamics).
 #include <gtest/gtest.h>
 
 #include <cmath>

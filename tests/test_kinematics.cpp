@@ -1,3 +1,4 @@
+// Forward kinematics and Jacobians against closed forms and finite differences.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// Robot models: validation of specs and their errors, presets, link frames.
 #include <gtest/gtest.h>
 
 #include <cmath>

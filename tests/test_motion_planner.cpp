@@ -262,8 +262,8 @@ TEST(MotionPlanner, KeptAttachmentsKeepEveryEdgeArray) {
       arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
   MotionPlannerOptions opt;
   opt.roadmap.nodes = 80;
-  MotionPlanner s(arm, std::move(sim), World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart,
-                  kGoal, opt);
+  MotionPlanner s(arm, std::move(sim), World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart, kGoal,
+                  opt);
   const int base_edges = s.roadmap().numEdges();
   ASSERT_EQ(s.setGoal(Eigen::VectorXd(Eigen::Vector3d(-0.2, -0.7, 0.5))).status,
             AttachStatus::Attached);

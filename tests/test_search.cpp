@@ -1,3 +1,4 @@
+// The planners against Dijkstra from scratch after random change sequences, the heap, budgets.
 #include <gtest/gtest.h>
 
 #include <cmath>

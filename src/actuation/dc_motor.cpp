@@ -1,3 +1,4 @@
+// DC motor presets and the validation of motor parameters.
 #include "armplan/actuation/dc_motor.hpp"
 
 #include <cmath>

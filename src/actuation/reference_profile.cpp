@@ -1,3 +1,4 @@
+// The synchronized rest-to-rest quintic reference of a roadmap edge and its duration.
 #include "armplan/actuation/reference_profile.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// A static bounding-box tree over roadmap items for world-change queries.
 #include "armplan/collision/box_tree.hpp"
 
 #include <algorithm>

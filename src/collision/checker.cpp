@@ -1,3 +1,4 @@
+// Configuration and motion checks of the arm against the world with FCL, links padded.
 #include "armplan/collision/checker.hpp"
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>

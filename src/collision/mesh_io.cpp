@@ -1,3 +1,4 @@
+// Loading triangle meshes (STL, OBJ, DAE) with assimp into shapes.
 #include "armplan/collision/mesh_io.hpp"
 
 #include <assimp/config.h>

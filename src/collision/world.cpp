@@ -1,3 +1,4 @@
+// Shapes of the world: validation, bounds, polygon triangulation, closed meshes.
 #include "armplan/collision/world.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Building a PRM (OMPL samplers and GNAT, FCL edge checks, energies) and re-checking one.
 #include "armplan/roadmap/prm.hpp"
 
 #include <ompl/base/SpaceInformation.h>

@@ -1,3 +1,4 @@
+// The roadmap's arrays (sizing, layout check, copies between roadmaps) and its edge costs.
 #include "armplan/roadmap/roadmap.hpp"
 
 #include <algorithm>

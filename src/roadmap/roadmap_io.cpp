@@ -1,3 +1,4 @@
+// Roadmap files (binary, keyed by the setup hash) and the JSON export.
 #include "armplan/roadmap/roadmap_io.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// Incremental re-checks of a roadmap after world changes, hazard zones and edge energies.
 #include "armplan/roadmap/roadmap_update.hpp"
 
 #include <tbb/enumerable_thread_specific.h>

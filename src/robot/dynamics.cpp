@@ -1,3 +1,4 @@
+// Rigid-body dynamics: RNEA, CRBA mass matrix, forward dynamics, potential energy.
 #include "armplan/robot/dynamics.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// Inverse kinematics of a tip position by damped least squares with restarts.
 #include "armplan/robot/inverse_kinematics.hpp"
 
 #include <Eigen/Cholesky>

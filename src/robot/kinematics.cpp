@@ -1,3 +1,4 @@
+// Forward kinematics and Jacobians of a serial chain.
 #include "armplan/robot/kinematics.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// The immutable robot model: validation of a RobotSpec, link frames, inertias and geometry.
 #include "armplan/robot/model.hpp"
 
 #include <Eigen/Eigenvalues>

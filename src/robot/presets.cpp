@@ -1,3 +1,4 @@
+// Preset robots: planar arms, PUMA 560, UR5e, a generic 7-DoF arm.
 #include "armplan/robot/presets.hpp"
 
 #include <array>

@@ -1,3 +1,4 @@
+// URDF robots read with urdfdom into joint placements and link shapes.
 #include "armplan/robot/urdf.hpp"
 
 #include <console_bridge/console.h>

@@ -1,3 +1,4 @@
+// The output folder of a run: manifest, never overwriting, atomic writes.
 #include "armplan/scenario/output_folder.hpp"
 
 #include <unistd.h>

@@ -1,3 +1,4 @@
+// A run's outputs: console summary, summary.json, path and trajectory CSV, SVG plots.
 #include "armplan/scenario/report.hpp"
 
 #include <algorithm>

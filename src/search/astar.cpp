@@ -1,3 +1,4 @@
+// A* and Dijkstra on directed graphs.
 #include "armplan/search/detail/astar.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// D* Lite and MPD* Lite: the backward incremental search and its repairs.
 #include "armplan/search/detail/dstar_lite.hpp"
 
 #include <algorithm>

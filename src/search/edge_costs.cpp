@@ -1,3 +1,4 @@
+// Validation of edge cost changes handed to a planner.
 #include "armplan/search/edge_costs.hpp"
 
 #include <cmath>

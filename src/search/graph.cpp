@@ -1,3 +1,4 @@
+// The directed CSR graph with successor and predecessor arcs.
 #include "armplan/search/graph.hpp"
 
 #include <string>

@@ -1,3 +1,4 @@
+// Search heuristics: zero and the consistent energy bound.
 #include "armplan/search/heuristics.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// The allocator of large search arrays, backed by transparent huge pages.
 #include "armplan/search/detail/huge_page_allocator.hpp"
 
 #include <cstdint>

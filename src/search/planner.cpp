@@ -1,3 +1,4 @@
+// The Planner interface's factory and planner names.
 #include "armplan/search/planner.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Edge energies of many edges in parallel, nominal where exact, RK4 elsewhere.
 #include "armplan/sim/edge_batch.hpp"
 
 #include <tbb/blocked_range.h>

@@ -1,3 +1,4 @@
+// The RK4 closed-loop simulation of the arm, its motors and the controller along a reference.
 #include "armplan/sim/edge_simulator.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// The run-time check of the Eigen layout contract between a program and the library.
 #include "armplan/abi.hpp"
 
 namespace armplan {

@@ -1,3 +1,4 @@
+// Parallel loops in one shared oneTBB arena per thread count.
 #include "parallel.hpp"
 
 #include <memory>
