@@ -211,7 +211,7 @@ std::vector<double> optimise(Problem& p) {
 /// within their limits (1 if they are).
 std::string rejectReason(const EdgeSimulator& sim, const CollisionChecker& checker,
                          const SmoothTrajectory& tr, const TrajectoryOptions& o, EdgeWorkspace& ws,
-                         EdgeResult& run, double& peak_velocity, double& stretch) {
+                         EdgeResult& run, double& peak_velocity, double& stretch, double time_cap) {
   const RobotModel& model = sim.model();
   const int n = model.dof();
   Eigen::VectorXd q(n), qd(n), qdd(n);
@@ -238,6 +238,7 @@ std::string rejectReason(const EdgeSimulator& sim, const CollisionChecker& check
     }
   }
   if (position) return "joint limit";
+  if (tr.duration() > time_cap * (1.0 + 1e-9)) return "longer than rest-to-rest";
   if (stretch > 1.0 + 1e-9) return "velocity or acceleration limit";
   if (std::isfinite(slowest) && slowest < o.min_speed_fraction * peak_speed) return "stops";
   const NominalEnergy nominal = sim.nominalEnergy(ws, tr);
@@ -354,12 +355,17 @@ TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& c
       SmoothTrajectory tr = p.build(x.data());
       EdgeResult run;
       double peak = 0.0, stretch = 1.0;
-      std::string why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch);
-      if (stretch > 1.0 + 1e-9 && stretch * tr.duration() <= chain.duration()) {
+      std::string why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, chain.duration());
+      if (stretch > 1.0 + 1e-9 && stretch * 1.005 * tr.duration() <= chain.duration()) {
         // Slower along the same path: velocities scale with 1/s, accelerations with 1/s².
         p.time_scale = stretch * 1.005;  // 0.5 % below the limits found on the grid
         tr = p.build(x.data());
-        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch);
+        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, chain.duration());
+      } else if (tr.duration() > chain.duration()) {
+        // The optimiser's point can overrun the time cap a little: faster along the same path.
+        p.time_scale = chain.duration() / tr.duration() * (1.0 - 1e-9);
+        tr = p.build(x.data());
+        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, chain.duration());
       }
       if (!why.empty()) {
         last_reason = why;
