@@ -33,16 +33,16 @@ int main() {
 
   MotionPlannerOptions options;
   options.roadmap.nodes = 150;
-  MotionPlanner session(arm, std::move(sim), world, Eigen::Vector3d(-2.0, 0.5, 0.3),
+  MotionPlanner planner(arm, std::move(sim), world, Eigen::Vector3d(-2.0, 0.5, 0.3),
                         Eigen::Vector3d(-0.3, -0.6, 0.4), options);
-  const PlanResult plan = session.plan();
+  const PlanResult plan = planner.plan();
   if (!plan.found()) {
     std::cout << "no path\n";
     return 1;
   }
   double total = 0.0;
-  std::cout << "path over " << plan.path.size() << " nodes of " << session.numNodes() << ":\n";
-  for (const PathEdge& e : session.pathEdges(plan.path)) {
+  std::cout << "path over " << plan.path.size() << " nodes of " << planner.numNodes() << ":\n";
+  for (const PathEdge& e : planner.pathEdges(plan.path)) {
     std::cout << "  " << e.from << " -> " << e.to << ": " << e.duration << " s, " << e.energy
               << " J\n";
     total += e.energy;
