@@ -1,8 +1,9 @@
-# 3-D: PUMA 560 with its published parameters (Corke & Armstrong-Hélouvry; docs/puma560.md:
-# DH, masses, COMs, inertias, gear ratios, motor inertia and friction reflected to the joints)
-# in a work cell with a table and a shelf, moving a 2 kg payload from the table to the shelf. The preset already carries the real drives' armature and friction, so the motors
-# here add only their electrical model (rotor inertia and viscous friction set to zero), with
-# each joint's real gear ratio |G| (the preset's reflected inertia and friction use the same).
+# 3-D: PUMA 560 with its published parameters (Corke & Armstrong-Hélouvry; docs/puma560.md: DH,
+# masses, COMs, inertias, gear ratios, motor inertia and friction reflected to the joints) in a
+# work cell with a table and a shelf, moving a 2 kg payload from the table to the shelf. The
+# preset already carries the real drives' armature and friction, so the motors here add only their
+# electrical model (rotor inertia and viscous friction set to zero), with each joint's real gear
+# ratio |G| (the preset's reflected inertia and friction use the same).
 name: puma560_cell
 description: PUMA 560 moves a 2 kg payload from a table to a shelf
 robot:
