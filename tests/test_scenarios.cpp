@@ -458,3 +458,33 @@ TEST(Scenario, Ur5eCellPlansFromItsUrdfAroundAMeshFixture) {
   EXPECT_TRUE(r.reachedGoal());
   EXPECT_GT(r.cost, r.initial_cost * 1.01);  // the crate forces a costlier way round
 }
+
+TEST(Scenario, MotorsAreAssignedByAJointsDefaultName) {
+  // A preset's joints have no names in their spec; RobotModel names them joint1, joint2, …,
+  // and motors.joints[].joint takes those names as docs/scenario.md says.
+  const Scenario s = parseScenario(R"(
+robot: {preset: puma560}
+motors:
+  preset: geared
+  joints:
+    - {joint: joint2, gear_ratio: 107.815}
+    - {joint: 6, gear_ratio: 76.686}
+simulation: {electrical: quasi_static}
+start: {q: [0, 0.5, -0.5, 0, 0.3, 0]}
+goal: {q: [0.5, 0.8, -1.0, 0, 0.4, 0]}
+)",
+                                   "by_name.yaml");
+  ASSERT_EQ(s.motors.size(), 6u);
+  EXPECT_EQ(s.motors[1].gear_ratio, 107.815);
+  EXPECT_EQ(s.motors[5].gear_ratio, 76.686);
+  try {
+    (void)parseScenario("robot: {preset: puma560}\nmotors: {joints: [{joint: joint9}]}\n"
+                        "simulation: {electrical: quasi_static}\n"
+                        "start: {q: [0, 0, 0, 0, 0, 0]}\ngoal: {q: [0, 0, 0, 0, 0, 0]}\n",
+                        "bad.yaml");
+    ADD_FAILURE() << "an unknown joint name passed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("joints: joint1, joint2, joint3"), std::string::npos)
+        << e.what();
+  }
+}

@@ -213,12 +213,16 @@ std::vector<MotorParams> motors(const Ctx& c, const YAML::Node& n, const RobotSp
       const YAML::Node jn = jm.required("joint");
       long long idx = 0;
       const std::string text = jn.IsScalar() ? jn.Scalar() : std::string();
+      // A joint's name defaults to joint<i> (1-based), as RobotModel names it.
+      auto nameOf = [&](size_t k) {
+        return spec.joints[k].name.empty() ? "joint" + std::to_string(k + 1) : spec.joints[k].name;
+      };
       for (size_t k = 0; k < dof && idx == 0; ++k)
-        if (!text.empty() && spec.joints[k].name == text) idx = static_cast<long long>(k) + 1;
+        if (!text.empty() && nameOf(k) == text) idx = static_cast<long long>(k) + 1;
       if (idx == 0) {
         if (text.empty() || std::isdigit(static_cast<unsigned char>(text[0])) == 0) {
           std::string known;
-          for (const JointSpec& j : spec.joints) known += (known.empty() ? "" : ", ") + j.name;
+          for (size_t k = 0; k < dof; ++k) known += (known.empty() ? "" : ", ") + nameOf(k);
           c.fail(
               jn, jm.field("joint"),
               "no joint named '" + text + "' (joints: " + known + "; or give its 1-based index)");
