@@ -2,11 +2,15 @@
 // boxes, validation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <tuple>
+#include <type_traits>
 
 #include "armplan/collision/checker.hpp"
 #include "armplan/error.hpp"
 #include "armplan/roadmap/prm.hpp"
+#include "armplan/roadmap/roadmap_io.hpp"
 #include "armplan/robot/presets.hpp"
 #include "random_robot.hpp"
 
@@ -348,4 +352,60 @@ TEST(Collision, PaddedMeshAndPrismLinksAreConservativeOnRandomMotions) {
     EXPECT_GT(hits, 30);
     EXPECT_GT(missed_by_bare, 5);  // the sweep does reach contacts between check points
   }
+}
+
+namespace {
+
+template <class T>
+void perturb(T& f) {
+  using U = std::remove_cvref_t<T>;
+  if constexpr (std::is_same_v<U, Shape::Kind>)
+    f = f == Shape::Kind::Box ? Shape::Kind::Sphere : Shape::Kind::Box;
+  else if constexpr (std::is_same_v<U, Eigen::Isometry3d>)
+    f.translation().x() += 0.5;
+  else if constexpr (std::is_same_v<U, double>)
+    f += 0.25;
+  else if constexpr (std::is_same_v<U, Eigen::Vector3d>)
+    f.x() += 0.25;
+  else
+    f.emplace_back();
+}
+
+}  // namespace
+
+TEST(Shape, EqualityAndTheSetupHashSeeEveryField) {
+  // forEachShapeField lists every member of Shape (their byte ranges tile the struct up to
+  // padding), and changing any listed field makes the shapes unequal and the setup hash differ.
+  Shape s;
+  const char* base = reinterpret_cast<const char*>(&s);
+  std::vector<std::tuple<size_t, size_t, size_t>> ranges;
+  forEachShapeField(s, [&](const auto& f) {
+    ranges.emplace_back(static_cast<size_t>(reinterpret_cast<const char*>(&f) - base), sizeof(f),
+                        alignof(std::remove_cvref_t<decltype(f)>));
+  });
+  std::sort(ranges.begin(), ranges.end());
+  size_t end = 0;
+  for (const auto& [offset, size, align] : ranges) {
+    EXPECT_LT(offset - end, align) << "bytes " << end << " to " << offset << " of Shape";
+    end = offset + size;
+  }
+  EXPECT_LT(sizeof(Shape) - end, alignof(Shape));
+  const RobotModel arm = twoLink();
+  World w;
+  w.obstacles.push_back(box("b", {1.0, 1.0, 0.0}, {0.2, 0.2, 0.2}));
+  const std::uint64_t h0 = setupHash(arm, w, PrmParams{}, nullptr);
+  int fields = 0;
+  for (int k = 0;; ++k) {
+    World changed = w;
+    int i = 0;
+    forEachShapeField(changed.obstacles[0].shape, [&](auto& f) {
+      if (i++ == k) perturb(f);
+    });
+    if (k >= i) break;
+    ++fields;
+    EXPECT_FALSE(changed.obstacles[0].shape == w.obstacles[0].shape) << "field " << k;
+    EXPECT_NE(setupHash(arm, changed, PrmParams{}, nullptr), h0) << "field " << k;
+  }
+  EXPECT_EQ(fields, 9);
+  EXPECT_TRUE(w.obstacles[0].shape == Shape(w.obstacles[0].shape));
 }

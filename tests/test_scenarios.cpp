@@ -478,10 +478,11 @@ goal: {q: [0.5, 0.8, -1.0, 0, 0.4, 0]}
   EXPECT_EQ(s.motors[1].gear_ratio, 107.815);
   EXPECT_EQ(s.motors[5].gear_ratio, 76.686);
   try {
-    (void)parseScenario("robot: {preset: puma560}\nmotors: {joints: [{joint: joint9}]}\n"
-                        "simulation: {electrical: quasi_static}\n"
-                        "start: {q: [0, 0, 0, 0, 0, 0]}\ngoal: {q: [0, 0, 0, 0, 0, 0]}\n",
-                        "bad.yaml");
+    (void)parseScenario(
+        "robot: {preset: puma560}\nmotors: {joints: [{joint: joint9}]}\n"
+        "simulation: {electrical: quasi_static}\n"
+        "start: {q: [0, 0, 0, 0, 0, 0]}\ngoal: {q: [0, 0, 0, 0, 0, 0]}\n",
+        "bad.yaml");
     ADD_FAILURE() << "an unknown joint name passed";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("joints: joint1, joint2, joint3"), std::string::npos)

@@ -1,6 +1,8 @@
 // Shapes of the world: validation, bounds, polygon triangulation, closed meshes.
 #include "armplan/collision/world.hpp"
 
+#include <type_traits>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -306,6 +308,32 @@ double windingNumber(const std::vector<Eigen::Vector3d>& vertices,
     total += 2.0 * std::atan2(num, den);
   }
   return total / (4.0 * 3.141592653589793);
+}
+
+namespace {
+
+template <class T>
+bool sameField(const T& a, const T& b) {
+  if constexpr (std::is_same_v<T, Eigen::Isometry3d>)
+    return a.matrix() == b.matrix();
+  else
+    return a == b;
+}
+
+}  // namespace
+
+bool operator==(const Shape& a, const Shape& b) {
+  // Visit a's fields and b's in step: the k-th field of one against the k-th of the other.
+  std::vector<const void*> fields;
+  forEachShapeField(b, [&](const auto& f) { fields.push_back(&f); });
+  size_t k = 0;
+  bool same = true;
+  forEachShapeField(a, [&](const auto& f) {
+    using T = std::remove_cvref_t<decltype(f)>;
+    same = same && sameField(f, *static_cast<const T*>(fields[k]));
+    ++k;
+  });
+  return same;
 }
 
 }  // namespace armplan

@@ -18,15 +18,9 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-bool sameShape(const Shape& a, const Shape& b) {
-  return a.kind == b.kind && a.pose.matrix() == b.pose.matrix() && a.size == b.size &&
-         a.radius == b.radius && a.length == b.length && a.height == b.height &&
-         a.polygon == b.polygon && a.vertices == b.vertices && a.triangles == b.triangles;
-}
-
 bool sameZone(const HazardZone& a, const HazardZone& b) {
   return a.name == b.name && a.multiplier == b.multiplier && a.forbidden == b.forbidden &&
-         sameShape(a.shape, b.shape);
+         a.shape == b.shape;
 }
 
 size_t findZone(const World& w, const std::string& name) {
@@ -198,7 +192,7 @@ WorldUpdate MotionPlanner::setWorld(World next) {
   std::vector<Obstacle> added;
   for (const Obstacle& o : next.obstacles) {
     const auto k = world_.findObstacle(o.name);
-    if (!k || !sameShape(world_.obstacles[*k].shape, o.shape)) {
+    if (!k || !(world_.obstacles[*k].shape == o.shape)) {
       added.push_back(o);
       if (k) removed.extend(shapeAabb(world_.obstacles[*k].shape));
     }

@@ -68,14 +68,27 @@ class Reader {
   const std::string& path_;
 };
 
+void hashField(SetupHash& h, Shape::Kind k) {
+  h.add(static_cast<std::int64_t>(k));
+}
+void hashField(SetupHash& h, const Eigen::Isometry3d& p) {
+  h.add(p.matrix().data(), 16 * sizeof(double));
+}
+void hashField(SetupHash& h, const Eigen::Vector3d& v) {
+  h.add(v.data(), 3 * sizeof(double));
+}
+void hashField(SetupHash& h, double v) {
+  h.add(v);
+}
+template <class T>
+void hashField(SetupHash& h, const std::vector<T>& items) {
+  h.add(static_cast<std::int64_t>(items.size()));
+  for (const T& x : items) h.add(x.data(), sizeof(x));
+}
+
+/// Every field of the shape (forEachShapeField), lists with their sizes.
 void hashShape(SetupHash& h, const Shape& s) {
-  h.add(static_cast<std::int64_t>(s.kind));
-  h.add(s.pose.matrix().data(), 16 * sizeof(double));
-  h.add(s.size.data(), 3 * sizeof(double));
-  h.add(s.radius).add(s.length).add(s.height);
-  for (const auto& v : s.polygon) h.add(v.x()).add(v.y());
-  for (const auto& v : s.vertices) h.add(v.data(), 3 * sizeof(double));
-  for (const auto& t : s.triangles) h.add(t.data(), sizeof(t));
+  forEachShapeField(s, [&h](const auto& field) { hashField(h, field); });
 }
 
 /// Full precision, with the JSON convention of detail::num.

@@ -35,6 +35,24 @@ struct ARMPLAN_API Shape {
   std::vector<std::array<int, 3>> triangles;
 };
 
+/// Calls f(field) for every field of `s` (a Shape or a const Shape): the one list that shape
+/// equality and the setup hash use, so a field added to Shape is added here once.
+template <class S, class F>
+void forEachShapeField(S& s, F&& f) {
+  f(s.kind);
+  f(s.pose);
+  f(s.size);
+  f(s.radius);
+  f(s.length);
+  f(s.height);
+  f(s.polygon);
+  f(s.vertices);
+  f(s.triangles);
+}
+
+/// True if every field of the two shapes is equal (exact values).
+[[nodiscard]] ARMPLAN_API bool operator==(const Shape& a, const Shape& b);
+
 /// Largest shape dimension and coordinate [m]: FCL's narrow phase loses contacts with much
 /// larger shapes.
 inline constexpr double kMaxWorldExtent = 1e4;
