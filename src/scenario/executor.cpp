@@ -255,18 +255,10 @@ void smoothLegs(const Scenario& s, const Setup& setup, RunResult& out) {
   EdgeWorkspace ws(sim);
   EdgeTrace trace;
   std::vector<double> times, energies;
-  const double energize = out.rest_to_rest_energy - [&] {
-    double e = 0.0;
-    for (const ExecutedEdge& ex : out.executed) e += ex.energy;
-    return e;
-  }();
-  Eigen::VectorXd joint = out.joint_energy;  // energizing, then the legs
-  {
-    Eigen::VectorXd per_joint;
-    (void)sim.energizeEnergy(ws, rm.configs.col(out.executed.front().from), &per_joint);
-    joint = per_joint;
-  }
-  double t = 0.0, energy = energize;
+  // Energizing the motors at the start, then the legs.
+  Eigen::VectorXd joint;
+  double energy = sim.energizeEnergy(ws, rm.configs.col(out.executed.front().from), &joint);
+  double t = 0.0;
   for (size_t first = 0; first < out.executed.size();) {
     size_t last = first + 1;
     while (last < out.executed.size() &&

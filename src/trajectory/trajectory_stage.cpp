@@ -197,11 +197,9 @@ std::vector<double> optimise(Problem& p) {
   nlopt_set_maxeval(opt, p.options.max_evaluations);
   nlopt_set_ftol_rel(opt, 1e-7);
   double f = 0.0;
-  const nlopt_result r = nlopt_optimize(opt, x.data(), &f);
+  // A run that stops early leaves x at its start or its last point; the checks decide.
+  (void)nlopt_optimize(opt, x.data(), &f);
   nlopt_destroy(opt);
-  if (r < 0 && r != NLOPT_ROUNDOFF_LIMITED) {
-    // A failed run leaves x at its start or last point; the checks below decide.
-  }
   return x;
 }
 
