@@ -83,6 +83,7 @@ add_library(armplan
   src/scenario/event_effects.cpp
   src/scenario/setup.cpp
   src/scenario/report.cpp
+  src/scenario/summary_json.cpp
   src/scenario/output_folder.cpp
   src/util/abi.cpp
   src/util/chart.cpp

@@ -35,4 +35,21 @@ inline std::string jsonString(const std::string& s) {
   return out + "\"";
 }
 
+/// A vector of numbers (std::vector or Eigen) as a JSON array, each by num().
+template <class V>
+std::string jsonArray(const V& v, int precision = 9) {
+  std::string s = "[";
+  for (size_t i = 0; i < static_cast<size_t>(v.size()); ++i)
+    s += (i ? ", " : "") + num(static_cast<double>(v[i]), precision);
+  return s + "]";
+}
+
+/// Integers (ids) as a JSON array.
+template <class V>
+std::string jsonList(const V& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
 }  // namespace armplan::detail
