@@ -290,6 +290,60 @@ TEST(MotionPlanner, KeptAttachmentsKeepEveryEdgeArray) {
   EXPECT_NEAR(s.plan().cost, dijkstraCost(s), 1e-9);
 }
 
+TEST(MotionPlanner, RegenerativeRoadmapsReloadAndPlanAlike) {
+  // With regeneration, joints that lower a link have negative energies. Such a roadmap, taken
+  // back untrusted (rechecked), plans the same cost; without regeneration the same negative
+  // energies are refused as corrupt.
+  const RobotModel arm = planar3();
+  auto regenerative = [&](bool on) {
+    SimulationParams sp;
+    sp.dt = 2e-3;
+    sp.evaluation = EnergyEvaluation::Fast;
+    sp.regeneration = on;
+    sp.regeneration_efficiency = 0.9;
+    return std::make_unique<EdgeSimulator>(
+        arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+  };
+  MotionPlannerOptions opt;
+  opt.roadmap.nodes = 80;
+  const World world{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}};
+  MotionPlanner built(arm, regenerative(true), world, kStart, kGoal, opt);
+  const Roadmap& rm = built.roadmap();
+  int negative = 0;
+  for (const double e : rm.joint_energy) negative += e < 0.0;
+  ASSERT_GT(negative, 0);
+  const double cost = built.plan().cost;
+  MotionPlanner reloaded(arm, regenerative(true), world, rm, 0, 1, opt);
+  EXPECT_EQ(reloaded.plan().cost, cost);
+  try {
+    MotionPlanner refused(arm, regenerative(false), world, rm, 0, 1, opt);
+    ADD_FAILURE() << "negative energies accepted without regeneration";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("negative"), std::string::npos) << e.what();
+  }
+  // Lazy evaluation on the same roadmap: its bound is on the (non-negative) search costs, and
+  // with b over every edge the lazy path costs between the eager optimum and (1 + b) times it.
+  auto with = [&](EnergyEvaluation ev) {
+    auto sim = regenerative(true);
+    SimulationParams sp = sim->simulation();
+    sp.evaluation = ev;
+    return std::make_unique<EdgeSimulator>(arm, sim->motors(), sim->controller(), sp);
+  };
+  MotionPlanner eager(arm, with(EnergyEvaluation::Eager), world, kStart, kGoal, opt);
+  MotionPlanner lazy(arm, with(EnergyEvaluation::Lazy), world, kStart, kGoal, opt);
+  ASSERT_EQ(eager.roadmap().numEdges(), lazy.roadmap().numEdges());
+  double b_all = 0.0;
+  for (size_t e = 0; e < eager.roadmap().cost.size(); ++e)
+    if (std::isfinite(eager.roadmap().cost[e]) && eager.roadmap().cost[e] > 0.0)
+      b_all = std::max(b_all, lazy.roadmap().cost[e] / eager.roadmap().cost[e] - 1.0);
+  const double optimum = eager.plan().cost, found = lazy.plan().cost;
+  EXPECT_GT(lazy.lazilySimulatedEdges(), 0);
+  EXPECT_GE(lazy.lazySuboptimalityBound(), 0.0);
+  EXPECT_LE(lazy.lazySuboptimalityBound(), b_all + 1e-12);
+  EXPECT_GE(found, optimum * (1.0 - 1e-11));
+  EXPECT_LE(found, optimum * (1.0 + b_all + 1e-11));
+}
+
 TEST(MotionPlanner, BudgetedPlansResumeToTheUnboundedCost) {
   const RobotModel arm = planar3();
   MotionPlannerOptions opt;

@@ -269,6 +269,12 @@ TEST(RoadmapFile, UntrustedRoadmapIsRecheckedLikeAFreshBuild) {
   Roadmap r3 = rm;
   r3.energy[2] = -1.0;
   refused(r3, "energy");
+  // Regeneration makes negative energies legitimate; −∞ never is.
+  Roadmap r5 = r3;
+  r5.joint_energy[2 * static_cast<size_t>(r5.dof)] = -0.5;
+  EXPECT_NO_THROW(recheckRoadmap(r5, checker, p, true));
+  r5.energy[2] = -std::numeric_limits<double>::infinity();
+  EXPECT_THROW(recheckRoadmap(r5, checker, p, true), Error);
   Roadmap r4 = rm;
   r4.duration[2] = 0.0;
   refused(r4, "duration");

@@ -86,7 +86,7 @@ void checkRun(const Scenario& s, const Setup& setup, const RunResult& r) {
 
 /// Lazy evaluation (nominal energies, RK4 only on the paths found) against the eager run `r` of
 /// the same scenario. Both roadmaps have the same nodes and edges, and the lazy one holds the
-/// nominal values before it plans, so b_all = max(0, E_nominal / E_RK4 − 1) over every edge is
+/// nominal values before it plans, so b_all = max(0, c_nominal / c_RK4 − 1) over every edge is
 /// known here: the lazy path, priced with RK4 throughout, costs between the eager optimum and
 /// (1 + b_all) times it, and the bound the run reports (over the edges it simulated) is at most
 /// b_all. With exact nominal values b_all is RK4's integration error.
@@ -103,8 +103,8 @@ void checkLazyAgainstEager(const Scenario& s, const Setup& eager_setup, const Ru
   for (size_t e = 0; e < ee.energy.size(); ++e) {
     if (!ee.collision_free[e] || le.energy_simulated[e]) continue;
     ++nominal;
-    if (std::isfinite(ee.energy[e]) && ee.energy[e] > 0.0)
-      b_all = std::max(b_all, le.energy[e] / ee.energy[e] - 1.0);
+    if (std::isfinite(ee.cost[e]) && ee.cost[e] > 0.0)
+      b_all = std::max(b_all, le.cost[e] / ee.cost[e] - 1.0);
   }
   EXPECT_GT(nominal, 0);
   const RunResult l = execute(lazy, *lazy_setup, s.planner);

@@ -26,10 +26,9 @@ bool MotionPlanner::simulatePathEdges(const std::vector<NodeId>& path) {
     if (!lazy_ws_) lazy_ws_ = std::make_unique<EdgeWorkspace>(*sim_);
     const EdgeResult r =
         sim_->simulate(*lazy_ws_, rm.configs.col(path[k - 1]), rm.configs.col(path[k]));
-    if (r.ok() && r.energy != 0.0) {
+    if (r.ok() && r.energy != 0.0)
       lazy_worst_ = std::max(lazy_worst_, std::abs(r.energy - rm.energy[i]) / std::abs(r.energy));
-      lazy_bound_ = std::max(lazy_bound_, rm.energy[i] / r.energy - 1.0);
-    }
+    const double nominal_cost = rm.cost[i];
     rm.energy[i] = r.energy;
     rm.energy_status[i] = r.status;
     rm.duration[i] = r.motion_duration;
@@ -40,6 +39,10 @@ bool MotionPlanner::simulatePathEdges(const std::vector<NodeId>& path) {
     rm.energy_simulated[i] = 1;
     edges.push_back(e);
     ++lazy_simulated_;
+    // The bound is on the search costs (>= 0 with regeneration too): c_nominal <= (1 + b)·c.
+    const double cost = edgeCost(rm, e, options_.costs, kappa_);
+    if (nominal_cost > cost)
+      lazy_bound_ = std::max(lazy_bound_, cost > 0.0 ? nominal_cost / cost - 1.0 : kInf);
   }
   if (edges.empty()) return false;
   WorldUpdate ignored;

@@ -60,7 +60,7 @@ MotionPlanner::MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimula
     throw Error("MotionPlanner: the simulator is for another robot");
   const CollisionChecker base(model_, world_, options_.collision);  // validates the world
   if (trust == RoadmapTrust::Recheck) {
-    recheckRoadmap(roadmap_, base, options_.roadmap);
+    recheckRoadmap(roadmap_, base, options_.roadmap, sim_ && sim_->simulation().regeneration);
     if (sim_ && roadmap_.has_energy)
       fillEdgeEnergies(roadmap_, *sim_, edgesMissingEnergy(roadmap_), options_.roadmap.threads);
   }

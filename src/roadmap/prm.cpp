@@ -405,7 +405,8 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
   return rm;
 }
 
-void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const PrmParams& p) {
+void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const PrmParams& p,
+                    bool regenerative) {
   const RobotModel& model = user_checker.model();
   const int n = model.dof();
   const auto N = static_cast<size_t>(rm.numNodes()), E = static_cast<size_t>(rm.numEdges());
@@ -418,13 +419,15 @@ void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const Prm
       bad("node " + std::to_string(u) + " is outside the joint limits");
   }
   for (size_t e = 0; e < E; ++e) {
+    // NaN passes (no energy); −∞ never does.
+    const double floor = regenerative ? -std::numeric_limits<double>::max() : 0.0;
     const double en = rm.energy[e];
-    if (!(rm.duration[e] > 0.0 && std::isfinite(rm.duration[e])) || en < 0.0 ||
+    if (!(rm.duration[e] > 0.0 && std::isfinite(rm.duration[e])) || en < floor ||
         static_cast<int>(rm.energy_status[e]) < 0 ||
         static_cast<int>(rm.energy_status[e]) > static_cast<int>(EdgeStatus::SettleTimeout))
       bad("edge " + std::to_string(e) + " has an invalid duration, energy or status");
     for (int j = 0; j < n; ++j)
-      if (rm.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] < 0.0)
+      if (rm.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] < floor)
         bad("edge " + std::to_string(e) + " has a negative joint energy");
   }
   // Everything geometric is recomputed, as a build would make it.

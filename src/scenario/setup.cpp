@@ -217,7 +217,8 @@ std::unique_ptr<Setup> prepare(const Scenario& s, const ExecutionOptions& o) {
     setup->roadmap = loadRoadmap(*file, hash);
     // The file is not trusted: its structure is checked and everything geometric recomputed.
     try {
-      recheckRoadmap(setup->roadmap, *m.checker, setup->prm);
+      recheckRoadmap(setup->roadmap, *m.checker, setup->prm,
+                     m.sim && m.sim->simulation().regeneration);
     } catch (const Error& e) {
       throw Error(s.where("roadmap.file") + *file + ": " + e.what() +
                   " (use --force to rebuild it)");

@@ -177,11 +177,12 @@ class ARMPLAN_API MotionPlanner {
   [[nodiscard]] int lazilySimulatedEdges() const { return lazy_simulated_; }
   /// Largest |E_RK4 − E_nominal| / |E_RK4| over those edges.
   [[nodiscard]] double lazyWorstDifference() const { return lazy_worst_; }
-  /// b = max(0, E_nominal / E_RK4 − 1) over those edges: the largest overestimate seen. If no
-  /// edge's nominal energy overestimates its RK4 energy by more than b, a returned path costs
-  /// at most (1 + b) times the optimum over the fully simulated roadmap (the path is priced
-  /// with RK4 throughout and was optimal under costs that are at most (1 + b) times the
-  /// true ones); b = 0 when the nominal values only underestimate.
+  /// b = max(0, c_nominal / c_RK4 − 1) over those edges, c the search cost priced with the
+  /// nominal or the RK4 energy (≥ 0 also when regeneration makes energies negative): the
+  /// largest overestimate seen. If no edge's nominal cost overestimates its RK4 cost by more
+  /// than b, a returned path costs at most (1 + b) times the optimum over the fully simulated
+  /// roadmap (the path is priced with RK4 throughout and was optimal under costs that are at
+  /// most (1 + b) times the true ones); b = 0 when the nominal values only underestimate.
   [[nodiscard]] double lazySuboptimalityBound() const { return lazy_bound_; }
 
   // --- Reading the plan.

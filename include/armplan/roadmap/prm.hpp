@@ -83,11 +83,12 @@ using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 
 /// Makes a roadmap from elsewhere (a file) as trustworthy as a fresh build for `checker`'s world
 /// and `params`: checks its structure (edge pairs 2k, 2k + 1 that are each other's reverse,
-/// nodes within the joint limits, durations > 0, energies >= 0, +∞ or NaN) and throws
+/// nodes within the joint limits, durations > 0, energies >= 0, +∞ or NaN; with `regenerative`
+/// energies may be negative, as motors that feed power back make them) and throws
 /// armplan::Error naming what is wrong; then recomputes everything geometric (tips, potentials,
 /// lengths, node validity and boxes, collision flags, swept and per-link boxes, hazard
 /// multipliers). Energies and durations are kept; costs are not recomputed.
 ARMPLAN_API void recheckRoadmap(Roadmap& roadmap, const CollisionChecker& checker,
-                                const PrmParams& params);
+                                const PrmParams& params, bool regenerative = false);
 
 }  // namespace armplan
