@@ -84,6 +84,31 @@ TEST(SmoothTrajectory, PassesItsWaypointsC2ContinuouslyWithConsistentDerivatives
   }
 }
 
+TEST(SmoothTrajectory, TailIsTheSameMotionFromItsTime) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 1 + trial % 7, m = 2 + trial % 9;
+    const SmoothTrajectory tr = randomTrajectory(rng, n, m, 1.5);
+    // Inside a segment, and exactly at a waypoint.
+    const double t = trial % 4 == 0 && m > 2 ? tr.times()[1] : 0.98 * u(rng) * tr.duration();
+    const SmoothTrajectory rest = tr.tail(t);
+    EXPECT_NEAR(rest.duration(), tr.duration() - t, 1e-12);
+    Eigen::VectorXd q(n), qd(n), qdd(n), q2(n), qd2(n), qdd2(n);
+    for (int i = 0; i <= 200; ++i) {
+      const double tau = rest.duration() * i / 200.0;
+      rest.sample(tau, q, qd, qdd);
+      tr.sample(t + tau, q2, qd2, qdd2);
+      ASSERT_LT((q - q2).norm(), 1e-9) << trial << " tau " << tau;
+      ASSERT_LT((qd - qd2).norm(), 1e-8) << trial << " tau " << tau;
+      ASSERT_LT((qdd - qdd2).norm(), 1e-6 * (1.0 + qdd2.norm())) << trial << " tau " << tau;
+    }
+  }
+  const SmoothTrajectory tr = randomTrajectory(rng, 2, 3, 1.0);
+  EXPECT_THROW((void)tr.tail(tr.duration()), Error);
+  EXPECT_THROW((void)tr.tail(-0.1), Error);
+}
+
 TEST(SmoothTrajectory, BadInputIsRefused) {
   const Eigen::MatrixXd q = Eigen::MatrixXd::Zero(2, 3);
   EXPECT_THROW(SmoothTrajectory(q, q, q, {0.0, 1.0}), Error);       // sizes

@@ -9,7 +9,9 @@
 #include <random>
 #include <string>
 
+#include "armplan/error.hpp"
 #include "armplan/planning/motion_planner.hpp"
+#include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/scenario.hpp"
@@ -170,4 +172,125 @@ TEST(TrajectoryStage, RandomArmsWorldsAndRoutesKeepEveryPromise) {
   EXPECT_GE(cases, 5);
   EXPECT_GE(smooth, cases / 2);  // most routes do get a smooth trajectory
   std::printf("%d of %d random routes smooth\n", smooth, cases);
+}
+
+namespace {
+
+/// Limits on a 1 ms grid of `tr` and its start equal to `current` at t (q, q̇, q̈).
+void expectJoinsAndKeepsLimits(const RobotModel& model, const SmoothTrajectory& current, double t,
+                               const SmoothTrajectory& tr, const std::string& what) {
+  const int n = model.dof();
+  Eigen::VectorXd q(n), qd(n), qdd(n), q0(n), qd0(n), qdd0(n);
+  current.sample(t, q0, qd0, qdd0);
+  tr.sample(0.0, q, qd, qdd);
+  EXPECT_LT((q - q0).norm(), 1e-9) << what;
+  EXPECT_LT((qd - qd0).norm(), 1e-9) << what;
+  EXPECT_LT((qdd - qdd0).norm(), 1e-8 * (1.0 + qdd0.norm())) << what;
+  for (double s = 0.0; s <= tr.duration(); s += 1e-3) {
+    tr.sample(s, q, qd, qdd);
+    for (int j = 0; j < n; ++j) {
+      const JointLimits& l = model.joint(j).limits;
+      ASSERT_LE(std::abs(qd[j]), l.velocity * (1 + 1e-6)) << what << " joint " << j << " t " << s;
+      ASSERT_LE(std::abs(qdd[j]), l.acceleration * (1 + 1e-6)) << what << " joint " << j;
+      ASSERT_TRUE(q[j] >= l.lower - 1e-9 && q[j] <= l.upper + 1e-9) << what << " joint " << j;
+    }
+  }
+  tr.sample(tr.duration(), q, qd, qdd);
+  EXPECT_LT(qd.norm(), 1e-12) << what << ": does not end at rest";
+}
+
+}  // namespace
+
+TEST(TrajectoryStage, BrakesToRestAlongTheCurrentPath) {
+  // From several moments of the default scenario's smooth trajectory: the braking leaves the
+  // arm's state C², keeps every limit, ends at rest on the current path, and is collision-free.
+  Planned p = plan("default");
+  TrajectoryOptions o;
+  o.resolution = p.planner->options().roadmap.resolution;
+  const TrajectoryResult smooth =
+      smoothRoute(*p.planner->simulator(), p.planner->roadmapChecker(), p.route, o);
+  ASSERT_EQ(smooth.status, TrajectoryStatus::Smooth);
+  const SmoothTrajectory& current = smooth.trajectory;
+  const int n = current.dof();
+  for (const double f : {0.1, 0.35, 0.6, 0.97}) {
+    const double t = f * current.duration();
+    const TrajectoryResult b =
+        brakeToRest(*p.planner->simulator(), p.planner->roadmapChecker(), current, t, o);
+    const std::string what = "braking at " + std::to_string(t);
+    ASSERT_EQ(b.status, TrajectoryStatus::Braking) << what << ": " << b.reason;
+    expectJoinsAndKeepsLimits(p.planner->model(), current, t, b.trajectory, what);
+    expectCollisionFree(p, b.trajectory, what);
+    EXPECT_TRUE(std::isfinite(b.energy)) << what;
+    // On the current path: the stop is the current trajectory's configuration at t + T_b/2
+    // (the time scaling's end), or the current trajectory's own end.
+    Eigen::VectorXd q(n), qd(n), qdd(n), qe(n);
+    b.trajectory.sample(b.trajectory.duration(), qe, qd, qdd);
+    current.sample(std::min(t + 0.5 * b.trajectory.duration(), current.duration()), q, qd, qdd);
+    const bool rest_of_path = b.reason == "the rest of the current motion";
+    if (!rest_of_path) {
+      EXPECT_LT((q - qe).norm(), 1e-9) << what;
+    }
+    std::printf("%s: %.3f s, %.2f J%s\n", what.c_str(), b.duration, b.energy,
+                rest_of_path ? " (the rest of the motion)" : "");
+  }
+}
+
+TEST(TrajectoryStage, ReplansFromTheMovingStateWithoutStopping) {
+  // The default scenario's smooth trajectory; part-way, an obstacle appears on the rest of the
+  // path. replanFrom plans from the arm's state there: the new motion starts from it C², keeps
+  // every limit, is collision-free in the new world by a dense bare check, and reaches the goal
+  // at rest (or, if no smooth join exists, brakes safely).
+  Planned p = plan("default");
+  const TrajectoryResult smooth = p.planner->smoothTrajectory(p.planner->plan().path);
+  ASSERT_EQ(smooth.status, TrajectoryStatus::Smooth);
+  const SmoothTrajectory current = smooth.trajectory;
+  const RobotModel& model = p.planner->model();
+  const int n = model.dof();
+  Workspace fk(model);
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  // The obstacle: a 4 cm cube at the tip where the arm will be later on (the first of a few
+  // places that leaves a way to the goal).
+  const double t = 0.3 * current.duration();
+  bool placed = false;
+  for (const double f : {0.6, 0.5, 0.7, 0.45, 0.8}) {
+    current.sample(f * current.duration(), q, qd, qdd);
+    forwardKinematics(model, fk, q);
+    Obstacle crate;
+    crate.name = "crate";
+    crate.shape.kind = Shape::Kind::Box;
+    crate.shape.size = Eigen::Vector3d(0.04, 0.04, 1.0);
+    crate.shape.pose =
+        Eigen::Translation3d(tipPose(model, fk).translation()) * Eigen::Isometry3d::Identity();
+    (void)p.planner->addObstacle(crate);
+    if (p.planner->plan().found()) {
+      placed = true;
+      std::printf("crate at %.0f %% of the motion\n", 100.0 * f);
+      break;
+    }
+    (void)p.planner->removeObstacle("crate");
+  }
+  ASSERT_TRUE(placed);
+  {  // the old motion really runs into it
+    const CollisionChecker bare(model, p.planner->world(), p.scenario.collision);
+    CollisionWorkspace ws(bare);
+    bool hits = false;
+    for (double s = t; s < current.duration() && !hits; s += 1e-3) {
+      current.sample(s, q, qd, qdd);
+      hits = !bare.isValid(ws, q);
+    }
+    ASSERT_TRUE(hits);
+  }
+  const TrajectoryResult r = p.planner->replanFrom(current, t);
+  std::printf("replanned at %.2f s: %s, %.2f J in %.2f s, %d waypoints%s%s\n", t,
+              toString(r.status), r.energy, r.duration, r.waypoints, r.reason.empty() ? "" : ", ",
+              r.reason.c_str());
+  ASSERT_EQ(r.status, TrajectoryStatus::Smooth) << r.reason;
+  expectJoinsAndKeepsLimits(model, current, t, r.trajectory, "replanned");
+  expectCollisionFree(p, r.trajectory, "replanned");
+  r.trajectory.sample(r.duration, q, qd, qdd);
+  EXPECT_LT((q - p.route.col(p.route.cols() - 1)).norm(), 1e-9);
+  EXPECT_TRUE(std::isfinite(r.energy));
+  EXPECT_LT(r.max_tracking_error, 1e-3);
+  // Misuse.
+  EXPECT_THROW((void)p.planner->replanFrom(current, current.duration()), Error);
 }

@@ -207,4 +207,32 @@ TrajectoryResult MotionPlanner::smoothTrajectory(std::span<const NodeId> path,
   return smoothRoute(*sim_, roadmapChecker(), route, options);
 }
 
+TrajectoryResult MotionPlanner::replanFrom(const SmoothTrajectory& current, double t,
+                                           TrajectoryOptions options) {
+  if (!sim_) throw Error("replanFrom: the planner has no simulator (no energies)");
+  if (!(t >= 0.0 && t < current.duration()))
+    throw Error("replanFrom: t must be in [0, duration) of the current trajectory");
+  checkSize(model_, current.dof(), "replanFrom: the current trajectory");
+  options.resolution = options_.roadmap.resolution;
+  const int n = model_.dof();
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  current.sample(t, q, qd, qdd);
+  auto brake = [&](const std::string& why) {
+    TrajectoryResult r = brakeToRest(*sim_, roadmapChecker(), current, t, options);
+    r.reason = why + "; " + r.reason;
+    return r;
+  };
+  const AttachResult attached = setStart(q);
+  if (attached.status != AttachStatus::Attached)
+    return brake(std::string("the moving state does not attach (") + toString(attached.status) +
+                 ")");
+  const PlanResult plan = this->plan();
+  if (!plan.found() || plan.path.size() < 2) return brake("no path from the moving state");
+  Eigen::MatrixXd route(n, static_cast<Eigen::Index>(plan.path.size()));
+  for (size_t k = 0; k < plan.path.size(); ++k)
+    route.col(static_cast<Eigen::Index>(k)) = roadmap_.configs.col(plan.path[k]);
+  route.col(0) = q;  // the attached start is q itself
+  return smoothRouteFrom(*sim_, roadmapChecker(), current, t, route, options);
+}
+
 }  // namespace armplan

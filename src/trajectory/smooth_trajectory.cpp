@@ -7,6 +7,7 @@
 
 #include "armplan/actuation/reference_profile.hpp"
 #include "armplan/error.hpp"
+#include "quintic_hermite.hpp"
 
 namespace armplan {
 
@@ -31,19 +32,10 @@ SmoothTrajectory::SmoothTrajectory(Eigen::MatrixXd q, Eigen::MatrixXd qd, Eigen:
   coef_.resize(static_cast<size_t>(segments()) * static_cast<size_t>(n) * 6);
   for (int k = 0; k < segments(); ++k) {
     const double h = times_[static_cast<size_t>(k) + 1] - times_[static_cast<size_t>(k)];
-    for (int j = 0; j < n; ++j) {
-      const double p0 = q_(j, k), v0 = qd_(j, k) * h, a0 = qdd_(j, k) * h * h;
-      const double p1 = q_(j, k + 1), v1 = qd_(j, k + 1) * h, a1 = qdd_(j, k + 1) * h * h;
-      const double d = p1 - p0;
-      double* c =
-          &coef_[(static_cast<size_t>(k) * static_cast<size_t>(n) + static_cast<size_t>(j)) * 6];
-      c[0] = p0;
-      c[1] = v0;
-      c[2] = 0.5 * a0;
-      c[3] = 10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1;
-      c[4] = -15.0 * d + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1;
-      c[5] = 6.0 * d - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1;
-    }
+    for (int j = 0; j < n; ++j)
+      detail::quinticHermite(
+          q_(j, k), qd_(j, k), qdd_(j, k), q_(j, k + 1), qd_(j, k + 1), qdd_(j, k + 1), h,
+          &coef_[(static_cast<size_t>(k) * static_cast<size_t>(n) + static_cast<size_t>(j)) * 6]);
   }
 }
 
@@ -58,6 +50,27 @@ SmoothTrajectory SmoothTrajectory::restToRest(const RobotModel& model,
         quinticDuration(model, waypoints.col(k - 1), waypoints.col(k), min_duration);
   const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(waypoints.rows(), m);
   return {waypoints, zero, zero, std::move(times)};
+}
+
+SmoothTrajectory SmoothTrajectory::tail(double t) const {
+  if (!(t >= 0.0 && t < duration()))
+    throw Error("SmoothTrajectory::tail: t = " + std::to_string(t) + " s is outside [0, " +
+                std::to_string(duration()) + ")");
+  double s = 0.0;
+  const int k = locate(t, s);
+  const int first = s < 1.0 ? k : k + 1;  // the segment that holds t
+  const auto m = static_cast<Eigen::Index>(segments() - first + 1);
+  Eigen::MatrixXd q(dof(), m), qd(dof(), m), qdd(dof(), m);
+  std::vector<double> times{0.0};
+  Eigen::VectorXd a(dof()), b(dof()), c(dof());
+  sample(t, a, b, c);
+  q.col(0) = a, qd.col(0) = b, qdd.col(0) = c;
+  for (Eigen::Index i = 1; i < m; ++i) {
+    const auto w = static_cast<Eigen::Index>(first) + i;
+    q.col(i) = q_.col(w), qd.col(i) = qd_.col(w), qdd.col(i) = qdd_.col(w);
+    times.push_back(times_[static_cast<size_t>(w)] - t);
+  }
+  return {std::move(q), std::move(qd), std::move(qdd), std::move(times)};
 }
 
 int SmoothTrajectory::locate(double t, double& s) const {
@@ -84,13 +97,10 @@ void SmoothTrajectory::sample(double t, Eigen::Ref<Eigen::VectorXd> q,
   double s = 0.0;
   const int k = locate(t, s);
   const double h = times_[static_cast<size_t>(k) + 1] - times_[static_cast<size_t>(k)];
-  for (int j = 0; j < n; ++j) {
-    const double* c =
-        &coef_[(static_cast<size_t>(k) * static_cast<size_t>(n) + static_cast<size_t>(j)) * 6];
-    q[j] = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
-    qd[j] = (c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])))) / h;
-    qdd[j] = (2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]))) / (h * h);
-  }
+  for (int j = 0; j < n; ++j)
+    detail::quinticAt(
+        &coef_[(static_cast<size_t>(k) * static_cast<size_t>(n) + static_cast<size_t>(j)) * 6], s,
+        h, q[j], qd[j], qdd[j]);
 }
 
 void SmoothTrajectory::evaluateJoint(int j, double t, double& qd, double& qdd) const {
@@ -103,8 +113,8 @@ void SmoothTrajectory::evaluateJoint(int j, double t, double& qd, double& qdd) c
   const double h = times_[static_cast<size_t>(k) + 1] - times_[static_cast<size_t>(k)];
   const double* c =
       &coef_[(static_cast<size_t>(k) * static_cast<size_t>(dof()) + static_cast<size_t>(j)) * 6];
-  qd = (c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])))) / h;
-  qdd = (2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]))) / (h * h);
+  double q = 0.0;
+  detail::quinticAt(c, s, h, q, qd, qdd);
 }
 
 double SmoothTrajectory::velocityBound(int k, int j) const {

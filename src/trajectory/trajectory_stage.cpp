@@ -41,7 +41,8 @@ std::vector<int> shortcut(const CollisionChecker& checker, const Eigen::MatrixXd
 /// The decision variables' meaning for waypoints w (dof × m): x[k] scales segment k's
 /// rest-to-rest duration (k < m − 1); x[m − 1 + (k − 1)·dof + j] is via waypoint k's velocity of
 /// joint j as a fraction of its limit. Accelerations at the vias are the central difference of
-/// the velocities, so every choice is C².
+/// the velocities, so every choice is C². The start may move (a given velocity and
+/// acceleration); the end is at rest.
 struct Problem {
   const EdgeSimulator& sim;
   const TrajectoryOptions& options;
@@ -50,13 +51,23 @@ struct Problem {
   double time_cap = 0.0;        // the route's rest-to-rest duration [s]
   double velocity_scale = 1.0;  // multiplies the via velocities (a blend shrunk toward rest)
   double time_scale = 1.0;      // stretches the whole trajectory in time (same path)
+  Eigen::VectorXd v0, a0;       // the start's velocity and acceleration (zero: rest)
+  bool moving = false;
   Workspace dyn;
   Eigen::VectorXd q, qd, qdd, tau;
   std::vector<double> speeds;
   int evaluations = 0;
 
-  Problem(const EdgeSimulator& s, const TrajectoryOptions& o, Eigen::MatrixXd waypoints, double cap)
-      : sim(s), options(o), w(std::move(waypoints)), time_cap(cap), dyn(s.model()) {
+  Problem(const EdgeSimulator& s, const TrajectoryOptions& o, Eigen::MatrixXd waypoints, double cap,
+          Eigen::VectorXd start_velocity, Eigen::VectorXd start_acceleration)
+      : sim(s),
+        options(o),
+        w(std::move(waypoints)),
+        time_cap(cap),
+        v0(std::move(start_velocity)),
+        a0(std::move(start_acceleration)),
+        moving(v0.lpNorm<Eigen::Infinity>() > 0.0 || a0.lpNorm<Eigen::Infinity>() > 0.0),
+        dyn(s.model()) {
     const int n = s.model().dof();
     q.resize(n), qd.resize(n), qdd.resize(n), tau.resize(n);
     for (Eigen::Index k = 0; k + 1 < w.cols(); ++k)
@@ -76,6 +87,8 @@ struct Problem {
       t.push_back(t.back() + h.back());
     }
     Eigen::MatrixXd v = Eigen::MatrixXd::Zero(n, m), a = Eigen::MatrixXd::Zero(n, m);
+    v.col(0) = v0;  // a moving start keeps its state (the time scale is 1 then)
+    a.col(0) = a0;
     for (int k = 1; k + 1 < m; ++k)
       for (int j = 0; j < n; ++j)
         v(j, k) = velocity_scale * x[segments() + (k - 1) * n + j] *
@@ -209,7 +222,8 @@ std::vector<double> optimise(Problem& p) {
 /// within their limits (1 if they are).
 std::string rejectReason(const EdgeSimulator& sim, const CollisionChecker& checker,
                          const SmoothTrajectory& tr, const TrajectoryOptions& o, EdgeWorkspace& ws,
-                         EdgeResult& run, double& peak_velocity, double& stretch, double time_cap) {
+                         EdgeResult& run, double& peak_velocity, double& stretch, double time_cap,
+                         bool no_stop = true) {
   const RobotModel& model = sim.model();
   const int n = model.dof();
   Eigen::VectorXd q(n), qd(n), qdd(n);
@@ -238,7 +252,8 @@ std::string rejectReason(const EdgeSimulator& sim, const CollisionChecker& check
   if (position) return "joint limit";
   if (tr.duration() > time_cap * (1.0 + 1e-9)) return "longer than rest-to-rest";
   if (stretch > 1.0 + 1e-9) return "velocity or acceleration limit";
-  if (std::isfinite(slowest) && slowest < o.min_speed_fraction * peak_speed) return "stops";
+  if (no_stop && std::isfinite(slowest) && slowest < o.min_speed_fraction * peak_speed)
+    return "stops";
   const NominalEnergy nominal = sim.nominalEnergy(ws, tr);
   if (!nominal.ok()) return toString(nominal.status);
   if (!trajectoryIsValid(checker, tr, o.resolution)) return "collision";
@@ -256,6 +271,10 @@ const char* toString(TrajectoryStatus s) {
       return "smooth";
     case TrajectoryStatus::RestToRest:
       return "rest_to_rest";
+    case TrajectoryStatus::Braking:
+      return "braking";
+    case TrajectoryStatus::Unsafe:
+      return "unsafe";
   }
   return "?";
 }
@@ -289,12 +308,13 @@ bool trajectoryIsValid(const CollisionChecker& checker, const SmoothTrajectory& 
   return true;
 }
 
-TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
-                             const Eigen::MatrixXd& route, const TrajectoryOptions& o) {
-  const RobotModel& model = sim.model();
+namespace {
+
+void validate(const RobotModel& model, const Eigen::MatrixXd& route, const TrajectoryOptions& o) {
   if (route.rows() != model.dof() || route.cols() < 2)
     throw Error("smoothRoute: the route must be dof × m with m >= 2, got " +
                 std::to_string(route.rows()) + " × " + std::to_string(route.cols()));
+  if (!route.allFinite()) throw Error("smoothRoute: the route must be finite");
   if (!(std::isfinite(o.time_weight) && o.time_weight >= 0.0))
     throw Error("smoothRoute: time_weight must be finite and >= 0");
   if (!(o.limit_margin >= 0.0 && o.limit_margin < 0.5))
@@ -303,91 +323,213 @@ TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& c
     throw Error("smoothRoute: min_speed_fraction must be in [0, 0.5)");
   if (o.max_evaluations < 1 || o.check_samples < 1)
     throw Error("smoothRoute: max_evaluations and check_samples must be >= 1");
+  if (!(std::isfinite(o.resolution) && o.resolution > 0.0))
+    throw Error("smoothRoute: resolution must be finite and > 0");
+}
+
+/// Largest |q̇_j| / v_max_j of `tr` on the dense grid.
+double peakVelocity(const RobotModel& model, const SmoothTrajectory& tr, int samples) {
+  Eigen::VectorXd q(model.dof()), qd(model.dof()), qdd(model.dof());
+  double peak = 0.0;
+  for (int k = 0; k < tr.segments(); ++k)
+    for (int i = 0; i <= samples; ++i) {
+      const double t0 = tr.times()[static_cast<size_t>(k)];
+      tr.sample(t0 + (tr.times()[static_cast<size_t>(k) + 1] - t0) * i / samples, q, qd, qdd);
+      for (int j = 0; j < model.dof(); ++j)
+        peak = std::max(peak, std::abs(qd[j]) / model.joint(j).limits.velocity);
+    }
+  return peak;
+}
+
+void take(TrajectoryResult& out, SmoothTrajectory tr, const EdgeResult& run, double peak,
+          TrajectoryStatus status, int waypoints) {
+  out.trajectory = std::move(tr);
+  out.status = status;
+  out.energy = run.energy;
+  out.joint_energy = run.joint_energy;
+  out.duration = out.trajectory.duration();
+  out.peak_velocity = peak;
+  out.peak_current = run.peak_current;
+  out.max_tracking_error = run.max_tracking_error;
+  out.waypoints = waypoints;
+}
+
+/// The optimised trajectories through `route` (the shortcut one, then every waypoint; each
+/// with the blend shrunk toward rest when it fails), from `start` (velocity and acceleration
+/// of route.col(0)), until one passes every check and its objective is below `beat`. Returns
+/// true and fills `out` with it; else `reason` says why the last one failed.
+bool optimiseRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
+                   const Eigen::MatrixXd& route, const Eigen::VectorXd& v0,
+                   const Eigen::VectorXd& a0, double time_cap, double beat,
+                   const TrajectoryOptions& o, EdgeWorkspace& ws, TrajectoryResult& out,
+                   std::string& reason) {
+  const RobotModel& model = sim.model();
+  std::vector<std::vector<int>> attempts;
+  if (o.shortcut) attempts.push_back(shortcut(checker, route, o.resolution));
+  std::vector<int> all(static_cast<size_t>(route.cols()));
+  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+  if (attempts.empty() || attempts.front() != all) attempts.push_back(all);
+  for (const std::vector<int>& keep : attempts) {
+    Eigen::MatrixXd w(model.dof(), static_cast<Eigen::Index>(keep.size()));
+    for (size_t k = 0; k < keep.size(); ++k)
+      w.col(static_cast<Eigen::Index>(k)) = route.col(keep[k]);
+    Problem p(sim, o, w, time_cap, v0, a0);
+    const std::vector<double> x = optimise(p);
+    out.evaluations += p.evaluations;
+    auto build = [&](double velocity_scale, double time_scale) {
+      p.velocity_scale = velocity_scale;
+      p.time_scale = p.moving ? 1.0 : time_scale;
+      return p.build(x.data());
+    };
+    for (const double scale : {1.0, 0.5, 0.25}) {
+      SmoothTrajectory tr = build(scale, 1.0);
+      EdgeResult run;
+      double peak = 0.0, stretch = 1.0;
+      std::string why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
+      if (!p.moving && stretch > 1.0 + 1e-9 && stretch * 1.005 * tr.duration() <= time_cap) {
+        // Slower along the same path: velocities scale with 1/s, accelerations with 1/s².
+        tr = build(scale, stretch * 1.005);  // 0.5 % below the limits found on the grid
+        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
+      } else if (!p.moving && tr.duration() > time_cap) {
+        // The optimiser's point can overrun the time cap a little: faster along the same path.
+        tr = build(scale, time_cap / tr.duration() * (1.0 - 1e-9));
+        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
+      }
+      if (!why.empty()) {
+        reason = why;
+        continue;
+      }
+      if (!(run.energy + o.time_weight * tr.duration() < beat)) {
+        reason = "no saving";
+        continue;
+      }
+      take(out, std::move(tr), run, peak, TrajectoryStatus::Smooth, static_cast<int>(keep.size()));
+      out.reason.clear();
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
+                             const Eigen::MatrixXd& route, const TrajectoryOptions& o) {
+  const RobotModel& model = sim.model();
+  validate(model, route, o);
   EdgeWorkspace ws(sim);
   TrajectoryResult out;
   // The baseline: the route's rest-to-rest chain, simulated as one reference.
   SmoothTrajectory chain =
       SmoothTrajectory::restToRest(model, route, sim.controller().min_duration);
   const EdgeResult base = sim.simulate(ws, chain);
-  out.trajectory = chain;
   out.rest_to_rest_energy = base.ok() ? base.energy : kInf;
   out.rest_to_rest_duration = chain.duration();
+  take(out, chain, base, peakVelocity(model, chain, o.check_samples), TrajectoryStatus::RestToRest,
+       static_cast<int>(route.cols()));
   out.energy = out.rest_to_rest_energy;
-  out.joint_energy = base.joint_energy;
-  out.duration = chain.duration();
-  out.peak_current = base.peak_current;
-  out.max_tracking_error = base.max_tracking_error;
-  out.waypoints = static_cast<int>(route.cols());
-  out.reason = route.cols() == 2 ? "a single edge" : "";
-  {
-    Eigen::VectorXd q(model.dof()), qd(model.dof()), qdd(model.dof());
-    for (int k = 0; k < chain.segments(); ++k)
-      for (int i = 0; i <= o.check_samples; ++i) {
-        const double t0 = chain.times()[static_cast<size_t>(k)];
-        chain.sample(t0 + (chain.times()[static_cast<size_t>(k) + 1] - t0) * i / o.check_samples, q,
-                     qd, qdd);
-        for (int j = 0; j < model.dof(); ++j)
-          out.peak_velocity =
-              std::max(out.peak_velocity, std::abs(qd[j]) / model.joint(j).limits.velocity);
-      }
+  if (route.cols() == 2) {
+    out.reason = "a single edge";
+    return out;
   }
-  const double base_objective = out.objective(o.time_weight);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.dof());
+  std::string reason = "no saving";
+  const TrajectoryResult keep = out;
+  if (optimiseRoute(sim, checker, route, zero, zero, chain.duration(), out.objective(o.time_weight),
+                    o, ws, out, reason))
+    return out;
+  const int evaluations = out.evaluations;
+  out = keep;
+  out.evaluations = evaluations;
+  out.reason = reason;
+  return out;
+}
 
-  // Attempts: the shortcut route, then every waypoint, then that blend shrunk toward rest.
-  std::vector<std::vector<int>> attempts;
-  if (o.shortcut) attempts.push_back(shortcut(checker, route, o.resolution));
-  std::vector<int> all(static_cast<size_t>(route.cols()));
-  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
-  if (attempts.empty() || attempts.front() != all) attempts.push_back(all);
-  std::string last_reason = out.reason;
-  for (const std::vector<int>& keep : attempts) {
-    Eigen::MatrixXd w(model.dof(), static_cast<Eigen::Index>(keep.size()));
-    for (size_t k = 0; k < keep.size(); ++k)
-      w.col(static_cast<Eigen::Index>(k)) = route.col(keep[k]);
-    Problem p(sim, o, w, chain.duration());
-    const std::vector<double> x = optimise(p);
-    out.evaluations += p.evaluations;
-    for (const double scale : {1.0, 0.5, 0.25}) {
-      p.velocity_scale = scale;
-      p.time_scale = 1.0;
-      SmoothTrajectory tr = p.build(x.data());
-      EdgeResult run;
-      double peak = 0.0, stretch = 1.0;
-      std::string why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, chain.duration());
-      if (stretch > 1.0 + 1e-9 && stretch * 1.005 * tr.duration() <= chain.duration()) {
-        // Slower along the same path: velocities scale with 1/s, accelerations with 1/s².
-        p.time_scale = stretch * 1.005;  // 0.5 % below the limits found on the grid
-        tr = p.build(x.data());
-        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, chain.duration());
-      } else if (tr.duration() > chain.duration()) {
-        // The optimiser's point can overrun the time cap a little: faster along the same path.
-        p.time_scale = chain.duration() / tr.duration() * (1.0 - 1e-9);
-        tr = p.build(x.data());
-        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, chain.duration());
-      }
-      if (!why.empty()) {
-        last_reason = why;
-        continue;
-      }
-      const double objective = run.energy + o.time_weight * tr.duration();
-      if (!(objective < base_objective)) {
-        last_reason = "no saving";
-        continue;
-      }
-      out.trajectory = std::move(tr);
-      out.status = TrajectoryStatus::Smooth;
-      out.reason.clear();
-      out.energy = run.energy;
-      out.joint_energy = run.joint_energy;
-      out.duration = out.trajectory.duration();
-      out.peak_velocity = peak;
-      out.peak_current = run.peak_current;
-      out.max_tracking_error = run.max_tracking_error;
-      out.waypoints = static_cast<int>(keep.size());
+TrajectoryResult brakeToRest(const EdgeSimulator& sim, const CollisionChecker& checker,
+                             const SmoothTrajectory& current, double t,
+                             const TrajectoryOptions& o) {
+  const RobotModel& model = sim.model();
+  const int n = model.dof();
+  checkSize(model, current.dof(), "brakeToRest: the current trajectory");
+  if (!(t >= 0.0 && t < current.duration()))
+    throw Error("brakeToRest: t must be in [0, duration) of the current trajectory");
+  EdgeWorkspace ws(sim);
+  TrajectoryResult out;
+  out.rest_to_rest_energy = std::numeric_limits<double>::quiet_NaN();
+  out.rest_to_rest_duration = std::numeric_limits<double>::quiet_NaN();
+  const SmoothTrajectory rest = current.tail(t);
+  // Path-following braking: q(τ) = p(σ(τ)) with σ̇ = 1 − 3u² + 2u³ (u = τ/T_b) falling from
+  // 1 to 0 with σ̈ = 0 at both ends, so the motion leaves the current state C² and stays on
+  // the current path. It is stored as quintic pieces through exact knots of that motion and
+  // checked as it is stored. The shortest T_b whose motion keeps every limit is taken; if
+  // braking needs longer than the rest of the path, the rest of the path is the braking.
+  constexpr int kKnots = 8;
+  Eigen::VectorXd q(n), qd(n), qdd(n), p1(n), p2(n);
+  std::string reason = "the rest of the current motion";
+  for (double Tb = 0.05; 0.5 * Tb < rest.duration(); Tb *= 1.25) {
+    Eigen::MatrixXd Q(n, kKnots + 1), Qd(n, kKnots + 1), Qdd(n, kKnots + 1);
+    std::vector<double> times;
+    for (int i = 0; i <= kKnots; ++i) {
+      const double u = static_cast<double>(i) / kKnots;
+      const double sigma = Tb * (u - u * u * u + 0.5 * u * u * u * u);
+      const double sd = 1.0 - 3.0 * u * u + 2.0 * u * u * u, sdd = (-6.0 * u + 6.0 * u * u) / Tb;
+      rest.sample(sigma, q, p1, p2);
+      Q.col(i) = q;
+      Qd.col(i) = p1 * sd;
+      Qdd.col(i) = p2 * sd * sd + p1 * sdd;
+      times.push_back(u * Tb);
+    }
+    Qd.col(kKnots).setZero(), Qdd.col(kKnots).setZero();
+    SmoothTrajectory brake(Q, Qd, Qdd, std::move(times));
+    EdgeResult run;
+    double peak = 0.0, stretch = 1.0;
+    const std::string why =
+        rejectReason(sim, checker, brake, o, ws, run, peak, stretch, kInf, false);
+    if (why.empty()) {
+      take(out, std::move(brake), run, peak, TrajectoryStatus::Braking, kKnots + 1);
       return out;
     }
+    if (why == "collision") {  // a longer braking runs farther along the path
+      reason = "braking collides";
+      break;
+    }
   }
-  out.reason = last_reason.empty() ? "no saving" : last_reason;
+  EdgeResult run;
+  double peak = 0.0, stretch = 1.0;
+  const std::string why = rejectReason(sim, checker, rest, o, ws, run, peak, stretch, kInf, false);
+  take(out, rest, run, peak, why.empty() ? TrajectoryStatus::Braking : TrajectoryStatus::Unsafe,
+       rest.segments() + 1);
+  out.reason = why.empty() ? reason : "braking: " + why;
+  if (!why.empty() && !run.ok()) out.energy = std::numeric_limits<double>::quiet_NaN();
+  return out;
+}
+
+TrajectoryResult smoothRouteFrom(const EdgeSimulator& sim, const CollisionChecker& checker,
+                                 const SmoothTrajectory& current, double t,
+                                 const Eigen::MatrixXd& route, const TrajectoryOptions& o) {
+  const RobotModel& model = sim.model();
+  validate(model, route, o);
+  checkSize(model, current.dof(), "smoothRouteFrom: the current trajectory");
+  if (!(t >= 0.0 && t < current.duration()))
+    throw Error("smoothRouteFrom: t must be in [0, duration) of the current trajectory");
+  const int n = model.dof();
+  Eigen::VectorXd q(n), v0(n), a0(n);
+  current.sample(t, q, v0, a0);
+  if ((route.col(0) - q).lpNorm<Eigen::Infinity>() > 1e-9)
+    throw Error("smoothRouteFrom: the route must start at the current trajectory's q(t)");
+  EdgeWorkspace ws(sim);
+  TrajectoryResult out;
+  out.rest_to_rest_energy = std::numeric_limits<double>::quiet_NaN();
+  out.rest_to_rest_duration = std::numeric_limits<double>::quiet_NaN();
+  // The time cap: the route's rest-to-rest chain, as if the arm stood at q(t).
+  const double cap =
+      SmoothTrajectory::restToRest(model, route, sim.controller().min_duration).duration();
+  std::string reason;
+  if (optimiseRoute(sim, checker, route, v0, a0, cap, kInf, o, ws, out, reason)) return out;
+  const int evaluations = out.evaluations;
+  out = brakeToRest(sim, checker, current, t, o);
+  out.evaluations = evaluations;
+  out.reason = "cannot join the route smoothly (" + reason + "); " + out.reason;
   return out;
 }
 

@@ -196,6 +196,15 @@ class ARMPLAN_API MotionPlanner {
   /// control loop. Throws armplan::Error without a simulator or for a path of fewer than 2 nodes.
   [[nodiscard]] TrajectoryResult smoothTrajectory(std::span<const NodeId> path,
                                                   TrajectoryOptions options = {}) const;
+  /// Replans while moving: the arm follows `current` and is at current(t) when the world
+  /// changed (updateWorld first). Attaches q(t) as the start, plans from it and re-times the
+  /// new path from the arm's state q, q̇, q̈ at t (smoothRouteFrom): status Smooth, the new
+  /// motion to switch to at t without stopping. Without a path, or if none joins smoothly, the
+  /// arm brakes to rest along `current` (status Braking, or Unsafe; see brakeToRest); then plan
+  /// again from where it stops. Throws armplan::Error without a simulator or for t outside
+  /// [0, current.duration()).
+  [[nodiscard]] TrajectoryResult replanFrom(const SmoothTrajectory& current, double t,
+                                            TrajectoryOptions options = {});
 
   // --- State.
   [[nodiscard]] const RobotModel& model() const { return model_; }

@@ -32,6 +32,11 @@ class ARMPLAN_API SmoothTrajectory final : public JointReference {
                                                    const Eigen::MatrixXd& waypoints,
                                                    double min_duration);
 
+  /// The rest of this trajectory from t [s] (0 <= t < duration()), re-timed to start at 0:
+  /// the same motion exactly (a quintic piece restricted to a sub-interval is the quintic of
+  /// its end states there).
+  [[nodiscard]] SmoothTrajectory tail(double t) const;
+
   [[nodiscard]] int dof() const override { return static_cast<int>(q_.rows()); }
   [[nodiscard]] double duration() const override { return times_.empty() ? 0.0 : times_.back(); }
   /// q [rad|m], q̇, q̈ at t [s] (the ends held outside [0, duration]). Allocates nothing.

@@ -42,6 +42,12 @@ struct ARMPLAN_API TrajectoryOptions {
 enum class TrajectoryStatus {
   Smooth,      ///< the optimised trajectory: checked, simulated and better than rest-to-rest
   RestToRest,  ///< the route's rest-to-rest chain (see TrajectoryResult::reason)
+  /// From a moving state: the route could not be joined smoothly, so the arm brakes to rest
+  /// along its current path (checked like any motion); plan again from where it stops.
+  Braking,
+  /// From a moving state: even braking along the current path collides in the known world or
+  /// breaks a limit; `trajectory` is the least bad stop (the rest of the current motion).
+  Unsafe,
 };
 [[nodiscard]] ARMPLAN_API const char* toString(TrajectoryStatus status);
 
@@ -49,12 +55,13 @@ enum class TrajectoryStatus {
 struct [[nodiscard]] ARMPLAN_API TrajectoryResult {
   SmoothTrajectory trajectory;  ///< the motion to track (one reference, rest to rest)
   TrajectoryStatus status = TrajectoryStatus::RestToRest;
-  std::string reason;                  ///< why the rest-to-rest chain was kept; empty when smooth
-  double energy = 0.0;                 ///< RK4 closed-loop energy of `trajectory` [J]
-  Eigen::VectorXd joint_energy;        ///< the same per joint [J]
-  double rest_to_rest_energy = 0.0;    ///< RK4 energy of the rest-to-rest chain [J]
+  std::string reason;            ///< why the rest-to-rest chain was kept; empty when smooth
+  double energy = 0.0;           ///< RK4 closed-loop energy of `trajectory` [J]
+  Eigen::VectorXd joint_energy;  ///< the same per joint [J]
+  /// RK4 energy of the rest-to-rest chain [J]; NaN from a moving start, which has none.
+  double rest_to_rest_energy = 0.0;
   double duration = 0.0;               ///< of `trajectory` [s]
-  double rest_to_rest_duration = 0.0;  ///< [s]
+  double rest_to_rest_duration = 0.0;  ///< [s]; NaN from a moving start
   double peak_velocity = 0.0;          ///< max over joints and the dense grid of |q̇_j| / v_max_j
   double peak_current = 0.0;           ///< max |i| over joints in the RK4 run [A]
   double max_tracking_error = 0.0;     ///< max |q_ref − q| in the RK4 run [rad|m]
@@ -72,6 +79,24 @@ struct [[nodiscard]] ARMPLAN_API TrajectoryResult {
 /// options.resolution). Throws armplan::Error for a route of the wrong size or bad options.
 ARMPLAN_API TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
                                          const Eigen::MatrixXd& route,
+                                         const TrajectoryOptions& options = {});
+
+/// Re-times from a moving state: the arm follows `current` and is at current(t) (t in
+/// [0, duration)) when the world changed; `route` (its first column current's q(t)) is the new
+/// plan from there. Returns the optimised trajectory from that state (q, q̇, q̈ of current(t)),
+/// checked and simulated like smoothRoute's (status Smooth); if none passes, brakeToRest's
+/// result, with both reasons. Throws armplan::Error for a route that does not start at q(t).
+ARMPLAN_API TrajectoryResult smoothRouteFrom(const EdgeSimulator& sim,
+                                             const CollisionChecker& checker,
+                                             const SmoothTrajectory& current, double t,
+                                             const Eigen::MatrixXd& route,
+                                             const TrajectoryOptions& options = {});
+
+/// The safe alternative to a new plan: from current(t), brake to rest along the current path
+/// (a time scaling of it), as fast as every limit allows, checked with `checker` and the dense
+/// limit grid and simulated with RK4. Status Braking, or Unsafe (see TrajectoryStatus).
+ARMPLAN_API TrajectoryResult brakeToRest(const EdgeSimulator& sim, const CollisionChecker& checker,
+                                         const SmoothTrajectory& current, double t,
                                          const TrajectoryOptions& options = {});
 
 /// True if every configuration of `trajectory` is valid by `checker`, checked at points where no
