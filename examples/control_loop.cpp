@@ -1,12 +1,16 @@
-// A simulated 1 kHz controller: the arm (the motor model, integrated by the plant) tracks the
-// planned edges; part-way a new obstacle is sensed, the world is updated, and the planner
-// replans from the arm's actual configuration within 0.5 ms per tick, resuming across ticks.
-// Prints the worst replan latency per tick and the allocations made by those replans.
+// A simulated 1 kHz controller following the smooth, energy-optimal trajectory. Part-way a new
+// obstacle is sensed on the path ahead: the world is updated and the planner replans from the
+// state the arm will have 0.5 s later (it keeps moving meanwhile), and the controller switches
+// to the new trajectory at that instant without stopping the arm. If no new trajectory joins
+// smoothly, the planner's answer is a checked braking to rest along the current path.
+// Prints the switch, the speed across it, the replan time against the 0.5 s look-ahead, and
+// the allocations made by the 1 kHz sampling (none).
 #include <armplan/planning/motion_planner.hpp>
 #include <armplan/robot/kinematics.hpp>
 #include <armplan/robot/presets.hpp>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <string>
 
@@ -34,60 +38,69 @@ int main() {
   options.roadmap.nodes = 150;
   MotionPlanner planner(arm, std::move(motors), World{}, Eigen::Vector3d(-2.0, 0.5, 0.3),
                         Eigen::Vector3d(0.3, -0.6, 0.4), options);
-  std::vector<NodeId> path;
-  path.reserve(static_cast<size_t>(planner.numNodes()) + 2);
-  if (planner.plan(path) != PlanStatus::Found || path.size() < 4) return 1;
+  const PlanResult first = planner.plan();
+  if (!first.found() || first.path.size() < 3) return 1;
+  TrajectoryResult motion = planner.smoothTrajectory(first.path);
+  std::cout << "plan: " << toString(motion.status) << ", " << motion.energy << " J in "
+            << motion.duration << " s (rest-to-rest " << motion.rest_to_rest_energy << " J in "
+            << motion.rest_to_rest_duration << " s)\n";
 
-  const EdgeSimulator& plant = *planner.simulator();
-  EdgeWorkspace plant_ws(plant);
-  EdgeTrace trace;
-  size_t edge = 0, sample = 0;  // the arm is at `sample` of the simulated edge path[edge] → +1
-  auto track = [&] {            // the plant integrates arm and motors along the next edge
-    const Eigen::MatrixXd& c = planner.roadmap().configs;
-    (void)plant.simulate(plant_ws, c.col(path[edge]), c.col(path[edge + 1]), &trace);
-    sample = 0;
-  };
-  track();
-  Eigen::VectorXd q(3);  // the arm's actual configuration
-  bool sensed = false, replanning = false;
-  double worst = 0.0, update_ms = 0.0;  // [s], [ms]
-  int ticks = 0, replan_ticks = 0;
-  for (; ticks < 100000; ++ticks) {
-    if (!replanning && ++sample >= trace.samples()) {  // plant: reached the next node
-      if (path[++edge] == planner.goal()) break;
-      track();
-    }
-    for (int j = 0; j < 3; ++j) q[j] = trace.q[sample * 3 + static_cast<size_t>(j)];
-    const auto t0 = Clock::now();
-    if (!sensed && edge == 1 && sample == trace.samples() / 2) {  // sensing: not steady state
+  constexpr double kDt = 1e-3, kLookAhead = 0.5;  // [s]
+  Eigen::VectorXd q(3), qd(3), qdd(3), q_ahead(3), qd_ahead(3), qdd_ahead(3);
+  double t = 0.0, speed_before = 0.0, speed_after = 0.0, replan_s = 0.0, min_speed = 1e9;
+  bool sensed = false, switched = false;
+  const double sense_at = 0.3 * motion.duration;
+  long ticks = 0;
+  for (; ticks < 200000; ++ticks) {
+    g_counting = true;  // the 1 kHz part: sample the reference the joint controllers track
+    motion.trajectory.sample(t, q, qd, qdd);
+    g_counting = false;
+    if (switched && t < 0.9 * motion.duration) min_speed = std::min(min_speed, qd.norm());
+    if (!sensed && t >= sense_at) {
       sensed = true;
+      // Sensing: a 5 cm ball where the tip will be 60 % of the way along.
+      motion.trajectory.sample(0.6 * motion.duration, q_ahead, qd_ahead, qdd_ahead);
       Workspace ws(arm);
-      forwardKinematics(arm, ws, planner.roadmap().configs.col(path[3]));
-      Obstacle ball{"ball", {}};  // a 5 cm sphere where the path's third node puts the tip
+      forwardKinematics(arm, ws, q_ahead);
+      Obstacle ball{"ball", {}};
       ball.shape.kind = Shape::Kind::Sphere;
       ball.shape.radius = 0.05;
       ball.shape.pose.translation() = tipPose(arm, ws).translation();
+      const auto t0 = Clock::now();
       (void)planner.addObstacle(ball);
-      if (planner.setStart(q).status != AttachStatus::Attached) return 1;
-      update_ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count();
-      replanning = true;
-      continue;
+      // The arm keeps moving for the look-ahead; the new motion starts from its state then.
+      const double switch_at = t + kLookAhead;
+      TrajectoryResult next = planner.replanFrom(motion.trajectory, switch_at);
+      replan_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      motion.trajectory.sample(switch_at, q_ahead, qd_ahead, qdd_ahead);
+      next.trajectory.sample(0.0, q, qd, qdd);
+      speed_before = qd_ahead.norm();
+      speed_after = qd.norm();
+      std::cout << "sensed a ball at t = " << t << " s; replanned from t = " << switch_at
+                << " s in " << 1e3 * replan_s << " ms (look-ahead " << 1e3 * kLookAhead
+                << " ms): " << toString(next.status) << ", " << next.energy << " J in "
+                << next.duration << " s, tracking error " << next.max_tracking_error << " rad"
+                << (next.reason.empty() ? "" : " (" + next.reason + ")") << "\n";
+      if (next.status == TrajectoryStatus::Unsafe) return 1;
+      // Follow the current motion until the switch, then the new one from its start.
+      for (; t + kDt <= switch_at + 1e-12; t += kDt, ++ticks) {
+        g_counting = true;
+        motion.trajectory.sample(t, q, qd, qdd);
+        g_counting = false;
+      }
+      const double offset = switch_at - t;  // the new motion's clock at the next tick
+      motion = std::move(next);
+      switched = true;
+      t = -offset;
     }
-    if (!replanning) continue;  // a real controller would also watch its sensors here
-    g_counting = true;          // resumable, budgeted replan: at most 0.5 ms of this tick
-    const PlanStatus st = planner.plan(path, {0, t0 + std::chrono::microseconds(500)});
-    g_counting = false;
-    worst = std::max(worst, std::chrono::duration<double>(Clock::now() - t0).count());
-    ++replan_ticks;
-    if (st == PlanStatus::BudgetExhausted) continue;
-    if (st != PlanStatus::Found) return 1;
-    replanning = false;
-    edge = 0;
-    track();
+    t += kDt;
+    if (t > motion.duration) break;
   }
-  std::cout << "reached goal after " << ticks << " ticks; world update + attach " << update_ms
-            << " ms; replan over " << replan_ticks << " tick(s), worst " << 1e3 * worst
-            << " ms per tick; allocations while replanning: ";
-  std::cout << (kCounts ? std::to_string(g_allocations.load()) : "not counted here") << "\n";
-  return sensed && g_allocations.load() == 0 ? 0 : 1;
+  motion.trajectory.sample(motion.duration, q, qd, qdd);
+  const bool smooth_switch = std::abs(speed_after - speed_before) < 1e-9 * (1.0 + speed_before);
+  std::cout << "reached " << q.transpose() << " at rest after " << ticks
+            << " ticks; speed across the switch " << speed_before << " -> " << speed_after
+            << " rad/s, slowest after it " << min_speed << " rad/s; allocations while sampling: "
+            << (kCounts ? std::to_string(g_allocations.load()) : "not counted here") << "\n";
+  return sensed && switched && smooth_switch && g_allocations.load() == 0 ? 0 : 1;
 }
