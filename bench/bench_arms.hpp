@@ -1,6 +1,10 @@
 #pragma once
-// The arms the dynamics and edge-energy benchmarks run on, by degrees of freedom.
+// The arms the dynamics and edge-energy benchmarks run on, by degrees of freedom, and their
+// simulator.
+#include <vector>
+
 #include "armplan/robot/presets.hpp"
+#include "armplan/sim/edge_simulator.hpp"
 
 namespace armplan::bench {
 
@@ -14,6 +18,17 @@ inline RobotSpec armForDof(int dof) {
     default:
       return generic7Dof();
   }
+}
+
+/// Geared motors at every joint, quasi-static current, the default controller and dt: the
+/// simulator the energy benchmarks price edges and trajectories with.
+inline EdgeSimulator gearedSim(const RobotModel& arm) {
+  SimulationParams sp;
+  sp.electrical = ElectricalModel::QuasiStatic;
+  return EdgeSimulator(
+      arm,
+      std::vector<MotorParams>(static_cast<size_t>(arm.dof()), motorPreset(MotorPreset::Geared)),
+      {}, sp);
 }
 
 }  // namespace armplan::bench

@@ -7,6 +7,7 @@
 #include "armplan/collision/checker.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/robot/presets.hpp"
+#include "bench_arms.hpp"
 #include "bench_worlds.hpp"
 
 using namespace armplan;
@@ -56,12 +57,7 @@ void BM_BuildRoadmap(benchmark::State& state) {
   const bool puma = state.range(0) == 6;
   const RobotModel arm(puma ? puma560() : planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}, 0.03));
   const CollisionChecker checker(arm, puma ? pumaCell() : planarCell());
-  SimulationParams sp;
-  sp.electrical = ElectricalModel::QuasiStatic;
-  const EdgeSimulator sim(
-      arm,
-      std::vector<MotorParams>(static_cast<size_t>(arm.dof()), motorPreset(MotorPreset::Geared)),
-      {}, sp);
+  const EdgeSimulator sim = bench::gearedSim(arm);
   PrmParams p;
   p.nodes = static_cast<int>(state.range(1));
   p.threads = static_cast<int>(state.range(3));

@@ -17,7 +17,7 @@ using namespace armplan;
 namespace {
 
 struct Fixture {
-  explicit Fixture(int dof) : arm(bench::armForDof(dof)), sim(makeSim(arm)), ws(sim) {
+  explicit Fixture(int dof) : arm(bench::armForDof(dof)), sim(bench::gearedSim(arm)), ws(sim) {
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const int n = arm.dof();
@@ -25,14 +25,6 @@ struct Fixture {
     for (int c = 0; c < 256; ++c)
       for (int j = 0; j < n; ++j) configs(j, c) = 0.8 * u(rng);
     for (int c = 0; c < 256; ++c) edges.push_back({c, (c + 1) % 256});
-  }
-  static EdgeSimulator makeSim(const RobotModel& arm) {
-    SimulationParams sp;
-    sp.electrical = ElectricalModel::QuasiStatic;
-    return EdgeSimulator(
-        arm,
-        std::vector<MotorParams>(static_cast<size_t>(arm.dof()), motorPreset(MotorPreset::Geared)),
-        {}, sp);
   }
   RobotModel arm;
   EdgeSimulator sim;

@@ -19,7 +19,7 @@ namespace {
 
 struct Fixture {
   Fixture(int dof, int waypoints)
-      : arm(bench::armForDof(dof)), sim(makeSim(arm)), checker(arm, floorWorld(), {}) {
+      : arm(bench::armForDof(dof)), sim(bench::gearedSim(arm)), checker(arm, floorWorld(), {}) {
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const int n = arm.dof();
@@ -39,14 +39,6 @@ struct Fixture {
     floor.shape.size = Eigen::Vector3d(6.0, 6.0, 0.1);
     floor.shape.pose = Eigen::Translation3d(0.0, 0.0, -2.0) * Eigen::Isometry3d::Identity();
     return World{{floor}, {}};
-  }
-  static EdgeSimulator makeSim(const RobotModel& arm) {
-    SimulationParams sp;
-    sp.electrical = ElectricalModel::QuasiStatic;
-    return EdgeSimulator(
-        arm,
-        std::vector<MotorParams>(static_cast<size_t>(arm.dof()), motorPreset(MotorPreset::Geared)),
-        {}, sp);
   }
   RobotModel arm;
   EdgeSimulator sim;

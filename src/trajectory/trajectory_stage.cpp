@@ -216,43 +216,55 @@ std::vector<double> optimise(Problem& p) {
   return x;
 }
 
+/// The kinematics of `tr` on the dense grid (`samples` per segment).
+struct Grid {
+  double peak_velocity = 0.0;  // max |q̇_j| / v_max_j
+  double stretch = 1.0;        // the time scaling that brings q̇ and q̈ within their limits
+  double peak_speed = 0.0;     // max ‖q̇‖
+  double slowest = kInf;       // min ‖q̇‖ between the first and last 10 % of the motion
+  bool position = false;       // a joint leaves its range
+};
+
+Grid grid(const RobotModel& model, const SmoothTrajectory& tr, int samples) {
+  const int n = model.dof();
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  Grid g;
+  for (int k = 0; k < tr.segments(); ++k) {
+    const double t0 = tr.times()[static_cast<size_t>(k)];
+    const double h = tr.times()[static_cast<size_t>(k) + 1] - t0;
+    for (int i = 0; i <= samples; ++i) {
+      const double t = t0 + h * i / samples;
+      tr.sample(t, q, qd, qdd);
+      g.peak_speed = std::max(g.peak_speed, qd.norm());
+      if (t > 0.1 * tr.duration() && t < 0.9 * tr.duration())
+        g.slowest = std::min(g.slowest, qd.norm());
+      for (int j = 0; j < n; ++j) {
+        const JointLimits& l = model.joint(j).limits;
+        g.peak_velocity = std::max(g.peak_velocity, std::abs(qd[j]) / l.velocity);
+        g.stretch = std::max({g.stretch, std::abs(qd[j]) / l.velocity,
+                              std::sqrt(std::abs(qdd[j]) / l.acceleration)});
+        g.position = g.position || q[j] < l.lower || q[j] > l.upper;
+      }
+    }
+  }
+  return g;
+}
+
 /// Why `tr` cannot be executed (empty if it can): the limits on the dense grid, the nominal
 /// currents and torques, collisions along its path, and the RK4 run (`run` receives it).
 /// `stretch` receives the time scaling that would bring the velocities and accelerations
-/// within their limits (1 if they are).
+/// within their limits (1 if they are). `no_stop` false accepts stops (a braking).
 std::string rejectReason(const EdgeSimulator& sim, const CollisionChecker& checker,
                          const SmoothTrajectory& tr, const TrajectoryOptions& o, EdgeWorkspace& ws,
                          EdgeResult& run, double& peak_velocity, double& stretch, double time_cap,
                          bool no_stop = true) {
-  const RobotModel& model = sim.model();
-  const int n = model.dof();
-  Eigen::VectorXd q(n), qd(n), qdd(n);
-  peak_velocity = 0.0;
-  stretch = 1.0;
-  double peak_speed = 0.0, slowest = kInf;
-  bool position = false;
-  for (int k = 0; k < tr.segments(); ++k) {
-    const double t0 = tr.times()[static_cast<size_t>(k)];
-    const double h = tr.times()[static_cast<size_t>(k) + 1] - t0;
-    for (int i = 0; i <= o.check_samples; ++i) {
-      const double t = t0 + h * i / o.check_samples;
-      tr.sample(t, q, qd, qdd);
-      peak_speed = std::max(peak_speed, qd.norm());
-      if (t > 0.1 * tr.duration() && t < 0.9 * tr.duration())
-        slowest = std::min(slowest, qd.norm());
-      for (int j = 0; j < n; ++j) {
-        const JointLimits& l = model.joint(j).limits;
-        peak_velocity = std::max(peak_velocity, std::abs(qd[j]) / l.velocity);
-        stretch = std::max(
-            {stretch, std::abs(qd[j]) / l.velocity, std::sqrt(std::abs(qdd[j]) / l.acceleration)});
-        position = position || q[j] < l.lower || q[j] > l.upper;
-      }
-    }
-  }
-  if (position) return "joint limit";
+  const Grid g = grid(sim.model(), tr, o.check_samples);
+  peak_velocity = g.peak_velocity;
+  stretch = g.stretch;
+  if (g.position) return "joint limit";
   if (tr.duration() > time_cap * (1.0 + 1e-9)) return "longer than rest-to-rest";
-  if (stretch > 1.0 + 1e-9) return "velocity or acceleration limit";
-  if (no_stop && std::isfinite(slowest) && slowest < o.min_speed_fraction * peak_speed)
+  if (g.stretch > 1.0 + 1e-9) return "velocity or acceleration limit";
+  if (no_stop && std::isfinite(g.slowest) && g.slowest < o.min_speed_fraction * g.peak_speed)
     return "stops";
   const NominalEnergy nominal = sim.nominalEnergy(ws, tr);
   if (!nominal.ok()) return toString(nominal.status);
@@ -310,11 +322,7 @@ bool trajectoryIsValid(const CollisionChecker& checker, const SmoothTrajectory& 
 
 namespace {
 
-void validate(const RobotModel& model, const Eigen::MatrixXd& route, const TrajectoryOptions& o) {
-  if (route.rows() != model.dof() || route.cols() < 2)
-    throw Error("smoothRoute: the route must be dof × m with m >= 2, got " +
-                std::to_string(route.rows()) + " × " + std::to_string(route.cols()));
-  if (!route.allFinite()) throw Error("smoothRoute: the route must be finite");
+void validate(const TrajectoryOptions& o) {
   if (!(std::isfinite(o.time_weight) && o.time_weight >= 0.0))
     throw Error("smoothRoute: time_weight must be finite and >= 0");
   if (!(o.limit_margin >= 0.0 && o.limit_margin < 0.5))
@@ -327,18 +335,12 @@ void validate(const RobotModel& model, const Eigen::MatrixXd& route, const Traje
     throw Error("smoothRoute: resolution must be finite and > 0");
 }
 
-/// Largest |q̇_j| / v_max_j of `tr` on the dense grid.
-double peakVelocity(const RobotModel& model, const SmoothTrajectory& tr, int samples) {
-  Eigen::VectorXd q(model.dof()), qd(model.dof()), qdd(model.dof());
-  double peak = 0.0;
-  for (int k = 0; k < tr.segments(); ++k)
-    for (int i = 0; i <= samples; ++i) {
-      const double t0 = tr.times()[static_cast<size_t>(k)];
-      tr.sample(t0 + (tr.times()[static_cast<size_t>(k) + 1] - t0) * i / samples, q, qd, qdd);
-      for (int j = 0; j < model.dof(); ++j)
-        peak = std::max(peak, std::abs(qd[j]) / model.joint(j).limits.velocity);
-    }
-  return peak;
+void validate(const RobotModel& model, const Eigen::MatrixXd& route, const TrajectoryOptions& o) {
+  if (route.rows() != model.dof() || route.cols() < 2)
+    throw Error("smoothRoute: the route must be dof × m with m >= 2, got " +
+                std::to_string(route.rows()) + " × " + std::to_string(route.cols()));
+  if (!route.allFinite()) throw Error("smoothRoute: the route must be finite");
+  validate(o);
 }
 
 void take(TrajectoryResult& out, SmoothTrajectory tr, const EdgeResult& run, double peak,
@@ -425,8 +427,8 @@ TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& c
   const EdgeResult base = sim.simulate(ws, chain);
   out.rest_to_rest_energy = base.ok() ? base.energy : kInf;
   out.rest_to_rest_duration = chain.duration();
-  take(out, chain, base, peakVelocity(model, chain, o.check_samples), TrajectoryStatus::RestToRest,
-       static_cast<int>(route.cols()));
+  take(out, chain, base, grid(model, chain, o.check_samples).peak_velocity,
+       TrajectoryStatus::RestToRest, static_cast<int>(route.cols()));
   out.energy = out.rest_to_rest_energy;
   if (route.cols() == 2) {
     out.reason = "a single edge";
@@ -451,6 +453,7 @@ TrajectoryResult brakeToRest(const EdgeSimulator& sim, const CollisionChecker& c
   const RobotModel& model = sim.model();
   const int n = model.dof();
   checkSize(model, current.dof(), "brakeToRest: the current trajectory");
+  validate(o);
   if (!(t >= 0.0 && t < current.duration()))
     throw Error("brakeToRest: t must be in [0, duration) of the current trajectory");
   EdgeWorkspace ws(sim);
