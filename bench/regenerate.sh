@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates docs/benchmarks.md, its plots and JSON in docs/bench/, and the README's headline
 # table from one full benchmark run: the Google Benchmark programs (medians of 3 repetitions),
-# the order-effect check, the PUMA 560 cold runs and `arm_plan bench` on the comparison setups,
+# the order-effect check, the PUMA 560 cold runs, the smooth-trajectory sweep and `arm_plan bench` on the comparison setups,
 # the event scenarios and the PUMA and UR5e cells, with graphs up to 10^6 nodes. Run it on an
 # otherwise idle machine.
 #   bench/regenerate.sh [BUILD_DIR]        (a Release build with ARMPLAN_BUILD_BENCHMARKS=ON)
@@ -12,10 +12,11 @@ work="$build/bench-report"
 rm -rf "$work"
 mkdir -p "$work"
 gb=()
-for b in dynamics sim roadmap search planner; do
+for b in dynamics sim roadmap search planner trajectory; do
   echo "bench_$b" >&2
   reps=3
-  [ "$b" = roadmap ] && reps=1  # single builds of whole roadmaps with energies, seconds each
+  # Single builds of whole roadmaps with energies and single trajectory-stage runs, seconds each.
+  [ "$b" = roadmap ] || [ "$b" = trajectory ] && reps=1
   "$build/bench/bench_$b" --benchmark_repetitions=$reps --benchmark_report_aggregates_only=true \
     --benchmark_out="$work/bench_$b.json" --benchmark_out_format=json >/dev/null
   gb+=(--google-benchmark "$work/bench_$b.json")
@@ -24,12 +25,15 @@ echo "ratio check" >&2
 python3 bench/ratio_check.py "$build/arm_plan" "$work/ratio" >"$work/ratio_check.md" || true
 echo "cold runs" >&2
 bash bench/cold_run.sh "$build" >"$work/cold_run.md"
+echo "trajectory sweep" >&2
+bash bench/trajectory_sweep.sh "$build" >"$work/trajectory_sweep.md"
 echo "arm_plan bench" >&2
 "$build/arm_plan" bench scenarios/cmp1_91_nodes.yaml scenarios/cmp2_91_nodes.yaml \
   scenarios/cmp3_91_nodes.yaml scenarios/cmp4_182_nodes.yaml scenarios/cmp5_273_nodes.yaml \
   scenarios/case6_larger_obstacle.yaml scenarios/case7_new_obstacle.yaml \
   scenarios/case8_hot_zones.yaml scenarios/puma560_cell.yaml scenarios/ur5e_cell.yaml \
   --image-dir bench/ "${gb[@]}" --append "$work/ratio_check.md" --append "$work/cold_run.md" \
+  --append "$work/trajectory_sweep.md" \
   --out "$work/report" >/dev/null
 sed 's|Do not edit by hand; run the command again.|Do not edit by hand: `bench/regenerate.sh` (which runs this command and the programs it reads) regenerates it.|' \
   "$work/report/report.md" >docs/benchmarks.md
