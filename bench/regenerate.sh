@@ -17,7 +17,11 @@ for b in dynamics sim roadmap search planner trajectory; do
   reps=3
   # Single builds of whole roadmaps with energies and single trajectory-stage runs, seconds each.
   [ "$b" = roadmap ] || [ "$b" = trajectory ] && reps=1
+  # 50-waypoint routes take minutes each in the trajectory stage: 5 and 20 here.
+  filter=.
+  [ "$b" = trajectory ] && filter='waypoints:(5|20)/'
   "$build/bench/bench_$b" --benchmark_repetitions=$reps --benchmark_report_aggregates_only=true \
+    --benchmark_filter="$filter" \
     --benchmark_out="$work/bench_$b.json" --benchmark_out_format=json >/dev/null
   gb+=(--google-benchmark "$work/bench_$b.json")
 done

@@ -3,9 +3,12 @@
 // state the arm will have 0.5 s later (it keeps moving meanwhile), and the controller switches
 // to the new trajectory at that instant without stopping the arm. If no new trajectory joins
 // smoothly, the planner's answer is a checked braking to rest along the current path.
-// Prints the switch, the speed across it, the replan time against the 0.5 s look-ahead, and
-// the allocations made by the 1 kHz sampling (none).
+// Each tick samples the reference (q, q̇, q̈) and the motors' feedforward currents and
+// voltages. Prints the switch, the speed across it, the replan time against the 0.5 s
+// look-ahead, the peak current, and the allocations made by the 1 kHz part (none).
+#include <algorithm>
 #include <armplan/planning/motion_planner.hpp>
+#include <armplan/robot/dynamics.hpp>
 #include <armplan/robot/kinematics.hpp>
 #include <armplan/robot/presets.hpp>
 #include <atomic>
@@ -46,15 +49,23 @@ int main() {
             << motion.rest_to_rest_duration << " s)\n";
 
   constexpr double kDt = 1e-3, kLookAhead = 0.5;  // [s]
-  Eigen::VectorXd q(3), qd(3), qdd(3), q_ahead(3), qd_ahead(3), qdd_ahead(3);
+  const EdgeSimulator& drives = *planner.simulator();
+  Workspace dyn(drives.model());
+  Eigen::VectorXd q(3), qd(3), qdd(3), q_ahead(3), qd_ahead(3), qdd_ahead(3), amps(3), volts(3);
+  double peak_current = 0.0;                                       // [A]
+  auto tick = [&](const SmoothTrajectory& reference, double at) {  // the 1 kHz part
+    g_counting = true;
+    reference.sample(at, q, qd, qdd);
+    drives.motorCommands(dyn, q, qd, qdd, amps, volts);  // what the drives are sent
+    g_counting = false;
+    peak_current = std::max(peak_current, amps.cwiseAbs().maxCoeff());
+  };
   double t = 0.0, speed_before = 0.0, speed_after = 0.0, replan_s = 0.0, min_speed = 1e9;
   bool sensed = false, switched = false;
   const double sense_at = 0.3 * motion.duration;
   long ticks = 0;
   for (; ticks < 200000; ++ticks) {
-    g_counting = true;  // the 1 kHz part: sample the reference the joint controllers track
-    motion.trajectory.sample(t, q, qd, qdd);
-    g_counting = false;
+    tick(motion.trajectory, t);
     if (switched && t < 0.9 * motion.duration) min_speed = std::min(min_speed, qd.norm());
     if (!sensed && t >= sense_at) {
       sensed = true;
@@ -83,11 +94,7 @@ int main() {
                 << (next.reason.empty() ? "" : " (" + next.reason + ")") << "\n";
       if (next.status == TrajectoryStatus::Unsafe) return 1;
       // Follow the current motion until the switch, then the new one from its start.
-      for (; t + kDt <= switch_at + 1e-12; t += kDt, ++ticks) {
-        g_counting = true;
-        motion.trajectory.sample(t, q, qd, qdd);
-        g_counting = false;
-      }
+      for (; t + kDt <= switch_at + 1e-12; t += kDt, ++ticks) tick(motion.trajectory, t);
       const double offset = switch_at - t;  // the new motion's clock at the next tick
       motion = std::move(next);
       switched = true;
@@ -100,7 +107,8 @@ int main() {
   const bool smooth_switch = std::abs(speed_after - speed_before) < 1e-9 * (1.0 + speed_before);
   std::cout << "reached " << q.transpose() << " at rest after " << ticks
             << " ticks; speed across the switch " << speed_before << " -> " << speed_after
-            << " rad/s, slowest after it " << min_speed << " rad/s; allocations while sampling: "
+            << " rad/s, slowest after it " << min_speed << " rad/s; peak current " << peak_current
+            << " A; allocations at 1 kHz: "
             << (kCounts ? std::to_string(g_allocations.load()) : "not counted here") << "\n";
   return sensed && switched && smooth_switch && g_allocations.load() == 0 ? 0 : 1;
 }

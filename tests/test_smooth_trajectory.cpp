@@ -216,3 +216,54 @@ TEST(SmoothTrajectory, NominalEnergyEqualsTheRk4SimulationTrackingIt) {
   }
   EXPECT_GE(compared, 16);
 }
+
+TEST(SmoothTrajectory, MotorCommandsIntegrateToTheNominalEnergy) {
+  // The feedforward currents and voltages a loop reads with sample(t): on seeded random smooth
+  // trajectories of 3-, 6- and 7-DoF chains (quasi-static current, regeneration on and off),
+  // the clipped power u·i summed on a 0.1 ms trapezoid grid equals the nominal energy
+  // integral (Legendre interpolation and closed-form friction, computed independently).
+  std::mt19937_64 rng(29);
+  for (int trial = 0; trial < 12; ++trial) {
+    const int n = trial % 3 == 0 ? 3 : trial % 3 == 1 ? 6 : 7;
+    const RobotModel arm(test::randomChain(rng, n, false, true));
+    MotorParams m = motorPreset(MotorPreset::Geared);
+    m.voltage_limit.reset();
+    m.current_limit.reset();
+    SimulationParams sp;
+    sp.electrical = ElectricalModel::QuasiStatic;
+    sp.regeneration = trial % 2 == 1;
+    const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+    EdgeWorkspace ews(sim);
+    const int pts = 3;
+    Eigen::MatrixXd q(n, pts), qd = Eigen::MatrixXd::Zero(n, pts), qdd = qd;
+    q.col(0) = randomConfig(rng, sim.model(), 1.0);
+    for (int k = 1; k < pts; ++k)
+      q.col(k) = (q.col(k - 1) + randomVector(rng, n, 0.4))
+                     .cwiseMax(sim.model().lowerLimits())
+                     .cwiseMin(sim.model().upperLimits());
+    qd.col(1) = 0.5 * (q.col(2) - q.col(0)) / 1.5;
+    const SmoothTrajectory tr(q, qd, qdd, {0.0, 1.5, 3.0});
+    const NominalEnergy e = sim.nominalEnergy(ews, tr);
+    ASSERT_TRUE(e.ok()) << trial;
+    Workspace dyn(sim.model());
+    Eigen::VectorXd x(n), v(n), a(n), i(n), u(n);
+    const double eta = sp.regeneration ? sp.regeneration_efficiency : 0.0;
+    auto power = [&](double t) {
+      tr.sample(t, x, v, a);
+      sim.motorCommands(dyn, x, v, a, i, u);
+      double p = 0.0;
+      for (int j = 0; j < n; ++j) p += u[j] * i[j] >= 0.0 ? u[j] * i[j] : eta * u[j] * i[j];
+      return p;
+    };
+    const int steps = 30000;
+    const double h = tr.duration() / steps;
+    double sum = 0.5 * (power(0.0) + power(tr.duration())), turned = 0.0;
+    for (int k = 1; k < steps; ++k) sum += power(k * h);
+    for (int k = 0; k <= steps; k += 10) {
+      (void)power(k * h);
+      turned += (u.cwiseProduct(i)).cwiseAbs().sum() * 10 * h;
+    }
+    EXPECT_LT(std::abs(sum * h - e.energy) / turned, 1e-5)
+        << "trial " << trial << " n " << n << " commands " << sum * h << " nominal " << e.energy;
+  }
+}

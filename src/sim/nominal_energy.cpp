@@ -240,4 +240,16 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
   return out;
 }
 
+void EdgeSimulator::motorCommands(Workspace& dyn, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                  const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                  const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                                  Eigen::Ref<Eigen::VectorXd> current,
+                                  Eigen::Ref<Eigen::VectorXd> voltage) const {
+  inverseDynamics(*model_, dyn, q, qd, qdd, current);  // τ, turned into currents below
+  for (int j = 0; j < model_->dof(); ++j) {
+    current[j] /= nkt_[j];
+    voltage[j] = motors_[static_cast<size_t>(j)].resistance * current[j] + ken_[j] * qd[j];
+  }
+}
+
 }  // namespace armplan

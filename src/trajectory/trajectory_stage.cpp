@@ -54,7 +54,7 @@ struct Problem {
   Eigen::VectorXd v0, a0;       // the start's velocity and acceleration (zero: rest)
   bool moving = false;
   Workspace dyn;
-  Eigen::VectorXd q, qd, qdd, tau;
+  Eigen::VectorXd q, qd, qdd, current, voltage;
   std::vector<double> speeds;
   int evaluations = 0;
 
@@ -69,7 +69,7 @@ struct Problem {
         moving(v0.lpNorm<Eigen::Infinity>() > 0.0 || a0.lpNorm<Eigen::Infinity>() > 0.0),
         dyn(s.model()) {
     const int n = s.model().dof();
-    q.resize(n), qd.resize(n), qdd.resize(n), tau.resize(n);
+    q.resize(n), qd.resize(n), qdd.resize(n), current.resize(n), voltage.resize(n);
     for (Eigen::Index k = 0; k + 1 < w.cols(); ++k)
       h_rr.push_back(
           quinticDuration(s.model(), w.col(k), w.col(k + 1), s.controller().min_duration));
@@ -128,18 +128,15 @@ struct Problem {
       for (int i = 0; i < detail::kNodes; ++i) {
         tr.sample(t0 + 0.5 * h * (1.0 + gl.x[static_cast<size_t>(i)]), q, qd, qdd);
         kinematics();
-        inverseDynamics(model, dyn, q, qd, qdd, tau);
+        sim.motorCommands(dyn, q, qd, qdd, current, voltage);
         for (int j = 0; j < n; ++j) {
           const MotorParams& mot = sim.motors()[static_cast<size_t>(j)];
-          const double nkt = mot.gear_ratio * mot.torque_constant;
-          const double cur = tau[j] / nkt;
-          const double volt = mot.resistance * cur + mot.back_emf_constant * mot.gear_ratio * qd[j];
-          const double p = volt * cur;
+          const double p = voltage[j] * current[j];
           energy += 0.5 * h * gl.w[static_cast<size_t>(i)] * (p >= 0.0 ? p : eta * p);
-          if (mot.current_limit) elec = std::max(elec, std::abs(cur) / *mot.current_limit);
-          if (mot.voltage_limit) elec = std::max(elec, std::abs(volt) / *mot.voltage_limit);
+          if (mot.current_limit) elec = std::max(elec, std::abs(current[j]) / *mot.current_limit);
+          if (mot.voltage_limit) elec = std::max(elec, std::abs(voltage[j]) / *mot.voltage_limit);
           if (const auto& e = model.joint(j).limits.effort)
-            elec = std::max(elec, std::abs(tau[j]) / *e);
+            elec = std::max(elec, std::abs(current[j]) * mot.gear_ratio * mot.torque_constant / *e);
         }
       }
       if (c) {

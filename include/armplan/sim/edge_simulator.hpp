@@ -205,6 +205,18 @@ class ARMPLAN_API EdgeSimulator {
   NominalEnergy nominalEnergy(EdgeWorkspace& ws, const JointReference& reference,
                               double tolerance = 1e-8) const;
 
+  /// The feedforward motor commands that drive the arm through the state (q, q̇, q̈), as the
+  /// nominal energy prices them: current i_j = τ_j / (N_j·K_t,j) [A] with τ the inverse
+  /// dynamics of model() (friction included) and voltage u_j = R_j·i_j + N_j·K_e,j·q̇_j [V]
+  /// (without L·di/dt, which is small at quasi-static current). With a trajectory's
+  /// sample(t), what a 1 kHz loop sends its drives. `dyn` is a Workspace of model();
+  /// allocation-free.
+  void motorCommands(Workspace& dyn, const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                     const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                     Eigen::Ref<Eigen::VectorXd> current,
+                     Eigen::Ref<Eigen::VectorXd> voltage) const;
+
   /// Energy [J] that energizes the motors holding the arm at rest at q: Σ_j ½·L_j·i_j² with
   /// i_j the holding current (0 with quasi-static current). Edge energies assume the motors are
   /// already energized, since the current is continuous from one edge to the next, so a path's
