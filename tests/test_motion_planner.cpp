@@ -348,6 +348,7 @@ TEST(MotionPlanner, BudgetedPlansResumeToTheUnboundedCost) {
   const RobotModel arm = planar3();
   MotionPlannerOptions opt;
   opt.roadmap.nodes = 150;
+  opt.energy_heuristic = false;  // h = 0 (costs are lengths): a search of many expansions
   for (PlannerKind kind : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar}) {
     opt.planner = kind;
     MotionPlanner s(arm, nullptr, World{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}}, kStart, kGoal,

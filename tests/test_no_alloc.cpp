@@ -3,6 +3,7 @@
 // std, everything), or under AddressSanitizer through its malloc hook.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstdlib>
@@ -171,8 +172,10 @@ TEST(NoAlloc, MotionPlannerSteadyStateReplanCycle) {
         for (EdgeCostChange& c : batch) {
           c.edge = static_cast<EdgeId>(rng() % E);
           const double old = planner.roadmap().cost[static_cast<size_t>(c.edge)];
-          c.cost = rng() % 4 == 0 ? kInfinity
-                                  : (std::isfinite(old) ? old : 1.0) * (0.5 + (rng() % 100) / 50.0);
+          c.cost = rng() % 4 == 0
+                       ? kInfinity
+                       : std::max(planner.edgeCostFloor(c.edge),
+                                  (std::isfinite(old) ? old : 1.0) * (0.5 + (rng() % 100) / 50.0));
         }
         if (path.size() > 2) {  // make the current path dearer, so the repair has work to do
           batch[0].edge = planner.roadmap().findEdge(path[path.size() - 2], path.back());

@@ -39,6 +39,7 @@ MotionPlanner::MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimula
                              World world, const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
                              MotionPlannerOptions options)
     : model_(model), sim_(std::move(sim)), world_(std::move(world)), options_(options) {
+  options_.costs = effectiveWeights(options_.costs, sim_ != nullptr);
   const CollisionChecker base(model_, world_, options_.collision);
   roadmap_ = buildRoadmap(base, options_.roadmap, {start, goal}, sim_.get(), options_.costs);
   init(0, 1, false);
@@ -52,6 +53,7 @@ MotionPlanner::MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimula
       world_(std::move(world)),
       options_(options),
       roadmap_(std::move(roadmap)) {
+  options_.costs = effectiveWeights(options_.costs, sim_ != nullptr);
   if (roadmap_.dof != model_.dof())
     throw Error("MotionPlanner: the roadmap is for " + std::to_string(roadmap_.dof) +
                 " joints, the robot has " + std::to_string(model_.dof()));
@@ -59,12 +61,19 @@ MotionPlanner::MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimula
   if (sim_ && sim_->model().dof() != model_.dof())
     throw Error("MotionPlanner: the simulator is for another robot");
   const CollisionChecker base(model_, world_, options_.collision);  // validates the world
-  if (trust == RoadmapTrust::Recheck) {
+  if (trust == RoadmapTrust::Recheck)
     recheckRoadmap(roadmap_, base, options_.roadmap, sim_ && sim_->simulation().regeneration);
-    if (sim_ && roadmap_.has_energy)
-      fillEdgeEnergies(roadmap_, *sim_, edgesMissingEnergy(roadmap_), options_.roadmap.threads);
+  // A roadmap without energies gets them all (its free edges) from the simulator.
+  const bool simulate_all = sim_ && !roadmap_.has_energy;
+  if (sim_ && (simulate_all || trust == RoadmapTrust::Recheck)) {
+    std::vector<EdgeId> edges = edgesMissingEnergy(roadmap_);
+    if (simulate_all) {
+      edges.resize(static_cast<size_t>(roadmap_.numEdges()));
+      std::iota(edges.begin(), edges.end(), 0);
+    }
+    fillEdgeEnergies(roadmap_, *sim_, edges, options_.roadmap.threads);
   }
-  init(start, goal, trust == RoadmapTrust::Recheck);
+  init(start, goal, trust == RoadmapTrust::Recheck || simulate_all);
 }
 
 MotionPlanner::~MotionPlanner() = default;
@@ -84,11 +93,11 @@ void MotionPlanner::init(NodeId start, NodeId goal, bool recompute_costs) {
 
 void MotionPlanner::restartSearch(NodeId start, NodeId goal) {
   const Roadmap& rm = roadmap_;
-  const double wE = rm.has_energy ? options_.costs.energy : 0.0;
-  const Heuristic h =
-      options_.energy_heuristic
-          ? energyBoundHeuristic(rm.potential, rm.configs, wE, options_.costs.length, kappa_)
-          : zeroHeuristic();
+  const CostWeights w = effectiveWeights(options_.costs, rm.has_energy);
+  const Heuristic h = options_.energy_heuristic ? energyBoundHeuristic(rm.potential, rm.configs,
+                                                                       w.energy, w.length, kappa_)
+                                                : zeroHeuristic();
+  heuristic_ = h;
   planner_ = armplan::makePlanner(options_.planner, rm.graph, rm.cost, start, goal, h);
   planner_->reserveForReplanning(static_cast<size_t>(rm.numEdges()));
 }
@@ -114,8 +123,17 @@ bool MotionPlanner::setGoal(NodeId node) {
 
 // --- Costs and planning ---------------------------------------------------------------------
 
+double MotionPlanner::edgeCostFloor(EdgeId edge) const noexcept {
+  if (edge < 0 || edge >= roadmap_.numEdges()) return 0.0;
+  return heuristic_(roadmap_.graph.source(edge), roadmap_.graph.target(edge));
+}
+
 bool MotionPlanner::setEdgeCosts(std::span<const EdgeCostChange> changes) noexcept {
   if (!planner_->acceptsEdgeCosts(changes)) return false;
+  // The heuristic is a quasi-metric (see Heuristic), so c(u→v) >= h(u, v) on every edge keeps
+  // it consistent for any goal; the slack absorbs rounding between the two formulas.
+  for (const EdgeCostChange& c : changes)
+    if (c.cost < edgeCostFloor(c.edge) * (1.0 - 1e-9)) return false;
   for (const EdgeCostChange& c : changes) roadmap_.cost[static_cast<size_t>(c.edge)] = c.cost;
   planner_->setEdgeCosts(changes);
   return true;

@@ -166,8 +166,15 @@ EdgeId Roadmap::findEdge(NodeId u, NodeId v) const {
   return -1;
 }
 
-double edgeCost(const Roadmap& r, EdgeId e, const CostWeights& w, double kappa) {
+CostWeights effectiveWeights(CostWeights w, bool energies) {
+  if (!energies) w.energy = 0.0;
+  if (w.energy == 0.0 && w.length == 0.0 && w.time == 0.0) w.length = 1.0;
+  return w;
+}
+
+double edgeCost(const Roadmap& r, EdgeId e, const CostWeights& weights, double kappa) {
   constexpr double inf = std::numeric_limits<double>::infinity();
+  const CostWeights w = effectiveWeights(weights, r.has_energy);
   const auto i = static_cast<size_t>(e);
   if (!r.collision_free[i] || !std::isfinite(r.hazard[i])) return inf;
   double energy_term = 0.0;

@@ -84,8 +84,7 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
     }
     const std::set<std::string> names = worldSection(c, m, s);
     roadmapSection(c, m, s);
-    if (!s.energy) s.costs.energy = 0.0;
-    if (!s.energy && s.costs.length == 0 && s.costs.time == 0) s.costs.length = 1.0;
+    s.costs = effectiveWeights(s.costs, s.energy);
     s.locations["start"] = c.loc(m.required("start"));
     s.start = target(c, m.get("start"), "start", dof);
     s.locations["goal"] = c.loc(m.required("goal"));

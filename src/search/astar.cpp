@@ -17,6 +17,7 @@ PlanStatus AStarPlanner::plan(const SearchBudget& budget, std::vector<NodeId>& p
   path.clear();
   // A* needs no change log; a suspended search resumes only if nothing it read changed.
   const bool resume = suspended_ && !costs_.hasChanges() && start_ == suspended_start_;
+  const bool reached = resume && goal_reached_;  // only the read-off was left
   costs_.consumeChanges([](const EdgeCosts::Logged&) {});
   suspended_ = false;
   last_stats_ = SearchStats{};
@@ -42,8 +43,9 @@ PlanStatus AStarPlanner::plan(const SearchBudget& budget, std::vector<NodeId>& p
   }
   const double* arc_cost = costs_.successorCosts();  // +∞ into and out of blocked nodes
   const BudgetClock clock(budget);
-  bool found = false, exhausted = false;
-  while (!open_.empty()) {
+  bool found = reached, exhausted = false;
+  goal_reached_ = false;
+  while (!found && !open_.empty()) {
     if (clock.exhausted(expansions)) [[unlikely]] {
       exhausted = true;
       break;
@@ -99,6 +101,10 @@ PlanStatus AStarPlanner::plan(const SearchBudget& budget, std::vector<NodeId>& p
   st.max_heap_size = max_open;
   const auto t1 = std::chrono::steady_clock::now();
   st.search_seconds = std::chrono::duration<double>(t1 - t0).count();
+  if (found && clock.pastDeadline(expansions)) {  // read off in the next call
+    exhausted = true;
+    goal_reached_ = true;
+  }
   if (exhausted) {
     suspended_ = true;
     suspended_start_ = start_;

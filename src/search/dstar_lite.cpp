@@ -165,7 +165,7 @@ bool DStarLiteSearch::computeShortestPath(const BudgetClock& clock) {
     const Key k_old = open_.top().key;
     const NodeId u = open_.top().id;
     if (!keyLess(k_old, u, k_start, s) && rhsOf(s) == gOf(s)) break;
-    if (clock.exhausted(stats_.expansions)) [[unlikely]]
+    if (clock.exhausted(stats_.expansions + stats_.changes_applied)) [[unlikely]]
       return true;
     if (keys_may_be_stale_) {
       const Key k_new = calculateKey(u);
@@ -228,26 +228,32 @@ bool DStarLiteSearch::computeShortestPath(const BudgetClock& clock) {
   return false;
 }
 
-void DStarLiteSearch::applyChanges() {
-  costs_.consumeChanges([this](const EdgeCosts::Logged& ch) {
-    const NodeId u = graph_.source(ch.edge), v = graph_.target(ch.edge);
-    if (u == goal_) return;
-    const double c_new = costs_.cost(ch.edge);
-    if (c_new == ch.old_cost) return;
-    if (c_new < ch.old_cost) {
-      const Cost c = extend(c_new, gOf(v));
-      if (c < rhsOf(u)) {
-        touch(u);
-        setRhs(u, c);
-        if (store_best_) state_[static_cast<size_t>(u)].best = v;
-      }
-    } else {
-      const bool depended = store_best_ ? state_[static_cast<size_t>(u)].best == v
-                                        : rhsOf(u) == extend(ch.old_cost, gOf(v));
-      if (depended) recomputeRhs(u);
-    }
-    updateVertex(u);
-  });
+bool DStarLiteSearch::applyChanges(const BudgetClock& clock) {
+  // Each change only re-derives rhs(u) from g(v), which no change alters: any order, and any
+  // split over several calls, gives the same state.
+  const auto stop = [&] { return clock.exhausted(stats_.expansions + stats_.changes_applied); };
+  return !costs_.consumeChanges(
+      [this](const EdgeCosts::Logged& ch) {
+        ++stats_.changes_applied;
+        const NodeId u = graph_.source(ch.edge), v = graph_.target(ch.edge);
+        if (u == goal_) return;
+        const double c_new = costs_.cost(ch.edge);
+        if (c_new == ch.old_cost) return;
+        if (c_new < ch.old_cost) {
+          const Cost c = extend(c_new, gOf(v));
+          if (c < rhsOf(u)) {
+            touch(u);
+            setRhs(u, c);
+            if (store_best_) state_[static_cast<size_t>(u)].best = v;
+          }
+        } else {
+          const bool depended = store_best_ ? state_[static_cast<size_t>(u)].best == v
+                                            : rhsOf(u) == extend(ch.old_cost, gOf(v));
+          if (depended) recomputeRhs(u);
+        }
+        updateVertex(u);
+      },
+      stop);
 }
 
 PlanStatus DStarLiteSearch::plan(const SearchBudget& budget, std::vector<NodeId>& path) {
@@ -275,9 +281,11 @@ PlanStatus DStarLiteSearch::plan(const SearchBudget& budget, std::vector<NodeId>
     if (last_ != start_) keys_may_be_stale_ = true;
     km_ += h(last_, start_);
     last_ = start_;
-    applyChanges();
+    exhausted = applyChanges(clock);
   }
   if (!exhausted) exhausted = computeShortestPath(clock);
+  if (!exhausted && g(start_) != kInfinity && start_ != goal_)
+    exhausted = clock.pastDeadline(stats_.expansions + stats_.changes_applied);
   const auto t1 = std::chrono::steady_clock::now();
   last_stats_ = stats_;
   SearchStats& st = last_stats_;

@@ -116,7 +116,7 @@ class ARMPLAN_API MotionPlanner {
  public:
   /// Builds the roadmap in `world` with `start` and `goal` as its required nodes 0 and 1 (each
   /// valid with the roadmap's padding, else armplan::Error). `sim` null: no energies, costs use
-  /// length and time only.
+  /// length and time only (effectiveWeights: w_L = 1 when neither is weighted).
   MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
                 const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
                 MotionPlannerOptions options = {});
@@ -124,7 +124,8 @@ class ARMPLAN_API MotionPlanner {
   /// trusted: recheckRoadmap re-derives all its geometry in `world` (the cost of a build's
   /// collision checks, not of its energies), free edges without an energy are simulated and
   /// the costs recomputed. RoadmapTrust::Checked skips that for a roadmap just built or
-  /// re-checked in this very world with these options.
+  /// re-checked in this very world with these options. A roadmap without energies handed
+  /// with a simulator gets every free edge simulated and its costs recomputed, either way.
   MotionPlanner(const RobotModel& model, std::unique_ptr<EdgeSimulator> sim, World world,
                 Roadmap roadmap, NodeId start, NodeId goal, MotionPlannerOptions options = {},
                 RoadmapTrust trust = RoadmapTrust::Recheck);
@@ -158,10 +159,15 @@ class ARMPLAN_API MotionPlanner {
   AttachResult setGoal(const Eigen::VectorXd& q);
 
   // --- Costs and planning.
-  /// Overrides planner costs of directed edges (>= 0, +∞ blocks). Transactional: false, and
-  /// nothing changed, if any entry is NaN, negative or names an unknown edge. A later world
-  /// update re-prices the edges it touches from the roadmap data. Allocation-free.
+  /// Overrides planner costs of directed edges (>= edgeCostFloor(edge), +∞ blocks).
+  /// Transactional: false, and nothing changed, if any entry is NaN, below its edge's floor or
+  /// names an unknown edge. A later world update re-prices the edges it touches from the
+  /// roadmap data. Allocation-free.
   bool setEdgeCosts(std::span<const EdgeCostChange> changes) noexcept;
+  /// The least cost the search accepts on `edge`: the heuristic's bound h(u, v) between its
+  /// ends (0 with energy_heuristic off or for an unknown edge). A cost below it would make the
+  /// heuristic inconsistent, and plans silently suboptimal; roadmap costs are never below it.
+  [[nodiscard]] double edgeCostFloor(EdgeId edge) const noexcept;
   /// Plans or repairs the best path from the start to the goal within `budget` into `path`.
   /// BudgetExhausted: call again (after more changes, if any) to resume. With
   /// EnergyEvaluation::Lazy, the edges of a path found whose energies are nominal are simulated
@@ -248,6 +254,7 @@ class ARMPLAN_API MotionPlanner {
   int base_nodes_ = 0, base_edges_ = 0;  ///< the roadmap without attached configurations
   std::vector<std::unique_ptr<Attachment>> attachments_;
   std::unique_ptr<Planner> planner_;
+  Heuristic heuristic_;  ///< the planner's (for edgeCostFloor)
   double kappa_ = 0.0;
   ReplanStats stats_, pending_;
   std::unique_ptr<EdgeWorkspace> lazy_ws_;

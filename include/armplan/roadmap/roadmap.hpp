@@ -129,8 +129,14 @@ ARMPLAN_API void copyRoadmapItems(const Roadmap& from, Roadmap& to, NodeId from_
 /// Recomputes roadmap.cost from the stored edge data: the energy term uses
 /// max(E, κ·max(0, PE(v) − PE(u))) so the energy-bound heuristic (search/heuristics.hpp) is
 /// consistent on every edge; a failed energy, a collision or a forbidden zone gives +∞.
-/// Without energies the energy term is 0 (w_E ignored).
+/// The weights are effectiveWeights(weights, roadmap.has_energy): without energies w_E is
+/// ignored, and a roadmap priced by nothing else is priced by length.
 ARMPLAN_API void computeCosts(Roadmap& roadmap, const CostWeights& weights, double kappa);
+
+/// The weights costs are computed with when the roadmap has energies (`energies`) or not:
+/// without them w_E is dropped, and if neither length nor time is weighted the length is
+/// (w_L = 1 /rad), so costs never all vanish.
+[[nodiscard]] ARMPLAN_API CostWeights effectiveWeights(CostWeights weights, bool energies);
 
 /// Cost of one edge by the rule of computeCosts.
 [[nodiscard]] ARMPLAN_API double edgeCost(const Roadmap& roadmap, EdgeId e,

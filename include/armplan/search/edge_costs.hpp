@@ -85,6 +85,19 @@ class ARMPLAN_API EdgeCosts {
     }
     log_.clear();
   }
+  /// The same, one logged edge at a time (latest first) while `stop()` is false; true if the
+  /// log was emptied. The entries left stay logged for a later call.
+  template <typename Fn, typename Stop>
+  bool consumeChanges(Fn&& fn, Stop&& stop) {
+    while (!log_.empty()) {
+      if (stop()) return false;
+      const Logged l = log_.back();
+      log_.pop_back();
+      logged_[static_cast<size_t>(l.edge)] = 0;
+      fn(l);
+    }
+    return true;
+  }
   /// Reserves room for `edges` logged edges, so that changes up to that many between two
   /// searches do not allocate.
   void reserveLog(size_t edges) { log_.reserve(edges); }

@@ -119,6 +119,11 @@ class ARMPLAN_API BudgetClock {
     if (done >= limit_) return true;
     return timed_ && (done & 3) == 0 && done > 0 && std::chrono::steady_clock::now() >= deadline_;
   }
+  /// True when `done` > 0 units have been spent and the deadline has passed (checked before a
+  /// read-off; a call that did no work yet always reads off, so every call makes progress).
+  [[nodiscard]] bool pastDeadline(std::int64_t done) const {
+    return timed_ && done > 0 && std::chrono::steady_clock::now() >= deadline_;
+  }
 
  private:
   std::int64_t limit_;

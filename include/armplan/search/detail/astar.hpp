@@ -48,6 +48,7 @@ class ARMPLAN_API AStarPlanner final : public Planner {
   IndexedHeap<Key, 4, KeyLess> open_;
   bool suspended_ = false;  ///< the last call ran out of budget; its search can resume
   NodeId suspended_start_ = kNoNode;
+  bool goal_reached_ = false;  ///< the suspended search had reached the goal (read-off left)
 };
 
 /// Single-source shortest-path costs from `source` over edges with `costs` (>= 0, +∞ allowed).

@@ -135,7 +135,8 @@ class ARMPLAN_API DStarLiteSearch : public Planner {
   bool firstSearch(const BudgetClock& clock);
   /// Path from the start into `path`; false on an internal inconsistency.
   bool readOff(std::vector<NodeId>& path) const;
-  void applyChanges();
+  /// Applies logged cost changes within the budget; true if it ran out with some left.
+  bool applyChanges(const BudgetClock& clock);
   void touch(NodeId u);
 
   bool store_best_;
