@@ -29,7 +29,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(assimp REQUIRED)
 find_package(NLopt REQUIRED)
-find_library(ARMPLAN_TINYXML tinyxml REQUIRED)
+include(cmake/armplanTinyxml.cmake)
 
 # Flags for armplan's own targets only (never for dependencies).
 add_library(armplan_warnings INTERFACE)
@@ -107,7 +107,7 @@ target_include_directories(armplan PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(armplan PUBLIC Eigen3::Eigen
   PRIVATE TBB::tbb fcl yaml-cpp armplan::ompl urdfdom::urdfdom_model assimp::assimp NLopt::nlopt
-          ${ARMPLAN_TINYXML})
+          armplan::tinyxml)
 # Warnings and sanitizers as plain options (a link dependency on armplan_warnings would appear,
 # empty, in the exported link interface of the static library).
 target_compile_options(armplan PRIVATE $<TARGET_PROPERTY:armplan_warnings,INTERFACE_COMPILE_OPTIONS>)
@@ -179,7 +179,7 @@ install(TARGETS armplan EXPORT armplanTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/armplan ${ARMPLAN_GENERATED_INCLUDE}/armplan
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES cmake/armplanOmpl.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)
+install(FILES cmake/armplanOmpl.cmake cmake/armplanTinyxml.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armplan/scenarios
   FILES_MATCHING PATTERN "*.yaml" PATTERN "*.urdf" PATTERN "*.stl")
 install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -40,3 +40,5 @@ add_dependencies(test_bench arm_plan)
 armplan_test(test_trajectory_stage test_trajectory_stage.cpp)
 target_compile_definitions(test_trajectory_stage PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 armplan_test(test_planner_contracts test_planner_contracts.cpp)
+# Own binary: it replaces operator new to fail allocations on purpose.
+armplan_test(test_fault_injection test_fault_injection.cpp)

@@ -1,6 +1,6 @@
 // The arm_plan command line: exit codes, error messages with file:line:col: field, output
-// files and the no-overwrite rule, stale roadmap files, no path, compare; and the scenario
-// parser's number syntax and validation.
+// files and the no-overwrite rule, stale roadmap files, no path, partial runs, output budgets,
+// compare; and the scenario parser's number syntax and validation.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -10,10 +10,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "armplan/error.hpp"
+#include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/output_folder.hpp"
+#include "armplan/scenario/report.hpp"
 #include "armplan/scenario/scenario.hpp"
 #include "shell.hpp"
 
@@ -434,4 +437,78 @@ TEST(Cli, NumbersOutsideTheirValidatedRangesAndOverBudgetWorkAreRefused) {
       EXPECT_EQ(big.text.find(c.message), std::string::npos) << big.text;
     }
   }
+}
+
+TEST(Cli, APartialRunReportsTheMotionItMade) {
+  // The arm moves, then an obstacle appears over the goal: no path (exit 1). summary.json,
+  // path.csv, trajectory.csv and the replan record agree on what was executed until then.
+  const std::string d = tempDir("partial");
+  const std::string f = write(
+      d, "partial.yaml",
+      "name: partial\nrobot:\n  lengths: [0.5, 0.4, 0.3]\n  masses: [2.0, 1.5, 1.0]\n"
+      "  limits: {velocity: 1.5, acceleration: 3.0}\nmotors: {preset: geared}\n"
+      "simulation: {dt: 0.002, electrical: quasi_static}\n"
+      "obstacles:\n  - {name: divider, shape: box, xyz: [0.0, 1.1, 0.0], size: [0.2, 0.9, 1.0]}\n"
+      "roadmap: {nodes: 60, k: 8, seed: 1, resolution: 0.04}\n"
+      "start: {q: [0.14, -0.8, -0.5]}\ngoal: {q: [3.0, 0.8, 0.5]}\n"
+      "events:\n  - name: goal covered\n    at: {path_index: 2}\n"
+      "    add_obstacle: {name: crate, shape: box, xyz: [-0.8, -0.3, 0.0], size: [0.3, 0.3, "
+      "1.0]}\n");
+  const Output o = sh(kCli + " run " + f + " --out " + d + "/out --quiet");
+  ASSERT_EQ(o.code, 1) << o.text;
+  const fs::path out = fs::path(d) / "out";
+  auto number = [](const std::string& text, const std::string& key) {
+    const size_t at = text.find("\"" + key + "\": ");
+    return at == std::string::npos ? std::nan("") : std::stod(text.substr(at + key.size() + 4));
+  };
+  const std::string summary = slurp(out / "summary.json");
+  const double motion = number(summary, "motion_time");
+  EXPECT_GT(motion, 0.5) << summary;
+  auto lastLine = [&](const fs::path& p) {
+    std::istringstream in(slurp(p));
+    std::string line, last;
+    while (std::getline(in, line))
+      if (!line.empty()) last = line;
+    return last;
+  };
+  auto field = [](const std::string& line, int k) {
+    std::istringstream in(line);
+    std::string cell;
+    for (int i = 0; i <= k; ++i) std::getline(in, cell, ',');
+    return std::stod(cell);
+  };
+  EXPECT_NEAR(field(lastLine(out / "path.csv"), 2), motion, 1e-6);  // time of the last node
+  EXPECT_NEAR(field(lastLine(out / "trajectory.csv"), 0), motion, 0.05);
+  const size_t replans = summary.find("\"replans\"");
+  ASSERT_NE(replans, std::string::npos);
+  EXPECT_NEAR(number(summary.substr(replans), "motion_time"), motion, 1e-5 * motion) << summary;
+}
+
+TEST(Cli, OutputsAboveTheirBudgetAreRefusedBeforeAnythingIsWritten) {
+  // A velocity limit that makes one edge last 10^7 s is refused before the roadmap is built
+  // (it used to fill memory with trajectory rows); a run whose executed trajectory exceeds the
+  // row budget is refused before any file is written.
+  const std::string d = tempDir("rows");
+  std::string slow_yaml = tiny();
+  slow_yaml.replace(slow_yaml.find("  masses:"), 0, "  limits: {velocity: 1.0e-6}\n");
+  const Output slow =
+      sh(kCli + " run " + write(d, "slow.yaml", slow_yaml) + " --out " + d + "/slow");
+  EXPECT_EQ(slow.code, 2) << slow.text;
+  EXPECT_NE(slow.text.find("slow.yaml:3:3: robot: the longest possible edge"), std::string::npos)
+      << slow.text;
+  Scenario s = parseScenario(defaultScenarioYaml(), "default");
+  const std::unique_ptr<armplan::Setup> setup = prepare(s);
+  const RunResult run = execute(s, *setup, s.planner);
+  ASSERT_TRUE(run.reachedGoal());
+  setup->budget_scale = 1e-3;  // 2000 rows: the default run has about 16 000
+  OutputFolder folder(d + "/out", outputFiles(s), false);
+  folder.open();
+  try {
+    (void)writeOutputs(folder, s, *setup, run);
+    ADD_FAILURE() << "a trajectory above its row budget was written";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("trajectory.csv would hold"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(!fs::exists(fs::path(d) / "out") || fs::is_empty(fs::path(d) / "out"));
 }

@@ -1,5 +1,6 @@
 // The MotionPlanner's contracts at its edges: roadmaps handed over without energies, costs
-// without a simulator, ids across attaches, cost overrides below the heuristic's bound.
+// without a simulator, ids across attaches, cost overrides below the heuristic's bound, budgets
+// over cost changes, and numeric traps in its inputs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <memory>
 #include <numeric>
 
+#include "armplan/actuation/reference_profile.hpp"
 #include "armplan/error.hpp"
 #include "armplan/planning/motion_planner.hpp"
 #include "armplan/roadmap/roadmap_update.hpp"
@@ -187,4 +189,87 @@ TEST(PlannerContracts, TheBudgetCoversApplyingCostChanges) {
     }
     EXPECT_NEAR(s.lastCost(), dijkstraCost(s), 1e-9 * s.lastCost());
   }
+}
+
+TEST(PlannerContracts, AttachReturnsTheIdsItRenumbers) {
+  // Base ids never change; an attach reports its node and edge range, and the kept attachment
+  // of the other role is found again through start() / goal() with the same data.
+  const RobotModel arm = armplan::test::planar3();
+  MotionPlannerOptions opt;
+  opt.roadmap.nodes = 60;
+  MotionPlanner s(arm, sim(arm), wall(), kStart, kGoal, opt);
+  const std::vector<double> base_costs(s.roadmap().cost.begin(),
+                                       s.roadmap().cost.begin() + s.baseEdges());
+  auto expectRange = [&](const AttachResult& r, const std::string& what) {
+    ASSERT_EQ(r.status, AttachStatus::Attached) << what;
+    ASSERT_EQ(r.edges, 2 * opt.attach_neighbours) << what;
+    for (EdgeId e = r.first_edge; e < r.first_edge + r.edges; ++e) {
+      const bool out = (e - r.first_edge) % 2 == 0;
+      EXPECT_EQ(out ? s.roadmap().graph.source(e) : s.roadmap().graph.target(e), r.node) << what;
+      EXPECT_LT(out ? s.roadmap().graph.target(e) : s.roadmap().graph.source(e), s.baseNodes());
+    }
+  };
+  const AttachResult a = s.setStart(Eigen::VectorXd(Eigen::Vector3d(-1.9, 0.4, 0.2)));
+  expectRange(a, "first start");
+  const AttachResult g = s.setGoal(Eigen::VectorXd(Eigen::Vector3d(-0.4, -0.5, 0.3)));
+  expectRange(g, "goal");
+  EXPECT_EQ(s.start(), a.node);  // the kept start stays first
+  std::vector<double> goal_costs;
+  for (EdgeId e = g.first_edge; e < g.first_edge + g.edges; ++e)
+    goal_costs.push_back(s.roadmap().cost[static_cast<size_t>(e)]);
+  const AttachResult b = s.setStart(Eigen::VectorXd(Eigen::Vector3d(-1.8, 0.6, 0.1)));
+  expectRange(b, "second start");
+  EXPECT_NE(s.goal(), g.node);  // renumbered: the kept goal moved first
+  EXPECT_EQ(s.goal(), s.baseNodes());
+  EXPECT_EQ(b.node, s.baseNodes() + 1);
+  EXPECT_EQ(s.roadmap().configs.col(s.goal()), Eigen::Vector3d(-0.4, -0.5, 0.3));
+  for (EdgeId k = 0; k < g.edges; ++k)
+    EXPECT_EQ(s.roadmap().cost[static_cast<size_t>(s.baseEdges() + k)],
+              goal_costs[static_cast<size_t>(k)]);
+  EXPECT_TRUE(std::equal(base_costs.begin(), base_costs.end(), s.roadmap().cost.begin()));
+  const PlanResult p = s.plan();
+  ASSERT_TRUE(p.found());
+  EXPECT_EQ(p.path.front(), b.node);
+  EXPECT_EQ(p.path.back(), s.goal());
+}
+
+TEST(PlannerContracts, NumericTrapsGetClearErrors) {
+  const RobotModel arm = armplan::test::planar3();
+  MotionPlannerOptions opt;
+  opt.roadmap.nodes = 40;
+  MotionPlanner s(arm, nullptr, wall(), kStart, kGoal, opt);
+  const std::vector<double> costs = s.roadmap().cost;
+  // A sheared "rotation" (perception's float matrices gone wrong) is refused.
+  Obstacle sheared = boxAt("sheared", 0.0, 1.0, 0.2, 0.2);
+  sheared.shape.pose.matrix()(0, 1) = 0.3;
+  EXPECT_THROW((void)s.addObstacle(sheared), Error);
+  Obstacle rotated = boxAt("rotated", 0.0, 1.0, 0.2, 0.2);
+  rotated.shape.pose.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
+                                    .toRotationMatrix()
+                                    .cast<float>()
+                                    .cast<double>();  // float precision is a rotation still
+  EXPECT_NO_THROW((void)s.addObstacle(rotated));
+  (void)s.removeObstacle("rotated");
+  // Duplicate names in a whole new world: refused before anything changes.
+  World twice = wall();
+  twice.obstacles.push_back(boxAt("wall", -0.5, 0.9, 0.1, 0.1));
+  EXPECT_THROW((void)s.setWorld(twice), Error);
+  World zones = wall();
+  HazardZone z;
+  z.name = "zone";
+  z.shape = boxAt("", 0.0, -1.0, 0.2, 0.2).shape;
+  zones.hazards = {z, z};
+  EXPECT_THROW((void)s.setWorld(zones), Error);
+  EXPECT_EQ(s.world().obstacles.size(), 1u);
+  EXPECT_TRUE(s.world().hazards.empty());
+  EXPECT_EQ(s.roadmap().cost, costs);
+  // A tip cell so small that the cell indices would overflow 64 bits.
+  PrmParams tiny = opt.roadmap;
+  tiny.tip_cell = 1e-300;
+  EXPECT_THROW((void)buildRoadmap(CollisionChecker(arm, World{}), tiny, {kStart, kGoal}), Error);
+  // A reference so short that the settle phase at its step would need 10^12 steps.
+  const EdgeSimulator es = armplan::test::thesisSim(arm);
+  EdgeWorkspace ws(es);
+  const QuinticProfile blink(kStart, kStart + Eigen::Vector3d::Constant(1e-12), 1e-12);
+  EXPECT_THROW((void)es.simulate(ws, blink), Error);
 }

@@ -318,6 +318,7 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
     : model_(model), world_(std::move(world)), options_(options), impl_(std::make_unique<Impl>()) {
   if (!std::isfinite(options_.padding) || options_.padding < 0.0)
     throw Error("collision padding must be finite and >= 0");
+  validateNames(world_);
   for (size_t k = 0; k < world_.obstacles.size(); ++k) {
     const Obstacle& o = world_.obstacles[k];
     validateShape(o.shape, "obstacle '" + o.name + "'");

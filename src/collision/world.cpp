@@ -1,11 +1,11 @@
 // Shapes of the world: validation, bounds, polygon triangulation, closed meshes.
 #include "armplan/collision/world.hpp"
 
-#include <type_traits>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
+#include <type_traits>
 
 #include "armplan/error.hpp"
 
@@ -154,6 +154,13 @@ std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Eigen::Vect
 
 void validateShape(const Shape& s, const std::string& where) {
   if (!s.pose.matrix().allFinite()) throw Error(where + ": pose must be finite");
+  // A sheared or scaled "rotation" (e.g. from a perception pipeline's float matrices) would
+  // make FCL's objects and the bounding boxes disagree.
+  const Eigen::Matrix3d R = s.pose.linear();
+  const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(off <= 1e-6) || !(R.determinant() > 0.0))
+    throw Error(where + ": the pose's rotation is not a rotation (R^T R deviates from I by " +
+                std::to_string(off) + ", det " + std::to_string(R.determinant()) + ")");
   for (int i = 0; i < 3; ++i) withinWorld(s.pose.translation()[i], where, "position");
   switch (s.kind) {
     case Shape::Kind::Box:
@@ -334,6 +341,19 @@ bool operator==(const Shape& a, const Shape& b) {
     ++k;
   });
   return same;
+}
+
+}  // namespace armplan
+
+namespace armplan {
+
+void validateNames(const World& world) {
+  std::set<std::string> seen;
+  for (const Obstacle& o : world.obstacles)
+    if (!seen.insert(o.name).second) throw Error("two obstacles are named '" + o.name + "'");
+  seen.clear();
+  for (const HazardZone& z : world.hazards)
+    if (!seen.insert(z.name).second) throw Error("two hazard zones are named '" + z.name + "'");
 }
 
 }  // namespace armplan

@@ -73,35 +73,46 @@ AttachResult MotionPlanner::attach(const Eigen::VectorXd& q, bool as_start) {
   }
   if (out.free_edges == 0) return {AttachStatus::Isolated, kNoNode, 0};
 
-  // Keep the other role's attachment, refreshed from the roadmap (world updates may have
-  // changed its flags and costs), and replace this role's.
-  const NodeId other = as_start ? planner_->goal() : planner_->start();
-  std::unique_ptr<Attachment> kept;
+  // Keep the other role's attachment and replace this role's. Every attachment is refreshed
+  // from the roadmap first (world updates may have changed its flags and costs), so the
+  // previous set can be rebuilt as it was if anything below throws.
+  const NodeId old_start = planner_->start(), old_goal = planner_->goal();
+  const NodeId other = as_start ? old_goal : old_start;
   for (auto& att : attachments_)
-    if (att->node == other) kept = std::move(att);
-  attachments_.clear();
-  if (kept) {
-    copyRoadmapItems(rm, kept->part, kept->node, 0, 1, kept->first_edge, 0, kept->edges());
-    attachments_.push_back(std::move(kept));
-  }
-  const bool has_kept = !attachments_.empty();
-  Attachment* fresh = a.get();
-  attachments_.push_back(std::move(a));
-  rebuildAttachments();
+    copyRoadmapItems(rm, att->part, att->node, 0, 1, att->first_edge, 0, att->edges());
+  std::vector<std::unique_ptr<Attachment>> previous;
+  previous.swap(attachments_);
+  try {
+    for (const auto& att : previous)
+      if (att->node == other) attachments_.push_back(std::make_unique<Attachment>(*att));
+    const bool has_kept = !attachments_.empty();
+    Attachment* fresh = a.get();
+    attachments_.push_back(std::move(a));
+    rebuildAttachments();
 
-  // The new edges' hazards, energies and costs.
-  std::vector<EdgeId> edges;
-  for (EdgeId e = 0; e < fresh->edges(); ++e) edges.push_back(fresh->first_edge + e);
-  if (!world_.hazards.empty())
-    updateHazards(rm, model_, roadmap_checks_.padding, world_.hazards, edges,
-                  options_.roadmap.resolution, options_.roadmap.threads);
-  if (sim_) fillEdgeEnergies(rm, *sim_, edges, options_.roadmap.threads);
-  for (EdgeId e : edges) rm.cost[static_cast<size_t>(e)] = edgeCost(rm, e, options_.costs, kappa_);
-  const NodeId kept_node = has_kept ? attachments_.front()->node : other;
-  restartSearch(as_start ? fresh->node : kept_node, as_start ? kept_node : fresh->node);
-  out.status = AttachStatus::Attached;
-  out.node = fresh->node;
-  return out;
+    // The new edges' hazards, energies and costs.
+    std::vector<EdgeId> edges;
+    for (EdgeId e = 0; e < fresh->edges(); ++e) edges.push_back(fresh->first_edge + e);
+    if (!world_.hazards.empty())
+      updateHazards(rm, model_, roadmap_checks_.padding, world_.hazards, edges,
+                    options_.roadmap.resolution, options_.roadmap.threads);
+    if (sim_) fillEdgeEnergies(rm, *sim_, edges, options_.roadmap.threads);
+    for (EdgeId e : edges)
+      rm.cost[static_cast<size_t>(e)] = edgeCost(rm, e, options_.costs, kappa_);
+    const NodeId kept_node = has_kept ? attachments_.front()->node : other;
+    restartSearch(as_start ? fresh->node : kept_node, as_start ? kept_node : fresh->node);
+    out.status = AttachStatus::Attached;
+    out.node = fresh->node;
+    out.first_edge = fresh->first_edge;
+    out.edges = fresh->edges();
+    return out;
+  } catch (...) {
+    // The same attachments in the same order give the same ids and arrays as before.
+    attachments_.swap(previous);
+    rebuildAttachments();
+    restartSearch(old_start, old_goal);
+    throw;
+  }
 }
 
 void MotionPlanner::rebuildAttachments() {

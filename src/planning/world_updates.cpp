@@ -35,19 +35,95 @@ size_t findObstacleOrThrow(const World& w, const std::string& name) {
   return *k;
 }
 
+/// What a world update writes into the roadmap, restored unless the update commits: an update
+/// that throws part-way (a simulation error, memory) leaves the roadmap as it was.
+class RoadmapUndo {
+ public:
+  explicit RoadmapUndo(Roadmap& rm) : rm_(rm) {}
+  RoadmapUndo(const RoadmapUndo&) = delete;
+  RoadmapUndo& operator=(const RoadmapUndo&) = delete;
+  ~RoadmapUndo() {
+    if (committed_) return;
+    if (flags_) {
+      rm_.node_free.swap(node_free_);
+      rm_.collision_free.swap(collision_free_);
+    }
+    const auto n = static_cast<size_t>(rm_.dof);
+    for (size_t k = 0; k < edges_.size(); ++k) {
+      const auto i = static_cast<size_t>(edges_[k]);
+      const Saved& v = saved_[k];
+      rm_.energy[i] = v.energy;
+      rm_.energy_status[i] = v.status;
+      rm_.energy_simulated[i] = v.simulated;
+      rm_.duration[i] = v.duration;
+      rm_.settle[i] = v.settle;
+      rm_.hazard[i] = v.hazard;
+      std::copy_n(joint_energy_.begin() + static_cast<std::ptrdiff_t>(k * n), n,
+                  rm_.joint_energy.begin() + static_cast<std::ptrdiff_t>(i * n));
+    }
+  }
+  /// Keeps the node and edge flags.
+  void keepFlags() {
+    node_free_ = rm_.node_free;
+    collision_free_ = rm_.collision_free;
+    flags_ = true;
+  }
+  /// Keeps the energies, durations and hazard multipliers of `edges`.
+  void keepEdges(const std::vector<EdgeId>& edges) {
+    const auto n = static_cast<size_t>(rm_.dof);
+    saved_.reserve(saved_.size() + edges.size());
+    edges_.reserve(edges_.size() + edges.size());
+    joint_energy_.reserve(joint_energy_.size() + edges.size() * n);
+    for (const EdgeId e : edges) {
+      const auto i = static_cast<size_t>(e);
+      saved_.push_back({rm_.energy[i], rm_.duration[i], rm_.settle[i], rm_.hazard[i],
+                        rm_.energy_status[i], rm_.energy_simulated[i]});
+      edges_.push_back(e);
+      joint_energy_.insert(joint_energy_.end(),
+                           rm_.joint_energy.begin() + static_cast<std::ptrdiff_t>(i * n),
+                           rm_.joint_energy.begin() + static_cast<std::ptrdiff_t>((i + 1) * n));
+    }
+  }
+  void commit() noexcept { committed_ = true; }
+
+ private:
+  struct Saved {
+    double energy, duration, settle, hazard;
+    EdgeStatus status;
+    std::uint8_t simulated;
+  };
+  Roadmap& rm_;
+  bool flags_ = false, committed_ = false;
+  std::vector<std::uint8_t> node_free_, collision_free_;
+  std::vector<EdgeId> edges_;
+  std::vector<Saved> saved_;
+  std::vector<double> joint_energy_;
+};
+
 }  // namespace
 
-void MotionPlanner::reprice(const std::vector<EdgeId>& edges, WorldUpdate& u) {
+std::vector<EdgeCostChange> MotionPlanner::priceChanges(const std::vector<EdgeId>& edges) const {
   std::vector<EdgeCostChange> changes;
   for (EdgeId e : edges) {
     const double c = edgeCost(roadmap_, e, options_.costs, kappa_);
-    double& old = roadmap_.cost[static_cast<size_t>(e)];
+    const double old = roadmap_.cost[static_cast<size_t>(e)];
     if (c == old || (std::isinf(c) && std::isinf(old))) continue;
-    old = c;
     changes.push_back({e, c});
-    u.cost_changed.push_back(e);
   }
+  return changes;
+}
+
+void MotionPlanner::applyCostChanges(std::span<const EdgeCostChange> changes) noexcept {
+  for (const EdgeCostChange& c : changes) roadmap_.cost[static_cast<size_t>(c.edge)] = c.cost;
+  // Roadmap costs are >= 0 and the planner's change log holds every edge: this cannot throw.
   planner_->setEdgeCosts(changes);
+}
+
+void MotionPlanner::reprice(const std::vector<EdgeId>& edges, WorldUpdate& u) {
+  const std::vector<EdgeCostChange> changes = priceChanges(edges);
+  u.cost_changed.reserve(u.cost_changed.size() + changes.size());
+  for (const EdgeCostChange& c : changes) u.cost_changed.push_back(c.edge);
+  applyCostChanges(changes);
 }
 
 void MotionPlanner::finish(WorldUpdate& u, double seconds) {
@@ -58,21 +134,26 @@ void MotionPlanner::finish(WorldUpdate& u, double seconds) {
   pending_.energy_seconds += u.energy_seconds;
 }
 
-WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added,
-                                       const Aabb& removed) {
+WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added, const Aabb& removed,
+                                       const Aabb& zones) {
   const auto t0 = Clock::now();
   WorldUpdate u;
   Roadmap& rm = roadmap_;
   const double res = options_.roadmap.resolution;
   const int threads = options_.roadmap.threads;
-  // Checkers first: they validate the new shapes, so misuse throws before anything changes.
+  const bool obstacles = !added.empty() || !removed.empty();
+  // Checkers first: they validate the new shapes and zones, so misuse throws before anything
+  // changes.
   std::unique_ptr<CollisionChecker> full, only;
   Aabb added_region;
   for (const Obstacle& o : added) added_region.extend(shapeAabb(o.shape));
   if (!added.empty())
     only = std::make_unique<CollisionChecker>(model_, World{std::move(added), {}}, roadmap_checks_);
-  if (!removed.empty()) full = std::make_unique<CollisionChecker>(model_, next, roadmap_checks_);
+  if (!removed.empty() || (!zones.empty() && !obstacles))
+    full = std::make_unique<CollisionChecker>(model_, next, roadmap_checks_);
   const auto t1 = Clock::now();
+  RoadmapUndo undo(rm);  // all or nothing: restored if anything below throws
+  if (obstacles) undo.keepFlags();
   // New shapes can only block; old shapes' regions can only free (see RecheckScope).
   RoadmapRecheck rc;
   auto merge = [](std::vector<std::int32_t>& into, const std::vector<std::int32_t>& from) {
@@ -82,7 +163,7 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added,
   };
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 0 && !only) continue;
-    if (pass == 1 && !full) continue;
+    if (pass == 1 && (!full || removed.empty())) continue;
     const RoadmapRecheck r =
         pass == 0
             ? recheckRegion(rm, *only, *index_, added_region, res, RecheckScope::Added, threads)
@@ -93,8 +174,6 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added,
     merge(rc.edges_changed, r.edges_changed);
   }
   u.recheck_seconds = since(t1);
-  world_ = std::move(next);
-  checker_ = std::move(full);  // null when nothing was removed: rebuilt when next needed
   u.nodes_checked = static_cast<int>(rc.nodes_checked.size());
   u.edges_checked = static_cast<int>(rc.edges_checked.size());
   for (NodeId n : rc.nodes_changed)
@@ -110,31 +189,31 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added,
   }
   if (!to_simulate.empty()) {
     const auto t2 = Clock::now();
+    undo.keepEdges(to_simulate);
     fillEdgeEnergies(rm, *sim_, to_simulate, threads);
     u.energy_seconds = since(t2);
     u.energies_simulated = static_cast<int>(to_simulate.size());
   }
-  reprice(rc.edges_changed, u);
-  finish(u, since(t0));
-  return u;
-}
-
-WorldUpdate MotionPlanner::updateHazardsIn(World next, const Aabb& region) {
-  const auto t0 = Clock::now();
-  WorldUpdate u;
-  (void)CollisionChecker(model_, next, roadmap_checks_);  // validates the zones
-  std::vector<EdgeId> cand;
-  index_->connections(region, cand);
-  for (size_t k = 0, m = cand.size(); k < m; ++k)
-    cand.push_back(roadmap_.reverse[static_cast<size_t>(cand[k])]);
-  std::sort(cand.begin(), cand.end());
-  const auto t1 = Clock::now();
-  updateHazards(roadmap_, model_, roadmap_checks_.padding, next.hazards, cand,
-                options_.roadmap.resolution, options_.roadmap.threads);
-  u.recheck_seconds = since(t1);
-  u.edges_checked = static_cast<int>(cand.size());
-  world_.hazards = std::move(next.hazards);
-  reprice(cand, u);
+  std::vector<EdgeId> priced = rc.edges_changed;
+  if (!zones.empty()) {  // hazard multipliers of the edges whose swept boxes meet the zones
+    const auto t3 = Clock::now();
+    std::vector<EdgeId> cand;
+    index_->connections(zones, cand);
+    for (size_t k = 0, m = cand.size(); k < m; ++k)
+      cand.push_back(rm.reverse[static_cast<size_t>(cand[k])]);
+    std::sort(cand.begin(), cand.end());
+    undo.keepEdges(cand);
+    updateHazards(rm, model_, roadmap_checks_.padding, next.hazards, cand, res, threads);
+    u.recheck_seconds += since(t3);
+    u.edges_checked += static_cast<int>(cand.size());
+    merge(priced, cand);
+  }
+  reprice(priced, u);  // the last step that can throw, before it changes anything
+  undo.commit();
+  world_ = std::move(next);
+  // The roadmap checker of the new world: built here when something was removed, else
+  // rebuilt when next needed (zones do not change it).
+  if (obstacles) checker_ = removed.empty() ? nullptr : std::move(full);
   finish(u, since(t0));
   return u;
 }
@@ -144,7 +223,7 @@ WorldUpdate MotionPlanner::addObstacle(Obstacle obstacle) {
     throw Error("an obstacle named '" + obstacle.name + "' exists already");
   World next = world_;
   next.obstacles.push_back(obstacle);
-  return updateWorld(std::move(next), {std::move(obstacle)}, Aabb{});
+  return updateWorld(std::move(next), {std::move(obstacle)}, Aabb{}, Aabb{});
 }
 
 WorldUpdate MotionPlanner::moveObstacle(const std::string& name, const Eigen::Isometry3d& pose) {
@@ -160,7 +239,7 @@ WorldUpdate MotionPlanner::reshapeObstacle(const std::string& name, const Shape&
   const Aabb old = shapeAabb(next.obstacles[k].shape);
   next.obstacles[k].shape = shape;
   std::vector<Obstacle> added{next.obstacles[k]};
-  return updateWorld(std::move(next), std::move(added), old);
+  return updateWorld(std::move(next), std::move(added), old, Aabb{});
 }
 
 WorldUpdate MotionPlanner::removeObstacle(const std::string& name) {
@@ -168,7 +247,7 @@ WorldUpdate MotionPlanner::removeObstacle(const std::string& name) {
   World next = world_;
   const Aabb old = shapeAabb(next.obstacles[k].shape);
   next.obstacles.erase(next.obstacles.begin() + static_cast<std::ptrdiff_t>(k));
-  return updateWorld(std::move(next), {}, old);
+  return updateWorld(std::move(next), {}, old, Aabb{});
 }
 
 WorldUpdate MotionPlanner::addHazard(HazardZone zone) {
@@ -176,7 +255,7 @@ WorldUpdate MotionPlanner::addHazard(HazardZone zone) {
     if (z.name == zone.name) throw Error("a hazard zone named '" + zone.name + "' exists already");
   World next = world_;
   next.hazards.push_back(zone);
-  return updateHazardsIn(std::move(next), shapeAabb(zone.shape));
+  return updateWorld(std::move(next), {}, Aabb{}, shapeAabb(zone.shape));
 }
 
 WorldUpdate MotionPlanner::removeHazard(const std::string& name) {
@@ -184,7 +263,7 @@ WorldUpdate MotionPlanner::removeHazard(const std::string& name) {
   World next = world_;
   const Aabb region = shapeAabb(next.hazards[k].shape);
   next.hazards.erase(next.hazards.begin() + static_cast<std::ptrdiff_t>(k));
-  return updateHazardsIn(std::move(next), region);
+  return updateWorld(std::move(next), {}, Aabb{}, region);
 }
 
 WorldUpdate MotionPlanner::setWorld(World next) {
@@ -207,18 +286,7 @@ WorldUpdate MotionPlanner::setWorld(World next) {
     if (!zoneIn(world_, z)) zones.extend(shapeAabb(z.shape));
   for (const HazardZone& z : world_.hazards)
     if (!zoneIn(next, z)) zones.extend(shapeAabb(z.shape));
-  World obstacles_only = next;
-  obstacles_only.hazards = world_.hazards;
-  WorldUpdate u = updateWorld(std::move(obstacles_only), std::move(added), removed);
-  if (!zones.empty()) {
-    const WorldUpdate z = updateHazardsIn(std::move(next), zones);
-    u.edges_checked += z.edges_checked;
-    u.cost_changed.insert(u.cost_changed.end(), z.cost_changed.begin(), z.cost_changed.end());
-    u.recheck_seconds += z.recheck_seconds;
-    u.seconds += z.seconds;
-    --pending_.world_updates;  // one update for the caller
-  }
-  return u;
+  return updateWorld(std::move(next), std::move(added), removed, zones);
 }
 
 }  // namespace armplan

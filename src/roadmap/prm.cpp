@@ -311,8 +311,9 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
     throw Error("roadmap.radius must be finite and > 0");
   if (!(std::isfinite(p.resolution) && p.resolution > 0.0))
     throw Error("roadmap.resolution must be finite and > 0");
-  if (p.tip_cell && !(std::isfinite(*p.tip_cell) && *p.tip_cell > 0.0))
-    throw Error("roadmap.tip_cell must be finite and > 0");
+  // Cells are counted in 64-bit integers: 1 nm cells keep any tip within 10^9 m countable.
+  if (p.tip_cell && !(std::isfinite(*p.tip_cell) && *p.tip_cell >= 1e-9))
+    throw Error("roadmap.tip_cell must be finite and >= 1e-9 m");
   if (sim && sim->model().dof() != n) throw Error("buildRoadmap: simulator is for another robot");
   {
     const CollisionChecker& checker = user_checker;

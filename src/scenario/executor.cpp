@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "armplan/actuation/reference_profile.hpp"
 #include "armplan/error.hpp"
@@ -108,13 +109,18 @@ RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
     out.initial_energy =
         res.found() ? pathEnergy(res.path) : std::numeric_limits<double>::quiet_NaN();
   }
-  if (!res.found()) {
+  double t = 0.0;  // arm time [s]
+  // The run as executed up to now: a run that ends without a path reports the motion it made.
+  auto finish = [&](PlanStatus status) {
+    out.status = status;
+    out.duration = t;
     out.roadmap = rm;
     out.lazily_simulated = planner->lazilySimulatedEdges();
     out.lazy_worst_difference = planner->lazyWorstDifference();
     out.lazy_suboptimality_bound = planner->lazySuboptimalityBound();
-    return out;
-  }
+    return std::move(out);
+  };
+  if (!res.found()) return finish(res.status);
 
   const double resolution = setup.prm.resolution;
   std::vector<char> fired(s.events.size(), 0);
@@ -122,7 +128,6 @@ RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   size_t pos = 0;
   NodeId current = setup.start;
   out.executed_path.push_back(current);
-  double t = 0.0;
   int traversed = 0;
 
   while (current != setup.goal) {
@@ -175,14 +180,7 @@ RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
       rec.path = r.path;
       rec.cost = r.cost;
       out.replans.push_back(rec);
-      if (!r.found()) {
-        out.status = PlanStatus::NoPath;
-        out.roadmap = rm;
-        out.lazily_simulated = planner->lazilySimulatedEdges();
-        out.lazy_worst_difference = planner->lazyWorstDifference();
-        out.lazy_suboptimality_bound = planner->lazySuboptimalityBound();
-        return out;
-      }
+      if (!r.found()) return finish(PlanStatus::NoPath);  // the motion so far, to here
       path = r.path;
       pos = 0;
       continue;  // re-evaluate triggers for the new next edge
@@ -205,13 +203,7 @@ RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
     ++pos;
     out.executed_path.push_back(current);
   }
-  out.duration = t;
-  out.status = out.executed.empty() ? PlanStatus::StartIsGoal : PlanStatus::Found;
-  out.roadmap = rm;
-  out.lazily_simulated = planner->lazilySimulatedEdges();
-  out.lazy_worst_difference = planner->lazyWorstDifference();
-  out.lazy_suboptimality_bound = planner->lazySuboptimalityBound();
-  return out;
+  return finish(out.executed.empty() ? PlanStatus::StartIsGoal : PlanStatus::Found);
 }
 
 /// The time [s] and cumulative energy [J] at which the traced motion passes closest to each
@@ -317,6 +309,13 @@ void smoothLegs(const Scenario& s, const Setup& setup, RunResult& out) {
   out.energy = energy;
   out.joint_energy = joint;
   out.duration = t;
+  // Events stop the arm between legs: each replan happened where a leg ends, on this timeline.
+  for (ReplanRecord& rec : out.replans) {
+    const auto at = static_cast<size_t>(rec.edges_traversed);
+    rec.motion_time = t;
+    for (const ExecutedLeg& leg : out.legs)
+      if (leg.first == at) rec.motion_time = leg.start_time;
+  }
 }
 
 }  // namespace

@@ -189,6 +189,38 @@ std::vector<std::vector<Eigen::Vector2d>> armPolyline(const RobotModel& model, W
   return {pts};
 }
 
+/// Refuses, before anything is written, an executed trajectory with more rows than the budget
+/// (a bound: every RK4 step of every executed edge and smooth leg, settle included).
+void checkTrajectoryRows(const Scenario& s, const Setup& setup, const RunResult& run) {
+  const Roadmap& rm = run.roadmap;
+  double rows = 0.0, seconds = 0.0;
+  std::vector<char> in_leg(run.executed.size(), 0);
+  const double dt = setup.sim ? setup.sim->simulation().dt : kUntimedSampleStep;
+  const double settle = setup.sim ? setup.sim->controller().max_settle_time : 0.0;
+  for (const ExecutedLeg& leg : run.legs)
+    if (leg.motion.status == TrajectoryStatus::Smooth) {
+      for (size_t k = leg.first; k < leg.last && k < in_leg.size(); ++k) in_leg[k] = 1;
+      seconds += leg.motion.trajectory.duration();
+      rows += (leg.motion.trajectory.duration() + 2.0 * settle) / dt + 3.0;
+    }
+  for (size_t k = 0; k < run.executed.size(); ++k) {
+    if (in_leg[k]) continue;
+    const auto i = static_cast<size_t>(run.executed[k].edge);
+    seconds += rm.duration[i] + rm.settle[i];
+    rows += (rm.duration[i] + 2.0 * rm.settle[i]) / dt + 3.0;
+  }
+  const double budget = WorkBudget{}.trajectory_rows * setup.budget_scale;
+  if (rows > budget) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "the executed motion lasts " << seconds << " s: trajectory.csv would hold up to " << rows
+       << " rows, above the budget of " << budget
+       << (setup.sim ? "; raise simulation.dt" : "; raise the joint velocity limits")
+       << " or turn outputs.trajectory and outputs.plots off (raise it with --budget FACTOR)";
+    throw Error(s.where(setup.sim ? "simulation.dt" : "robot") + os.str());
+  }
+}
+
 }  // namespace
 
 Trajectory executedTrajectory(const Setup& setup, const RunResult& run) {
@@ -249,7 +281,7 @@ Trajectory executedTrajectory(const Setup& setup, const RunResult& run) {
     for (const ExecutedEdge& ex : run.executed) {
       const double T = rm.duration[static_cast<size_t>(ex.edge)];
       prof.reset(rm.configs.col(ex.from), rm.configs.col(ex.to), T);
-      const int steps = std::max(2, static_cast<int>(std::ceil(T / 0.01)));
+      const int steps = std::max(2, static_cast<int>(std::ceil(T / kUntimedSampleStep)));
       for (int k = 0; k <= steps; ++k) {
         prof.evaluate(T * k / steps, q, qd, qdd);
         push(ex.start_time + T * k / steps, q.data(), qd.data(), nullptr, nullptr, nullptr);
@@ -436,6 +468,7 @@ std::string seriesSvg(const std::string& title, const std::string& y_label,
 
 std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, const Setup& setup,
                                       const RunResult& run) {
+  if (s.outputs.trajectory || s.outputs.plots) checkTrajectoryRows(s, setup, run);
   std::vector<std::string> written;
   auto put = [&](const std::string& name, const std::string& content) {
     written.push_back(folder.write(name, content));

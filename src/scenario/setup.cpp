@@ -162,7 +162,16 @@ void checkBudget(const Scenario& s, const RobotModel& model, const EdgeSimulator
                 "the budget of " +
                 sci(b.check_points * scale) + "; raise the resolution, narrow the joint limits" +
                 " or lower nodes or k" + how);
-  if (!sim) return;
+  if (!sim) {  // the executed motion is written every kUntimedSampleStep instead
+    const double T = quinticDuration(model, lo, hi, ControllerParams{}.min_duration);
+    const double rows = T / kUntimedSampleStep;
+    if (rows > b.steps_per_edge * scale)
+      throw Error(s.where("robot") + "the longest possible edge (" + sci(T) +
+                  " s at the joint velocity and acceleration limits) would be written as " +
+                  sci(rows) + " trajectory rows, above the budget of " +
+                  sci(b.steps_per_edge * scale) + " per edge; raise the velocity limits" + how);
+    return;
+  }
   const double T = quinticDuration(model, lo, hi, sim->controller().min_duration) +
                    sim->controller().max_settle_time;
   const double per_edge = T / sim->simulation().dt;
@@ -209,6 +218,7 @@ std::unique_ptr<Setup> prepare(const Scenario& s, const ExecutionOptions& o) {
   Models m = buildModels(s);
   const auto [q0, q1] = validateSetup(s, o);
   setup->prm = effectivePrm(s, o);
+  setup->budget_scale = o.budget_scale;
   setup->kappa = m.sim ? m.sim->energyBoundFactor() : 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   const auto file = o.roadmap_file ? o.roadmap_file : s.roadmap_file;

@@ -1,6 +1,8 @@
 // The directed CSR graph with successor and predecessor arcs.
 #include "armplan/search/graph.hpp"
 
+#include <cstdint>
+#include <limits>
 #include <string>
 
 #include "armplan/error.hpp"
@@ -10,6 +12,10 @@ namespace armplan {
 DirectedGraph::DirectedGraph(int num_nodes, std::span<const std::pair<NodeId, NodeId>> edges)
     : num_nodes_(num_nodes) {
   if (num_nodes < 0) throw Error("DirectedGraph: negative node count");
+  // Arc offsets and edge ids are 32-bit.
+  if (edges.size() > static_cast<size_t>(std::numeric_limits<std::int32_t>::max()))
+    throw Error("DirectedGraph: " + std::to_string(edges.size()) +
+                " edges, more than the 2^31 - 1 that edge ids can name");
   const size_t n = static_cast<size_t>(num_nodes);
   source_.reserve(edges.size());
   target_.reserve(edges.size());

@@ -528,7 +528,13 @@ EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const JointReference& ref,
   auto f = [&run](double t, const Eigen::VectorXd& xs, Eigen::VectorXd& dx) {
     run.derivative(t, xs, dx);
   };
-  const int max_steps = motion_steps + static_cast<int>(std::ceil(c.max_settle_time / dt - 1e-9));
+  // The settle phase runs at the motion's step: a very short reference makes it long.
+  const double settle_steps = std::ceil(c.max_settle_time / dt - 1e-9);
+  if (!(settle_steps + motion_steps <= 1e8))
+    throw Error("EdgeSimulator::simulate: a reference of " + std::to_string(T) +
+                " s with controller.max_settle_time " + std::to_string(c.max_settle_time) +
+                " s needs more than 10^8 steps of " + std::to_string(dt) + " s");
+  const int max_steps = motion_steps + static_cast<int>(settle_steps);
   EdgeStatus status = EdgeStatus::Ok;
   int k = 0;
   for (;;) {

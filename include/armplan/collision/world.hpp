@@ -40,6 +40,10 @@ struct ARMPLAN_API World {
   [[nodiscard]] std::optional<size_t> findObstacle(const std::string& name) const;
 };
 
+/// Throws armplan::Error if two obstacles, or two hazard zones, share a name (names are how
+/// updates find them).
+ARMPLAN_API void validateNames(const World& world);
+
 /// Splits a simple polygon into triangles (ear clipping); returns index triples into `polygon`.
 /// Throws armplan::Error if the polygon is degenerate.
 [[nodiscard]] ARMPLAN_API std::vector<std::array<int, 3>> triangulatePolygon(

@@ -83,10 +83,19 @@ enum class AttachStatus {
 };
 [[nodiscard]] ARMPLAN_API const char* toString(AttachStatus status);
 
+/// Ids: the base roadmap's nodes and edges (ids below baseNodes() and baseEdges()) keep their
+/// ids for the planner's lifetime. Attached configurations follow them, and every attach
+/// renumbers them: the kept attachment of the other role moves first, then the new one. Ids of
+/// attached nodes and edges held across an attach are stale; take them again from the result
+/// (and from start() / goal() for the kept one).
 struct [[nodiscard]] ARMPLAN_API AttachResult {
   AttachStatus status = AttachStatus::Attached;
   NodeId node = kNoNode;  ///< the node that stands for the configuration (Attached)
   int free_edges = 0;     ///< collision-free directed edges to and from it
+  /// Its directed edges, first_edge .. first_edge + edges − 1: to neighbour k (first_edge + 2k)
+  /// and back (first_edge + 2k + 1).
+  EdgeId first_edge = -1;
+  int edges = 0;
 };
 
 /// One edge of a path: what the roadmap knows about it.
@@ -135,7 +144,9 @@ class ARMPLAN_API MotionPlanner {
 
   // --- World updates. Each leaves every node and edge flag equal to a full re-check of the
   // roadmap in the new world, simulates freed edges and hands changed costs to the planner.
-  // Misuse (unknown or duplicate name, invalid shape) throws armplan::Error and changes nothing.
+  // All or nothing: misuse (unknown or duplicate name, invalid shape) throws armplan::Error,
+  // and anything else thrown part-way (a simulation error, std::bad_alloc) propagates, with
+  // the planner left exactly as before the call.
   WorldUpdate addObstacle(Obstacle obstacle);
   WorldUpdate moveObstacle(const std::string& name, const Eigen::Isometry3d& pose);
   /// Gives the obstacle a new shape (kind and dimensions; the pose is `shape.pose`).
@@ -152,7 +163,9 @@ class ARMPLAN_API MotionPlanner {
   bool setStart(NodeId node) noexcept;
   /// Starts from an arbitrary configuration (e.g. where the arm stopped part-way along an edge):
   /// attaches it as a node with checked, simulated edges to its nearest nodes. The previous
-  /// attached start, if any, is detached. Rebuilds the graph arrays and restarts the search.
+  /// attached start, if any, is detached. Rebuilds the graph arrays and restarts the search;
+  /// renumbers attached ids (see AttachResult). If it throws, the previous attachments, start
+  /// and goal are rebuilt as they were.
   AttachResult setStart(const Eigen::VectorXd& q);
   /// Changes the goal (restarts the search); the configuration form attaches like setStart.
   bool setGoal(NodeId node);
@@ -224,16 +237,25 @@ class ARMPLAN_API MotionPlanner {
   [[nodiscard]] NodeId start() const { return planner_->start(); }
   [[nodiscard]] NodeId goal() const { return planner_->goal(); }
   [[nodiscard]] int numNodes() const { return roadmap_.numNodes(); }
+  /// Nodes and directed edges of the roadmap without attached configurations (stable ids).
+  [[nodiscard]] int baseNodes() const { return base_nodes_; }
+  [[nodiscard]] int baseEdges() const { return base_edges_; }
   /// Energy-bound factor κ of the heuristic and the cost floor (0 without a simulator).
   [[nodiscard]] double kappa() const { return kappa_; }
 
  private:
   struct Attachment;
   void init(NodeId start, NodeId goal, bool recompute_costs);
-  /// `next` differs from the current world by the `added` obstacles (new, or new shapes) and
-  /// by what lay in the `removed` box (old shapes).
-  WorldUpdate updateWorld(World next, std::vector<Obstacle> added, const Aabb& removed);
-  WorldUpdate updateHazardsIn(World next, const Aabb& region);
+  /// `next` differs from the current world by the `added` obstacles (new, or new shapes), by
+  /// what lay in the `removed` box (old shapes) and by hazard zones within the `zones` box.
+  /// All or nothing: if it throws, the planner is as it was.
+  WorldUpdate updateWorld(World next, std::vector<Obstacle> added, const Aabb& removed,
+                          const Aabb& zones);
+  /// The planner-cost changes the roadmap data now gives `edges` (nothing is written).
+  [[nodiscard]] std::vector<EdgeCostChange> priceChanges(const std::vector<EdgeId>& edges) const;
+  /// Writes them into the roadmap and the planner.
+  void applyCostChanges(std::span<const EdgeCostChange> changes) noexcept;
+  /// Both, listing the changed edges in `update`.
   void reprice(const std::vector<EdgeId>& edges, WorldUpdate& update);
   void finish(WorldUpdate& update, double seconds);
   AttachResult attach(const Eigen::VectorXd& q, bool as_start);

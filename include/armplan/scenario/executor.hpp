@@ -32,7 +32,13 @@ struct ARMPLAN_API WorkBudget {
   double check_points = 2e9;  ///< motion-check points: connections · (largest range / resolution)
   double steps_per_edge = 2e6;  ///< RK4 steps of the longest possible edge (and trace rows)
   double steps = 1e10;          ///< RK4 steps over all directed edges
+  /// Rows of the executed trajectory (trajectory.csv and the plots): one per RK4 step, or per
+  /// kUntimedSampleStep without energies.
+  double trajectory_rows = 2e6;
 };
+
+/// Sample step of the executed trajectory of a run without energies (no RK4 steps) [s].
+inline constexpr double kUntimedSampleStep = 0.01;
 
 /// Command-line style overrides of a scenario.
 struct ARMPLAN_API ExecutionOptions {
@@ -56,6 +62,7 @@ struct ARMPLAN_API Setup {
   double kappa = 0.0;                  ///< energy-bound factor of the heuristic
   double preprocessing_seconds = 0.0;  ///< roadmap build or load, energies included
   std::string roadmap_source;          ///< "built", "built and saved to F", "loaded from F"
+  double budget_scale = 1.0;           ///< ExecutionOptions::budget_scale (output sizes)
 };
 
 /// Checks everything that can be checked without building the roadmap: models, dt, the work
