@@ -59,6 +59,7 @@ add_library(armplan
   src/trajectory/smooth_trajectory.cpp
   src/trajectory/trajectory_stage.cpp
   src/sim/edge_simulator.cpp
+  src/sim/edge_run.cpp
   src/sim/edge_batch.cpp
   src/sim/nominal_energy.cpp
   src/collision/world.cpp

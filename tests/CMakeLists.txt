@@ -13,7 +13,7 @@ target_compile_definitions(test_urdf PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOU
 # Own binary: it replaces malloc to count allocations (not under sanitizers).
 armplan_test(test_no_alloc test_no_alloc.cpp)
 armplan_test(test_search test_search.cpp)
-armplan_test(test_sim test_sim.cpp test_nominal_energy.cpp)
+armplan_test(test_sim test_sim.cpp test_nominal_energy.cpp test_edge_run.cpp)
 armplan_test(test_collision test_collision.cpp)
 armplan_test(test_chart test_chart.cpp)
 armplan_test(test_smooth_trajectory test_smooth_trajectory.cpp)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <random>
 
@@ -150,7 +151,14 @@ TEST(NoAlloc, MotionPlannerSteadyStateReplanCycle) {
   opt.roadmap.nodes = 150;
   SimulationParams sp;
   sp.dt = 2e-3;
-  for (PlannerKind kind : {PlannerKind::MPDStarLite, PlannerKind::DStarLite, PlannerKind::AStar}) {
+  // Lazy evaluation simulates path edges inside plan: in slices, within deadlines, no allocation.
+  for (int mode = 0; mode < 4; ++mode) {
+    const PlannerKind kind = mode == 3
+                                 ? PlannerKind::MPDStarLite
+                                 : std::array{PlannerKind::MPDStarLite, PlannerKind::DStarLite,
+                                              PlannerKind::AStar}[static_cast<size_t>(mode)];
+    const bool lazy = mode == 3;
+    sp.evaluation = lazy ? EnergyEvaluation::Lazy : EnergyEvaluation::Eager;
     opt.planner = kind;
     MotionPlanner planner(arm,
                           std::make_unique<EdgeSimulator>(
@@ -186,6 +194,8 @@ TEST(NoAlloc, MotionPlannerSteadyStateReplanCycle) {
         if (cycle % 3 == 2 && path.size() > 2) (void)planner.setStart(path[1]);
         SearchBudget budget;
         budget.max_expansions = 1 + cycle % 4;
+        if (lazy && cycle % 2 == 0)  // a deadline: the simulations run in slices
+          budget.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(20);
         PlanStatus st;
         while ((st = planner.plan(path, budget)) == PlanStatus::BudgetExhausted) ++exhausted;
         found += st == PlanStatus::Found;
@@ -195,9 +205,12 @@ TEST(NoAlloc, MotionPlannerSteadyStateReplanCycle) {
       ADD_FAILURE() << "the steady-state cycle threw";
     }
     if (counts) {
-      EXPECT_EQ(g_mallocs.load() - before, 0) << planner.planner().name();
+      EXPECT_EQ(g_mallocs.load() - before, 0) << planner.planner().name() << (lazy ? " lazy" : "");
     }
     EXPECT_GT(found, 20);
     EXPECT_GT(exhausted, 20);
+    if (lazy) {
+      EXPECT_GT(planner.lazilySimulatedEdges(), 10);
+    }
   }
 }

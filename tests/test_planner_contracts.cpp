@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -272,4 +273,41 @@ TEST(PlannerContracts, NumericTrapsGetClearErrors) {
   EdgeWorkspace ws(es);
   const QuinticProfile blink(kStart, kStart + Eigen::Vector3d::Constant(1e-12), 1e-12);
   EXPECT_THROW((void)es.simulate(ws, blink), Error);
+}
+
+TEST(PlannerContracts, LazyEvaluationKeepsToTheDeadlineAndResumes) {
+  // Lazy evaluation inside budgeted plan calls: with the deadline already past, every call
+  // does at most one slice of simulation work, and the calls together reach the same path,
+  // cost and simulated edges as one unbudgeted call, also after a world update.
+  const RobotModel arm = armplan::test::planar3();
+  MotionPlannerOptions opt;
+  opt.roadmap.nodes = 80;
+  MotionPlanner whole(arm, sim(arm, EnergyEvaluation::Lazy), wall(), kStart, kGoal, opt);
+  MotionPlanner sliced(arm, sim(arm, EnergyEvaluation::Lazy), wall(), kStart, kGoal, opt);
+  std::vector<NodeId> path;
+  path.reserve(static_cast<size_t>(sliced.numNodes()));
+  for (int round = 0; round < 2; ++round) {
+    const PlanResult expected = whole.plan();
+    ASSERT_TRUE(expected.found());
+    SearchBudget past;
+    int calls = 0;
+    PlanStatus st;
+    do {
+      past.deadline = std::chrono::steady_clock::now();
+      st = sliced.plan(path, past);
+      ++calls;
+      ASSERT_LE(sliced.lastStats().lazy_work, MotionPlanner::kLazySlice) << "call " << calls;
+      if (st == PlanStatus::BudgetExhausted) {
+        ASSERT_TRUE(path.empty());
+      }
+    } while (st == PlanStatus::BudgetExhausted && calls < 1000000);
+    ASSERT_EQ(st, PlanStatus::Found);
+    EXPECT_GT(calls, 20);  // the simulations were spread over many calls
+    EXPECT_EQ(path, expected.path) << "round " << round;
+    EXPECT_EQ(sliced.lastCost(), expected.cost);
+    EXPECT_EQ(sliced.lazilySimulatedEdges(), whole.lazilySimulatedEdges());
+    EXPECT_EQ(sliced.roadmap().cost, whole.roadmap().cost);
+    for (MotionPlanner* p : {&whole, &sliced})
+      (void)p->addObstacle(boxAt("late" + std::to_string(round), -0.2, 0.9 - round, 0.3, 0.3));
+  }
 }

@@ -43,6 +43,7 @@
 #include "armplan/search/planner.hpp"
 #include "armplan/search/search_stats.hpp"
 #include "armplan/sim/edge_batch.hpp"
+#include "armplan/sim/edge_run.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 #include "armplan/sim/rk4.hpp"
 #include "armplan/version.hpp"

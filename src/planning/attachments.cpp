@@ -78,6 +78,8 @@ AttachResult MotionPlanner::attach(const Eigen::VectorXd& q, bool as_start) {
   // previous set can be rebuilt as it was if anything below throws.
   const NodeId old_start = planner_->start(), old_goal = planner_->goal();
   const NodeId other = as_start ? old_goal : old_start;
+  // Lazily simulated edges are priced before ids change (attached edges are renumbered).
+  if (!lazy_queue_.empty()) repriceQueued();
   for (auto& att : attachments_)
     copyRoadmapItems(rm, att->part, att->node, 0, 1, att->first_edge, 0, att->edges());
   std::vector<std::unique_ptr<Attachment>> previous;

@@ -92,6 +92,8 @@ void MotionPlanner::init(NodeId start, NodeId goal, bool recompute_costs) {
 }
 
 void MotionPlanner::restartSearch(NodeId start, NodeId goal) {
+  if (!lazy_queue_.empty()) repriceQueued();  // what the lazy evaluation simulated so far
+  reserveLazy();
   const Roadmap& rm = roadmap_;
   const CostWeights w = effectiveWeights(options_.costs, rm.has_energy);
   const Heuristic h = options_.energy_heuristic ? energyBoundHeuristic(rm.potential, rm.configs,
@@ -140,10 +142,18 @@ bool MotionPlanner::setEdgeCosts(std::span<const EdgeCostChange> changes) noexce
 }
 
 PlanStatus MotionPlanner::plan(std::vector<NodeId>& path, const SearchBudget& budget) {
-  PlanStatus status = planner_->plan(budget, path);
-  if (sim_ && sim_->simulation().evaluation == EnergyEvaluation::Lazy)
-    while (status == PlanStatus::Found && simulatePathEdges(path))
-      status = planner_->plan(budget, path);
+  const bool lazy = lazy_run_ != nullptr;
+  PlanStatus status = PlanStatus::BudgetExhausted;
+  for (;;) {
+    // Lazy: the last path's nominal edges first (resumed from an earlier call), then repair.
+    if (lazy && !lazy_queue_.empty() && !evaluateQueued(budget)) {
+      path.clear();
+      status = PlanStatus::BudgetExhausted;
+      break;
+    }
+    status = planner_->plan(budget, path);
+    if (!lazy || status != PlanStatus::Found || !queueNominalEdges(path)) break;
+  }
   stats_ = pending_;
   stats_.search = planner_->lastStats();
   stats_.search_seconds = stats_.search.search_seconds + stats_.search.readoff_seconds;

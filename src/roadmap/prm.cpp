@@ -425,7 +425,7 @@ void recheckRoadmap(Roadmap& rm, const CollisionChecker& user_checker, const Prm
     const double en = rm.energy[e];
     if (!(rm.duration[e] > 0.0 && std::isfinite(rm.duration[e])) || en < floor ||
         static_cast<int>(rm.energy_status[e]) < 0 ||
-        static_cast<int>(rm.energy_status[e]) > static_cast<int>(EdgeStatus::SettleTimeout))
+        static_cast<int>(rm.energy_status[e]) > static_cast<int>(EdgeStatus::TooLong))
       bad("edge " + std::to_string(e) + " has an invalid duration, energy or status");
     for (int j = 0; j < n; ++j)
       if (rm.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] < floor)

@@ -6,16 +6,19 @@
 /// same padded checker, endpoints included), simulates the energies of edges a change frees,
 /// hands the cost changes to the planner and plans or replans, optionally within a budget.
 ///
-/// Steady state: after construction and a first plan, a cycle of one setEdgeCosts batch or one
-/// setStart(node), then plan(path, budget) into a caller's vector whose capacity holds the path
-/// (reserve numNodes()), allocates nothing and throws nothing; its failures are status codes.
-/// World updates and attaching arbitrary configurations allocate (they check and simulate).
+/// Real-time calls: after construction and a first plan, setEdgeCosts, setStart(node) and
+/// plan(path, budget) into a caller's vector whose capacity holds the path (reserve
+/// numNodes()) allocate nothing and throw nothing (failures are status codes), with every
+/// EnergyEvaluation; plan keeps to the budget's deadline, the RK4 simulations of lazy
+/// evaluation included (they run in slices; see plan). World updates, setGoal and attaching
+/// arbitrary configurations allocate (they check and simulate) and are not bounded.
 ///
 /// Thread safety: a MotionPlanner is not thread-safe; use it from one thread at a time (it runs its
 /// collision checks and simulations in parallel internally, see MotionPlannerOptions::threads).
 /// Different planners are independent and may run concurrently.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -29,6 +32,7 @@
 #include "armplan/roadmap/roadmap.hpp"
 #include "armplan/robot/model.hpp"
 #include "armplan/search/planner.hpp"
+#include "armplan/sim/edge_run.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 #include "armplan/trajectory/trajectory_stage.hpp"
 
@@ -71,6 +75,8 @@ struct ARMPLAN_API ReplanStats {
   double recheck_seconds = 0.0;       ///< of which collision re-checks [s]
   double energy_seconds = 0.0;        ///< of which edge simulations [s]
   double search_seconds = 0.0;        ///< the search and path read-off [s]
+  double lazy_seconds = 0.0;          ///< RK4 simulations of path edges (lazy evaluation) [s]
+  std::int64_t lazy_work = 0;         ///< their work units (see EdgeRun::advance)
 };
 
 /// Outcome of attaching a configuration to the roadmap.
@@ -182,11 +188,16 @@ class ARMPLAN_API MotionPlanner {
   /// heuristic inconsistent, and plans silently suboptimal; roadmap costs are never below it.
   [[nodiscard]] double edgeCostFloor(EdgeId edge) const noexcept;
   /// Plans or repairs the best path from the start to the goal within `budget` into `path`.
-  /// BudgetExhausted: call again (after more changes, if any) to resume. With
-  /// EnergyEvaluation::Lazy, the edges of a path found whose energies are nominal are simulated
-  /// with RK4 and re-priced, and the search repairs the plan, until the returned path is
-  /// simulated throughout (LazySP's path evaluation).
+  /// BudgetExhausted: call again (after more changes, if any) to resume; `path` is then empty.
+  /// With EnergyEvaluation::Lazy, the edges of a path found whose energies are nominal are
+  /// simulated with RK4 and re-priced, and the search repairs the plan, until the returned
+  /// path is simulated throughout (LazySP's path evaluation). Those simulations run in slices
+  /// of kLazySlice work units with the deadline checked between slices (each call does at
+  /// least one), and resume in the next call; max_expansions bounds the search only.
   [[nodiscard]] PlanStatus plan(std::vector<NodeId>& path, const SearchBudget& budget = {});
+  /// Work units (EdgeRun::advance) of lazy simulation between two deadline checks in plan:
+  /// about 30 µs of RK4 for a 6-DoF arm.
+  static constexpr std::int64_t kLazySlice = 32;
   /// Unbudgeted plan returning a new path.
   [[nodiscard]] PlanResult plan();
   /// Cost of the last path found (+∞ if none).
@@ -262,8 +273,17 @@ class ARMPLAN_API MotionPlanner {
   void rebuildAttachments();
   /// A new planner over the roadmap from `start` to `goal` (the search starts afresh).
   void restartSearch(NodeId start, NodeId goal);
-  /// Simulates the path's edges that carry nominal energies; false if there were none.
-  bool simulatePathEdges(const std::vector<NodeId>& path);
+  /// Lazy evaluation: queues the path's edges that carry nominal energies (false if none).
+  bool queueNominalEdges(const std::vector<NodeId>& path) noexcept;
+  /// Simulates the queued edges in slices until done (then re-prices them: true) or the
+  /// deadline passes (false; resumed by the next call). Allocation-free.
+  bool evaluateQueued(const SearchBudget& budget) noexcept;
+  /// Stores the finished run's result as edge e's energy.
+  void storeLazyResult(EdgeId e) noexcept;
+  /// Re-prices the queued edges simulated so far and empties the queue.
+  void repriceQueued() noexcept;
+  /// Sizes the lazy evaluation's buffers for the roadmap as it is (allocates).
+  void reserveLazy();
 
   RobotModel model_;
   std::unique_ptr<EdgeSimulator> sim_;
@@ -280,6 +300,11 @@ class ARMPLAN_API MotionPlanner {
   double kappa_ = 0.0;
   ReplanStats stats_, pending_;
   std::unique_ptr<EdgeWorkspace> lazy_ws_;
+  std::unique_ptr<EdgeRun> lazy_run_;
+  std::vector<EdgeId> lazy_queue_;  ///< the last path's nominal edges, in path order
+  size_t lazy_next_ = 0;            ///< lazy_queue_[0, lazy_next_) are simulated
+  std::vector<EdgeCostChange> lazy_changes_;
+  EdgeResult lazy_result_;
   int lazy_simulated_ = 0;
   double lazy_worst_ = 0.0;
   double lazy_bound_ = 0.0;

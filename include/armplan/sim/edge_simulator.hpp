@@ -84,6 +84,7 @@ enum class EdgeStatus {
   CurrentLimit,   ///< |i| exceeded the motor's current_limit
   TorqueLimit,    ///< |N·K_t·i| exceeded the joint's effort limit
   SettleTimeout,  ///< not within tolerance max_settle_time after the reference ended
+  TooLong,        ///< needs more than 10^8 RK4 steps (only where simulate() would throw)
 };
 
 /// Short human-readable name of a status ("ok", "diverged", ...).
@@ -250,7 +251,8 @@ class ARMPLAN_API EdgeSimulator {
 
  private:
   friend struct EdgeWorkspace;
-  struct Run;
+  friend class EdgeRun;
+  struct Run;  ///< one edge's integration (edge_run.cpp)
   std::unique_ptr<RobotModel> model_;
   std::unique_ptr<RobotModel> plant_;  ///< null when SimulationParams::plant is the identity
   std::vector<MotorParams> motors_;
