@@ -353,3 +353,39 @@ TEST(Roadmap, RequiredNodeInCollisionIsNamed) {
     EXPECT_NE(std::string(e.what()).find("pillar"), std::string::npos) << e.what();
   }
 }
+
+TEST(Roadmap, AFarSmallerRoadmapThanAskedIsAnErrorNamingTheCause) {
+  // Fewer than half the asked nodes sampled is never a silent tiny graph: the error names the
+  // likely cause, measured on random configurations.
+  auto causeOf = [](const CollisionChecker& checker, PrmParams p) {
+    p.nodes = 60;
+    p.attempts_per_node = 5;
+    try {
+      (void)buildRoadmap(checker, p, {});
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("built");
+  };
+  // The PUMA 560's wrist links always overlap with self-collision on.
+  const RobotModel puma(puma560());
+  const std::string self = causeOf(CollisionChecker(puma, {}, {true, 0.0}), PrmParams{});
+  EXPECT_NE(self.find("roadmap: only"), std::string::npos) << self;
+  EXPECT_NE(self.find("self-collision"), std::string::npos) << self;
+  // A padding that leaves the planar arm almost no room between two walls.
+  const RobotModel arm = planar3();
+  World walls;
+  walls.obstacles = {boxAt("left", -0.9, 0.0, 0.4, 3.0), boxAt("right", 0.9, 0.0, 0.4, 3.0),
+                     boxAt("top", 0.0, 0.9, 3.0, 0.4), boxAt("bottom", 0.0, -0.9, 3.0, 0.4)};
+  const std::string pad = causeOf(CollisionChecker(arm, walls, {false, 0.25}), PrmParams{});
+  EXPECT_NE(pad.find("the padding"), std::string::npos) << pad;
+  // Obstacles that fill the joint space without any padding.
+  World filled;
+  filled.obstacles = {boxAt("slab", 0.0, 0.0, 0.9, 0.9)};
+  PrmParams exact;
+  exact.conservative = false;
+  const std::string full = causeOf(CollisionChecker(arm, filled), exact);
+  EXPECT_NE(full.find("obstacles: only"), std::string::npos) << full;
+  // The same arm in free space builds as asked.
+  EXPECT_EQ(causeOf(CollisionChecker(arm, {}), PrmParams{}), "built");
+}

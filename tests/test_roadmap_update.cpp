@@ -145,6 +145,7 @@ TEST(RoadmapUpdate, FreshBuildFlagsIncludeEndpoints) {
     p.k = 5;
     p.resolution = 0.1;
     p.seed = static_cast<std::uint64_t>(trial);
+    p.min_sampled = 0.0;  // random worlds: any roadmap, however sparse
     const Roadmap rm = buildRoadmap(checker, p, {});
     ASSERT_EQ(rm.node_free.size(), static_cast<size_t>(rm.numNodes()));
     expectFullRecheck(rm, *makeRoadmapChecker(checker, p), p.resolution,
@@ -169,6 +170,7 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
     p.k = 5;
     p.resolution = uni(rng, 0.05, 0.15);
     p.seed = static_cast<std::uint64_t>(trial);
+    p.min_sampled = 0.0;  // random worlds: any roadmap, however sparse
     CheckerOptions co;
     co.self_collision = trial % 4 == 3;  // also with self-collision checks
     Roadmap rm = buildRoadmap(CollisionChecker(model, world, co), p, {});

@@ -21,6 +21,8 @@
 #include <memory>
 #include <numeric>
 #include <random>
+#include <sstream>
+#include <string>
 #include <unordered_set>
 
 #include "../util/parallel.hpp"
@@ -64,6 +66,53 @@ struct CellHash {
 };
 
 /// Sequential node sampling (OMPL samplers are not thread-safe; one stream keeps determinism).
+std::string percent(int count, int total) {
+  std::ostringstream os;
+  os.precision(3);
+  os << 100.0 * count / total << " %";
+  return os.str();
+}
+
+/// The likely cause of a sparse roadmap, from the share of uniform random configurations that
+/// each part of `checker` (the roadmap's) accepts: obstacles alone, with the padding, and the
+/// arm against itself.
+std::string sparseCause(const CollisionChecker& checker, std::uint64_t seed) {
+  const RobotModel& model = checker.model();
+  const CheckerOptions& o = checker.options();
+  const CollisionChecker bare(model, checker.world(), CheckerOptions{false, 0.0});
+  const CollisionChecker padded(model, checker.world(), CheckerOptions{false, o.padding});
+  const CollisionChecker self(model, World{}, o);
+  CollisionWorkspace wb(bare), wp(padded), ws(self);
+  std::mt19937_64 rng(seed ^ 0x5eedULL);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  Eigen::VectorXd q(model.dof());
+  constexpr int kSamples = 400;
+  int clear = 0, clear_padded = 0, self_clear = 0;
+  for (int k = 0; k < kSamples; ++k) {
+    for (int j = 0; j < model.dof(); ++j) q[j] = lo[j] + (hi[j] - lo[j]) * unit(rng);
+    clear += bare.isValid(wb, q) ? 1 : 0;
+    clear_padded += padded.isValid(wp, q) ? 1 : 0;
+    self_clear += !o.self_collision || self.isValid(ws, q) ? 1 : 0;
+  }
+  std::ostringstream pad;
+  pad.precision(3);
+  pad << o.padding;
+  if (o.self_collision && 2 * self_clear < kSamples)
+    return "self-collision: in " + percent(kSamples - self_clear, kSamples) +
+           " of random configurations two links are closer than the padding (" + pad.str() +
+           " m) to each other; turn collision.self_collision off or lower the padding";
+  if (2 * clear_padded < clear)
+    return "the padding: " + percent(clear, kSamples) +
+           " of random configurations clear the obstacles, " + percent(clear_padded, kSamples) +
+           " with the padding of " + pad.str() +
+           " m (collision.padding plus the motion padding of roadmap.resolution); lower the "
+           "resolution or the padding";
+  return "obstacles: only " + percent(clear_padded, kSamples) +
+         " of random configurations within the joint limits clear them; widen the limits, "
+         "move the obstacles or raise roadmap.attempts_per_node";
+}
+
 std::vector<Eigen::VectorXd> sampleNodes(const CollisionChecker& checker, const PrmParams& p,
                                          const std::vector<Eigen::VectorXd>& required,
                                          const BuildProgress& progress) {
@@ -138,8 +187,8 @@ std::vector<Eigen::VectorXd> sampleNodes(const CollisionChecker& checker, const 
   ob::State* state = si->allocState();
   const long long wanted = p.nodes;
   const long long max_calls = wanted * std::max(1, p.attempts_per_node);
-  long long sampled = 0;
-  for (long long call = 0; sampled < wanted && call < max_calls; ++call) {
+  long long sampled = 0, valid = 0, calls = 0;
+  for (long long call = 0; sampled < wanted && call < max_calls; ++call, ++calls) {
     bool ok = false;
     switch (p.sampler) {
       case SamplerKind::Halton: {
@@ -160,6 +209,7 @@ std::vector<Eigen::VectorXd> sampleNodes(const CollisionChecker& checker, const 
         if (ok) toEigen(state, q);
         break;
     }
+    valid += ok ? 1 : 0;
     if (ok && accept(q)) {
       nodes.push_back(q);
       ++sampled;
@@ -169,6 +219,11 @@ std::vector<Eigen::VectorXd> sampleNodes(const CollisionChecker& checker, const 
   }
   si->freeState(state);
   if (progress) progress("sampling", static_cast<size_t>(wanted), static_cast<size_t>(wanted));
+  // Far fewer valid samples than asked for (tip thinning aside) is a setup problem: say which.
+  if (static_cast<double>(valid) < p.min_sampled * static_cast<double>(wanted))
+    throw Error("roadmap: only " + std::to_string(valid) + " of " + std::to_string(calls) +
+                " sampled configurations are valid, for " + std::to_string(wanted) +
+                " nodes asked: " + sparseCause(checker, p.seed));
   return nodes;
 }
 
@@ -311,6 +366,8 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
     throw Error("roadmap.radius must be finite and > 0");
   if (!(std::isfinite(p.resolution) && p.resolution > 0.0))
     throw Error("roadmap.resolution must be finite and > 0");
+  if (!(p.min_sampled >= 0.0 && p.min_sampled <= 1.0))
+    throw Error("roadmap.min_sampled must be in [0, 1]");
   // Cells are counted in 64-bit integers: 1 nm cells keep any tip within 10^9 m countable.
   if (p.tip_cell && !(std::isfinite(*p.tip_cell) && *p.tip_cell >= 1e-9))
     throw Error("roadmap.tip_cell must be finite and >= 1e-9 m");

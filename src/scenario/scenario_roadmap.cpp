@@ -75,6 +75,7 @@ void simulationSection(const Ctx& c, const YAML::Node& n, Scenario& s) {
 
 void roadmapSection(const Ctx& c, const MapNode& m, Scenario& s) {
   if (m.has("roadmap")) {
+    s.locations["roadmap"] = c.loc(m.get("roadmap"));
     const MapNode rm(c, m.get("roadmap"), "roadmap",
                      {"sampler", "nodes", "k", "radius", "seed", "resolution", "tip_cell",
                       "conservative", "attempts_per_node", "file"});

@@ -242,8 +242,12 @@ std::unique_ptr<Setup> prepare(const Scenario& s, const ExecutionOptions& o) {
     computeCosts(setup->roadmap, s.costs, setup->kappa);
     setup->roadmap_source = "loaded from " + *file;
   } else {
-    setup->roadmap =
-        buildRoadmap(*m.checker, setup->prm, {q0, q1}, m.sim.get(), s.costs, o.progress);
+    try {
+      setup->roadmap =
+          buildRoadmap(*m.checker, setup->prm, {q0, q1}, m.sim.get(), s.costs, o.progress);
+    } catch (const Error& e) {
+      throw Error(s.where("roadmap") + e.what());
+    }
     setup->roadmap_source = "built";
     if (file) {
       saveRoadmap(setup->roadmap, hash, *file);

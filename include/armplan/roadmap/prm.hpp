@@ -48,7 +48,11 @@ struct ARMPLAN_API PrmParams {
   bool conservative = true;
   std::optional<double> tip_cell;  ///< keep one node per cubic tip cell of this size [m]
   int attempts_per_node = 200;     ///< sampler calls per wanted node before giving up
-  int threads = 0;                 ///< 0: all cores
+  /// Valid samples needed, as a fraction of `nodes`, before the attempts run out: fewer throws
+  /// armplan::Error naming the likely cause (self-collision, padding, obstacles) instead of
+  /// returning a far smaller roadmap than asked. 0 accepts any count.
+  double min_sampled = 0.5;
+  int threads = 0;  ///< 0: all cores
 };
 
 /// Link padding [m] that makes a motion check at `resolution` conservative: half the bound on
