@@ -5,6 +5,7 @@
 //   arm_plan check FILE           validate a scenario without planning
 //   arm_plan compare FILE         all three planners on the same roadmap and events
 //   arm_plan bench FILE...        the benchmark harness: JSON, CSV, Markdown report, plots
+//   arm_plan acm FILE             the robot's allowed-collision pairs for self-collision checks
 //
 // Exit codes: 0 ok, 1 no path to the goal, 2 bad input (message names file:line:col: field),
 // 3 internal inconsistency (e.g. planners disagree).
@@ -19,7 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "armplan/collision/allowed_pairs.hpp"
 #include "armplan/error.hpp"
+#include "armplan/roadmap/prm.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/output_folder.hpp"
 #include "armplan/scenario/report.hpp"
@@ -43,6 +46,7 @@ commands:
   compare FILE    time MPD* Lite, D* Lite and A* on the same roadmap and events; print a table
   bench FILE...   the benchmark harness: every planner and phase of each scenario, interleaved,
                   and graphs of 10^2 to 10^6 nodes; writes JSON, CSV, a report and plots
+  acm FILE        the robot's allowed-collision pairs (links that always touch), as YAML
 
 Run `arm_plan COMMAND --help` for the options of a command. Exit codes: 0 ok, 1 no path,
 2 bad input, 3 internal inconsistency.
@@ -75,6 +79,15 @@ constexpr const char* kCheckHelp = R"(usage: arm_plan check FILE [--roadmap FILE
 Parses and validates FILE: YAML syntax, unknown keys, types, ranges, the robot and motors, a
 stable dt, start and goal (collision-free; a goal tip must be reachable by IK), and that an
 existing roadmap file matches the setup. Prints "ok" and exits 0, or the error and exits 2.
+)";
+
+constexpr const char* kAcmHelp = R"(usage: arm_plan acm FILE [--seed S]
+
+Finds the link pairs of FILE's robot that touch in at least 99 % of 2000 random configurations
+within the joint limits, with the roadmap's padding (collision.padding plus the motion padding
+of roadmap.resolution), the way MoveIt's setup assistant does: self-collision checks must skip
+them to be usable at all. Prints a collision.allowed_pairs entry to paste into the scenario
+(links named by the joint that moves them); adjacent links are never checked anyway.
 )";
 
 constexpr const char* kCompareHelp = R"(usage: arm_plan compare FILE [OPTIONS]
@@ -152,6 +165,29 @@ int run(const Args& a) {
   const auto files = writeOutputs(folder, s, *setup, r);
   if (!a.quiet) std::cout << "outputs    " << folder.dir() << "/ (" << files.size() << " files)\n";
   return r.reachedGoal() ? 0 : 1;
+}
+
+int acm(const Args& a) {
+  const Scenario s = load(a);
+  RobotSpec spec = s.robot;
+  spec.allowed_collisions.clear();
+  const RobotModel model(spec);
+  PrmParams prm = s.roadmap;
+  AllowedPairsOptions o;
+  o.padding = s.collision.padding;
+  if (prm.conservative)
+    o.padding += motionPadding(CollisionChecker(model, World{}, s.collision), prm.resolution);
+  o.seed = a.seed.value_or(1);
+  const auto pairs = allowedCollisionPairs(model, o);
+  auto name = [&](int j) { return model.joint(j).name; };
+  std::cout << "# " << s.robot.name << ": link pairs touching in >= " << 100.0 * o.always
+            << " % of " << o.samples << " random configurations with " << o.padding
+            << " m of padding\ncollision:\n  allowed_pairs: [";
+  for (size_t k = 0; k < pairs.size(); ++k)
+    std::cout << (k ? ", " : "") << "[" << name(pairs[k].first) << ", " << name(pairs[k].second)
+              << "]";
+  std::cout << "]\n";
+  return 0;
 }
 
 int check(const Args& a) {
@@ -281,11 +317,13 @@ int main(int argc, char** argv) {
                   : a.command == "check"   ? kCheckHelp
                   : a.command == "compare" ? kCompareHelp
                   : a.command == "bench"   ? kBenchHelp
+                  : a.command == "acm"     ? kAcmHelp
                                            : kUsage);
     return 0;
   }
   try {
     if (a.command == "check") return check(a);
+    if (a.command == "acm") return acm(a);
     if (a.command == "compare") return compare(a, commandLine(argc, argv));
     if (a.command == "bench") return bench(a, commandLine(argc, argv));
     return run(a);

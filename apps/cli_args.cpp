@@ -58,7 +58,8 @@ Args parseArgs(const std::vector<std::string>& v) {
                        " bytes ('" + shown(s) + "')");
   Args a;
   size_t i = 0;
-  if (i < v.size() && (v[i] == "run" || v[i] == "check" || v[i] == "compare" || v[i] == "bench"))
+  if (i < v.size() &&
+      (v[i] == "run" || v[i] == "check" || v[i] == "compare" || v[i] == "bench" || v[i] == "acm"))
     a.command = v[i++];
   auto value = [&](const std::string& flag) -> const std::string& {
     if (i + 1 >= v.size()) throw UsageError(flag + " needs a value");
@@ -142,6 +143,8 @@ Args parseArgs(const std::vector<std::string>& v) {
     throw UsageError("--roadmap names one roadmap file: give bench one scenario with it");
   if (a.command == "check" && (a.out || a.planner || a.force || a.roadmap_json))
     throw UsageError("check takes FILE, --roadmap, --seed, --threads, --budget and --quiet only");
+  if (a.command == "acm" && (a.out || a.planner || a.force || a.roadmap_json || a.roadmap))
+    throw UsageError("acm takes FILE and --seed only");
   if (a.command == "compare" && (a.planner || a.roadmap_json || a.quiet))
     throw UsageError(
         "compare runs every planner; it takes no --planner, --roadmap-json or --quiet");

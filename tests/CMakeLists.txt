@@ -14,7 +14,7 @@ target_compile_definitions(test_urdf PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOU
 armplan_test(test_no_alloc test_no_alloc.cpp)
 armplan_test(test_search test_search.cpp)
 armplan_test(test_sim test_sim.cpp test_nominal_energy.cpp test_edge_run.cpp)
-armplan_test(test_collision test_collision.cpp)
+armplan_test(test_collision test_collision.cpp test_allowed_pairs.cpp)
 armplan_test(test_chart test_chart.cpp)
 armplan_test(test_smooth_trajectory test_smooth_trajectory.cpp)
 armplan_test(test_roadmap test_roadmap.cpp test_roadmap_file.cpp)
@@ -22,7 +22,8 @@ target_link_libraries(test_roadmap PRIVATE armplan::ompl)  # OMPL's log level
 armplan_test(test_scenarios test_scenarios.cpp)
 target_compile_definitions(test_scenarios PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 armplan_test(test_cli test_cli.cpp)
-target_compile_definitions(test_cli PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>")
+target_compile_definitions(test_cli PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>"
+  ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 add_dependencies(test_cli arm_plan)
 armplan_test(test_roadmap_update test_roadmap_update.cpp)
 armplan_test(test_motion_planner test_motion_planner.cpp)

@@ -512,3 +512,28 @@ TEST(Cli, OutputsAboveTheirBudgetAreRefusedBeforeAnythingIsWritten) {
   }
   EXPECT_TRUE(!fs::exists(fs::path(d) / "out") || fs::is_empty(fs::path(d) / "out"));
 }
+
+TEST(Cli, AcmPrintsThePairsThatMakeSelfCollisionUsable) {
+  // The UR5e cell with self-collision on: its start (a tip target solved with the roadmap's
+  // padding) is refused, as the wrist links always touch; with the pairs `arm_plan acm`
+  // prints pasted into the scenario, it checks and runs.
+  const std::string d = tempDir("acm");
+  const std::string dir = ARMPLAN_SCENARIO_DIR;
+  const std::string cell = slurp(fs::path(dir) / "ur5e_cell.yaml");
+  fs::copy(fs::path(dir) / "robots", fs::path(d) / "robots", fs::copy_options::recursive);
+  fs::copy(fs::path(dir) / "meshes", fs::path(d) / "meshes", fs::copy_options::recursive);
+  const Output acm = sh(kCli + " acm " + write(d, "cell.yaml", cell));
+  ASSERT_EQ(acm.code, 0) << acm.text;
+  const size_t at = acm.text.find("collision:\n  allowed_pairs: [[");
+  ASSERT_NE(at, std::string::npos) << acm.text;
+  EXPECT_NE(acm.text.find("[wrist_1_joint, wrist_3_joint]"), std::string::npos) << acm.text;
+  const Output refused =
+      sh(kCli + " check " + write(d, "self.yaml", cell + "collision: {self_collision: true}\n"));
+  EXPECT_EQ(refused.code, 2) << refused.text;
+  std::string pairs = acm.text.substr(at);
+  pairs.replace(0, std::string("collision:\n").size(), "collision:\n  self_collision: true\n");
+  const std::string with = write(d, "with.yaml", cell + pairs);
+  const Output ok = sh(kCli + " run " + with + " --out " + d + "/out --quiet");
+  EXPECT_EQ(ok.code, 0) << ok.text << "\n" << pairs;
+  EXPECT_EQ(sh(kCli + " acm " + with + " --out x").code, 2);  // acm takes FILE and --seed only
+}

@@ -367,8 +367,13 @@ TEST(Roadmap, AFarSmallerRoadmapThanAskedIsAnErrorNamingTheCause) {
     }
     return std::string("built");
   };
-  // The PUMA 560's wrist links always overlap with self-collision on.
-  const RobotModel puma(puma560());
+  // The PUMA 560's wrist links always overlap with self-collision on (without its allowed
+  // pairs); with them it builds.
+  RobotSpec bare = puma560();
+  bare.allowed_collisions.clear();
+  const RobotModel puma(bare);
+  EXPECT_EQ(causeOf(CollisionChecker(RobotModel(puma560()), {}, {true, 0.0}), PrmParams{}),
+            "built");
   const std::string self = causeOf(CollisionChecker(puma, {}, {true, 0.0}), PrmParams{});
   EXPECT_NE(self.find("roadmap: only"), std::string::npos) << self;
   EXPECT_NE(self.find("self-collision"), std::string::npos) << self;

@@ -8,6 +8,7 @@
 #include "armplan/actuation/dc_motor.hpp"
 #include "armplan/actuation/reference_profile.hpp"
 #include "armplan/collision/aabb.hpp"
+#include "armplan/collision/allowed_pairs.hpp"
 #include "armplan/collision/box_tree.hpp"
 #include "armplan/collision/checker.hpp"
 #include "armplan/collision/mesh_io.hpp"

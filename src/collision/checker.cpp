@@ -440,10 +440,30 @@ bool CollisionChecker::inCollision(CollisionWorkspace& ws,
   const auto& link_of = ws.impl->link_of;
   for (size_t a = 0; a < links.size(); ++a)
     for (size_t b = a + 1; b < links.size(); ++b)
-      if (link_of[b] >= link_of[a] + 2 && links[a]->getAABB().overlap(links[b]->getAABB()) &&
+      if (!model_.collisionAllowed(link_of[a], link_of[b]) &&
+          links[a]->getAABB().overlap(links[b]->getAABB()) &&
           touches(links[a].get(), links[b].get(), query))
         return true;
   return false;
+}
+
+void CollisionChecker::selfContacts(CollisionWorkspace& ws,
+                                    const Eigen::Ref<const Eigen::VectorXd>& q,
+                                    std::vector<std::pair<int, int>>& out) const {
+  out.clear();
+  placeLinks(ws, q);
+  ContactQuery query;
+  const auto& links = ws.impl->links;
+  const auto& link_of = ws.impl->link_of;
+  for (size_t a = 0; a < links.size(); ++a)
+    for (size_t b = a + 1; b < links.size(); ++b) {
+      const std::pair<int, int> pair{link_of[a], link_of[b]};
+      if (pair.second < pair.first + 2 || std::find(out.begin(), out.end(), pair) != out.end())
+        continue;
+      if (links[a]->getAABB().overlap(links[b]->getAABB()) &&
+          touches(links[a].get(), links[b].get(), query))
+        out.push_back(pair);
+    }
 }
 
 bool CollisionChecker::isValid(CollisionWorkspace& ws,

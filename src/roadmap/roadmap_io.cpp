@@ -149,6 +149,11 @@ std::uint64_t setupHash(const RobotModel& robot, const World& world, const PrmPa
   h.add(r.payload.mass).add(r.payload.com.data(), 3 * sizeof(double));
   h.add(r.payload.inertia.data(), 9 * sizeof(double));
   h.add(r.gravity.data(), 3 * sizeof(double)).add(r.coulomb_epsilon);
+  if (!r.allowed_collisions.empty()) {  // (absent from robots without, whose hash they keep)
+    h.add(std::string_view("allowed_collisions"));
+    for (const auto& [a, b] : r.allowed_collisions)
+      h.add(static_cast<std::int64_t>(a)).add(static_cast<std::int64_t>(b));
+  }
   for (const Obstacle& o : world.obstacles) {
     h.add(std::string_view(o.name));
     hashShape(h, o.shape);

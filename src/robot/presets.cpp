@@ -137,6 +137,10 @@ RobotSpec puma560() {
     j.geometry.radius = 0.06;
     spec.joints.push_back(j);
   }
+  // Links that touch in >= 99 % of random configurations with 5 cm of padding (about the
+  // roadmap's at the default resolution), found by allowedCollisionPairs: the forearm with the
+  // spherical wrist's links.
+  spec.allowed_collisions = {{1, 3}, {3, 5}};
   return spec;
 }
 
@@ -186,6 +190,9 @@ RobotSpec generic7Dof() {
     j.viscous_friction = 0.5;
     spec.joints.push_back(j);
   }
+  // Links that touch in >= 99 % of random configurations with 5 cm of padding, found by
+  // allowedCollisionPairs: each link with the one after its neighbour (short offset links).
+  spec.allowed_collisions = {{0, 2}, {2, 4}, {4, 6}};
   return spec;
 }
 
@@ -233,6 +240,10 @@ RobotSpec ur5e() {
     j.geometry.radius = r.r;
     spec.joints.push_back(j);
   }
+  // Links that touch in >= 99 % of random configurations with 5 cm of padding (the
+  // roadmap's at the default resolution is about 4 cm), found by allowedCollisionPairs: the
+  // forearm with wrists 2 and 3, wrist 1 with wrist 3.
+  spec.allowed_collisions = {{2, 4}, {2, 5}, {3, 5}};
   return spec;
 }
 

@@ -180,6 +180,25 @@ void motorField(const Ctx& c, const MapNode& m, MotorParams& mp) {
   }
 }
 
+size_t jointIndex(const Ctx& c, const YAML::Node& node, const std::string& field,
+                  const RobotSpec& spec) {
+  const size_t dof = spec.joints.size();
+  const std::string text = node.IsScalar() ? node.Scalar() : std::string();
+  // A joint's name defaults to joint<i> (1-based), as RobotModel names it.
+  auto nameOf = [&](size_t k) {
+    return spec.joints[k].name.empty() ? "joint" + std::to_string(k + 1) : spec.joints[k].name;
+  };
+  for (size_t k = 0; k < dof; ++k)
+    if (!text.empty() && nameOf(k) == text) return k;
+  if (text.empty() || std::isdigit(static_cast<unsigned char>(text[0])) == 0) {
+    std::string known;
+    for (size_t k = 0; k < dof; ++k) known += (known.empty() ? "" : ", ") + nameOf(k);
+    c.fail(node, field,
+           "no joint named '" + text + "' (joints: " + known + "; or give its 1-based index)");
+  }
+  return static_cast<size_t>(integer(c, node, field, 1, static_cast<long long>(dof))) - 1;
+}
+
 std::vector<MotorParams> motors(const Ctx& c, const YAML::Node& n, const RobotSpec& spec) {
   const size_t dof = spec.joints.size();
   const std::vector<std::string> fields = {"resistance",        "inductance",    "torque_constant",
@@ -210,25 +229,8 @@ std::vector<MotorParams> motors(const Ctx& c, const YAML::Node& n, const RobotSp
       const std::string f = "motors.joints[" + std::to_string(i) + "]";
       const MapNode jm(c, js[i], f, jkeys);
       // The joint by its 1-based index or by its name.
-      const YAML::Node jn = jm.required("joint");
-      long long idx = 0;
-      const std::string text = jn.IsScalar() ? jn.Scalar() : std::string();
-      // A joint's name defaults to joint<i> (1-based), as RobotModel names it.
-      auto nameOf = [&](size_t k) {
-        return spec.joints[k].name.empty() ? "joint" + std::to_string(k + 1) : spec.joints[k].name;
-      };
-      for (size_t k = 0; k < dof && idx == 0; ++k)
-        if (!text.empty() && nameOf(k) == text) idx = static_cast<long long>(k) + 1;
-      if (idx == 0) {
-        if (text.empty() || std::isdigit(static_cast<unsigned char>(text[0])) == 0) {
-          std::string known;
-          for (size_t k = 0; k < dof; ++k) known += (known.empty() ? "" : ", ") + nameOf(k);
-          c.fail(
-              jn, jm.field("joint"),
-              "no joint named '" + text + "' (joints: " + known + "; or give its 1-based index)");
-        }
-        idx = integer(c, jn, jm.field("joint"), 1, static_cast<long long>(dof));
-      }
+      const long long idx =
+          static_cast<long long>(jointIndex(c, jm.required("joint"), jm.field("joint"), spec)) + 1;
       MotorParams& mp = out[static_cast<size_t>(idx - 1)];
       if (jm.has("preset")) {
         try {

@@ -1,4 +1,5 @@
 // The collision, obstacles and hazards sections of a scenario file, and the shapes they hold.
+#include <algorithm>
 #include <set>
 
 #include "armplan/collision/mesh_io.hpp"
@@ -144,11 +145,25 @@ HazardZone hazard(const Ctx& c, const YAML::Node& n, const std::string& field) {
 
 std::set<std::string> worldSection(const Ctx& c, const MapNode& m, Scenario& s) {
   if (m.has("collision")) {
-    const MapNode cm(c, m.get("collision"), "collision", {"self_collision", "padding"});
+    const MapNode cm(c, m.get("collision"), "collision",
+                     {"self_collision", "padding", "allowed_pairs"});
     if (cm.has("self_collision"))
       s.collision.self_collision = boolean(c, cm.get("self_collision"), "collision.self_collision");
     if (cm.has("padding"))
       s.collision.padding = nonNegativeNumber(c, cm.get("padding"), "collision.padding");
+    if (cm.has("allowed_pairs")) {  // links by the joint that moves them (index or name)
+      const YAML::Node ps = cm.get("allowed_pairs");
+      if (!ps.IsSequence()) c.fail(ps, "collision.allowed_pairs", "expected a list of [a, b]");
+      for (size_t i = 0; i < ps.size(); ++i) {
+        const std::string f = "collision.allowed_pairs[" + std::to_string(i) + "]";
+        if (!ps[i].IsSequence() || ps[i].size() != 2)
+          c.fail(ps[i], f, "expected [a, b]: two links by their joint's index or name");
+        const auto a = static_cast<int>(jointIndex(c, ps[i][0], f, s.robot));
+        const auto b = static_cast<int>(jointIndex(c, ps[i][1], f, s.robot));
+        if (a == b) c.fail(ps[i], f, "a link cannot be allowed to touch itself");
+        s.robot.allowed_collisions.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    }
   }
   std::set<std::string> names;
   if (m.has("obstacles")) {

@@ -14,6 +14,9 @@
 namespace armplan::yaml {
 
 RobotSpec robot(const Ctx& c, const YAML::Node& n);
+/// A joint (0-based) named in a file by its 1-based index or its name (default joint<i>).
+size_t jointIndex(const Ctx& c, const YAML::Node& node, const std::string& field,
+                  const RobotSpec& spec);
 std::vector<MotorParams> motors(const Ctx& c, const YAML::Node& n, const RobotSpec& spec);
 ControllerParams controller(const Ctx& c, const YAML::Node& n);
 

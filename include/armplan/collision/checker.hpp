@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "armplan/collision/aabb.hpp"
@@ -18,7 +19,9 @@ namespace armplan {
 
 /// Options of a CollisionChecker.
 struct ARMPLAN_API CheckerOptions {
-  bool self_collision = false;  ///< also test non-adjacent links against each other
+  /// Also test links against each other: every pair but adjacent links and the model's
+  /// allowed pairs (RobotSpec::allowed_collisions).
+  bool self_collision = false;
   /// Every link shape grows by this on every side [m]: capsule, sphere and cylinder radii, box
   /// half-extents; prism and mesh links count as touching what comes closer than it.
   double padding = 0.0;
@@ -71,6 +74,10 @@ class ARMPLAN_API CollisionChecker {
   /// True if some link touches an obstacle or (with self_collision) another link; ignores limits.
   [[nodiscard]] bool inCollision(CollisionWorkspace& ws,
                                  const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// Every pair of non-adjacent links (i < j, 0-based) that touch at q with the checker's
+  /// padding, allowed pairs included (what allowedCollisionPairs counts).
+  void selfContacts(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                    std::vector<std::pair<int, int>>& out) const;
   /// Index of the first obstacle some link touches at q, or -1.
   [[nodiscard]] int firstObstacleHit(CollisionWorkspace& ws,
                                      const Eigen::Ref<const Eigen::VectorXd>& q) const;

@@ -7,8 +7,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
+#include <cstdlib>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "armplan/collision/shape.hpp"
@@ -108,6 +111,10 @@ struct ARMPLAN_API RobotSpec {
   /// stiffest term RK4 integrates for a robot with Coulomb friction (EdgeSimulator refuses a
   /// step it makes unstable); 0.02 rad/s keeps millisecond steps stable for the PUMA 560.
   double coulomb_epsilon = 0.02;
+  /// Link pairs (0-based link indices) that self-collision checks never test against each
+  /// other, beyond adjacent links (never tested): links that always touch, as at a spherical
+  /// wrist. The presets carry theirs (allowedCollisionPairs generates such a list).
+  std::vector<std::pair<int, int>> allowed_collisions;
 };
 
 /// Inertial parameters of one rigid body, in its own link frame.
@@ -140,6 +147,11 @@ class ARMPLAN_API RobotModel {
 
   [[nodiscard]] int dof() const { return static_cast<int>(spec_.joints.size()); }
   [[nodiscard]] const RobotSpec& spec() const { return spec_; }
+  /// True if self-collision checks skip links i and j: adjacent, or an allowed pair.
+  [[nodiscard]] bool collisionAllowed(int i, int j) const {
+    return std::abs(i - j) < 2 ||
+           allowed_[static_cast<size_t>(i) * spec_.joints.size() + static_cast<size_t>(j)] != 0;
+  }
   [[nodiscard]] const JointSpec& joint(int i) const { return spec_.joints[static_cast<size_t>(i)]; }
   /// Inertial parameters of link i in frame i (payload merged into the last link).
   [[nodiscard]] const RigidBodyInertia& body(int i) const {
@@ -190,6 +202,7 @@ class ARMPLAN_API RobotModel {
   std::vector<double> theta_offset_;
   std::vector<Eigen::Vector3d> shift_;
   std::vector<LinkGeometry> geometry_;
+  std::vector<std::uint8_t> allowed_;  ///< n × n: allowed_collisions, both orders
 };
 
 /// Inertia of a uniform solid cylinder of mass m, radius r and length L about its centre, with

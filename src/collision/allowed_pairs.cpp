@@ -1,0 +1,41 @@
+// Allowed-collision pairs from random configurations: what touches always (and never).
+#include "armplan/collision/allowed_pairs.hpp"
+
+#include <random>
+#include <string>
+
+#include "armplan/collision/checker.hpp"
+#include "armplan/error.hpp"
+
+namespace armplan {
+
+std::vector<std::pair<int, int>> allowedCollisionPairs(const RobotModel& model,
+                                                       const AllowedPairsOptions& o) {
+  if (!(o.samples >= 1 && o.samples <= 10000000))
+    throw Error("allowedCollisionPairs: samples must be in [1, 10^7]");
+  if (!(o.always > 0.0 && o.always <= 1.0))
+    throw Error("allowedCollisionPairs: always must be in (0, 1]");
+  const CollisionChecker checker(model, World{}, CheckerOptions{true, o.padding});
+  CollisionWorkspace ws(checker);
+  const int n = model.dof();
+  std::vector<int> touching(static_cast<size_t>(n * n), 0);
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  Eigen::VectorXd q(n);
+  std::vector<std::pair<int, int>> contacts;
+  for (int k = 0; k < o.samples; ++k) {
+    for (int j = 0; j < n; ++j) q[j] = lo[j] + (hi[j] - lo[j]) * unit(rng);
+    checker.selfContacts(ws, q, contacts);
+    for (const auto& [a, b] : contacts) ++touching[static_cast<size_t>(a * n + b)];
+  }
+  std::vector<std::pair<int, int>> out;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 2; b < n; ++b) {
+      const int c = touching[static_cast<size_t>(a * n + b)];
+      if (c >= o.always * o.samples || (o.never && c == 0)) out.emplace_back(a, b);
+    }
+  return out;
+}
+
+}  // namespace armplan
