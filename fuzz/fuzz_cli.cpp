@@ -47,7 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   require(a.command.empty() || a.command == "run" || a.command == "check" ||
-          a.command == "compare" || a.command == "bench");
+          a.command == "compare" || a.command == "bench" || a.command == "acm");
   require(a.help || a.command.empty() || (a.file && !a.file->empty()) ||
           (a.command == "bench" && (a.scaling.value_or(0) > 0 || !a.google_benchmark.empty())));
   require(a.command == "bench" || a.files.size() <= 1);
