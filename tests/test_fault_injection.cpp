@@ -15,8 +15,8 @@
 #include "armplan/planning/motion_planner.hpp"
 #include "armplan/roadmap/roadmap_update.hpp"
 #include "armplan/search/detail/astar.hpp"
+#include "planner_oracle.hpp"
 #include "roadmap_fixtures.hpp"
-#include "roadmap_oracle.hpp"
 
 namespace {
 /// < 0: allocations succeed; n >= 0: the allocation after n more succeeds throws bad_alloc.
@@ -56,6 +56,8 @@ void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
 
 using namespace armplan;
 using armplan::test::boxAt;
+using armplan::test::dijkstraCost;
+using armplan::test::expectLikeFresh;
 
 namespace {
 
@@ -105,25 +107,6 @@ long failEachAllocation(MotionPlanner& s, const std::function<void(MotionPlanner
       return n;
     }
   }
-}
-
-double dijkstraCost(const MotionPlanner& s) {
-  return dijkstra(s.roadmap().graph, s.roadmap().cost, s.start())[static_cast<size_t>(s.goal())];
-}
-
-void expectLikeFresh(const MotionPlanner& s, const std::string& what) {
-  const Roadmap& rm = s.roadmap();
-  armplan::test::expectFullRecheck(rm, s.roadmapChecker(), s.options().roadmap.resolution, what);
-  Roadmap copy = rm;
-  std::vector<EdgeId> all(static_cast<size_t>(rm.numEdges()));
-  std::iota(all.begin(), all.end(), 0);
-  updateHazards(copy, s.model(), s.roadmapChecker().options().padding, s.world().hazards, all,
-                s.options().roadmap.resolution);
-  computeCosts(copy, s.options().costs, s.kappa());
-  EXPECT_EQ(copy.hazard, rm.hazard) << what;
-  EXPECT_EQ(copy.cost, rm.cost) << what;
-  for (EdgeId e = 0; e < rm.numEdges(); ++e)
-    ASSERT_EQ(s.planner().edgeCost(e), rm.cost[static_cast<size_t>(e)]) << what << " edge " << e;
 }
 
 }  // namespace

@@ -12,10 +12,12 @@
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/search/detail/astar.hpp"
-#include "roadmap_oracle.hpp"
+#include "planner_oracle.hpp"
 
 using namespace armplan;
+using armplan::test::dijkstraCost;
 using armplan::test::expectFullRecheck;
+using armplan::test::expectLikeFresh;
 
 namespace {
 
@@ -56,31 +58,6 @@ Obstacle sphere(const std::string& name, const Eigen::Vector3d& c, double r) {
 }
 
 const Eigen::Vector3d kStart(-2.0, 0.5, 0.3), kGoal(-0.3, -0.6, 0.4);
-
-/// Every check a fresh roadmap in the planner's world would make, and the costs from scratch.
-void expectLikeFresh(const MotionPlanner& s, const std::string& what) {
-  const Roadmap& rm = s.roadmap();
-  expectFullRecheck(rm, s.roadmapChecker(), s.options().roadmap.resolution, what);
-  Roadmap copy = rm;
-  std::vector<EdgeId> all(static_cast<size_t>(rm.numEdges()));
-  std::iota(all.begin(), all.end(), 0);
-  updateHazards(copy, s.model(), s.roadmapChecker().options().padding, s.world().hazards, all,
-                s.options().roadmap.resolution);
-  computeCosts(copy, s.options().costs, s.kappa());
-  for (EdgeId e = 0; e < rm.numEdges(); ++e) {
-    const auto i = static_cast<size_t>(e);
-    ASSERT_EQ(copy.hazard[i], rm.hazard[i]) << what << ": hazard of edge " << e;
-    ASSERT_EQ(copy.cost[i], rm.cost[i]) << what << ": cost of edge " << e;
-    if (s.simulator() && rm.collision_free[i] && rm.energy_status[i] == EdgeStatus::Ok) {
-      ASSERT_TRUE(std::isfinite(rm.energy[i])) << what << ": free edge " << e << " has no energy";
-    }
-  }
-}
-
-/// Dijkstra from scratch from the planner's start, to its goal.
-double dijkstraCost(const MotionPlanner& s) {
-  return dijkstra(s.roadmap().graph, s.roadmap().cost, s.start())[static_cast<size_t>(s.goal())];
-}
 
 bool denseFree(const MotionPlanner& s, const std::vector<NodeId>& path) {
   const CollisionChecker exact(s.model(), s.world());

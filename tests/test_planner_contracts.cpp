@@ -14,10 +14,12 @@
 #include "armplan/planning/motion_planner.hpp"
 #include "armplan/roadmap/roadmap_update.hpp"
 #include "armplan/search/detail/astar.hpp"
+#include "planner_oracle.hpp"
 #include "roadmap_fixtures.hpp"
 
 using namespace armplan;
 using armplan::test::boxAt;
+using armplan::test::dijkstraCost;
 
 namespace {
 
@@ -30,10 +32,6 @@ std::unique_ptr<EdgeSimulator> sim(const RobotModel& arm,
 
 World wall() {
   return World{{boxAt("wall", 0.8, 0.6, 0.15, 0.5)}, {}};
-}
-
-double dijkstraCost(const MotionPlanner& s) {
-  return dijkstra(s.roadmap().graph, s.roadmap().cost, s.start())[static_cast<size_t>(s.goal())];
 }
 
 }  // namespace

@@ -327,14 +327,22 @@ struct EdgeSimulator::Run {
   }
 };
 
+const JointReference& EdgeSimulator::edgeReference(EdgeWorkspace& ws,
+                                                   const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                                   const Eigen::Ref<const Eigen::VectorXd>& q1,
+                                                   const char* who) const {
+  const RobotModel& model = *model_;
+  // The message is built only for a wrong size: this runs per edge, allocation-free.
+  if (q0.size() != model.dof()) checkSize(model, q0.size(), (std::string(who) + ": q0").c_str());
+  if (q1.size() != model.dof()) checkSize(model, q1.size(), (std::string(who) + ": q1").c_str());
+  ws.profile.reset(q0, q1, quinticDuration(model, q0, q1, controller_.min_duration));
+  return ws.profile;
+}
+
 EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
                                    const Eigen::Ref<const Eigen::VectorXd>& q1,
                                    EdgeTrace* trace) const {
-  const RobotModel& model = *model_;
-  checkSize(model, q0.size(), "EdgeSimulator::simulate: q0");
-  checkSize(model, q1.size(), "EdgeSimulator::simulate: q1");
-  ws.profile.reset(q0, q1, quinticDuration(model, q0, q1, controller_.min_duration));
-  return simulate(ws, ws.profile, trace);
+  return simulate(ws, edgeReference(ws, q0, q1, "EdgeSimulator::simulate"), trace);
 }
 
 EdgeResult EdgeSimulator::simulate(EdgeWorkspace& ws, const JointReference& ref,
@@ -362,12 +370,8 @@ EdgeRun::~EdgeRun() = default;
 void EdgeRun::start(const Eigen::Ref<const Eigen::VectorXd>& q0,
                     const Eigen::Ref<const Eigen::VectorXd>& q1) {
   Impl& m = *impl_;
-  const RobotModel& model = m.sim.model();
   m.run.reset();
-  checkSize(model, q0.size(), "EdgeRun::start: q0");
-  checkSize(model, q1.size(), "EdgeRun::start: q1");
-  m.ws.profile.reset(q0, q1, quinticDuration(model, q0, q1, m.sim.controller().min_duration));
-  m.run.emplace(m.sim, m.ws, nullptr, m.ws.profile);
+  m.run.emplace(m.sim, m.ws, nullptr, m.sim.edgeReference(m.ws, q0, q1, "EdgeRun::start"));
 }
 
 bool EdgeRun::advance(std::int64_t units) noexcept {

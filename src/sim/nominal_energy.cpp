@@ -39,11 +39,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
                                            const Eigen::Ref<const Eigen::VectorXd>& q0,
                                            const Eigen::Ref<const Eigen::VectorXd>& q1,
                                            double tolerance) const {
-  const RobotModel& model = *model_;
-  checkSize(model, q0.size(), "EdgeSimulator::nominalEnergy: q0");
-  checkSize(model, q1.size(), "EdgeSimulator::nominalEnergy: q1");
-  ws.profile.reset(q0, q1, quinticDuration(model, q0, q1, controller_.min_duration));
-  return nominalEnergy(ws, ws.profile, tolerance);
+  return nominalEnergy(ws, edgeReference(ws, q0, q1, "EdgeSimulator::nominalEnergy"), tolerance);
 }
 
 NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReference& ref,

@@ -261,6 +261,11 @@ class ARMPLAN_API EdgeSimulator {
   ElectricalModel electrical_ = ElectricalModel::Dynamic;
   /// Electrical time constant [s] of joint j as seen by the PD loop (current loop included).
   [[nodiscard]] double loopTimeConstant(int j) const;
+  /// The rest-to-rest quintic q0 → q1 in ws.profile (sizes checked, `who` names the caller).
+  const JointReference& edgeReference(EdgeWorkspace& ws,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q1,
+                                      const char* who) const;
 
   // Per joint: N·K_t, K_e·N, R/(N·K_t), coupled viscous, Coulomb (model, then plant),
   // bandwidth, current-loop gain.
