@@ -51,19 +51,39 @@ void BM_Edge(benchmark::State& state) {
 BENCHMARK(BM_Edge)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMillisecond);
 
 // The nominal energy of the same edges (no integration), and the two interleaved in one loop so
-// that the ratio is immune to the machine's drift.
+// that the ratio is immune to the machine's drift. `vs_dynamics`: the evaluator's time over the
+// time of its inverse-dynamics calls alone (the same number of RNEA calls at the edge's
+// configurations, timed in the same iteration).
 void BM_EdgeNominal(benchmark::State& state) {
   Fixture fx(static_cast<int>(state.range(0)));
+  using Clock = std::chrono::steady_clock;
+  const RobotModel& model = fx.sim.model();
+  Workspace dyn(model);
+  const int n = model.dof();
+  Eigen::VectorXd qd = Eigen::VectorXd::Constant(n, 0.3), qdd = Eigen::VectorXd::Constant(n, 0.5),
+                  tau(n), q(n);
   size_t k = 0;
-  double calls = 0.0;
+  double calls = 0.0, nominal = 0.0, dynamics = 0.0;
   for (auto _ : state) {
     const EdgeEndpoints& e = fx.edges[k++ % fx.edges.size()];
+    const auto t0 = Clock::now();
     const NominalEnergy r =
         fx.sim.nominalEnergy(fx.ws, fx.configs.col(e.from), fx.configs.col(e.to));
+    const auto t1 = Clock::now();
+    for (int c = 0; c < r.dynamics_calls; ++c) {
+      const double s = (c + 0.5) / r.dynamics_calls;
+      q = (1.0 - s) * fx.configs.col(e.from) + s * fx.configs.col(e.to);
+      inverseDynamics(model, dyn, q, qd, qdd, tau, DynamicsTerms{.friction = false});
+      benchmark::DoNotOptimize(tau.data());
+    }
+    const auto t2 = Clock::now();
+    nominal += std::chrono::duration<double>(t1 - t0).count();
+    dynamics += std::chrono::duration<double>(t2 - t1).count();
     calls += r.dynamics_calls;
     benchmark::DoNotOptimize(r.energy);
   }
   state.counters["calls/edge"] = calls / static_cast<double>(state.iterations());
+  state.counters["vs_dynamics"] = nominal / dynamics;
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
 BENCHMARK(BM_EdgeNominal)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMicrosecond);

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "armplan/actuation/dc_motor.hpp"
+#include "armplan/actuation/reference_profile.hpp"
+#include "armplan/robot/dynamics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 #include "random_robot.hpp"
@@ -128,4 +130,77 @@ TEST(EdgeSimulator, Rk4ConvergesToTheNominalEnergyOnThePuma560) {
     EXPECT_NEAR(e.energy, r.energy, 1e-7 * r.energy) << "edge " << t;
     EXPECT_LE(e.dynamics_calls, 128);
   }
+}
+
+namespace {
+
+/// ∫ clipped(Σ_j V_j·i_j) over the edge by composite Simpson on `panels` panels, every point
+/// from the full inverse dynamics (friction included): the oracle of nominalEnergy's panel
+/// interpolation, root finding and piecewise quadrature. Dynamic current adds L·di/dt by a
+/// central difference of the currents.
+Eigen::VectorXd bruteForceEnergy(const EdgeSimulator& sim, const JointReference& ref, int panels) {
+  const RobotModel& model = sim.model();
+  const int n = model.dof();
+  Workspace dyn(model);
+  Eigen::VectorXd q(n), qd(n), qdd(n), cur(n), volt(n), c_lo(n), c_hi(n), v_tmp(n);
+  const bool dynamic = sim.electricalModel() == ElectricalModel::Dynamic;
+  const double eta = sim.simulation().regeneration ? sim.simulation().regeneration_efficiency : 0.0;
+  const double T = ref.duration(), h = T / panels, d = 1e-6;
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+  for (int k = 0; k <= 2 * panels; ++k) {
+    const double t = 0.5 * h * k;
+    const double w = (k == 0 || k == 2 * panels) ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
+    ref.evaluate(t, q, qd, qdd);
+    sim.motorCommands(dyn, q, qd, qdd, cur, volt);
+    if (dynamic) {
+      ref.evaluate(t - d, q, qd, qdd);
+      sim.motorCommands(dyn, q, qd, qdd, c_lo, v_tmp);
+      ref.evaluate(t + d, q, qd, qdd);
+      sim.motorCommands(dyn, q, qd, qdd, c_hi, v_tmp);
+      for (int j = 0; j < n; ++j)
+        volt[j] += sim.motors()[static_cast<size_t>(j)].inductance * (c_hi[j] - c_lo[j]) / (2 * d);
+    }
+    for (int j = 0; j < n; ++j) {
+      const double p = volt[j] * cur[j];
+      e[j] += w * h / 6.0 * (p >= 0.0 ? p : eta * p);
+    }
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST(EdgeSimulator, NominalEnergyEqualsABruteForceQuadratureOfTheMotorPower) {
+  // Seeded random edges of 3-, 6- and 7-DoF chains with Coulomb friction, quasi-static and
+  // dynamic current, regeneration off, partial and full: per joint, the nominal energy equals a
+  // 40 000-panel Simpson rule on the exact power to 3e-9 of the energy turned over (the
+  // oracle's own error is below 1e-9 there, halving with the panels' width: the clipping puts
+  // kinks in the integrand; a missed sign change or friction term costs far more).
+  std::mt19937_64 rng(29);
+  int compared = 0;
+  for (int trial = 0; trial < 18; ++trial) {
+    const int n = trial % 3 == 0 ? 3 : (trial % 3 == 1 ? 6 : 7);
+    const RobotModel arm(test::randomChain(rng, n, false, true));
+    SimulationParams sp;
+    sp.regeneration = trial % 3 != 0;
+    sp.regeneration_efficiency = trial % 3 == 1 ? 0.6 : 1.0;
+    sp.dt = 2e-4;  // RK4 is not run; the dynamic current only needs a stable step
+    sp.electrical = trial % 2 == 0 ? ElectricalModel::QuasiStatic : ElectricalModel::Dynamic;
+    MotorParams m = motorPreset(MotorPreset::Geared);
+    m.voltage_limit.reset();
+    m.current_limit.reset();
+    const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+    EdgeWorkspace ws(sim);
+    const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
+    const NominalEnergy e = sim.nominalEnergy(ws, q0, q1);
+    if (!e.ok()) continue;
+    ++compared;
+    const QuinticProfile ref(q0, q1, e.duration);
+    const Eigen::VectorXd oracle = bruteForceEnergy(sim, ref, 40000);
+    const double scale = oracle.cwiseAbs().sum();
+    for (int j = 0; j < n; ++j)
+      EXPECT_NEAR(e.joint_energy[j], oracle[j], 3e-9 * scale)
+          << "trial " << trial << " joint " << j << " n " << n;
+  }
+  EXPECT_GE(compared, 15);
 }

@@ -6,6 +6,8 @@
 #include <limits>
 #include <span>
 
+#include <Eigen/Core>
+
 #include "../util/gauss_legendre.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
@@ -20,17 +22,123 @@ using detail::kNodes;
 constexpr int kInitialPanels = 4;  // [0, T] split before any refinement
 constexpr int kMaxPanels = 512;    // refinement cap; beyond it the result is not exact
 constexpr int kRootGrid = 32;      // sign-change search cells per panel
+constexpr int kGrid = kRootGrid + 1;
+/// |q̇|/ε above which tanh(q̇/ε) is ±1 in double precision (1 − tanh(20) < 10^−17).
+constexpr double kFlatFriction = 20.0;
 
-/// Σ_k c_k P_k(x) for the kNodes coefficients at c.
-double series(const double* c, double x) {
-  double p0 = 1.0, p1 = x, s = c[0] + c[1] * x;
+/// The interpolant's Legendre coefficients from τ at the nodes: c_k = Σ_i M[k][i]·τ_i with
+/// M[k][i] = (2k+1)/2·w_i·P_k(x_i), k-major (exact: GL16 integrates degree 31).
+const std::array<double, kNodes * kNodes>& projection() {
+  static const std::array<double, kNodes* kNodes> m = [] {
+    const GaussLegendre& gl = gaussLegendre();
+    std::array<double, kNodes * kNodes> out{};
+    for (int k = 0; k < kNodes; ++k)
+      for (int i = 0; i < kNodes; ++i)
+        out[static_cast<size_t>(k * kNodes + i)] = 0.5 * (2.0 * k + 1.0) *
+                                                   gl.w[static_cast<size_t>(i)] *
+                                                   gl.P[static_cast<size_t>(i * kNodes + k)];
+    return out;
+  }();
+  return m;
+}
+
+template <int R, int C>
+using RowMatrix = Eigen::Matrix<double, R, C, Eigen::RowMajor>;
+
+/// The three-term recurrence P_{k+1} = a_k·x·P_k + b_k·P_{k−1} without divisions.
+struct Recurrence {
+  std::array<double, kNodes> a{}, b{};
+};
+const Recurrence& recurrence() {
+  static const Recurrence r = [] {
+    Recurrence out;
+    for (int k = 1; k < kNodes; ++k) {
+      out.a[static_cast<size_t>(k)] = (2.0 * k + 1.0) / (k + 1.0);
+      out.b[static_cast<size_t>(k)] = -k / (k + 1.0);
+    }
+    return out;
+  }();
+  return r;
+}
+
+/// The sign-change grid x_g = −1 + 2g/kRootGrid.
+const std::array<double, kGrid>& gridPoints() {
+  static const std::array<double, kGrid> t = [] {
+    std::array<double, kGrid> out{};
+    for (int g = 0; g < kGrid; ++g) out[static_cast<size_t>(g)] = -1.0 + 2.0 * g / kRootGrid;
+    return out;
+  }();
+  return t;
+}
+
+/// Legendre values at the sign-change grid x_g = −1 + 2g/kRootGrid, grid-major.
+const std::array<double, kGrid * kNodes>& gridLegendre() {
+  static const std::array<double, kGrid* kNodes> t = [] {
+    std::array<double, kGrid * kNodes> out{};
+    for (int g = 0; g < kGrid; ++g)
+      detail::legendre(-1.0 + 2.0 * g / kRootGrid, &out[static_cast<size_t>(g * kNodes)]);
+    return out;
+  }();
+  return t;
+}
+
+/// Σ_k c_k P_k(x) and Σ_k d_k P_k(x) in one pass (d may be null).
+void series(const double* c, const double* d, double x, double& s, double& ds) {
+  const Recurrence& r = recurrence();
+  double p0 = 1.0, p1 = x;
+  s = c[0] + c[1] * x;
+  ds = d ? d[0] + d[1] * x : 0.0;
   for (int k = 1; k + 1 < kNodes; ++k) {
-    const double p2 = ((2.0 * k + 1.0) * x * p1 - k * p0) / (k + 1.0);
+    const double p2 = r.a[static_cast<size_t>(k)] * x * p1 + r.b[static_cast<size_t>(k)] * p0;
     s += c[k + 1] * p2;
+    if (d) ds += d[k + 1] * p2;
     p0 = p1;
     p1 = p2;
   }
-  return s;
+}
+
+/// Whether one 16-node Gauss–Legendre rule integrates a joint's power to round-off on a piece
+/// of half-length `hs` [s] where the joint's q̇ and q̈ were sampled at the `count` points `x`
+/// (in [−1, 1], monotone). The power is a polynomial in t but for the friction's tanh(q̇/ε),
+/// whose poles lie where q̇ = iπε(k + ½). Where |q̇| >= kFlatFriction·ε on the whole piece the
+/// tanh is ±1 and the rule is exact (degree <= 30). Otherwise the nearest pole is estimated from
+/// each sample's q̇, q̈ and a bound J on the jerk (from the samples, with a 1.5 margin): q̇ moves
+/// by at most |q̈|·r + J·r²/2 within r of the sample, so no pole lies closer than the r where
+/// that reaches hypot(q̇, πε/2). When every pole is at least 0.7 half-lengths from the piece,
+/// the rule's error is below ~10^−16 relative (Bernstein ellipse ρ >= 3). This holds far from
+/// rest and on short pieces at rest (|q̇| ≪ ε, tanh near linear); elsewhere (a joint starting,
+/// stopping or reversing) the piece is split.
+bool resolvedByOneRule(const double* x, const double* qd, const double* qdd, int count, double hs,
+                       double eps) {
+  double max_acc = 0.0, min_speed = std::numeric_limits<double>::infinity(), jerk = 0.0;
+  double gap = std::max(1.0 - std::abs(x[0]), 1.0 - std::abs(x[count - 1]));
+  for (int i = 0; i < count; ++i) {
+    max_acc = std::max(max_acc, std::abs(qdd[i]));
+    min_speed = std::min(min_speed, std::abs(qd[i]));
+    if (i > 0) {
+      const double dx = std::abs(x[i] - x[i - 1]);
+      gap = std::max(gap, dx);
+      jerk = std::max(jerk, std::abs(qdd[i] - qdd[i - 1]) / (hs * dx));
+    }
+  }
+  gap *= hs;
+  jerk *= 1.5;
+  if (min_speed - 0.75 * gap * max_acc >= kFlatFriction * eps) return true;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < count; ++i) {
+    const double H = std::sqrt(qd[i] * qd[i] + 0.25 * M_PI * M_PI * eps * eps);
+    const double a = std::abs(qdd[i]);
+    const double r = jerk > 0.0 ? (std::sqrt(a * a + 2.0 * jerk * H) - a) / jerk
+                                : (a > 0.0 ? H / a : std::numeric_limits<double>::infinity());
+    nearest = std::min(nearest, r);
+  }
+  return nearest - 0.5 * gap >= 0.7 * hs;
+}
+
+/// tanh(u) to 10^−16 absolute (what the friction term needs), by one exp.
+double tanhAbs(double u) {
+  const double e = std::exp(-2.0 * std::abs(u));
+  return std::copysign((1.0 - e) / (1.0 + e), u);
 }
 
 }  // namespace
@@ -67,6 +175,11 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
   ws.coef.resize(nn * stride);
   ws.dcoef.resize(nn * stride);
   ws.node_tau.resize(nn * stride);
+  // Per joint: q̇ and q̈ of the reference at the panel's nodes, then on the sign-change grid.
+  const size_t motion_stride = stride + static_cast<size_t>(kGrid);
+  ws.node_qd.resize(nn * motion_stride);
+  ws.node_qdd.resize(nn * motion_stride);
+  ws.panel_values.resize(nn * static_cast<size_t>(2 * kGrid + kNodes));
   // Initial panels: quarters of every smooth piece of [0, T] (between the reference's
   // breakpoints). Friction is not interpolated (F_s·tanh(q̇/ε) turns over within a few
   // milliseconds where q̇ ≈ 0): it is added in closed form.
@@ -79,7 +192,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
       ws.panels.emplace_back(lo + (hi - lo) * p / kInitialPanels,
                              lo + (hi - lo) * (p + 1) / kInitialPanels);
   }
-  const double eps = model.spec().coulomb_epsilon;
+  const double eps = model.spec().coulomb_epsilon, inv_eps = 1.0 / eps;
   DynamicsTerms rigid;
   rigid.friction = false;
 
@@ -90,29 +203,26 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
   while (!ws.panels.empty()) {
     const auto [a, b] = ws.panels.back();
     ws.panels.pop_back();
-    const double c = 0.5 * (a + b), h = 0.5 * (b - a);
+    const double c = 0.5 * (a + b), h = 0.5 * (b - a), inv_h = 1.0 / h;
     for (int i = 0; i < kNodes; ++i) {
       ref.evaluate(c + h * gl.x[static_cast<size_t>(i)], ws.q_ref, ws.qd_ref, ws.qdd_ref);
       inverseDynamics(model, ws.dyn, ws.q_ref, ws.qd_ref, ws.qdd_ref, ws.tau, rigid);
       ++out.dynamics_calls;
       for (int j = 0; j < n; ++j) {
         ws.node_tau[static_cast<size_t>(j) * stride + static_cast<size_t>(i)] = ws.tau[j];
+        ws.node_qd[static_cast<size_t>(j) * motion_stride + static_cast<size_t>(i)] = ws.qd_ref[j];
+        ws.node_qdd[static_cast<size_t>(j) * motion_stride + static_cast<size_t>(i)] =
+            ws.qdd_ref[j];
         tau_scale = std::max(tau_scale, std::abs(ws.tau[j]) + coulomb_[j]);
       }
     }
-    // Legendre coefficients of the interpolant (exact: GL16 integrates degree 31).
+    // Legendre coefficients of the interpolant, all joints in one product.
+    Eigen::Map<Eigen::MatrixXd> C(ws.coef.data(), kNodes, n);
+    C.noalias() = Eigen::Map<const RowMatrix<kNodes, kNodes>>(projection().data()) *
+                  Eigen::Map<const Eigen::MatrixXd>(ws.node_tau.data(), kNodes, n);
     double worst_tail = 0.0;
-    for (int j = 0; j < n; ++j) {
-      double* cj = &ws.coef[static_cast<size_t>(j) * stride];
-      const double* tj = &ws.node_tau[static_cast<size_t>(j) * stride];
-      for (int k = 0; k < kNodes; ++k) {
-        double s = 0.0;
-        for (int i = 0; i < kNodes; ++i)
-          s += gl.w[static_cast<size_t>(i)] * tj[i] * gl.P[static_cast<size_t>(i * kNodes + k)];
-        cj[k] = 0.5 * (2.0 * k + 1.0) * s;
-      }
-      worst_tail = std::max(worst_tail, std::abs(cj[kNodes - 2]) + std::abs(cj[kNodes - 1]));
-    }
+    for (int j = 0; j < n; ++j)
+      worst_tail = std::max(worst_tail, std::abs(C(kNodes - 2, j)) + std::abs(C(kNodes - 1, j)));
     const double floor = std::numeric_limits<double>::min();
     if (worst_tail > tolerance * std::max(tau_scale, floor) &&
         accepted + static_cast<int>(ws.panels.size()) + 2 <= kMaxPanels) {
@@ -133,43 +243,69 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         dj[k] = (2.0 * k + 1.0) * s;
       }
     }
-    // Current, voltage and power of joint j on this panel at x in [-1, 1], where the reference
-    // has velocity qd and acceleration qdd: the interpolated rigid-body torque plus friction.
+    // τ and dτ/dx on the sign-change grid, dτ/dx at the nodes (τ there is node_tau).
+    const Eigen::Map<const RowMatrix<kGrid, kNodes>> at_grid(gridLegendre().data());
+    Eigen::Map<Eigen::MatrixXd> grid_tau(ws.panel_values.data(), kGrid, n);
+    Eigen::Map<Eigen::MatrixXd> grid_dtau(ws.panel_values.data() + kGrid * nn, kGrid, n);
+    Eigen::Map<Eigen::MatrixXd> node_dtau(ws.panel_values.data() + 2 * kGrid * nn, kNodes, n);
+    const Eigen::Map<const Eigen::MatrixXd> D(ws.dcoef.data(), kNodes, n);
+    grid_tau.noalias() = at_grid * C;
+    if (!quasi) {
+      grid_dtau.noalias() = at_grid * D;
+      node_dtau.noalias() = Eigen::Map<const RowMatrix<kNodes, kNodes>>(gl.P.data()) * D;
+    }
+    // The reference's velocity and acceleration on the sign-change grid, all joints at once.
+    for (int g = 0; g < kGrid; ++g) {
+      ref.evaluate(c + h * (-1.0 + 2.0 * g / kRootGrid), ws.q_ref, ws.qd_ref, ws.qdd_ref);
+      for (int j = 0; j < n; ++j) {
+        const size_t at = static_cast<size_t>(j) * motion_stride + stride + static_cast<size_t>(g);
+        ws.node_qd[at] = ws.qd_ref[j];
+        ws.node_qdd[at] = ws.qdd_ref[j];
+      }
+    }
+    // Current, voltage and power of joint j where the interpolated rigid-body torque is tau
+    // (d tau/dx = dtau) and the reference has velocity qd and acceleration qdd; friction is
+    // added in closed form.
     struct Electrical {
       double i, V, p;
     };
-    auto power = [&](int j, double x, double qd, double qdd) {
+    auto power = [&](int j, double tau_rigid, double dtau, double qd, double qdd) {
       const MotorParams& mot = motors_[static_cast<size_t>(j)];
-      const double th = std::tanh(qd / eps);
-      const double tau = series(&ws.coef[static_cast<size_t>(j) * stride], x) + viscous_[j] * qd +
-                         coulomb_[j] * th;
-      const double i = tau / nkt_[j];
+      const double u = qd * inv_eps;
+      const double th = std::abs(u) < kFlatFriction ? tanhAbs(u) : std::copysign(1.0, u);
+      const double inv_nkt = 1.0 / nkt_[j];
+      const double i = (tau_rigid + viscous_[j] * qd + coulomb_[j] * th) * inv_nkt;
       double V = mot.resistance * i + ken_[j] * qd;
-      if (!quasi) {
-        const double dtau = series(&ws.dcoef[static_cast<size_t>(j) * stride], x) / h +
-                            (viscous_[j] + coulomb_[j] * (1.0 - th * th) / eps) * qdd;
-        V += mot.inductance * dtau / nkt_[j];
-      }
+      if (!quasi)
+        V += mot.inductance *
+             (dtau * inv_h + (viscous_[j] + coulomb_[j] * (1.0 - th * th) * inv_eps) * qdd) *
+             inv_nkt;
       return Electrical{i, V, V * i};
     };
-    // Joint j's velocity and acceleration alone (the quintic's in closed form).
+    // Anywhere on the panel (x in [−1, 1]): the series and joint j's reference in closed form.
     auto powerAt = [&](int j, double x) {
-      double qd = 0.0, qdd = 0.0;
+      double qd = 0.0, qdd = 0.0, tau = 0.0, dtau = 0.0;
       ref.evaluateJoint(j, c + h * x, qd, qdd);
-      return power(j, x, qd, qdd);
+      const size_t at = static_cast<size_t>(j) * stride;
+      series(&ws.coef[at], quasi ? nullptr : &ws.dcoef[at], x, tau, dtau);
+      return power(j, tau, dtau, qd, qdd);
     };
     auto clipped = [eta](double p) { return p >= 0.0 ? p : eta * p; };
+    const auto& grid_x = gridPoints();
     for (int j = 0; j < n; ++j) {
       const MotorParams& mot = motors_[static_cast<size_t>(j)];
-      // Sign changes of p_j on a grid of the interpolant, refined by bisection.
-      double roots[2 * kRootGrid + 2];
-      int nroots = 0;
-      roots[nroots++] = -1.0;
-      double x_prev = -1.0;
-      double p_prev = powerAt(j, -1.0).p, p_scale = std::abs(p_prev);
-      for (int g = 1; g <= kRootGrid; ++g) {
-        const double x = -1.0 + 2.0 * g / kRootGrid;
-        const auto [i, V, p] = powerAt(j, x);
+      const double* cj = &ws.coef[static_cast<size_t>(j) * stride];
+      const double* dj = &ws.dcoef[static_cast<size_t>(j) * stride];
+      const double* qd_j = &ws.node_qd[static_cast<size_t>(j) * motion_stride];
+      const double* qdd_j = &ws.node_qdd[static_cast<size_t>(j) * motion_stride];
+      // The power on the grid and the limits there.
+      double pg[kGrid];
+      double p_scale = 0.0;
+      for (int g = 0; g < kGrid; ++g) {
+        const double qd = qd_j[stride + static_cast<size_t>(g)];
+        const double qdd = qdd_j[stride + static_cast<size_t>(g)];
+        const auto [i, V, p] = power(j, grid_tau(g, j), quasi ? 0.0 : grid_dtau(g, j), qd, qdd);
+        pg[g] = p;
         p_scale = std::max(p_scale, std::abs(p));
         if (mot.current_limit && std::abs(i) > *mot.current_limit)
           out.status = EdgeStatus::CurrentLimit;
@@ -177,46 +313,111 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         const auto& effort = model.joint(j).limits.effort;
         if (effort && std::abs(i * nkt_[j]) > *effort && out.status == EdgeStatus::Ok)
           out.status = EdgeStatus::TorqueLimit;
-        if ((p > 0.0) != (p_prev > 0.0)) {
-          double lo = x_prev, hi = x, plo = p_prev;
-          for (int it = 0; it < 60 && hi - lo > 1e-13; ++it) {
-            const double mid = 0.5 * (lo + hi);
-            const double pm = powerAt(j, mid).p;
-            if ((pm > 0.0) == (plo > 0.0)) {
-              lo = mid;
-              plo = pm;
-            } else {
-              hi = mid;
-            }
-          }
-          roots[nroots++] = 0.5 * (lo + hi);
-        }
-        x_prev = x;
-        p_prev = p;
       }
-      roots[nroots++] = 1.0;
-      // ∫ clipped(p_j) over each piece between sign changes: adaptive GL16 on the closed form
-      // (cheap: no dynamics), bisected where the friction term turns over.
-      const double piece_tol = std::max(tolerance, 1e-9) * p_scale;
-      auto gl16 = [&](double lo, double hi) {
-        const double cm = 0.5 * (lo + hi), hm = 0.5 * (hi - lo);
-        double sum = 0.0;
-        for (int i = 0; i < kNodes; ++i)
-          sum += gl.w[static_cast<size_t>(i)] *
-                 clipped(powerAt(j, cm + hm * gl.x[static_cast<size_t>(i)]).p);
-        return hm * sum;
+      const bool smooth =
+          resolvedByOneRule(grid_x.data(), qd_j + stride, qdd_j + stride, kGrid, h, eps);
+      // Sign changes of p_j on the grid, located on the interpolant by regula falsi (Illinois).
+      auto signChange = [&](double lo, double hi, double plo, double phi) {
+        int side = 0;
+        double x = 0.5 * (lo + hi);
+        for (int it = 0; it < 100 && hi - lo > 1e-13; ++it) {
+          x = (lo * phi - hi * plo) / (phi - plo);
+          if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+          const double px = powerAt(j, x).p;
+          if (std::abs(px) * (hi - lo) <= 1e-15 * p_scale) return x;
+          if ((px > 0.0) == (plo > 0.0)) {
+            lo = x;
+            plo = px;
+            if (side == -1) phi *= 0.5;
+            side = -1;
+          } else {
+            hi = x;
+            phi = px;
+            if (side == 1) plo *= 0.5;
+            side = 1;
+          }
+        }
+        return x;
       };
-      auto adaptive = [&](auto&& self, double lo, double hi, double whole, int depth) -> double {
+      double roots[kGrid + 1];
+      int nroots = 0;
+      roots[nroots++] = -1.0;
+      for (int g = 1; g < kGrid; ++g)
+        if ((pg[g] > 0.0) != (pg[g - 1] > 0.0))
+          roots[nroots++] = signChange(-1.0 + 2.0 * (g - 1) / kRootGrid, -1.0 + 2.0 * g / kRootGrid,
+                                       pg[g - 1], pg[g]);
+      roots[nroots++] = 1.0;
+      // The panel's own nodes, where the interpolant is the computed torque: GL16 on [−1, 1].
+      auto onNodes = [&] {
+        double sum = 0.0;
+        for (int i = 0; i < kNodes; ++i) {
+          const auto ui = static_cast<size_t>(i);
+          const double dtau = quasi ? 0.0 : node_dtau(i, j);
+          sum += gl.w[ui] * clipped(power(j, ws.node_tau[static_cast<size_t>(j) * stride + ui],
+                                          dtau, qd_j[ui], qdd_j[ui])
+                                        .p);
+        }
+        return sum;
+      };
+      // ∫ clipped(p_j) over each piece between sign changes: one GL16 where it resolves the
+      // piece, else adaptive GL16 (cheap: no dynamics), bisected where the friction turns over.
+      const double piece_tol = std::max(tolerance, 1e-9) * p_scale;
+      // p_j at the 16 Gauss–Legendre points of [lo, hi], the series' recurrence run across the
+      // points (independent chains, so it vectorises).
+      struct Piece {
+        double integral;
+        bool resolved;  // by resolvedByOneRule
+      };
+      auto gl16 = [&](double lo, double hi) {
+        const Recurrence& rec = recurrence();
+        const double cm = 0.5 * (lo + hi), hm = 0.5 * (hi - lo);
+        double xs[kNodes], p0[kNodes], p1[kNodes], ts[kNodes], ds[kNodes];
+        for (int i = 0; i < kNodes; ++i) {
+          xs[i] = cm + hm * gl.x[static_cast<size_t>(i)];
+          p0[i] = 1.0;
+          p1[i] = xs[i];
+          ts[i] = cj[0] + cj[1] * xs[i];
+          ds[i] = dj[0] + dj[1] * xs[i];
+        }
+        for (int k = 1; k + 1 < kNodes; ++k) {
+          const double a = rec.a[static_cast<size_t>(k)], b = rec.b[static_cast<size_t>(k)];
+          for (int i = 0; i < kNodes; ++i) {
+            const double p2 = a * xs[i] * p1[i] + b * p0[i];
+            ts[i] += cj[k + 1] * p2;
+            ds[i] += dj[k + 1] * p2;
+            p0[i] = p1[i];
+            p1[i] = p2;
+          }
+        }
+        double sum = 0.0, qd[kNodes], qdd[kNodes];
+        for (int i = 0; i < kNodes; ++i) {
+          ref.evaluateJoint(j, c + h * xs[i], qd[i], qdd[i]);
+          sum += gl.w[static_cast<size_t>(i)] * clipped(power(j, ts[i], ds[i], qd[i], qdd[i]).p);
+        }
+        const double hs = h * hm;
+        return Piece{hm * sum, resolvedByOneRule(gl.x.data(), qd, qdd, kNodes, hs, eps)};
+      };
+      // Bisection until a half is resolved by one rule or two halves agree with their whole.
+      auto adaptive = [&](auto&& self, double lo, double hi, Piece whole, int depth) -> double {
+        if (whole.resolved) return whole.integral;
         const double mid = 0.5 * (lo + hi);
-        const double left = gl16(lo, mid), right = gl16(mid, hi);
-        if (depth >= 40 || std::abs(left + right - whole) <= piece_tol * (hi - lo))
-          return left + right;
+        const Piece left = gl16(lo, mid), right = gl16(mid, hi);
+        if (depth >= 40 ||
+            std::abs(left.integral + right.integral - whole.integral) <= piece_tol * (hi - lo))
+          return left.integral + right.integral;
         return self(self, lo, mid, left, depth + 1) + self(self, mid, hi, right, depth + 1);
       };
       double e = 0.0;
-      for (int r = 0; r + 1 < nroots; ++r) {
-        const double lo = roots[r], hi = roots[r + 1];
-        if (hi > lo) e += adaptive(adaptive, lo, hi, gl16(lo, hi), 0);
+      if (nroots == 2) {
+        e = adaptive(adaptive, -1.0, 1.0, Piece{onNodes(), smooth}, 0);
+      } else {
+        for (int r = 0; r + 1 < nroots; ++r) {
+          const double lo = roots[r], hi = roots[r + 1];
+          if (!(hi > lo)) continue;
+          Piece whole = gl16(lo, hi);
+          whole.resolved = whole.resolved || smooth;
+          e += adaptive(adaptive, lo, hi, whole, 0);
+        }
       }
       out.joint_energy[j] += h * e;
     }

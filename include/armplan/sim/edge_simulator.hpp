@@ -164,9 +164,11 @@ struct ARMPLAN_API EdgeWorkspace {
   QuinticProfile profile;
   // Reference and feedforward voltage on the half-step grid, sample-major (k·n + j).
   std::vector<double> grid_q, grid_qd, grid_v, grid_iff;
-  // Nominal energy: panels to refine, Legendre coefficients of τ and dτ/dx per joint.
+  // Nominal energy: panels to refine, Legendre coefficients of τ and dτ/dx per joint, τ at the
+  // panel's nodes, q̇ and q̈ at the nodes and on the sign-change grid, τ and dτ/dx on the grid
+  // and dτ/dx at the nodes.
   std::vector<std::pair<double, double>> panels;
-  std::vector<double> coef, dcoef, node_tau;
+  std::vector<double> coef, dcoef, node_tau, node_qd, node_qdd, panel_values;
 };
 
 /// Immutable simulator of rest-to-rest edges for one arm + motors + controller + integrator.
