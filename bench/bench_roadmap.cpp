@@ -62,15 +62,18 @@ void BM_BuildRoadmap(benchmark::State& state) {
   p.nodes = static_cast<int>(state.range(1));
   p.threads = static_cast<int>(state.range(3));
   p.resolution = puma ? 0.05 : 0.02;
-  size_t edges = 0, free_edges = 0;
+  size_t edges = 0, free_edges = 0, bytes = 0;
   for (auto _ : state) {
     const Roadmap rm = buildRoadmap(checker, p, {}, state.range(2) ? &sim : nullptr);
     edges = static_cast<size_t>(rm.numEdges());
+    bytes = rm.memoryBytes();
     free_edges = 0;
     for (auto f : rm.collision_free) free_edges += f;
   }
   state.counters["edges"] = static_cast<double>(edges);
   state.counters["free_edges"] = static_cast<double>(free_edges);
+  // Every per-node and per-edge array and the graph, per directed edge (nodes included).
+  state.counters["bytes/edge"] = static_cast<double>(bytes) / static_cast<double>(edges);
 }
 BENCHMARK(BM_BuildRoadmap)
     ->ArgNames({"dof", "nodes", "energy", "threads"})

@@ -216,7 +216,8 @@ TEST(MotionPlanner, AttachesStartAndGoalConfigurations) {
   EXPECT_EQ(s.numNodes(), base + 2);
   EXPECT_EQ(s.roadmap().configs.col(s.goal()), Eigen::Vector3d(-0.2, -0.7, 0.5));
   expectLikeFresh(s, "start re-attached");
-  EXPECT_NEAR(s.plan().cost, dijkstraCost(s), 1e-9);
+  const double replanned = s.plan().cost;  // lazy: the path's edges simulated, then Dijkstra
+  EXPECT_NEAR(replanned, dijkstraCost(s), 1e-9);
 
   // Refusals change nothing.
   EXPECT_EQ(s.setStart(Eigen::VectorXd(Eigen::Vector3d(0.8, 0.0, 0.0))).status,
@@ -264,7 +265,8 @@ TEST(MotionPlanner, KeptAttachmentsKeepEveryEdgeArray) {
   }
   EXPECT_GT(nominal, 0);  // the flag that used to be lost
   expectLikeFresh(s, "goal kept, start attached");
-  EXPECT_NEAR(s.plan().cost, dijkstraCost(s), 1e-9);
+  const double replanned = s.plan().cost;  // lazy: the path's edges simulated, then Dijkstra
+  EXPECT_NEAR(replanned, dijkstraCost(s), 1e-9);
 }
 
 TEST(MotionPlanner, RegenerativeRoadmapsReloadAndPlanAlike) {

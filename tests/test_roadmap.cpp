@@ -90,6 +90,29 @@ TEST(Roadmap, EdgesSurviveADenseRecheckAndSweptBoxesHoldTheLinks) {
   EXPECT_GT(blocked, 10);  // the obstacles do cut connections
 }
 
+TEST(Roadmap, MemoryBytesCountsEveryArrayAndTheGraph) {
+  // Per directed edge of a 3-DoF roadmap: 6 doubles and 3 joint energies, the status and two
+  // flags, the swept box, half a connection's 3 link boxes, the reverse id; per node its
+  // configuration, tip, potential, flag and box. The count is at least that and the graph, and
+  // at most what vector growth can add.
+  const RobotModel arm = planar3();
+  const CollisionChecker checker(arm, {});
+  PrmParams p;
+  p.nodes = 200;
+  const EdgeSimulator sim = thesisSim(arm, EnergyEvaluation::Lazy);
+  const Roadmap rm = buildRoadmap(checker, p, {}, &sim);
+  const auto E = static_cast<size_t>(rm.numEdges()), N = static_cast<size_t>(rm.numNodes());
+  const size_t per_edge = 6 * sizeof(double) + 3 * sizeof(double) + sizeof(EdgeStatus) + 2 +
+                          sizeof(Aabb) + 3 * sizeof(AabbF) / 2 + sizeof(EdgeId);
+  const size_t per_node = (3 + 3 + 1) * sizeof(double) + 1 + sizeof(Aabb);
+  const size_t lower = E * per_edge + N * per_node + rm.graph.memoryBytes();
+  EXPECT_GE(rm.memoryBytes(), lower);
+  EXPECT_LE(rm.memoryBytes(), 2 * lower);
+  Roadmap bigger = rm;
+  bigger.resize(rm.numNodes() + 10, rm.numEdges() + 20);
+  EXPECT_GE(bigger.memoryBytes(), rm.memoryBytes() + 20 * per_edge + 10 * per_node);
+}
+
 TEST(Roadmap, SameSeedSameRoadmapForAnyThreadCount) {
   const RobotModel arm = planar3();
   const CollisionChecker checker(arm, clutter());

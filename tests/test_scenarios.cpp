@@ -153,8 +153,14 @@ TEST_P(ScenarioRun, EndToEnd) {
   if (s.energy && s.costs.length == 0 && s.costs.time == 0) {
     EXPECT_LE(r.initial_energy, r.shortest_energy * (1 + 1e-12));
   }
-  if (s.energy && s.simulation.evaluation == EnergyEvaluation::Eager)
-    checkLazyAgainstEager(s, *setup, r, true);
+  if (s.energy && s.simulation.evaluation == EnergyEvaluation::Lazy) {
+    Scenario eager = s;
+    eager.simulation.evaluation = EnergyEvaluation::Eager;
+    const auto eager_setup = prepare(eager);
+    const RunResult er = execute(eager, *eager_setup, eager.planner);
+    checkRun(eager, *eager_setup, er);
+    checkLazyAgainstEager(eager, *eager_setup, er, true);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Planar, ScenarioRun,
@@ -175,6 +181,7 @@ TEST(Scenario, LazyEvaluationOfInexactNominalEnergiesStaysWithinItsBound) {
   // path with RK4.
   for (int variant = 0; variant < 2; ++variant) {
     Scenario s = loadScenario(path("default"));
+    s.simulation.evaluation = EnergyEvaluation::Eager;
     if (variant == 0) {
       s.simulation.plant.payload_mass = 0.3;
       s.simulation.plant.mass_scale = 1.1;

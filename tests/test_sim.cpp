@@ -460,35 +460,51 @@ TEST(EdgeSimulator, TraceIsConsistentWithResult) {
 }
 
 TEST(EdgeBatch, ThreadCountDoesNotChangeResults) {
+  // RK4 for every edge (eager) and nominal energies (lazy, the default): the same numbers for
+  // any thread count, equal to the single-edge calls.
   const RobotModel arm(puma560());
-  SimulationParams sp;
-  sp.electrical = ElectricalModel::QuasiStatic;
-  const EdgeSimulator sim(arm, motors(6, motorPreset(MotorPreset::Geared)), {}, sp);
-  std::mt19937_64 rng(5);
-  const int nodes = 16;
-  Eigen::MatrixXd configs(6, nodes);
-  for (int c = 0; c < nodes; ++c) configs.col(c) = randomConfig(rng, arm, 1.0);
-  std::vector<EdgeEndpoints> edges;
-  for (int a = 0; a < nodes; ++a)
-    for (int b : {(a + 1) % nodes, (a + 7) % nodes}) edges.push_back({a, b});
-  const EdgeEnergies one = simulateEdges(sim, configs, edges, 1);
-  size_t calls = 0;
-  const EdgeEnergies two = simulateEdges(sim, configs, edges, 2, [&](size_t, size_t) { ++calls; });
-  const EdgeEnergies many = simulateEdges(sim, configs, edges, 0);
-  EXPECT_GT(calls, 0u);
-  ASSERT_EQ(one.size(), edges.size());
-  for (size_t e = 0; e < edges.size(); ++e) {
-    EXPECT_EQ(one.energy[e], two.energy[e]);
-    EXPECT_EQ(one.energy[e], many.energy[e]);
-    EXPECT_EQ(one.duration[e], two.duration[e]);
+  for (const EnergyEvaluation mode : {EnergyEvaluation::Eager, EnergyEvaluation::Lazy}) {
+    SimulationParams sp;
+    sp.electrical = ElectricalModel::QuasiStatic;
+    sp.evaluation = mode;
+    const EdgeSimulator sim(arm, motors(6, motorPreset(MotorPreset::Geared)), {}, sp);
+    std::mt19937_64 rng(5);
+    const int nodes = 16;
+    Eigen::MatrixXd configs(6, nodes);
+    for (int c = 0; c < nodes; ++c) configs.col(c) = randomConfig(rng, arm, 1.0);
+    std::vector<EdgeEndpoints> edges;
+    for (int a = 0; a < nodes; ++a)
+      for (int b : {(a + 1) % nodes, (a + 7) % nodes}) edges.push_back({a, b});
+    const EdgeEnergies one = simulateEdges(sim, configs, edges, 1);
+    size_t calls = 0;
+    const EdgeEnergies two =
+        simulateEdges(sim, configs, edges, 2, [&](size_t, size_t) { ++calls; });
+    const EdgeEnergies many = simulateEdges(sim, configs, edges, 0);
+    EXPECT_GT(calls, 0u);
+    ASSERT_EQ(one.size(), edges.size());
+    for (size_t e = 0; e < edges.size(); ++e) {
+      EXPECT_EQ(one.energy[e], two.energy[e]);
+      EXPECT_EQ(one.energy[e], many.energy[e]);
+      EXPECT_EQ(one.duration[e], two.duration[e]);
+      EXPECT_EQ(one.simulated[e], two.simulated[e]);
+    }
+    EXPECT_EQ(one.joint_energy, two.joint_energy);
+    EXPECT_EQ(one.joint_energy, many.joint_energy);
+    // The batch equals single calls: RK4 where it simulated, else the nominal energy.
+    EdgeWorkspace ws(sim);
+    int nominal = 0;
+    for (size_t e = 0; e < edges.size(); ++e) {
+      const auto q0 = configs.col(edges[e].from), q1 = configs.col(edges[e].to);
+      if (one.simulated[e]) {
+        EXPECT_EQ(sim.simulate(ws, q0, q1).energy, one.energy[e]) << "edge " << e;
+      } else {
+        ++nominal;
+        EXPECT_EQ(sim.nominalEnergy(ws, q0, q1).energy, one.energy[e]) << "edge " << e;
+      }
+    }
+    EXPECT_EQ(nominal, mode == EnergyEvaluation::Eager ? 0 : static_cast<int>(edges.size()));
+    EXPECT_THROW((void)simulateEdges(sim, configs, std::vector<EdgeEndpoints>{{0, nodes}}), Error);
   }
-  EXPECT_EQ(one.joint_energy, two.joint_energy);
-  EXPECT_EQ(one.joint_energy, many.joint_energy);
-  // The batch equals single simulations.
-  EdgeWorkspace ws(sim);
-  const EdgeResult r = sim.simulate(ws, configs.col(3), configs.col(4));
-  EXPECT_EQ(r.energy, one.energy[6]);
-  EXPECT_THROW((void)simulateEdges(sim, configs, std::vector<EdgeEndpoints>{{0, nodes}}), Error);
 }
 
 TEST(EdgeSimulator, RegenerationCountsNegativePowerByEfficiency) {

@@ -160,6 +160,18 @@ bool Roadmap::linksMayTouch(EdgeId e, const Aabb& box) const {
   return false;
 }
 
+size_t Roadmap::memoryBytes() const {
+  size_t bytes = graph.memoryBytes() + reverse.capacity() * sizeof(EdgeId);
+  forEachRoadmapArray(*this, [&](const auto& a, RoadmapItem, int, const auto&, const char*) {
+    using A = std::decay_t<decltype(a)>;
+    if constexpr (std::is_base_of_v<Eigen::EigenBase<A>, A>)
+      bytes += static_cast<size_t>(a.size()) * sizeof(typename A::Scalar);
+    else
+      bytes += a.capacity() * sizeof(typename A::value_type);
+  });
+  return bytes;
+}
+
 EdgeId Roadmap::findEdge(NodeId u, NodeId v) const {
   for (const Arc& a : graph.successors(u))
     if (a.node == v) return a.edge;

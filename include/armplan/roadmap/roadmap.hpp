@@ -87,6 +87,8 @@ struct ARMPLAN_API Roadmap {
   [[nodiscard]] bool linksMayTouch(EdgeId e, const Aabb& box) const;
   /// Directed edge from u to v, or -1.
   [[nodiscard]] EdgeId findEdge(NodeId u, NodeId v) const;
+  /// Heap memory held by every array and the graph [bytes] (capacities: what is allocated).
+  [[nodiscard]] size_t memoryBytes() const;
 };
 
 /// Calls f(array, item, width, fill, name) for every per-node and per-edge array of `rm` (a

@@ -37,14 +37,15 @@ enum class ElectricalModel {
 
 /// How a roadmap's edge energies are obtained.
 enum class EnergyEvaluation {
-  /// Every edge simulated with RK4.
+  /// Every edge simulated with RK4 (for exports that need every simulated energy).
   Eager,
   /// The nominal energy where it is exact (EdgeSimulator::nominalEnergy), RK4 elsewhere.
   Fast,
   /// The nominal energy of every edge where the nominal motion is within the limits, exact or
   /// not (saturation, the ThesisP law, a plant mismatch), RK4 elsewhere; a planner
   /// then simulates with RK4 the edges of each path it finds that are not simulated yet,
-  /// re-prices them and replans, until the path it returns is simulated throughout.
+  /// re-prices them and replans, until the path it returns is simulated throughout. The
+  /// default: attaching a configuration and world updates price edges without RK4.
   Lazy,
 };
 
@@ -67,10 +68,10 @@ struct ARMPLAN_API SimulationParams {
   /// the reference's end.
   double dt = 1e-3;
   ElectricalModel electrical = ElectricalModel::Dynamic;
-  bool regeneration = false;             ///< count negative power as η·p (else 0)
-  double regeneration_efficiency = 0.7;  ///< η in [0, 1]
-  EnergyEvaluation evaluation = EnergyEvaluation::Eager;  ///< roadmap energies
-  PlantMismatch plant{};                                  ///< simulated arm vs the model
+  bool regeneration = false;                             ///< count negative power as η·p (else 0)
+  double regeneration_efficiency = 0.7;                  ///< η in [0, 1]
+  EnergyEvaluation evaluation = EnergyEvaluation::Lazy;  ///< roadmap energies
+  PlantMismatch plant{};                                 ///< simulated arm vs the model
 };
 
 /// Largest |RK4 amplification| <= 1 on the negative real axis: stable iff dt·R/L <= this.
