@@ -57,6 +57,10 @@ struct Problem {
   Eigen::VectorXd q, qd, qdd, current, voltage;
   std::vector<double> speeds;
   int evaluations = 0;
+  // The last point evaluated: COBYLA asks for the objective and then the constraints at the
+  // same x, so both come from one evaluation.
+  std::vector<double> last_x, last_c;
+  double last_f = 0.0;
 
   Problem(const EdgeSimulator& s, const TrajectoryOptions& o, Eigen::MatrixXd waypoints, double cap,
           Eigen::VectorXd start_velocity, Eigen::VectorXd start_acceleration)
@@ -168,12 +172,23 @@ struct Problem {
   }
 };
 
-double objective(unsigned, const double* x, double*, void* data) {
-  return static_cast<Problem*>(data)->evaluate(x, nullptr);
+/// The objective and constraints at x, evaluated once per distinct x.
+const Problem& evaluated(Problem& p, unsigned n, const double* x) {
+  if (p.last_x.size() != n || !std::equal(x, x + n, p.last_x.begin())) {
+    p.last_x.assign(x, x + n);
+    p.last_c.resize(static_cast<size_t>(p.constraints()));
+    p.last_f = p.evaluate(x, p.last_c.data());
+  }
+  return p;
 }
 
-void constraints(unsigned, double* result, unsigned, const double* x, double*, void* data) {
-  (void)static_cast<Problem*>(data)->evaluate(x, result);
+double objective(unsigned n, const double* x, double*, void* data) {
+  return evaluated(*static_cast<Problem*>(data), n, x).last_f;
+}
+
+void constraints(unsigned m, double* result, unsigned n, const double* x, double*, void* data) {
+  const Problem& p = evaluated(*static_cast<Problem*>(data), n, x);
+  std::copy_n(p.last_c.begin(), m, result);
 }
 
 /// The optimiser's via velocities and durations for the waypoints, from a Catmull–Rom start.
