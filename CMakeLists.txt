@@ -54,6 +54,7 @@ add_library(armplan
   src/robot/presets.cpp
   src/robot/inverse_kinematics.cpp
   src/robot/urdf.cpp
+  src/robot/srdf.cpp
   src/actuation/dc_motor.cpp
   src/actuation/reference_profile.cpp
   src/trajectory/smooth_trajectory.cpp

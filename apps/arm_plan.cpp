@@ -81,13 +81,16 @@ stable dt, start and goal (collision-free; a goal tip must be reachable by IK), 
 existing roadmap file matches the setup. Prints "ok" and exits 0, or the error and exits 2.
 )";
 
-constexpr const char* kAcmHelp = R"(usage: arm_plan acm FILE [--seed S]
+constexpr const char* kAcmHelp = R"(usage: arm_plan acm FILE [--seed S] [--never]
 
 Finds the link pairs of FILE's robot that touch in at least 99 % of 2000 random configurations
 within the joint limits, with the roadmap's padding (collision.padding plus the motion padding
 of roadmap.resolution), the way MoveIt's setup assistant does: self-collision checks must skip
 them to be usable at all. Prints a collision.allowed_pairs entry to paste into the scenario
 (links named by the joint that moves them); adjacent links are never checked anyway.
+
+  --never   also the pairs that touch in none of the samples (faster checks; a pair that
+            can touch in a rare configuration is then missed, as with MoveIt's "never")
 )";
 
 constexpr const char* kCompareHelp = R"(usage: arm_plan compare FILE [OPTIONS]
@@ -178,10 +181,12 @@ int acm(const Args& a) {
   if (prm.conservative)
     o.padding += motionPadding(CollisionChecker(model, World{}, s.collision), prm.resolution);
   o.seed = a.seed.value_or(1);
+  o.never = a.never;
   const auto pairs = allowedCollisionPairs(model, o);
   auto name = [&](int j) { return model.joint(j).name; };
   std::cout << "# " << s.robot.name << ": link pairs touching in >= " << 100.0 * o.always
-            << " % of " << o.samples << " random configurations with " << o.padding
+            << (o.never ? " % or in none" : " %") << " of " << o.samples
+            << " random configurations with " << o.padding
             << " m of padding\ncollision:\n  allowed_pairs: [";
   for (size_t k = 0; k < pairs.size(); ++k)
     std::cout << (k ? ", " : "") << "[" << name(pairs[k].first) << ", " << name(pairs[k].second)

@@ -104,6 +104,8 @@ Args parseArgs(const std::vector<std::string>& v) {
       a.scaling = static_cast<int>(parseInt(s, value(s), 0, 10000000));
     } else if (s == "--quick") {
       a.quick = true;
+    } else if (s == "--never") {
+      a.never = true;
     } else if (s == "--google-benchmark") {
       a.google_benchmark.push_back(path(s));
     } else if (s == "--append") {
@@ -144,7 +146,8 @@ Args parseArgs(const std::vector<std::string>& v) {
   if (a.command == "check" && (a.out || a.planner || a.force || a.roadmap_json))
     throw UsageError("check takes FILE, --roadmap, --seed, --threads, --budget and --quiet only");
   if (a.command == "acm" && (a.out || a.planner || a.force || a.roadmap_json || a.roadmap))
-    throw UsageError("acm takes FILE and --seed only");
+    throw UsageError("acm takes FILE, --seed and --never only");
+  if (a.never && a.command != "acm") throw UsageError("--never is an option of acm");
   if (a.command == "compare" && (a.planner || a.roadmap_json || a.quiet))
     throw UsageError(
         "compare runs every planner; it takes no --planner, --roadmap-json or --quiet");

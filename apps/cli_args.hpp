@@ -32,6 +32,7 @@ struct Args {
   std::optional<int> threads;
   std::optional<std::uint64_t> seed;
   bool force = false, roadmap_json = false, quiet = false, help = false;
+  bool never = false;   ///< acm --never: also the pairs that never touch
   double budget = 1.0;  ///< --budget: scales every work limit, in (0, 1e6]
 };
 

@@ -535,5 +535,36 @@ TEST(Cli, AcmPrintsThePairsThatMakeSelfCollisionUsable) {
   const std::string with = write(d, "with.yaml", cell + pairs);
   const Output ok = sh(kCli + " run " + with + " --out " + d + "/out --quiet");
   EXPECT_EQ(ok.code, 0) << ok.text << "\n" << pairs;
-  EXPECT_EQ(sh(kCli + " acm " + with + " --out x").code, 2);  // acm takes FILE and --seed only
+  EXPECT_EQ(sh(kCli + " acm " + with + " --out x").code, 2);  // acm takes FILE, --seed, --never
+  EXPECT_EQ(sh(kCli + " run " + with + " --never").code, 2);  // an option of acm only
+
+  // The same pairs from an SRDF beside the URDF (links by URDF name), as MoveIt ships them.
+  write(d, "robots/ur5e.srdf",
+        "<robot name=\"ur5e\">\n"
+        "  <disable_collisions link1=\"forearm_link\" link2=\"wrist_2_link\" reason=\"Default\"/>\n"
+        "  <disable_collisions link1=\"wrist_1_link\" link2=\"tool0\" reason=\"Default\"/>\n"
+        "</robot>\n");
+  std::string srdf_cell = cell;
+  const std::string urdf_key = "urdf: robots/ur5e.urdf";
+  ASSERT_NE(srdf_cell.find(urdf_key), std::string::npos);
+  srdf_cell.replace(srdf_cell.find(urdf_key), urdf_key.size(),
+                    urdf_key + "\n  srdf: robots/ur5e.srdf");
+  const Output srdf = sh(kCli + " check " +
+                         write(d, "srdf.yaml", srdf_cell + "collision: {self_collision: true}\n"));
+  EXPECT_EQ(srdf.code, 0) << srdf.text;
+  const Output typo =
+      sh(kCli + " check " +
+         write(d, "typo.yaml",
+               std::string(srdf_cell).replace(srdf_cell.find("ur5e.srdf"), 9, "none.srdf")));
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_NE(typo.text.find("robot.srdf"), std::string::npos) << typo.text;
+
+  // --never adds the pairs that touch in no sample: a superset, on the PUMA 560 cell.
+  const std::string puma = std::string(ARMPLAN_SCENARIO_DIR) + "/puma560_cell.yaml";
+  const Output always = sh(kCli + " acm " + puma), never = sh(kCli + " acm " + puma + " --never");
+  ASSERT_EQ(always.code, 0);
+  ASSERT_EQ(never.code, 0);
+  auto count = [](const std::string& t) { return std::count(t.begin(), t.end(), '[') - 1; };
+  EXPECT_GT(count(never.text), count(always.text)) << never.text;
+  EXPECT_NE(never.text.find("[joint2, joint4]"), std::string::npos) << never.text;
 }

@@ -209,6 +209,57 @@ TEST(Urdf, Ur5eEqualsItsDhRows) {
   }
 }
 
+TEST(Urdf, SrdfDisabledCollisionsBecomeAllowedPairs) {
+  // The UR5e's links by URDF name: a link fixed to a moving one counts as it (tool0 and flange
+  // are wrist_3_link's), pairs with the base are dropped, so are pairs inside one model link
+  // and repeats; the model skips exactly the remaining pairs.
+  const std::string dir = tempDir(), urdf = std::string(ARMPLAN_SCENARIO_DIR) + "/robots/ur5e.urdf";
+  const std::string srdf = dir + "/ur5e.srdf";
+  write(srdf, R"(<?xml version="1.0"?>
+<robot name="ur5e">
+  <group name="arm"><chain base_link="base_link" tip_link="tool0"/></group>
+  <disable_collisions link1="base_link" link2="shoulder_link" reason="Adjacent"/>
+  <disable_collisions link1="shoulder_link" link2="wrist_1_link" reason="Never"/>
+  <disable_collisions link1="wrist_1_link" link2="shoulder_link" reason="Never"/>
+  <disable_collisions link1="wrist_3_link" link2="flange" reason="Adjacent"/>
+  <disable_collisions link1="tool0" link2="upper_arm_link" reason="Never"/>
+  <disable_collisions link1="base_link_inertia" link2="forearm_link" reason="Never"/>
+</robot>
+)");
+  UrdfOptions o;
+  o.srdf = srdf;
+  const RobotSpec spec = loadUrdf(urdf, o);
+  const std::vector<std::pair<int, int>> expected{{0, 3}, {1, 5}};
+  EXPECT_EQ(spec.allowed_collisions, expected);
+  const RobotModel model(spec);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      const std::pair<int, int> p(std::min(i, j), std::max(i, j));
+      EXPECT_EQ(model.collisionAllowed(i, j),
+                std::abs(i - j) < 2 || p == expected[0] || p == expected[1])  // adjacent: never
+          << i << " " << j;
+    }
+  EXPECT_TRUE(loadUrdf(urdf).allowed_collisions.empty());
+
+  // Errors name the SRDF, the line and the reason.
+  auto fails = [&](const std::string& text) {
+    write(srdf, text);
+    return expectError([&] { (void)loadUrdf(urdf, o); });
+  };
+  EXPECT_NE(
+      fails("<robot>\n<disable_collisions link1=\"wrist_1_link\" link2=\"gripper\"/>\n</robot>")
+          .find("ur5e.srdf:2: <disable_collisions>: link2 'gripper' is not a link of the URDF"),
+      std::string::npos);
+  EXPECT_NE(fails("<robot>\n\n<disable_collisions link1=\"wrist_1_link\"/></robot>")
+                .find("ur5e.srdf:3: <disable_collisions>: the attribute link2 is missing"),
+            std::string::npos);
+  EXPECT_NE(fails("<robot><disable_collisions").find("ur5e.srdf:1:"), std::string::npos);
+  EXPECT_NE(fails("<semantic/>").find("not an SRDF"), std::string::npos);
+  o.srdf = dir + "/missing.srdf";
+  EXPECT_NE(expectError([&] { (void)loadUrdf(urdf, o); }).find("cannot open the SRDF"),
+            std::string::npos);
+}
+
 // Random URDFs (any origins and axes, fixed joints and massive links mid-chain, continuous and
 // prismatic joints) against the composition of their transforms written here: tool pose,
 // potential energy, and kinetic energy from finite-difference link velocities.

@@ -13,12 +13,14 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "../util/utf8.hpp"
 #include "armplan/collision/mesh_io.hpp"
 #include "armplan/error.hpp"
+#include "srdf.hpp"
 
 namespace armplan {
 namespace {
@@ -230,11 +232,13 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
   RigidBodyInertia body;                            // the current link, fixed children merged
   std::vector<Shape> shapes;                        // its collision shapes, in its frame
   Eigen::Isometry3d pending = Eigen::Isometry3d::Identity();  // current link ← fixed descendant
+  std::map<std::string, int> link_index;  // URDF link → the model link it is part of
 
   // Merges a link rigidly attached to the current moving link (at `pose` in its frame), with
   // the links fixed to it off the chain.
   std::function<void(const urdf::Link&, const Eigen::Isometry3d&)> absorb =
       [&](const urdf::Link& link, const Eigen::Isometry3d& pose) {
+        link_index[link.name] = static_cast<int>(spec.joints.size()) - 1;
         if (link.inertial) mergeInto(body, inertiaOf(*link.inertial), pose);
         for (const auto& c : link.collision_array) {
           if (!c || !c->geometry) continue;
@@ -321,6 +325,13 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
                 "' and '" + tip_name + "'");
   flush();
   spec.tool = pending;
+  if (!options.srdf.empty())
+    spec.allowed_collisions =
+        detail::srdfDisabledCollisions(options.srdf, [&](const std::string& name) {
+          if (!model->getLink(name)) return std::optional<int>();
+          const auto it = link_index.find(name);
+          return std::optional<int>(it == link_index.end() ? -1 : it->second);
+        });
   try {
     (void)RobotModel(spec);
   } catch (const Error& e) {

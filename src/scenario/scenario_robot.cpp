@@ -64,17 +64,17 @@ JointSpec joint(const Ctx& c, const YAML::Node& n, const std::string& field) {
 }  // namespace
 
 RobotSpec robot(const Ctx& c, const YAML::Node& n) {
-  const MapNode m(
-      c, n, "robot",
-      {"name", "preset", "lengths", "masses", "radius", "joints", "urdf", "base_link", "tip_link",
-       "continuous_range", "base", "tool", "payload", "gravity", "limits", "coulomb_epsilon"});
+  const MapNode m(c, n, "robot",
+                  {"name", "preset", "lengths", "masses", "radius", "joints", "urdf", "srdf",
+                   "base_link", "tip_link", "continuous_range", "base", "tool", "payload",
+                   "gravity", "limits", "coulomb_epsilon"});
   const int forms = (m.has("preset") ? 1 : 0) + (m.has("lengths") ? 1 : 0) +
                     (m.has("joints") ? 1 : 0) + (m.has("urdf") ? 1 : 0);
   if (forms != 1)
     c.fail(n, "robot",
            "give exactly one of preset, lengths (planar arm), joints (DH rows) or urdf");
   if (!m.has("urdf"))
-    for (const char* k : {"base_link", "tip_link", "continuous_range"})
+    for (const char* k : {"srdf", "base_link", "tip_link", "continuous_range"})
       if (m.has(k)) c.fail(m.get(k), m.field(k), "only used with urdf");
   RobotSpec spec;
   if (m.has("urdf")) {
@@ -83,10 +83,19 @@ RobotSpec robot(const Ctx& c, const YAML::Node& n) {
     if (m.has("tip_link")) o.tip_link = string(c, m.get("tip_link"), "robot.tip_link");
     if (m.has("continuous_range"))
       o.continuous_range = positiveNumber(c, m.get("continuous_range"), "robot.continuous_range");
+    const std::string urdf = c.path(string(c, m.get("urdf"), "robot.urdf"));
     try {
-      spec = loadUrdf(c.path(string(c, m.get("urdf"), "robot.urdf")), o);
+      spec = loadUrdf(urdf, o);
     } catch (const Error& e) {
       c.fail(m.get("urdf"), "robot.urdf", e.what());
+    }
+    if (m.has("srdf")) {  // its <disable_collisions> pairs, mapped through the URDF's links
+      o.srdf = c.path(string(c, m.get("srdf"), "robot.srdf"));
+      try {
+        spec = loadUrdf(urdf, o);
+      } catch (const Error& e) {
+        c.fail(m.get("srdf"), "robot.srdf", e.what());
+      }
     }
     for (const char* k : {"masses", "radius"})
       if (m.has(k)) c.fail(m.get(k), m.field(k), "only used with lengths");

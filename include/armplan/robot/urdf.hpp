@@ -20,6 +20,11 @@ struct ARMPLAN_API UrdfOptions {
   double continuous_range = 3.141592653589793;
   /// Acceleration limit of every joint [rad/s² or m/s²] (URDF has no acceleration limits).
   double acceleration = 2.0;
+  /// An SRDF file (MoveIt's semantic description; empty: none) whose
+  /// `<disable_collisions link1 link2>` pairs become RobotSpec::allowed_collisions: links by
+  /// URDF name, a link fixed to a moving one counting as it; pairs with the base or with links
+  /// off the chain are dropped (those are not checked against the arm's links anyway).
+  std::string srdf;
 };
 
 /// Reads the URDF file at `path` into a RobotSpec with one joint placement per revolute,
