@@ -79,6 +79,7 @@ int main() {
       ball.shape.pose.translation() = tipPose(arm, ws).translation();
       const auto t0 = Clock::now();
       (void)planner.addObstacle(ball);
+      const double update_s = std::chrono::duration<double>(Clock::now() - t0).count();
       // The arm keeps moving for the look-ahead; the new motion starts from its state then.
       const double switch_at = t + kLookAhead;
       TrajectoryResult next = planner.replanFrom(motion.trajectory, switch_at);
@@ -88,7 +89,8 @@ int main() {
       speed_before = qd_ahead.norm();
       speed_after = qd.norm();
       std::cout << "sensed a ball at t = " << t << " s; replanned from t = " << switch_at
-                << " s in " << 1e3 * replan_s << " ms (look-ahead " << 1e3 * kLookAhead
+                << " s in " << 1e3 * replan_s << " ms (world update " << 1e3 * update_s
+                << " ms; look-ahead " << 1e3 * kLookAhead
                 << " ms): " << toString(next.status) << ", " << next.energy << " J in "
                 << next.duration << " s, tracking error " << next.max_tracking_error << " rad"
                 << (next.reason.empty() ? "" : " (" + next.reason + ")") << "\n";
