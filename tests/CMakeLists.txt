@@ -17,6 +17,7 @@ armplan_test(test_sim test_sim.cpp test_nominal_energy.cpp test_edge_run.cpp)
 armplan_test(test_collision test_collision.cpp test_allowed_pairs.cpp)
 armplan_test(test_chart test_chart.cpp)
 armplan_test(test_smooth_trajectory test_smooth_trajectory.cpp)
+armplan_test(test_blend_problem test_blend_problem.cpp)
 armplan_test(test_roadmap test_roadmap.cpp test_roadmap_file.cpp)
 target_link_libraries(test_roadmap PRIVATE armplan::ompl)  # OMPL's log level
 armplan_test(test_scenarios test_scenarios.cpp)

@@ -1,16 +1,14 @@
 // The trajectory stage (trajectory_stage.hpp): shortcut, optimise, check, simulate, compare.
 #include "armplan/trajectory/trajectory_stage.hpp"
 
-#include <nlopt.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
-#include "../util/gauss_legendre.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
+#include "blend_problem.hpp"
 
 namespace armplan {
 namespace {
@@ -36,196 +34,6 @@ std::vector<int> shortcut(const CollisionChecker& checker, const Eigen::MatrixXd
     i = next;
   }
   return kept;
-}
-
-/// The decision variables' meaning for waypoints w (dof × m): x[k] scales segment k's
-/// rest-to-rest duration (k < m − 1); x[m − 1 + (k − 1)·dof + j] is via waypoint k's velocity of
-/// joint j as a fraction of its limit. Accelerations at the vias are the central difference of
-/// the velocities, so every choice is C². The start may move (a given velocity and
-/// acceleration); the end is at rest.
-struct Problem {
-  const EdgeSimulator& sim;
-  const TrajectoryOptions& options;
-  Eigen::MatrixXd w;
-  std::vector<double> h_rr;     // rest-to-rest duration of each segment [s]
-  double time_cap = 0.0;        // the route's rest-to-rest duration [s]
-  double velocity_scale = 1.0;  // multiplies the via velocities (a blend shrunk toward rest)
-  double time_scale = 1.0;      // stretches the whole trajectory in time (same path)
-  Eigen::VectorXd v0, a0;       // the start's velocity and acceleration (zero: rest)
-  bool moving = false;
-  Workspace dyn;
-  Eigen::VectorXd q, qd, qdd, current, voltage;
-  std::vector<double> speeds;
-  int evaluations = 0;
-  // The last point evaluated: COBYLA asks for the objective and then the constraints at the
-  // same x, so both come from one evaluation.
-  std::vector<double> last_x, last_c;
-  double last_f = 0.0;
-
-  Problem(const EdgeSimulator& s, const TrajectoryOptions& o, Eigen::MatrixXd waypoints, double cap,
-          Eigen::VectorXd start_velocity, Eigen::VectorXd start_acceleration)
-      : sim(s),
-        options(o),
-        w(std::move(waypoints)),
-        time_cap(cap),
-        v0(std::move(start_velocity)),
-        a0(std::move(start_acceleration)),
-        moving(v0.lpNorm<Eigen::Infinity>() > 0.0 || a0.lpNorm<Eigen::Infinity>() > 0.0),
-        dyn(s.model()) {
-    const int n = s.model().dof();
-    q.resize(n), qd.resize(n), qdd.resize(n), current.resize(n), voltage.resize(n);
-    for (Eigen::Index k = 0; k + 1 < w.cols(); ++k)
-      h_rr.push_back(
-          quinticDuration(s.model(), w.col(k), w.col(k + 1), s.controller().min_duration));
-  }
-  [[nodiscard]] int segments() const { return static_cast<int>(w.cols()) - 1; }
-  [[nodiscard]] int variables() const { return segments() + (segments() - 1) * sim.model().dof(); }
-  [[nodiscard]] int constraints() const { return 1 + 5 * segments(); }
-
-  [[nodiscard]] SmoothTrajectory build(const double* x) const {
-    const RobotModel& model = sim.model();
-    const int n = model.dof(), m = static_cast<int>(w.cols());
-    std::vector<double> t{0.0}, h;
-    for (int k = 0; k < segments(); ++k) {
-      h.push_back(time_scale * x[k] * h_rr[static_cast<size_t>(k)]);
-      t.push_back(t.back() + h.back());
-    }
-    Eigen::MatrixXd v = Eigen::MatrixXd::Zero(n, m), a = Eigen::MatrixXd::Zero(n, m);
-    v.col(0) = v0;  // a moving start keeps its state (the time scale is 1 then)
-    a.col(0) = a0;
-    for (int k = 1; k + 1 < m; ++k)
-      for (int j = 0; j < n; ++j)
-        v(j, k) = velocity_scale * x[segments() + (k - 1) * n + j] *
-                  model.joint(j).limits.velocity / time_scale;
-    for (int k = 1; k + 1 < m; ++k)
-      a.col(k) = (v.col(k + 1) - v.col(k - 1)) /
-                 (h[static_cast<size_t>(k) - 1] + h[static_cast<size_t>(k)]);
-    return {w, v, a, t};
-  }
-
-  /// The optimiser's energy (Gauss–Legendre on every segment, the power clipped at the nodes)
-  /// plus w_T·T, and the constraints (<= 0) if `c` is given.
-  double evaluate(const double* x, double* c) {
-    ++evaluations;
-    const RobotModel& model = sim.model();
-    const int n = model.dof();
-    const SmoothTrajectory tr = build(x);
-    const auto& gl = detail::gaussLegendre();
-    const double eta =
-        sim.simulation().regeneration ? sim.simulation().regeneration_efficiency : 0.0;
-    const double keep = 1.0 - options.limit_margin;
-    double energy = 0.0, peak_speed = 0.0;
-    speeds.assign(static_cast<size_t>(segments()), kInf);  // slowest interior speed per segment
-    for (int k = 0; k < segments(); ++k) {
-      const double t0 = tr.times()[static_cast<size_t>(k)];
-      const double h = tr.times()[static_cast<size_t>(k) + 1] - t0;
-      double vel = 0.0, acc = 0.0, elec = 0.0, pos = -1.0;
-      auto kinematics = [&] {
-        for (int j = 0; j < n; ++j) {
-          const JointLimits& l = model.joint(j).limits;
-          vel = std::max(vel, std::abs(qd[j]) / l.velocity);
-          acc = std::max(acc, std::abs(qdd[j]) / l.acceleration);
-          const double range = std::max(l.upper - l.lower, 1e-9);
-          pos = std::max(pos, std::max(q[j] - l.upper, l.lower - q[j]) / range);
-        }
-      };
-      for (int i = 0; i < detail::kNodes; ++i) {
-        tr.sample(t0 + 0.5 * h * (1.0 + gl.x[static_cast<size_t>(i)]), q, qd, qdd);
-        kinematics();
-        sim.motorCommands(dyn, q, qd, qdd, current, voltage);
-        for (int j = 0; j < n; ++j) {
-          const MotorParams& mot = sim.motors()[static_cast<size_t>(j)];
-          const double p = voltage[j] * current[j];
-          energy += 0.5 * h * gl.w[static_cast<size_t>(i)] * (p >= 0.0 ? p : eta * p);
-          if (mot.current_limit) elec = std::max(elec, std::abs(current[j]) / *mot.current_limit);
-          if (mot.voltage_limit) elec = std::max(elec, std::abs(voltage[j]) / *mot.voltage_limit);
-          if (const auto& e = model.joint(j).limits.effort)
-            elec = std::max(elec, std::abs(current[j]) * mot.gear_ratio * mot.torque_constant / *e);
-        }
-      }
-      if (c) {
-        for (int i = 0; i <= 12; ++i) {  // the kinematic limits between the nodes too
-          const double t = t0 + h * i / 12.0;
-          tr.sample(t, q, qd, qdd);
-          kinematics();
-          const double speed = qd.norm();
-          peak_speed = std::max(peak_speed, speed);
-          if (t > 0.1 * tr.duration() && t < 0.9 * tr.duration())
-            speeds[static_cast<size_t>(k)] = std::min(speeds[static_cast<size_t>(k)], speed);
-        }
-        c[1 + 5 * k] = vel - keep;
-        c[2 + 5 * k] = acc - keep;
-        c[3 + 5 * k] = elec - keep;
-        c[4 + 5 * k] = pos;
-      }
-    }
-    if (c) {
-      c[0] = tr.duration() / time_cap - 1.0;
-      // The no-stop condition with a margin, relative to the peak speed.
-      const double floor = (options.min_speed_fraction * 1.5) * peak_speed;
-      for (int k = 0; k < segments(); ++k)
-        c[5 + 5 * k] = std::isfinite(speeds[static_cast<size_t>(k)])
-                           ? (floor - speeds[static_cast<size_t>(k)]) / std::max(peak_speed, 1e-9)
-                           : -1.0;
-    }
-    return energy + options.time_weight * tr.duration();
-  }
-};
-
-/// The objective and constraints at x, evaluated once per distinct x.
-const Problem& evaluated(Problem& p, unsigned n, const double* x) {
-  if (p.last_x.size() != n || !std::equal(x, x + n, p.last_x.begin())) {
-    p.last_x.assign(x, x + n);
-    p.last_c.resize(static_cast<size_t>(p.constraints()));
-    p.last_f = p.evaluate(x, p.last_c.data());
-  }
-  return p;
-}
-
-double objective(unsigned n, const double* x, double*, void* data) {
-  return evaluated(*static_cast<Problem*>(data), n, x).last_f;
-}
-
-void constraints(unsigned m, double* result, unsigned n, const double* x, double*, void* data) {
-  const Problem& p = evaluated(*static_cast<Problem*>(data), n, x);
-  std::copy_n(p.last_c.begin(), m, result);
-}
-
-/// The optimiser's via velocities and durations for the waypoints, from a Catmull–Rom start.
-std::vector<double> optimise(Problem& p) {
-  const RobotModel& model = p.sim.model();
-  const int n = model.dof(), S = p.segments(), N = p.variables();
-  std::vector<double> x(static_cast<size_t>(N)), lo(x.size()), hi(x.size());
-  for (int k = 0; k < S; ++k) {
-    x[static_cast<size_t>(k)] = 1.0;
-    lo[static_cast<size_t>(k)] = 0.2;
-    hi[static_cast<size_t>(k)] = 2.0;
-  }
-  for (int k = 1; k < S; ++k)
-    for (int j = 0; j < n; ++j) {
-      const auto i = static_cast<size_t>(S + (k - 1) * n + j);
-      const double v = (p.w(j, k + 1) - p.w(j, k - 1)) /
-                       (p.h_rr[static_cast<size_t>(k) - 1] + p.h_rr[static_cast<size_t>(k)]);
-      x[i] = std::clamp(0.5 * v / model.joint(j).limits.velocity, -0.9, 0.9);
-      lo[i] = -1.0;
-      hi[i] = 1.0;
-    }
-  if (N == 0) return x;
-  nlopt_opt opt = nlopt_create(NLOPT_LN_COBYLA, static_cast<unsigned>(N));
-  if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
-  std::vector<double> tol(static_cast<size_t>(p.constraints()), 1e-6);
-  nlopt_set_lower_bounds(opt, lo.data());
-  nlopt_set_upper_bounds(opt, hi.data());
-  nlopt_set_min_objective(opt, objective, &p);
-  nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(p.constraints()), constraints, &p,
-                                   tol.data());
-  nlopt_set_maxeval(opt, p.options.max_evaluations);
-  nlopt_set_ftol_rel(opt, 1e-7);
-  double f = 0.0;
-  // A run that stops early leaves x at its start or its last point; the checks decide.
-  (void)nlopt_optimize(opt, x.data(), &f);
-  nlopt_destroy(opt);
-  return x;
 }
 
 /// The kinematics of `tr` on the dense grid (`samples` per segment).
@@ -387,24 +195,22 @@ bool optimiseRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
     Eigen::MatrixXd w(model.dof(), static_cast<Eigen::Index>(keep.size()));
     for (size_t k = 0; k < keep.size(); ++k)
       w.col(static_cast<Eigen::Index>(k)) = route.col(keep[k]);
-    Problem p(sim, o, w, time_cap, v0, a0);
-    const std::vector<double> x = optimise(p);
-    out.evaluations += p.evaluations;
+    detail::BlendProblem p(sim, o, w, time_cap, v0, a0);
+    const std::vector<double> x = p.optimise();
+    out.evaluations += p.evaluations();
     auto build = [&](double velocity_scale, double time_scale) {
-      p.velocity_scale = velocity_scale;
-      p.time_scale = p.moving ? 1.0 : time_scale;
-      return p.build(x.data());
+      return p.build(x, velocity_scale, time_scale);
     };
     for (const double scale : {1.0, 0.5, 0.25}) {
       SmoothTrajectory tr = build(scale, 1.0);
       EdgeResult run;
       double peak = 0.0, stretch = 1.0;
       std::string why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
-      if (!p.moving && stretch > 1.0 + 1e-9 && stretch * 1.005 * tr.duration() <= time_cap) {
+      if (!p.moving() && stretch > 1.0 + 1e-9 && stretch * 1.005 * tr.duration() <= time_cap) {
         // Slower along the same path: velocities scale with 1/s, accelerations with 1/s².
         tr = build(scale, stretch * 1.005);  // 0.5 % below the limits found on the grid
         why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
-      } else if (!p.moving && tr.duration() > time_cap) {
+      } else if (!p.moving() && tr.duration() > time_cap) {
         // The optimiser's point can overrun the time cap a little: faster along the same path.
         tr = build(scale, time_cap / tr.duration() * (1.0 - 1e-9));
         why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);

@@ -1,0 +1,321 @@
+// The trajectory stage's nonlinear program and its SLSQP solve (blend_problem.hpp).
+#include "blend_problem.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "../util/gauss_legendre.hpp"
+#include "../util/parallel.hpp"
+#include "armplan/error.hpp"
+#include "quintic_hermite.hpp"
+
+namespace armplan::detail {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kKinematicSamples = 16;  // uniform limit samples per segment besides the nodes
+constexpr double kStep = 1e-6;         // finite-difference step of the (order-1) variables
+
+/// A smooth upper bound of the maximum of the values added, by at most ln(count)/kRho above it
+/// (the Kreisselmeier–Steinhauser function, computed stably as the values stream in).
+class SoftMax {
+ public:
+  void add(double g) {
+    if (g > m_) {
+      s_ = s_ * std::exp(kRho * (m_ - g)) + 1.0;
+      m_ = g;
+    } else if (g > m_ - 40.0 / kRho) {  // smaller terms are below e^−40 of the largest
+      s_ += std::exp(kRho * (g - m_));
+    }
+  }
+  [[nodiscard]] bool empty() const { return s_ == 0.0; }
+  [[nodiscard]] double value() const { return m_ + std::log(s_) / kRho; }
+
+ private:
+  static constexpr double kRho = 300.0;  // values are limit ratios, of order 1
+  double m_ = -kInf, s_ = 0.0;
+};
+
+}  // namespace
+
+struct BlendProblem::Scratch {
+  explicit Scratch(const BlendProblem& p)
+      : dyn(p.sim_.model()),
+        q(p.n_),
+        qd(p.n_),
+        qdd(p.n_),
+        current(p.n_),
+        voltage(p.n_),
+        coef(static_cast<size_t>(p.n_) * 6) {}
+  Workspace dyn;
+  Eigen::VectorXd q, qd, qdd, current, voltage;
+  std::vector<double> coef;
+  Knots knots;
+  std::vector<Segment> seg;
+  std::vector<double> x, c;
+};
+
+BlendProblem::BlendProblem(const EdgeSimulator& sim, const TrajectoryOptions& options,
+                           Eigen::MatrixXd waypoints, double time_cap, Eigen::VectorXd v0,
+                           Eigen::VectorXd a0)
+    : sim_(sim),
+      options_(options),
+      w_(std::move(waypoints)),
+      n_(sim.model().dof()),
+      time_cap_(time_cap),
+      v0_(std::move(v0)),
+      a0_(std::move(a0)),
+      moving_(v0_.lpNorm<Eigen::Infinity>() > 0.0 || a0_.lpNorm<Eigen::Infinity>() > 0.0) {
+  for (Eigen::Index k = 0; k + 1 < w_.cols(); ++k)
+    h_rr_.push_back(
+        quinticDuration(sim.model(), w_.col(k), w_.col(k + 1), sim.controller().min_duration));
+  for (int j = 0; j < n_; ++j) speed_scale_ += std::pow(sim.model().joint(j).limits.velocity, 2);
+  speed_scale_ = std::sqrt(speed_scale_);
+}
+
+void BlendProblem::knots(const double* x, double velocity_scale, double time_scale,
+                         Knots& out) const {
+  const RobotModel& model = sim_.model();
+  const int m = static_cast<int>(w_.cols()), S = segments();
+  out.h.resize(static_cast<size_t>(S));
+  for (int k = 0; k < S; ++k)
+    out.h[static_cast<size_t>(k)] = time_scale * x[k] * h_rr_[static_cast<size_t>(k)];
+  out.v.setZero(n_, m);
+  out.a.setZero(n_, m);
+  out.v.col(0) = v0_;  // a moving start keeps its state (the time scale is 1 then)
+  out.a.col(0) = a0_;
+  for (int k = 1; k + 1 < m; ++k)
+    for (int j = 0; j < n_; ++j)
+      out.v(j, k) =
+          velocity_scale * x[S + (k - 1) * n_ + j] * model.joint(j).limits.velocity / time_scale;
+  for (int k = 1; k + 1 < m; ++k)
+    out.a.col(k) = (out.v.col(k + 1) - out.v.col(k - 1)) /
+                   (out.h[static_cast<size_t>(k) - 1] + out.h[static_cast<size_t>(k)]);
+}
+
+SmoothTrajectory BlendProblem::build(const std::vector<double>& x, double velocity_scale,
+                                     double time_scale) const {
+  Knots kn;
+  knots(x.data(), velocity_scale, moving_ ? 1.0 : time_scale, kn);
+  std::vector<double> t{0.0};
+  for (const double h : kn.h) t.push_back(t.back() + h);
+  return {w_, kn.v, kn.a, std::move(t)};
+}
+
+void BlendProblem::segment(const Knots& kn, int k, double t0, double lo, double hi, Scratch& s,
+                           Segment& out) const {
+  const RobotModel& model = sim_.model();
+  const auto& gl = gaussLegendre();
+  const double h = kn.h[static_cast<size_t>(k)];
+  for (int j = 0; j < n_; ++j)
+    quinticHermite(w_(j, k), kn.v(j, k), kn.a(j, k), w_(j, k + 1), kn.v(j, k + 1), kn.a(j, k + 1),
+                   h, &s.coef[static_cast<size_t>(j) * 6]);
+  const double eta =
+      sim_.simulation().regeneration ? sim_.simulation().regeneration_efficiency : 0.0;
+  // Smooth maxima (and a smooth minimum) over the samples, so that SLSQP's linearisations of
+  // the constraints hold between iterations.
+  SoftMax vel, acc, elec, pos, slow;
+  out = Segment{};
+  auto at = [&](double u) {  // u in [0, 1]: the kinematics there, and their limit ratios
+    for (int j = 0; j < n_; ++j) {
+      quinticAt(&s.coef[static_cast<size_t>(j) * 6], u, h, s.q[j], s.qd[j], s.qdd[j]);
+      const JointLimits& l = model.joint(j).limits;
+      vel.add(std::abs(s.qd[j]) / l.velocity);
+      acc.add(std::abs(s.qdd[j]) / l.acceleration);
+      const double range = std::max(l.upper - l.lower, 1e-9);
+      pos.add(std::max(s.q[j] - l.upper, l.lower - s.q[j]) / range);
+    }
+    const double speed = s.qd.norm(), t = t0 + u * h;
+    out.peak = std::max(out.peak, speed);
+    if (t > lo && t < hi) slow.add(-speed / speed_scale_);
+  };
+  for (int i = 0; i < kNodes; ++i) {
+    at(0.5 * (1.0 + gl.x[static_cast<size_t>(i)]));
+    sim_.motorCommands(s.dyn, s.q, s.qd, s.qdd, s.current, s.voltage);
+    for (int j = 0; j < n_; ++j) {
+      const MotorParams& mot = sim_.motors()[static_cast<size_t>(j)];
+      const double p = s.voltage[j] * s.current[j];
+      out.energy += 0.5 * h * gl.w[static_cast<size_t>(i)] * (p >= 0.0 ? p : eta * p);
+      if (mot.current_limit) elec.add(std::abs(s.current[j]) / *mot.current_limit);
+      if (mot.voltage_limit) elec.add(std::abs(s.voltage[j]) / *mot.voltage_limit);
+      if (const auto& e = model.joint(j).limits.effort)
+        elec.add(std::abs(s.current[j]) * mot.gear_ratio * mot.torque_constant / *e);
+    }
+  }
+  for (int i = 0; i <= kKinematicSamples; ++i) at(static_cast<double>(i) / kKinematicSamples);
+  out.vel = vel.value(), out.acc = acc.value(), out.pos = pos.value();
+  out.elec = elec.empty() ? 0.0 : elec.value();
+  out.slowest = slow.empty() ? kInf : -slow.value() * speed_scale_;
+}
+
+void BlendProblem::assemble(const std::vector<Segment>& seg, double T, double* c) const {
+  const double keep = 1.0 - options_.limit_margin;
+  double peak = 0.0;
+  for (const Segment& s : seg) peak = std::max(peak, s.peak);
+  // The no-stop condition with a margin, relative to the peak speed.
+  const double floor = options_.min_speed_fraction * 1.5 * peak;
+  c[0] = T / time_cap_ - 1.0;
+  for (int k = 0; k < segments(); ++k) {
+    const Segment& s = seg[static_cast<size_t>(k)];
+    c[1 + 5 * k] = s.vel - keep;
+    c[2 + 5 * k] = s.acc - keep;
+    c[3 + 5 * k] = s.elec - keep;
+    c[4 + 5 * k] = s.pos;
+    c[5 + 5 * k] = std::isfinite(s.slowest) ? (floor - s.slowest) / std::max(peak, 1e-9) : -1.0;
+  }
+}
+
+void BlendProblem::affected(int i, int& first, int& last) const {
+  const int S = segments();
+  if (i < S) {  // a duration: its segment and, through the vias' accelerations, both neighbours
+    first = i - 1, last = i + 1;
+  } else {  // via k's velocity: segments k − 1, k, and through a_{k−1}, a_{k+1}: k − 2, k + 1
+    const int k = 1 + (i - S) / n_;
+    first = k - 2, last = k + 1;
+  }
+  first = std::max(first, 0), last = std::min(last, S - 1);
+}
+
+void BlendProblem::evaluateAt(const double* x, bool gradient) {
+  const int N = variables(), S = segments(), M = constraintCount();
+  if (x_.size() != static_cast<size_t>(N) || !std::equal(x, x + N, x_.begin())) {
+    ++evaluations_;
+    x_.assign(x, x + N);
+    Scratch s(*this);
+    knots(x, 1.0, 1.0, s.knots);
+    T_ = 0.0;
+    for (const double h : s.knots.h) T_ += h;
+    seg_.resize(static_cast<size_t>(S));
+    double t0 = 0.0, energy = 0.0;
+    for (int k = 0; k < S; ++k) {
+      segment(s.knots, k, t0, 0.1 * T_, 0.9 * T_, s, seg_[static_cast<size_t>(k)]);
+      t0 += s.knots.h[static_cast<size_t>(k)];
+      energy += seg_[static_cast<size_t>(k)].energy;
+    }
+    f_ = energy + options_.time_weight * T_;
+    c_.resize(static_cast<size_t>(M));
+    assemble(seg_, T_, c_.data());
+    has_gradient_ = false;
+  }
+  if (!gradient || has_gradient_) return;
+  ++evaluations_;
+  grad_.assign(static_cast<size_t>(N), 0.0);
+  jac_.assign(static_cast<size_t>(M) * static_cast<size_t>(N), 0.0);
+  const double lo = 0.1 * T_, hi = 0.9 * T_;
+  parallelFor(
+      static_cast<size_t>(N), 0,
+      [&](const tbb::blocked_range<size_t>& r) {
+        Scratch s(*this);
+        s.x = x_;
+        s.seg = seg_;
+        s.c.resize(static_cast<size_t>(M));
+        for (size_t iv = r.begin(); iv != r.end(); ++iv) {
+          const int i = static_cast<int>(iv);
+          // A forward step, backward at the upper bound of a duration (2) or velocity (1).
+          const double upper = i < S ? 2.0 : 1.0;
+          const double d = x_[iv] + kStep <= upper ? kStep : -kStep;
+          s.x[iv] = x_[iv] + d;
+          knots(s.x.data(), 1.0, 1.0, s.knots);
+          int first = 0, last = 0;
+          affected(i, first, last);
+          double t0 = 0.0, T = 0.0;
+          for (int k = 0; k < S; ++k) {
+            if (k < first) t0 += s.knots.h[static_cast<size_t>(k)];
+            T += s.knots.h[static_cast<size_t>(k)];
+          }
+          double f = f_ + options_.time_weight * (T - T_);
+          for (int k = first; k <= last; ++k) {
+            Segment& g = s.seg[static_cast<size_t>(k)];
+            segment(s.knots, k, t0, lo, hi, s, g);
+            f += g.energy - seg_[static_cast<size_t>(k)].energy;
+            t0 += s.knots.h[static_cast<size_t>(k)];
+          }
+          grad_[iv] = scale_ * (f - f_) / d;
+          assemble(s.seg, T, s.c.data());
+          for (int c = 0; c < M; ++c)
+            jac_[static_cast<size_t>(c) * static_cast<size_t>(N) + iv] =
+                (s.c[static_cast<size_t>(c)] - c_[static_cast<size_t>(c)]) / d;
+          for (int k = first; k <= last; ++k)
+            s.seg[static_cast<size_t>(k)] = seg_[static_cast<size_t>(k)];
+          s.x[iv] = x_[iv];
+        }
+      },
+      4);
+  has_gradient_ = true;
+}
+
+double BlendProblem::objective(const double* x, double* grad) {
+  evaluateAt(x, grad != nullptr);
+  if (grad) std::copy(grad_.begin(), grad_.end(), grad);
+  return scale_ * f_;
+}
+
+void BlendProblem::constraints(double* c, const double* x, double* grad) {
+  evaluateAt(x, grad != nullptr);
+  std::copy(c_.begin(), c_.end(), c);
+  if (grad) std::copy(jac_.begin(), jac_.end(), grad);
+}
+
+namespace {
+
+double objectiveCallback(unsigned, const double* x, double* grad, void* data) {
+  return static_cast<BlendProblem*>(data)->objective(x, grad);
+}
+
+void constraintCallback(unsigned, double* c, unsigned, const double* x, double* grad, void* data) {
+  static_cast<BlendProblem*>(data)->constraints(c, x, grad);
+}
+
+}  // namespace
+
+void BlendProblem::start(std::vector<double>& x, std::vector<double>& lo,
+                         std::vector<double>& hi) const {
+  const RobotModel& model = sim_.model();
+  const int S = segments(), N = variables();
+  x.resize(static_cast<size_t>(N)), lo.resize(x.size()), hi.resize(x.size());
+  for (int k = 0; k < S; ++k) {
+    x[static_cast<size_t>(k)] = 1.0;
+    lo[static_cast<size_t>(k)] = 0.2;
+    hi[static_cast<size_t>(k)] = 2.0;
+  }
+  for (int k = 1; k < S; ++k)
+    for (int j = 0; j < n_; ++j) {
+      const auto i = static_cast<size_t>(S + (k - 1) * n_ + j);
+      const double v = (w_(j, k + 1) - w_(j, k - 1)) /
+                       (h_rr_[static_cast<size_t>(k) - 1] + h_rr_[static_cast<size_t>(k)]);
+      x[i] = std::clamp(0.5 * v / model.joint(j).limits.velocity, -0.9, 0.9);
+      lo[i] = -1.0;
+      hi[i] = 1.0;
+    }
+}
+
+std::vector<double> BlendProblem::optimise() {
+  const int N = variables();
+  std::vector<double> x, lo, hi;
+  start(x, lo, hi);
+  if (N == 0) return x;
+  evaluateAt(x.data(), false);
+  scale_ = 1.0 / std::max(std::abs(f_), 1e-9);
+  nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(N));
+  if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
+  // A constraint counts as met within 1e-4: the optimiser already keeps limit_margin from every
+  // limit, and the dense checks of the result decide.
+  std::vector<double> tol(static_cast<size_t>(constraintCount()), 1e-4);
+  nlopt_set_lower_bounds(opt, lo.data());
+  nlopt_set_upper_bounds(opt, hi.data());
+  nlopt_set_min_objective(opt, objectiveCallback, this);
+  nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(constraintCount()),
+                                   constraintCallback, this, tol.data());
+  nlopt_set_maxeval(opt, options_.max_evaluations);
+  nlopt_set_ftol_rel(opt, 1e-6);
+  double f = 0.0;
+  // A run that stops early leaves x at its start or its last point; the checks decide.
+  (void)nlopt_optimize(opt, x.data(), &f);
+  nlopt_destroy(opt);
+  return x;
+}
+
+}  // namespace armplan::detail

@@ -1,0 +1,93 @@
+#pragma once
+// Internal: the trajectory stage's nonlinear program. Through fixed waypoints w (dof × m), a C²
+// piecewise quintic whose decision variables are each segment's duration (a factor of its
+// rest-to-rest duration) and each via waypoint's velocity (a fraction of the joint's limit);
+// the accelerations at the vias are central differences of the velocities. Minimises the
+// motors' electrical energy (16-node Gauss–Legendre per segment, the power clipped by the
+// regeneration setting) + w_T·T under the kinematic, electrical, position, duration and no-stop
+// constraints, with NLopt's SLSQP. Every variable moves at most four segments, so the
+// gradient is a finite difference of those segments alone, computed for all variables in
+// parallel (each variable's column by itself, so the result does not depend on the threads).
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "armplan/robot/dynamics.hpp"
+#include "armplan/sim/edge_simulator.hpp"
+#include "armplan/trajectory/smooth_trajectory.hpp"
+#include "armplan/trajectory/trajectory_stage.hpp"
+
+namespace armplan::detail {
+
+class BlendProblem {
+ public:
+  /// `time_cap` bounds the duration [s]; the start has velocity `v0` and acceleration `a0`
+  /// (zero: rest), the end is at rest.
+  BlendProblem(const EdgeSimulator& sim, const TrajectoryOptions& options,
+               Eigen::MatrixXd waypoints, double time_cap, Eigen::VectorXd v0, Eigen::VectorXd a0);
+
+  /// The optimiser's variables from start() (its last point if it stops early).
+  [[nodiscard]] std::vector<double> optimise();
+  /// The start: rest-to-rest durations, half the Catmull–Rom via velocities; and the bounds.
+  void start(std::vector<double>& x, std::vector<double>& lower, std::vector<double>& upper) const;
+  [[nodiscard]] int variables() const { return segments() + (segments() - 1) * n_; }
+  [[nodiscard]] int constraintCount() const { return 1 + 5 * segments(); }
+  /// The trajectory of `x` with the via velocities × velocity_scale (a blend shrunk toward
+  /// rest), stretched in time by time_scale (forced to 1 from a moving start).
+  [[nodiscard]] SmoothTrajectory build(const std::vector<double>& x, double velocity_scale,
+                                       double time_scale) const;
+  [[nodiscard]] bool moving() const { return moving_; }
+  /// Objective evaluations so far (each gradient counts as one).
+  [[nodiscard]] int evaluations() const { return evaluations_; }
+
+  /// What one segment contributes: its energy [J] and its worst limit ratios.
+  struct Segment {
+    double energy = 0.0;
+    // Smooth maxima over the samples, at most 0.02 above the maxima:
+    double vel = 0.0, acc = 0.0, elec = 0.0;  // |·| / limit
+    double pos = -1.0;                        // excursion beyond the range / range
+    double slowest = 0.0;  // smooth min ‖q̇‖ inside the no-stop window (inf: none) [rad/s]
+    double peak = 0.0;     // max ‖q̇‖ [rad/s]
+  };
+  struct Knots {
+    std::vector<double> h;  // segment durations [s]
+    Eigen::MatrixXd v, a;   // velocity and acceleration at every waypoint
+  };
+  struct Scratch;
+
+  // The objective (scaled) and the constraints (<= 0) at x, with their gradients if `grad` is
+  // given (the constraints' constraint-major). NLopt's callbacks.
+  double objective(const double* x, double* grad);
+  void constraints(double* c, const double* x, double* grad);
+
+ private:
+  [[nodiscard]] int segments() const { return static_cast<int>(w_.cols()) - 1; }
+  void knots(const double* x, double velocity_scale, double time_scale, Knots& out) const;
+  void segment(const Knots& kn, int k, double t0, double lo, double hi, Scratch& s,
+               Segment& out) const;
+  /// The constraints (<= 0) from the segments' values and the duration T.
+  void assemble(const std::vector<Segment>& seg, double T, double* c) const;
+  /// Segments [first, last] that variable i moves.
+  void affected(int i, int& first, int& last) const;
+  void evaluateAt(const double* x, bool gradient);
+
+  const EdgeSimulator& sim_;
+  const TrajectoryOptions& options_;
+  Eigen::MatrixXd w_;
+  int n_;
+  std::vector<double> h_rr_;  // rest-to-rest duration of each segment [s]
+  double time_cap_;
+  Eigen::VectorXd v0_, a0_;
+  bool moving_;
+  double scale_ = 1.0;        // objective scale: 1 / |f(start)|
+  double speed_scale_ = 0.0;  // ‖joint velocity limits‖ [rad/s]
+  int evaluations_ = 0;
+  // The last point evaluated (NLopt asks for the objective and the constraints at one x).
+  std::vector<double> x_;
+  double f_ = 0.0, T_ = 0.0;
+  std::vector<double> c_, grad_, jac_;  // jac_: constraint-major, constraintCount × variables
+  std::vector<Segment> seg_;
+  bool has_gradient_ = false;
+};
+
+}  // namespace armplan::detail

@@ -1,0 +1,69 @@
+// The trajectory stage's optimiser: its gradients, which finite-difference only the segments
+// that a variable moves, equal differences of the full objective and constraints.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "../src/trajectory/blend_problem.hpp"
+#include "armplan/actuation/dc_motor.hpp"
+#include "random_robot.hpp"
+
+using namespace armplan;
+
+TEST(BlendProblem, LocalGradientsEqualDifferencesOfTheFullProblem) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int n = trial % 2 ? 6 : 3, m = 4 + trial;
+    RobotSpec spec = test::randomChain(rng, n, false);
+    for (auto& j : spec.joints) {
+      j.limits.lower = -3.0, j.limits.upper = 3.0;
+      j.limits.velocity = 1.0 + 0.5 * u(rng);
+      j.limits.acceleration = 3.0 + u(rng);
+    }
+    const RobotModel arm(spec);
+    SimulationParams sp;
+    sp.regeneration = trial % 3 != 0;
+    const EdgeSimulator sim(
+        arm, std::vector<MotorParams>(static_cast<size_t>(n), motorPreset(MotorPreset::Thesis)),
+        ControllerParams{}, sp);
+    Eigen::MatrixXd w(n, m);
+    w.col(0).setZero();
+    for (int k = 1; k < m; ++k) w.col(k) = w.col(k - 1) + 0.4 * Eigen::VectorXd::Random(n);
+    const bool moving = trial >= 4;
+    const Eigen::VectorXd v0 =
+        moving ? Eigen::VectorXd(0.3 * Eigen::VectorXd::Random(n)) : Eigen::VectorXd::Zero(n);
+    const Eigen::VectorXd a0 =
+        moving ? Eigen::VectorXd(0.5 * Eigen::VectorXd::Random(n)) : Eigen::VectorXd::Zero(n);
+    TrajectoryOptions o;
+    o.time_weight = trial % 2 ? 5.0 : 0.0;
+    detail::BlendProblem p(sim, o, w, 1e3, v0, a0);
+    std::vector<double> x, lo, hi;
+    p.start(x, lo, hi);
+    for (size_t i = 0; i < x.size(); ++i)  // somewhere inside the bounds, not at the start
+      x[i] = std::clamp(x[i] + 0.2 * u(rng), lo[i] + 1e-3, hi[i] - 1e-3);
+    const int N = p.variables(), M = p.constraintCount();
+    std::vector<double> grad(static_cast<size_t>(N)), jac(static_cast<size_t>(N * M));
+    std::vector<double> c(static_cast<size_t>(M)), cp(c.size()), cm(c.size());
+    const double f = p.objective(x.data(), grad.data());
+    p.constraints(c.data(), x.data(), jac.data());
+    for (int i = 0; i < N; ++i) {
+      std::vector<double> xp = x, xm = x;
+      const double d = 1e-6;
+      xp[static_cast<size_t>(i)] += d;
+      xm[static_cast<size_t>(i)] -= d;
+      const double fp = p.objective(xp.data(), nullptr);
+      p.constraints(cp.data(), xp.data(), nullptr);
+      const double fm = p.objective(xm.data(), nullptr);
+      // The objective is smooth: central differences of the full problem.
+      EXPECT_NEAR(grad[static_cast<size_t>(i)], (fp - fm) / (2 * d),
+                  1e-5 * std::max(1.0, std::abs(f)))
+          << "trial " << trial << " variable " << i;
+      // The constraints are maxima over samples: the same forward step on the full problem.
+      for (int r = 0; r < M; ++r)
+        EXPECT_NEAR(jac[static_cast<size_t>(r * N + i)],
+                    (cp[static_cast<size_t>(r)] - c[static_cast<size_t>(r)]) / d, 1e-3)
+            << "trial " << trial << " constraint " << r << " variable " << i;
+    }
+  }
+}
