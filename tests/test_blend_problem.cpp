@@ -1,5 +1,6 @@
 // The trajectory stage's optimiser: its gradients, which finite-difference only the segments
-// that a variable moves, equal differences of the full objective and constraints.
+// that a variable moves, equal differences of the full objective and constraints, on the whole
+// problem and on windows of it.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -42,6 +43,13 @@ TEST(BlendProblem, LocalGradientsEqualDifferencesOfTheFullProblem) {
     p.start(x, lo, hi);
     for (size_t i = 0; i < x.size(); ++i)  // somewhere inside the bounds, not at the start
       x[i] = std::clamp(x[i] + 0.2 * u(rng), lo[i] + 1e-3, hi[i] - 1e-3);
+    // The whole problem, or a window of it inside the route.
+    const int S = m - 1;
+    if (trial % 3 == 2)
+      p.select(x, 1, S - 2);
+    else
+      p.select(x, 0, S - 1);
+    x = p.freeValues(x);
     const int N = p.variables(), M = p.constraintCount();
     std::vector<double> grad(static_cast<size_t>(N)), jac(static_cast<size_t>(N * M));
     std::vector<double> c(static_cast<size_t>(M)), cp(c.size()), cm(c.size());

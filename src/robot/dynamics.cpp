@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "../util/tanh.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/kinematics.hpp"
 
@@ -21,7 +22,7 @@ inline double friction(const RobotModel& model, int i, double qd) {
   const JointSpec& j = model.joint(i);
   double t = j.viscous_friction * qd;
   if (j.coulomb_friction > 0.0)
-    t += j.coulomb_friction * std::tanh(qd / model.spec().coulomb_epsilon);
+    t += j.coulomb_friction * detail::tanhOneExp(qd / model.spec().coulomb_epsilon);
   return t;
 }
 

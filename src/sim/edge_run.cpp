@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "../util/tanh.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
 
@@ -294,8 +295,8 @@ struct EdgeSimulator::Run {
       const double p = ws.v[j] * cur;
       dx[3 * n + j] = p >= 0.0 ? p : eta * p;
       dx[4 * n + j] = m.resistance * cur * cur;
-      dx[5 * n + j] =
-          sim.plant_viscous_[j] * qd * qd + sim.plant_coulomb_[j] * qd * std::tanh(qd / eps);
+      dx[5 * n + j] = sim.plant_viscous_[j] * qd * qd +
+                      sim.plant_coulomb_[j] * qd * detail::tanhOneExp(qd / eps);
     }
     if (first_stage) {
       for (int j = 0; j < n; ++j) {

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "../util/gauss_legendre.hpp"
+#include "../util/tanh.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/sim/edge_simulator.hpp"
@@ -133,12 +134,6 @@ bool resolvedByOneRule(const double* x, const double* qd, const double* qdd, int
     nearest = std::min(nearest, r);
   }
   return nearest - 0.5 * gap >= 0.7 * hs;
-}
-
-/// tanh(u) to 10^−16 absolute (what the friction term needs), by one exp.
-double tanhAbs(double u) {
-  const double e = std::exp(-2.0 * std::abs(u));
-  return std::copysign((1.0 - e) / (1.0 + e), u);
 }
 
 }  // namespace
@@ -272,7 +267,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
     auto power = [&](int j, double tau_rigid, double dtau, double qd, double qdd) {
       const MotorParams& mot = motors_[static_cast<size_t>(j)];
       const double u = qd * inv_eps;
-      const double th = std::abs(u) < kFlatFriction ? tanhAbs(u) : std::copysign(1.0, u);
+      const double th = std::abs(u) < kFlatFriction ? detail::tanhOneExp(u) : std::copysign(1.0, u);
       const double inv_nkt = 1.0 / nkt_[j];
       const double i = (tau_rigid + viscous_[j] * qd + coulomb_[j] * th) * inv_nkt;
       double V = mot.resistance * i + ken_[j] * qd;

@@ -16,8 +16,13 @@ namespace armplan::detail {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kEnergyNodes = 8;        // Gauss–Legendre nodes of the energy per segment
 constexpr int kKinematicSamples = 16;  // uniform limit samples per segment besides the nodes
 constexpr double kStep = 1e-6;         // finite-difference step of the (order-1) variables
+constexpr int kWholeVariables = 200;   // above this, the route is optimised in windows
+constexpr int kWindow = 8;             // segments per window
+constexpr double kFeasible = 1e-4;     // a constraint within this of 0 counts as met             //
+                                       // segments optimised together on a longer route
 
 /// A smooth upper bound of the maximum of the values added, by at most ln(count)/kRho above it
 /// (the Kreisselmeier–Steinhauser function, computed stably as the values stream in).
@@ -108,7 +113,7 @@ SmoothTrajectory BlendProblem::build(const std::vector<double>& x, double veloci
 void BlendProblem::segment(const Knots& kn, int k, double t0, double lo, double hi, Scratch& s,
                            Segment& out) const {
   const RobotModel& model = sim_.model();
-  const auto& gl = gaussLegendre();
+  const auto& gl = gaussLegendreRule<kEnergyNodes>();
   const double h = kn.h[static_cast<size_t>(k)];
   for (int j = 0; j < n_; ++j)
     quinticHermite(w_(j, k), kn.v(j, k), kn.a(j, k), w_(j, k + 1), kn.v(j, k + 1), kn.a(j, k + 1),
@@ -132,7 +137,7 @@ void BlendProblem::segment(const Knots& kn, int k, double t0, double lo, double 
     out.peak = std::max(out.peak, speed);
     if (t > lo && t < hi) slow.add(-speed / speed_scale_);
   };
-  for (int i = 0; i < kNodes; ++i) {
+  for (int i = 0; i < kEnergyNodes; ++i) {
     at(0.5 * (1.0 + gl.x[static_cast<size_t>(i)]));
     sim_.motorCommands(s.dyn, s.q, s.qd, s.qdd, s.current, s.voltage);
     for (int j = 0; j < n_; ++j) {
@@ -158,14 +163,16 @@ void BlendProblem::assemble(const std::vector<Segment>& seg, double T, double* c
   // The no-stop condition with a margin, relative to the peak speed.
   const double floor = options_.min_speed_fraction * 1.5 * peak;
   c[0] = T / time_cap_ - 1.0;
-  for (int k = 0; k < segments(); ++k) {
+  for (int k = lo_; k <= hi_; ++k) {
     const Segment& s = seg[static_cast<size_t>(k)];
-    c[1 + 5 * k] = s.vel - keep;
-    c[2 + 5 * k] = s.acc - keep;
-    c[3 + 5 * k] = s.elec - keep;
-    c[4 + 5 * k] = s.pos;
-    c[5 + 5 * k] = std::isfinite(s.slowest) ? (floor - s.slowest) / std::max(peak, 1e-9) : -1.0;
+    double* r = c + 1 + 5 * (k - lo_);
+    r[0] = s.vel - keep;
+    r[1] = s.acc - keep;
+    r[2] = s.elec - keep;
+    r[3] = s.pos;
+    r[4] = std::isfinite(s.slowest) ? (floor - s.slowest) / std::max(peak, 1e-9) : -1.0;
   }
+  for (size_t i = 0; i < allow_.size(); ++i) c[i] -= allow_[i];
 }
 
 void BlendProblem::affected(int i, int& first, int& last) const {
@@ -179,23 +186,82 @@ void BlendProblem::affected(int i, int& first, int& last) const {
   first = std::max(first, 0), last = std::min(last, S - 1);
 }
 
+void BlendProblem::select(const std::vector<double>& x, int first, int last) {
+  const int S = segments();
+  if (static_cast<int>(x.size()) != S + (S - 1) * n_ || first < 0 || last >= S || first > last)
+    throw Error("BlendProblem::select: a window outside the route");
+  full_ = x;
+  free_.clear();
+  for (int k = first; k <= last; ++k) free_.push_back(k);
+  for (int k = first + 1; k <= last; ++k)  // the vias inside the window
+    for (int j = 0; j < n_; ++j) free_.push_back(S + (k - 1) * n_ + j);
+  lo_ = std::max(first - 1, 0), hi_ = std::min(last + 1, S - 1);
+  // Every segment at x: the window's evaluations recompute [lo_, hi_] only.
+  Scratch s(*this);
+  knots(full_.data(), 1.0, 1.0, s.knots);
+  double T = 0.0;
+  for (const double h : s.knots.h) T += h;
+  base_.resize(static_cast<size_t>(S));
+  double t0 = 0.0;
+  for (int k = 0; k < S; ++k) {
+    segment(s.knots, k, t0, 0.1 * T, 0.9 * T, s, base_[static_cast<size_t>(k)]);
+    t0 += s.knots.h[static_cast<size_t>(k)];
+  }
+  // The segments at the window's edges also depend on variables held outside it: their
+  // constraints only must not get worse than at the start; the window's own must hold.
+  allow_.clear();
+  x_.clear();
+  scale_ = 1.0;
+  evaluateAt(freeValues(x).data(), false);
+  allow_.assign(c_.size(), 0.0);
+  for (int k = lo_; k <= hi_; ++k)
+    if (k < first || k > last)
+      for (int r = 0; r < 5; ++r) {
+        const auto i = static_cast<size_t>(1 + 5 * (k - lo_) + r);
+        allow_[i] = std::max(0.0, c_[i]);
+      }
+  x_.clear();
+  has_gradient_ = false;
+}
+
+std::vector<double> BlendProblem::freeValues(const std::vector<double>& x) const {
+  std::vector<double> out;
+  for (const int i : free_) out.push_back(x[static_cast<size_t>(i)]);
+  return out;
+}
+
+double BlendProblem::windowPass(Scratch& s, const double* xf, double lo, double hi) const {
+  for (size_t p = 0; p < free_.size(); ++p) s.x[static_cast<size_t>(free_[p])] = xf[p];
+  knots(s.x.data(), 1.0, 1.0, s.knots);
+  double T = 0.0, t0 = 0.0;
+  for (int k = 0; k < segments(); ++k) {
+    if (k < lo_) t0 += s.knots.h[static_cast<size_t>(k)];
+    T += s.knots.h[static_cast<size_t>(k)];
+  }
+  if (lo < 0.0) lo = 0.1 * T, hi = 0.9 * T;  // the no-stop window of this point
+  for (int k = lo_; k <= hi_; ++k) {
+    segment(s.knots, k, t0, lo, hi, s, s.seg[static_cast<size_t>(k)]);
+    t0 += s.knots.h[static_cast<size_t>(k)];
+  }
+  return T;
+}
+
 void BlendProblem::evaluateAt(const double* x, bool gradient) {
-  const int N = variables(), S = segments(), M = constraintCount();
+  const int N = variables(), M = constraintCount();
+  auto energy = [&](const std::vector<Segment>& seg, double T) {
+    double e = options_.time_weight * T;
+    for (int k = lo_; k <= hi_; ++k) e += seg[static_cast<size_t>(k)].energy;
+    return e;
+  };
   if (x_.size() != static_cast<size_t>(N) || !std::equal(x, x + N, x_.begin())) {
     ++evaluations_;
     x_.assign(x, x + N);
     Scratch s(*this);
-    knots(x, 1.0, 1.0, s.knots);
-    T_ = 0.0;
-    for (const double h : s.knots.h) T_ += h;
-    seg_.resize(static_cast<size_t>(S));
-    double t0 = 0.0, energy = 0.0;
-    for (int k = 0; k < S; ++k) {
-      segment(s.knots, k, t0, 0.1 * T_, 0.9 * T_, s, seg_[static_cast<size_t>(k)]);
-      t0 += s.knots.h[static_cast<size_t>(k)];
-      energy += seg_[static_cast<size_t>(k)].energy;
-    }
-    f_ = energy + options_.time_weight * T_;
+    s.x = full_;
+    s.seg = base_;
+    T_ = windowPass(s, x, -1.0, -1.0);
+    seg_ = s.seg;
+    f_ = energy(seg_, T_);
     c_.resize(static_cast<size_t>(M));
     assemble(seg_, T_, c_.data());
     has_gradient_ = false;
@@ -204,20 +270,23 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
   ++evaluations_;
   grad_.assign(static_cast<size_t>(N), 0.0);
   jac_.assign(static_cast<size_t>(M) * static_cast<size_t>(N), 0.0);
-  const double lo = 0.1 * T_, hi = 0.9 * T_;
+  const double lo = 0.1 * T_, hi = 0.9 * T_;  // held for the differences
+  const int S = segments();
   parallelFor(
       static_cast<size_t>(N), 0,
       [&](const tbb::blocked_range<size_t>& r) {
         Scratch s(*this);
-        s.x = x_;
+        s.x = full_;
+        for (size_t p = 0; p < free_.size(); ++p) s.x[static_cast<size_t>(free_[p])] = x_[p];
         s.seg = seg_;
         s.c.resize(static_cast<size_t>(M));
         for (size_t iv = r.begin(); iv != r.end(); ++iv) {
-          const int i = static_cast<int>(iv);
+          const int i = free_[iv];
+          const auto ix = static_cast<size_t>(i);
           // A forward step, backward at the upper bound of a duration (2) or velocity (1).
           const double upper = i < S ? 2.0 : 1.0;
           const double d = x_[iv] + kStep <= upper ? kStep : -kStep;
-          s.x[iv] = x_[iv] + d;
+          s.x[ix] = x_[iv] + d;
           knots(s.x.data(), 1.0, 1.0, s.knots);
           int first = 0, last = 0;
           affected(i, first, last);
@@ -240,11 +309,17 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
                 (s.c[static_cast<size_t>(c)] - c_[static_cast<size_t>(c)]) / d;
           for (int k = first; k <= last; ++k)
             s.seg[static_cast<size_t>(k)] = seg_[static_cast<size_t>(k)];
-          s.x[iv] = x_[iv];
+          s.x[ix] = x_[iv];
         }
       },
       4);
   has_gradient_ = true;
+}
+
+double BlendProblem::violation() const {
+  double v = 0.0;
+  for (const double c : c_) v = std::max(v, c);
+  return v;
 }
 
 double BlendProblem::objective(const double* x, double* grad) {
@@ -274,7 +349,7 @@ void constraintCallback(unsigned, double* c, unsigned, const double* x, double* 
 void BlendProblem::start(std::vector<double>& x, std::vector<double>& lo,
                          std::vector<double>& hi) const {
   const RobotModel& model = sim_.model();
-  const int S = segments(), N = variables();
+  const int S = segments(), N = S + (S - 1) * n_;
   x.resize(static_cast<size_t>(N)), lo.resize(x.size()), hi.resize(x.size());
   for (int k = 0; k < S; ++k) {
     x[static_cast<size_t>(k)] = 1.0;
@@ -293,28 +368,47 @@ void BlendProblem::start(std::vector<double>& x, std::vector<double>& lo,
 }
 
 std::vector<double> BlendProblem::optimise() {
-  const int N = variables();
+  const int S = segments();
   std::vector<double> x, lo, hi;
   start(x, lo, hi);
-  if (N == 0) return x;
-  evaluateAt(x.data(), false);
-  scale_ = 1.0 / std::max(std::abs(f_), 1e-9);
-  nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(N));
-  if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
-  // A constraint counts as met within 1e-4: the optimiser already keeps limit_margin from every
-  // limit, and the dense checks of the result decide.
-  std::vector<double> tol(static_cast<size_t>(constraintCount()), 1e-4);
-  nlopt_set_lower_bounds(opt, lo.data());
-  nlopt_set_upper_bounds(opt, hi.data());
-  nlopt_set_min_objective(opt, objectiveCallback, this);
-  nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(constraintCount()),
-                                   constraintCallback, this, tol.data());
-  nlopt_set_maxeval(opt, options_.max_evaluations);
-  nlopt_set_ftol_rel(opt, 1e-6);
-  double f = 0.0;
-  // A run that stops early leaves x at its start or its last point; the checks decide.
-  (void)nlopt_optimize(opt, x.data(), &f);
-  nlopt_destroy(opt);
+  if (S < 2) return x;
+  // The whole problem while SLSQP's dense subproblem is small; beyond that, windows of kWindow
+  // segments, half overlapping, swept twice.
+  const bool windows = S + (S - 1) * n_ > kWholeVariables;
+  const int sweeps = windows ? 2 : 1, width = windows ? kWindow : S;
+  const int stride = windows ? kWindow / 2 : S;
+  for (int sweep = 0; sweep < sweeps; ++sweep)
+    for (int first = 0; first < S; first += stride) {
+      const int last = std::min(first + width - 1, S - 1);
+      select(x, first, last);
+      std::vector<double> xf = freeValues(x), lf = freeValues(lo), hf = freeValues(hi);
+      evaluateAt(xf.data(), false);
+      scale_ = 1.0 / std::max(std::abs(f_), 1e-9);
+      const double f0 = f_, v0 = violation();
+      const std::vector<double> x0 = xf;
+      nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(xf.size()));
+      if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
+      // A constraint counts as met within 1e-4: the optimiser already keeps limit_margin from
+      // every limit, and the dense checks of the result decide.
+      std::vector<double> tol(static_cast<size_t>(constraintCount()), kFeasible);
+      nlopt_set_lower_bounds(opt, lf.data());
+      nlopt_set_upper_bounds(opt, hf.data());
+      nlopt_set_min_objective(opt, objectiveCallback, this);
+      nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(constraintCount()),
+                                       constraintCallback, this, tol.data());
+      nlopt_set_maxeval(opt, options_.max_evaluations);
+      nlopt_set_ftol_rel(opt, 1e-6);
+      double f = 0.0;
+      // A run that stops early leaves xf at its start or its best point; the checks decide.
+      (void)nlopt_optimize(opt, xf.data(), &f);
+      nlopt_destroy(opt);
+      // A window keeps its start unless it ends feasible (or less infeasible) and no worse.
+      evaluateAt(xf.data(), false);
+      const double v = violation();
+      if (!(v <= kFeasible ? f_ <= f0 || v0 > kFeasible : v < v0)) xf = x0;
+      for (size_t p = 0; p < free_.size(); ++p) x[static_cast<size_t>(free_[p])] = xf[p];
+      if (last == S - 1) break;
+    }
   return x;
 }
 

@@ -3,11 +3,13 @@
 // piecewise quintic whose decision variables are each segment's duration (a factor of its
 // rest-to-rest duration) and each via waypoint's velocity (a fraction of the joint's limit);
 // the accelerations at the vias are central differences of the velocities. Minimises the
-// motors' electrical energy (16-node Gauss–Legendre per segment, the power clipped by the
+// motors' electrical energy (8-node Gauss–Legendre per segment, the power clipped by the
 // regeneration setting) + w_T·T under the kinematic, electrical, position, duration and no-stop
 // constraints, with NLopt's SLSQP. Every variable moves at most four segments, so the
 // gradient is a finite difference of those segments alone, computed for all variables in
 // parallel (each variable's column by itself, so the result does not depend on the threads).
+// A long route (over 200 variables) is optimised in overlapping windows of segments, swept twice,
+// so that SLSQP's dense subproblem stays small.
 
 #include <Eigen/Core>
 #include <vector>
@@ -29,9 +31,20 @@ class BlendProblem {
   /// The optimiser's variables from start() (its last point if it stops early).
   [[nodiscard]] std::vector<double> optimise();
   /// The start: rest-to-rest durations, half the Catmull–Rom via velocities; and the bounds.
+  /// All variables: segment k's duration factor at k, via k's velocity fraction of joint j at
+  /// segments + (k − 1)·dof + j.
   void start(std::vector<double>& x, std::vector<double>& lower, std::vector<double>& upper) const;
-  [[nodiscard]] int variables() const { return segments() + (segments() - 1) * n_; }
-  [[nodiscard]] int constraintCount() const { return 1 + 5 * segments(); }
+
+  /// Frees the durations of segments [first, last] and the velocities of the vias between them,
+  /// the rest held at `x` (all variables): the window that objective() and constraints() see.
+  /// Its objective is the energy of the segments its variables move, + w_T·T; its constraints
+  /// are the duration's and those segments' (the two at the window's edges, which variables
+  /// outside it move too, held to no worse than at x).
+  void select(const std::vector<double>& x, int first, int last);
+  /// The free variables' values in `x` (all variables).
+  [[nodiscard]] std::vector<double> freeValues(const std::vector<double>& x) const;
+  [[nodiscard]] int variables() const { return static_cast<int>(free_.size()); }
+  [[nodiscard]] int constraintCount() const { return 1 + 5 * (hi_ - lo_ + 1); }
   /// The trajectory of `x` with the via velocities × velocity_scale (a blend shrunk toward
   /// rest), stretched in time by time_scale (forced to 1 from a moving start).
   [[nodiscard]] SmoothTrajectory build(const std::vector<double>& x, double velocity_scale,
@@ -65,11 +78,16 @@ class BlendProblem {
   void knots(const double* x, double velocity_scale, double time_scale, Knots& out) const;
   void segment(const Knots& kn, int k, double t0, double lo, double hi, Scratch& s,
                Segment& out) const;
+  /// Recomputes segments [lo_, hi_] into s.seg for the free values xf (s.x holds the rest),
+  /// with the no-stop window [lo, hi] (that of the point when lo < 0); returns the duration.
+  double windowPass(Scratch& s, const double* xf, double lo, double hi) const;
   /// The constraints (<= 0) from the segments' values and the duration T.
   void assemble(const std::vector<Segment>& seg, double T, double* c) const;
   /// Segments [first, last] that variable i moves.
   void affected(int i, int& first, int& last) const;
   void evaluateAt(const double* x, bool gradient);
+  /// The largest constraint value at the last point evaluated (0 if all are met).
+  [[nodiscard]] double violation() const;
 
   const EdgeSimulator& sim_;
   const TrajectoryOptions& options_;
@@ -82,6 +100,12 @@ class BlendProblem {
   double scale_ = 1.0;        // objective scale: 1 / |f(start)|
   double speed_scale_ = 0.0;  // ‖joint velocity limits‖ [rad/s]
   int evaluations_ = 0;
+  // The window: all variables at its start, the free ones, the segments they move.
+  std::vector<double> full_;
+  std::vector<int> free_;
+  int lo_ = 0, hi_ = -1;
+  std::vector<Segment> base_;  // every segment at full_
+  std::vector<double> allow_;  // what each constraint may be above 0 (the edge segments' start)
   // The last point evaluated (NLopt asks for the objective and the constraints at one x).
   std::vector<double> x_;
   double f_ = 0.0, T_ = 0.0;

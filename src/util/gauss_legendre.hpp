@@ -1,6 +1,6 @@
 #pragma once
-// Internal: the 16-node Gauss–Legendre rule on [−1, 1] with the Legendre polynomials at its
-// nodes, shared by the nominal energy and the trajectory stage's energy.
+// Internal: Gauss–Legendre rules on [−1, 1]; the 16-node one with the Legendre polynomials at
+// its nodes for the nominal energy, smaller ones for the trajectory stage's optimiser.
 #include <array>
 #include <cmath>
 
@@ -21,31 +21,53 @@ inline void legendre(double x, double* P) {
     P[k + 1] = ((2.0 * k + 1.0) * x * P[k] - k * P[k - 1]) / (k + 1.0);
 }
 
-/// Nodes and weights by Newton's method on P_m (converges from the Chebyshev guesses).
+/// An M-node Gauss–Legendre rule on [−1, 1].
+template <int M>
+struct Rule {
+  std::array<double, M> x{}, w{};
+};
+
+/// Nodes and weights by Newton's method on P_M (converges from the Chebyshev guesses).
+template <int M>
+Rule<M> computeRule() {
+  Rule<M> r;
+  for (int i = 0; i < M; ++i) {
+    double x = std::cos(M_PI * (i + 0.75) / (M + 0.5));
+    double dp = 1.0;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1.0, p1 = x;
+      for (int k = 1; k < M; ++k) {
+        const double p2 = ((2.0 * k + 1.0) * x * p1 - k * p0) / (k + 1.0);
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = M * (x * p1 - p0) / (x * x - 1.0);
+      const double dx = p1 / dp;
+      x -= dx;
+      if (std::abs(dx) < 1e-16) break;
+    }
+    r.x[static_cast<size_t>(i)] = x;
+    r.w[static_cast<size_t>(i)] = 2.0 / ((1.0 - x * x) * dp * dp);
+  }
+  return r;
+}
+
+/// The M-node rule, computed once.
+template <int M>
+const Rule<M>& gaussLegendreRule() {
+  static const Rule<M> r = computeRule<M>();
+  return r;
+}
+
+/// The 16-node rule with the Legendre polynomials at its nodes.
 inline const GaussLegendre& gaussLegendre() {
   static const GaussLegendre g = [] {
     GaussLegendre r;
-    const int m = kNodes;
-    for (int i = 0; i < m; ++i) {
-      double x = std::cos(M_PI * (i + 0.75) / (m + 0.5));
-      double dp = 1.0;
-      for (int it = 0; it < 100; ++it) {
-        double p0 = 1.0, p1 = x;
-        for (int k = 1; k < m; ++k) {
-          const double p2 = ((2.0 * k + 1.0) * x * p1 - k * p0) / (k + 1.0);
-          p0 = p1;
-          p1 = p2;
-        }
-        dp = m * (x * p1 - p0) / (x * x - 1.0);
-        const double dx = p1 / dp;
-        x -= dx;
-        if (std::abs(dx) < 1e-16) break;
-      }
-      r.x[static_cast<size_t>(i)] = x;
-      r.w[static_cast<size_t>(i)] = 2.0 / ((1.0 - x * x) * dp * dp);
-    }
-    for (int i = 0; i < m; ++i)
-      legendre(r.x[static_cast<size_t>(i)], &r.P[static_cast<size_t>(i * m)]);
+    const Rule<kNodes>& rule = gaussLegendreRule<kNodes>();
+    r.x = rule.x;
+    r.w = rule.w;
+    for (int i = 0; i < kNodes; ++i)
+      legendre(r.x[static_cast<size_t>(i)], &r.P[static_cast<size_t>(i * kNodes)]);
     return r;
   }();
   return g;
