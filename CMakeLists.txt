@@ -86,6 +86,7 @@ add_library(armplan
   src/scenario/executor.cpp
   src/scenario/event_effects.cpp
   src/scenario/setup.cpp
+  src/scenario/smooth_run.cpp
   src/scenario/report.cpp
   src/scenario/summary_json.cpp
   src/scenario/output_folder.cpp

@@ -24,11 +24,11 @@ std::string path(const std::string& name) {
   return std::string(ARMPLAN_SCENARIO_DIR) + "/" + name + ".yaml";
 }
 
-/// The real world at the time executed edge k ran: the known world plus every sensing event
-/// that had not fired yet (the obstacle was there, the arm did not know it).
-World truth(const Scenario& s, const RunResult& r, size_t k) {
-  World w = r.worlds[static_cast<size_t>(r.executed[k].world_version)];
-  const size_t fired = static_cast<size_t>(r.executed[k].world_version);  // events applied so far
+/// The real world while the arm moved in world version `version`: the known world plus every
+/// sensing event that had not fired yet (the obstacle was there, the arm did not know it).
+World truth(const Scenario& s, const RunResult& r, int version) {
+  World w = r.worlds[static_cast<size_t>(version)];
+  const size_t fired = static_cast<size_t>(version);  // events applied so far
   std::vector<std::string> done(r.fired.begin(),
                                 r.fired.begin() + static_cast<std::ptrdiff_t>(fired));
   for (const Event& e : s.events) {
@@ -55,11 +55,15 @@ void checkRun(const Scenario& s, const Setup& setup, const RunResult& r) {
   }
   for (size_t k = 0; k < r.executed.size(); ++k) {
     const ExecutedEdge& ex = r.executed[k];
+    if (ex.edge < 0) {  // smooth mode: the motion that joined a new route while moving
+      EXPECT_EQ(r.mode, TrajectoryMode::Smooth);
+      continue;
+    }
     const auto e = static_cast<size_t>(ex.edge);
     if (s.energy) {
       EXPECT_TRUE(std::isfinite(rm.energy[e]) && rm.energy[e] > 0.0) << "edge " << ex.edge;
     }
-    const World w = truth(s, r, k);
+    const World w = truth(s, r, ex.world_version);
     const CollisionChecker checker(model, w, s.collision);
     CollisionWorkspace ws(checker);
     const MotionCheck m = checker.checkMotion(ws, rm.configs.col(ex.from), rm.configs.col(ex.to),
@@ -76,6 +80,27 @@ void checkRun(const Scenario& s, const Setup& setup, const RunResult& r) {
                                    setup.prm.resolution)
                       .valid)
           << s.name << ": executed edge " << k << " crosses forbidden zone " << z.name;
+    }
+  }
+  // Smooth mode: the motion as executed (every leg up to where the next took over), sampled
+  // every 2 ms, is free of the true world's obstacles and forbidden zones, bare arm.
+  for (const ExecutedLeg& leg : r.legs) {
+    const World w = truth(s, r, leg.world_version);
+    const CollisionChecker checker(model, w, s.collision);
+    CollisionWorkspace ws(checker);
+    World zones;
+    for (const HazardZone& z : w.hazards)
+      if (z.forbidden) zones.obstacles.push_back({z.name, z.shape});
+    const CollisionChecker zone(model, zones);
+    CollisionWorkspace zws(zone);
+    const SmoothTrajectory& tr = leg.motion.trajectory;
+    Eigen::VectorXd q(rm.dof), qd(rm.dof), qdd(rm.dof);
+    for (double t = 0.0; t <= leg.followed; t += 2e-3) {
+      tr.sample(t, q, qd, qdd);
+      ASSERT_TRUE(checker.isValid(ws, q))
+          << s.name << ": leg at " << leg.start_time << " s, t = " << t;
+      ASSERT_TRUE(zones.obstacles.empty() || zone.isValid(zws, q))
+          << s.name << ": leg at " << leg.start_time << " s enters a forbidden zone, t = " << t;
     }
   }
   if (!s.events.empty()) {
@@ -120,8 +145,11 @@ void checkLazyAgainstEager(const Scenario& s, const Setup& eager_setup, const Ru
       EXPECT_NEAR(l.cost, r.cost, 1e-9 * r.cost);
     }
   }
-  for (const ExecutedEdge& ex : l.executed)
-    EXPECT_TRUE(l.roadmap.energy_simulated[static_cast<size_t>(ex.edge)]) << "edge " << ex.edge;
+  for (const ExecutedEdge& ex : l.executed) {
+    if (ex.edge >= 0) {
+      EXPECT_TRUE(l.roadmap.energy_simulated[static_cast<size_t>(ex.edge)]) << "edge " << ex.edge;
+    }
+  }
   EXPECT_GT(l.lazily_simulated, 0);
   EXPECT_LT(l.lazily_simulated, ee.numEdges() / 4);
   std::printf(
@@ -238,10 +266,25 @@ TEST(Scenario, HotZoneIsAvoidedAfterItIsDeclared) {
                                        rm.configs.col(r.initial_path[i]), 0.02)
                             .valid;
   EXPECT_TRUE(initial_crossed);
-  for (size_t k = static_cast<size_t>(r.replans[0].edges_traversed); k < r.executed.size(); ++k)
-    EXPECT_TRUE(zc.checkMotion(ws, rm.configs.col(r.executed[k].from),
-                               rm.configs.col(r.executed[k].to), 0.02)
-                    .valid);
+  for (size_t k = static_cast<size_t>(r.replans[0].edges_traversed); k < r.executed.size(); ++k) {
+    if (r.executed[k].edge >= 0) {
+      EXPECT_TRUE(zc.checkMotion(ws, rm.configs.col(r.executed[k].from),
+                                 rm.configs.col(r.executed[k].to), 0.02)
+                      .valid);
+    }
+  }
+  // The motion after the declaration (smooth mode) stays out of the zone too.
+  ASSERT_FALSE(r.legs.empty());
+  Eigen::VectorXd q(rm.dof), qd(rm.dof), qdd(rm.dof);
+  int checked = 0;
+  for (const ExecutedLeg& leg : r.legs) {
+    if (leg.world_version == 0) continue;
+    for (double t = 0.0; t <= leg.followed; t += 2e-3, ++checked) {
+      leg.motion.trajectory.sample(t, q, qd, qdd);
+      ASSERT_TRUE(zc.isValid(ws, q)) << "t = " << leg.start_time + t;
+    }
+  }
+  EXPECT_GT(checked, 100);
 }
 
 }  // namespace

@@ -236,7 +236,7 @@ TrajectoryResult MotionPlanner::smoothTrajectory(std::span<const NodeId> path,
 }
 
 TrajectoryResult MotionPlanner::replanFrom(const SmoothTrajectory& current, double t,
-                                           TrajectoryOptions options) {
+                                           TrajectoryOptions options, PlanResult* plan_out) {
   if (!sim_) throw Error("replanFrom: the planner has no simulator (no energies)");
   if (!(t >= 0.0 && t < current.duration()))
     throw Error("replanFrom: t must be in [0, duration) of the current trajectory");
@@ -250,11 +250,13 @@ TrajectoryResult MotionPlanner::replanFrom(const SmoothTrajectory& current, doub
     r.reason = why + "; " + r.reason;
     return r;
   };
+  if (plan_out) *plan_out = PlanResult{};
   const AttachResult attached = setStart(q);
   if (attached.status != AttachStatus::Attached)
     return brake(std::string("the moving state does not attach (") + toString(attached.status) +
                  ")");
   const PlanResult plan = this->plan();
+  if (plan_out) *plan_out = plan;
   if (!plan.found() || plan.path.size() < 2) return brake("no path from the moving state");
   Eigen::MatrixXd route(n, static_cast<Eigen::Index>(plan.path.size()));
   for (size_t k = 0; k < plan.path.size(); ++k)

@@ -1,5 +1,6 @@
-// The run loop of a scenario: plan, follow the path edge by edge, fire events (path index,
-// time, sensing), update the world, replan from where the arm is, and record it all.
+// The rest-to-rest run loop of a scenario: plan, follow the path edge by edge, fire events (path
+// index, time, sensing), update the world, replan from the node the arm is at, and record it
+// all; and the steps it shares with the smooth loop (smooth_run.cpp).
 #include "armplan/scenario/executor.hpp"
 
 #include <algorithm>
@@ -18,11 +19,16 @@
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/search/heuristics.hpp"
 #include "armplan/sim/edge_batch.hpp"
+#include "run_steps.hpp"
 
 namespace armplan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+namespace detail {
 
 std::string triggerText(const EventTrigger& t) {
   std::ostringstream os;
@@ -58,20 +64,11 @@ double sensedDistance(const CollisionChecker& single, const Eigen::VectorXd& q0,
   return best - half_step;
 }
 
-}  // namespace
-
-namespace {
-
-/// Follows the plan edge by edge, firing events and replanning: the route as executed.
-RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
-  RunResult out;
-  out.planner = kind;
-  const std::unique_ptr<MotionPlanner> planner = makeMotionPlanner(s, setup, kind);
-  const Roadmap& rm = planner->roadmap();
-  const RobotModel& model = planner->model();
-  const int n = model.dof();
-  out.worlds.push_back(planner->world());
-  PlanResult res = planner->plan();
+PlanResult beginRun(const Setup& setup, MotionPlanner& planner, RunResult& out) {
+  const Roadmap& rm = planner.roadmap();
+  const int n = planner.model().dof();
+  out.worlds.push_back(planner.world());
+  PlanResult res = planner.plan();
   out.initial_stats = res.stats;
   out.initial_cost = res.cost;
   out.status = res.status;
@@ -109,6 +106,53 @@ RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
     out.initial_energy =
         res.found() ? pathEnergy(res.path) : std::numeric_limits<double>::quiet_NaN();
   }
+  return res;
+}
+
+void fireEvents(const Scenario& s, MotionPlanner& planner, const std::vector<size_t>& now,
+                std::vector<char>& fired, ReplanRecord& rec, RunResult& out) {
+  for (size_t i : now) {
+    const Event& ev = s.events[i];
+    fired[i] = 1;
+    out.fired.push_back(ev.name);
+    rec.events.push_back(ev.name);
+    rec.trigger += (rec.trigger.empty() ? "" : "; ") + triggerText(ev.trigger);
+    WorldUpdate u;
+    try {
+      u = applyEvent(planner, ev.effect);
+    } catch (const Error& e) {
+      throw Error(ev.location + ": " + ev.name + ": " + e.what());
+    }
+    rec.affected_edges += static_cast<int>(u.cost_changed.size());
+    rec.update_seconds += u.seconds;
+    out.worlds.push_back(planner.world());
+  }
+}
+
+CollisionChecker sensingChecker(const Scenario& s, const MotionPlanner& planner, size_t i) {
+  World single;
+  single.obstacles.push_back({s.events[i].name, eventShape(planner.world(), s.events[i].effect)});
+  return CollisionChecker(planner.model(), single);
+}
+
+size_t lastSampleAt(const EdgeTrace& trace, double t) {
+  size_t k = trace.samples();
+  while (k > 1 && trace.t[k - 1] > t + 1e-12) --k;
+  return k - 1;
+}
+
+}  // namespace detail
+
+namespace {
+
+/// Follows the plan edge by edge, firing events and replanning: the route as executed.
+RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
+  RunResult out;
+  out.planner = kind;
+  const std::unique_ptr<MotionPlanner> planner = makeMotionPlanner(s, setup, kind);
+  const Roadmap& rm = planner->roadmap();
+  const int n = planner->model().dof();
+  const PlanResult res = detail::beginRun(setup, *planner, out);
   double t = 0.0;  // arm time [s]
   // The run as executed up to now: a run that ends without a path reports the motion it made.
   auto finish = [&](PlanStatus status) {
@@ -143,12 +187,9 @@ RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
       else if (tr.kind == EventTrigger::Kind::Time)
         fire = t >= tr.time;
       else {
-        World single;
-        single.obstacles.push_back(
-            {s.events[i].name, eventShape(planner->world(), s.events[i].effect)});
-        const CollisionChecker sense(model, single);
-        fire = sensedDistance(sense, rm.configs.col(current), rm.configs.col(next), resolution) <=
-               tr.distance;
+        fire =
+            detail::sensedDistance(detail::sensingChecker(s, *planner, i), rm.configs.col(current),
+                                   rm.configs.col(next), resolution) <= tr.distance;
       }
       if (fire) now.push_back(i);
     }
@@ -157,22 +198,7 @@ RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
       rec.at = current;
       rec.edges_traversed = traversed;
       rec.motion_time = t;
-      for (size_t i : now) {
-        const Event& ev = s.events[i];
-        fired[i] = 1;
-        out.fired.push_back(ev.name);
-        rec.events.push_back(ev.name);
-        rec.trigger += (rec.trigger.empty() ? "" : "; ") + triggerText(ev.trigger);
-        WorldUpdate u;
-        try {
-          u = applyEvent(*planner, ev.effect);
-        } catch (const Error& e) {
-          throw Error(ev.location + ": " + ev.name + ": " + e.what());
-        }
-        rec.affected_edges += static_cast<int>(u.cost_changed.size());
-        rec.update_seconds += u.seconds;
-        out.worlds.push_back(planner->world());
-      }
+      detail::fireEvents(s, *planner, now, fired, rec, out);
       (void)planner->setStart(current);
       const PlanResult r = planner->plan();
       rec.stats = r.stats;
@@ -206,118 +232,6 @@ RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   return finish(out.executed.empty() ? PlanStatus::StartIsGoal : PlanStatus::Found);
 }
 
-/// The time [s] and cumulative energy [J] at which the traced motion passes closest to each
-/// configuration of `nodes` in turn (searched forward from the previous one).
-void passages(const EdgeTrace& trace, const Eigen::MatrixXd& nodes, std::vector<double>& time,
-              std::vector<double>& energy) {
-  const int n = trace.dof;
-  size_t from = 0;
-  time.clear();
-  energy.clear();
-  for (Eigen::Index k = 0; k < nodes.cols(); ++k) {
-    size_t best = from;
-    double best_d = kInf;
-    for (size_t i = from; i < trace.samples(); ++i) {
-      double d = 0.0;
-      for (int j = 0; j < n; ++j) {
-        const double e = trace.q[i * static_cast<size_t>(n) + static_cast<size_t>(j)] - nodes(j, k);
-        d += e * e;
-      }
-      if (d < best_d) best_d = d, best = i;
-    }
-    double e = 0.0;
-    for (int j = 0; j < n; ++j)
-      e += trace.energy[best * static_cast<size_t>(n) + static_cast<size_t>(j)];
-    time.push_back(trace.t[best]);
-    energy.push_back(e);
-    from = best;
-  }
-}
-
-/// Smooth mode: each leg of the executed route (the edges between the start, the nodes where an
-/// event stopped the arm, and the end) through the trajectory stage in the world of that leg,
-/// kept where it beats the leg's edges; the run's times and energies follow the motion.
-void smoothLegs(const Scenario& s, const Setup& setup, RunResult& out) {
-  const EdgeSimulator& sim = *setup.sim;
-  const Roadmap& rm = out.roadmap;
-  const int n = rm.dof;
-  TrajectoryOptions o;
-  o.time_weight = s.trajectory.time_weight;
-  o.resolution = setup.prm.resolution;
-  EdgeWorkspace ws(sim);
-  EdgeTrace trace;
-  std::vector<double> times, energies;
-  // Energizing the motors at the start, then the legs.
-  Eigen::VectorXd joint;
-  double energy = sim.energizeEnergy(ws, rm.configs.col(out.executed.front().from), &joint);
-  double t = 0.0;
-  for (size_t first = 0; first < out.executed.size();) {
-    size_t last = first + 1;
-    while (last < out.executed.size() &&
-           out.executed[last].world_version == out.executed[first].world_version)
-      ++last;
-    ExecutedLeg leg;
-    leg.first = first;
-    leg.last = last;
-    leg.start_time = t;
-    Eigen::MatrixXd route(n, static_cast<Eigen::Index>(last - first + 1));
-    for (size_t k = first; k < last; ++k) {
-      const ExecutedEdge& ex = out.executed[k];
-      route.col(static_cast<Eigen::Index>(k - first)) = rm.configs.col(ex.from);
-      leg.rest_to_rest_energy += ex.energy;
-      const auto i = static_cast<size_t>(ex.edge);
-      leg.rest_to_rest_duration += rm.duration[i] + rm.settle[i];
-    }
-    route.col(route.cols() - 1) = rm.configs.col(out.executed[last - 1].to);
-    const auto checker = makeRoadmapChecker(
-        CollisionChecker(*setup.model,
-                         out.worlds[static_cast<size_t>(out.executed[first].world_version)],
-                         s.collision),
-        setup.prm);
-    leg.motion = smoothRoute(sim, *checker, route, o);
-    const bool smooth = leg.motion.status == TrajectoryStatus::Smooth &&
-                        leg.motion.objective(o.time_weight) <
-                            leg.rest_to_rest_energy + o.time_weight * leg.rest_to_rest_duration;
-    if (smooth) {
-      (void)sim.simulate(ws, leg.motion.trajectory, &trace);
-      passages(trace, route, times, energies);
-      for (size_t k = first; k < last; ++k) {
-        ExecutedEdge& ex = out.executed[k];
-        ex.start_time = t + times[k - first];
-        ex.energy = energies[k - first + 1] - energies[k - first];
-      }
-      t += leg.motion.duration;
-      energy += leg.motion.energy;
-      joint += leg.motion.joint_energy;
-    } else {
-      if (leg.motion.status == TrajectoryStatus::Smooth)
-        leg.motion.reason = "no saving over the edges";
-      leg.motion.status = TrajectoryStatus::RestToRest;
-      for (size_t k = first; k < last; ++k) {
-        ExecutedEdge& ex = out.executed[k];
-        const auto i = static_cast<size_t>(ex.edge);
-        ex.start_time = t;
-        t += rm.duration[i] + rm.settle[i];
-        energy += ex.energy;
-        for (int j = 0; j < n; ++j)
-          joint[j] += rm.joint_energy[i * static_cast<size_t>(n) + static_cast<size_t>(j)];
-      }
-    }
-    out.legs.push_back(std::move(leg));
-    first = last;
-  }
-  out.energy = energy;
-  out.joint_energy = joint;
-  out.duration = t;
-  // Events stop the arm between legs: each replan happened where a leg ends, on this timeline.
-  for (ReplanRecord& rec : out.replans) {
-    const auto at = static_cast<size_t>(rec.edges_traversed);
-    rec.motion_time = t;
-    for (const ExecutedLeg& leg : out.legs)
-      if (leg.first == at) rec.motion_time = leg.start_time;
-  }
-}
-
 }  // namespace
 
 RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
@@ -326,8 +240,11 @@ RunResult execute(const Scenario& s, const Setup& setup, PlannerKind kind) {
   out.rest_to_rest_duration = out.duration;
   if (s.trajectory.mode == TrajectoryMode::Smooth && setup.sim && out.roadmap.has_energy &&
       !out.executed.empty()) {
-    out.mode = TrajectoryMode::Smooth;
-    smoothLegs(s, setup, out);
+    // The same scenario followed smoothly, the rest-to-rest run its baseline.
+    RunResult smooth = detail::followSmooth(s, setup, kind);
+    smooth.rest_to_rest_energy = out.energy;
+    smooth.rest_to_rest_duration = out.duration;
+    return smooth;
   }
   return out;
 }

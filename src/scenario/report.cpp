@@ -17,9 +17,12 @@
 #include "armplan/error.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
 #include "armplan/robot/kinematics.hpp"
+#include "run_steps.hpp"
 
 namespace armplan {
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using detail::num;
 
@@ -190,24 +193,23 @@ std::vector<std::vector<Eigen::Vector2d>> armPolyline(const RobotModel& model, W
 }
 
 /// Refuses, before anything is written, an executed trajectory with more rows than the budget
-/// (a bound: every RK4 step of every executed edge and smooth leg, settle included).
+/// (a bound: every RK4 step of every executed edge or smooth leg, settle included).
 void checkTrajectoryRows(const Scenario& s, const Setup& setup, const RunResult& run) {
   const Roadmap& rm = run.roadmap;
   double rows = 0.0, seconds = 0.0;
-  std::vector<char> in_leg(run.executed.size(), 0);
   const double dt = setup.sim ? setup.sim->simulation().dt : kUntimedSampleStep;
   const double settle = setup.sim ? setup.sim->controller().max_settle_time : 0.0;
-  for (const ExecutedLeg& leg : run.legs)
-    if (leg.motion.status == TrajectoryStatus::Smooth) {
-      for (size_t k = leg.first; k < leg.last && k < in_leg.size(); ++k) in_leg[k] = 1;
-      seconds += leg.motion.trajectory.duration();
-      rows += (leg.motion.trajectory.duration() + 2.0 * settle) / dt + 3.0;
+  if (run.mode == TrajectoryMode::Smooth) {
+    for (const ExecutedLeg& leg : run.legs) {
+      seconds += leg.followed;
+      rows += (leg.followed + 2.0 * settle) / dt + 3.0;
     }
-  for (size_t k = 0; k < run.executed.size(); ++k) {
-    if (in_leg[k]) continue;
-    const auto i = static_cast<size_t>(run.executed[k].edge);
-    seconds += rm.duration[i] + rm.settle[i];
-    rows += (rm.duration[i] + 2.0 * rm.settle[i]) / dt + 3.0;
+  } else {
+    for (const ExecutedEdge& ex : run.executed) {
+      const auto i = static_cast<size_t>(ex.edge);
+      seconds += rm.duration[i] + rm.settle[i];
+      rows += (rm.duration[i] + 2.0 * rm.settle[i]) / dt + 3.0;
+    }
   }
   const double budget = WorkBudget{}.trajectory_rows * setup.budget_scale;
   if (rows > budget) {
@@ -248,32 +250,28 @@ Trajectory executedTrajectory(const Setup& setup, const RunResult& run) {
       (void)setup.sim->energizeEnergy(ws, rm.configs.col(run.executed.front().from), &energize);
       for (int j = 0; j < n; ++j) offset[static_cast<size_t>(j)] = energize[j];
     }
-    // Each leg as it was moved: its smooth trajectory tracked, or its edges one by one.
-    auto traced = [&](double start, const EdgeResult& r) {
-      for (size_t k = 0; k < trace.samples(); ++k) {
+    auto traced = [&](double start, size_t samples) {
+      for (size_t k = 0; k < samples; ++k) {
         const size_t o = k * static_cast<size_t>(n);
         push(start + trace.t[k], &trace.q[o], &trace.qd[o], &trace.current[o], &trace.voltage[o],
              &trace.energy[o]);
       }
-      for (int j = 0; j < n; ++j) offset[static_cast<size_t>(j)] += r.joint_energy[j];
+      const size_t o = (samples - 1) * static_cast<size_t>(n);
+      for (int j = 0; j < n; ++j)
+        offset[static_cast<size_t>(j)] += trace.energy[o + static_cast<size_t>(j)];
     };
-    size_t next = 0;
-    for (const ExecutedLeg& leg : run.legs) {
-      if (leg.motion.status != TrajectoryStatus::Smooth) continue;
-      for (; next < leg.first; ++next) {
-        const ExecutedEdge& ex = run.executed[next];
-        const EdgeResult r =
-            setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
-        traced(ex.start_time, r);
+    if (run.mode == TrajectoryMode::Smooth) {
+      // Each leg's motion tracked until the next took over, or to rest (settling included).
+      for (const ExecutedLeg& leg : run.legs) {
+        (void)setup.sim->simulate(ws, leg.motion.trajectory, &trace);
+        const bool cut = leg.followed < leg.motion.trajectory.duration();
+        traced(leg.start_time, detail::lastSampleAt(trace, cut ? leg.followed : kInf) + 1);
       }
-      traced(leg.start_time, setup.sim->simulate(ws, leg.motion.trajectory, &trace));
-      next = leg.last;
-    }
-    for (; next < run.executed.size(); ++next) {
-      const ExecutedEdge& ex = run.executed[next];
-      const EdgeResult r =
-          setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
-      traced(ex.start_time, r);
+    } else {
+      for (const ExecutedEdge& ex : run.executed) {
+        (void)setup.sim->simulate(ws, rm.configs.col(ex.from), rm.configs.col(ex.to), &trace);
+        traced(ex.start_time, trace.samples());
+      }
     }
   } else {
     QuinticProfile prof;

@@ -74,17 +74,16 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
   for (size_t k = 0; k < run.legs.size(); ++k) {
     const ExecutedLeg& l = run.legs[k];
     const TrajectoryResult& m = l.motion;
-    const bool smooth = m.status == TrajectoryStatus::Smooth;
     os << (k ? "," : "") << "\n    {\"edges\": [" << l.first << ", " << l.last
        << "], \"start_time\": " << num(l.start_time, 12)
        << ", \"mode\": " << jsonString(toString(m.status))
-       << ", \"reason\": " << jsonString(m.reason)
-       << ", \"energy\": " << num(smooth ? m.energy : l.rest_to_rest_energy, 12)
+       << ", \"reason\": " << jsonString(m.reason) << ", \"energy\": " << num(l.energy, 12)
        << ", \"rest_to_rest_energy\": " << num(l.rest_to_rest_energy, 12)
-       << ", \"motion_time\": " << num(smooth ? m.duration : l.rest_to_rest_duration, 12)
+       << ", \"motion_time\": " << num(l.followed, 12)
+       << ", \"planned_motion_time\": " << num(m.duration, 12)
+       << ", \"planned_energy\": " << num(m.energy, 12)
        << ", \"rest_to_rest_motion_time\": " << num(l.rest_to_rest_duration, 12)
-       << ", \"waypoints\": " << (smooth ? m.waypoints : static_cast<int>(l.last - l.first + 1))
-       << ", \"peak_velocity\": " << num(m.peak_velocity)
+       << ", \"waypoints\": " << m.waypoints << ", \"peak_velocity\": " << num(m.peak_velocity)
        << ", \"peak_current\": " << num(m.peak_current)
        << ", \"tracking_error\": " << num(m.max_tracking_error) << "}";
   }
@@ -99,6 +98,9 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
        << ", \"affected_edges\": " << r.affected_edges
        << ", \"update_seconds\": " << num(r.update_seconds) << ", \"search\": " << stats(r.stats)
        << ", \"status\": " << jsonString(toString(r.status)) << ", \"path\": " << jsonList(r.path)
+       << (run.mode == TrajectoryMode::Smooth ? ", \"motion\": " + jsonString(toString(r.motion)) +
+                                                    ", \"motion_reason\": " + jsonString(r.reason)
+                                              : std::string())
        << ", \"cost\": " << num(r.cost, 12) << "}";
   }
   os << "\n  ]\n}\n";

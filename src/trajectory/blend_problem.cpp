@@ -191,6 +191,10 @@ void BlendProblem::select(const std::vector<double>& x, int first, int last) {
   if (static_cast<int>(x.size()) != S + (S - 1) * n_ || first < 0 || last >= S || first > last)
     throw Error("BlendProblem::select: a window outside the route");
   full_ = x;
+  if (upper_.empty()) {
+    std::vector<double> x0, lower;
+    start(x0, lower, upper_);
+  }
   free_.clear();
   for (int k = first; k <= last; ++k) free_.push_back(k);
   for (int k = first + 1; k <= last; ++k)  // the vias inside the window
@@ -283,9 +287,8 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
         for (size_t iv = r.begin(); iv != r.end(); ++iv) {
           const int i = free_[iv];
           const auto ix = static_cast<size_t>(i);
-          // A forward step, backward at the upper bound of a duration (2) or velocity (1).
-          const double upper = i < S ? 2.0 : 1.0;
-          const double d = x_[iv] + kStep <= upper ? kStep : -kStep;
+          // A forward step, backward at the upper bound.
+          const double d = x_[iv] + kStep <= upper_[ix] ? kStep : -kStep;
           s.x[ix] = x_[iv] + d;
           knots(s.x.data(), 1.0, 1.0, s.knots);
           int first = 0, last = 0;
@@ -346,6 +349,13 @@ void constraintCallback(unsigned, double* c, unsigned, const double* x, double* 
 
 }  // namespace
 
+double stoppingTime(const RobotModel& model, const Eigen::VectorXd& v) {
+  double t = 0.0;
+  for (int j = 0; j < model.dof(); ++j)
+    t = std::max(t, std::abs(v[j]) / model.joint(j).limits.acceleration);
+  return t;
+}
+
 void BlendProblem::start(std::vector<double>& x, std::vector<double>& lo,
                          std::vector<double>& hi) const {
   const RobotModel& model = sim_.model();
@@ -356,6 +366,10 @@ void BlendProblem::start(std::vector<double>& x, std::vector<double>& lo,
     lo[static_cast<size_t>(k)] = 0.2;
     hi[static_cast<size_t>(k)] = 2.0;
   }
+  // From a moving start the first segment may also need the time to stop and turn.
+  const double stop = stoppingTime(model, v0_);
+  x[0] += 2.0 * stop / h_rr_[0];
+  hi[0] += 4.0 * stop / h_rr_[0];
   for (int k = 1; k < S; ++k)
     for (int j = 0; j < n_; ++j) {
       const auto i = static_cast<size_t>(S + (k - 1) * n_ + j);

@@ -21,6 +21,9 @@
 
 namespace armplan::detail {
 
+/// The longest time any joint needs to stop from velocity v at its acceleration limit [s].
+double stoppingTime(const RobotModel& model, const Eigen::VectorXd& v);
+
 class BlendProblem {
  public:
   /// `time_cap` bounds the duration [s]; the start has velocity `v0` and acceleration `a0`
@@ -105,6 +108,7 @@ class BlendProblem {
   std::vector<int> free_;
   int lo_ = 0, hi_ = -1;
   std::vector<Segment> base_;  // every segment at full_
+  std::vector<double> upper_;  // every variable's upper bound (start())
   std::vector<double> allow_;  // what each constraint may be above 0 (the edge segments' start)
   // The last point evaluated (NLopt asks for the objective and the constraints at one x).
   std::vector<double> x_;

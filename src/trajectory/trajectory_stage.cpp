@@ -186,15 +186,33 @@ bool optimiseRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
                    const TrajectoryOptions& o, EdgeWorkspace& ws, TrajectoryResult& out,
                    std::string& reason) {
   const RobotModel& model = sim.model();
-  std::vector<std::vector<int>> attempts;
-  if (o.shortcut) attempts.push_back(shortcut(checker, route, o.resolution));
-  std::vector<int> all(static_cast<size_t>(route.cols()));
-  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
-  if (attempts.empty() || attempts.front() != all) attempts.push_back(all);
-  for (const std::vector<int>& keep : attempts) {
-    Eigen::MatrixXd w(model.dof(), static_cast<Eigen::Index>(keep.size()));
+  const int n = model.dof();
+  std::vector<Eigen::MatrixXd> attempts;
+  auto pick = [&](const std::vector<int>& keep) {
+    Eigen::MatrixXd w(n, static_cast<Eigen::Index>(keep.size()));
     for (size_t k = 0; k < keep.size(); ++k)
       w.col(static_cast<Eigen::Index>(k)) = route.col(keep[k]);
+    return w;
+  };
+  std::vector<int> all(static_cast<size_t>(route.cols()));
+  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+  if (o.shortcut) {
+    const std::vector<int> keep = shortcut(checker, route, o.resolution);
+    if (keep != all) attempts.push_back(pick(keep));
+  }
+  attempts.push_back(route);
+  if (v0.lpNorm<Eigen::Infinity>() > 0.0 || a0.lpNorm<Eigen::Infinity>() > 0.0) {
+    // From a moving state the momentum carries the arm off the route's first edge: waypoints
+    // along that edge hold the turn close to it.
+    constexpr int kPieces = 4;
+    Eigen::MatrixXd w(n, route.cols() + kPieces - 1);
+    w.col(0) = route.col(0);
+    for (int i = 1; i < kPieces; ++i)
+      w.col(i) = route.col(0) + (route.col(1) - route.col(0)) * (static_cast<double>(i) / kPieces);
+    w.rightCols(route.cols() - 1) = route.rightCols(route.cols() - 1);
+    attempts.push_back(std::move(w));
+  }
+  for (const Eigen::MatrixXd& w : attempts) {
     detail::BlendProblem p(sim, o, w, time_cap, v0, a0);
     const std::vector<double> x = p.optimise();
     out.evaluations += p.evaluations();
@@ -223,7 +241,7 @@ bool optimiseRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
         reason = "no saving";
         continue;
       }
-      take(out, std::move(tr), run, peak, TrajectoryStatus::Smooth, static_cast<int>(keep.size()));
+      take(out, std::move(tr), run, peak, TrajectoryStatus::Smooth, static_cast<int>(w.cols()));
       out.reason.clear();
       return true;
     }
@@ -342,9 +360,11 @@ TrajectoryResult smoothRouteFrom(const EdgeSimulator& sim, const CollisionChecke
   TrajectoryResult out;
   out.rest_to_rest_energy = std::numeric_limits<double>::quiet_NaN();
   out.rest_to_rest_duration = std::numeric_limits<double>::quiet_NaN();
-  // The time cap: the route's rest-to-rest chain, as if the arm stood at q(t).
+  // The time cap: the route's rest-to-rest chain, as if the arm stood at q(t), and the time to
+  // stop and turn from q̇(t) twice over (the first segment may take it: BlendProblem::start).
   const double cap =
-      SmoothTrajectory::restToRest(model, route, sim.controller().min_duration).duration();
+      SmoothTrajectory::restToRest(model, route, sim.controller().min_duration).duration() +
+      4.0 * detail::stoppingTime(model, v0);
   std::string reason;
   if (optimiseRoute(sim, checker, route, v0, a0, cap, kInf, o, ws, out, reason)) return out;
   const int evaluations = out.evaluations;

@@ -231,10 +231,12 @@ class ARMPLAN_API MotionPlanner {
   /// new path from the arm's state q, q̇, q̈ at t (smoothRouteFrom): status Smooth, the new
   /// motion to switch to at t without stopping. Without a path, or if none joins smoothly, the
   /// arm brakes to rest along `current` (status Braking, or Unsafe; see brakeToRest); then plan
-  /// again from where it stops. Throws armplan::Error without a simulator or for t outside
-  /// [0, current.duration()).
+  /// again from where it stops. `plan`, if given, receives the search from q(t) (its path
+  /// starts at the attached node of q(t)). Throws armplan::Error without a simulator or for t
+  /// outside [0, current.duration()).
   [[nodiscard]] TrajectoryResult replanFrom(const SmoothTrajectory& current, double t,
-                                            TrajectoryOptions options = {});
+                                            TrajectoryOptions options = {},
+                                            PlanResult* plan = nullptr);
 
   // --- State.
   [[nodiscard]] const RobotModel& model() const { return model_; }

@@ -79,36 +79,49 @@ ARMPLAN_API std::pair<Eigen::VectorXd, Eigen::VectorXd> validateSetup(
 struct ARMPLAN_API ReplanRecord {
   std::vector<std::string> events;  ///< names of the events that fired together
   std::string trigger;              ///< human-readable trigger, e.g. "path index 3"
-  NodeId at = kNoNode;              ///< node the arm was at
+  /// The node the arm was at (smooth mode: the last roadmap node it passed; it replanned while
+  /// moving on from there).
+  NodeId at = kNoNode;
   int edges_traversed = 0;
   double motion_time = 0.0;     ///< arm time when it fired [s]
   int affected_edges = 0;       ///< edges whose cost changed
   double update_seconds = 0.0;  ///< world update + re-checks + energies [s]
   SearchStats stats;            ///< the replan's search
   PlanStatus status = PlanStatus::NoPath;
-  std::vector<NodeId> path;  ///< new path from `at`
+  /// New path from `at` (smooth mode: from the arm's moving state, attached as a node that
+  /// later attachments renumber).
+  std::vector<NodeId> path;
   double cost = 0.0;
+  /// Smooth mode: how the motion went on: Smooth (the new motion joined without stopping),
+  /// Braking or Unsafe (see TrajectoryStatus), and why.
+  TrajectoryStatus motion = TrajectoryStatus::Smooth;
+  std::string reason;
 };
 
 /// One edge the arm executed.
 struct ARMPLAN_API ExecutedEdge {
+  /// The roadmap edge; -1 in smooth mode for the motion that joined a new route while moving
+  /// (from the last node passed to the first node of the new route that the arm passed).
   EdgeId edge = -1;
   NodeId from = kNoNode, to = kNoNode;
-  /// When the arm left `from` [s] (in a smooth leg: when it passed closest to it).
+  /// When the arm left `from` [s] (smooth mode: when it passed closest to it).
   double start_time = 0.0;
   int world_version = 0;  ///< index into RunResult::worlds of the world it moved in
   double energy = 0.0;    ///< electrical energy from `from` to `to` as executed [J]
 };
 
-/// A stretch of the executed motion from rest to rest: from the start, or a node where the arm
-/// stopped for an event, to the next such node or the goal.
+/// Smooth mode: one motion the arm followed, from the start, a replan while moving or a stop,
+/// until the next replan took over or the goal.
 struct ARMPLAN_API ExecutedLeg {
-  size_t first = 0, last = 0;  ///< its edges in RunResult::executed, [first, last)
+  size_t first = 0, last = 0;  ///< the edges it passed in RunResult::executed, [first, last)
   double start_time = 0.0;     ///< [s]
-  /// The motion: smooth, or (status RestToRest) the leg's edges one by one, the arm stopping at
-  /// every node.
+  int world_version = 0;       ///< index into RunResult::worlds of the world it moved in
+  /// The motion planned at its start (followed for `followed` seconds): smooth, the route's
+  /// rest-to-rest chain (status RestToRest, see motion.reason), or a braking.
   TrajectoryResult motion;
-  double rest_to_rest_energy = 0.0;    ///< the sum of its edges' energies [J]
+  double followed = 0.0;               ///< [s]; motion.duration if it reached its end
+  double energy = 0.0;                 ///< RK4 energy of the part followed [J]
+  double rest_to_rest_energy = 0.0;    ///< the sum of the energies of its roadmap edges [J]
   double rest_to_rest_duration = 0.0;  ///< [s]
 };
 
@@ -134,8 +147,9 @@ struct ARMPLAN_API RunResult {
   double cost = 0.0;                                 ///< sum of edge costs when executed
   TrajectoryMode mode = TrajectoryMode::RestToRest;  ///< how the motion was made
   std::vector<ExecutedLeg> legs;  ///< smooth mode: the legs (empty without energies)
-  /// The executed route's rest-to-rest energy (energizing and its edges) and duration: the
-  /// baseline of the smooth motion, equal to `energy` and `duration` in rest-to-rest mode.
+  /// The scenario's rest-to-rest run (the arm stopping at every node, events at nodes): its
+  /// energy (energizing and its edges) and duration, the baseline of the smooth motion; equal
+  /// to `energy` and `duration` in rest-to-rest mode.
   double rest_to_rest_energy = 0.0;
   double rest_to_rest_duration = 0.0;
   // Energy-optimal vs shortest, on the initial roadmap and world.
