@@ -19,7 +19,7 @@ for b in dynamics sim roadmap search planner trajectory; do
   [ "$b" = roadmap ] || [ "$b" = trajectory ] && reps=1
   # 50-waypoint routes take minutes each in the trajectory stage: 5 and 20 here.
   filter=.
-  [ "$b" = trajectory ] && filter='waypoints:(5|20)/'
+  [ "$b" = trajectory ] && filter='waypoints:(5|20|50)/'
   "$build/bench/bench_$b" --benchmark_repetitions=$reps --benchmark_report_aggregates_only=true \
     --benchmark_filter="$filter" \
     --benchmark_out="$work/bench_$b.json" --benchmark_out_format=json >/dev/null
@@ -31,6 +31,8 @@ echo "cold runs" >&2
 bash bench/cold_run.sh "$build" >"$work/cold_run.md"
 echo "trajectory sweep" >&2
 bash bench/trajectory_sweep.sh "$build" >"$work/trajectory_sweep.md"
+echo "results table" >&2
+python3 bench/results_table.py "$build/arm_plan" "$work/results" >"$work/results.md"
 echo "arm_plan bench" >&2
 "$build/arm_plan" bench scenarios/cmp1_91_nodes.yaml scenarios/cmp2_91_nodes.yaml \
   scenarios/cmp3_91_nodes.yaml scenarios/cmp4_182_nodes.yaml scenarios/cmp5_273_nodes.yaml \
@@ -44,17 +46,20 @@ sed 's|Do not edit by hand; run the command again.|Do not edit by hand: `bench/r
 mkdir -p docs/bench
 cp "$work"/report/*.svg "$work/report/bench.json" docs/bench/
 # The README's headline: Table 4.3 of the report, between the bench:headline markers.
-python3 - docs/benchmarks.md README.md <<'PY'
+python3 - docs/benchmarks.md README.md "$work/results.md" <<'PY'
 import re
 import sys
 
-report, readme = (open(p).read() for p in sys.argv[1:3])
+report, readme, results = (open(p).read() for p in sys.argv[1:4])
 table = re.search(r"\*\*Table 4\.3\. Processing time\*\*\n\n(.*?)\n\n", report, re.S).group(1)
 date = re.search(r" on (\d{4}-\d{2}-\d{2})T", report).group(1)
 head = ("<!-- bench:headline -->\nFirst plan on the thesis's comparison setups, measured by "
         f"`arm_plan bench` on {date} (machine and method in "
         f"[docs/benchmarks.md](docs/benchmarks.md)):\n\n{table}\n<!-- /bench:headline -->")
 readme = re.sub(r"<!-- bench:headline -->.*?<!-- /bench:headline -->", lambda m: head, readme,
+                flags=re.S)
+table = f"<!-- results:table -->\n{results.strip()}\n<!-- /results:table -->"
+readme = re.sub(r"<!-- results:table -->.*?<!-- /results:table -->", lambda m: table, readme,
                 flags=re.S)
 open(sys.argv[2], "w").write(readme)
 PY

@@ -481,7 +481,14 @@ TEST(Cli, APartialRunReportsTheMotionItMade) {
   EXPECT_NEAR(field(lastLine(out / "trajectory.csv"), 0), motion, 0.05);
   const size_t replans = summary.find("\"replans\"");
   ASSERT_NE(replans, std::string::npos);
-  EXPECT_NEAR(number(summary.substr(replans), "motion_time"), motion, 1e-5 * motion) << summary;
+  // The event fired while the arm moved (smooth mode): with no path from there it braked to
+  // rest along its path, the last leg, which starts where the replan happened.
+  const double replanned = number(summary.substr(replans), "motion_time");
+  EXPECT_LT(replanned, motion) << summary;
+  const size_t last_leg = summary.rfind("{\"edges\"");
+  ASSERT_NE(last_leg, std::string::npos);
+  EXPECT_NE(summary.find("\"mode\": \"braking\"", last_leg), std::string::npos) << summary;
+  EXPECT_NEAR(number(summary.substr(last_leg), "start_time"), replanned, 1e-5) << summary;
 }
 
 TEST(Cli, OutputsAboveTheirBudgetAreRefusedBeforeAnythingIsWritten) {

@@ -249,7 +249,32 @@ RunResult followSmooth(const Scenario& s, const Setup& setup, PlannerKind kind) 
     rec.edges_traversed = traversed + static_cast<int>(node);
     rec.motion_time = t + cut;
     const int version = current();  // the world it moved in
+    double so_far = 0.0;            // the energy of this leg up to the events [J]
+    {
+      const size_t end = lastSampleAt(trace, cut);
+      for (int j = 0; j < n; ++j)
+        so_far += trace.energy[end * static_cast<size_t>(n) + static_cast<size_t>(j)];
+    }
     fireEvents(s, *planner, now, fired, rec, out);
+    // The alternative the rest-to-rest run takes: this leg smoothed to rest at the node (in the
+    // world it moved in; a leg that began at rest), then a plan from there.
+    TrajectoryResult stop;
+    PlanResult from_node;
+    TrajectoryResult after_stop;
+    const std::vector<NodeId> prefix(path.begin(), path.begin() + static_cast<long>(node) + 1);
+    const bool can_stop = at_rest && node > 0;
+    double stop_energy = kInf;
+    if (can_stop) {
+      const auto checker = makeRoadmapChecker(
+          CollisionChecker(*setup.model, out.worlds[static_cast<size_t>(version)], s.collision),
+          setup.prm);
+      stop = smoothRoute(sim, *checker, configs(prefix), o);
+      if (planner->setStart(path[node])) from_node = planner->plan();
+      if (from_node.found()) {
+        after_stop = planner->smoothTrajectory(from_node.path, o);
+        stop_energy = stop.energy + after_stop.energy;
+      }
+    }
     PlanResult plan;
     TrajectoryResult next = planner->replanFrom(motion.trajectory, cut, o, &plan);
     rec.stats = plan.stats;
@@ -258,43 +283,40 @@ RunResult followSmooth(const Scenario& s, const Setup& setup, PlannerKind kind) 
     rec.cost = plan.cost;
     rec.motion = next.status;
     rec.reason = next.reason;
-    if (next.status == TrajectoryStatus::Smooth) {
+    const bool smooth = next.status == TrajectoryStatus::Smooth;
+    if (smooth && !(so_far + next.energy > stop_energy)) {
       out.replans.push_back(rec);
+      simulate(motion);
       record(std::move(motion), path, pass_time, path_edges, cut, version);
       motion = std::move(next);
       path = plan.path;
       at_rest = false;
       continue;
     }
-    if (at_rest && node > 0) {
-      // The rest-to-rest fallback: the leg smoothed to rest at that node instead (in the world
-      // it moved in), then a plan from there.
-      const std::vector<NodeId> prefix(path.begin(), path.begin() + static_cast<long>(node) + 1);
-      const Eigen::MatrixXd route = configs(prefix);
-      const auto checker = makeRoadmapChecker(
-          CollisionChecker(*setup.model, out.worlds[static_cast<size_t>(version)], s.collision),
-          setup.prm);
-      TrajectoryResult stop = smoothRoute(sim, *checker, route, o);
+    if (std::isfinite(stop_energy)) {
       simulate(stop);
-      const std::vector<double> pass = passageTimes(stop.trajectory, route);
-      record(std::move(stop), prefix, pass, path_edges, kInf, version);
+      record(std::move(stop), prefix, passageTimes(stop.trajectory, configs(prefix)), path_edges,
+             kInf, version);
       rec.motion = TrajectoryStatus::RestToRest;
-      rec.reason = "stopped at the node: " + next.reason;
+      rec.reason = smooth ? "stopping at the node costs less than the motion from the moving state"
+                          : "stopped at the node: " + next.reason;
       rec.motion_time = t;
+      rec.stats = from_node.stats;
+      rec.status = from_node.status;
+      rec.path = from_node.path;
+      rec.cost = from_node.cost;
       out.replans.push_back(rec);
+      // The planner's start back at the node (replanFrom attached the moving state).
       if (!planner->setStart(path[node])) return finish(PlanStatus::NoPath);
       res = planner->plan();
-      out.replans.back().stats = res.stats;
-      out.replans.back().status = res.status;
-      out.replans.back().path = res.path;
-      out.replans.back().cost = res.cost;
       if (!res.found()) return finish(PlanStatus::NoPath);
-      motion = planner->smoothTrajectory(res.path, o);
+      motion = std::move(after_stop);
       path = res.path;
       continue;
     }
     // Brake to rest along the current path, then plan from where the arm stops.
     out.replans.push_back(rec);
+    simulate(motion);
     record(std::move(motion), path, pass_time, path_edges, cut, version);
     Eigen::VectorXd q(n), qd(n), qdd(n);
     next.trajectory.sample(next.trajectory.duration(), q, qd, qdd);

@@ -16,7 +16,8 @@ namespace armplan::detail {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kEnergyNodes = 8;        // Gauss–Legendre nodes of the energy per segment
+constexpr int kEnergyNodes = 8;        // Gauss–Legendre nodes of the energy per panel
+constexpr double kPanel = 1.0;         // longest panel of a rest-to-rest segment [s]
 constexpr int kKinematicSamples = 16;  // uniform limit samples per segment besides the nodes
 constexpr double kStep = 1e-6;         // finite-difference step of the (order-1) variables
 constexpr int kWholeVariables = 200;   // above this, the route is optimised in windows
@@ -77,6 +78,10 @@ BlendProblem::BlendProblem(const EdgeSimulator& sim, const TrajectoryOptions& op
   for (Eigen::Index k = 0; k + 1 < w_.cols(); ++k)
     h_rr_.push_back(
         quinticDuration(sim.model(), w_.col(k), w_.col(k + 1), sim.controller().min_duration));
+  // Panels per segment from its rest-to-rest duration: fixed, so the objective is smooth in
+  // the durations.
+  for (const double h : h_rr_)
+    panels_.push_back(std::clamp(static_cast<int>(std::ceil(h / kPanel)), 1, 8));
   for (int j = 0; j < n_; ++j) speed_scale_ += std::pow(sim.model().joint(j).limits.velocity, 2);
   speed_scale_ = std::sqrt(speed_scale_);
 }
@@ -137,13 +142,15 @@ void BlendProblem::segment(const Knots& kn, int k, double t0, double lo, double 
     out.peak = std::max(out.peak, speed);
     if (t > lo && t < hi) slow.add(-speed / speed_scale_);
   };
-  for (int i = 0; i < kEnergyNodes; ++i) {
-    at(0.5 * (1.0 + gl.x[static_cast<size_t>(i)]));
+  const int panels = panels_[static_cast<size_t>(k)];
+  for (int i = 0; i < kEnergyNodes * panels; ++i) {
+    const int panel = i / kEnergyNodes, g = i % kEnergyNodes;
+    at((panel + 0.5 * (1.0 + gl.x[static_cast<size_t>(g)])) / panels);
     sim_.motorCommands(s.dyn, s.q, s.qd, s.qdd, s.current, s.voltage);
     for (int j = 0; j < n_; ++j) {
       const MotorParams& mot = sim_.motors()[static_cast<size_t>(j)];
       const double p = s.voltage[j] * s.current[j];
-      out.energy += 0.5 * h * gl.w[static_cast<size_t>(i)] * (p >= 0.0 ? p : eta * p);
+      out.energy += 0.5 * h / panels * gl.w[static_cast<size_t>(g)] * (p >= 0.0 ? p : eta * p);
       if (mot.current_limit) elec.add(std::abs(s.current[j]) / *mot.current_limit);
       if (mot.voltage_limit) elec.add(std::abs(s.voltage[j]) / *mot.voltage_limit);
       if (const auto& e = model.joint(j).limits.effort)

@@ -3,7 +3,8 @@
 // piecewise quintic whose decision variables are each segment's duration (a factor of its
 // rest-to-rest duration) and each via waypoint's velocity (a fraction of the joint's limit);
 // the accelerations at the vias are central differences of the velocities. Minimises the
-// motors' electrical energy (8-node Gauss–Legendre per segment, the power clipped by the
+// motors' electrical energy (8-node Gauss–Legendre panels, one per second of the segment's
+// rest-to-rest duration, up to 8; the power clipped by the
 // regeneration setting) + w_T·T under the kinematic, electrical, position, duration and no-stop
 // constraints, with NLopt's SLSQP. Every variable moves at most four segments, so the
 // gradient is a finite difference of those segments alone, computed for all variables in
@@ -97,6 +98,7 @@ class BlendProblem {
   Eigen::MatrixXd w_;
   int n_;
   std::vector<double> h_rr_;  // rest-to-rest duration of each segment [s]
+  std::vector<int> panels_;   // Gauss–Legendre panels of each segment's energy
   double time_cap_;
   Eigen::VectorXd v0_, a0_;
   bool moving_;
