@@ -8,23 +8,16 @@
 #include <fstream>
 #include <sstream>
 
+#include "../util/bounded_file.hpp"
 #include "armplan/error.hpp"
 
 namespace armplan::detail {
 
 std::vector<std::pair<int, int>> srdfDisabledCollisions(
     const std::string& path, const std::function<std::optional<int>(const std::string&)>& link_of) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw Error(path + ": cannot open the SRDF file (not a regular file)");
-  if (std::filesystem::file_size(path, ec) > kMaxSrdfBytes)
-    throw Error(path + ": SRDF file larger than " + std::to_string(kMaxSrdfBytes) + " bytes");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open the SRDF file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = readBoundedFile(path, "SRDF", kMaxSrdfBytes);
   TiXmlDocument doc;
-  doc.Parse(text.str().c_str(), nullptr, TIXML_ENCODING_UTF8);
+  doc.Parse(text.c_str(), nullptr, TIXML_ENCODING_UTF8);
   if (doc.Error())
     throw Error(path + ":" + std::to_string(doc.ErrorRow()) + ":" + std::to_string(doc.ErrorCol()) +
                 ": not well-formed XML: " + doc.ErrorDesc());

@@ -17,6 +17,7 @@
 #include <set>
 #include <sstream>
 
+#include "../util/bounded_file.hpp"
 #include "../util/utf8.hpp"
 #include "armplan/collision/mesh_io.hpp"
 #include "armplan/error.hpp"
@@ -341,17 +342,9 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
 }
 
 RobotSpec loadUrdf(const std::string& path, const UrdfOptions& options) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw Error(path + ": cannot open the URDF file (not a regular file)");
-  if (std::filesystem::file_size(path, ec) > kMaxUrdfBytes)
-    throw Error(path + ": URDF file larger than " + std::to_string(kMaxUrdfBytes) + " bytes");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open the URDF file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = detail::readBoundedFile(path, "URDF", kMaxUrdfBytes);
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  return parseUrdf(text.str(), options, path, dir.empty() ? "." : dir.string());
+  return parseUrdf(text, options, path, dir.empty() ? "." : dir.string());
 }
 
 }  // namespace armplan
