@@ -201,10 +201,7 @@ RunResult followRoute(const Scenario& s, const Setup& setup, PlannerKind kind) {
       detail::fireEvents(s, *planner, now, fired, rec, out);
       (void)planner->setStart(current);
       const PlanResult r = planner->plan();
-      rec.stats = r.stats;
-      rec.status = r.status;
-      rec.path = r.path;
-      rec.cost = r.cost;
+      detail::takePlan(rec, r);
       out.replans.push_back(rec);
       if (!r.found()) return finish(PlanStatus::NoPath);  // the motion so far, to here
       path = r.path;

@@ -35,6 +35,14 @@ PlanResult beginRun(const Setup& setup, MotionPlanner& planner, RunResult& out);
 void fireEvents(const Scenario& s, MotionPlanner& planner, const std::vector<size_t>& now,
                 std::vector<char>& fired, ReplanRecord& rec, RunResult& out);
 
+/// Records the search of a replan: its statistics, status, path and cost.
+inline void takePlan(ReplanRecord& rec, const PlanResult& plan) {
+  rec.stats = plan.stats;
+  rec.status = plan.status;
+  rec.path = plan.path;
+  rec.cost = plan.cost;
+}
+
 /// The last sample of `trace` at or before t [s] (all of them for t = +inf).
 size_t lastSampleAt(const EdgeTrace& trace, double t);
 

@@ -277,10 +277,7 @@ RunResult followSmooth(const Scenario& s, const Setup& setup, PlannerKind kind) 
     }
     PlanResult plan;
     TrajectoryResult next = planner->replanFrom(motion.trajectory, cut, o, &plan);
-    rec.stats = plan.stats;
-    rec.status = plan.status;
-    rec.path = plan.path;
-    rec.cost = plan.cost;
+    takePlan(rec, plan);
     rec.motion = next.status;
     rec.reason = next.reason;
     const bool smooth = next.status == TrajectoryStatus::Smooth;
@@ -301,10 +298,7 @@ RunResult followSmooth(const Scenario& s, const Setup& setup, PlannerKind kind) 
       rec.reason = smooth ? "stopping at the node costs less than the motion from the moving state"
                           : "stopped at the node: " + next.reason;
       rec.motion_time = t;
-      rec.stats = from_node.stats;
-      rec.status = from_node.status;
-      rec.path = from_node.path;
-      rec.cost = from_node.cost;
+      takePlan(rec, from_node);
       out.replans.push_back(rec);
       // The planner's start back at the node (replanFrom attached the moving state).
       if (!planner->setStart(path[node])) return finish(PlanStatus::NoPath);
@@ -331,10 +325,7 @@ RunResult followSmooth(const Scenario& s, const Setup& setup, PlannerKind kind) 
     again.trigger = "at rest after braking";
     if (planner->setStart(q).status != AttachStatus::Attached) return finish(PlanStatus::NoPath);
     res = planner->plan();
-    again.stats = res.stats;
-    again.status = res.status;
-    again.path = res.path;
-    again.cost = res.cost;
+    takePlan(again, res);
     out.replans.push_back(again);
     if (!res.found() || res.path.size() < 2) return finish(PlanStatus::NoPath);
     motion = planner->smoothTrajectory(res.path, o);
