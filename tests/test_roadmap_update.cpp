@@ -90,13 +90,24 @@ Shape randomShape(Rng& rng, const Eigen::Vector3d& centre, bool planar) {
   return s;
 }
 
-/// A point the arm reaches at some node: a joint origin or the tip (so changes cover nodes).
+/// A point the arm reaches at some node (a joint origin or the tip, so changes cover nodes) or,
+/// half the time, somewhere on a link along some edge, a few centimetres off (so added shapes
+/// pass close to edges and the clearance bounds decide narrowly).
 Eigen::Vector3d pointAtNode(Rng& rng, const Roadmap& rm, const RobotModel& model) {
   const NodeId u = std::uniform_int_distribution<NodeId>(0, rm.numNodes() - 1)(rng);
   Workspace ws(model);
-  forwardKinematics(model, ws, rm.configs.col(u));
   const int i = std::uniform_int_distribution<int>(1, model.dof())(rng);
-  return ws.o[static_cast<size_t>(i)];
+  if (rm.numEdges() == 0 || std::bernoulli_distribution(0.5)(rng)) {
+    forwardKinematics(model, ws, rm.configs.col(u));
+    return ws.o[static_cast<size_t>(i)];
+  }
+  const EdgeId e = std::uniform_int_distribution<EdgeId>(0, rm.numEdges() - 1)(rng);
+  const double t = uni(rng, 0.0, 1.0), f = uni(rng, 0.0, 1.0);
+  const Eigen::VectorXd q =
+      (1.0 - t) * rm.configs.col(rm.graph.source(e)) + t * rm.configs.col(rm.graph.target(e));
+  forwardKinematics(model, ws, q);
+  const auto ui = static_cast<size_t>(i);
+  return (1.0 - f) * ws.o[ui - 1] + f * ws.o[ui] + 0.05 * Eigen::Vector3d::Random();
 }
 
 }  // namespace

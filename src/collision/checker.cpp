@@ -360,9 +360,12 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
       extent = std::max(extent, sh.pose.translation().norm() + shapeBoundingRadius(sh));
   }
   extent += options_.padding;
+  extent_ = extent;
   reach_.assign(static_cast<size_t>(n), 0.0);
+  span_.assign(static_cast<size_t>(n), 0.0);
   double tail = extent;
   for (int i = n - 1; i >= 0; --i) {
+    const double before = tail;
     const JointSpec& j = model_.joint(i);
     const double stroke = j.type == JointType::Prismatic
                               ? std::max(std::abs(j.limits.lower), std::abs(j.limits.upper))
@@ -375,6 +378,7 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
         d = std::max(std::abs(j.d + j.limits.lower), std::abs(j.d + j.limits.upper));
       tail += std::hypot(j.a, d);
     }
+    span_[static_cast<size_t>(i)] = tail - before;
     reach_[static_cast<size_t>(i)] = tail;
   }
 }
@@ -508,6 +512,22 @@ double CollisionChecker::motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq
     bound += std::abs(dq[j]) *
              (model_.joint(j).type == JointType::Revolute ? reach_[static_cast<size_t>(j)] : 1.0);
   return bound;
+}
+
+void CollisionChecker::linkMotionBounds(const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                        std::span<double> out) const {
+  const int n = model_.dof();
+  if (out.size() != static_cast<size_t>(n))
+    throw Error("linkMotionBounds: out needs one entry per link");
+  // Link i's points lie within extent + Σ_{k=j..i} span_k of joint j's axis.
+  for (int i = 0; i < n; ++i) {
+    double bound = 0.0, arm = extent_;
+    for (int j = i; j >= 0; --j) {
+      arm += span_[static_cast<size_t>(j)];
+      bound += std::abs(dq[j]) * (model_.joint(j).type == JointType::Revolute ? arm : 1.0);
+    }
+    out[static_cast<size_t>(i)] = bound;
+  }
 }
 
 int CollisionChecker::checkSegments(const Eigen::Ref<const Eigen::VectorXd>& dq,

@@ -28,14 +28,14 @@ struct Ball {
   double radius;
 };
 
-/// Lower bound on the distance from the unpadded arm at the configuration last placed in `ws`
-/// (forward kinematics) to the balls: capsule links as segments with their radius, shape links
-/// (boxes included) as their shapes' bounding spheres. Cheap: no narrow phase.
-double clearanceBound(const RobotModel& model, const Workspace& ws,
-                      const std::vector<Ball>& balls) {
-  double best = std::numeric_limits<double>::infinity();
+/// Per link: lower bound on the distance from the unpadded link at the configuration last
+/// placed in `ws` (forward kinematics) to the balls: a capsule link as its segment with its
+/// radius, a shape link (boxes included) as its shapes' bounding spheres. Cheap: no narrow phase.
+void linkClearances(const RobotModel& model, const Workspace& ws, const std::vector<Ball>& balls,
+                    double* out) {
   for (int i = 0; i < model.dof(); ++i) {
     const auto ui = static_cast<size_t>(i);
+    double best = std::numeric_limits<double>::infinity();
     const LinkGeometry& g = model.linkGeometry(i);
     if (g.kind == LinkGeometry::Kind::Shapes) {
       for (const Shape& sh : g.shapes) {
@@ -44,46 +44,81 @@ double clearanceBound(const RobotModel& model, const Workspace& ws,
         for (const Ball& ball : balls)
           best = std::min(best, (c - ball.centre).norm() - r - ball.radius);
       }
-      continue;
+    } else {
+      const Eigen::Vector3d& a = ws.o[ui];
+      const Eigen::Vector3d& b = ws.o[ui + 1];
+      const double r = g.radius;
+      const Eigen::Vector3d d = b - a;
+      const double dd = d.squaredNorm();
+      for (const Ball& ball : balls) {
+        const double t = dd > 0.0 ? std::clamp((ball.centre - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+        best = std::min(best, (a + t * d - ball.centre).norm() - r - ball.radius);
+      }
     }
-    const Eigen::Vector3d& a = ws.o[ui];
-    const Eigen::Vector3d& b = ws.o[ui + 1];
-    const double r = g.radius;
-    const Eigen::Vector3d d = b - a;
-    const double dd = d.squaredNorm();
-    for (const Ball& ball : balls) {
-      const double t = dd > 0.0 ? std::clamp((ball.centre - a).dot(d) / dd, 0.0, 1.0) : 0.0;
-      best = std::min(best, (a + t * d - ball.centre).norm() - r - ball.radius);
-    }
+    out[ui] = best;
   }
-  return best;
 }
+
+/// The smallest of linkClearances: a lower bound on the whole arm's distance to the balls.
+double clearanceBound(const RobotModel& model, const Workspace& ws, const std::vector<Ball>& balls,
+                      std::vector<double>& scratch) {
+  scratch.resize(static_cast<size_t>(model.dof()));
+  linkClearances(model, ws, balls, scratch.data());
+  return *std::min_element(scratch.begin(), scratch.end());
+}
+
+/// Reusable buffers of freeByBounds, one per thread.
+struct BoundsScratch {
+  Eigen::VectorXd q, dq;
+  std::vector<double> clearance, step;
+  std::vector<std::pair<int, int>> intervals;
+};
 
 /// checkMotion(q0, q1, resolution, false).valid, between two nodes within the joint limits, for
 /// the obstacles of `only` (padded), contained in `balls`, when self-collision either is not
-/// checked or was free before: the same interior check points, but a point whose clearance
-/// bound exceeds the padding's reach `pad` by more than k steps of the arm's motion bound
-/// certifies the next k points, and only uncertified points get an exact collision check.
+/// checked or was free before: the same interior check points, certified in bisection order.
+/// At a point where link i's clearance bound exceeds the padding's reach `pad` by c_i and link i
+/// moves at most b_i per check interval, every point within min_i c_i / b_i intervals is
+/// certified; only points no bound certifies get an exact collision check.
 bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
                   const Eigen::Ref<const Eigen::VectorXd>& q0,
                   const Eigen::Ref<const Eigen::VectorXd>& q1, double resolution,
-                  const std::vector<Ball>& balls, double pad, Eigen::VectorXd& q) {
-  const Eigen::VectorXd dq = q1 - q0;
-  const int segments = CollisionChecker::checkSegments(dq, resolution);
-  const double step = only.motionBound(dq / segments);  // arm motion per check interval [m]
+                  const std::vector<Ball>& balls, double pad, BoundsScratch& sc) {
   const RobotModel& model = only.model();
-  for (int s = 1; s < segments;) {
-    const double t = static_cast<double>(s) / segments;
-    q = q0 + t * dq;
-    forwardKinematics(model, ws.robot, q);
-    const double slack = clearanceBound(model, ws.robot, balls) - pad - 1e-9;
-    if (slack > 0.0) {
-      s += step > 0.0 ? 1 + static_cast<int>(std::min(1e9, std::ceil(slack / step) - 1.0))
-                      : segments;
-      continue;
+  const auto n = static_cast<size_t>(model.dof());
+  sc.dq = q1 - q0;
+  const Eigen::VectorXd& dq = sc.dq;
+  const int segments = CollisionChecker::checkSegments(dq, resolution);
+  sc.step.resize(n);
+  sc.clearance.resize(n);
+  sc.q = dq / segments;
+  only.linkMotionBounds(sc.q, sc.step);
+  sc.intervals.clear();
+  if (segments > 1) sc.intervals.emplace_back(1, segments - 1);
+  while (!sc.intervals.empty()) {
+    const auto [lo, hi] = sc.intervals.back();
+    sc.intervals.pop_back();
+    const int m = lo + (hi - lo) / 2;
+    sc.q = q0 + (static_cast<double>(m) / segments) * dq;
+    forwardKinematics(model, ws.robot, sc.q);
+    linkClearances(model, ws.robot, balls, sc.clearance.data());
+    double reach = 1e9;  // certified intervals on either side of m
+    for (size_t i = 0; i < n; ++i) {
+      const double slack = sc.clearance[i] - pad - 1e-9;
+      if (!(slack > 0.0)) {
+        reach = -1.0;
+        break;
+      }
+      if (sc.step[i] > 0.0) reach = std::min(reach, slack / sc.step[i]);
     }
-    if (only.inCollision(ws, q)) return false;
-    ++s;
+    int k = 0;
+    if (reach < 0.0) {
+      if (only.inCollision(ws, sc.q)) return false;
+    } else {
+      k = static_cast<int>(std::min(reach, 1e9));
+    }
+    if (m - k - 1 >= lo) sc.intervals.emplace_back(lo, m - k - 1);
+    if (m + k + 1 <= hi) sc.intervals.emplace_back(m + k + 1, hi);
   }
   return true;
 }
@@ -147,6 +182,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
 
   tbb::enumerable_thread_specific<CollisionWorkspace> wss(
       [&checker] { return CollisionWorkspace(checker); });
+  tbb::enumerable_thread_specific<BoundsScratch> scratch;
   // Added obstacles only: bounding balls of the added shapes give cheap clearance bounds that
   // certify most check points (see freeByBounds); a padded capsule reaches p beyond its link, a
   // padded box √3·p beyond its box (its corners).
@@ -161,8 +197,11 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   std::vector<Ball> balls;
   if (bounds)
     for (const Obstacle& o : checker.world().obstacles) {
+      // The smaller of the ball about the shape's origin and the ball about its world box.
       const Aabb b = shapeAabb(o.shape);
-      balls.push_back({0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()});
+      const Ball around_box{0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()};
+      const Ball around_origin{o.shape.pose.translation(), shapeBoundingRadius(o.shape)};
+      balls.push_back(around_origin.radius < around_box.radius ? around_origin : around_box);
     }
 
   // Nodes.
@@ -171,10 +210,11 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       nodes.size(), threads,
       [&](const tbb::blocked_range<size_t>& r) {
         CollisionWorkspace& ws = wss.local();
+        BoundsScratch& sc = scratch.local();
         for (size_t k = r.begin(); k != r.end(); ++k) {
           if (bounds && (added || model.withinLimits(rm.configs.col(nodes[k])))) {
             forwardKinematics(model, ws.robot, rm.configs.col(nodes[k]));
-            if (clearanceBound(model, ws.robot, balls) > pad + 1e-9) {
+            if (clearanceBound(model, ws.robot, balls, sc.clearance) > pad + 1e-9) {
               node_valid[k] = 1;
               continue;
             }
@@ -202,7 +242,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       conn.size(), threads,
       [&](const tbb::blocked_range<size_t>& r) {
         CollisionWorkspace& ws = wss.local();
-        Eigen::VectorXd q(model.dof());
+        BoundsScratch& sc = scratch.local();
         for (size_t k = r.begin(); k != r.end(); ++k) {
           const EdgeId e = conn[k];
           const NodeId u = rm.graph.source(e), v = rm.graph.target(e);
@@ -212,7 +252,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
           }
           if (bounds) {
             free[k] = freeByBounds(checker, ws, rm.configs.col(u), rm.configs.col(v), resolution,
-                                   balls, pad, q)
+                                   balls, pad, sc)
                           ? 1
                           : 0;
             continue;

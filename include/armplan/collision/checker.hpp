@@ -107,6 +107,10 @@ class ARMPLAN_API CollisionChecker {
                               const Eigen::Ref<const Eigen::VectorXd>& q) const;
   /// Bound on how far any point of the arm moves for a joint step δq [m].
   [[nodiscard]] double motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq) const;
+  /// Per link i: bound on how far any point of link i (and of its padding) moves for a joint
+  /// step δq [m]; only joints 0..i move it. Each entry is at most motionBound(δq). `out` holds
+  /// one entry per link.
+  void linkMotionBounds(const Eigen::Ref<const Eigen::VectorXd>& dq, std::span<double> out) const;
 
  private:
   struct Impl;
@@ -116,6 +120,8 @@ class ARMPLAN_API CollisionChecker {
   World world_;
   CheckerOptions options_;
   std::vector<double> reach_;  // per joint: max distance of the arm beyond it from its axis [m]
+  std::vector<double> span_;   // per joint: |o_{i+1} − o_i| bound (joint i's link length) [m]
+  double extent_ = 0.0;        // largest link radius or shape reach, padding included [m]
   std::unique_ptr<Impl> impl_;
 };
 
