@@ -31,14 +31,16 @@ double ms(Clock::duration d) {
   return 1e3 * std::chrono::duration<double>(d).count();
 }
 
-enum PlannerId { kPumaCell, kPuma1e4 };
+enum PlannerId { kPumaCell, kPuma1e4, kPumaCell1e4 };
 
 MotionPlanner& plannerFor(int id) {
   static std::map<int, std::unique_ptr<MotionPlanner>> cache;
   auto& slot = cache[id];
   if (!slot) {
-    if (id == kPumaCell) {
-      slot = makeMotionPlanner(loadScenario(ARMPLAN_SCENARIO_DIR "/puma560_cell.yaml"));
+    if (id == kPumaCell || id == kPumaCell1e4) {
+      Scenario sc = loadScenario(ARMPLAN_SCENARIO_DIR "/puma560_cell.yaml");
+      if (id == kPumaCell1e4) sc.roadmap.nodes = 10000;
+      slot = makeMotionPlanner(sc);
     } else {
       MotionPlannerOptions o;
       o.roadmap.nodes = 10000;
@@ -100,6 +102,52 @@ BENCHMARK(BM_PlannerObstacleOnPath)
     ->Arg(kPuma1e4)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);
+
+/// setStart(q) and setGoal(q) of configurations off the roadmap (a node's configuration moved
+/// by a few degrees) on the PUMA 560 cell with 10^4 nodes and its energy model (the scenario's
+/// evaluation): the attach (nearest nodes, motion checks, edge energies, graph rebuild) and
+/// the plan after it, timed apart.
+void BM_SetStart(benchmark::State& state) {
+  MotionPlanner& s = plannerFor(kPumaCell1e4);
+  std::vector<NodeId> path;
+  path.reserve(static_cast<size_t>(s.numNodes()));
+  (void)s.plan(path);
+  std::mt19937 rng(7);
+  std::vector<Eigen::VectorXd> starts;
+  while (starts.size() < 32) {
+    const NodeId u = std::uniform_int_distribution<NodeId>(0, 9999)(rng);
+    Eigen::VectorXd q = s.roadmap().configs.col(u);
+    for (int j = 0; j < q.size(); ++j)
+      q[j] += std::uniform_real_distribution<double>(-0.05, 0.05)(rng);
+    if (s.model().withinLimits(q)) starts.push_back(q);
+  }
+  double attach = 0, plan = 0, edges = 0, worst = 0;
+  size_t k = 0, attached = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    const AttachResult a = s.setStart(starts[k++ % starts.size()]);
+    const double t_attach = ms(Clock::now() - t0);
+    const auto t1 = Clock::now();
+    const PlanStatus st = s.plan(path);
+    plan += ms(Clock::now() - t1);
+    benchmark::DoNotOptimize(st);
+    attach += t_attach;
+    worst = std::max(worst, t_attach);
+    if (a.status == AttachStatus::Attached) {
+      ++attached;
+      edges += a.edges;
+    }
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["attach_ms"] = attach / n;
+  state.counters["worst_attach_ms"] = worst;
+  state.counters["plan_ms"] = plan / n;
+  state.counters["attached"] = static_cast<double>(attached) / n;
+  state.counters["edges"] = attached ? edges / static_cast<double>(attached) : 0.0;
+  state.counters["roadmap_nodes"] = s.numNodes();
+  state.SetLabel("puma560_cell_1e4");
+}
+BENCHMARK(BM_SetStart)->Unit(benchmark::kMillisecond)->Iterations(32);
 
 /// Budgeted repair after the middle node of the path is blocked, on the 10^5-node graph.
 void BM_BudgetedRepair(benchmark::State& state) {

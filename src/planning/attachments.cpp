@@ -1,11 +1,14 @@
 // Attached configurations of a MotionPlanner: a start or goal anywhere in free space joins the
 // roadmap as a node with checked, simulated edges to its nearest nodes; the roadmap's arrays
 // hold the base roadmap followed by the attachments.
+#include <tbb/enumerable_thread_specific.h>
+
 #include <algorithm>
 #include <limits>
 #include <memory>
 #include <utility>
 
+#include "../util/parallel.hpp"
 #include "armplan/actuation/reference_profile.hpp"
 #include "armplan/roadmap/roadmap_update.hpp"
 #include "armplan/robot/kinematics.hpp"
@@ -53,14 +56,28 @@ AttachResult MotionPlanner::attach(const Eigen::VectorXd& q, bool as_start) {
   }
   const double min_duration =
       sim_ ? sim_->controller().min_duration : ControllerParams{}.min_duration;
-  std::vector<Aabb> links(static_cast<size_t>(n));
+  // The motions to the neighbours, checked in parallel (each writes its own slots).
+  std::vector<MotionCheck> motions(k);
+  std::vector<Aabb> link_boxes(k * static_cast<size_t>(n));
+  tbb::enumerable_thread_specific<CollisionWorkspace> wss(
+      [&checker] { return CollisionWorkspace(checker); });
+  detail::parallelFor(
+      k, options_.roadmap.threads,
+      [&](const tbb::blocked_range<size_t>& r) {
+        CollisionWorkspace& local = wss.local();
+        for (size_t j = r.begin(); j != r.end(); ++j)
+          motions[j] = checker.checkMotion(
+              local, q, rm.configs.col(near[j].second), options_.roadmap.resolution, false,
+              std::span<Aabb>(link_boxes)
+                  .subspan(j * static_cast<size_t>(n), static_cast<size_t>(n)));
+      },
+      1);
   for (size_t j = 0; j < k; ++j) {
     const NodeId v = near[j].second;
-    const MotionCheck m =
-        checker.checkMotion(ws, q, rm.configs.col(v), options_.roadmap.resolution, false, links);
-    for (int l = 0; l < n; ++l)
-      part.link_swept[j * static_cast<size_t>(n) + static_cast<size_t>(l)] =
-          AabbF(links[static_cast<size_t>(l)]);
+    const MotionCheck& m = motions[j];
+    for (size_t l = 0; l < static_cast<size_t>(n); ++l)
+      part.link_swept[j * static_cast<size_t>(n) + l] =
+          AabbF(link_boxes[j * static_cast<size_t>(n) + l]);
     for (size_t e : {2 * j, 2 * j + 1}) {  // to v, back from v
       part.collision_free[e] = m.valid ? 1 : 0;
       part.swept[e] = m.swept;
