@@ -1,6 +1,7 @@
 # 3-D: PUMA 560 with its published parameters (Corke & Armstrong-Hélouvry; docs/puma560.md: DH,
 # masses, COMs, inertias, gear ratios, motor inertia and friction reflected to the joints) in a
-# work cell with a table and a shelf, moving a 2 kg payload from the table to the shelf. The
+# work cell with a table and a shelf, moving a 2 kg payload (an 8 × 8 × 10 cm box, collision-checked
+# like a link) from the table to the shelf. The
 # preset already carries the real drives' armature and friction, so the motors here add only their
 # electrical model (rotor inertia and viscous friction set to zero), with each joint's real gear
 # ratio |G| (the preset's reflected inertia and friction use the same).
@@ -8,7 +9,7 @@ name: puma560_cell
 description: PUMA 560 moves a 2 kg payload from a table to a shelf
 robot:
   preset: puma560
-  payload: {mass: 2.0, com: [0.0, 0.0, 0.05]}
+  payload: {mass: 2.0, com: [0.0, 0.0, 0.05], shape: {shape: box, xyz: [0.0, 0.0, 0.05], size: [0.08, 0.08, 0.1]}}
 motors:
   preset: geared
   rotor_inertia: 0.0

@@ -539,3 +539,33 @@ goal: {q: [0.5, 0.8, -1.0, 0, 0.4, 0]}
         << e.what();
   }
 }
+
+TEST(Scenario, ToolAndPayloadShapesAreReadInTheToolFrame) {
+  const Scenario s = parseScenario(R"(
+robot:
+  preset: puma560
+  tool: {xyz: [0, 0, 0.1], shapes: [{shape: cylinder, radius: 0.03, length: 0.1, xyz: [0, 0, -0.05]}]}
+  payload: {mass: 1.0, shape: {shape: sphere, radius: 0.04, xyz: [0, 0, 0.04]}}
+start: {q: [0, 0.5, -0.5, 0, 0.3, 0]}
+goal: {q: [0.5, 0.8, -1.0, 0, 0.4, 0]}
+)",
+                                   "tooled.yaml");
+  ASSERT_EQ(s.robot.tool_shapes.size(), 1u);
+  EXPECT_EQ(s.robot.tool_shapes[0].kind, Shape::Kind::Cylinder);
+  EXPECT_DOUBLE_EQ(s.robot.tool_shapes[0].pose.translation().z(), -0.05);
+  ASSERT_EQ(s.robot.payload.shapes.size(), 1u);
+  EXPECT_EQ(s.robot.payload.shapes[0].kind, Shape::Kind::Sphere);
+  // The last link now holds its capsule, the tool's cylinder and the payload's sphere.
+  EXPECT_EQ(RobotModel(s.robot).linkGeometry(5).shapes.size(), 3u);
+  try {
+    (void)parseScenario(
+        "robot: {preset: puma560, payload: {mass: 1, shape: {shape: box, size: [0.1, 0, 0.1]}}}\n"
+        "start: {q: [0, 0, 0, 0, 0, 0]}\ngoal: {q: [0, 0, 0, 0, 0, 0]}\n",
+        "bad_payload.yaml");
+    ADD_FAILURE() << "a flat payload box passed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_payload.yaml:1:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("robot.payload.shape.size"), std::string::npos)
+        << e.what();
+  }
+}

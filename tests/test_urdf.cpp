@@ -28,6 +28,14 @@ using Eigen::VectorXd;
 
 namespace {
 
+/// Options naming the chain's base and tip links.
+UrdfOptions chainOf(const std::string& base, const std::string& tip) {
+  UrdfOptions o;
+  o.base_link = base;
+  o.tip_link = tip;
+  return o;
+}
+
 constexpr double kPi = 3.141592653589793;
 
 /// URDF's rpy: R = Rz(yaw)·Ry(pitch)·Rx(roll).
@@ -322,17 +330,11 @@ TEST(Urdf, ErrorsNameTheFileTheElementAndTheReason) {
         (void)parseUrdf("<robot name='x'><link name='a'/><link name='b'/></robot>", {}, "two.urdf");
       }),
       "two.urdf: not a valid URDF");
-  has(expectError([&] {
-        (void)loadUrdf(ok, {"no_such_link", ""});
-      }),
+  has(expectError([&] { (void)loadUrdf(ok, chainOf("no_such_link", "")); }),
       "there is no link 'no_such_link'");
-  has(expectError([&] {
-        (void)loadUrdf(ok, {"", "nothing"});
-      }),
+  has(expectError([&] { (void)loadUrdf(ok, chainOf("", "nothing")); }),
       "tip_link: there is no link 'nothing'");
-  has(expectError([&] {
-        (void)loadUrdf(ok, {"forearm_link", "shoulder_link"});
-      }),
+  has(expectError([&] { (void)loadUrdf(ok, chainOf("forearm_link", "shoulder_link")); }),
       "is not below link 'forearm_link'");
   const std::string two = R"(<robot name="t">
   <link name="a"/><link name="b"/><link name="c"/>
@@ -376,9 +378,7 @@ TEST(Urdf, ErrorsNameTheFileTheElementAndTheReason) {
   <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
   <joint name="j3" type="prismatic"><parent link="b"/><child link="d"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
 </robot>)";
-  has(expectError([&] {
-        (void)parseUrdf(branch, {"a", "c"}, "b.urdf");
-      }),
+  has(expectError([&] { (void)parseUrdf(branch, chainOf("a", "c"), "b.urdf"); }),
       "b.urdf:5: <joint name=\"j3\">: a moving joint branches off the chain");
   has(expectError([&] { (void)parseUrdf(branch, {}, "b.urdf"); }), "2 leaf links ('c', 'd')");
   const std::string mesh = R"(<robot name="t"><link name="a"/>

@@ -149,6 +149,12 @@ std::uint64_t setupHash(const RobotModel& robot, const World& world, const PrmPa
   h.add(r.payload.mass).add(r.payload.com.data(), 3 * sizeof(double));
   h.add(r.payload.inertia.data(), 9 * sizeof(double));
   h.add(r.gravity.data(), 3 * sizeof(double)).add(r.coulomb_epsilon);
+  if (!r.tool_shapes.empty() || !r.payload.shapes.empty()) {  // (absent: hash unchanged)
+    h.add(std::string_view("tool_shapes")).add(static_cast<std::int64_t>(r.tool_shapes.size()));
+    for (const Shape& sh : r.tool_shapes) hashShape(h, sh);
+    h.add(static_cast<std::int64_t>(r.payload.shapes.size()));
+    for (const Shape& sh : r.payload.shapes) hashShape(h, sh);
+  }
   if (!r.allowed_collisions.empty()) {  // (absent from robots without, whose hash they keep)
     h.add(std::string_view("allowed_collisions"));
     for (const auto& [a, b] : r.allowed_collisions)

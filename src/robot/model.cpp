@@ -206,6 +206,13 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
       sin_alpha_[i] = std::sin(j.alpha);
     }
   }
+  // Origin of frame i-1 seen from frame i (at q = 0; for all q at a revolute joint):
+  // -Rx(-α)·[a, 0, d] for a DH row.
+  auto previousOrigin = [&](size_t i) {
+    const JointSpec& j = spec_.joints[i];
+    return placements_ ? Eigen::Vector3d(-(post_[i].linear().transpose() * post_[i].translation()))
+                       : Eigen::Vector3d(-j.a, -j.d * sin_alpha_[i], -j.d * cos_alpha_[i]);
+  };
   geometry_.resize(n);
   for (size_t i = 0; i < n; ++i) {
     JointSpec& j = spec_.joints[i];
@@ -269,11 +276,7 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
 
     RigidBodyInertia& b = bodies_[i];
     b.mass = j.mass;
-    const double d = j.d;
-    // Origin of frame i-1 seen from frame i (at q = 0): -Rx(-α)·[a, 0, d] for a DH row.
-    const Eigen::Vector3d prev =
-        placements_ ? Eigen::Vector3d(-(post_[i].linear().transpose() * post_[i].translation()))
-                    : Eigen::Vector3d(-j.a, -d * sin_alpha_[i], -d * cos_alpha_[i]);
+    const Eigen::Vector3d prev = previousOrigin(i);
     if (j.com) {
       if (!j.com->allFinite()) fail(spec_, i, "com", "must be finite");
       b.inertia = j.inertia ? *j.inertia : Eigen::Matrix3d::Zero();
@@ -287,6 +290,49 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
           length > 0.0 ? Eigen::Vector3d(prev / length) : Eigen::Vector3d::UnitZ();
       b.inertia = solidCylinderInertia(j.mass, j.geometry.radius, length, axis);
     }
+  }
+  // Tool and payload shapes join the last link's geometry, in frame n.
+  if (!spec_.tool_shapes.empty() || !spec_.payload.shapes.empty()) {
+    LinkGeometry& g = geometry_.back();
+    const JointSpec& last = spec_.joints.back();
+    if (g.kind == LinkGeometry::Kind::Capsule) {
+      if (last.type != JointType::Revolute)
+        fail(spec_, n - 1, "tool and payload shapes",
+             "need a revolute last joint when the last link is a capsule (a prismatic joint "
+             "stretches it); give the last link shapes instead");
+      // The capsule from frame n-1's origin to frame n's, fixed in frame n for a revolute joint.
+      const Eigen::Vector3d prev = previousOrigin(n - 1);
+      g.kind = LinkGeometry::Kind::Shapes;
+      g.shapes.clear();
+      if (g.radius > 0.0) {
+        Shape link;
+        const double length = prev.norm();
+        link.kind = length > 0.0 ? Shape::Kind::Capsule : Shape::Kind::Sphere;
+        link.radius = g.radius;
+        link.length = length;
+        link.pose.translation() = 0.5 * prev;
+        if (length > 0.0)
+          link.pose.linear() =
+              Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), prev / length)
+                  .toRotationMatrix();
+        g.shapes.push_back(link);
+      }
+    }
+    const Eigen::Isometry3d at_tool = link_frame_.back() * spec_.tool;
+    auto add = [&](const std::vector<Shape>& shapes, const char* what) {
+      for (size_t k = 0; k < shapes.size(); ++k) {
+        try {
+          validateShape(shapes[k], std::string(what) + " " + std::to_string(k + 1));
+        } catch (const Error& e) {
+          fail(spec_, n - 1, what, e.what());
+        }
+        Shape sh = shapes[k];
+        sh.pose = at_tool * sh.pose;
+        g.shapes.push_back(std::move(sh));
+      }
+    };
+    add(spec_.tool_shapes, "tool_shapes");
+    add(spec_.payload.shapes, "payload.shapes");
   }
   const Payload& p = spec_.payload;
   requireNonNegative(spec_, n - 1, "payload.mass", p.mass);

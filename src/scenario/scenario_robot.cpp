@@ -141,14 +141,18 @@ RobotSpec robot(const Ctx& c, const YAML::Node& n) {
   if (m.has("base")) spec.base = poseNode(c, m.get("base"), "robot.base");
   if (m.has("tool")) {
     // With a URDF the tool is placed in the tip link's frame.
-    const Eigen::Isometry3d tool = poseNode(c, m.get("tool"), "robot.tool");
+    const MapNode t(c, m.get("tool"), "robot.tool", {"xyz", "rpy", "shape", "shapes"});
+    const Eigen::Isometry3d tool = pose(c, t);
     spec.tool = m.has("urdf") ? Eigen::Isometry3d(spec.tool * tool) : tool;
+    spec.tool_shapes = carriedShapes(c, t);
   }
   if (m.has("gravity")) spec.gravity = vec3(c, m.get("gravity"), "robot.gravity");
   if (m.has("coulomb_epsilon"))
     spec.coulomb_epsilon = positiveNumber(c, m.get("coulomb_epsilon"), "robot.coulomb_epsilon");
   if (m.has("payload")) {
-    const MapNode p(c, m.get("payload"), "robot.payload", {"mass", "com", "inertia"});
+    const MapNode p(c, m.get("payload"), "robot.payload",
+                    {"mass", "com", "inertia", "shape", "shapes"});
+    spec.payload.shapes = carriedShapes(c, p);
     spec.payload.mass = nonNegativeNumber(c, p.required("mass"), p.field("mass"));
     if (p.has("com")) spec.payload.com = vec3(c, p.get("com"), p.field("com"));
     if (p.has("inertia")) {

@@ -127,6 +127,22 @@ Obstacle obstacle(const Ctx& c, const YAML::Node& n, const std::string& field) {
   return o;
 }
 
+std::vector<Shape> carriedShapes(const Ctx& c, const MapNode& m) {
+  std::vector<std::string> keys(kShapeKeys.begin() + 1, kShapeKeys.end());  // no name
+  std::vector<Shape> out;
+  if (m.has("shape")) out.push_back(shape(c, MapNode(c, m.get("shape"), m.field("shape"), keys)));
+  if (m.has("shapes")) {
+    const YAML::Node list = m.get("shapes");
+    if (!list.IsSequence() || list.size() == 0)
+      c.fail(list, m.field("shapes"), "expected a non-empty list of shape mappings");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string f = m.field("shapes") + "[" + std::to_string(i) + "]";
+      out.push_back(shape(c, MapNode(c, list[i], f, keys)));
+    }
+  }
+  return out;
+}
+
 HazardZone hazard(const Ctx& c, const YAML::Node& n, const std::string& field) {
   std::vector<std::string> keys = kShapeKeys;
   keys.push_back("multiplier");

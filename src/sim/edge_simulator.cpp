@@ -125,7 +125,9 @@ EdgeSimulator::EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> mot
     }
     RigidBodyInertia load{ps.payload.mass, ps.payload.com, ps.payload.inertia};
     mergeInto(load, RigidBodyInertia{pm.payload_mass, pm.payload_com, Eigen::Matrix3d::Zero()});
-    ps.payload = Payload{load.mass, load.com, load.inertia};
+    ps.payload.mass = load.mass;
+    ps.payload.com = load.com;
+    ps.payload.inertia = load.inertia;
     plant_ = std::make_unique<RobotModel>(std::move(ps));
   }
   model_ = std::make_unique<RobotModel>(std::move(spec));

@@ -97,6 +97,9 @@ struct ARMPLAN_API Payload {
   double mass = 0.0;                                  ///< [kg]
   Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< in the tool frame [m]
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the COM, tool axes [kg·m²]
+  /// Collision shapes of the load, posed in the tool frame (Shape::pose = tool ← shape). They
+  /// move with the last link and are checked as part of it (see RobotSpec::tool_shapes).
+  std::vector<Shape> shapes;
 };
 
 /// Everything needed to build a RobotModel. Plain data; validated by RobotModel's constructor.
@@ -105,6 +108,12 @@ struct ARMPLAN_API RobotSpec {
   std::vector<JointSpec> joints;
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  ///< world ← frame 0
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< frame n ← tool
+  /// Collision shapes of the tool (a gripper, a spindle), posed in the tool frame
+  /// (Shape::pose = tool ← shape). With these or payload shapes the last link's geometry
+  /// becomes Shapes: its own capsule (or box, or shapes) plus the tool's and the payload's, all
+  /// checked against obstacles and, with self-collision, against the other links, with the
+  /// same padding as any link. A capsule last link then needs a revolute last joint.
+  std::vector<Shape> tool_shapes;
   Payload payload;
   Eigen::Vector3d gravity{0.0, -9.81, 0.0};  ///< world frame [m/s²]
   /// ε of the Coulomb smoothing tanh(q̇/ε) [rad/s], > 0. Its slope at rest, F_s/ε, is the
