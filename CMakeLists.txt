@@ -47,6 +47,26 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/default.yaml ARMPLAN_DEFAULT_SCE
 configure_file(cmake/default_scenario.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS scenarios/default.yaml)
 
+# The run viewer (view.html) inlines three.js from Debian's libjs-three and its own page and
+# script, compiled into the library as bytes.
+find_path(ARMPLAN_THREE_JS_DIR three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH
+  DOC "Folder of three.js r111 (three.min.js, examples/js/controls/OrbitControls.js)")
+if(NOT ARMPLAN_THREE_JS_DIR OR NOT EXISTS ${ARMPLAN_THREE_JS_DIR}/examples/js/controls/OrbitControls.js)
+  message(FATAL_ERROR "three.js not found: install Debian's libjs-three (scripts/deps.sh) or set "
+                      "ARMPLAN_THREE_JS_DIR to a folder with three.min.js and examples/js/controls")
+endif()
+set(ARMPLAN_VIEWER_FILES ${ARMPLAN_THREE_JS_DIR}/three.min.js
+  ${ARMPLAN_THREE_JS_DIR}/examples/js/controls/OrbitControls.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scenario/viewer/view.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scenario/viewer/viewer.js)
+string(REPLACE ";" "|" ARMPLAN_VIEWER_FILE_ARG "${ARMPLAN_VIEWER_FILES}")
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp
+          "-DNAMES=threeJs|orbitControlsJs|viewerPage|viewerJs" "-DFILES=${ARMPLAN_VIEWER_FILE_ARG}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${ARMPLAN_VIEWER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding three.js and the viewer page" VERBATIM)
+
 add_library(armplan
   src/robot/model.cpp
   src/robot/kinematics.cpp
@@ -88,6 +108,8 @@ add_library(armplan
   src/scenario/setup.cpp
   src/scenario/smooth_run.cpp
   src/scenario/report.cpp
+  src/scenario/viewer.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp
   src/scenario/summary_json.cpp
   src/scenario/output_folder.cpp
   src/util/abi.cpp

@@ -55,7 +55,8 @@ Run `arm_plan COMMAND --help` for the options of a command. Exit codes: 0 ok, 1 
 constexpr const char* kRunHelp = R"(usage: arm_plan run FILE [OPTIONS]
 
 Builds (or loads) the roadmap, plans, executes the path with the scenario's events and writes
-summary.json, path.csv, trajectory.csv, SVG plots (and roadmap.json on request) into a folder.
+summary.json, path.csv, trajectory.csv, SVG plots, view.html (a 3-D viewer of the run; open it
+in a browser) and, on request, roadmap.json into a folder.
 
 FILE is a scenario (docs/scenario.md). Its robot is a preset, DH rows or a URDF
 (robot: {urdf: arm.urdf, base_link: ..., tip_link: ...}); its obstacles are primitives, prisms

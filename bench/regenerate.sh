@@ -31,6 +31,14 @@ echo "cold runs" >&2
 bash bench/cold_run.sh "$build" >"$work/cold_run.md"
 echo "trajectory sweep" >&2
 bash bench/trajectory_sweep.sh "$build" >"$work/trajectory_sweep.md"
+echo "viewer pages" >&2
+# Every shipped scenario's view.html in headless Chromium; the README's screenshot is the UR5e
+# cell's page just after its replan.
+viewer_names=()
+for f in scenarios/*.yaml; do viewer_names+=(--name "$(basename "$f" .yaml)"); done
+python3 tests/viewer/check_viewer.py --cli "$build/arm_plan" --scenarios scenarios \
+  --work "$work/viewer" "${viewer_names[@]}" --markdown "$work/viewer.md" \
+  --screenshot-to docs/viewer.png --screenshot-of ur5e_cell --at 2.2 >&2
 echo "results table" >&2
 python3 bench/results_table.py "$build/arm_plan" "$work/results" >"$work/results.md"
 echo "arm_plan bench" >&2
@@ -39,7 +47,7 @@ echo "arm_plan bench" >&2
   scenarios/case6_larger_obstacle.yaml scenarios/case7_new_obstacle.yaml \
   scenarios/case8_hot_zones.yaml scenarios/puma560_cell.yaml scenarios/ur5e_cell.yaml \
   --image-dir bench/ "${gb[@]}" --append "$work/ratio_check.md" --append "$work/cold_run.md" \
-  --append "$work/trajectory_sweep.md" \
+  --append "$work/trajectory_sweep.md" --append "$work/viewer.md" \
   --out "$work/report" >/dev/null
 sed 's|Do not edit by hand; run the command again.|Do not edit by hand: `bench/regenerate.sh` (which runs this command and the programs it reads) regenerates it.|' \
   "$work/report/report.md" >docs/benchmarks.md
@@ -63,4 +71,4 @@ readme = re.sub(r"<!-- results:table -->.*?<!-- /results:table -->", lambda m: t
                 flags=re.S)
 open(sys.argv[2], "w").write(readme)
 PY
-echo "docs/benchmarks.md, docs/bench/ and README.md regenerated" >&2
+echo "docs/benchmarks.md, docs/bench/, docs/viewer.png and README.md regenerated" >&2

@@ -23,6 +23,9 @@ armplan_test(test_roadmap test_roadmap.cpp test_roadmap_file.cpp)
 target_link_libraries(test_roadmap PRIVATE armplan::ompl)  # OMPL's log level
 armplan_test(test_scenarios test_scenarios.cpp)
 target_compile_definitions(test_scenarios PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+armplan_test(test_viewer test_viewer.cpp)
+target_compile_definitions(test_viewer PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+target_link_libraries(test_viewer PRIVATE yaml-cpp)
 armplan_test(test_cli test_cli.cpp)
 target_compile_definitions(test_cli PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>"
   ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
@@ -45,3 +48,10 @@ target_compile_definitions(test_trajectory_stage PRIVATE ARMPLAN_SCENARIO_DIR="$
 armplan_test(test_planner_contracts test_planner_contracts.cpp)
 # Own binary: it replaces operator new to fail allocations on purpose.
 armplan_test(test_fault_injection test_fault_injection.cpp)
+# view.html of the default scenario and the UR5e cell, opened in headless Chromium (offline).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Viewer.OpensOfflineInHeadlessChromium
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer/check_viewer.py
+          --cli $<TARGET_FILE:arm_plan> --scenarios ${PROJECT_SOURCE_DIR}/scenarios
+          --work ${CMAKE_CURRENT_BINARY_DIR}/viewer)
+set_tests_properties(Viewer.OpensOfflineInHeadlessChromium PROPERTIES TIMEOUT 600)

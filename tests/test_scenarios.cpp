@@ -15,6 +15,7 @@
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/report.hpp"
 #include "armplan/scenario/scenario.hpp"
+#include "armplan/scenario/viewer.hpp"
 
 using namespace armplan;
 
@@ -165,6 +166,10 @@ TEST_P(ScenarioRun, EndToEnd) {
   const auto setup = prepare(s);
   const RunResult r = execute(s, *setup, s.planner);
   checkRun(s, *setup, r);
+  // view.html of every shipped scenario stays within 5 MB.
+  EXPECT_LE(
+      viewerHtml(s, *setup, r, executedTrajectory(*setup, r), summaryJson(s, *setup, r)).size(),
+      5u << 20);
   // All three planners: identical costs, same events, same end.
   if (!s.events.empty() || GetParam().rfind("cmp", 0) == 0 || GetParam() == "default") {
     for (PlannerKind k : {PlannerKind::DStarLite, PlannerKind::AStar}) {

@@ -68,6 +68,7 @@ PlanResult beginRun(const Setup& setup, MotionPlanner& planner, RunResult& out) 
   const Roadmap& rm = planner.roadmap();
   const int n = planner.model().dof();
   out.worlds.push_back(planner.world());
+  out.world_times.push_back(0.0);
   PlanResult res = planner.plan();
   out.initial_stats = res.stats;
   out.initial_cost = res.cost;
@@ -126,6 +127,7 @@ void fireEvents(const Scenario& s, MotionPlanner& planner, const std::vector<siz
     rec.affected_edges += static_cast<int>(u.cost_changed.size());
     rec.update_seconds += u.seconds;
     out.worlds.push_back(planner.world());
+    out.world_times.push_back(rec.motion_time);
   }
 }
 

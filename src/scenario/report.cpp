@@ -1,5 +1,5 @@
 // A run's outputs: console summary, path and trajectory CSV, SVG plots, and writing them all
-// (summary.json is summary_json.cpp's).
+// (summary.json is summary_json.cpp's, view.html viewer.cpp's).
 #include "armplan/scenario/report.hpp"
 
 #include <algorithm>
@@ -17,6 +17,7 @@
 #include "armplan/error.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
 #include "armplan/robot/kinematics.hpp"
+#include "armplan/scenario/viewer.hpp"
 #include "run_steps.hpp"
 
 namespace armplan {
@@ -361,6 +362,7 @@ std::vector<std::string> outputFiles(const Scenario& s) {
   std::vector<std::string> f = {"summary.json", "path.csv"};
   if (s.outputs.trajectory) f.push_back("trajectory.csv");
   if (s.outputs.roadmap_json) f.push_back("roadmap.json");
+  if (s.outputs.viewer) f.push_back("view.html");
   if (s.outputs.plots) {
     f.push_back("workspace.svg");
     f.push_back("joints.svg");
@@ -466,7 +468,8 @@ std::string seriesSvg(const std::string& title, const std::string& y_label,
 
 std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, const Setup& setup,
                                       const RunResult& run) {
-  if (s.outputs.trajectory || s.outputs.plots) checkTrajectoryRows(s, setup, run);
+  const bool traced = s.outputs.trajectory || s.outputs.plots || s.outputs.viewer;
+  if (traced) checkTrajectoryRows(s, setup, run);
   std::vector<std::string> written;
   auto put = [&](const std::string& name, const std::string& content) {
     written.push_back(folder.write(name, content));
@@ -496,7 +499,7 @@ std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, c
     put("path.csv", os.str());
   }
   Trajectory tr;
-  if (s.outputs.trajectory || s.outputs.plots) tr = executedTrajectory(setup, run);
+  if (traced) tr = executedTrajectory(setup, run);
   if (s.outputs.trajectory) {
     std::ostringstream os;
     os << "t";
@@ -520,8 +523,10 @@ std::vector<std::string> writeOutputs(OutputFolder& folder, const Scenario& s, c
       put("energy.svg", seriesSvg(s.name + ": cumulative electrical energy per joint", "energy [J]",
                                   tr.t, tr.energy, n));
   }
+  const std::string summary = summaryJson(s, setup, run);
+  if (s.outputs.viewer) put("view.html", viewerHtml(s, setup, run, tr, summary));
   // Last: a summary exists only once every other output of the run has been written.
-  put("summary.json", summaryJson(s, setup, run));
+  put("summary.json", summary);
   return written;
 }
 

@@ -108,12 +108,14 @@ Scenario parseScenario(std::string_view yaml, const std::string& source) {
     if (m.has("events")) eventsSection(c, m.get("events"), names, s);
     if (m.has("trajectory")) trajectorySection(c, m.get("trajectory"), s);
     if (m.has("outputs")) {
-      const MapNode om(c, m.get("outputs"), "outputs", {"plots", "trajectory", "roadmap_json"});
+      const MapNode om(c, m.get("outputs"), "outputs",
+                       {"plots", "trajectory", "roadmap_json", "viewer"});
       if (om.has("plots")) s.outputs.plots = boolean(c, om.get("plots"), "outputs.plots");
       if (om.has("trajectory"))
         s.outputs.trajectory = boolean(c, om.get("trajectory"), "outputs.trajectory");
       if (om.has("roadmap_json"))
         s.outputs.roadmap_json = boolean(c, om.get("roadmap_json"), "outputs.roadmap_json");
+      if (om.has("viewer")) s.outputs.viewer = boolean(c, om.get("viewer"), "outputs.viewer");
     }
     if (m.has("threads"))
       s.roadmap.threads = static_cast<int>(integer(c, m.get("threads"), "threads", 0, 1024));

@@ -135,8 +135,9 @@ struct ARMPLAN_API RunResult {
   std::vector<NodeId> executed_path;
   std::vector<ExecutedEdge> executed;
   std::vector<ReplanRecord> replans;
-  std::vector<World> worlds;       ///< world versions (0 = initial, +1 per event)
-  std::vector<std::string> fired;  ///< event names in firing order
+  std::vector<World> worlds;        ///< world versions (0 = initial, +1 per event)
+  std::vector<double> world_times;  ///< when each world version came in force (motion time) [s]
+  std::vector<std::string> fired;   ///< event names in firing order
   /// Energizing the motors at the start (EdgeSimulator::energizeEnergy) [J]; included once in
   /// every path energy below.
   double energize_energy = 0.0;

@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// Outputs of a run: console summary, summary.json, path.csv, trajectory.csv, roadmap.json and
-/// SVG plots (workspace projection, joint angles and cumulative energy per joint vs time).
+/// Outputs of a run: console summary, summary.json, path.csv, trajectory.csv, roadmap.json,
+/// SVG plots (workspace projection, joint angles and cumulative energy per joint vs time) and
+/// the viewer page (viewer.hpp).
 /// Thread safety: the functions read their arguments and share no state; two reports into one
 /// folder at once are not supported.
 

@@ -73,6 +73,7 @@ struct ARMPLAN_API OutputOptions {
   bool plots = true;          ///< workspace.svg, joints.svg, energy.svg
   bool trajectory = true;     ///< trajectory.csv (re-simulates the executed edges with traces)
   bool roadmap_json = false;  ///< roadmap.json
+  bool viewer = true;         ///< view.html (a self-contained 3-D viewer of the run)
 };
 
 /// A validated scenario.
