@@ -48,7 +48,8 @@ target_compile_definitions(test_trajectory_stage PRIVATE ARMPLAN_SCENARIO_DIR="$
 armplan_test(test_planner_contracts test_planner_contracts.cpp)
 # Own binary: it replaces operator new to fail allocations on purpose.
 armplan_test(test_fault_injection test_fault_injection.cpp)
-# view.html of the default scenario and the UR5e cell, opened in headless Chromium (offline).
+# view.html of the default scenario, the UR5e cell and case 3, opened in headless Chromium
+# (offline).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Viewer.OpensOfflineInHeadlessChromium
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer/check_viewer.py

@@ -135,6 +135,33 @@ INSTANTIATE_TEST_SUITE_P(Shipped, ViewerData,
                                            "case8_hot_zones"),
                          [](const auto& info) { return info.param; });
 
+// workspace.svg's axes: metres at round ticks (k · {1, 2, 5} · 10^e), evenly spaced, at least
+// three per axis, inside the plotted square.
+TEST(Report, WorkspaceAxesHaveRoundTicks) {
+  for (const char* name : {"default", "ur5e_cell"}) {
+    const Scenario s = loadScenario(path(name));
+    const auto setup = prepare(s);
+    const RunResult run = execute(s, *setup, s.planner);
+    const std::string svg = workspaceSvg(s, *setup, run);
+    for (const std::string cls : {"xtick", "ytick"}) {
+      std::vector<double> ticks;
+      const std::string key = "class=\"" + cls + "\">";
+      for (size_t at = svg.find(key); at != std::string::npos; at = svg.find(key, at + 1))
+        ticks.push_back(std::stod(svg.substr(at + key.size())));
+      ASSERT_GE(ticks.size(), 3u) << name << " " << cls;
+      const double step = ticks[1] - ticks[0];
+      const double mantissa = step / std::pow(10.0, std::floor(std::log10(step) + 1e-9));
+      EXPECT_TRUE(std::abs(mantissa - 1) < 1e-9 || std::abs(mantissa - 2) < 1e-9 ||
+                  std::abs(mantissa - 5) < 1e-9)
+          << name << " " << cls << " step " << step;
+      for (size_t k = 0; k < ticks.size(); ++k) {
+        EXPECT_NEAR(ticks[k], ticks[0] + step * static_cast<double>(k), 1e-9 * step);
+        EXPECT_NEAR(ticks[k] / step, std::round(ticks[k] / step), 1e-9) << ticks[k];
+      }
+    }
+  }
+}
+
 TEST(Viewer, OutputsViewerFalseWritesNoPage) {
   Scenario s = loadScenario(path("default"));
   auto has = [](const std::vector<std::string>& f) {

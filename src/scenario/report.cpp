@@ -435,6 +435,34 @@ std::string workspaceSvg(const Scenario& s, const Setup& setup, const RunResult&
     svg.circle(P(rm.tips.col(run.executed_path.front())), 6, "fill=\"#1565c0\"");
     svg.circle(P(rm.tips.col(setup.goal)), 6, "fill=\"#ffb300\" stroke=\"#333\"");
   }
+  // Axes in metres along the bottom (world x, "right") and left ("up") edges, at round ticks.
+  std::ostringstream axes;
+  axes << "<rect width=\"" << size << "\" height=\"" << size
+       << "\" fill=\"none\" stroke=\"#9e9e9e\"/>\n";
+  for (const bool vertical : {false, true}) {
+    const double a0 = vertical ? lo.y() : lo.x(), a1 = a0 + span;
+    const std::vector<double> ticks = detail::roundTicks(a0, a1, 6);
+    const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1.0;
+    for (double v : ticks) {
+      if (v < a0 - 1e-9 * step || v > a1 + 1e-9 * step) continue;
+      const std::string label = detail::tickLabel(v, step);
+      if (vertical) {
+        const std::string y = num(svg.Y(v), 6);
+        axes << "<line x1=\"-5\" x2=\"0\" y1=\"" << y << "\" y2=\"" << y
+             << "\" stroke=\"#555\"/><text x=\"-8\" y=\"" << num(svg.Y(v) + 4, 6)
+             << "\" text-anchor=\"end\" class=\"ytick\">" << label << "</text>\n";
+      } else {
+        const std::string x = num(svg.X(v), 6);
+        axes << "<line x1=\"" << x << "\" x2=\"" << x << "\" y1=\"" << size << "\" y2=\""
+             << size + 5 << "\" stroke=\"#555\"/><text x=\"" << x << "\" y=\"" << size + 18
+             << "\" text-anchor=\"middle\" class=\"xtick\">" << label << "</text>\n";
+      }
+    }
+  }
+  axes << "<text x=\"" << size / 2 << "\" y=\"" << size + 34
+       << "\" text-anchor=\"middle\">world x [m]</text>\n<text transform=\"translate(-44,"
+       << size / 2 << ") rotate(-90)\" text-anchor=\"middle\">up [m]</text>\n";
+  svg.raw(axes.str());
   std::ostringstream header;
   header << "<text x=\"20\" y=\"22\" font-size=\"15\">" << detail::xmlEscape(s.name)
          << ": workspace (world x right, up = −gravity)</text>\n"
@@ -442,7 +470,7 @@ std::string workspaceSvg(const Scenario& s, const Setup& setup, const RunResult&
          << "<text x=\"120\" y=\"40\" fill=\"#2e7d32\">replanned (executed)</text>"
          << "<text x=\"290\" y=\"40\" fill=\"#555\">dashed: initial estimate; grey: final "
             "world</text>\n";
-  return svg.str(20, 50, size + 40, size + 70, header.str());
+  return svg.str(60, 50, size + 80, size + 100, header.str());
 }
 
 std::string seriesSvg(const std::string& title, const std::string& y_label,

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Opens the view.html of arm_plan runs in headless Chromium (software WebGL, no network) and
-checks that each renders: the page reports it rendered and logged no script error, the 3-D
+checks that each renders (by default the default scenario, the UR5e cell and case 3): the page reports it rendered and logged no script error, the 3-D
 canvas shows the arm's and the obstacles' colours, the file stays under 5 MB, and the page
 loads nothing (no request it initiates, no http(s) reference in a src, href or url()).
 
@@ -212,7 +212,8 @@ def main():
     ap.add_argument("--markdown")
     args = ap.parse_args()
     args.rows = []
-    args.name = args.name or ["default", "ur5e_cell"]
+    # Capsule links, URDF cylinders with a mesh and a replan, prisms and a capsule obstacle.
+    args.name = args.name or ["default", "ur5e_cell", "case3_pick_and_place"]
     os.makedirs(args.work, exist_ok=True)
     browser = chromium()
     ok = [check(args, name, browser) for name in args.name]

@@ -48,20 +48,21 @@
     obj.quaternion.set(a[i + 3], a[i + 4], a[i + 5], a[i + 6]);
   }
 
-  // Geometries of a shape in its own frame.
-  function geometries(s) {
+  // Geometries of a shape in its own frame (coarse: spheres with fewer facets, for outlines).
+  function geometries(s, coarse) {
+    var lon = coarse ? 12 : 32, lat = coarse ? 6 : 16;
     switch (s.kind) {
       case 'box':
         return [new THREE.BoxBufferGeometry(s.size[0], s.size[1], s.size[2])];
       case 'sphere':
-        return [new THREE.SphereBufferGeometry(s.radius, 32, 16)];
+        return [new THREE.SphereBufferGeometry(s.radius, lon, lat)];
       case 'cylinder':
         return [new THREE.CylinderBufferGeometry(s.radius, s.radius, s.length, 40).rotateX(Math.PI / 2)];
       case 'capsule':
         return [new THREE.CylinderBufferGeometry(s.radius, s.radius, s.length, 32, 1, true)
           .rotateX(Math.PI / 2),
-        new THREE.SphereBufferGeometry(s.radius, 24, 12).translate(0, 0, s.length / 2),
-        new THREE.SphereBufferGeometry(s.radius, 24, 12).translate(0, 0, -s.length / 2)];
+        new THREE.SphereBufferGeometry(s.radius, lon, lat).translate(0, 0, s.length / 2),
+        new THREE.SphereBufferGeometry(s.radius, lon, lat).translate(0, 0, -s.length / 2)];
       case 'prism': {
         var pts = [];
         for (var k = 0; k < s.polygon.length; k += 2) {
@@ -82,15 +83,21 @@
     throw new Error('unknown shape kind ' + s.kind);
   }
 
-  // A shape posed in its parent: meshes with `material`, or dashed outlines.
+  // A shape posed in its parent: meshes with `material`, or dashed outlines (its creases, or
+  // for smooth pieces such as spheres their facets' edges).
   function shapeObject(s, material, dashed) {
     var group = new THREE.Group();
     poseOf(group, s.pose, 0);
-    geometries(s).forEach(function (g) {
+    geometries(s, !!dashed).forEach(function (g) {
       if (dashed) {
-        var lines = new THREE.LineSegments(new THREE.EdgesGeometry(g, 25), dashed);
-        lines.computeLineDistances();
-        group.add(lines);
+        var edges = new THREE.EdgesGeometry(g, 25);
+        if (edges.attributes.position.count === 0) { edges = new THREE.EdgesGeometry(g, 1); }
+        // An empty geometry would give the scene an unbounded box.
+        if (edges.attributes.position.count > 0) {
+          var lines = new THREE.LineSegments(edges, dashed);
+          lines.computeLineDistances();
+          group.add(lines);
+        }
       }
       if (material) { group.add(new THREE.Mesh(g, material)); }
     });
