@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Opens the view.html of arm_plan runs in headless Chromium (software WebGL, no network) and
-checks that each renders (by default the default scenario, the UR5e cell and case 3): the page reports it rendered and logged no script error, the 3-D
-canvas shows the arm's and the obstacles' colours, the file stays under 5 MB, and the page
-loads nothing (no request it initiates, no http(s) reference in a src, href or url()).
+checks that each renders (by default the default scenario, the UR5e cell and case 3): the page
+reports it rendered and logged no script error, the 3-D canvas shows the arm's and the
+obstacles' colours, the file stays under 5 MB, and the page loads nothing (no request it
+initiates, no http(s) reference in a src, href or url()).
 
 usage: check_viewer.py --cli ARM_PLAN --scenarios DIR --work DIR [--name SCENARIO ...]
                        [--screenshot-to FILE --screenshot-of SCENARIO --at SECONDS]
