@@ -14,6 +14,7 @@ option(ARMPLAN_BUILD_APPS "Build the arm_plan command-line tool" ON)
 option(ARMPLAN_BUILD_EXAMPLES "Build the examples (and run them as tests)" ON)
 option(BUILD_SHARED_LIBS "Build armplan as a shared library (default: static)" OFF)
 option(ARMPLAN_ASSERTIONS "Internal consistency checks in armplan's header code (exported)" OFF)
+option(ARMPLAN_BUILD_PYTHON "Build the Python module armplan._armplan (pip install . sets it)" OFF)
 option(ARMPLAN_BUILD_FUZZER "Build the libFuzzer harnesses of the scenario and roadmap loaders (clang)" OFF)
 set(ARMPLAN_SANITIZE "" CACHE STRING "Sanitizers for our own targets, e.g. address,undefined")
 
@@ -176,6 +177,10 @@ endif()
 
 if(ARMPLAN_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+if(ARMPLAN_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(ARMPLAN_BUILD_EXAMPLES)
