@@ -50,24 +50,24 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
      << ",\n  \"lazy_worst_relative_difference\": " << num(run.lazy_worst_difference)
      << ",\n  \"lazy_suboptimality_bound\": " << num(run.lazy_suboptimality_bound)
      << ",\n  \"initial_path\": " << jsonList(run.initial_path)
-     << ",\n  \"initial_cost\": " << num(run.initial_cost, 12)
+     << ",\n  \"initial_cost\": " << num(run.initial_cost, 17)
      << ",\n  \"initial_search\": " << stats(run.initial_stats)
-     << ",\n  \"initial_path_energy\": " << num(run.initial_energy, 12)
+     << ",\n  \"initial_path_energy\": " << num(run.initial_energy, 17)
      << ",\n  \"shortest_path\": " << jsonList(run.shortest_path)
-     << ",\n  \"shortest_path_length\": " << num(run.shortest_length, 12)
-     << ",\n  \"shortest_path_energy\": " << num(run.shortest_energy, 12)
+     << ",\n  \"shortest_path_length\": " << num(run.shortest_length, 17)
+     << ",\n  \"shortest_path_energy\": " << num(run.shortest_energy, 17)
      << ",\n  \"energy_saving_percent\": "
      << num(100.0 * (run.shortest_energy - run.initial_energy) / run.shortest_energy)
      << ",\n  \"executed_path\": " << jsonList(run.executed_path)
-     << ",\n  \"energize_energy\": " << num(run.energize_energy, 12)
-     << ",\n  \"joint_energy\": " << jsonArray(run.joint_energy, 12)
-     << ",\n  \"energy\": " << num(run.energy, 12)
-     << ",\n  \"path_length\": " << num(run.length, 12)
-     << ",\n  \"motion_time\": " << num(run.duration, 12) << ",\n  \"cost\": " << num(run.cost, 12)
+     << ",\n  \"energize_energy\": " << num(run.energize_energy, 17)
+     << ",\n  \"joint_energy\": " << jsonArray(run.joint_energy, 17)
+     << ",\n  \"energy\": " << num(run.energy, 17)
+     << ",\n  \"path_length\": " << num(run.length, 17)
+     << ",\n  \"motion_time\": " << num(run.duration, 17) << ",\n  \"cost\": " << num(run.cost, 17)
      << ",\n  \"trajectory_mode\": "
      << jsonString(run.mode == TrajectoryMode::Smooth ? "smooth" : "rest_to_rest")
-     << ",\n  \"rest_to_rest_energy\": " << num(run.rest_to_rest_energy, 12)
-     << ",\n  \"rest_to_rest_motion_time\": " << num(run.rest_to_rest_duration, 12)
+     << ",\n  \"rest_to_rest_energy\": " << num(run.rest_to_rest_energy, 17)
+     << ",\n  \"rest_to_rest_motion_time\": " << num(run.rest_to_rest_duration, 17)
      << ",\n  \"trajectory_saving_percent\": "
      << num(100.0 * (run.rest_to_rest_energy - run.energy) / run.rest_to_rest_energy)
      << ",\n  \"legs\": [";
@@ -75,14 +75,14 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
     const ExecutedLeg& l = run.legs[k];
     const TrajectoryResult& m = l.motion;
     os << (k ? "," : "") << "\n    {\"edges\": [" << l.first << ", " << l.last
-       << "], \"start_time\": " << num(l.start_time, 12)
+       << "], \"start_time\": " << num(l.start_time, 17)
        << ", \"mode\": " << jsonString(toString(m.status))
-       << ", \"reason\": " << jsonString(m.reason) << ", \"energy\": " << num(l.energy, 12)
-       << ", \"rest_to_rest_energy\": " << num(l.rest_to_rest_energy, 12)
-       << ", \"motion_time\": " << num(l.followed, 12)
-       << ", \"planned_motion_time\": " << num(m.duration, 12)
-       << ", \"planned_energy\": " << num(m.energy, 12)
-       << ", \"rest_to_rest_motion_time\": " << num(l.rest_to_rest_duration, 12)
+       << ", \"reason\": " << jsonString(m.reason) << ", \"energy\": " << num(l.energy, 17)
+       << ", \"rest_to_rest_energy\": " << num(l.rest_to_rest_energy, 17)
+       << ", \"motion_time\": " << num(l.followed, 17)
+       << ", \"planned_motion_time\": " << num(m.duration, 17)
+       << ", \"planned_energy\": " << num(m.energy, 17)
+       << ", \"rest_to_rest_motion_time\": " << num(l.rest_to_rest_duration, 17)
        << ", \"waypoints\": " << m.waypoints << ", \"peak_velocity\": " << num(m.peak_velocity)
        << ", \"peak_current\": " << num(m.peak_current)
        << ", \"tracking_error\": " << num(m.max_tracking_error) << "}";
@@ -101,7 +101,7 @@ std::string summaryJson(const Scenario& s, const Setup& setup, const RunResult& 
        << (run.mode == TrajectoryMode::Smooth ? ", \"motion\": " + jsonString(toString(r.motion)) +
                                                     ", \"motion_reason\": " + jsonString(r.reason)
                                               : std::string())
-       << ", \"cost\": " << num(r.cost, 12) << "}";
+       << ", \"cost\": " << num(r.cost, 17) << "}";
   }
   os << "\n  ]\n}\n";
   return os.str();

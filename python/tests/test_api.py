@@ -1,0 +1,44 @@
+"""The package's surface: type stubs installed beside the module, enums, and long calls that
+release the GIL (another Python thread runs meanwhile)."""
+import ast
+import pathlib
+import threading
+import time
+
+import armplan
+
+
+def test_stubs_name_every_public_class_and_function():
+    stub = pathlib.Path(armplan._armplan.__file__).with_name("_armplan.pyi")
+    tree = ast.parse(stub.read_text())
+    names = {n.name for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
+    public = set(armplan.__all__) - {"__version__", "pose"}
+    assert public <= names, public - names
+    assert (stub.parent / "py.typed").exists()
+
+
+def test_status_codes_are_enums():
+    assert armplan.PlanStatus.Found != armplan.PlanStatus.NoPath
+    assert {s.name for s in armplan.AttachStatus} >= {"Attached", "InCollision", "Isolated"}
+
+
+def test_roadmap_build_releases_the_gil(scenario):
+    done = threading.Event()
+    built = []
+
+    def build():
+        built.append(armplan.Scenario.load(scenario("puma560_cell")).motion_planner())
+        done.set()
+
+    worker = threading.Thread(target=build)
+    ticks = 0
+    start = time.perf_counter()
+    worker.start()
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    elapsed = time.perf_counter() - start
+    assert built and built[0].num_nodes > 100
+    # While the C++ build ran, this thread kept running: about one tick per millisecond.
+    assert elapsed > 0.05 and ticks > 0.3 * elapsed / 0.001, (ticks, elapsed)
