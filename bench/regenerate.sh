@@ -39,6 +39,10 @@ for f in scenarios/*.yaml; do viewer_names+=(--name "$(basename "$f" .yaml)"); d
 python3 tests/viewer/check_viewer.py --cli "$build/arm_plan" --scenarios scenarios \
   --work "$work/viewer" "${viewer_names[@]}" --markdown "$work/viewer.md" \
   --screenshot-to docs/viewer.png --screenshot-of ur5e_cell --at 2.2 >&2
+echo "python bindings" >&2
+python3 -m venv "$work/venv"
+"$work/venv/bin/pip" install -q .
+"$work/venv/bin/python" python/bench/bench_overhead.py >"$work/python.md"
 echo "results table" >&2
 python3 bench/results_table.py "$build/arm_plan" "$work/results" >"$work/results.md"
 echo "arm_plan bench" >&2
@@ -47,7 +51,7 @@ echo "arm_plan bench" >&2
   scenarios/case6_larger_obstacle.yaml scenarios/case7_new_obstacle.yaml \
   scenarios/case8_hot_zones.yaml scenarios/puma560_cell.yaml scenarios/ur5e_cell.yaml \
   --image-dir bench/ "${gb[@]}" --append "$work/ratio_check.md" --append "$work/cold_run.md" \
-  --append "$work/trajectory_sweep.md" --append "$work/viewer.md" \
+  --append "$work/trajectory_sweep.md" --append "$work/viewer.md" --append "$work/python.md" \
   --out "$work/report" >/dev/null
 sed 's|Do not edit by hand; run the command again.|Do not edit by hand: `bench/regenerate.sh` (which runs this command and the programs it reads) regenerates it.|' \
   "$work/report/report.md" >docs/benchmarks.md
