@@ -193,6 +193,12 @@ int acm(const Args& a) {
     std::cout << (k ? ", " : "") << "[" << name(pairs[k].first) << ", " << name(pairs[k].second)
               << "]";
   std::cout << "]\n";
+  // How usable self-collision checking is with them (the same samples).
+  RobotSpec with = spec;
+  with.allowed_collisions = pairs;
+  std::cout << "# in self-collision: " << 100.0 * selfCollisionShare(RobotModel(with), o)
+            << " % of the configurations with these pairs allowed, "
+            << 100.0 * selfCollisionShare(model, o) << " % without them\n";
   return 0;
 }
 

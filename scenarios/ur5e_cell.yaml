@@ -28,6 +28,9 @@ obstacles:
   - {name: shelf_board, shape: box, xyz: [-0.35, 0.45, 0.3], size: [0.4, 0.3, 0.03]}
   - {name: shelf_back, shape: box, xyz: [-0.35, 0.62, 0.35], size: [0.4, 0.03, 0.7]}
 roadmap: {nodes: 250, k: 10, seed: 5, resolution: 0.02}
+# The link pairs `arm_plan acm ur5e_cell.yaml` finds always touching at the roadmap's padding:
+# with them, `self_collision: true` plans this cell too.
+collision: {allowed_pairs: [[elbow_joint, wrist_2_joint], [wrist_1_joint, wrist_3_joint]]}
 start: {tip: [0.45, -0.25, 0.30]}
 goal: {tip: [-0.35, 0.42, 0.48]}
 events:

@@ -9,6 +9,7 @@
 #include "armplan/collision/checker.hpp"
 #include "armplan/error.hpp"
 #include "armplan/planning/motion_planner.hpp"
+#include "armplan/roadmap/prm.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/scenario/scenario.hpp"
 
@@ -73,6 +74,41 @@ TEST(AllowedPairs, SelfCollisionIsUsableOnThePresets) {
   MotionPlanner planner(ur, nullptr, World{}, Eigen::VectorXd::Zero(6), goal, opt);
   EXPECT_GE(planner.numNodes(), 140);
   EXPECT_TRUE(planner.plan().found());
+}
+
+// The share of configurations in self-collision is a count of invalid samples by the checker:
+// the same seeded samples drawn here, judged by isValid in an empty world. Printed per preset
+// at the bare geometry, 2 cm and the default roadmap's motion padding (docs/scenario.md); at
+// most 40 % at each.
+TEST(AllowedPairs, SelfCollisionShareCountsInvalidSamples) {
+  for (const auto& [name, spec] : presets()) {
+    const RobotModel arm(spec);
+    const double roadmap_pad = motionPadding(CollisionChecker(arm, World{}, {true, 0.0}), 0.02);
+    std::printf("%s in self-collision:", name.c_str());
+    for (const double pad : {0.0, 0.02, roadmap_pad}) {
+      AllowedPairsOptions o;
+      o.padding = pad;
+      o.samples = 500;
+      o.seed = 9;
+      const double share = selfCollisionShare(arm, o);
+      const CollisionChecker checker(arm, World{}, {true, pad});
+      CollisionWorkspace ws(checker);
+      std::mt19937_64 rng(o.seed);
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      Eigen::VectorXd q(arm.dof());
+      int invalid = 0;
+      for (int k = 0; k < o.samples; ++k) {
+        for (int j = 0; j < arm.dof(); ++j)
+          q[j] = arm.lowerLimits()[j] + (arm.upperLimits()[j] - arm.lowerLimits()[j]) * unit(rng);
+        invalid += checker.isValid(ws, q) ? 0 : 1;
+      }
+      EXPECT_DOUBLE_EQ(share, static_cast<double>(invalid) / o.samples) << name << " " << pad;
+      // Usable: at most 40 % of the joint space is lost to self-contact at the roadmap padding.
+      EXPECT_LE(share, 0.40) << name << " " << pad;
+      std::printf(" %.1f %% at %.3f m", 100.0 * share, pad);
+    }
+    std::printf("\n");
+  }
 }
 
 TEST(AllowedPairs, ExactlyTheAllowedPairsAreSkipped) {

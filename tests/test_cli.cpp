@@ -526,7 +526,13 @@ TEST(Cli, AcmPrintsThePairsThatMakeSelfCollisionUsable) {
   // prints pasted into the scenario, it checks and runs.
   const std::string d = tempDir("acm");
   const std::string dir = ARMPLAN_SCENARIO_DIR;
-  const std::string cell = slurp(fs::path(dir) / "ur5e_cell.yaml");
+  // The cell without the pairs it ships with.
+  std::string cell = slurp(fs::path(dir) / "ur5e_cell.yaml");
+  const size_t from = cell.find("# The link pairs"),
+               to = cell.find('\n', cell.find("\ncollision:", from) + 1);
+  ASSERT_NE(from, std::string::npos);
+  cell.erase(from, to + 1 - from);
+  ASSERT_EQ(cell.find("\ncollision:"), std::string::npos);
   fs::copy(fs::path(dir) / "robots", fs::path(d) / "robots", fs::copy_options::recursive);
   fs::copy(fs::path(dir) / "meshes", fs::path(d) / "meshes", fs::copy_options::recursive);
   const Output acm = sh(kCli + " acm " + write(d, "cell.yaml", cell));

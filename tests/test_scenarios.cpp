@@ -230,6 +230,19 @@ TEST(Scenario, LazyEvaluationOfInexactNominalEnergiesStaysWithinItsBound) {
   }
 }
 
+// The 3-D cells with self-collision checking on: the goal is reached and every executed edge is
+// free of self-contact and obstacles when re-checked densely (checkRun, with the scenario's
+// collision settings).
+TEST(Scenario, ShippedCellsPlanWithSelfCollisionOn) {
+  for (const char* name : {"puma560_cell", "ur5e_cell", "generic7dof_cell"}) {
+    Scenario s = loadScenario(path(name));
+    s.collision.self_collision = true;
+    const auto setup = prepare(s);
+    const RunResult r = execute(s, *setup, s.planner);
+    checkRun(s, *setup, r);
+  }
+}
+
 TEST(Scenario, NewObstacleForcesADifferentPath) {
   const Scenario s = loadScenario(path("case7_new_obstacle"));
   const auto setup = prepare(s);

@@ -9,16 +9,19 @@
 
 namespace armplan {
 
-std::vector<std::pair<int, int>> allowedCollisionPairs(const RobotModel& model,
-                                                       const AllowedPairsOptions& o) {
+namespace {
+
+/// Calls f(contacts) with the non-adjacent link pairs that touch (with the padding) at each of
+/// `o.samples` seeded uniform configurations within the joint limits.
+template <class F>
+void forEachSample(const RobotModel& model, const AllowedPairsOptions& o, const char* who, F&& f) {
   if (!(o.samples >= 1 && o.samples <= 10000000))
-    throw Error("allowedCollisionPairs: samples must be in [1, 10^7]");
+    throw Error(std::string(who) + ": samples must be in [1, 10^7]");
   if (!(o.always > 0.0 && o.always <= 1.0))
-    throw Error("allowedCollisionPairs: always must be in (0, 1]");
+    throw Error(std::string(who) + ": always must be in (0, 1]");
   const CollisionChecker checker(model, World{}, CheckerOptions{true, o.padding});
   CollisionWorkspace ws(checker);
   const int n = model.dof();
-  std::vector<int> touching(static_cast<size_t>(n * n), 0);
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
@@ -27,8 +30,19 @@ std::vector<std::pair<int, int>> allowedCollisionPairs(const RobotModel& model,
   for (int k = 0; k < o.samples; ++k) {
     for (int j = 0; j < n; ++j) q[j] = lo[j] + (hi[j] - lo[j]) * unit(rng);
     checker.selfContacts(ws, q, contacts);
-    for (const auto& [a, b] : contacts) ++touching[static_cast<size_t>(a * n + b)];
+    f(contacts);
   }
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> allowedCollisionPairs(const RobotModel& model,
+                                                       const AllowedPairsOptions& o) {
+  const int n = model.dof();
+  std::vector<int> touching(static_cast<size_t>(n * n), 0);
+  forEachSample(model, o, "allowedCollisionPairs", [&](const auto& contacts) {
+    for (const auto& [a, b] : contacts) ++touching[static_cast<size_t>(a * n + b)];
+  });
   std::vector<std::pair<int, int>> out;
   for (int a = 0; a < n; ++a)
     for (int b = a + 2; b < n; ++b) {
@@ -36,6 +50,18 @@ std::vector<std::pair<int, int>> allowedCollisionPairs(const RobotModel& model,
       if (c >= o.always * o.samples || (o.never && c == 0)) out.emplace_back(a, b);
     }
   return out;
+}
+
+double selfCollisionShare(const RobotModel& model, const AllowedPairsOptions& o) {
+  int colliding = 0;
+  forEachSample(model, o, "selfCollisionShare", [&](const auto& contacts) {
+    for (const auto& [a, b] : contacts)
+      if (!model.collisionAllowed(a, b)) {
+        ++colliding;
+        return;
+      }
+  });
+  return static_cast<double>(colliding) / o.samples;
 }
 
 }  // namespace armplan

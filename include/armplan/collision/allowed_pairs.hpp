@@ -27,4 +27,10 @@ struct ARMPLAN_API AllowedPairsOptions {
 [[nodiscard]] ARMPLAN_API std::vector<std::pair<int, int>> allowedCollisionPairs(
     const RobotModel& model, const AllowedPairsOptions& options = {});
 
+/// Share of `options.samples` random configurations (the same samples) in self-collision with
+/// the padding, skipping adjacent links and the model's allowed pairs: how usable
+/// self-collision checking is for the arm (0 = never in contact, 1 = always).
+[[nodiscard]] ARMPLAN_API double selfCollisionShare(const RobotModel& model,
+                                                    const AllowedPairsOptions& options = {});
+
 }  // namespace armplan
