@@ -90,6 +90,7 @@ add_library(armplan
   src/collision/allowed_pairs.cpp
   src/collision/box_tree.cpp
   src/collision/mesh_io.cpp
+  src/collision/occupancy.cpp
   src/roadmap/roadmap.cpp
   src/roadmap/prm.cpp
   src/roadmap/roadmap_io.cpp

@@ -31,6 +31,7 @@ target_compile_definitions(test_cli PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>
   ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 add_dependencies(test_cli arm_plan)
 armplan_test(test_roadmap_update test_roadmap_update.cpp)
+armplan_test(test_occupancy test_occupancy.cpp)
 armplan_test(test_motion_planner test_motion_planner.cpp)
 # End-to-end: seeded random scenarios through the arm_plan binary (ARMPLAN_STRESS_RUNS).
 armplan_test(test_stress test_stress.cpp)

@@ -3,6 +3,7 @@
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/octree/octree.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/convex.h>
@@ -90,6 +91,17 @@ std::vector<std::pair<GeometryPtr, Eigen::Isometry3d>> fclGeometries(const Shape
       mesh->addSubModel(s.vertices, tris);
       mesh->endModel();
       out.emplace_back(mesh, I);
+      break;
+    }
+    case Shape::Kind::Occupancy: {
+      if (s.voxels.empty()) break;  // nothing occupied: nothing to touch
+      // OctoMap's grid is the shape's: cell k spans [k, k + 1) · voxel_size on each axis.
+      auto tree = std::make_shared<octomap::OcTree>(s.voxel_size);
+      for (const auto& c : s.voxels)
+        tree->updateNode(octomap::point3d(c.x(), c.y(), c.z()), true, true);
+      tree->updateInnerOccupancy();
+      out.emplace_back(std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(tree)),
+                       I);
       break;
     }
   }
@@ -242,6 +254,7 @@ Shape padded(Shape s, double pad) {
       break;
     case Shape::Kind::Prism:
     case Shape::Kind::Mesh:
+    case Shape::Kind::Occupancy:  // obstacles only (RobotModel refuses it for links)
       break;
   }
   return s;
@@ -345,6 +358,8 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
     }
   }
   for (const HazardZone& z : world_.hazards) {
+    if (z.shape.kind == Shape::Kind::Occupancy)
+      throw Error("hazard zone '" + z.name + "': occupancy is an obstacle kind");
     validateShape(z.shape, "hazard zone '" + z.name + "'");
     if (!std::isfinite(z.multiplier) || z.multiplier < 1.0)
       throw Error("hazard zone '" + z.name + "': multiplier must be finite and >= 1, got " +

@@ -216,6 +216,31 @@ void validateShape(const Shape& s, const std::string& where) {
             throw Error(where + ": triangle index " + std::to_string(k) + " is outside [0, " +
                         std::to_string(s.vertices.size()) + ")");
       break;
+    case Shape::Kind::Occupancy: {
+      if (!(s.voxel_size >= kMinVoxelSize && s.voxel_size <= kMaxVoxelSize))
+        throw Error(where + ": voxel size must be in [" + std::to_string(kMinVoxelSize) + ", " +
+                    std::to_string(kMaxVoxelSize) + "] m, got " + std::to_string(s.voxel_size));
+      if (s.voxels.size() > kMaxOccupancyVoxels)
+        throw Error(where + ": " + std::to_string(s.voxels.size()) +
+                    " voxels, more than the limit of " + std::to_string(kMaxOccupancyVoxels));
+      std::array<double, 3> last{};
+      for (size_t k = 0; k < s.voxels.size(); ++k) {
+        std::array<double, 3> cell{};
+        for (int i = 0; i < 3; ++i) {
+          withinWorld(s.voxels[k][i], where, "voxel centre");
+          cell[static_cast<size_t>(i)] = s.voxels[k][i] / s.voxel_size - 0.5;
+          if (std::abs(cell[static_cast<size_t>(i)] - std::round(cell[static_cast<size_t>(i)])) >
+              1e-6)
+            throw Error(where + ": voxel " + std::to_string(k + 1) +
+                        " is not the centre of a grid cell ((k + 1/2) * voxel_size)");
+          cell[static_cast<size_t>(i)] = std::round(cell[static_cast<size_t>(i)]);
+        }
+        if (k > 0 && !(last < cell))
+          throw Error(where + ": voxels must be distinct and ascending (x, then y, then z)");
+        last = cell;
+      }
+      break;
+    }
   }
 }
 
@@ -250,6 +275,21 @@ Aabb shapeAabb(const Shape& s) {
     case Shape::Kind::Mesh:
       for (const auto& v : s.vertices) box.extend(s.pose * v);
       break;
+    case Shape::Kind::Occupancy: {
+      if (s.voxels.empty()) break;
+      Eigen::Vector3d lo = s.voxels.front(), hi = lo;
+      for (const auto& c : s.voxels) {
+        lo = lo.cwiseMin(c);
+        hi = hi.cwiseMax(c);
+      }
+      const Eigen::Vector3d half = 0.5 * (hi - lo) + Eigen::Vector3d::Constant(0.5 * s.voxel_size);
+      const Eigen::Vector3d mid = 0.5 * (lo + hi);
+      for (int c = 0; c < 8; ++c)
+        box.extend(s.pose *
+                   (mid + Eigen::Vector3d((c & 1 ? 1 : -1) * half.x(), (c & 2 ? 1 : -1) * half.y(),
+                                          (c & 4 ? 1 : -1) * half.z())));
+      break;
+    }
   }
   return box;
 }
@@ -273,6 +313,11 @@ double shapeBoundingRadius(const Shape& s) {
       double r = 0.0;
       for (const auto& v : s.vertices) r = std::max(r, v.norm());
       return r;
+    }
+    case Shape::Kind::Occupancy: {
+      double r = 0.0;
+      for (const auto& c : s.voxels) r = std::max(r, c.norm());
+      return s.voxels.empty() ? 0.0 : r + 0.5 * std::sqrt(3.0) * s.voxel_size;
     }
   }
   return 0.0;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <utility>
 
+#include "armplan/collision/occupancy.hpp"
 #include "armplan/error.hpp"
 #include "armplan/planning/motion_planner.hpp"
 #include "armplan/roadmap/roadmap_update.hpp"
@@ -264,6 +265,33 @@ WorldUpdate MotionPlanner::removeHazard(const std::string& name) {
   const Aabb region = shapeAabb(next.hazards[k].shape);
   next.hazards.erase(next.hazards.begin() + static_cast<std::ptrdiff_t>(k));
   return updateWorld(std::move(next), {}, Aabb{}, region);
+}
+
+WorldUpdate MotionPlanner::integrateScan(const std::string& name,
+                                         const std::vector<Eigen::Vector3d>& points,
+                                         const Eigen::Vector3d& origin, double max_range) {
+  const auto t0 = Clock::now();
+  const size_t k = findObstacleOrThrow(world_, name);
+  const Shape& map = world_.obstacles[k].shape;
+  if (map.kind != Shape::Kind::Occupancy)
+    throw Error("integrateScan: obstacle '" + name + "' is not an occupancy map");
+  ScanChange c = armplan::integrateScan(map, points, origin, max_range);
+  const int added_cells = static_cast<int>(c.added.size());
+  const int removed_cells = static_cast<int>(c.removed.size());
+  const Aabb removed =
+      c.removed.empty() ? Aabb{} : shapeAabb(occupancyCells(map, std::move(c.removed)));
+  World next = world_;
+  next.obstacles[k].shape = std::move(c.map);
+  std::vector<Obstacle> added;
+  if (!c.added.empty())
+    added.push_back({name, occupancyCells(next.obstacles[k].shape, std::move(c.added))});
+  const double fusion = since(t0);
+  WorldUpdate u = updateWorld(std::move(next), std::move(added), removed, Aabb{});
+  u.voxels_added = added_cells;
+  u.voxels_removed = removed_cells;
+  u.scan_seconds = fusion;
+  u.seconds += fusion;
+  return u;
 }
 
 WorldUpdate MotionPlanner::setWorld(World next) {

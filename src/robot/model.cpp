@@ -254,6 +254,8 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     }
     if (j.geometry.kind == LinkGeometry::Kind::Shapes) {
       for (size_t k = 0; k < j.geometry.shapes.size(); ++k) try {
+          if (j.geometry.shapes[k].kind == Shape::Kind::Occupancy)
+            throw Error("shape " + std::to_string(k + 1) + ": occupancy is an obstacle kind");
           validateShape(j.geometry.shapes[k], "shape " + std::to_string(k + 1));
         } catch (const Error& e) {
           fail(spec_, i, "geometry.shapes", e.what());
@@ -322,6 +324,9 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     auto add = [&](const std::vector<Shape>& shapes, const char* what) {
       for (size_t k = 0; k < shapes.size(); ++k) {
         try {
+          if (shapes[k].kind == Shape::Kind::Occupancy)
+            throw Error(std::string(what) + " " + std::to_string(k + 1) +
+                        ": occupancy is an obstacle kind");
           validateShape(shapes[k], std::string(what) + " " + std::to_string(k + 1));
         } catch (const Error& e) {
           fail(spec_, n - 1, what, e.what());

@@ -128,6 +128,16 @@ std::vector<std::vector<Eigen::Vector2d>> outlines(const Shape& s, const Project
     case Shape::Kind::Mesh:
       for (const auto& v : s.vertices) pieces[0].push_back(s.pose * v);
       break;
+    case Shape::Kind::Occupancy:  // one piece per voxel
+      pieces.clear();
+      for (const auto& v : s.voxels) {
+        pieces.emplace_back();
+        for (int c = 0; c < 8; ++c)
+          pieces.back().push_back(
+              s.pose * (v + 0.5 * s.voxel_size *
+                                Eigen::Vector3d(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1)));
+      }
+      break;
   }
   std::vector<std::vector<Eigen::Vector2d>> out;
   for (const auto& piece : pieces) {

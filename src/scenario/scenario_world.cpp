@@ -106,6 +106,8 @@ Shape shape(const Ctx& c, const MapNode& m) {
       }
       break;
     }
+    case Shape::Kind::Occupancy:
+      break;
   }
   try {
     validateShape(s, m.path());

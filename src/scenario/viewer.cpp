@@ -66,6 +66,8 @@ const char* kindName(Shape::Kind k) {
       return "prism";
     case Shape::Kind::Mesh:
       return "mesh";
+    case Shape::Kind::Occupancy:
+      return "voxels";
   }
   return "box";
 }
@@ -107,6 +109,12 @@ std::string shapeJson(const Shape& s) {
       list(
           "triangles", [&](size_t i) { j += std::to_string(s.triangles[i / 3][i % 3]); },
           3 * s.triangles.size());
+      break;
+    case Shape::Kind::Occupancy:
+      j += ",\"voxel_size\":" + num(s.voxel_size, 9);
+      list(
+          "voxels", [&](size_t i) { fixed(j, s.voxels[i / 3][static_cast<long>(i % 3)], 5); },
+          3 * s.voxels.size());
       break;
   }
   return j + "}";

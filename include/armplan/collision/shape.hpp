@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// Rigid shapes (boxes, spheres, cylinders, capsules, extruded polygons, triangle meshes): the
-/// geometry of obstacles, hazard zones and link collision bodies. Plain data.
+/// Rigid shapes (boxes, spheres, cylinders, capsules, extruded polygons, triangle meshes) and
+/// sensed occupancy (voxels): the geometry of obstacles, hazard zones and link collision
+/// bodies. Plain data.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -17,7 +18,7 @@ namespace armplan {
 
 /// One rigid shape placed in the world.
 struct ARMPLAN_API Shape {
-  enum class Kind { Box, Sphere, Cylinder, Capsule, Prism, Mesh };
+  enum class Kind { Box, Sphere, Cylinder, Capsule, Prism, Mesh, Occupancy };
   Kind kind = Kind::Box;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< world ← shape frame
   Eigen::Vector3d size = Eigen::Vector3d::Zero();          ///< Box: full extents along x, y, z [m]
@@ -33,6 +34,11 @@ struct ARMPLAN_API Shape {
   /// of zero thickness: only shapes that cross it touch it.
   std::vector<Eigen::Vector3d> vertices;
   std::vector<std::array<int, 3>> triangles;
+  /// Occupancy (obstacles only): the occupied cells of a voxel grid of edge `voxel_size` [m]
+  /// aligned with the shape frame, by their centres (k + ½)·voxel_size, ascending (x, then y,
+  /// then z) and distinct: a sensed occupancy map, checked as an FCL octree. It may be empty.
+  std::vector<Eigen::Vector3d> voxels;
+  double voxel_size = 0.0;
 };
 
 /// Calls f(field) for every field of `s` (a Shape or a const Shape): the one list that shape
@@ -48,6 +54,8 @@ void forEachShapeField(S& s, F&& f) {
   f(s.polygon);
   f(s.vertices);
   f(s.triangles);
+  f(s.voxels);
+  f(s.voxel_size);
 }
 
 /// True if every field of the two shapes is equal (exact values).
@@ -61,6 +69,9 @@ inline constexpr double kMaxWorldExtent = 1e4;
 inline constexpr size_t kMaxPolygonVertices = 2000;
 /// Most vertices and most triangles of a mesh.
 inline constexpr size_t kMaxMeshElements = 1000000;
+/// Most occupied voxels of an occupancy shape, and the range of its voxel size [m].
+inline constexpr size_t kMaxOccupancyVoxels = 2000000;
+inline constexpr double kMinVoxelSize = 0.001, kMaxVoxelSize = 1.0;
 
 /// Throws armplan::Error naming `where` and the field for a non-finite or out-of-range
 /// parameter (sizes not in (0, kMaxWorldExtent], positions or vertices beyond ±kMaxWorldExtent,

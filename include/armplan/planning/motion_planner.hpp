@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -62,6 +63,9 @@ struct ARMPLAN_API WorldUpdate {
   std::vector<EdgeId> edges_freed;    ///< directed edges that became collision-free
   std::vector<EdgeId> cost_changed;   ///< directed edges whose planner cost changed
   int energies_simulated = 0;         ///< freed edges that got their first energy
+  int voxels_added = 0;               ///< integrateScan: cells that became occupied
+  int voxels_removed = 0;             ///< integrateScan: cells that became free
+  double scan_seconds = 0.0;          ///< integrateScan: the scan into the map (fusion) [s]
   double recheck_seconds = 0.0;       ///< collision re-checks (or hazard checks) [s]
   double energy_seconds = 0.0;        ///< edge simulations [s]
   double seconds = 0.0;               ///< the whole update [s]
@@ -163,6 +167,13 @@ class ARMPLAN_API MotionPlanner {
   /// The whole new world at once (e.g. from a perception pipeline): obstacles compared by name
   /// and shape, the union of what changed re-checked.
   WorldUpdate setWorld(World world);
+  /// Integrates a depth scan into the occupancy obstacle `name` (see integrateScan in
+  /// occupancy.hpp: each return's cell becomes occupied, the cells its ray crossed free): the
+  /// cells that became occupied are re-checked like an added obstacle, the ones that became free
+  /// like a removed one. `points` and `origin` are in the world frame [m].
+  WorldUpdate integrateScan(const std::string& name, const std::vector<Eigen::Vector3d>& points,
+                            const Eigen::Vector3d& origin,
+                            double max_range = std::numeric_limits<double>::infinity());
 
   // --- Start and goal.
   /// Moves the start to a roadmap node. Allocation-free; false for an unknown node.

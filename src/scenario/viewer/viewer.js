@@ -71,6 +71,36 @@
         return [new THREE.ExtrudeBufferGeometry(new THREE.Shape(pts),
           { depth: s.height, bevelEnabled: false }).translate(0, 0, -s.height / 2)];
       }
+      case 'voxels': {
+        // One geometry of all the cubes (two triangles per face, flat normals).
+        var h = s.voxel_size / 2, count = s.voxels.length / 3;
+        var pos = new Float32Array(count * 108), nrm = new Float32Array(count * 108), w = 0;
+        var quad = [[-1, -1], [1, -1], [1, 1], [-1, -1], [1, 1], [-1, 1]];
+        for (var v = 0; v < count; ++v) {
+          for (var a = 0; a < 3; ++a) {
+            for (var sign = -1; sign <= 1; sign += 2) {
+              var b = (a + 1) % 3, c = (a + 2) % 3;
+              for (var q = 0; q < 6; ++q) {
+                // Counter-clockwise seen from outside: swap u and v on the negative face.
+                var u = sign > 0 ? quad[q][0] : quad[q][1], t = sign > 0 ? quad[q][1] : quad[q][0];
+                var p = [0, 0, 0];
+                p[a] = sign * h;
+                p[b] = u * h;
+                p[c] = t * h;
+                for (var i = 0; i < 3; ++i) {
+                  pos[w + i] = s.voxels[3 * v + i] + p[i];
+                  nrm[w + i] = i === a ? sign : 0;
+                }
+                w += 3;
+              }
+            }
+          }
+        }
+        var vg = new THREE.BufferGeometry();
+        vg.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+        vg.setAttribute('normal', new THREE.BufferAttribute(nrm, 3));
+        return count > 0 ? [vg] : [];
+      }
       case 'mesh': {
         var g = new THREE.BufferGeometry();
         g.setAttribute('position', new THREE.Float32BufferAttribute(s.vertices, 3));
