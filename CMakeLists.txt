@@ -24,6 +24,7 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(fcl 0.7 REQUIRED)
+find_package(octomap REQUIRED)  # sensed occupancy (FCL's octrees are OctoMap's)
 find_package(ompl REQUIRED)
 include(cmake/armplanOmpl.cmake)
 find_package(yaml-cpp REQUIRED)
@@ -91,6 +92,7 @@ add_library(armplan
   src/collision/box_tree.cpp
   src/collision/mesh_io.cpp
   src/collision/occupancy.cpp
+  src/collision/point_cloud_io.cpp
   src/roadmap/roadmap.cpp
   src/roadmap/prm.cpp
   src/roadmap/roadmap_io.cpp
@@ -135,7 +137,7 @@ target_include_directories(armplan PUBLIC
   $<BUILD_INTERFACE:${ARMPLAN_GENERATED_INCLUDE}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(armplan PUBLIC Eigen3::Eigen
-  PRIVATE TBB::tbb fcl yaml-cpp armplan::ompl urdfdom::urdfdom_model assimp::assimp NLopt::nlopt
+  PRIVATE TBB::tbb fcl octomap yaml-cpp armplan::ompl urdfdom::urdfdom_model assimp::assimp NLopt::nlopt
           armplan::tinyxml)
 # Warnings and sanitizers as plain options (a link dependency on armplan_warnings would appear,
 # empty, in the exported link interface of the static library).

@@ -3,7 +3,7 @@
 set -euo pipefail
 PKGS=(cmake ninja-build g++ libeigen3-dev libfcl-dev libccd-dev libompl-dev
       libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libyaml-cpp-dev
-      libtbb-dev liburdfdom-dev libassimp-dev libnlopt-cxx-dev libjs-three libgtest-dev libgmock-dev libbenchmark-dev
+      libtbb-dev liburdfdom-dev libassimp-dev libnlopt-cxx-dev liboctomap-dev libjs-three libgtest-dev libgmock-dev libbenchmark-dev
       python3 python3-jsonschema python3-venv python3-dev chromium)
 missing=()
 for p in "${PKGS[@]}" "$@"; do

@@ -32,6 +32,7 @@ target_compile_definitions(test_cli PRIVATE ARMPLAN_CLI="$<TARGET_FILE:arm_plan>
 add_dependencies(test_cli arm_plan)
 armplan_test(test_roadmap_update test_roadmap_update.cpp)
 armplan_test(test_occupancy test_occupancy.cpp)
+target_link_libraries(test_occupancy PRIVATE octomap)  # writes OctoMap files to read back
 armplan_test(test_motion_planner test_motion_planner.cpp)
 # End-to-end: seeded random scenarios through the arm_plan binary (ARMPLAN_STRESS_RUNS).
 armplan_test(test_stress test_stress.cpp)

@@ -9,11 +9,19 @@
 
 #include "armplan/collision/checker.hpp"
 #include "armplan/collision/occupancy.hpp"
+#include "armplan/collision/point_cloud_io.hpp"
 #include "armplan/error.hpp"
 #include "armplan/planning/motion_planner.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
+#include "armplan/scenario/executor.hpp"
+#include "armplan/scenario/scenario.hpp"
 #include "planner_oracle.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <filesystem>
+#include <fstream>
 
 using namespace armplan;
 
@@ -237,4 +245,117 @@ TEST(Occupancy, RandomScansMatchAFullRecheckAndDijkstra) {
   EXPECT_GT(added, 100);
   EXPECT_GT(removed, 100);
   EXPECT_THROW((void)s.integrateScan("nothing", {}, Eigen::Vector3d::Zero()), Error);
+}
+
+namespace {
+
+std::string tempFile(const std::string& name, const std::string& content) {
+  const auto dir = std::filesystem::temp_directory_path() / "armplan_occupancy_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream(path, std::ios::binary) << content;
+  return path;
+}
+
+}  // namespace
+
+TEST(Occupancy, PointCloudAndOctomapFilesAreRead) {
+  const std::vector<Eigen::Vector3d> pts = {{0.1, 0.2, 0.3}, {-0.5, 0.25, 1.0}, {0.0, 0.0, -0.125}};
+  // .xyz: comments and blank lines skipped; a malformed line names the file and line.
+  const auto xyz =
+      loadPointCloud(tempFile("a.xyz", "# scan\n0.1 0.2 0.3\n\n-0.5 0.25 1\n0 0 -0.125\n"));
+  ASSERT_EQ(xyz.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) EXPECT_TRUE(xyz[k].isApprox(pts[k]));
+  try {
+    (void)loadPointCloud(tempFile("b.xyz", "0 0 0\n1 2\n"));
+    ADD_FAILURE() << "a malformed line was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("b.xyz:2: expected three numbers"), std::string::npos)
+        << e.what();
+  }
+  // .ply, ASCII (with an extra property) and binary little-endian (double).
+  const auto ascii = loadPointCloud(
+      tempFile("c.ply",
+               "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+               "property float z\nproperty uchar red\nend_header\n0.1 0.2 0.3 9\n-0.5 0.25 1 9\n0 "
+               "0 -0.125 9\n"));
+  ASSERT_EQ(ascii.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) EXPECT_TRUE(ascii[k].isApprox(pts[k], 1e-6));
+  std::string bin =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
+      "property double y\nproperty double z\nend_header\n";
+  for (const auto& p : pts) bin.append(reinterpret_cast<const char*>(p.data()), 24);
+  const auto binary = loadPointCloud(tempFile("d.ply", bin));
+  ASSERT_EQ(binary.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) EXPECT_EQ(binary[k], pts[k]);
+  EXPECT_THROW((void)loadPointCloud(tempFile("e.ply", bin.substr(0, bin.size() - 5))), Error);
+  EXPECT_THROW((void)loadPointCloud(tempFile("f.pcd", "x")), Error);
+  // An OctoMap written by OctoMap (pruned: a full 2 × 2 × 2 block is one inner leaf) reads back as
+  // the same cells as the points voxelized.
+  octomap::OcTree tree(0.05);
+  std::vector<Eigen::Vector3d> cells;
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b)
+      for (int c = 0; c < 2; ++c)
+        cells.push_back({0.025 + 0.05 * a, 0.025 + 0.05 * b, 0.025 + 0.05 * c});
+  cells.push_back({0.41, -0.31, 0.21});
+  for (const auto& c : cells) tree.updateNode(octomap::point3d(c.x(), c.y(), c.z()), true);
+  tree.updateNode(octomap::point3d(0.9, 0.9, 0.9), false);  // free: not an obstacle
+  tree.prune();
+  const auto dir = std::filesystem::temp_directory_path() / "armplan_occupancy_test";
+  ASSERT_TRUE(tree.writeBinary((dir / "g.bt").string()));
+  ASSERT_TRUE(tree.write((dir / "h.ot").string()));
+  const Shape want = occupancyFromPoints(cells, 0.05);
+  EXPECT_EQ(loadOctomap((dir / "g.bt").string()).voxels, want.voxels);
+  EXPECT_EQ(loadOctomap((dir / "h.ot").string()).voxels, want.voxels);
+  EXPECT_THROW((void)loadOctomap(tempFile("i.bt", "not an octree")), Error);
+}
+
+TEST(Occupancy, ScenarioKeysAndEvents) {
+  const std::string head =
+      "name: t\nrobot: {lengths: [0.5, 0.4], masses: [1, 1]}\nstart: {q: [0, 0]}\n"
+      "goal: {q: [1, 1]}\n";
+  const Scenario s = parseScenario(
+      head +
+          "obstacles:\n  - {name: cam, shape: point_cloud, resolution: 0.05, points: [[1, 1, 0], "
+          "[1.01, 1.01, 0]]}\nevents:\n  - {name: look, at: {path_index: 1}, sense_cloud: "
+          "{obstacle: "
+          "cam, points: [[0.61, 0.61, 0.01]], origin: [2, 2, 0], max_range: 3}}\n",
+      "t.yaml");
+  ASSERT_EQ(s.world.obstacles.size(), 1u);
+  EXPECT_EQ(s.world.obstacles[0].shape.kind, Shape::Kind::Occupancy);
+  EXPECT_EQ(s.world.obstacles[0].shape.voxels.size(), 1u);
+  ASSERT_EQ(s.events.size(), 1u);
+  EXPECT_EQ(s.events[0].effect.kind, EventEffect::Kind::SenseCloud);
+  EXPECT_EQ(s.events[0].effect.points.size(), 1u);
+  auto fails = [&](const std::string& body, const std::string& what) {
+    try {
+      (void)parseScenario(head + body, "bad.yaml");
+      ADD_FAILURE() << "accepted: " << body;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  fails("obstacles: [{name: c, shape: point_cloud, points: [[0, 0, 0]]}]\n", "resolution");
+  fails(
+      "obstacles: [{name: c, shape: point_cloud, resolution: 0.05, points: [[0, 0, 0]], size: [1, "
+      "1, 1]}]\n",
+      "not used by shape");
+  fails("hazards: [{name: z, shape: point_cloud, resolution: 0.05, points: []}]\n",
+        "is an obstacle shape");
+  fails("obstacles: [{name: c, shape: point_cloud, resolution: 0.05, file: nothing.xyz}]\n",
+        "bad.yaml:");
+  // A scan into an obstacle that is not a map is refused when it fires.
+  World w;
+  w.obstacles.push_back(s.world.obstacles[0]);
+  w.obstacles.back().name = "b";
+  w.obstacles.back().shape = Shape{};
+  w.obstacles.back().shape.size = Eigen::Vector3d::Ones();
+  EventEffect e = s.events[0].effect;
+  e.target = "b";
+  EXPECT_THROW(applyEffect(w, e), Error);
+  World ok = s.world;
+  applyEffect(ok, s.events[0].effect);  // the scan: its return's cell marked, the ray clears
+  EXPECT_EQ(ok.obstacles[0].shape.voxels.size(), 1u);
+  EXPECT_NEAR(ok.obstacles[0].shape.voxels[0].x(), 0.625, 1e-12);
 }

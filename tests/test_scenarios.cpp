@@ -205,7 +205,8 @@ INSTANTIATE_TEST_SUITE_P(Planar, ScenarioRun,
                                            "cmp5_273_nodes"),
                          [](const auto& info) { return info.param; });
 INSTANTIATE_TEST_SUITE_P(ThreeD, ScenarioRun,
-                         ::testing::Values("puma560_cell", "generic7dof_cell", "ur5e_cell"),
+                         ::testing::Values("puma560_cell", "generic7dof_cell", "ur5e_cell",
+                                           "puma560_scan"),
                          [](const auto& info) { return info.param; });
 
 TEST(Scenario, LazyEvaluationOfInexactNominalEnergiesStaysWithinItsBound) {

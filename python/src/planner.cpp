@@ -56,6 +56,9 @@ nb::dict worldUpdate(const WorldUpdate& u) {
   d["edges_freed"] = intArray(u.edges_freed);
   d["cost_changed"] = intArray(u.cost_changed);
   d["energies_simulated"] = u.energies_simulated;
+  d["voxels_added"] = u.voxels_added;
+  d["voxels_removed"] = u.voxels_removed;
+  d["scan_seconds"] = u.scan_seconds;
   d["recheck_seconds"] = u.recheck_seconds;
   d["energy_seconds"] = u.energy_seconds;
   d["seconds"] = u.seconds;
@@ -265,6 +268,24 @@ void bindPlanner(nb::module_& m) {
             return worldUpdate(released([&] { return p.removeHazard(name); }));
           },
           nb::arg("name"))
+      .def(
+          "integrate_scan",
+          [](MotionPlanner& p, const std::string& name, InArray points, InArray origin,
+             double max_range) {
+            requireShape(points, "integrate_scan: points", {-1, 3});
+            requireShape(origin, "integrate_scan: origin", {3});
+            std::vector<Eigen::Vector3d> pts;
+            pts.reserve(points.shape(0));
+            for (size_t i = 0; i < points.shape(0); ++i)
+              pts.emplace_back(at(points, i, 0), at(points, i, 1), at(points, i, 2));
+            const Eigen::Vector3d o(origin.data()[0], origin.data()[1], origin.data()[2]);
+            return worldUpdate(released([&] { return p.integrateScan(name, pts, o, max_range); }));
+          },
+          nb::arg("name"), nb::arg("points"), nb::arg("origin"),
+          nb::arg("max_range") = std::numeric_limits<double>::infinity(),
+          "Integrates a depth scan (returns (n, 3) and the sensor origin, world frame) into the "
+          "occupancy obstacle `name`: returns mark their cells, rays clear the cells they cross; "
+          "re-checks what changed, equal to a full re-check.")
       .def(
           "set_start",
           [](MotionPlanner& p, InArray q) {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "armplan/collision/mesh_io.hpp"
+#include "armplan/collision/occupancy.hpp"
 #include "armplan/collision/shape.hpp"
 #include "armplan/collision/world.hpp"
 #include "bindings.hpp"
@@ -50,6 +51,8 @@ const char* kindName(Shape::Kind k) {
       return "prism";
     case Shape::Kind::Mesh:
       return "mesh";
+    case Shape::Kind::Occupancy:
+      return "occupancy";
   }
   return "?";
 }
@@ -151,6 +154,28 @@ void bindWorld(nb::module_& m) {
           },
           nb::arg("path"), nb::arg("scale") = 1.0, nb::arg("pose") = nb::none(),
           "A mesh read from an STL, OBJ or DAE file (assimp), in metres times `scale`.")
+      .def_static(
+          "occupancy",
+          [](InArray points, double voxel_size, nb::object pose) {
+            requireShape(points, "Shape.occupancy: points", {-1, 3});
+            std::vector<Eigen::Vector3d> p;
+            for (size_t i = 0; i < points.shape(0); ++i)
+              p.emplace_back(at(points, i, 0), at(points, i, 1), at(points, i, 2));
+            return occupancyFromPoints(p, voxel_size, poseFrom(pose, "Shape.occupancy"));
+          },
+          nb::arg("points"), nb::arg("voxel_size"), nb::arg("pose") = nb::none(),
+          "Sensed occupancy: the cells of edge `voxel_size` [m] holding any of `points` (n, 3), "
+          "in the shape frame; for MotionPlanner.integrate_scan. An obstacle shape only.")
+      .def_prop_ro(
+          "voxels",
+          [](const Shape& s) {
+            double* out = nullptr;
+            OutArray a = newArray({s.voxels.size(), 3}, out);
+            for (size_t i = 0; i < s.voxels.size(); ++i)
+              for (int c = 0; c < 3; ++c) out[3 * i + static_cast<size_t>(c)] = s.voxels[i][c];
+            return a;
+          },
+          "Occupancy: centres of the occupied cells (n, 3), shape frame.", nb::rv_policy::move)
       .def_prop_ro("kind", [](const Shape& s) { return std::string(kindName(s.kind)); })
       .def_prop_ro(
           "pose", [](const Shape& s) { return poseArray(s.pose); }, nb::rv_policy::move)

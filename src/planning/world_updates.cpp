@@ -1,8 +1,10 @@
 // World updates of a MotionPlanner: obstacle and hazard-zone changes and whole new worlds
 // turned into the exact re-checks of the roadmap they need, then re-priced for the planner.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <utility>
 
 #include "armplan/collision/occupancy.hpp"
@@ -162,18 +164,17 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added, 
     std::sort(into.begin(), into.end());
     into.erase(std::unique(into.begin(), into.end()), into.end());
   };
-  for (int pass = 0; pass < 2; ++pass) {
-    if (pass == 0 && !only) continue;
-    if (pass == 1 && (!full || removed.empty())) continue;
-    const RoadmapRecheck r =
-        pass == 0
-            ? recheckRegion(rm, *only, *index_, added_region, res, RecheckScope::Added, threads)
-            : recheckRegion(rm, *full, *index_, removed, res, RecheckScope::Removed, threads);
+  auto pass = [&](const RoadmapRecheck& r) {
     merge(rc.nodes_checked, r.nodes_checked);
     merge(rc.nodes_changed, r.nodes_changed);
     merge(rc.edges_checked, r.edges_checked);
     merge(rc.edges_changed, r.edges_changed);
-  }
+  };
+  // Added shapes over their region, then the removed region in the whole new world.
+  if (only)
+    pass(recheckRegion(rm, *only, *index_, added_region, res, RecheckScope::Added, threads));
+  if (full && !removed.empty())
+    pass(recheckRegion(rm, *full, *index_, removed, res, RecheckScope::Removed, threads));
   u.recheck_seconds = since(t1);
   u.nodes_checked = static_cast<int>(rc.nodes_checked.size());
   u.edges_checked = static_cast<int>(rc.edges_checked.size());
@@ -282,9 +283,19 @@ WorldUpdate MotionPlanner::integrateScan(const std::string& name,
       c.removed.empty() ? Aabb{} : shapeAabb(occupancyCells(map, std::move(c.removed)));
   World next = world_;
   next.obstacles[k].shape = std::move(c.map);
+  // The added cells in blocks of 8 × 8 × 8, one obstacle each: the re-check bounds each by its
+  // own ball, so a scan's far returns do not blur the clearance bounds near its near ones.
+  std::map<std::array<std::int64_t, 3>, std::vector<Eigen::Vector3d>> blocks;
+  const double block = 8.0 * map.voxel_size;
+  for (const Eigen::Vector3d& v : c.added)
+    blocks[{static_cast<std::int64_t>(std::floor(v.x() / block)),
+            static_cast<std::int64_t>(std::floor(v.y() / block)),
+            static_cast<std::int64_t>(std::floor(v.z() / block))}]
+        .push_back(v);
   std::vector<Obstacle> added;
-  if (!c.added.empty())
-    added.push_back({name, occupancyCells(next.obstacles[k].shape, std::move(c.added))});
+  for (auto& [key, cells] : blocks)
+    added.push_back({name + "#" + std::to_string(added.size()),
+                     occupancyCells(next.obstacles[k].shape, std::move(cells))});
   const double fusion = since(t0);
   WorldUpdate u = updateWorld(std::move(next), std::move(added), removed, Aabb{});
   u.voxels_added = added_cells;

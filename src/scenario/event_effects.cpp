@@ -1,5 +1,6 @@
 // Scenario events' effects: on a World (applyEffect, eventShape) and on a MotionPlanner
 // (applyEvent).
+#include "armplan/collision/occupancy.hpp"
 #include "armplan/error.hpp"
 #include "armplan/scenario/executor.hpp"
 
@@ -53,6 +54,13 @@ void applyEffect(World& w, const EventEffect& e) {
     case EventEffect::Kind::AddHazard:
       w.hazards.push_back(e.hazard);
       break;
+    case EventEffect::Kind::SenseCloud: {
+      Obstacle& o = find();
+      if (o.shape.kind != Shape::Kind::Occupancy)
+        throw Error("event: obstacle '" + e.target + "' is not an occupancy map");
+      o.shape = integrateScan(o.shape, e.points, e.origin, e.max_range).map;
+      break;
+    }
   }
 }
 
@@ -66,6 +74,17 @@ Shape eventShape(const World& before, const EventEffect& e) {
       const auto i = before.findObstacle(e.target);
       if (!i) throw Error("event: no obstacle named '" + e.target + "'");
       return before.obstacles[*i].shape;
+    }
+    case EventEffect::Kind::SenseCloud: {
+      // What the scan sees: the cells of its returns within range, on the map's grid.
+      const auto i = before.findObstacle(e.target);
+      if (!i) throw Error("event: no obstacle named '" + e.target + "'");
+      const Shape& map = before.obstacles[*i].shape;
+      std::vector<Eigen::Vector3d> seen;
+      const Eigen::Isometry3d to_map = map.pose.inverse();
+      for (const Eigen::Vector3d& p : e.points)
+        if ((p - e.origin).norm() <= e.max_range) seen.push_back(to_map * p);
+      return occupancyFromPoints(seen, map.voxel_size, map.pose);
     }
     default: {
       World after = before;
@@ -83,6 +102,8 @@ WorldUpdate applyEvent(MotionPlanner& planner, const EventEffect& e) {
       return planner.addHazard(e.hazard);
     case EventEffect::Kind::RemoveObstacle:
       return planner.removeObstacle(e.target);
+    case EventEffect::Kind::SenseCloud:
+      return planner.integrateScan(e.target, e.points, e.origin, e.max_range);
     case EventEffect::Kind::MoveObstacle:
     case EventEffect::Kind::ResizeObstacle:
       break;

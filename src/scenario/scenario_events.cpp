@@ -1,6 +1,7 @@
 // The start and goal targets and the events section of a scenario file.
 #include <set>
 
+#include "armplan/collision/point_cloud_io.hpp"
 #include "sections.hpp"
 
 namespace armplan::yaml {
@@ -22,8 +23,8 @@ Target target(const Ctx& c, const YAML::Node& n, const std::string& field, size_
 namespace {
 
 Event event(const Ctx& c, const YAML::Node& n, const std::string& field) {
-  const std::vector<std::string> effects = {"add_obstacle", "move_obstacle", "resize_obstacle",
-                                            "remove_obstacle", "add_hazard"};
+  const std::vector<std::string> effects = {"add_obstacle",    "move_obstacle", "resize_obstacle",
+                                            "remove_obstacle", "add_hazard",    "sense_cloud"};
   std::vector<std::string> keys = {"name", "at"};
   keys.insert(keys.end(), effects.begin(), effects.end());
   const MapNode m(c, n, field, keys);
@@ -75,6 +76,30 @@ Event event(const Ctx& c, const YAML::Node& n, const std::string& field) {
     e.effect.kind = EventEffect::Kind::RemoveObstacle;
     const MapNode rm(c, m.get("remove_obstacle"), m.field("remove_obstacle"), {"name"});
     e.effect.target = string(c, rm.required("name"), rm.field("name"));
+  } else if (m.has("sense_cloud")) {
+    // A depth scan: returns from a file (.xyz, .ply) or listed, and the sensor origin.
+    e.effect.kind = EventEffect::Kind::SenseCloud;
+    const MapNode sm(c, m.get("sense_cloud"), m.field("sense_cloud"),
+                     {"obstacle", "file", "points", "origin", "max_range"});
+    e.effect.target = string(c, sm.required("obstacle"), sm.field("obstacle"));
+    e.effect.origin = vec3(c, sm.required("origin"), sm.field("origin"));
+    if (sm.has("max_range"))
+      e.effect.max_range = positiveNumber(c, sm.get("max_range"), sm.field("max_range"));
+    if (sm.has("file") == sm.has("points"))
+      c.fail(sm.node(), sm.path(), "give exactly one of file (.xyz, .ply) or points");
+    if (sm.has("file")) {
+      try {
+        e.effect.points = loadPointCloud(c.path(string(c, sm.get("file"), sm.field("file"))));
+      } catch (const Error& err) {
+        c.fail(sm.get("file"), sm.field("file"), err.what());
+      }
+    } else {
+      const YAML::Node p = sm.get("points");
+      if (!p.IsSequence()) c.fail(p, sm.field("points"), "expected a list of [x, y, z] points");
+      for (size_t i = 0; i < p.size(); ++i)
+        e.effect.points.push_back(
+            vec3(c, p[i], sm.field("points") + "[" + std::to_string(i) + "]"));
+    }
   } else {
     e.effect.kind = EventEffect::Kind::AddHazard;
     e.effect.hazard = hazard(c, m.get("add_hazard"), m.field("add_hazard"));

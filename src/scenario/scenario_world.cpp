@@ -3,17 +3,20 @@
 #include <set>
 
 #include "armplan/collision/mesh_io.hpp"
+#include "armplan/collision/occupancy.hpp"
+#include "armplan/collision/point_cloud_io.hpp"
 #include "sections.hpp"
 
 namespace armplan::yaml {
 namespace {
 
-const std::vector<std::string> kShapeKeys = {"name",      "shape",  "xyz",     "rpy",    "size",
-                                             "radius",    "length", "polygon", "height", "vertices",
-                                             "triangles", "file",   "scale"};
+const std::vector<std::string> kShapeKeys = {
+    "name",   "shape",    "xyz",       "rpy",  "size",  "radius",     "length", "polygon",
+    "height", "vertices", "triangles", "file", "scale", "resolution", "points"};
 
-/// Shape fields of an obstacle or zone mapping (keys checked by the caller).
-Shape shape(const Ctx& c, const MapNode& m) {
+/// Shape fields of an obstacle or zone mapping (keys checked by the caller); sensed shapes
+/// (point_cloud, octomap) only where `sensed` (obstacles).
+Shape shape(const Ctx& c, const MapNode& m, bool sensed = false) {
   Shape s;
   const std::string kind = string(c, m.required("shape"), m.field("shape"));
   if (kind == "box")
@@ -28,9 +31,15 @@ Shape shape(const Ctx& c, const MapNode& m) {
     s.kind = Shape::Kind::Prism;
   else if (kind == "mesh")
     s.kind = Shape::Kind::Mesh;
+  else if ((kind == "point_cloud" || kind == "octomap") && sensed)
+    s.kind = Shape::Kind::Occupancy;
+  else if (kind == "point_cloud" || kind == "octomap")
+    c.fail(m.get("shape"), m.field("shape"),
+           "'" + kind + "' is an obstacle shape (sensed occupancy), not one of a zone or the arm");
   else
     c.fail(m.get("shape"), m.field("shape"),
-           "unknown shape '" + kind + "' (expected box, sphere, cylinder, capsule, prism or mesh)");
+           "unknown shape '" + kind +
+               "' (expected box, sphere, cylinder, capsule, prism, mesh, point_cloud or octomap)");
   s.pose = pose(c, m);
   auto need = [&](const char* key) { return m.required(key); };
   auto forbid = [&](std::initializer_list<const char*> keys) {
@@ -42,17 +51,20 @@ Shape shape(const Ctx& c, const MapNode& m) {
       s.size = vec3(c, need("size"), m.field("size"));
       for (int i = 0; i < 3; ++i)
         if (s.size[i] <= 0) c.fail(m.get("size"), m.field("size"), "every extent must be > 0");
-      forbid({"radius", "length", "polygon", "height", "vertices", "triangles", "file", "scale"});
+      forbid({"radius", "length", "polygon", "height", "vertices", "triangles", "file", "scale",
+              "resolution", "points"});
       break;
     case Shape::Kind::Sphere:
       s.radius = positiveNumber(c, need("radius"), m.field("radius"));
-      forbid({"size", "length", "polygon", "height", "vertices", "triangles", "file", "scale"});
+      forbid({"size", "length", "polygon", "height", "vertices", "triangles", "file", "scale",
+              "resolution", "points"});
       break;
     case Shape::Kind::Cylinder:
     case Shape::Kind::Capsule:
       s.radius = positiveNumber(c, need("radius"), m.field("radius"));
       s.length = positiveNumber(c, need("length"), m.field("length"));
-      forbid({"size", "polygon", "height", "vertices", "triangles", "file", "scale"});
+      forbid({"size", "polygon", "height", "vertices", "triangles", "file", "scale", "resolution",
+              "points"});
       break;
     case Shape::Kind::Prism: {
       const YAML::Node poly = need("polygon");
@@ -63,11 +75,12 @@ Shape shape(const Ctx& c, const MapNode& m) {
         s.polygon.emplace_back(p[0], p[1]);
       }
       s.height = m.has("height") ? positiveNumber(c, m.get("height"), m.field("height")) : 1.0;
-      forbid({"size", "radius", "length", "vertices", "triangles", "file", "scale"});
+      forbid({"size", "radius", "length", "vertices", "triangles", "file", "scale", "resolution",
+              "points"});
       break;
     }
     case Shape::Kind::Mesh: {
-      forbid({"size", "radius", "length", "polygon", "height"});
+      forbid({"size", "radius", "length", "polygon", "height", "resolution", "points"});
       if (m.has("file")) {
         // A mesh file (STL, OBJ, DAE, ...) relative to the scenario file, scaled per axis.
         forbid({"vertices", "triangles"});
@@ -106,8 +119,44 @@ Shape shape(const Ctx& c, const MapNode& m) {
       }
       break;
     }
-    case Shape::Kind::Occupancy:
+    case Shape::Kind::Occupancy: {
+      // Sensed occupancy: a point cloud voxelized at `resolution`, or an OctoMap file's cells,
+      // placed by xyz/rpy.
+      forbid({"size", "radius", "length", "polygon", "height", "vertices", "triangles", "scale"});
+      const Eigen::Isometry3d placed = s.pose;
+      if (kind == "octomap") {
+        forbid({"resolution", "points"});
+        try {
+          s = loadOctomap(c.path(string(c, need("file"), m.field("file"))));
+        } catch (const Error& e) {
+          c.fail(m.get("file"), m.field("file"), e.what());
+        }
+      } else {
+        const double res = positiveNumber(c, need("resolution"), m.field("resolution"));
+        if (m.has("file") == m.has("points"))
+          c.fail(m.node(), m.path(), "give exactly one of file (.xyz, .ply) or points");
+        std::vector<Eigen::Vector3d> points;
+        if (m.has("file")) {
+          try {
+            points = loadPointCloud(c.path(string(c, m.get("file"), m.field("file"))));
+          } catch (const Error& e) {
+            c.fail(m.get("file"), m.field("file"), e.what());
+          }
+        } else {
+          const YAML::Node p = m.get("points");
+          if (!p.IsSequence()) c.fail(p, m.field("points"), "expected a list of [x, y, z] points");
+          for (size_t i = 0; i < p.size(); ++i)
+            points.push_back(vec3(c, p[i], m.field("points") + "[" + std::to_string(i) + "]"));
+        }
+        try {
+          s = occupancyFromPoints(points, res);
+        } catch (const Error& e) {
+          c.fail(m.get(m.has("file") ? "file" : "points"), m.path(), e.what());
+        }
+      }
+      s.pose = placed;
       break;
+    }
   }
   try {
     validateShape(s, m.path());
@@ -125,7 +174,7 @@ Obstacle obstacle(const Ctx& c, const YAML::Node& n, const std::string& field) {
   const MapNode m(c, n, field, kShapeKeys);
   Obstacle o;
   o.name = string(c, m.required("name"), m.field("name"));
-  o.shape = shape(c, m);
+  o.shape = shape(c, m, true);
   return o;
 }
 

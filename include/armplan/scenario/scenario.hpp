@@ -8,6 +8,7 @@
 /// parseScenario and loadScenario are reentrant.
 
 #include <Eigen/Core>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -49,7 +50,15 @@ struct ARMPLAN_API EventTrigger {
 
 /// What an event changes.
 struct ARMPLAN_API EventEffect {
-  enum class Kind { AddObstacle, MoveObstacle, ResizeObstacle, RemoveObstacle, AddHazard };
+  /// SenseCloud: a depth scan integrated into the occupancy obstacle `target` (integrateScan).
+  enum class Kind {
+    AddObstacle,
+    MoveObstacle,
+    ResizeObstacle,
+    RemoveObstacle,
+    AddHazard,
+    SenseCloud
+  };
   Kind kind = Kind::AddObstacle;
   std::string target;                       ///< obstacle name (move, resize, remove)
   Obstacle obstacle;                        ///< the new obstacle (add)
@@ -59,6 +68,10 @@ struct ARMPLAN_API EventEffect {
   std::optional<Eigen::Vector3d> size;
   std::optional<double> radius, length, height, scale;
   HazardZone hazard;  ///< the new zone (add_hazard)
+  // sense_cloud: the scan's returns and the sensor origin (world [m]), and its range [m].
+  std::vector<Eigen::Vector3d> points;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  double max_range = std::numeric_limits<double>::infinity();
 };
 
 struct ARMPLAN_API Event {
