@@ -406,6 +406,6 @@ TEST(Shape, EqualityAndTheSetupHashSeeEveryField) {
     EXPECT_FALSE(changed.obstacles[0].shape == w.obstacles[0].shape) << "field " << k;
     EXPECT_NE(setupHash(arm, changed, PrmParams{}, nullptr), h0) << "field " << k;
   }
-  EXPECT_EQ(fields, 9);
+  EXPECT_EQ(fields, 11);
   EXPECT_TRUE(w.obstacles[0].shape == Shape(w.obstacles[0].shape));
 }
