@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -148,6 +149,92 @@ void BM_SetStart(benchmark::State& state) {
   state.SetLabel("puma560_cell_1e4");
 }
 BENCHMARK(BM_SetStart)->Unit(benchmark::kMillisecond)->Iterations(32);
+
+/// What a depth camera at `origin` sees of a cube of half-size `half` at `target`: a side × side
+/// grid of rays over a 30° field of view aimed at the cube, each return on the cube or, past
+/// it, on a wall at x = wall_x (scripts/make_scan.py writes the shipped scan the same way).
+std::vector<Eigen::Vector3d> cameraScan(const Eigen::Vector3d& origin,
+                                        const Eigen::Vector3d& target, double half, double wall_x,
+                                        int side) {
+  const Eigen::Vector3d f = (target - origin).normalized();
+  const Eigen::Vector3d right = Eigen::Vector3d(f.y(), -f.x(), 0.0).normalized();
+  const Eigen::Vector3d up = right.cross(f);
+  const double fov = std::tan(15.0 * M_PI / 180.0);
+  std::vector<Eigen::Vector3d> points;
+  for (int r = 0; r < side; ++r)
+    for (int c = 0; c < side; ++c) {
+      const Eigen::Vector3d d = f + (2.0 * (c + 0.5) / side - 1.0) * fov * right +
+                                (2.0 * (r + 0.5) / side - 1.0) * fov * up;
+      double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < 3; ++i) {
+        const double a = (target[i] - half - origin[i]) / d[i],
+                     b = (target[i] + half - origin[i]) / d[i];
+        t0 = std::max(t0, std::min(a, b));
+        t1 = std::min(t1, std::max(a, b));
+      }
+      const double t = t0 <= t1 ? t0 : (wall_x - origin.x()) / d.x();
+      points.push_back(origin + t * d);
+    }
+  return points;
+}
+
+/// A depth scan of 10^5 returns (a 16 cm box hanging at the path's middle node's tip, and a
+/// wall beyond the arm's reach) integrated into an empty occupancy map of 3 cm voxels on the
+/// PUMA 560 cell, then the replan: the split into fusion (the scan into the map), re-check and
+/// repair, with the cells and items it changed.
+void BM_ScanUpdate(benchmark::State& state) {
+  MotionPlanner& s = plannerFor(static_cast<int>(state.range(0)));
+  std::vector<NodeId> path;
+  path.reserve(static_cast<size_t>(s.numNodes()));
+  if (s.plan(path) != PlanStatus::Found || path.size() < 3) {
+    state.SkipWithError("no path with a middle node");
+    return;
+  }
+  Workspace ws(s.model());
+  forwardKinematics(s.model(), ws, s.roadmap().configs.col(path[path.size() / 2]));
+  const Eigen::Vector3d box = tipPose(s.model(), ws).translation();
+  const Eigen::Vector3d origin(1.4, 0.6, 1.4);
+  const std::vector<Eigen::Vector3d> scan = cameraScan(origin, box, 0.08, -1.6, 316);
+  Obstacle camera{"bench_camera", {}};
+  camera.shape.kind = Shape::Kind::Occupancy;
+  camera.shape.voxel_size = 0.03;
+  (void)s.addObstacle(camera);
+  double fusion = 0, recheck = 0, repair = 0, total = 0, cells = 0, edges = 0, blocked = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    const WorldUpdate u = s.integrateScan(camera.name, scan, origin);
+    const PlanStatus st = s.plan(path);
+    total += ms(Clock::now() - t0);
+    benchmark::DoNotOptimize(st);
+    fusion += 1e3 * u.scan_seconds;
+    recheck += 1e3 * u.recheck_seconds;
+    repair += 1e3 * s.lastStats().search_seconds;
+    cells += u.voxels_added;
+    edges += u.edges_checked;
+    blocked += static_cast<double>(u.edges_blocked.size());
+    state.PauseTiming();
+    (void)s.reshapeObstacle(camera.name, camera.shape);  // empty again
+    (void)s.plan(path);
+    state.ResumeTiming();
+  }
+  (void)s.removeObstacle(camera.name);
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["points"] = static_cast<double>(scan.size());
+  state.counters["fusion_ms"] = fusion / n;
+  state.counters["recheck_ms"] = recheck / n;
+  state.counters["repair_ms"] = repair / n;
+  state.counters["scan_and_replan_ms"] = total / n;
+  state.counters["cells_added"] = cells / n;
+  state.counters["edges_checked"] = edges / n;
+  state.counters["edges_blocked"] = blocked / n;
+  state.counters["roadmap_nodes"] = s.numNodes();
+  state.SetLabel(state.range(0) == kPumaCell ? "puma560_cell" : "puma560_cell_1e4");
+}
+BENCHMARK(BM_ScanUpdate)
+    ->Arg(kPumaCell)
+    ->Arg(kPumaCell1e4)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 /// Budgeted repair after the middle node of the path is blocked, on the 10^5-node graph.
 void BM_BudgetedRepair(benchmark::State& state) {

@@ -55,8 +55,10 @@ std::vector<Eigen::Vector3d> sortedCentres(const KeySet& keys, double s) {
   return out;
 }
 
-/// Cells the segment a → b crosses before the cell of b (Amanatides–Woo traversal), into `out`.
-void rayCells(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s, KeySet& out) {
+/// Cells the segment a → b crosses before the cell of b (Amanatides–Woo traversal) that are in
+/// `occupied`, into `out` (only occupied cells can be cleared).
+void rayCells(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s, const KeySet& occupied,
+              KeySet& out) {
   Key k = keyOf(a, s);
   const Key end = keyOf(b, s);
   const Eigen::Vector3d d = b - a;
@@ -80,7 +82,7 @@ void rayCells(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s, KeyS
   std::int64_t budget = 1;
   for (size_t i = 0; i < 3; ++i) budget += std::abs(end[i] - k[i]);
   while (k != end && budget-- > 0) {
-    out.insert(k);
+    if (occupied.contains(k)) out.insert(k);
     int axis = 0;
     if (t_max[1] < t_max[axis]) axis = 1;
     if (t_max[2] < t_max[axis]) axis = 2;
@@ -130,21 +132,21 @@ ScanChange integrateScan(const Shape& map, const std::vector<Eigen::Vector3d>& p
   const double s = map.voxel_size;
   const Eigen::Isometry3d to_map = map.pose.inverse();
   const Eigen::Vector3d o = to_map * origin;
-  KeySet cleared, hits;
+  KeySet before;
+  for (const Eigen::Vector3d& c : map.voxels) before.insert(keyOf(c, s));
+  KeySet cleared, hits;  // cleared: occupied cells some ray crossed
   for (const Eigen::Vector3d& p_world : points) {
     checkPoint(p_world, "integrateScan", "points");
     Eigen::Vector3d p = to_map * p_world;
     const double r = (p - o).norm();
     const bool hit = r <= max_range;
     if (!hit) p = o + (p - o) * (max_range / r);
-    rayCells(o, p, s, cleared);
+    if (!before.empty()) rayCells(o, p, s, before, cleared);
     if (hit)
       hits.insert(keyOf(p, s));
-    else
+    else if (before.contains(keyOf(p, s)))
       cleared.insert(keyOf(p, s));
   }
-  KeySet before;
-  for (const Eigen::Vector3d& c : map.voxels) before.insert(keyOf(c, s));
   KeySet after;
   for (const Key& k : before)
     if (!cleared.contains(k) || hits.contains(k)) after.insert(k);

@@ -284,7 +284,12 @@ WorldUpdate MotionPlanner::integrateScan(const std::string& name,
   World next = world_;
   next.obstacles[k].shape = std::move(c.map);
   // The added cells in blocks of 8 × 8 × 8, one obstacle each: the re-check bounds each by its
-  // own ball, so a scan's far returns do not blur the clearance bounds near its near ones.
+  // own ball, so a scan's far returns do not blur the clearance bounds near its near ones. A
+  // block outside every node's and edge's box (beyond the arm's reach) blocks nothing and is
+  // not re-checked; it is in the map all the same.
+  Aabb reach;
+  for (const Aabb& b : roadmap_.node_box) reach.extend(b);
+  for (const Aabb& b : roadmap_.swept) reach.extend(b);
   std::map<std::array<std::int64_t, 3>, std::vector<Eigen::Vector3d>> blocks;
   const double block = 8.0 * map.voxel_size;
   for (const Eigen::Vector3d& v : c.added)
@@ -293,9 +298,11 @@ WorldUpdate MotionPlanner::integrateScan(const std::string& name,
             static_cast<std::int64_t>(std::floor(v.z() / block))}]
         .push_back(v);
   std::vector<Obstacle> added;
-  for (auto& [key, cells] : blocks)
-    added.push_back({name + "#" + std::to_string(added.size()),
-                     occupancyCells(next.obstacles[k].shape, std::move(cells))});
+  for (auto& [key, cells] : blocks) {
+    Shape part = occupancyCells(next.obstacles[k].shape, std::move(cells));
+    if (shapeAabb(part).overlaps(reach))
+      added.push_back({name + "#" + std::to_string(added.size()), std::move(part)});
+  }
   const double fusion = since(t0);
   WorldUpdate u = updateWorld(std::move(next), std::move(added), removed, Aabb{});
   u.voxels_added = added_cells;
