@@ -37,26 +37,6 @@ Shape posed(Shape s, const nb::object& pose, const char* where) {
   return s;
 }
 
-const char* kindName(Shape::Kind k) {
-  switch (k) {
-    case Shape::Kind::Box:
-      return "box";
-    case Shape::Kind::Sphere:
-      return "sphere";
-    case Shape::Kind::Cylinder:
-      return "cylinder";
-    case Shape::Kind::Capsule:
-      return "capsule";
-    case Shape::Kind::Prism:
-      return "prism";
-    case Shape::Kind::Mesh:
-      return "mesh";
-    case Shape::Kind::Occupancy:
-      return "occupancy";
-  }
-  return "?";
-}
-
 }  // namespace
 
 void bindWorld(nb::module_& m) {
@@ -176,11 +156,11 @@ void bindWorld(nb::module_& m) {
             return a;
           },
           "Occupancy: centres of the occupied cells (n, 3), shape frame.", nb::rv_policy::move)
-      .def_prop_ro("kind", [](const Shape& s) { return std::string(kindName(s.kind)); })
+      .def_prop_ro("kind", [](const Shape& s) { return std::string(toString(s.kind)); })
       .def_prop_ro(
           "pose", [](const Shape& s) { return poseArray(s.pose); }, nb::rv_policy::move)
       .def("__repr__",
-           [](const Shape& s) { return std::string("<armplan.Shape ") + kindName(s.kind) + ">"; });
+           [](const Shape& s) { return std::string("<armplan.Shape ") + toString(s.kind) + ">"; });
 
   nb::class_<World>(m, "World", "Obstacles and hazard zones, each by a unique name.")
       .def(nb::init<>())

@@ -374,6 +374,26 @@ bool sameField(const T& a, const T& b) {
 
 }  // namespace
 
+const char* toString(Shape::Kind kind) {
+  switch (kind) {
+    case Shape::Kind::Box:
+      return "box";
+    case Shape::Kind::Sphere:
+      return "sphere";
+    case Shape::Kind::Cylinder:
+      return "cylinder";
+    case Shape::Kind::Capsule:
+      return "capsule";
+    case Shape::Kind::Prism:
+      return "prism";
+    case Shape::Kind::Mesh:
+      return "mesh";
+    case Shape::Kind::Occupancy:
+      return "occupancy";
+  }
+  return "?";
+}
+
 bool operator==(const Shape& a, const Shape& b) {
   // Visit a's fields and b's in step: the k-th field of one against the k-th of the other.
   std::vector<const void*> fields;

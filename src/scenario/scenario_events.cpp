@@ -1,7 +1,6 @@
 // The start and goal targets and the events section of a scenario file.
 #include <set>
 
-#include "armplan/collision/point_cloud_io.hpp"
 #include "sections.hpp"
 
 namespace armplan::yaml {
@@ -85,21 +84,7 @@ Event event(const Ctx& c, const YAML::Node& n, const std::string& field) {
     e.effect.origin = vec3(c, sm.required("origin"), sm.field("origin"));
     if (sm.has("max_range"))
       e.effect.max_range = positiveNumber(c, sm.get("max_range"), sm.field("max_range"));
-    if (sm.has("file") == sm.has("points"))
-      c.fail(sm.node(), sm.path(), "give exactly one of file (.xyz, .ply) or points");
-    if (sm.has("file")) {
-      try {
-        e.effect.points = loadPointCloud(c.path(string(c, sm.get("file"), sm.field("file"))));
-      } catch (const Error& err) {
-        c.fail(sm.get("file"), sm.field("file"), err.what());
-      }
-    } else {
-      const YAML::Node p = sm.get("points");
-      if (!p.IsSequence()) c.fail(p, sm.field("points"), "expected a list of [x, y, z] points");
-      for (size_t i = 0; i < p.size(); ++i)
-        e.effect.points.push_back(
-            vec3(c, p[i], sm.field("points") + "[" + std::to_string(i) + "]"));
-    }
+    e.effect.points = scanPoints(c, sm);
   } else {
     e.effect.kind = EventEffect::Kind::AddHazard;
     e.effect.hazard = hazard(c, m.get("add_hazard"), m.field("add_hazard"));

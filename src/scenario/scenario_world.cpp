@@ -14,6 +14,29 @@ const std::vector<std::string> kShapeKeys = {
     "name",   "shape",    "xyz",       "rpy",  "size",  "radius",     "length", "polygon",
     "height", "vertices", "triangles", "file", "scale", "resolution", "points"};
 
+}  // namespace
+
+std::vector<Eigen::Vector3d> scanPoints(const Ctx& c, const MapNode& m) {
+  if (m.has("file") == m.has("points"))
+    c.fail(m.node(), m.path(), "give exactly one of file (.xyz, .ply) or points");
+  std::vector<Eigen::Vector3d> points;
+  if (m.has("file")) {
+    try {
+      points = loadPointCloud(c.path(string(c, m.get("file"), m.field("file"))));
+    } catch (const Error& e) {
+      c.fail(m.get("file"), m.field("file"), e.what());
+    }
+    return points;
+  }
+  const YAML::Node p = m.get("points");
+  if (!p.IsSequence()) c.fail(p, m.field("points"), "expected a list of [x, y, z] points");
+  for (size_t i = 0; i < p.size(); ++i)
+    points.push_back(vec3(c, p[i], m.field("points") + "[" + std::to_string(i) + "]"));
+  return points;
+}
+
+namespace {
+
 /// Shape fields of an obstacle or zone mapping (keys checked by the caller); sensed shapes
 /// (point_cloud, octomap) only where `sensed` (obstacles).
 Shape shape(const Ctx& c, const MapNode& m, bool sensed = false) {
@@ -133,21 +156,7 @@ Shape shape(const Ctx& c, const MapNode& m, bool sensed = false) {
         }
       } else {
         const double res = positiveNumber(c, need("resolution"), m.field("resolution"));
-        if (m.has("file") == m.has("points"))
-          c.fail(m.node(), m.path(), "give exactly one of file (.xyz, .ply) or points");
-        std::vector<Eigen::Vector3d> points;
-        if (m.has("file")) {
-          try {
-            points = loadPointCloud(c.path(string(c, m.get("file"), m.field("file"))));
-          } catch (const Error& e) {
-            c.fail(m.get("file"), m.field("file"), e.what());
-          }
-        } else {
-          const YAML::Node p = m.get("points");
-          if (!p.IsSequence()) c.fail(p, m.field("points"), "expected a list of [x, y, z] points");
-          for (size_t i = 0; i < p.size(); ++i)
-            points.push_back(vec3(c, p[i], m.field("points") + "[" + std::to_string(i) + "]"));
-        }
+        const std::vector<Eigen::Vector3d> points = scanPoints(c, m);
         try {
           s = occupancyFromPoints(points, res);
         } catch (const Error& e) {

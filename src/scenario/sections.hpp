@@ -25,6 +25,8 @@ HazardZone hazard(const Ctx& c, const YAML::Node& n, const std::string& field);
 /// The shapes a body carries (robot.tool, robot.payload): `shape` (one shape mapping, as an
 /// obstacle's without its name) and/or `shapes` (a list of them), posed in the body's frame.
 std::vector<Shape> carriedShapes(const Ctx& c, const MapNode& m);
+/// A scan's or point cloud's points: `file` (.xyz, .ply, relative to the scenario) or `points`.
+std::vector<Eigen::Vector3d> scanPoints(const Ctx& c, const MapNode& m);
 /// collision, obstacles and hazards of the root mapping; returns the obstacles' names.
 std::set<std::string> worldSection(const Ctx& c, const MapNode& m, Scenario& s);
 

@@ -52,30 +52,10 @@ std::string poseJson(const Eigen::Isometry3d& pose) {
   return s + "]";
 }
 
-const char* kindName(Shape::Kind k) {
-  switch (k) {
-    case Shape::Kind::Box:
-      return "box";
-    case Shape::Kind::Sphere:
-      return "sphere";
-    case Shape::Kind::Cylinder:
-      return "cylinder";
-    case Shape::Kind::Capsule:
-      return "capsule";
-    case Shape::Kind::Prism:
-      return "prism";
-    case Shape::Kind::Mesh:
-      return "mesh";
-    case Shape::Kind::Occupancy:
-      return "voxels";
-  }
-  return "box";
-}
-
 /// A shape as the page builds it: kind, pose (parent ← shape) and its parameters.
 std::string shapeJson(const Shape& s) {
   std::string j =
-      "{\"kind\":\"" + std::string(kindName(s.kind)) + "\",\"pose\":" + poseJson(s.pose);
+      "{\"kind\":\"" + std::string(toString(s.kind)) + "\",\"pose\":" + poseJson(s.pose);
   auto list = [&](const char* key, auto&& each, size_t count) {
     j += ",\"" + std::string(key) + "\":[";
     for (size_t i = 0; i < count; ++i) {

@@ -58,6 +58,9 @@ void forEachShapeField(S& s, F&& f) {
   f(s.voxel_size);
 }
 
+/// The kind's name as scenario files spell it ("box", ..., "mesh"; "occupancy" for sensed maps).
+[[nodiscard]] ARMPLAN_API const char* toString(Shape::Kind kind);
+
 /// True if every field of the two shapes is equal (exact values).
 [[nodiscard]] ARMPLAN_API bool operator==(const Shape& a, const Shape& b);
 

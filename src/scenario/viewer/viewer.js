@@ -71,7 +71,7 @@
         return [new THREE.ExtrudeBufferGeometry(new THREE.Shape(pts),
           { depth: s.height, bevelEnabled: false }).translate(0, 0, -s.height / 2)];
       }
-      case 'voxels': {
+      case 'occupancy': {
         // One geometry of all the cubes (two triangles per face, flat normals).
         var h = s.voxel_size / 2, count = s.voxels.length / 3;
         var pos = new Float32Array(count * 108), nrm = new Float32Array(count * 108), w = 0;
