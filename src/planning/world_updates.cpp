@@ -283,26 +283,21 @@ WorldUpdate MotionPlanner::integrateScan(const std::string& name,
       c.removed.empty() ? Aabb{} : shapeAabb(occupancyCells(map, std::move(c.removed)));
   World next = world_;
   next.obstacles[k].shape = std::move(c.map);
-  // The added cells in blocks of 8 × 8 × 8, one obstacle each: the re-check bounds each by its
-  // own ball, so a scan's far returns do not blur the clearance bounds near its near ones. A
-  // block outside every node's and edge's box (beyond the arm's reach) blocks nothing and is
-  // not re-checked; it is in the map all the same.
+  // The added cells that some node's or edge's box meets (the others are beyond the arm's
+  // reach: they block nothing and are not re-checked; they are in the map all the same), as
+  // one added obstacle: the re-check bounds it block by block (RecheckScope::Added).
   Aabb reach;
   for (const Aabb& b : roadmap_.node_box) reach.extend(b);
   for (const Aabb& b : roadmap_.swept) reach.extend(b);
-  std::map<std::array<std::int64_t, 3>, std::vector<Eigen::Vector3d>> blocks;
-  const double block = 8.0 * map.voxel_size;
-  for (const Eigen::Vector3d& v : c.added)
-    blocks[{static_cast<std::int64_t>(std::floor(v.x() / block)),
-            static_cast<std::int64_t>(std::floor(v.y() / block)),
-            static_cast<std::int64_t>(std::floor(v.z() / block))}]
-        .push_back(v);
+  const Eigen::Vector3d half =
+      map.pose.linear().cwiseAbs() * Eigen::Vector3d::Constant(0.5 * map.voxel_size);
+  std::erase_if(c.added, [&](const Eigen::Vector3d& v) {
+    const Eigen::Vector3d centre = map.pose * v;
+    return !reach.overlaps(Aabb{centre - half, centre + half});
+  });
   std::vector<Obstacle> added;
-  for (auto& [key, cells] : blocks) {
-    Shape part = occupancyCells(next.obstacles[k].shape, std::move(cells));
-    if (shapeAabb(part).overlaps(reach))
-      added.push_back({name + "#" + std::to_string(added.size()), std::move(part)});
-  }
+  if (!c.added.empty())
+    added.push_back({name + "#added", occupancyCells(next.obstacles[k].shape, std::move(c.added))});
   const double fusion = since(t0);
   WorldUpdate u = updateWorld(std::move(next), std::move(added), removed, Aabb{});
   u.voxels_added = added_cells;

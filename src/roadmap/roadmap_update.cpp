@@ -4,8 +4,10 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "../util/parallel.hpp"
 #include "armplan/robot/kinematics.hpp"
@@ -72,10 +74,12 @@ struct BoundsScratch {
   Eigen::VectorXd q, dq;
   std::vector<double> clearance, step;
   std::vector<std::pair<int, int>> intervals;
+  std::vector<Ball> near;  // the balls an item meets
 };
 
 /// checkMotion(q0, q1, resolution, false).valid, between two nodes within the joint limits, for
-/// the obstacles of `only` (padded), contained in `balls`, when self-collision either is not
+/// the obstacles of `only` (padded) that the motion's link boxes meet, contained in `balls`
+/// (the others it cannot touch), when self-collision either is not
 /// checked or was free before: the same interior check points, certified in bisection order.
 /// At a point where link i's clearance bound exceeds the padding's reach `pad` by c_i and link i
 /// moves at most b_i per check interval, every point within min_i c_i / b_i intervals is
@@ -121,6 +125,36 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     if (m + k + 1 <= hi) sc.intervals.emplace_back(m + k + 1, hi);
   }
   return true;
+}
+
+/// Cells per block edge of an occupancy map's bounding balls: small enough that a block's ball
+/// stays close to its cells, large enough that a scan gives tens of blocks, not thousands.
+constexpr double kBlockCells = 4.0;
+
+/// World boxes of an occupancy shape's occupied cells, grouped in blocks of kBlockCells³ cells
+/// of its grid: each box holds the cells of one block.
+std::vector<Aabb> occupancyBlocks(const Shape& s) {
+  std::map<std::array<std::int64_t, 3>, Aabb> blocks;
+  const double h = s.voxel_size, edge = kBlockCells * h;
+  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * h);
+  for (const Eigen::Vector3d& v : s.voxels) {
+    Aabb& b = blocks[{static_cast<std::int64_t>(std::floor(v.x() / edge)),
+                      static_cast<std::int64_t>(std::floor(v.y() / edge)),
+                      static_cast<std::int64_t>(std::floor(v.z() / edge))}];
+    b.extend(v - half);
+    b.extend(v + half);
+  }
+  std::vector<Aabb> out;
+  out.reserve(blocks.size());
+  for (const auto& [key, local] : blocks) {  // the block's box in the world: its corners
+    Aabb b;
+    for (int c = 0; c < 8; ++c)
+      b.extend(s.pose * Eigen::Vector3d(c & 1 ? local.upper.x() : local.lower.x(),
+                                        c & 2 ? local.upper.y() : local.lower.y(),
+                                        c & 4 ? local.upper.z() : local.lower.z()));
+    out.push_back(b);
+  }
+  return out;
 }
 
 }  // namespace
@@ -169,16 +203,6 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   const bool removed = scope == RecheckScope::Removed;
   // Only the items whose flag can flip in this scope are checked.
   auto wanted = [&](std::uint8_t flag) { return added ? flag != 0 : removed ? flag == 0 : true; };
-  std::vector<NodeId> nodes;
-  index.nodes(region, nodes);
-  sortUnique(nodes);
-  std::erase_if(nodes, [&](NodeId u) { return !wanted(rm.node_free[static_cast<size_t>(u)]); });
-  std::vector<EdgeId> conn;
-  index.connections(region, conn);
-  sortUnique(conn);
-  std::erase_if(conn, [&](EdgeId e) {
-    return !wanted(rm.collision_free[static_cast<size_t>(e)]) || !rm.linksMayTouch(e, region);
-  });
 
   tbb::enumerable_thread_specific<CollisionWorkspace> wss(
       [&checker] { return CollisionWorkspace(checker); });
@@ -195,14 +219,69 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   // self-collision cannot have changed (additions).
   const bool bounds = added || !checker.options().self_collision;
   std::vector<Ball> balls;
+  std::vector<Aabb> ball_box;  // per ball: its obstacle's world box within the region
   if (bounds)
     for (const Obstacle& o : checker.world().obstacles) {
+      auto add = [&](const Aabb& b, const Ball& ball) {
+        balls.push_back(ball);
+        ball_box.push_back({b.lower.cwiseMax(region.lower), b.upper.cwiseMin(region.upper)});
+      };
+      if (o.shape.kind == Shape::Kind::Occupancy) {
+        for (const Aabb& b : occupancyBlocks(o.shape))
+          add(b, {0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()});
+        continue;
+      }
       // The smaller of the ball about the shape's origin and the ball about its world box.
       const Aabb b = shapeAabb(o.shape);
       const Ball around_box{0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()};
       const Ball around_origin{o.shape.pose.translation(), shapeBoundingRadius(o.shape)};
-      balls.push_back(around_origin.radius < around_box.radius ? around_origin : around_box);
+      add(b, around_origin.radius < around_box.radius ? around_origin : around_box);
     }
+
+  // Candidates: the items whose boxes meet the region; with added obstacles, those whose boxes
+  // meet one of their boxes (within the region), each with the balls of the obstacles it meets.
+  // An item that meets none of them cannot touch them.
+  std::vector<NodeId> nodes;
+  std::vector<EdgeId> conn;
+  std::vector<std::pair<std::int32_t, std::int32_t>> node_ball, conn_ball;  // (item, ball)
+  if (added && bounds) {
+    std::vector<std::int32_t> hits;
+    for (size_t b = 0; b < balls.size(); ++b) {
+      if (ball_box[b].empty()) continue;
+      hits.clear();
+      index.nodes(ball_box[b], hits);
+      for (NodeId u : hits) node_ball.emplace_back(u, static_cast<std::int32_t>(b));
+      hits.clear();
+      index.connections(ball_box[b], hits);
+      for (EdgeId e : hits)
+        if (rm.linksMayTouch(e, ball_box[b]))
+          conn_ball.emplace_back(e, static_cast<std::int32_t>(b));
+    }
+    for (auto* v : {&node_ball, &conn_ball}) {
+      std::sort(v->begin(), v->end());
+      v->erase(std::unique(v->begin(), v->end()), v->end());
+    }
+    for (const auto& [u, b] : node_ball) nodes.push_back(u);
+    for (const auto& [e, b] : conn_ball) conn.push_back(e);
+  } else {
+    index.nodes(region, nodes);
+    index.connections(region, conn);
+    std::erase_if(conn, [&](EdgeId e) { return !rm.linksMayTouch(e, region); });
+  }
+  sortUnique(nodes);
+  std::erase_if(nodes, [&](NodeId u) { return !wanted(rm.node_free[static_cast<size_t>(u)]); });
+  sortUnique(conn);
+  std::erase_if(conn, [&](EdgeId e) { return !wanted(rm.collision_free[static_cast<size_t>(e)]); });
+  // The balls an item's bound takes: all of them, or (with added obstacles) those it meets.
+  auto nearBalls = [&](const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs,
+                       std::int32_t item, std::vector<Ball>& near) -> const std::vector<Ball>& {
+    if (!(added && bounds)) return balls;
+    near.clear();
+    auto it = std::lower_bound(pairs.begin(), pairs.end(), std::make_pair(item, std::int32_t{0}));
+    for (; it != pairs.end() && it->first == item; ++it)
+      near.push_back(balls[static_cast<size_t>(it->second)]);
+    return near;
+  };
 
   // Nodes.
   std::vector<std::uint8_t> node_valid(nodes.size());
@@ -214,7 +293,8 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
         for (size_t k = r.begin(); k != r.end(); ++k) {
           if (bounds && (added || model.withinLimits(rm.configs.col(nodes[k])))) {
             forwardKinematics(model, ws.robot, rm.configs.col(nodes[k]));
-            if (clearanceBound(model, ws.robot, balls, sc.clearance) > pad + 1e-9) {
+            const std::vector<Ball>& near = nearBalls(node_ball, nodes[k], sc.near);
+            if (clearanceBound(model, ws.robot, near, sc.clearance) > pad + 1e-9) {
               node_valid[k] = 1;
               continue;
             }
@@ -251,8 +331,9 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
             continue;
           }
           if (bounds) {
+            const std::vector<Ball>& near = nearBalls(conn_ball, e, sc.near);
             free[k] = freeByBounds(checker, ws, rm.configs.col(u), rm.configs.col(v), resolution,
-                                   balls, pad, sc)
+                                   near, pad, sc)
                           ? 1
                           : 0;
             continue;

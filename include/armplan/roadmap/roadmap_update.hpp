@@ -45,10 +45,11 @@ class ARMPLAN_API RoadmapIndex {
 enum class RecheckScope {
   World,  ///< the whole new world: every node and connection in the region is re-checked
   /// Only obstacles just added (or an obstacle's new shape): only valid nodes and free edges
-  /// are checked, and they can only become invalid. At each check point a cheap lower bound on
-  /// the clearance (links as segments and spheres, the added obstacles as bounding balls)
-  /// certifies that point and as many following ones as the arm's motion bound allows; only the
-  /// other points get an exact check.
+  /// whose boxes meet an added obstacle's box are checked, and they can only become invalid. At
+  /// each check point a cheap lower bound on the clearance (links as segments and spheres, the
+  /// added obstacles that the item's boxes meet as bounding balls, an occupancy map as one ball
+  /// per block of 4 × 4 × 4 cells) certifies that point and as many following ones as the arm's
+  /// motion bound allows; only the other points get an exact check.
   Added,
   /// The whole new world after obstacles were removed from the region (or an obstacle's old
   /// shape): only invalid nodes and blocked edges are checked, and they can only become valid.
