@@ -88,6 +88,7 @@ add_library(armplan
   src/sim/nominal_energy.cpp
   src/collision/world.cpp
   src/collision/checker.cpp
+  src/collision/fcl_pieces.cpp
   src/collision/allowed_pairs.cpp
   src/collision/box_tree.cpp
   src/collision/mesh_io.cpp

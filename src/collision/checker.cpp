@@ -2,13 +2,7 @@
 #include "armplan/collision/checker.hpp"
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
-#include <fcl/geometry/bvh/BVH_model.h>
-#include <fcl/geometry/octree/octree.h>
-#include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
-#include <fcl/geometry/shape/convex.h>
-#include <fcl/geometry/shape/cylinder.h>
-#include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 #include <fcl/narrowphase/distance.h>
@@ -21,132 +15,13 @@
 
 #include "armplan/error.hpp"
 #include "armplan/robot/kinematics.hpp"
+#include "fcl_pieces.hpp"
 
 namespace armplan {
 
+using namespace detail;  // NOLINT(google-build-using-namespace): the checker's own pieces
+
 namespace {
-
-using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
-
-/// Convex prism over a polygon (CCW or CW) between z = ±h/2, as an FCL convex polyhedron.
-GeometryPtr convexPrism(const std::vector<Eigen::Vector2d>& poly, double h) {
-  std::vector<Eigen::Vector2d> p = poly;
-  double area = 0.0;
-  for (size_t i = 0; i < p.size(); ++i)
-    area += p[i].x() * p[(i + 1) % p.size()].y() - p[(i + 1) % p.size()].x() * p[i].y();
-  if (area < 0) std::reverse(p.begin(), p.end());
-  const int n = static_cast<int>(p.size());
-  auto verts = std::make_shared<std::vector<Eigen::Vector3d>>();
-  for (const auto& v : p) verts->emplace_back(v.x(), v.y(), -0.5 * h);
-  for (const auto& v : p) verts->emplace_back(v.x(), v.y(), 0.5 * h);
-  auto faces = std::make_shared<std::vector<int>>();
-  faces->push_back(n);  // bottom, outward normal −z: clockwise seen from above
-  for (int i = n - 1; i >= 0; --i) faces->push_back(i);
-  faces->push_back(n);  // top
-  for (int i = 0; i < n; ++i) faces->push_back(n + i);
-  for (int i = 0; i < n; ++i) {  // sides
-    const int j = (i + 1) % n;
-    faces->insert(faces->end(), {4, i, j, n + j, n + i});
-  }
-  return std::make_shared<fcl::Convexd>(verts, n + 2, faces);
-}
-
-/// FCL geometries of a shape with their poses in the shape frame (a non-convex prism yields one
-/// convex prism per triangle).
-std::vector<std::pair<GeometryPtr, Eigen::Isometry3d>> fclGeometries(const Shape& s) {
-  std::vector<std::pair<GeometryPtr, Eigen::Isometry3d>> out;
-  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
-  switch (s.kind) {
-    case Shape::Kind::Box:
-      out.emplace_back(std::make_shared<fcl::Boxd>(s.size), I);
-      break;
-    case Shape::Kind::Sphere:
-      out.emplace_back(std::make_shared<fcl::Sphered>(s.radius), I);
-      break;
-    case Shape::Kind::Cylinder:
-      out.emplace_back(std::make_shared<fcl::Cylinderd>(s.radius, s.length), I);
-      break;
-    case Shape::Kind::Capsule:
-      out.emplace_back(std::make_shared<fcl::Capsuled>(s.radius, s.length), I);
-      break;
-    case Shape::Kind::Prism:
-      if (isConvexPolygon(s.polygon)) {
-        out.emplace_back(convexPrism(s.polygon, s.height), I);
-      } else {
-        for (const auto& t : triangulatePolygon(s.polygon))
-          out.emplace_back(convexPrism({s.polygon[static_cast<size_t>(t[0])],
-                                        s.polygon[static_cast<size_t>(t[1])],
-                                        s.polygon[static_cast<size_t>(t[2])]},
-                                       s.height),
-                           I);
-      }
-      break;
-    case Shape::Kind::Mesh: {
-      auto mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-      std::vector<fcl::Triangle> tris;
-      for (const auto& t : s.triangles)
-        tris.emplace_back(static_cast<size_t>(t[0]), static_cast<size_t>(t[1]),
-                          static_cast<size_t>(t[2]));
-      mesh->beginModel();
-      mesh->addSubModel(s.vertices, tris);
-      mesh->endModel();
-      out.emplace_back(mesh, I);
-      break;
-    }
-    case Shape::Kind::Occupancy: {
-      if (s.voxels.empty()) break;  // nothing occupied: nothing to touch
-      // OctoMap's grid is the shape's: cell k spans [k, k + 1) · voxel_size on each axis.
-      auto tree = std::make_shared<octomap::OcTree>(s.voxel_size);
-      for (const auto& c : s.voxels)
-        tree->updateNode(octomap::point3d(c.x(), c.y(), c.z()), true, true);
-      tree->updateInnerOccupancy();
-      out.emplace_back(std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(tree)),
-                       I);
-      break;
-    }
-  }
-  for (auto& g : out) g.first->computeLocalAABB();
-  return out;
-}
-
-/// A closed triangle mesh in its geometry's frame, for the solid (containment) test.
-struct ClosedMesh {
-  std::vector<Eigen::Vector3d> vertices;
-  std::vector<std::array<int, 3>> triangles;
-};
-
-/// What an FCL object is (its user data): an obstacle piece or a link piece, the closed mesh it
-/// bounds (if it is one), and a point of it in its frame. FCL's mesh tests are surface tests;
-/// two shapes whose surfaces do not meet are apart unless one lies inside a closed mesh, which
-/// the reference point of the other then tells (the shapes are connected).
-/// `margin` is the padding of a link piece whose shape cannot be grown (prisms and meshes): it
-/// touches what lies closer than `margin` to it, and its world box is grown by `margin`.
-struct PieceTag {
-  int obstacle = -1;  // index in World::obstacles, or -1 for a link
-  std::shared_ptr<const ClosedMesh> mesh;
-  Eigen::Vector3d ref = Eigen::Vector3d::Zero();
-  double margin = 0.0;  // [m]
-};
-
-/// An FCL object whose world box can be grown by a margin after it is placed.
-class PieceObject final : public fcl::CollisionObjectd {
- public:
-  using fcl::CollisionObjectd::CollisionObjectd;
-  /// Sets the pose and recomputes the world box, grown by the piece's margin.
-  void place(const Eigen::Isometry3d& pose) {
-    setTransform(pose);
-    computeAABB();
-    grow();
-  }
-
- private:
-  void grow() {
-    const double m = static_cast<const PieceTag*>(getUserData())->margin;
-    if (m <= 0.0) return;
-    aabb.min_.array() -= m;
-    aabb.max_.array() += m;
-  }
-};
 
 struct ObstacleGeometry {
   GeometryPtr geometry;
@@ -162,65 +37,6 @@ struct LinkPiece {
   std::unique_ptr<PieceTag> tag;
 };
 
-/// A point of the shape in its geometry's frame: the centre of primitives, a vertex of meshes,
-/// the centroid of the first triangle of prisms.
-Eigen::Vector3d referencePoint(const Shape& s) {
-  if (s.kind == Shape::Kind::Mesh) return s.vertices.front();
-  if (s.kind == Shape::Kind::Prism) {
-    const auto t = triangulatePolygon(s.polygon).front();
-    Eigen::Vector2d c = Eigen::Vector2d::Zero();
-    for (int k : t) c += s.polygon[static_cast<size_t>(k)] / 3.0;
-    return {c.x(), c.y(), 0.0};
-  }
-  return Eigen::Vector3d::Zero();
-}
-
-std::shared_ptr<const ClosedMesh> closedMesh(const Shape& s) {
-  if (s.kind != Shape::Kind::Mesh || !isClosedMesh(s.vertices, s.triangles)) return nullptr;
-  return std::make_shared<const ClosedMesh>(ClosedMesh{s.vertices, s.triangles});
-}
-
-const PieceTag& tagOf(const fcl::CollisionObjectd* o) {
-  return *static_cast<const PieceTag*>(o->getUserData());
-}
-
-/// True if the reference point of `inner` lies inside the closed mesh `outer`.
-bool insideMesh(const fcl::CollisionObjectd* outer, const fcl::CollisionObjectd* inner) {
-  const PieceTag& t = tagOf(outer);
-  if (!t.mesh) return false;
-  const Eigen::Vector3d p =
-      outer->getTransform().inverse() * (inner->getTransform() * tagOf(inner).ref);
-  return std::abs(windingNumber(t.mesh->vertices, t.mesh->triangles, p)) > 0.5;
-}
-
-/// FCL's requests and results for one contact test.
-struct ContactQuery {
-  ContactQuery() {
-    distance.gjk_solver_type = fcl::GST_INDEP;
-    distance.distance_tolerance = 1e-9;
-  }
-  fcl::CollisionRequestd collision;
-  fcl::CollisionResultd collision_result;
-  fcl::DistanceRequestd distance;
-  fcl::DistanceResultd distance_result;
-};
-
-/// Contact test of two pieces, closed meshes solid: they touch if they intersect or, when their
-/// margins add up to m > 0, if they come closer than m.
-bool touches(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, ContactQuery& q) {
-  const double margin = tagOf(a).margin + tagOf(b).margin;
-  if (margin > 0.0) {
-    q.distance_result.clear();
-    // FCL returns a negative distance (or 0) for intersecting pieces.
-    if (fcl::distance(a, b, q.distance, q.distance_result) < margin) return true;
-  } else {
-    q.collision_result.clear();
-    fcl::collide(a, b, q.collision, q.collision_result);
-    if (q.collision_result.isCollision()) return true;
-  }
-  return insideMesh(a, b) || insideMesh(b, a);
-}
-
 struct CollideData {
   ContactQuery query;
   bool hit = false;
@@ -235,34 +51,6 @@ bool collideCallback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* r
     d->obstacle = std::max(tagOf(a).obstacle, tagOf(b).obstacle);
   }
   return d->hit;
-}
-
-/// The shape grown by `pad` [m] on every side. Prisms and meshes are returned unchanged: their
-/// pieces carry the padding as a distance margin (PieceTag::margin).
-Shape padded(Shape s, double pad) {
-  switch (s.kind) {
-    case Shape::Kind::Box:
-      s.size += Eigen::Vector3d::Constant(2.0 * pad);
-      break;
-    case Shape::Kind::Sphere:
-    case Shape::Kind::Capsule:
-      s.radius += pad;
-      break;
-    case Shape::Kind::Cylinder:
-      s.radius += pad;
-      s.length += 2.0 * pad;
-      break;
-    case Shape::Kind::Prism:
-    case Shape::Kind::Mesh:
-    case Shape::Kind::Occupancy:  // obstacles only (RobotModel refuses it for links)
-      break;
-  }
-  return s;
-}
-
-/// The distance margin a padded link shape's pieces carry [m] (see padded).
-double marginOf(const Shape& s, double pad) {
-  return s.kind == Shape::Kind::Prism || s.kind == Shape::Kind::Mesh ? pad : 0.0;
 }
 
 }  // namespace
