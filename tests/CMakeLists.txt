@@ -15,7 +15,8 @@ target_compile_definitions(test_urdf PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOU
 armplan_test(test_no_alloc test_no_alloc.cpp)
 armplan_test(test_search test_search.cpp)
 armplan_test(test_sim test_sim.cpp test_nominal_energy.cpp test_edge_run.cpp)
-armplan_test(test_collision test_collision.cpp test_allowed_pairs.cpp test_tool_shapes.cpp)
+armplan_test(test_collision test_collision.cpp test_allowed_pairs.cpp test_tool_shapes.cpp
+             test_base_shapes.cpp)
 target_compile_definitions(test_collision PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 armplan_test(test_chart test_chart.cpp)
 armplan_test(test_smooth_trajectory test_smooth_trajectory.cpp)

@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <limits>
 
 #include "armplan/error.hpp"
@@ -53,16 +54,119 @@ bool collideCallback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* r
   return d->hit;
 }
 
+/// FCL pieces of shapes posed in the world, tagged as obstacle `index` (-1: part of the robot).
+std::vector<ObstacleGeometry> worldPieces(const Shape& shape, int index) {
+  std::vector<ObstacleGeometry> out;
+  auto mesh = closedMesh(shape);
+  for (auto& [geom, local] : fclGeometries(shape)) {
+    auto tag =
+        std::make_unique<PieceTag>(PieceTag{index, mesh, local.inverse() * referencePoint(shape)});
+    out.push_back({geom, shape.pose * local, std::move(tag)});
+  }
+  return out;
+}
+
+/// True if the world-posed pieces `a` and `b` touch.
+bool piecesTouch(const std::vector<ObstacleGeometry>& a, const std::vector<ObstacleGeometry>& b) {
+  ContactQuery query;
+  for (const ObstacleGeometry& x : a)
+    for (const ObstacleGeometry& y : b) {
+      fcl::CollisionObjectd ox(x.geometry, x.pose), oy(y.geometry, y.pose);
+      ox.setUserData(x.tag.get());
+      oy.setUserData(y.tag.get());
+      ox.computeAABB();
+      oy.computeAABB();
+      if (ox.getAABB().overlap(oy.getAABB()) && touches(&ox, &oy, query)) return true;
+    }
+  return false;
+}
+
+}  // namespace
+
+bool overlapsBase(const RobotModel& model, const Shape& shape) {
+  if (model.baseShapes().empty()) return false;
+  const Aabb box = shapeAabb(shape);
+  const std::vector<ObstacleGeometry> pieces = worldPieces(shape, 0);
+  for (const Shape& b : model.baseShapes())
+    if (shapeAabb(b).overlaps(box) && piecesTouch(pieces, worldPieces(b, -1))) return true;
+  return false;
+}
+
+namespace {
+
+/// Tells whether a cell of an occupancy map's grid (by its centre in the map frame) overlaps
+/// the robot's base shapes.
+class BaseCellTest {
+ public:
+  BaseCellTest(const RobotModel& model, const Shape& map) : model_(model), map_(map) {
+    if (map.kind != Shape::Kind::Occupancy || !(map.voxel_size > 0.0))
+      throw Error("the base's cells: the map must be an occupancy shape");
+    for (const Shape& b : model.baseShapes()) base_.extend(shapeAabb(b));
+    half_ = map.pose.linear().cwiseAbs() * Eigen::Vector3d::Constant(0.5 * map.voxel_size);
+    cell_.kind = Shape::Kind::Box;
+    cell_.size = Eigen::Vector3d::Constant(map.voxel_size);
+    cell_.pose = map.pose;
+  }
+  bool operator()(const Eigen::Vector3d& centre) {
+    const Eigen::Vector3d world = map_.pose * centre;
+    if (!Aabb{world - half_, world + half_}.overlaps(base_)) return false;
+    cell_.pose.translation() = world;
+    return overlapsBase(model_, cell_);
+  }
+
+ private:
+  const RobotModel& model_;
+  const Shape& map_;
+  Aabb base_;
+  Eigen::Vector3d half_;
+  Shape cell_;
+};
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> withoutBaseReturns(const RobotModel& model, const Shape& map,
+                                                const std::vector<Eigen::Vector3d>& points) {
+  BaseCellTest on_base(model, map);
+  if (model.baseShapes().empty()) return points;
+  const double h = map.voxel_size;
+  const Eigen::Isometry3d to_map = map.pose.inverse();
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(points.size());
+  for (const Eigen::Vector3d& p : points)
+    if (!on_base(((to_map * p).array() / h).floor().matrix() * h +
+                 Eigen::Vector3d::Constant(0.5 * h)))
+      out.push_back(p);
+  return out;
+}
+
+Shape withoutBaseCells(const RobotModel& model, Shape map) {
+  BaseCellTest on_base(model, map);
+  if (!model.baseShapes().empty()) std::erase_if(map.voxels, std::ref(on_base));
+  return map;
+}
+
+namespace {
+
+/// The world-posed pieces of the robot's base shapes.
+std::vector<ObstacleGeometry> basePieces(const RobotModel& model) {
+  std::vector<ObstacleGeometry> out;
+  for (const Shape& b : model.baseShapes())
+    for (ObstacleGeometry& g : worldPieces(b, -1)) out.push_back(std::move(g));
+  return out;
+}
+
 }  // namespace
 
 struct CollisionChecker::Impl {
   std::vector<ObstacleGeometry> obstacles;
+  std::vector<ObstacleGeometry> base;         // the robot's base shapes (world)
   std::vector<std::vector<LinkPiece>> links;  // per link (capsule links: none)
   PieceTag capsule_tag;                       // capsules: a link, its centre
 };
 
 struct CollisionWorkspace::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> base;  // the robot's base pieces
   fcl::DynamicAABBTreeCollisionManagerd manager;
   std::vector<std::shared_ptr<fcl::Capsuled>> capsules;  // per piece (nullptr if not a capsule)
   std::vector<std::unique_ptr<PieceObject>> links;       // link pieces, link by link
@@ -83,6 +187,12 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
     obj->computeAABB();
     objects.push_back(obj.get());
     impl->obstacles.push_back(std::move(obj));
+  }
+  for (const ObstacleGeometry& g : checker.impl_->base) {
+    auto obj = std::make_unique<fcl::CollisionObjectd>(g.geometry, g.pose);
+    obj->setUserData(g.tag.get());
+    obj->computeAABB();
+    impl->base.push_back(std::move(obj));
   }
   // In one batch: the tree is built top-down (balanced), not by one insertion per piece.
   impl->manager.registerObjects(objects);
@@ -123,13 +233,17 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
   for (size_t k = 0; k < world_.obstacles.size(); ++k) {
     const Obstacle& o = world_.obstacles[k];
     validateShape(o.shape, "obstacle '" + o.name + "'");
-    auto mesh = closedMesh(o.shape);
-    for (auto& [geom, local] : fclGeometries(o.shape)) {
-      auto tag = std::make_unique<PieceTag>(
-          PieceTag{static_cast<int>(k), mesh, local.inverse() * referencePoint(o.shape)});
-      impl_->obstacles.push_back({geom, o.shape.pose * local, std::move(tag)});
+    std::vector<ObstacleGeometry> pieces = worldPieces(o.shape, static_cast<int>(k));
+    if (options_.refuse_base_overlap && !model_.baseShapes().empty()) {
+      if (impl_->base.empty()) impl_->base = basePieces(model_);
+      if (piecesTouch(pieces, impl_->base))
+        throw Error("obstacle '" + o.name +
+                    "' overlaps the robot's base (its base shapes): an obstacle cannot be "
+                    "inside the arm's own base");
     }
+    for (ObstacleGeometry& g : pieces) impl_->obstacles.push_back(std::move(g));
   }
+  if (impl_->base.empty()) impl_->base = basePieces(model_);
   // Link pieces: shapes in the link's frame (capsules are built per workspace).
   for (int i = 0; i < model_.dof(); ++i) {
     const LinkGeometry& g = model_.linkGeometry(i);
@@ -250,6 +364,12 @@ bool CollisionChecker::inCollision(CollisionWorkspace& ws,
       if (!model_.collisionAllowed(link_of[a], link_of[b]) &&
           links[a]->getAABB().overlap(links[b]->getAABB()) &&
           touches(links[a].get(), links[b].get(), query))
+        return true;
+  // The base, against every link but the first (it turns in the base).
+  for (const auto& base : ws.impl->base)
+    for (size_t a = 0; a < links.size(); ++a)
+      if (link_of[a] > 0 && links[a]->getAABB().overlap(base->getAABB()) &&
+          touches(links[a].get(), base.get(), query))
         return true;
   return false;
 }

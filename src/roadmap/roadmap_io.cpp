@@ -155,6 +155,10 @@ std::uint64_t setupHash(const RobotModel& robot, const World& world, const PrmPa
     h.add(static_cast<std::int64_t>(r.payload.shapes.size()));
     for (const Shape& sh : r.payload.shapes) hashShape(h, sh);
   }
+  if (!r.base_shapes.empty()) {  // (absent: hash unchanged)
+    h.add(std::string_view("base_shapes")).add(static_cast<std::int64_t>(r.base_shapes.size()));
+    for (const Shape& sh : r.base_shapes) hashShape(h, sh);
+  }
   if (!r.allowed_collisions.empty()) {  // (absent from robots without, whose hash they keep)
     h.add(std::string_view("allowed_collisions"));
     for (const auto& [a, b] : r.allowed_collisions)

@@ -373,6 +373,7 @@ void updateHazards(Roadmap& rm, const RobotModel& model, double padding,
   for (EdgeId e : edges) rm.hazard[static_cast<size_t>(e)] = 1.0;
   CheckerOptions options;
   options.padding = padding;
+  options.refuse_base_overlap = false;  // a zone may cover the base
   for (const HazardZone& z : zones) {
     World w;
     w.obstacles.push_back({z.name, z.shape});

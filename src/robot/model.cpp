@@ -339,6 +339,14 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     add(spec_.tool_shapes, "tool_shapes");
     add(spec_.payload.shapes, "payload.shapes");
   }
+  for (size_t k = 0; k < spec_.base_shapes.size(); ++k) {
+    Shape sh = spec_.base_shapes[k];
+    const std::string what = "base_shapes " + std::to_string(k + 1);
+    if (sh.kind == Shape::Kind::Occupancy) throw Error(what + ": occupancy is an obstacle kind");
+    validateShape(sh, what);
+    sh.pose = spec_.base * sh.pose;
+    base_shapes_.push_back(std::move(sh));
+  }
   const Payload& p = spec_.payload;
   requireNonNegative(spec_, n - 1, "payload.mass", p.mass);
   if (!p.com.allFinite()) fail(spec_, n - 1, "payload.com", "must be finite");

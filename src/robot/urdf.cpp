@@ -263,6 +263,25 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
                  pose * isometry(cj->parent_to_joint_origin_transform));
         }
       };
+  // The base link's collision shapes and those of the links fixed to it (in the base frame).
+  std::function<void(const urdf::Link&, const Eigen::Isometry3d&)> onBase =
+      [&](const urdf::Link& link, const Eigen::Isometry3d& pose) {
+        for (const auto& c : link.collision_array) {
+          if (!c || !c->geometry) continue;
+          try {
+            Shape s = shapeOf(*c->geometry, directory);
+            s.pose = pose * isometry(c->origin);
+            spec.base_shapes.push_back(std::move(s));
+          } catch (const Error& e) {
+            throw Error(where("link", link.name) + ": collision: " + e.what());
+          }
+        }
+        for (const auto& cj : link.child_joints)
+          if (!chain_joints.contains(cj->name) && cj->type == urdf::Joint::FIXED)
+            onBase(*model->getLink(cj->child_link_name),
+                   pose * isometry(cj->parent_to_joint_origin_transform));
+      };
+  onBase(*base, Eigen::Isometry3d::Identity());
   auto flush = [&] {
     if (spec.joints.empty()) return;
     JointSpec& j = spec.joints.back();
@@ -278,7 +297,10 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
     const urdf::Link& child = *model->getLink(joint->child_link_name);
     if (joint->type == urdf::Joint::FIXED) {
       pending = pending * origin;
-      if (!spec.joints.empty()) absorb(child, pending);
+      if (spec.joints.empty())
+        onBase(child, pending);
+      else
+        absorb(child, pending);
       continue;
     }
     const std::string at = where("joint", joint->name);

@@ -134,7 +134,9 @@ void fireEvents(const Scenario& s, MotionPlanner& planner, const std::vector<siz
 CollisionChecker sensingChecker(const Scenario& s, const MotionPlanner& planner, size_t i) {
   World single;
   single.obstacles.push_back({s.events[i].name, eventShape(planner.world(), s.events[i].effect)});
-  return CollisionChecker(planner.model(), single);
+  CheckerOptions o;
+  o.refuse_base_overlap = false;  // a hazard zone may cover the base
+  return CollisionChecker(planner.model(), single, o);
 }
 
 size_t lastSampleAt(const EdgeTrace& trace, double t) {

@@ -1,6 +1,7 @@
 // The start and goal targets and the events section of a scenario file.
 #include <set>
 
+#include "armplan/collision/checker.hpp"
 #include "sections.hpp"
 
 namespace armplan::yaml {
@@ -110,6 +111,18 @@ void eventsSection(const Ctx& c, const YAML::Node& n, const std::set<std::string
       if (!live.count(eff.target))
         c.fail(es[i], f, "no obstacle named '" + eff.target + "' exists at this event");
       if (eff.kind == EventEffect::Kind::RemoveObstacle) live.erase(eff.target);
+    }
+    if (eff.kind == EventEffect::Kind::SenseCloud && !s.robot.base_shapes.empty()) {
+      // Returns from the robot's own base are left out, as MotionPlanner::integrateScan does
+      // (on the map's grid: its latest shape by that name, from the world or an event).
+      const Shape* map = nullptr;
+      if (const auto k = s.world.findObstacle(eff.target)) map = &s.world.obstacles[*k].shape;
+      for (const Event& before : s.events)
+        if (before.effect.kind == EventEffect::Kind::AddObstacle &&
+            before.effect.obstacle.name == eff.target)
+          map = &before.effect.obstacle.shape;
+      if (map && map->kind == Shape::Kind::Occupancy)
+        e.effect.points = withoutBaseReturns(RobotModel(s.robot), *map, e.effect.points);
     }
     s.events.push_back(std::move(e));
   }

@@ -138,7 +138,13 @@ RobotSpec robot(const Ctx& c, const YAML::Node& n) {
     // Applied to every joint (after the preset), e.g. faster velocity limits.
     for (auto& j : spec.joints) limits(c, m.get("limits"), "robot.limits", j.limits);
   }
-  if (m.has("base")) spec.base = poseNode(c, m.get("base"), "robot.base");
+  if (m.has("base")) {
+    // The base frame's pose in the world, and the base's own collision shapes (a pedestal) in
+    // it; with a URDF they join the base link's.
+    const MapNode b(c, m.get("base"), "robot.base", {"xyz", "rpy", "shape", "shapes"});
+    spec.base = pose(c, b);
+    for (Shape& sh : carriedShapes(c, b)) spec.base_shapes.push_back(std::move(sh));
+  }
   if (m.has("tool")) {
     // With a URDF the tool is placed in the tip link's frame.
     const MapNode t(c, m.get("tool"), "robot.tool", {"xyz", "rpy", "shape", "shapes"});

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <set>
 
+#include "armplan/collision/checker.hpp"
 #include "armplan/collision/mesh_io.hpp"
 #include "armplan/collision/occupancy.hpp"
 #include "armplan/collision/point_cloud_io.hpp"
@@ -251,6 +252,21 @@ std::set<std::string> worldSection(const Ctx& c, const MapNode& m, Scenario& s) 
       if (!names.insert(s.world.obstacles.back().name).second)
         c.fail(os[i], f + ".name",
                "duplicate obstacle name '" + s.world.obstacles.back().name + "'");
+    }
+  }
+  if (!s.robot.base_shapes.empty() && !s.world.obstacles.empty()) {
+    // The robot's base is not an obstacle's place; a sensed map's cells on it are the
+    // sensor's view of the base itself, and are left out.
+    const RobotModel model(s.robot);
+    for (size_t i = 0; i < s.world.obstacles.size(); ++i) {
+      Obstacle& o = s.world.obstacles[i];
+      if (o.shape.kind == Shape::Kind::Occupancy)
+        o.shape = withoutBaseCells(model, std::move(o.shape));
+      else if (overlapsBase(model, o.shape))
+        c.fail(m.get("obstacles")[i], "obstacles[" + std::to_string(i) + "]",
+               "obstacle '" + o.name +
+                   "' overlaps the robot's base shapes (robot.base): an obstacle cannot be "
+                   "inside the arm's own base");
     }
   }
   if (m.has("hazards")) {

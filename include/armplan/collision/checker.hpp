@@ -25,7 +25,22 @@ struct ARMPLAN_API CheckerOptions {
   /// Every link shape grows by this on every side [m]: capsule, sphere and cylinder radii, box
   /// half-extents; prism and mesh links count as touching what comes closer than it.
   double padding = 0.0;
+  /// Refuse obstacles that overlap the robot's base shapes (RobotModel::baseShapes). Off only
+  /// for checkers whose "obstacles" are regions, such as hazard zones, which may cover it.
+  bool refuse_base_overlap = true;
 };
+
+/// True if `shape` (posed in the world) overlaps one of the robot's base shapes, unpadded
+/// (closed meshes solid; an occupancy map by its occupied cells).
+[[nodiscard]] ARMPLAN_API bool overlapsBase(const RobotModel& model, const Shape& shape);
+
+/// `points` (world) without the returns whose cell on `map`'s grid (an occupancy shape)
+/// overlaps the robot's base shapes: the sensor's view of the robot's own base.
+[[nodiscard]] ARMPLAN_API std::vector<Eigen::Vector3d> withoutBaseReturns(
+    const RobotModel& model, const Shape& map, const std::vector<Eigen::Vector3d>& points);
+
+/// The occupancy shape `map` without its cells that overlap the robot's base shapes.
+[[nodiscard]] ARMPLAN_API Shape withoutBaseCells(const RobotModel& model, Shape map);
 
 /// Result of a straight joint-space motion check.
 struct [[nodiscard]] ARMPLAN_API MotionCheck {
@@ -59,7 +74,8 @@ class ARMPLAN_API CollisionWorkspace {
 /// Immutable checker of one robot in one world. Thread-safe with one workspace per thread.
 class ARMPLAN_API CollisionChecker {
  public:
-  /// Validates the world (names the obstacle and field) and builds the FCL geometry.
+  /// Validates the world (names the obstacle and field; an obstacle that overlaps the robot's
+  /// base shapes is refused, see CheckerOptions) and builds the FCL geometry.
   CollisionChecker(const RobotModel& model, World world, CheckerOptions options = {});
   ~CollisionChecker();
 

@@ -170,7 +170,8 @@ class ARMPLAN_API MotionPlanner {
   /// Integrates a depth scan into the occupancy obstacle `name` (see integrateScan in
   /// occupancy.hpp: each return's cell becomes occupied, the cells its ray crossed free): the
   /// cells that became occupied are re-checked like an added obstacle, the ones that became free
-  /// like a removed one. `points` and `origin` are in the world frame [m].
+  /// like a removed one. `points` and `origin` are in the world frame [m]. Returns whose cell
+  /// overlaps the robot's base shapes are left out (withoutBaseReturns).
   WorldUpdate integrateScan(const std::string& name, const std::vector<Eigen::Vector3d>& points,
                             const Eigen::Vector3d& origin,
                             double max_range = std::numeric_limits<double>::infinity());

@@ -107,6 +107,12 @@ struct ARMPLAN_API RobotSpec {
   std::string name = "robot";
   std::vector<JointSpec> joints;
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  ///< world ← frame 0
+  /// Collision shapes of the base (a pedestal, the base link's housing), posed in the base
+  /// frame (Shape::pose = base ← shape, `base` placing that frame in the world; a URDF's base
+  /// link frame). They do not move: an obstacle that overlaps them is refused, and with
+  /// self-collision checks every link but the first (which turns in the base) is checked
+  /// against them, unpadded like an obstacle.
+  std::vector<Shape> base_shapes;
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< frame n ← tool
   /// Collision shapes of the tool (a gripper, a spindle), posed in the tool frame
   /// (Shape::pose = tool ← shape). With these or payload shapes the last link's geometry
@@ -188,6 +194,8 @@ class ARMPLAN_API RobotModel {
   [[nodiscard]] const Eigen::Isometry3d& linkFrame(int i) const {
     return link_frame_[static_cast<size_t>(i)];
   }
+  /// RobotSpec::base_shapes posed in the world.
+  [[nodiscard]] const std::vector<Shape>& baseShapes() const { return base_shapes_; }
   /// Collision geometry of link i in frame i.
   [[nodiscard]] const LinkGeometry& linkGeometry(int i) const {
     return geometry_[static_cast<size_t>(i)];
@@ -211,6 +219,7 @@ class ARMPLAN_API RobotModel {
   std::vector<double> theta_offset_;
   std::vector<Eigen::Vector3d> shift_;
   std::vector<LinkGeometry> geometry_;
+  std::vector<Shape> base_shapes_;
   std::vector<std::uint8_t> allowed_;  ///< n × n: allowed_collisions, both orders
 };
 
