@@ -184,7 +184,7 @@ int acm(const Args& a) {
   o.seed = a.seed.value_or(1);
   o.never = a.never;
   const auto pairs = allowedCollisionPairs(model, o);
-  auto name = [&](int j) { return model.joint(j).name; };
+  auto name = [&](int j) { return j == kBaseLink ? std::string("base") : model.joint(j).name; };
   std::cout << "# " << s.robot.name << ": link pairs touching in >= " << 100.0 * o.always
             << (o.never ? " % or in none" : " %") << " of " << o.samples
             << " random configurations with " << o.padding

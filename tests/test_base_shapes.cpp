@@ -3,8 +3,10 @@
 // on them left out, read from URDF base links and from scenario files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
+#include "armplan/collision/allowed_pairs.hpp"
 #include "armplan/collision/checker.hpp"
 #include "armplan/collision/occupancy.hpp"
 #include "armplan/error.hpp"
@@ -18,7 +20,8 @@ using namespace armplan;
 
 namespace {
 
-/// A pedestal under the PUMA 560's shoulder: a cylinder whose top is 0.3 m below frame 0.
+/// A plinth under the PUMA 560's column (frame 0 is at its foot): a cylinder whose top is 0.3 m
+/// below frame 0.
 Shape pedestal() {
   Shape s;
   s.kind = Shape::Kind::Cylinder;
@@ -108,8 +111,39 @@ TEST(BaseShapes, LinksAreCheckedAgainstTheBaseLikeAgainstTheSameObstacles) {
   }
   EXPECT_GT(base_contacts, 100);
   EXPECT_GT(free, 1000);
+  // Allowed pairs with the base (kBaseLink) skip exactly those links.
+  RobotSpec allowed_spec = pumaOnPedestal();
+  for (int j = 1; j < 6; ++j) allowed_spec.allowed_collisions.emplace_back(kBaseLink, j);
+  const RobotModel allowed(allowed_spec);
+  const CollisionChecker base_allowed(allowed, World{}, self);
+  CollisionWorkspace wb(base_allowed);
+  for (int k = 0; k < 500; ++k) {
+    Eigen::VectorXd q(6);
+    for (int j = 0; j < 6; ++j) q[j] = lo[j] + f(rng) * (hi[j] - lo[j]);
+    ASSERT_EQ(base_allowed.inCollision(wb, q), self_only.inCollision(ws, q));
+  }
   // The base shapes are part of the roadmap's setup.
   EXPECT_NE(setupHash(model, World{}, {}, nullptr), setupHash(plain, World{}, {}, nullptr));
+}
+
+// A housing around the shoulder (on top of the column, link 1) touches link 2, which starts
+// there, in every configuration: the generator lists (base, 2), and with it allowed the arm is
+// usable.
+TEST(BaseShapes, TheGeneratorListsBasePairs) {
+  RobotSpec spec = puma560();
+  Shape housing;
+  housing.kind = Shape::Kind::Sphere;
+  housing.radius = 0.2;
+  housing.pose.translation() = Eigen::Vector3d(0.0, 0.0, 0.67183);
+  spec.base_shapes = {housing};
+  AllowedPairsOptions o;
+  o.samples = 300;
+  o.padding = 0.01;
+  const auto pairs = allowedCollisionPairs(RobotModel(spec), o);
+  EXPECT_NE(std::find(pairs.begin(), pairs.end(), std::make_pair(kBaseLink, 1)), pairs.end());
+  EXPECT_GT(selfCollisionShare(RobotModel(spec), o), 0.99);
+  spec.allowed_collisions = pairs;
+  EXPECT_LT(selfCollisionShare(RobotModel(spec), o), 0.4);
 }
 
 TEST(BaseShapes, ObstaclesOnTheBaseAreRefusedAndZonesAreNot) {
@@ -217,6 +251,14 @@ goal: {q: [1, 0, 0, 0, 0, 0]}
           "[[0.4, -0.2, -0.25], [0.3, -0.2, -0.5], [1.0, 0.5, 0.5]]}\n",
       "t.yaml");
   ASSERT_EQ(ok.robot.base_shapes.size(), 1u);
+  const Scenario pairs = parseScenario(
+      head + "collision: {self_collision: true, allowed_pairs: [[base, 3], [2, base]]}\n",
+      "t.yaml");
+  const std::vector<std::pair<int, int>> expected{{kBaseLink, 2}, {kBaseLink, 1}};
+  ASSERT_GE(pairs.robot.allowed_collisions.size(), 2u);  // after the preset's own
+  const auto& got = pairs.robot.allowed_collisions;
+  using Pairs = std::vector<std::pair<int, int>>;
+  EXPECT_EQ(Pairs(got.end() - 2, got.end()), expected);
   ASSERT_EQ(ok.world.obstacles.size(), 1u);
   EXPECT_EQ(ok.world.obstacles[0].shape.voxels.size(), 1u);  // the two returns on the pedestal
   const std::string e = errorOf([&] {

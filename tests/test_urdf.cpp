@@ -2,6 +2,7 @@
 // composition of their transforms, SRDF pairs, and the errors of bad files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -176,8 +177,9 @@ TEST(Urdf, Ur5eEqualsItsDhRows) {
 
 TEST(Urdf, SrdfDisabledCollisionsBecomeAllowedPairs) {
   // The UR5e's links by URDF name: a link fixed to a moving one counts as it (tool0 and flange
-  // are wrist_3_link's), pairs with the base are dropped, so are pairs inside one model link
-  // and repeats; the model skips exactly the remaining pairs.
+  // are wrist_3_link's, base_link_inertia is the base's), pairs with the base are kBaseLink's,
+  // adjacent pairs, pairs inside one model link and repeats are dropped; the model skips
+  // exactly the remaining pairs.
   const std::string dir = tempDir(), urdf = std::string(ARMPLAN_SCENARIO_DIR) + "/robots/ur5e.urdf";
   const std::string srdf = dir + "/ur5e.srdf";
   write(srdf, R"(<?xml version="1.0"?>
@@ -194,14 +196,15 @@ TEST(Urdf, SrdfDisabledCollisionsBecomeAllowedPairs) {
   UrdfOptions o;
   o.srdf = srdf;
   const RobotSpec spec = loadUrdf(urdf, o);
-  const std::vector<std::pair<int, int>> expected{{0, 3}, {1, 5}};
+  const std::vector<std::pair<int, int>> expected{{kBaseLink, 2}, {0, 3}, {1, 5}};
   EXPECT_EQ(spec.allowed_collisions, expected);
   const RobotModel model(spec);
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j) {
+  for (int i = kBaseLink; i < 6; ++i)
+    for (int j = kBaseLink; j < 6; ++j) {
       const std::pair<int, int> p(std::min(i, j), std::max(i, j));
-      EXPECT_EQ(model.collisionAllowed(i, j),
-                std::abs(i - j) < 2 || p == expected[0] || p == expected[1])  // adjacent: never
+      EXPECT_EQ(model.collisionAllowed(i, j),  // adjacent: never checked
+                std::abs(i - j) < 2 ||
+                    std::find(expected.begin(), expected.end(), p) != expected.end())
           << i << " " << j;
     }
   EXPECT_TRUE(loadUrdf(urdf).allowed_collisions.empty());

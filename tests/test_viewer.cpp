@@ -124,6 +124,9 @@ TEST_P(ViewerData, FramesWorldsAndSummaryAreTheRuns) {
   for (size_t k = 0; k < run.replans.size(); ++k)
     EXPECT_NEAR(d["replans"][k]["t"].as<double>(), run.replans[k].motion_time, 1e-6);
   EXPECT_EQ(d["estimate"].size(), s.world.obstacles.size());
+  ASSERT_EQ(d["base"].size(), setup->model->baseShapes().size());
+  for (size_t k = 0; k < d["base"].size(); ++k)
+    EXPECT_EQ(geometry[d["base"][k].as<size_t>()]["role"].as<std::string>(), "base");
   EXPECT_EQ(d["nodes"].size(),
             3 * std::min<size_t>(static_cast<size_t>(run.roadmap.numNodes()), kViewerMaxNodes));
 }

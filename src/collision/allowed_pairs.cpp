@@ -38,15 +38,16 @@ void forEachSample(const RobotModel& model, const AllowedPairsOptions& o, const 
 
 std::vector<std::pair<int, int>> allowedCollisionPairs(const RobotModel& model,
                                                        const AllowedPairsOptions& o) {
-  const int n = model.dof();
-  std::vector<int> touching(static_cast<size_t>(n * n), 0);
+  const int n = model.dof(), m = n + 1;  // the base first (kBaseLink)
+  std::vector<int> touching(static_cast<size_t>(m * m), 0);
   forEachSample(model, o, "allowedCollisionPairs", [&](const auto& contacts) {
-    for (const auto& [a, b] : contacts) ++touching[static_cast<size_t>(a * n + b)];
+    for (const auto& [a, b] : contacts) ++touching[static_cast<size_t>((a + 1) * m + b + 1)];
   });
   std::vector<std::pair<int, int>> out;
-  for (int a = 0; a < n; ++a)
+  const int first = model.baseShapes().empty() ? 0 : kBaseLink;
+  for (int a = first; a < n; ++a)
     for (int b = a + 2; b < n; ++b) {
-      const int c = touching[static_cast<size_t>(a * n + b)];
+      const int c = touching[static_cast<size_t>((a + 1) * m + b + 1)];
       if (c >= o.always * o.samples || (o.never && c == 0)) out.emplace_back(a, b);
     }
   return out;

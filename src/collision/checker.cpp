@@ -365,10 +365,11 @@ bool CollisionChecker::inCollision(CollisionWorkspace& ws,
           links[a]->getAABB().overlap(links[b]->getAABB()) &&
           touches(links[a].get(), links[b].get(), query))
         return true;
-  // The base, against every link but the first (it turns in the base).
+  // The base, against every link but the first (it turns in the base) and the allowed ones.
   for (const auto& base : ws.impl->base)
     for (size_t a = 0; a < links.size(); ++a)
-      if (link_of[a] > 0 && links[a]->getAABB().overlap(base->getAABB()) &&
+      if (!model_.collisionAllowed(kBaseLink, link_of[a]) &&
+          links[a]->getAABB().overlap(base->getAABB()) &&
           touches(links[a].get(), base.get(), query))
         return true;
   return false;
@@ -389,6 +390,15 @@ void CollisionChecker::selfContacts(CollisionWorkspace& ws,
         continue;
       if (links[a]->getAABB().overlap(links[b]->getAABB()) &&
           touches(links[a].get(), links[b].get(), query))
+        out.push_back(pair);
+    }
+  ContactQuery base_query;
+  for (const auto& base : ws.impl->base)
+    for (size_t a = 0; a < links.size(); ++a) {
+      const std::pair<int, int> pair{kBaseLink, link_of[a]};
+      if (pair.second < 1 || std::find(out.begin(), out.end(), pair) != out.end()) continue;
+      if (links[a]->getAABB().overlap(base->getAABB()) &&
+          touches(links[a].get(), base.get(), base_query))
         out.push_back(pair);
     }
 }

@@ -121,14 +121,16 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
     throw Error("robot '" + spec_.name + "': tool must be finite");
   if (!(spec_.coulomb_epsilon > 0.0) || !std::isfinite(spec_.coulomb_epsilon))
     throw Error("robot '" + spec_.name + "': coulomb_epsilon must be finite and > 0");
-  allowed_.assign(n * n, 0);
+  allowed_.assign((n + 1) * (n + 1), 0);
   for (const auto& [a, b] : spec_.allowed_collisions) {
-    if (a < 0 || b < 0 || a >= static_cast<int>(n) || b >= static_cast<int>(n) || a == b)
+    if (a < kBaseLink || b < kBaseLink || a >= static_cast<int>(n) || b >= static_cast<int>(n) ||
+        a == b)
       throw Error("robot '" + spec_.name + "': allowed collision pair (" + std::to_string(a + 1) +
                   ", " + std::to_string(b + 1) + ") needs two different links of 1 to " +
-                  std::to_string(n));
-    allowed_[static_cast<size_t>(a) * n + static_cast<size_t>(b)] = 1;
-    allowed_[static_cast<size_t>(b) * n + static_cast<size_t>(a)] = 1;
+                  std::to_string(n) + " (0: the base)");
+    const auto ua = static_cast<size_t>(a + 1), ub = static_cast<size_t>(b + 1);
+    allowed_[ua * (n + 1) + ub] = 1;
+    allowed_[ub * (n + 1) + ua] = 1;
   }
   bodies_.resize(n);
   cos_alpha_.resize(n);

@@ -4,6 +4,7 @@
 #include <tinyxml.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -37,7 +38,9 @@ std::vector<std::pair<int, int>> srdfDisabledCollisions(
       if (!link) throw Error(at + ": " + attr + " '" + name + "' is not a link of the URDF");
       index[k] = *link;
     }
-    if (index[0] < 0 || index[1] < 0 || index[0] == index[1]) continue;
+    // Off the chain, within one model link, or adjacent (never checked anyway): dropped.
+    if (index[0] == kOffChain || index[1] == kOffChain || std::abs(index[0] - index[1]) < 2)
+      continue;
     pairs.emplace_back(std::min(index[0], index[1]), std::max(index[0], index[1]));
   }
   std::sort(pairs.begin(), pairs.end());

@@ -264,8 +264,10 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
         }
       };
   // The base link's collision shapes and those of the links fixed to it (in the base frame).
+  std::set<std::string> base_links;
   std::function<void(const urdf::Link&, const Eigen::Isometry3d&)> onBase =
       [&](const urdf::Link& link, const Eigen::Isometry3d& pose) {
+        base_links.insert(link.name);
         for (const auto& c : link.collision_array) {
           if (!c || !c->geometry) continue;
           try {
@@ -352,8 +354,9 @@ RobotSpec parseUrdf(const std::string& xml, const UrdfOptions& options, const st
     spec.allowed_collisions =
         detail::srdfDisabledCollisions(options.srdf, [&](const std::string& name) {
           if (!model->getLink(name)) return std::optional<int>();
+          if (base_links.contains(name)) return std::optional<int>(kBaseLink);
           const auto it = link_index.find(name);
-          return std::optional<int>(it == link_index.end() ? -1 : it->second);
+          return std::optional<int>(it == link_index.end() ? detail::kOffChain : it->second);
         });
   try {
     (void)RobotModel(spec);

@@ -228,15 +228,18 @@ std::set<std::string> worldSection(const Ctx& c, const MapNode& m, Scenario& s) 
       s.collision.self_collision = boolean(c, cm.get("self_collision"), "collision.self_collision");
     if (cm.has("padding"))
       s.collision.padding = nonNegativeNumber(c, cm.get("padding"), "collision.padding");
-    if (cm.has("allowed_pairs")) {  // links by the joint that moves them (index or name)
+    if (cm.has("allowed_pairs")) {  // links by the joint that moves them (index or name), or base
       const YAML::Node ps = cm.get("allowed_pairs");
       if (!ps.IsSequence()) c.fail(ps, "collision.allowed_pairs", "expected a list of [a, b]");
       for (size_t i = 0; i < ps.size(); ++i) {
         const std::string f = "collision.allowed_pairs[" + std::to_string(i) + "]";
         if (!ps[i].IsSequence() || ps[i].size() != 2)
           c.fail(ps[i], f, "expected [a, b]: two links by their joint's index or name");
-        const auto a = static_cast<int>(jointIndex(c, ps[i][0], f, s.robot));
-        const auto b = static_cast<int>(jointIndex(c, ps[i][1], f, s.robot));
+        auto link = [&](const YAML::Node& x) {
+          if (x.IsScalar() && x.Scalar() == "base") return kBaseLink;
+          return static_cast<int>(jointIndex(c, x, f, s.robot));
+        };
+        const int a = link(ps[i][0]), b = link(ps[i][1]);
         if (a == b) c.fail(ps[i], f, "a link cannot be allowed to touch itself");
         s.robot.allowed_collisions.emplace_back(std::min(a, b), std::max(a, b));
       }

@@ -183,6 +183,10 @@ std::string viewerHtml(const Scenario& s, const Setup& setup, const RunResult& r
   for (size_t k = 0; k < s.world.obstacles.size(); ++k)
     d << (k ? "," : "")
       << table.index("estimate", s.world.obstacles[k].name, s.world.obstacles[k].shape);
+  d << "],\n\"base\":[";  // the robot's base shapes: fixed, drawn as part of the arm
+  for (size_t k = 0; k < model.baseShapes().size(); ++k)
+    d << (k ? "," : "")
+      << table.index("base", "base shape " + std::to_string(k + 1), model.baseShapes()[k]);
   d << "],\n\"worlds\":[";
   for (size_t v = 0; v < run.worlds.size(); ++v) {
     const World& w = run.worlds[v];

@@ -21,7 +21,8 @@ struct ARMPLAN_API AllowedPairsOptions {
   bool never = false;      ///< also allow pairs that touch in none (MoveIt's "never")
 };
 
-/// Non-adjacent link pairs (0-based, i < j, ascending) that touch with the padding in at least
+/// Non-adjacent link pairs (0-based, i < j, ascending; kBaseLink = −1 for the base shapes, when
+/// the robot has them) that touch with the padding in at least
 /// `always` of the samples, and with `never` those that touch in none. The model's own
 /// allowed_collisions are not consulted (every non-adjacent pair is tested).
 [[nodiscard]] ARMPLAN_API std::vector<std::pair<int, int>> allowedCollisionPairs(

@@ -90,8 +90,9 @@ class ARMPLAN_API CollisionChecker {
   /// True if some link touches an obstacle or (with self_collision) another link; ignores limits.
   [[nodiscard]] bool inCollision(CollisionWorkspace& ws,
                                  const Eigen::Ref<const Eigen::VectorXd>& q) const;
-  /// Every pair of non-adjacent links (i < j, 0-based) that touch at q with the checker's
-  /// padding, allowed pairs included (what allowedCollisionPairs counts).
+  /// Every pair of non-adjacent links (i < j, 0-based; kBaseLink for the base shapes) that
+  /// touch at q with the checker's padding, allowed pairs included (what allowedCollisionPairs
+  /// counts).
   void selfContacts(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
                     std::vector<std::pair<int, int>>& out) const;
   /// Index of the first obstacle some link touches at q, or -1.

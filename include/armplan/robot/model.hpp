@@ -103,6 +103,9 @@ struct ARMPLAN_API Payload {
 };
 
 /// Everything needed to build a RobotModel. Plain data; validated by RobotModel's constructor.
+/// The base's index in link pairs (RobotSpec::allowed_collisions, self-collision contacts).
+inline constexpr int kBaseLink = -1;
+
 struct ARMPLAN_API RobotSpec {
   std::string name = "robot";
   std::vector<JointSpec> joints;
@@ -126,9 +129,10 @@ struct ARMPLAN_API RobotSpec {
   /// stiffest term RK4 integrates for a robot with Coulomb friction (EdgeSimulator refuses a
   /// step it makes unstable); 0.02 rad/s keeps millisecond steps stable for the PUMA 560.
   double coulomb_epsilon = 0.02;
-  /// Link pairs (0-based link indices) that self-collision checks never test against each
-  /// other, beyond adjacent links (never tested): links that always touch, as at a spherical
-  /// wrist. The presets carry theirs (allowedCollisionPairs generates such a list).
+  /// Link pairs (0-based link indices; kBaseLink = −1 for the base shapes) that self-collision
+  /// checks never test against each other, beyond adjacent links (never tested; the first link
+  /// is adjacent to the base): links that always touch, as at a spherical wrist. The presets
+  /// carry theirs (allowedCollisionPairs generates such a list).
   std::vector<std::pair<int, int>> allowed_collisions;
 };
 
@@ -162,10 +166,11 @@ class ARMPLAN_API RobotModel {
 
   [[nodiscard]] int dof() const { return static_cast<int>(spec_.joints.size()); }
   [[nodiscard]] const RobotSpec& spec() const { return spec_; }
-  /// True if self-collision checks skip links i and j: adjacent, or an allowed pair.
+  /// True if self-collision checks skip links i and j (kBaseLink: the base): adjacent, or an
+  /// allowed pair.
   [[nodiscard]] bool collisionAllowed(int i, int j) const {
-    return std::abs(i - j) < 2 ||
-           allowed_[static_cast<size_t>(i) * spec_.joints.size() + static_cast<size_t>(j)] != 0;
+    return std::abs(i - j) < 2 || allowed_[static_cast<size_t>(i + 1) * (spec_.joints.size() + 1) +
+                                           static_cast<size_t>(j + 1)] != 0;
   }
   [[nodiscard]] const JointSpec& joint(int i) const { return spec_.joints[static_cast<size_t>(i)]; }
   /// Inertial parameters of link i in frame i (payload merged into the last link).
@@ -220,7 +225,7 @@ class ARMPLAN_API RobotModel {
   std::vector<Eigen::Vector3d> shift_;
   std::vector<LinkGeometry> geometry_;
   std::vector<Shape> base_shapes_;
-  std::vector<std::uint8_t> allowed_;  ///< n × n: allowed_collisions, both orders
+  std::vector<std::uint8_t> allowed_;  ///< (n+1)²: allowed_collisions (base first), both orders
 };
 
 /// Inertia of a uniform solid cylinder of mass m, radius r and length L about its centre, with

@@ -234,8 +234,8 @@
     // The world: every shape of every version once, shown while its version is in force.
     var objects = D.geometry.map(function (e) {
       var o = e.role === 'estimate' ? shapeObject(e.shape, null, mats.dashed)
-        : shapeObject(e.shape, mats[e.role]);
-      o.visible = e.role === 'estimate';
+        : shapeObject(e.shape, mats[e.role === 'base' ? 'arm' : e.role]);
+      o.visible = e.role === 'estimate' || e.role === 'base';
       o.userData.role = e.role;
       scene.add(o);
       return o;
@@ -246,7 +246,9 @@
       while (v + 1 < D.worlds.length && D.worlds[v + 1].t <= t + 1e-9) { ++v; }
       if (v === version) { return; }
       version = v;
-      objects.forEach(function (o) { if (o.userData.role !== 'estimate') { o.visible = false; } });
+      objects.forEach(function (o) {
+        if (o.userData.role !== 'estimate' && o.userData.role !== 'base') { o.visible = false; }
+      });
       D.worlds[v].shapes.forEach(function (i) { objects[i].visible = true; });
       var events = [];
       for (var k = 1; k <= v; ++k) { events.push(D.worlds[k].event); }
