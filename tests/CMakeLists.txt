@@ -8,8 +8,7 @@ function(armplan_test name)
 endfunction()
 
 armplan_test(test_robot test_model.cpp test_kinematics.cpp test_dynamics.cpp)
-armplan_test(test_urdf test_urdf.cpp)
-armplan_test(test_mesh test_mesh.cpp)
+armplan_test(test_urdf test_urdf.cpp test_mesh.cpp)
 target_compile_definitions(test_urdf PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # Own binary: it replaces malloc to count allocations (not under sanitizers).
 armplan_test(test_no_alloc test_no_alloc.cpp)
