@@ -202,9 +202,9 @@ TEST(Urdf, SrdfDisabledCollisionsBecomeAllowedPairs) {
   for (int i = kBaseLink; i < 6; ++i)
     for (int j = kBaseLink; j < 6; ++j) {
       const std::pair<int, int> p(std::min(i, j), std::max(i, j));
-      EXPECT_EQ(model.collisionAllowed(i, j),  // adjacent: never checked
-                std::abs(i - j) < 2 ||
-                    std::find(expected.begin(), expected.end(), p) != expected.end())
+      EXPECT_EQ(
+          model.collisionAllowed(i, j),  // adjacent: never checked
+          std::abs(i - j) < 2 || std::find(expected.begin(), expected.end(), p) != expected.end())
           << i << " " << j;
     }
   EXPECT_TRUE(loadUrdf(urdf).allowed_collisions.empty());

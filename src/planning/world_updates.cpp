@@ -277,10 +277,10 @@ WorldUpdate MotionPlanner::integrateScan(const std::string& name,
   if (map.kind != Shape::Kind::Occupancy)
     throw Error("integrateScan: obstacle '" + name + "' is not an occupancy map");
   // Returns from the robot's own base are not obstacles (the sensor sees the pedestal).
-  ScanChange c = model_.baseShapes().empty()
-                     ? armplan::integrateScan(map, points, origin, max_range)
-                     : armplan::integrateScan(map, withoutBaseReturns(model_, map, points),
-                                              origin, max_range);
+  ScanChange c =
+      model_.baseShapes().empty()
+          ? armplan::integrateScan(map, points, origin, max_range)
+          : armplan::integrateScan(map, withoutBaseReturns(model_, map, points), origin, max_range);
   const int added_cells = static_cast<int>(c.added.size());
   const int removed_cells = static_cast<int>(c.removed.size());
   const Aabb removed =

@@ -18,8 +18,9 @@ inline constexpr unsigned long long kMaxSrdfBytes = 16ull << 20;
 /// pairs (0-based, i < j, ascending, unique). `link_of(name)` gives a URDF link's model link:
 /// kBaseLink for the base (and links fixed to it), kOffChain for links off the modelled chain
 /// (such pairs are dropped, as are pairs within one model link and adjacent ones, which are
-/// never checked), nullopt for a name the URDF does not have. Throws armplan::Error naming the file, the line and the reason (unreadable, not
-/// XML, not <robot>, an attribute missing, a link the URDF does not have).
+/// never checked), nullopt for a name the URDF does not have. Throws armplan::Error naming the
+/// file, the line and the reason (unreadable, not XML, not <robot>, an attribute missing, a link
+/// the URDF does not have).
 std::vector<std::pair<int, int>> srdfDisabledCollisions(
     const std::string& path, const std::function<std::optional<int>(const std::string&)>& link_of);
 

@@ -39,9 +39,10 @@ struct ARMPLAN_API UrdfOptions {
 ///   (`file://` allowed); `package://` names need a ROS package path and are refused.
 /// Gravity is (0, 0, -9.81) m/s² (z up, the ROS convention).
 /// The base link's collision elements, and those of links fixed to it, become
-/// RobotSpec::base_shapes (in the base link's frame). Throws armplan::Error naming the file, the element and the reason: a malformed
-/// file, a link that does not exist or is not below the base, floating or planar joints on the
-/// chain, mimic joints, moving joints that branch off the chain, a mesh that does not load.
+/// RobotSpec::base_shapes (in the base link's frame). Throws armplan::Error naming the file, the
+/// element and the reason: a malformed file, a link that does not exist or is not below the base,
+/// floating or planar joints on the chain, mimic joints, moving joints that branch off the chain, a
+/// mesh that does not load.
 [[nodiscard]] ARMPLAN_API RobotSpec loadUrdf(const std::string& path,
                                              const UrdfOptions& options = {});
 
