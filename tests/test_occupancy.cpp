@@ -189,6 +189,45 @@ TEST(Occupancy, TheOctreeTouchesWhatTheSameCellsAsBoxesTouch) {
   }
 }
 
+// Capsule links are tested against an occupancy map's cells directly (certain hits and misses
+// from the centres' distances, FCL's box test in between): random maps of coarse and fine cells,
+// posed anywhere, with the arm's links often just touching a cell, against the same cells as
+// FCL boxes.
+TEST(Occupancy, CapsulesTouchExactlyTheCellsFclBoxesTouch) {
+  const RobotModel arm = planar3();
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int hits = 0, misses = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const double h = trial % 3 == 0 ? 0.1 : trial % 3 == 1 ? 0.05 : 0.02, pad = 0.01 * (trial % 4);
+    std::vector<Eigen::Vector3d> pts;
+    for (int k = 0; k < 30; ++k) pts.push_back({0.9 * u(rng), 0.9 * u(rng), 0.08 * u(rng)});
+    Shape map = occupancyFromPoints(pts, h);
+    map.pose =
+        Eigen::Translation3d(0.05 * u(rng), 0.05 * u(rng), 0.02 * u(rng)) *
+        Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized());
+    World octree, boxes;
+    octree.obstacles.push_back({"scan", map});
+    for (size_t k = 0; k < map.voxels.size(); ++k) {
+      Shape b;
+      b.kind = Shape::Kind::Box;
+      b.size = Eigen::Vector3d::Constant(h);
+      b.pose = map.pose * Eigen::Translation3d(map.voxels[k]);
+      boxes.obstacles.push_back({"b" + std::to_string(k), b});
+    }
+    const CollisionChecker a(arm, octree, {false, pad}), b(arm, boxes, {false, pad});
+    CollisionWorkspace wa(a), wb(b);
+    for (int k = 0; k < 400; ++k) {
+      const Eigen::Vector3d q(3 * u(rng), 3 * u(rng), 3 * u(rng));
+      const bool ca = a.inCollision(wa, q), cb = b.inCollision(wb, q);
+      ASSERT_EQ(ca, cb) << "q = " << q.transpose() << " cell " << h << " padding " << pad;
+      (ca ? hits : misses) += 1;
+    }
+  }
+  EXPECT_GT(hits, 2000);
+  EXPECT_GT(misses, 2000);
+}
+
 TEST(Occupancy, RandomScansMatchAFullRecheckAndDijkstra) {
   const RobotModel arm = planar3();
   MotionPlannerOptions opt;

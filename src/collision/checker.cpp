@@ -2,6 +2,7 @@
 #include "armplan/collision/checker.hpp"
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
@@ -13,6 +14,7 @@
 #include <deque>
 #include <functional>
 #include <limits>
+#include <map>
 
 #include "armplan/error.hpp"
 #include "armplan/robot/kinematics.hpp"
@@ -155,18 +157,71 @@ std::vector<ObstacleGeometry> basePieces(const RobotModel& model) {
   return out;
 }
 
+/// An occupancy obstacle's cells for the capsule test, in blocks: a capsule link touches the
+/// map iff it touches one of its cell boxes. A cell whose centre is within the radius plus half
+/// the cell's edge of the segment is a hit (the centre moved half an edge towards the segment
+/// stays in the cell); one whose centre is farther than the radius plus half the cell's
+/// diagonal is a miss; only the cells in between get FCL's box-capsule test. Blocks far from the
+/// capsule are skipped by their bounding balls.
+struct VoxelMap {
+  struct Block {
+    Eigen::Vector3d centre;  // map frame
+    double radius = 0.0;     // ball about `centre` holding the block's cell boxes [m]
+    int first = 0, count = 0;
+  };
+  Eigen::Isometry3d pose, inverse;       // world ← map, map ← world
+  double h = 0.0;                        // cell edge [m]
+  std::vector<Eigen::Vector3d> centres;  // map frame, block by block
+  std::vector<Block> blocks;
+  size_t piece = 0;  // its octree in Impl::obstacles (what other link pieces are tested with)
+};
+
+VoxelMap voxelMap(const Shape& s, size_t piece) {
+  VoxelMap m;
+  m.pose = s.pose;
+  m.inverse = s.pose.inverse();
+  m.h = s.voxel_size;
+  m.piece = piece;
+  constexpr double kBlock = 4.0;
+  std::map<std::array<std::int64_t, 3>, std::vector<Eigen::Vector3d>> blocks;
+  for (const Eigen::Vector3d& v : s.voxels)
+    blocks[{
+               static_cast<std::int64_t>(std::floor(v.x() / (kBlock * m.h))),
+               static_cast<std::int64_t>(std::floor(v.y() / (kBlock * m.h))),
+               static_cast<std::int64_t>(std::floor(v.z() / (kBlock * m.h))),
+           }]
+        .push_back(v);
+  const double half_diagonal = 0.5 * std::sqrt(3.0) * m.h;
+  for (const auto& [key, cells] : blocks) {
+    VoxelMap::Block b;
+    Aabb box;
+    for (const Eigen::Vector3d& c : cells) box.extend(c);
+    b.centre = 0.5 * (box.lower + box.upper);
+    for (const Eigen::Vector3d& c : cells) b.radius = std::max(b.radius, (c - b.centre).norm());
+    b.radius += half_diagonal;
+    b.first = static_cast<int>(m.centres.size());
+    b.count = static_cast<int>(cells.size());
+    m.centres.insert(m.centres.end(), cells.begin(), cells.end());
+    m.blocks.push_back(b);
+  }
+  return m;
+}
+
 }  // namespace
 
 struct CollisionChecker::Impl {
   std::vector<ObstacleGeometry> obstacles;
-  std::vector<ObstacleGeometry> base;         // the robot's base shapes (world)
+  std::vector<VoxelMap> voxel_maps;    // occupancy obstacles (their octrees: not in the manager)
+  std::vector<bool> in_manager;        // per obstacle piece
+  std::vector<ObstacleGeometry> base;  // the robot's base shapes (world)
   std::vector<std::vector<LinkPiece>> links;  // per link (capsule links: none)
   PieceTag capsule_tag;                       // capsules: a link, its centre
 };
 
 struct CollisionWorkspace::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> base;  // the robot's base pieces
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> base;   // the robot's base pieces
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> cells;  // per voxel map: one cell box
   fcl::DynamicAABBTreeCollisionManagerd manager;
   std::vector<std::shared_ptr<fcl::Capsuled>> capsules;  // per piece (nullptr if not a capsule)
   std::vector<std::unique_ptr<PieceObject>> links;       // link pieces, link by link
@@ -181,12 +236,18 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
     : robot(checker.model()), impl(std::make_unique<Impl>()) {
   const RobotModel& model = checker.model();
   std::vector<fcl::CollisionObjectd*> objects;
-  for (const ObstacleGeometry& g : checker.impl_->obstacles) {
+  for (size_t k = 0; k < checker.impl_->obstacles.size(); ++k) {
+    const ObstacleGeometry& g = checker.impl_->obstacles[k];
     auto obj = std::make_unique<fcl::CollisionObjectd>(g.geometry, g.pose);
     obj->setUserData(g.tag.get());
     obj->computeAABB();
-    objects.push_back(obj.get());
+    if (checker.impl_->in_manager[k]) objects.push_back(obj.get());
     impl->obstacles.push_back(std::move(obj));
+  }
+  for (const VoxelMap& m : checker.impl_->voxel_maps) {
+    auto cell = std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(m.h, m.h, m.h));
+    cell->setUserData(impl->obstacles[m.piece]->getUserData());
+    impl->cells.push_back(std::move(cell));
   }
   for (const ObstacleGeometry& g : checker.impl_->base) {
     auto obj = std::make_unique<fcl::CollisionObjectd>(g.geometry, g.pose);
@@ -241,7 +302,12 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
                     "' overlaps the robot's base (its base shapes): an obstacle cannot be "
                     "inside the arm's own base");
     }
-    for (ObstacleGeometry& g : pieces) impl_->obstacles.push_back(std::move(g));
+    if (o.shape.kind == Shape::Kind::Occupancy && !pieces.empty())
+      impl_->voxel_maps.push_back(voxelMap(o.shape, impl_->obstacles.size()));
+    for (ObstacleGeometry& g : pieces) {
+      impl_->in_manager.push_back(o.shape.kind != Shape::Kind::Occupancy);
+      impl_->obstacles.push_back(std::move(g));
+    }
   }
   if (impl_->base.empty()) impl_->base = basePieces(model_);
   // Link pieces: shapes in the link's frame (capsules are built per workspace).
@@ -341,13 +407,60 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
   }
 }
 
+namespace {
+
+/// True if the padded capsule link `link` (segment ends `aw`, `bw` in the world, radius `r`)
+/// touches a cell of `vm`; `cell` is the workspace's cell box of that map.
+bool capsuleTouchesCells(const VoxelMap& vm, const Eigen::Vector3d& aw, const Eigen::Vector3d& bw,
+                         double r, const fcl::CollisionObjectd* link, fcl::CollisionObjectd& cell) {
+  const Eigen::Vector3d a = vm.inverse * aw, b = vm.inverse * bw;
+  const Eigen::Vector3d d = b - a;
+  const double dd = d.squaredNorm();
+  auto distance = [&](const Eigen::Vector3d& c) {  // from the capsule's segment (map frame)
+    const double t = dd > 0.0 ? std::clamp((c - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+    return (a + t * d - c).norm();
+  };
+  const double reach = r + 0.5 * std::sqrt(3.0) * vm.h;  // beyond it no cell box is touched
+  ContactQuery query;
+  for (const VoxelMap::Block& block : vm.blocks) {
+    if (distance(block.centre) > r + block.radius) continue;
+    for (int k = block.first; k < block.first + block.count; ++k) {
+      const Eigen::Vector3d& c = vm.centres[static_cast<size_t>(k)];
+      const double e = distance(c);
+      if (e <= r + 0.5 * vm.h) return true;  // it holds the cell's point nearest the segment
+      if (e > reach) continue;
+      cell.setTransform(vm.pose * Eigen::Translation3d(c));
+      cell.computeAABB();
+      if (touches(link, &cell, query)) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 int CollisionChecker::firstObstacleHit(CollisionWorkspace& ws,
                                        const Eigen::Ref<const Eigen::VectorXd>& q) const {
   placeLinks(ws, q);
   CollideData data;
-  for (auto& link : ws.impl->links) {
-    ws.impl->manager.collide(link.get(), &data, collideCallback);
+  CollisionWorkspace::Impl& w = *ws.impl;
+  for (auto& link : w.links) {
+    w.manager.collide(link.get(), &data, collideCallback);
     if (data.hit) return data.obstacle;
+  }
+  // Occupancy maps: capsule links by their cells (see VoxelMap), other pieces by the octree.
+  for (size_t m = 0; m < impl_->voxel_maps.size(); ++m) {
+    const VoxelMap& vm = impl_->voxel_maps[m];
+    fcl::CollisionObjectd* tree = w.obstacles[vm.piece].get();
+    for (size_t p = 0; p < w.links.size(); ++p) {
+      if (!w.links[p]->getAABB().overlap(tree->getAABB())) continue;
+      const auto i = static_cast<size_t>(w.link_of[p]);
+      const bool hit =
+          w.capsules[p] ? capsuleTouchesCells(vm, w.capsule_a[i], w.capsule_b[i],
+                                              w.capsules[p]->radius, w.links[p].get(), *w.cells[m])
+                        : touches(w.links[p].get(), tree, data.query);
+      if (hit) return tagOf(tree).obstacle;
+    }
   }
   return -1;
 }
