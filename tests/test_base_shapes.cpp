@@ -57,6 +57,16 @@ Obstacle box(const std::string& name, const Eigen::Vector3d& p, double edge) {
   return o;
 }
 
+/// A 40-node roadmap planner of the PUMA 560 in `w`, without energies.
+MotionPlanner smallPlanner(const RobotModel& model, const World& w) {
+  MotionPlannerOptions opt;
+  opt.roadmap.nodes = 40;
+  opt.roadmap.k = 5;
+  Eigen::VectorXd start = Eigen::VectorXd::Zero(6), goal = Eigen::VectorXd::Zero(6);
+  goal[0] = 1.0;
+  return MotionPlanner(model, nullptr, w, start, goal, opt);
+}
+
 std::string errorOf(const std::function<void()>& f) {
   try {
     f();
@@ -161,12 +171,7 @@ TEST(BaseShapes, ObstaclesOnTheBaseAreRefusedAndZonesAreNot) {
   w.obstacles[0] = box("crate", beside, 0.05);
   EXPECT_EQ(errorOf([&] { CollisionChecker c(model, w); }), "no error");
 
-  MotionPlannerOptions opt;
-  opt.roadmap.nodes = 40;
-  opt.roadmap.k = 5;
-  Eigen::VectorXd start = Eigen::VectorXd::Zero(6), goal = Eigen::VectorXd::Zero(6);
-  goal[0] = 1.0;
-  MotionPlanner p(model, nullptr, w, start, goal, opt);
+  MotionPlanner p = smallPlanner(model, w);
   EXPECT_NE(errorOf([&] {
               (void)p.addObstacle(box("on_base", on, 0.05));
             }).find("overlaps the robot's base"),
@@ -207,12 +212,7 @@ TEST(BaseShapes, ScanReturnsOnTheBaseAreLeftOut) {
 
   World w;
   w.obstacles.push_back({"scan", map});
-  MotionPlannerOptions opt;
-  opt.roadmap.nodes = 40;
-  opt.roadmap.k = 5;
-  Eigen::VectorXd start = Eigen::VectorXd::Zero(6), goal = Eigen::VectorXd::Zero(6);
-  goal[0] = 1.0;
-  MotionPlanner p(model, nullptr, w, start, goal, opt);
+  MotionPlanner p = smallPlanner(model, w);
   const Eigen::Vector3d sensor = ped * Eigen::Vector3d(1.5, 1.5, 1.0);
   const WorldUpdate u = p.integrateScan("scan", all, sensor);
   EXPECT_EQ(u.voxels_added, static_cast<int>(kept.voxels.size()));

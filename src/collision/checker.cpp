@@ -14,11 +14,11 @@
 #include <deque>
 #include <functional>
 #include <limits>
-#include <map>
 
 #include "armplan/error.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "fcl_pieces.hpp"
+#include "voxel_blocks.hpp"
 
 namespace armplan {
 
@@ -182,26 +182,19 @@ VoxelMap voxelMap(const Shape& s, size_t piece) {
   m.inverse = s.pose.inverse();
   m.h = s.voxel_size;
   m.piece = piece;
-  constexpr double kBlock = 4.0;
-  std::map<std::array<std::int64_t, 3>, std::vector<Eigen::Vector3d>> blocks;
-  for (const Eigen::Vector3d& v : s.voxels)
-    blocks[{
-               static_cast<std::int64_t>(std::floor(v.x() / (kBlock * m.h))),
-               static_cast<std::int64_t>(std::floor(v.y() / (kBlock * m.h))),
-               static_cast<std::int64_t>(std::floor(v.z() / (kBlock * m.h))),
-           }]
-        .push_back(v);
+  const detail::VoxelBlocks blocks = detail::voxelBlocks(s);
+  m.centres = blocks.centres;
   const double half_diagonal = 0.5 * std::sqrt(3.0) * m.h;
-  for (const auto& [key, cells] : blocks) {
+  for (int k = 0; k < blocks.blocks(); ++k) {
     VoxelMap::Block b;
+    b.first = blocks.first[static_cast<size_t>(k)];
+    b.count = blocks.first[static_cast<size_t>(k) + 1] - b.first;
     Aabb box;
-    for (const Eigen::Vector3d& c : cells) box.extend(c);
+    for (int c = b.first; c < b.first + b.count; ++c) box.extend(m.centres[static_cast<size_t>(c)]);
     b.centre = 0.5 * (box.lower + box.upper);
-    for (const Eigen::Vector3d& c : cells) b.radius = std::max(b.radius, (c - b.centre).norm());
+    for (int c = b.first; c < b.first + b.count; ++c)
+      b.radius = std::max(b.radius, (m.centres[static_cast<size_t>(c)] - b.centre).norm());
     b.radius += half_diagonal;
-    b.first = static_cast<int>(m.centres.size());
-    b.count = static_cast<int>(cells.size());
-    m.centres.insert(m.centres.end(), cells.begin(), cells.end());
     m.blocks.push_back(b);
   }
   return m;

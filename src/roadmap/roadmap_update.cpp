@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 
+#include "../collision/voxel_blocks.hpp"
 #include "../util/parallel.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/sim/edge_batch.hpp"
@@ -127,27 +128,20 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
   return true;
 }
 
-/// Cells per block edge of an occupancy map's bounding balls: small enough that a block's ball
-/// stays close to its cells, large enough that a scan gives tens of blocks, not thousands.
-constexpr double kBlockCells = 4.0;
-
-/// World boxes of an occupancy shape's occupied cells, grouped in blocks of kBlockCells³ cells
-/// of its grid: each box holds the cells of one block.
+/// World boxes of an occupancy shape's blocks of cells (voxelBlocks), each holding its cells.
 std::vector<Aabb> occupancyBlocks(const Shape& s) {
-  std::map<std::array<std::int64_t, 3>, Aabb> blocks;
-  const double h = s.voxel_size, edge = kBlockCells * h;
-  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * h);
-  for (const Eigen::Vector3d& v : s.voxels) {
-    Aabb& b = blocks[{static_cast<std::int64_t>(std::floor(v.x() / edge)),
-                      static_cast<std::int64_t>(std::floor(v.y() / edge)),
-                      static_cast<std::int64_t>(std::floor(v.z() / edge))}];
-    b.extend(v - half);
-    b.extend(v + half);
-  }
+  const detail::VoxelBlocks blocks = detail::voxelBlocks(s);
+  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * s.voxel_size);
   std::vector<Aabb> out;
-  out.reserve(blocks.size());
-  for (const auto& [key, local] : blocks) {  // the block's box in the world: its corners
-    Aabb b;
+  out.reserve(static_cast<size_t>(blocks.blocks()));
+  for (int k = 0; k < blocks.blocks(); ++k) {
+    Aabb local;
+    for (int c = blocks.first[static_cast<size_t>(k)]; c < blocks.first[static_cast<size_t>(k) + 1];
+         ++c) {
+      local.extend(blocks.centres[static_cast<size_t>(c)] - half);
+      local.extend(blocks.centres[static_cast<size_t>(c)] + half);
+    }
+    Aabb b;  // the block's box in the world: its corners
     for (int c = 0; c < 8; ++c)
       b.extend(s.pose * Eigen::Vector3d(c & 1 ? local.upper.x() : local.lower.x(),
                                         c & 2 ? local.upper.y() : local.lower.y(),
