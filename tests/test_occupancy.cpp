@@ -193,43 +193,132 @@ TEST(Occupancy, TheOctreeTouchesWhatTheSameCellsAsBoxesTouch) {
 // from the centres' distances, FCL's box test in between): random maps of coarse and fine cells,
 // posed anywhere, with the arm's links often just touching a cell, against the same cells as
 // FCL boxes.
-TEST(Occupancy, CapsulesTouchExactlyTheCellsFclBoxesTouch) {
-  const RobotModel arm = planar3();
-  std::mt19937_64 rng(8);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  int hits = 0, misses = 0;
-  for (int trial = 0; trial < 60; ++trial) {
-    const double h = trial % 3 == 0 ? 0.1 : trial % 3 == 1 ? 0.05 : 0.02, pad = 0.01 * (trial % 4);
-    std::vector<Eigen::Vector3d> pts;
-    for (int k = 0; k < 30; ++k) pts.push_back({0.9 * u(rng), 0.9 * u(rng), 0.08 * u(rng)});
-    Shape map = occupancyFromPoints(pts, h);
-    map.pose =
-        Eigen::Translation3d(0.05 * u(rng), 0.05 * u(rng), 0.02 * u(rng)) *
-        Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized());
-    World octree, boxes;
-    octree.obstacles.push_back({"scan", map});
-    for (size_t k = 0; k < map.voxels.size(); ++k) {
-      Shape b;
-      b.kind = Shape::Kind::Box;
-      b.size = Eigen::Vector3d::Constant(h);
-      b.pose = map.pose * Eigen::Translation3d(map.voxels[k]);
-      boxes.obstacles.push_back({"b" + std::to_string(k), b});
-    }
-    const CollisionChecker a(arm, octree, {false, pad}), b(arm, boxes, {false, pad});
-    CollisionWorkspace wa(a), wb(b);
-    for (int k = 0; k < 400; ++k) {
-      const Eigen::Vector3d q(3 * u(rng), 3 * u(rng), 3 * u(rng));
-      const bool ca = a.inCollision(wa, q), cb = b.inCollision(wb, q);
-      ASSERT_EQ(ca, cb) << "q = " << q.transpose() << " cell " << h << " padding " << pad;
-      (ca ? hits : misses) += 1;
-    }
-  }
-  EXPECT_GT(hits, 2000);
-  EXPECT_GT(misses, 2000);
+namespace {
+
+/// planar3 carrying tool shapes the checker tests against cells directly: a tilted box, a
+/// sphere and a capsule beyond the last link.
+RobotModel planar3WithTool() {
+  RobotSpec spec = planar3().spec();
+  Shape box, ball, rod;
+  box.kind = Shape::Kind::Box;
+  box.size = {0.12, 0.06, 0.09};
+  box.pose = Eigen::Translation3d(0.08, 0.0, 0.02) *
+             Eigen::AngleAxisd(0.7, Eigen::Vector3d(1.0, 2.0, 0.5).normalized());
+  ball.kind = Shape::Kind::Sphere;
+  ball.radius = 0.05;
+  ball.pose.translation() = Eigen::Vector3d(0.18, 0.03, 0.0);
+  rod.kind = Shape::Kind::Capsule;
+  rod.radius = 0.02;
+  rod.length = 0.2;
+  rod.pose = Eigen::Translation3d(0.1, -0.05, 0.0) *
+             Eigen::AngleAxisd(1.2, Eigen::Vector3d(0.3, 1.0, 0.0).normalized());
+  spec.tool_shapes = {box, ball, rod};
+  return RobotModel(spec);
 }
 
-TEST(Occupancy, RandomScansMatchAFullRecheckAndDijkstra) {
-  const RobotModel arm = planar3();
+/// `map`'s cells as FCL boxes, one obstacle each.
+World cellBoxes(const Shape& map) {
+  World boxes;
+  for (size_t k = 0; k < map.voxels.size(); ++k) {
+    Shape b;
+    b.kind = Shape::Kind::Box;
+    b.size = Eigen::Vector3d::Constant(map.voxel_size);
+    b.pose = map.pose * Eigen::Translation3d(map.voxels[k]);
+    boxes.obstacles.push_back({"b" + std::to_string(k), b});
+  }
+  return boxes;
+}
+
+}  // namespace
+
+TEST(Occupancy, CapsulesTouchExactlyTheCellsFclBoxesTouch) {
+  for (const RobotModel& arm : {planar3(), planar3WithTool()}) {
+    std::mt19937_64 rng(8);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    int hits = 0, misses = 0;
+    for (int trial = 0; trial < 60; ++trial) {
+      const double h = trial % 3 == 0   ? 0.1
+                       : trial % 3 == 1 ? 0.05
+                                        : 0.02,
+                   pad = 0.01 * (trial % 4);
+      std::vector<Eigen::Vector3d> pts;
+      for (int k = 0; k < 30; ++k) pts.push_back({0.9 * u(rng), 0.9 * u(rng), 0.08 * u(rng)});
+      Shape map = occupancyFromPoints(pts, h);
+      map.pose =
+          Eigen::Translation3d(0.05 * u(rng), 0.05 * u(rng), 0.02 * u(rng)) *
+          Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized());
+      World octree;
+      octree.obstacles.push_back({"scan", map});
+      const CollisionChecker a(arm, octree, {false, pad}), b(arm, cellBoxes(map), {false, pad});
+      ASSERT_TRUE(a.cellsOnly());
+      EXPECT_FALSE(b.cellsOnly());
+      CollisionWorkspace wa(a), wb(b);
+      for (int k = 0; k < 400; ++k) {
+        const Eigen::Vector3d q(3 * u(rng), 3 * u(rng), 3 * u(rng));
+        const bool ca = a.inCollision(wa, q), cb = b.inCollision(wb, q);
+        ASSERT_EQ(ca, cb) << "q = " << q.transpose() << " cell " << h << " padding " << pad;
+        (ca ? hits : misses) += 1;
+      }
+    }
+    EXPECT_GT(hits, 2000);
+    EXPECT_GT(misses, 2000);
+  }
+}
+
+// cellClearances: the same verdict as the checker, and per link a clearance that is one: with
+// the padding grown by the smallest clearance the arm clears the cells (as FCL boxes), grown by
+// that plus half a cell's diagonal it touches them (the bound is tight to that).
+TEST(Occupancy, CellClearancesAreTightLowerBounds) {
+  const RobotModel arm = planar3WithTool();
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const std::vector<double> enough(3, std::numeric_limits<double>::infinity());
+  std::vector<double> clearance(3);
+  int hits = 0, bounded = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const double h = trial % 2 ? 0.05 : 0.03, pad = 0.01 * (trial % 3);
+    std::vector<Eigen::Vector3d> pts;
+    for (int k = 0; k < 25; ++k) pts.push_back({0.9 * u(rng), 0.9 * u(rng), 0.1 * u(rng)});
+    Shape map = occupancyFromPoints(pts, h);
+    map.pose = Eigen::Translation3d(0.05 * u(rng), 0.05 * u(rng), 0.0) *
+               Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d(u(rng), u(rng), 1.0).normalized());
+    World octree;
+    octree.obstacles.push_back({"scan", map});
+    const World boxes = cellBoxes(map);
+    const CollisionChecker a(arm, octree, {false, pad}), b(arm, boxes, {false, pad});
+    CollisionWorkspace wa(a), wb(b);
+    for (int k = 0; k < 40; ++k) {
+      const Eigen::Vector3d q(3 * u(rng), 3 * u(rng), 3 * u(rng));
+      forwardKinematics(arm, wa.robot, q);
+      const bool hit = a.cellClearances(wa, enough, clearance);
+      ASSERT_EQ(hit, b.inCollision(wb, q)) << "q = " << q.transpose();
+      if (hit) {
+        ++hits;
+        continue;
+      }
+      const double c = *std::min_element(clearance.begin(), clearance.end());
+      ASSERT_GT(c, 0.0);
+      // Rounded pieces only below: a box grown on every side also grows at its corners.
+      const CollisionChecker below(planar3(), boxes, {false, pad + c - 1e-7});
+      CollisionWorkspace wl(below);
+      const CollisionChecker above(arm, boxes, {false, pad + c + 0.5 * std::sqrt(3.0) * h + 1e-7});
+      CollisionWorkspace wh(above);
+      EXPECT_TRUE(above.inCollision(wh, q)) << "q = " << q.transpose() << " bound " << c;
+      if (std::min({clearance[0], clearance[1]}) == c) {  // a capsule link's bound is the least
+        EXPECT_FALSE(below.inCollision(wl, q)) << "q = " << q.transpose() << " bound " << c;
+      }
+      ++bounded;
+    }
+  }
+  EXPECT_GT(hits, 50);
+  EXPECT_GT(bounded, 100);
+}
+
+namespace {
+
+/// 200 random scans into a roadmap of `arm`: after each, every flag equals a fresh full
+/// re-check and the plan equals Dijkstra's.
+void randomScansMatchAFullRecheck(const RobotModel& arm) {
   MotionPlannerOptions opt;
   opt.roadmap.nodes = 60;
   opt.roadmap.k = 5;
@@ -275,7 +364,7 @@ TEST(Occupancy, RandomScansMatchAFullRecheckAndDijkstra) {
       EXPECT_NEAR(p.cost, truth, 1e-9 * std::max(1.0, truth));
     }
     test::expectLikeFresh(s, "scan " + std::to_string(scan));
-    if (HasFatalFailure()) return;
+    if (::testing::Test::HasFatalFailure()) return;
   }
   std::printf("200 scans: %d cells added, %d removed; %d edges blocked, %d freed\n", added, removed,
               blocked, freed);
@@ -284,6 +373,18 @@ TEST(Occupancy, RandomScansMatchAFullRecheckAndDijkstra) {
   EXPECT_GT(added, 100);
   EXPECT_GT(removed, 100);
   EXPECT_THROW((void)s.integrateScan("nothing", {}, Eigen::Vector3d::Zero()), Error);
+}
+
+}  // namespace
+
+TEST(Occupancy, RandomScansMatchAFullRecheckAndDijkstra) {
+  randomScansMatchAFullRecheck(planar3());
+}
+
+// The same with tool shapes (box, sphere, capsule) on the last link: every piece is tested
+// against the cells directly, in the re-check and in the full check alike.
+TEST(Occupancy, RandomScansWithToolShapesMatchAFullRecheck) {
+  randomScansMatchAFullRecheck(planar3WithTool());
 }
 
 namespace {

@@ -17,6 +17,7 @@
 
 #include "armplan/error.hpp"
 #include "armplan/robot/kinematics.hpp"
+#include "cell_tests.hpp"
 #include "fcl_pieces.hpp"
 #include "voxel_blocks.hpp"
 
@@ -157,12 +158,12 @@ std::vector<ObstacleGeometry> basePieces(const RobotModel& model) {
   return out;
 }
 
-/// An occupancy obstacle's cells for the capsule test, in blocks: a capsule link touches the
-/// map iff it touches one of its cell boxes. A cell whose centre is within the radius plus half
-/// the cell's edge of the segment is a hit (the centre moved half an edge towards the segment
-/// stays in the cell); one whose centre is farther than the radius plus half the cell's
-/// diagonal is a miss; only the cells in between get FCL's box-capsule test. Blocks far from the
-/// capsule are skipped by their bounding balls.
+/// An occupancy obstacle's cells for the direct piece tests (cell_tests.hpp), in blocks: a
+/// link piece touches the map iff it touches one of its cell boxes. A cell whose centre is
+/// within half the cell's edge of the piece is a hit (the centre moved half an edge towards the
+/// piece stays in the cell); one whose centre is farther than half the cell's diagonal is a
+/// miss; only the cells in between get the exact test. Blocks far from the piece are skipped by
+/// their bounding balls.
 struct VoxelMap {
   struct Block {
     Eigen::Vector3d centre;  // map frame
@@ -173,13 +174,15 @@ struct VoxelMap {
   double h = 0.0;                        // cell edge [m]
   std::vector<Eigen::Vector3d> centres;  // map frame, block by block
   std::vector<Block> blocks;
-  size_t piece = 0;  // its octree in Impl::obstacles (what other link pieces are tested with)
+  size_t piece = 0;       // its octree in Impl::obstacles (what other link pieces are tested with)
+  bool identity = false;  // the map's frame is the world's
 };
 
 VoxelMap voxelMap(const Shape& s, size_t piece) {
   VoxelMap m;
   m.pose = s.pose;
   m.inverse = s.pose.inverse();
+  m.identity = s.pose.matrix() == Eigen::Matrix4d::Identity();
   m.h = s.voxel_size;
   m.piece = piece;
   const detail::VoxelBlocks blocks = detail::voxelBlocks(s);
@@ -200,6 +203,66 @@ VoxelMap voxelMap(const Shape& s, size_t piece) {
   return m;
 }
 
+/// A link piece as the cell tests take it, in its link's frame: a segment along the local z
+/// axis (half_length either side of the origin; a capsule link: from its frame's origin to the
+/// next) with a radius, or a box with half-extents; padding included.
+struct CellPieceSpec {
+  bool box = false;
+  bool link_segment = false;  // a capsule link: o_i → o_{i+1}
+  Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
+  double half_length = 0.0, radius = 0.0;
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
+};
+
+/// True if one of `pieces` (a map's frame) touches a cell of `vm`. Otherwise `*bound` (if
+/// given) is lowered to a lower bound on their distance to every cell: blocks whose ball bound
+/// is at least `enough` count by that bound, the others cell by cell.
+bool piecesTouchCells(const VoxelMap& vm, const CellPiece* pieces, int count, double enough,
+                      double* bound) {
+  const double half = 0.5 * vm.h, half_diagonal = 0.5 * std::sqrt(3.0) * vm.h;
+  double best = bound ? *bound : std::numeric_limits<double>::infinity();
+  for (const VoxelMap::Block& block : vm.blocks) {
+    // The blocks' and cells' tests compare squared distances; roots only where a bound drops.
+    double ball = std::numeric_limits<double>::infinity();  // from the block's ball [m]
+    for (int p = 0; p < count; ++p) {
+      const double r = pieces[p].radius + block.radius;
+      const double s = squaredCoreDistance(pieces[p], block.centre);
+      if (best + r > 0.0 && s > (best + r) * (best + r)) continue;  // farther than the bound
+      ball = std::min(ball, std::sqrt(s) - r);
+    }
+    if (ball > 0.0 && (ball >= best || ball >= enough)) {
+      best = std::min(best, ball);
+      continue;
+    }
+    for (int k = block.first; k < block.first + block.count; ++k) {
+      const Eigen::Vector3d& c = vm.centres[static_cast<size_t>(k)];
+      for (int p = 0; p < count; ++p) {
+        const CellPiece& piece = pieces[p];
+        const double s = squaredCoreDistance(piece, c);
+        const double hit = piece.radius + half, miss = piece.radius + half_diagonal;
+        if (s <= hit * hit) return true;  // it holds the cell's point nearest the piece
+        if (s > miss * miss) {
+          const double lower = best + miss;  // the cell lowers the bound iff √s < lower
+          if (lower > 0.0 && s < lower * lower) best = std::sqrt(s) - miss;
+          continue;
+        }
+        if (piece.box) {
+          if (boxesOverlap(piece.centre, piece.R, piece.half, c, Eigen::Vector3d::Constant(half)))
+            return true;
+          best = std::min(best, 0.0);
+        } else {
+          const Eigen::Vector3d g = Eigen::Vector3d::Constant(half);
+          const double d = segmentBoxDistance(piece.a, piece.b, c - g, c + g) - piece.radius;
+          if (d <= 0.0) return true;
+          best = std::min(best, d);
+        }
+      }
+    }
+  }
+  if (bound) *bound = best;
+  return false;
+}
+
 }  // namespace
 
 struct CollisionChecker::Impl {
@@ -209,18 +272,23 @@ struct CollisionChecker::Impl {
   std::vector<ObstacleGeometry> base;  // the robot's base shapes (world)
   std::vector<std::vector<LinkPiece>> links;  // per link (capsule links: none)
   PieceTag capsule_tag;                       // capsules: a link, its centre
+  // Cell pieces per link (link frame; a capsule link: its segment), for links whose every
+  // piece is a capsule, sphere or box (cell_direct); the others meet maps by FCL's octree.
+  std::vector<std::vector<CellPieceSpec>> cell_pieces;
+  std::vector<bool> cell_direct;
+  bool cells_only = false;  // every obstacle a map, every link direct
 };
 
 struct CollisionWorkspace::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> base;   // the robot's base pieces
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> cells;  // per voxel map: one cell box
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> base;  // the robot's base pieces
   fcl::DynamicAABBTreeCollisionManagerd manager;
   std::vector<std::shared_ptr<fcl::Capsuled>> capsules;  // per piece (nullptr if not a capsule)
   std::vector<std::unique_ptr<PieceObject>> links;       // link pieces, link by link
   std::vector<int> link_of;                              // per piece: its link
   std::vector<int> first_piece;                          // per link + 1: first piece
-  std::vector<Eigen::Vector3d> capsule_a, capsule_b;     // segment ends per link (world)
+  std::vector<CellPiece> cell_world, cell_map;           // direct links' pieces, link by link
+  std::vector<int> cell_first;                           // per link + 1: first cell piece
   std::vector<int> order;                                // bisection order scratch
   std::deque<std::pair<int, int>> intervals;
 };
@@ -236,11 +304,6 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
     obj->computeAABB();
     if (checker.impl_->in_manager[k]) objects.push_back(obj.get());
     impl->obstacles.push_back(std::move(obj));
-  }
-  for (const VoxelMap& m : checker.impl_->voxel_maps) {
-    auto cell = std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(m.h, m.h, m.h));
-    cell->setUserData(impl->obstacles[m.piece]->getUserData());
-    impl->cells.push_back(std::move(cell));
   }
   for (const ObstacleGeometry& g : checker.impl_->base) {
     auto obj = std::make_unique<fcl::CollisionObjectd>(g.geometry, g.pose);
@@ -271,8 +334,12 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
     }
   }
   impl->first_piece.push_back(static_cast<int>(impl->links.size()));
-  impl->capsule_a.assign(static_cast<size_t>(model.dof()), Eigen::Vector3d::Zero());
-  impl->capsule_b = impl->capsule_a;
+  for (const auto& pieces : checker.impl_->cell_pieces) {
+    impl->cell_first.push_back(static_cast<int>(impl->cell_world.size()));
+    impl->cell_world.resize(impl->cell_world.size() + pieces.size());
+  }
+  impl->cell_first.push_back(static_cast<int>(impl->cell_world.size()));
+  impl->cell_map = impl->cell_world;
 }
 
 CollisionWorkspace::~CollisionWorkspace() = default;
@@ -318,6 +385,40 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
                               PieceTag{-1, mesh, local.inverse() * referencePoint(sh), margin})});
     }
   }
+  // Cell pieces: capsule links, and links of capsules, spheres and boxes only.
+  impl_->cells_only = true;
+  for (int i = 0; i < model_.dof(); ++i) {
+    const LinkGeometry& g = model_.linkGeometry(i);
+    auto& cells = impl_->cell_pieces.emplace_back();
+    bool direct = true;
+    if (g.kind == LinkGeometry::Kind::Capsule) {
+      CellPieceSpec c;
+      c.link_segment = true;
+      c.radius = g.radius + options_.padding;
+      cells.push_back(c);
+    } else {
+      for (const Shape& raw : g.shapes) {
+        const Shape sh = padded(raw, options_.padding);
+        CellPieceSpec c;
+        c.local = sh.pose;
+        if (sh.kind == Shape::Kind::Sphere || sh.kind == Shape::Kind::Capsule) {
+          c.radius = sh.radius;
+          c.half_length = sh.kind == Shape::Kind::Capsule ? 0.5 * sh.length : 0.0;
+        } else if (sh.kind == Shape::Kind::Box) {
+          c.box = true;
+          c.half = 0.5 * sh.size;
+        } else {
+          direct = false;
+        }
+        cells.push_back(c);
+      }
+    }
+    if (!direct) cells.clear();
+    impl_->cell_direct.push_back(direct);
+    impl_->cells_only = impl_->cells_only && direct;
+  }
+  for (const Obstacle& o : world_.obstacles)
+    impl_->cells_only = impl_->cells_only && o.shape.kind == Shape::Kind::Occupancy;
   for (const HazardZone& z : world_.hazards) {
     if (z.shape.kind == Shape::Kind::Occupancy)
       throw Error("hazard zone '" + z.name + "': occupancy is an obstacle kind");
@@ -379,8 +480,6 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
       PieceObject& obj = *w.links[static_cast<size_t>(w.first_piece[ui])];
       const Eigen::Vector3d& a = ws.robot.o[ui];
       const Eigen::Vector3d& b = ws.robot.o[ui + 1];
-      w.capsule_a[ui] = a;
-      w.capsule_b[ui] = b;
       const Eigen::Vector3d d = b - a;
       const double len = d.norm();
       fcl::Capsuled& cap = *w.capsules[static_cast<size_t>(w.first_piece[ui])];
@@ -400,37 +499,52 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
   }
 }
 
-namespace {
-
-/// True if the padded capsule link `link` (segment ends `aw`, `bw` in the world, radius `r`)
-/// touches a cell of `vm`; `cell` is the workspace's cell box of that map.
-bool capsuleTouchesCells(const VoxelMap& vm, const Eigen::Vector3d& aw, const Eigen::Vector3d& bw,
-                         double r, const fcl::CollisionObjectd* link, fcl::CollisionObjectd& cell) {
-  const Eigen::Vector3d a = vm.inverse * aw, b = vm.inverse * bw;
-  const Eigen::Vector3d d = b - a;
-  const double dd = d.squaredNorm();
-  auto distance = [&](const Eigen::Vector3d& c) {  // from the capsule's segment (map frame)
-    const double t = dd > 0.0 ? std::clamp((c - a).dot(d) / dd, 0.0, 1.0) : 0.0;
-    return (a + t * d - c).norm();
-  };
-  const double reach = r + 0.5 * std::sqrt(3.0) * vm.h;  // beyond it no cell box is touched
-  ContactQuery query;
-  for (const VoxelMap::Block& block : vm.blocks) {
-    if (distance(block.centre) > r + block.radius) continue;
-    for (int k = block.first; k < block.first + block.count; ++k) {
-      const Eigen::Vector3d& c = vm.centres[static_cast<size_t>(k)];
-      const double e = distance(c);
-      if (e <= r + 0.5 * vm.h) return true;  // it holds the cell's point nearest the segment
-      if (e > reach) continue;
-      cell.setTransform(vm.pose * Eigen::Translation3d(c));
-      cell.computeAABB();
-      if (touches(link, &cell, query)) return true;
+void CollisionChecker::placeCellPieces(CollisionWorkspace& ws) const {
+  CollisionWorkspace::Impl& w = *ws.impl;
+  for (int i = 0; i < model_.dof(); ++i) {
+    const auto ui = static_cast<size_t>(i);
+    const auto& specs = impl_->cell_pieces[ui];
+    Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+    frame.linear() = ws.robot.R[ui + 1];
+    frame.translation() = ws.robot.o[ui + 1];
+    for (size_t k = 0; k < specs.size(); ++k) {
+      const CellPieceSpec& c = specs[k];
+      CellPiece& p = w.cell_world[static_cast<size_t>(w.cell_first[ui]) + k];
+      p.box = c.box;
+      p.radius = c.radius;
+      p.half = c.half;
+      if (c.link_segment) {
+        p.a = ws.robot.o[ui];
+        p.b = ws.robot.o[ui + 1];
+        continue;
+      }
+      const Eigen::Isometry3d pose = frame * c.local;
+      p.centre = pose.translation();
+      p.R = pose.linear();
+      const Eigen::Vector3d axis = c.half_length * p.R.col(2);
+      p.a = p.centre - axis;
+      p.b = p.centre + axis;
     }
   }
-  return false;
 }
 
-}  // namespace
+const CellPiece* CollisionChecker::cellPiecesInMap(CollisionWorkspace& ws, size_t map) const {
+  const VoxelMap& vm = impl_->voxel_maps[map];
+  CollisionWorkspace::Impl& w = *ws.impl;
+  if (vm.identity) return w.cell_world.data();
+  for (size_t k = 0; k < w.cell_world.size(); ++k) {
+    const CellPiece& from = w.cell_world[k];
+    CellPiece& to = w.cell_map[k];
+    to.box = from.box;
+    to.radius = from.radius;
+    to.half = from.half;
+    to.a = vm.inverse * from.a;
+    to.b = vm.inverse * from.b;
+    to.centre = vm.inverse * from.centre;
+    to.R = vm.inverse.linear() * from.R;
+  }
+  return w.cell_map.data();
+}
 
 int CollisionChecker::firstObstacleHit(CollisionWorkspace& ws,
                                        const Eigen::Ref<const Eigen::VectorXd>& q) const {
@@ -441,21 +555,56 @@ int CollisionChecker::firstObstacleHit(CollisionWorkspace& ws,
     w.manager.collide(link.get(), &data, collideCallback);
     if (data.hit) return data.obstacle;
   }
-  // Occupancy maps: capsule links by their cells (see VoxelMap), other pieces by the octree.
+  // Occupancy maps: capsule, sphere and box pieces by their cells (see VoxelMap), the other
+  // links' pieces by the octree.
+  if (!impl_->voxel_maps.empty()) placeCellPieces(ws);
   for (size_t m = 0; m < impl_->voxel_maps.size(); ++m) {
     const VoxelMap& vm = impl_->voxel_maps[m];
     fcl::CollisionObjectd* tree = w.obstacles[vm.piece].get();
-    for (size_t p = 0; p < w.links.size(); ++p) {
-      if (!w.links[p]->getAABB().overlap(tree->getAABB())) continue;
-      const auto i = static_cast<size_t>(w.link_of[p]);
-      const bool hit =
-          w.capsules[p] ? capsuleTouchesCells(vm, w.capsule_a[i], w.capsule_b[i],
-                                              w.capsules[p]->radius, w.links[p].get(), *w.cells[m])
-                        : touches(w.links[p].get(), tree, data.query);
-      if (hit) return tagOf(tree).obstacle;
+    const CellPiece* pieces = cellPiecesInMap(ws, m);
+    for (int i = 0; i < model_.dof(); ++i) {
+      const auto ui = static_cast<size_t>(i);
+      if (impl_->cell_direct[ui]) {
+        const int first = w.cell_first[ui];
+        if (piecesTouchCells(vm, pieces + first, w.cell_first[ui + 1] - first, 0.0, nullptr))
+          return tagOf(tree).obstacle;
+        continue;
+      }
+      for (int p = w.first_piece[ui]; p < w.first_piece[ui + 1]; ++p) {
+        const auto& link = w.links[static_cast<size_t>(p)];
+        if (link->getAABB().overlap(tree->getAABB()) && touches(link.get(), tree, data.query))
+          return tagOf(tree).obstacle;
+      }
     }
   }
   return -1;
+}
+
+bool CollisionChecker::cellsOnly() const {
+  return impl_->cells_only;
+}
+
+bool CollisionChecker::cellClearances(CollisionWorkspace& ws, std::span<const double> enough,
+                                      std::span<double> clearance,
+                                      std::span<const std::uint8_t> links) const {
+  const auto n = static_cast<size_t>(model_.dof());
+  if (!impl_->cells_only) throw Error("cellClearances: the checker is not cellsOnly()");
+  if (enough.size() != n || clearance.size() != n || (!links.empty() && links.size() != n))
+    throw Error("cellClearances: enough, clearance and links need one entry per link");
+  placeCellPieces(ws);
+  CollisionWorkspace::Impl& w = *ws.impl;
+  std::fill(clearance.begin(), clearance.end(), std::numeric_limits<double>::infinity());
+  for (size_t m = 0; m < impl_->voxel_maps.size(); ++m) {
+    const CellPiece* pieces = cellPiecesInMap(ws, m);
+    for (size_t i = 0; i < n; ++i) {
+      if (!links.empty() && !links[i]) continue;
+      const int first = w.cell_first[i];
+      if (piecesTouchCells(impl_->voxel_maps[m], pieces + first, w.cell_first[i + 1] - first,
+                           enough[i], &clearance[i]))
+        return true;
+    }
+  }
+  return false;
 }
 
 bool CollisionChecker::inCollision(CollisionWorkspace& ws,

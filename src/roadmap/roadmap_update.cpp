@@ -11,6 +11,7 @@
 
 #include "../collision/voxel_blocks.hpp"
 #include "../util/parallel.hpp"
+#include "armplan/collision/box_tree.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/sim/edge_batch.hpp"
 
@@ -18,6 +19,8 @@ namespace armplan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Check intervals a point's clearances to a map's cells are tightened for (freeByBounds).
+constexpr double kRefineIntervals = 2.0;
 using detail::parallelFor;
 
 void sortUnique(std::vector<std::int32_t>& v) {
@@ -73,9 +76,11 @@ double clearanceBound(const RobotModel& model, const Workspace& ws, const std::v
 /// Reusable buffers of freeByBounds, one per thread.
 struct BoundsScratch {
   Eigen::VectorXd q, dq;
-  std::vector<double> clearance, step;
+  std::vector<double> clearance, step, enough;
+  std::vector<std::uint8_t> links;  // per link: its swept box meets an added obstacle
   std::vector<std::pair<int, int>> intervals;
   std::vector<Ball> near;  // the balls an item meets
+  std::vector<std::int32_t> hits;
 };
 
 /// checkMotion(q0, q1, resolution, false).valid, between two nodes within the joint limits, for
@@ -84,7 +89,9 @@ struct BoundsScratch {
 /// checked or was free before: the same interior check points, certified in bisection order.
 /// At a point where link i's clearance bound exceeds the padding's reach `pad` by c_i and link i
 /// moves at most b_i per check interval, every point within min_i c_i / b_i intervals is
-/// certified; only points no bound certifies get an exact collision check.
+/// certified; only points no bound certifies get an exact collision check. A cellsOnly()
+/// checker gives the exact answer and the padded links' clearances to its cells at once
+/// (CollisionChecker::cellClearances), tight where they decide.
 bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
                   const Eigen::Ref<const Eigen::VectorXd>& q0,
                   const Eigen::Ref<const Eigen::VectorXd>& q1, double resolution,
@@ -96,6 +103,8 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
   const int segments = CollisionChecker::checkSegments(dq, resolution);
   sc.step.resize(n);
   sc.clearance.resize(n);
+  sc.enough.resize(n);
+  const bool cells = only.cellsOnly();
   sc.q = dq / segments;
   only.linkMotionBounds(sc.q, sc.step);
   sc.intervals.clear();
@@ -106,10 +115,20 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     const int m = lo + (hi - lo) / 2;
     sc.q = q0 + (static_cast<double>(m) / segments) * dq;
     forwardKinematics(model, ws.robot, sc.q);
-    linkClearances(model, ws.robot, balls, sc.clearance.data());
+    double margin = pad;  // what the clearances must exceed
+    if (cells) {
+      // Cells are visited only where the blocks' bound would certify fewer than
+      // kRefineIntervals intervals: refining further costs more than the checks it saves.
+      const double span = std::min<double>(std::max(m - lo, hi - m) + 1.0, kRefineIntervals);
+      for (size_t i = 0; i < n; ++i) sc.enough[i] = sc.step[i] * span + 1e-9;
+      if (only.cellClearances(ws, sc.enough, sc.clearance, sc.links)) return false;
+      margin = 0.0;
+    } else {
+      linkClearances(model, ws.robot, balls, sc.clearance.data());
+    }
     double reach = 1e9;  // certified intervals on either side of m
     for (size_t i = 0; i < n; ++i) {
-      const double slack = sc.clearance[i] - pad - 1e-9;
+      const double slack = sc.clearance[i] - margin - 1e-9;
       if (!(slack > 0.0)) {
         reach = -1.0;
         break;
@@ -118,7 +137,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     }
     int k = 0;
     if (reach < 0.0) {
-      if (only.inCollision(ws, sc.q)) return false;
+      if (!cells && only.inCollision(ws, sc.q)) return false;
     } else {
       k = static_cast<int>(std::min(reach, 1e9));
     }
@@ -233,30 +252,29 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
     }
 
   // Candidates: the items whose boxes meet the region; with added obstacles, those whose boxes
-  // meet one of their boxes (within the region), each with the balls of the obstacles it meets.
-  // An item that meets none of them cannot touch them.
+  // meet one of their boxes (within the region), each with the balls of the obstacles it meets
+  // (found in parallel, by a tree of the balls' boxes). An item that meets none of them cannot
+  // touch them.
   std::vector<NodeId> nodes;
   std::vector<EdgeId> conn;
-  std::vector<std::pair<std::int32_t, std::int32_t>> node_ball, conn_ball;  // (item, ball)
-  if (added && bounds) {
+  const bool near_lists = added && bounds;
+  BoxTree ball_tree;
+  if (near_lists) {
+    ball_tree = BoxTree(ball_box);
+    std::vector<std::uint8_t> seen_node(static_cast<size_t>(rm.numNodes()), 0);
+    std::vector<std::uint8_t> seen_edge(static_cast<size_t>(rm.numEdges()), 0);
     std::vector<std::int32_t> hits;
-    for (size_t b = 0; b < balls.size(); ++b) {
-      if (ball_box[b].empty()) continue;
+    for (const Aabb& box : ball_box) {
+      if (box.empty()) continue;
       hits.clear();
-      index.nodes(ball_box[b], hits);
-      for (NodeId u : hits) node_ball.emplace_back(u, static_cast<std::int32_t>(b));
+      index.nodes(box, hits);
+      for (NodeId u : hits)
+        if (!std::exchange(seen_node[static_cast<size_t>(u)], 1)) nodes.push_back(u);
       hits.clear();
-      index.connections(ball_box[b], hits);
+      index.connections(box, hits);
       for (EdgeId e : hits)
-        if (rm.linksMayTouch(e, ball_box[b]))
-          conn_ball.emplace_back(e, static_cast<std::int32_t>(b));
+        if (!std::exchange(seen_edge[static_cast<size_t>(e)], 1)) conn.push_back(e);
     }
-    for (auto* v : {&node_ball, &conn_ball}) {
-      std::sort(v->begin(), v->end());
-      v->erase(std::unique(v->begin(), v->end()), v->end());
-    }
-    for (const auto& [u, b] : node_ball) nodes.push_back(u);
-    for (const auto& [e, b] : conn_ball) conn.push_back(e);
   } else {
     index.nodes(region, nodes);
     index.connections(region, conn);
@@ -266,15 +284,33 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   std::erase_if(nodes, [&](NodeId u) { return !wanted(rm.node_free[static_cast<size_t>(u)]); });
   sortUnique(conn);
   std::erase_if(conn, [&](EdgeId e) { return !wanted(rm.collision_free[static_cast<size_t>(e)]); });
-  // The balls an item's bound takes: all of them, or (with added obstacles) those it meets.
-  auto nearBalls = [&](const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs,
-                       std::int32_t item, std::vector<Ball>& near) -> const std::vector<Ball>& {
-    if (!(added && bounds)) return balls;
-    near.clear();
-    auto it = std::lower_bound(pairs.begin(), pairs.end(), std::make_pair(item, std::int32_t{0}));
-    for (; it != pairs.end() && it->first == item; ++it)
-      near.push_back(balls[static_cast<size_t>(it->second)]);
-    return near;
+  // The balls an item's bound takes: all of them, or (with added obstacles) those whose boxes
+  // the item's box meets (a connection: one of its links' swept boxes).
+  auto nearBalls = [&](const Aabb& item_box, EdgeId e,
+                       BoundsScratch& sc) -> const std::vector<Ball>& {
+    if (!near_lists) {
+      sc.links.assign(static_cast<size_t>(rm.dof), 1);
+      return balls;
+    }
+    sc.near.clear();
+    sc.hits.clear();
+    ball_tree.query(item_box, sc.hits);
+    std::sort(sc.hits.begin(), sc.hits.end());
+    const int n = rm.dof;
+    sc.links.assign(static_cast<size_t>(n), e < 0 ? 1 : 0);
+    for (std::int32_t b : sc.hits) {
+      const Aabb& box = ball_box[static_cast<size_t>(b)];
+      if (e >= 0 && !rm.linksMayTouch(e, box)) continue;
+      sc.near.push_back(balls[static_cast<size_t>(b)]);
+      if (e < 0 || rm.link_swept.empty()) {
+        std::fill(sc.links.begin(), sc.links.end(), 1);
+        continue;
+      }
+      const size_t first = static_cast<size_t>(e / 2) * static_cast<size_t>(n);
+      for (size_t j = 0; j < static_cast<size_t>(n); ++j)
+        if (rm.link_swept[first + j].overlaps(box)) sc.links[j] = 1;
+    }
+    return sc.near;
   };
 
   // Nodes.
@@ -285,9 +321,17 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
         CollisionWorkspace& ws = wss.local();
         BoundsScratch& sc = scratch.local();
         for (size_t k = r.begin(); k != r.end(); ++k) {
+          if (added && checker.cellsOnly()) {  // a valid node: only the new cells can block it
+            forwardKinematics(model, ws.robot, rm.configs.col(nodes[k]));
+            sc.enough.assign(static_cast<size_t>(model.dof()), 0.0);
+            sc.clearance.resize(static_cast<size_t>(model.dof()));
+            node_valid[k] = checker.cellClearances(ws, sc.enough, sc.clearance) ? 0 : 1;
+            continue;
+          }
           if (bounds && (added || model.withinLimits(rm.configs.col(nodes[k])))) {
             forwardKinematics(model, ws.robot, rm.configs.col(nodes[k]));
-            const std::vector<Ball>& near = nearBalls(node_ball, nodes[k], sc.near);
+            const std::vector<Ball>& near =
+                nearBalls(rm.node_box[static_cast<size_t>(nodes[k])], -1, sc);
             if (clearanceBound(model, ws.robot, near, sc.clearance) > pad + 1e-9) {
               node_valid[k] = 1;
               continue;
@@ -325,7 +369,11 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
             continue;
           }
           if (bounds) {
-            const std::vector<Ball>& near = nearBalls(conn_ball, e, sc.near);
+            const std::vector<Ball>& near = nearBalls(rm.swept[static_cast<size_t>(e)], e, sc);
+            if (near_lists && near.empty()) {  // no link's swept box meets an added obstacle
+              free[k] = 1;
+              continue;
+            }
             free[k] = freeByBounds(checker, ws, rm.configs.col(u), rm.configs.col(v), resolution,
                                    near, pad, sc)
                           ? 1

@@ -17,6 +17,10 @@
 
 namespace armplan {
 
+namespace detail {
+struct CellPiece;
+}
+
 /// Options of a CollisionChecker.
 struct ARMPLAN_API CheckerOptions {
   /// Also test links against each other: every pair but adjacent links and the model's
@@ -98,6 +102,19 @@ class ARMPLAN_API CollisionChecker {
   /// Index of the first obstacle some link touches at q, or -1.
   [[nodiscard]] int firstObstacleHit(CollisionWorkspace& ws,
                                      const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// True if every obstacle is an occupancy map and every link piece a capsule, sphere or box:
+  /// then cellClearances gives the obstacle part of inCollision from the cells alone.
+  [[nodiscard]] bool cellsOnly() const;
+  /// For a cellsOnly() checker, at the configuration whose forward kinematics ws.robot holds
+  /// (forwardKinematics(model(), ws.robot, q)): true if a padded link touches an occupied cell,
+  /// the same answer as firstObstacleHit(ws, q) >= 0. Otherwise clearance[i] gets a lower bound
+  /// on the distance from padded link i to every cell [m], short of the true distance by at
+  /// most half a cell's diagonal where it is below enough[i] (one entry per link each). With
+  /// `links` (one entry per link), only the links with a nonzero entry are tested; the others'
+  /// clearances are +∞.
+  [[nodiscard]] bool cellClearances(CollisionWorkspace& ws, std::span<const double> enough,
+                                    std::span<double> clearance,
+                                    std::span<const std::uint8_t> links = {}) const;
   /// Smallest distance between any link and any obstacle [m]; 0 when touching; +∞ without
   /// obstacles.
   [[nodiscard]] double clearance(CollisionWorkspace& ws,
@@ -133,6 +150,9 @@ class ARMPLAN_API CollisionChecker {
   struct Impl;
   friend class CollisionWorkspace;
   void placeLinks(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  void placeCellPieces(CollisionWorkspace& ws) const;  // from ws.robot's frames
+  // The placed cell pieces in map `map`'s frame (link i's from cell_first[i]).
+  const detail::CellPiece* cellPiecesInMap(CollisionWorkspace& ws, size_t map) const;
   RobotModel model_;
   World world_;
   CheckerOptions options_;
