@@ -11,6 +11,7 @@ target_compile_definitions(bench_dynamics PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_
 armplan_bench(bench_search bench_search.cpp)
 armplan_bench(bench_sim bench_sim.cpp)
 armplan_bench(bench_roadmap bench_roadmap.cpp)
+target_link_libraries(bench_roadmap PRIVATE armplan::ompl)  # BM_PrmVsOmpl
 armplan_bench(bench_planner bench_planner.cpp)
 target_compile_definitions(bench_planner PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 armplan_bench(bench_trajectory bench_trajectory.cpp)

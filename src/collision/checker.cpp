@@ -289,6 +289,7 @@ struct CollisionWorkspace::Impl {
   std::vector<int> first_piece;                          // per link + 1: first piece
   std::vector<CellPiece> cell_world, cell_map;           // direct links' pieces, link by link
   std::vector<int> cell_first;                           // per link + 1: first cell piece
+  std::vector<double> capsule_length;                    // per link: fixed capsule length, or 0
   std::vector<int> order;                                // bisection order scratch
   std::deque<std::pair<int, int>> intervals;
 };
@@ -334,6 +335,17 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
     }
   }
   impl->first_piece.push_back(static_cast<int>(impl->links.size()));
+  {
+    Workspace zero(model);
+    forwardKinematics(model, zero, Eigen::VectorXd::Zero(model.dof()));
+    for (int i = 0; i < model.dof(); ++i) {
+      const auto ui = static_cast<size_t>(i);
+      const bool fixed = model.linkGeometry(i).kind == LinkGeometry::Kind::Capsule &&
+                         model.joint(i).type == JointType::Revolute;
+      impl->capsule_length.push_back(fixed ? std::max((zero.o[ui + 1] - zero.o[ui]).norm(), 1e-9)
+                                           : 0.0);
+    }
+  }
   for (const auto& pieces : checker.impl_->cell_pieces) {
     impl->cell_first.push_back(static_cast<int>(impl->cell_world.size()));
     impl->cell_world.resize(impl->cell_world.size() + pieces.size());
@@ -483,18 +495,31 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
       const Eigen::Vector3d d = b - a;
       const double len = d.norm();
       fcl::Capsuled& cap = *w.capsules[static_cast<size_t>(w.first_piece[ui])];
-      // Exactly this configuration's length (not "close enough"), so boxes and results do not
-      // depend on what the workspace placed before.
-      if (const double lz = std::max(len, 1e-9); cap.lz != lz) {
+      // A revolute joint's link keeps its length: the one of q = 0, so boxes and results do
+      // not depend on what the workspace placed before; a prismatic one's is this
+      // configuration's.
+      const double fixed = w.capsule_length[ui];
+      if (const double lz = fixed > 0.0 ? fixed : std::max(len, 1e-9); cap.lz != lz) {
         cap.lz = lz;
         cap.computeLocalAABB();
       }
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      if (len > 1e-12)
-        pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d / len)
-                            .toRotationMatrix();
+      if (len > 1e-12) {
+        // The rotation of least angle taking z to the unit axis u (any one serves a capsule).
+        const Eigen::Vector3d u = d / len;
+        const double c = 1.0 + u.z();
+        if (c > 1e-6) {
+          const double k = 1.0 / c;
+          pose.linear() << 1.0 - k * u.x() * u.x(), -k * u.x() * u.y(), u.x(), -k * u.x() * u.y(),
+              1.0 - k * u.y() * u.y(), u.y(), -u.x(), -u.y(), u.z();
+        } else {
+          pose.linear() =
+              Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), u).toRotationMatrix();
+        }
+      }
       pose.translation() = 0.5 * (a + b);
-      obj.place(pose);
+      const double r = cap.radius;
+      obj.place(pose, a.cwiseMin(b).array() - r, a.cwiseMax(b).array() + r);
     }
   }
 }

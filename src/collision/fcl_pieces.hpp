@@ -47,6 +47,14 @@ class PieceObject final : public fcl::CollisionObjectd {
     computeAABB();
     grow();
   }
+  /// Sets the pose and a world box [lo, hi] the caller knows to hold the piece (FCL's own box
+  /// of a rotated piece is the cube about its bounding sphere), grown by the piece's margin.
+  void place(const Eigen::Isometry3d& pose, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    setTransform(pose);
+    aabb.min_ = lo;
+    aabb.max_ = hi;
+    grow();
+  }
 
  private:
   void grow() {
