@@ -173,3 +173,110 @@ TEST(ToolShapes, ThePumaCellPlansWithItsPayloadBox) {
                               p->roadmap().configs.col(path[k + 1]), 0.005)
                     .valid);
 }
+
+namespace {
+
+/// Points on the surface of `s` (posed in the world by `pose`), for boxes, spheres, capsules
+/// and cylinders: a grid of directions or face points, `k` per parameter.
+void surfacePoints(const Shape& s, const Eigen::Isometry3d& pose, int k,
+                   std::vector<Eigen::Vector3d>& out) {
+  for (int a = 0; a <= k; ++a)
+    for (int b = 0; b <= k; ++b) {
+      const double u = static_cast<double>(a) / k, v = static_cast<double>(b) / k;
+      const double th = M_PI * u, ph = 2.0 * M_PI * v;
+      const Eigen::Vector3d dir(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
+                                std::cos(th));
+      switch (s.kind) {
+        case Shape::Kind::Box:
+          for (int f = 0; f < 6; ++f) {  // face f: axis f / 2 at ±half
+            Eigen::Vector3d p;
+            const int ax = f / 2;
+            p[ax] = (f % 2 ? 0.5 : -0.5) * s.size[ax];
+            p[(ax + 1) % 3] = (u - 0.5) * s.size[(ax + 1) % 3];
+            p[(ax + 2) % 3] = (v - 0.5) * s.size[(ax + 2) % 3];
+            out.push_back(pose * p);
+          }
+          break;
+        case Shape::Kind::Sphere:
+          out.push_back(pose * (s.radius * dir));
+          break;
+        case Shape::Kind::Capsule:
+          for (double z : {-0.5 * s.length, 0.5 * s.length})
+            out.push_back(pose * (s.radius * dir + Eigen::Vector3d(0, 0, z)));
+          break;
+        case Shape::Kind::Cylinder:
+          out.push_back(pose * Eigen::Vector3d(s.radius * std::cos(ph), s.radius * std::sin(ph),
+                                               (u - 0.5) * s.length));
+          break;
+        default:
+          break;
+      }
+    }
+}
+
+}  // namespace
+
+// The arm's world box (CollisionChecker::linkAabb) holds every point of its capsule links and of
+// its box, sphere, capsule and cylinder tool shapes, and is the tight box of them: dense surface
+// points reach it to within the sampling's spacing, on random placement chains and poses.
+TEST(ToolShapes, LinkBoxesHoldTheShapesTightly) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), f(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    RobotSpec spec = randomPlacementChain(rng, 3 + trial % 3, false);
+    for (auto& j : spec.joints) j.geometry.radius = 0.02 + 0.03 * f(rng);
+    std::vector<Shape> tool;
+    for (const Shape::Kind kind :
+         {Shape::Kind::Box, Shape::Kind::Sphere, Shape::Kind::Capsule, Shape::Kind::Cylinder}) {
+      Shape s;
+      s.kind = kind;
+      s.size = Eigen::Vector3d(0.05 + 0.1 * f(rng), 0.05 + 0.1 * f(rng), 0.05 + 0.1 * f(rng));
+      s.radius = 0.02 + 0.04 * f(rng);
+      s.length = 0.05 + 0.15 * f(rng);
+      s.pose =
+          Eigen::Translation3d(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng)) *
+          Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized());
+      tool.push_back(s);
+    }
+    spec.tool_shapes = tool;
+    const RobotModel arm(spec);
+    const CollisionChecker checker(arm, World{});
+    CollisionWorkspace ws(checker);
+    for (int k = 0; k < 10; ++k) {
+      const Eigen::VectorXd q = randomVector(rng, arm.dof(), 3.0);
+      const Aabb box = checker.linkAabb(ws, q);
+      std::vector<Eigen::Vector3d> pts;
+      constexpr int kGrid = 40;
+      for (int i = 0; i < arm.dof(); ++i) {
+        const LinkGeometry& g = arm.linkGeometry(i);
+        Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+        frame.linear() = ws.robot.R[static_cast<size_t>(i) + 1];
+        frame.translation() = ws.robot.o[static_cast<size_t>(i) + 1];
+        if (g.kind == LinkGeometry::Kind::Capsule) {
+          Shape c;
+          c.kind = Shape::Kind::Sphere;
+          c.radius = g.radius;
+          for (int t = 0; t <= 10; ++t) {
+            Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
+            at.translation() =
+                ws.robot.o[static_cast<size_t>(i)] +
+                0.1 * t *
+                    (ws.robot.o[static_cast<size_t>(i) + 1] - ws.robot.o[static_cast<size_t>(i)]);
+            surfacePoints(c, at, kGrid, pts);
+          }
+        }
+        for (const Shape& s : g.shapes) surfacePoints(s, frame * s.pose, kGrid, pts);
+      }
+      Aabb sampled;
+      for (const Eigen::Vector3d& p : pts) {
+        sampled.extend(p);
+        ASSERT_TRUE((p.array() >= box.lower.array() - 1e-9).all() &&
+                    (p.array() <= box.upper.array() + 1e-9).all())
+            << "trial " << trial << ": a shape point outside the arm's box";
+      }
+      // The spacing of the grid on the largest shape (≤ 0.3 m · π / 40) bounds the gap.
+      EXPECT_LT((box.lower - sampled.lower).cwiseAbs().maxCoeff(), 0.004) << "trial " << trial;
+      EXPECT_LT((box.upper - sampled.upper).cwiseAbs().maxCoeff(), 0.004) << "trial " << trial;
+    }
+  }
+}

@@ -4,6 +4,8 @@
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 #include <fcl/narrowphase/distance.h>
@@ -474,6 +476,38 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
 
 CollisionChecker::~CollisionChecker() = default;
 
+namespace {
+
+/// Half-extents of the world box of a box, sphere, capsule or cylinder turned by R (false for
+/// other geometries: FCL's box about their bounding sphere serves).
+bool exactHalfExtent(const fcl::CollisionGeometryd& g, const Eigen::Matrix3d& R,
+                     Eigen::Vector3d& half) {
+  switch (g.getNodeType()) {
+    case fcl::GEOM_BOX:
+      half = R.cwiseAbs() * (0.5 * static_cast<const fcl::Boxd&>(g).side);
+      return true;
+    case fcl::GEOM_SPHERE:
+      half = Eigen::Vector3d::Constant(static_cast<const fcl::Sphered&>(g).radius);
+      return true;
+    case fcl::GEOM_CAPSULE: {
+      const auto& c = static_cast<const fcl::Capsuled&>(g);
+      half = (0.5 * c.lz) * R.col(2).cwiseAbs() + Eigen::Vector3d::Constant(c.radius);
+      return true;
+    }
+    case fcl::GEOM_CYLINDER: {
+      const auto& c = static_cast<const fcl::Cylinderd&>(g);
+      for (int i = 0; i < 3; ++i)
+        half[i] = 0.5 * c.lz * std::abs(R(i, 2)) +
+                  c.radius * std::sqrt(std::max(0.0, 1.0 - R(i, 2) * R(i, 2)));
+      return true;
+    }
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
 void CollisionChecker::placeLinks(CollisionWorkspace& ws,
                                   const Eigen::Ref<const Eigen::VectorXd>& q) const {
   forwardKinematics(model_, ws.robot, q);
@@ -486,7 +520,13 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
       frame.linear() = ws.robot.R[ui + 1];
       frame.translation() = ws.robot.o[ui + 1];
       for (size_t k = 0; k < pieces.size(); ++k) {
-        w.links[static_cast<size_t>(w.first_piece[ui]) + k]->place(frame * pieces[k].local);
+        PieceObject& obj = *w.links[static_cast<size_t>(w.first_piece[ui]) + k];
+        const Eigen::Isometry3d pose = frame * pieces[k].local;
+        Eigen::Vector3d half;
+        if (exactHalfExtent(*obj.collisionGeometry(), pose.linear(), half))
+          obj.place(pose, pose.translation() - half, pose.translation() + half);
+        else
+          obj.place(pose);
       }
     } else {
       PieceObject& obj = *w.links[static_cast<size_t>(w.first_piece[ui])];
