@@ -152,6 +152,103 @@ TEST(Collision, SweptBoxContainsTheLinksAlongTheMotion) {
   }
 }
 
+// checkMotion skips the check points a clearance bound clears (links' boxes farther from every
+// obstacle's box than the links move): its verdict must be the one of testing every point, on
+// random chains (capsule, box and tool-shape links, prismatic joints), random worlds of boxes,
+// spheres, capsules and meshes, and motions that start and end anywhere, endpoints tested or not.
+TEST(Collision, BoundedMotionChecksEqualTestingEveryPoint) {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), f(0.0, 1.0);
+  int valid = 0, invalid = 0, skipped = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    RobotSpec spec = trial % 2 ? test::randomChain(rng, 2 + trial % 5, true, false)
+                               : test::randomPlacementChain(rng, 2 + trial % 5, true, false);
+    for (auto& j : spec.joints) {
+      j.limits.lower = -3.0;
+      j.limits.upper = 3.0;
+      if (j.type == JointType::Prismatic) {
+        j.limits.lower = -0.3;
+        j.limits.upper = 0.3;
+      }
+      if (trial % 3 == 0) {
+        j.geometry.kind = LinkGeometry::Kind::Box;
+        j.geometry.box_size = Eigen::Vector3d(0.1, 0.05, 0.08);
+      }
+    }
+    if (trial % 4 == 1 && spec.joints.back().type == JointType::Revolute) {
+      Shape tool;
+      tool.kind = trial % 8 == 1 ? Shape::Kind::Cylinder : Shape::Kind::Box;
+      tool.size = Eigen::Vector3d(0.1, 0.06, 0.12);
+      tool.radius = 0.04;
+      tool.length = 0.15;
+      tool.pose =
+          Eigen::Translation3d(0.05, 0.0, 0.05) * Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitX());
+      spec.tool_shapes.push_back(tool);
+    }
+    const RobotModel arm(spec);
+    World w;
+    const int obstacles = 1 + trial % 6;
+    for (int k = 0; k < obstacles; ++k) {
+      Obstacle o;
+      o.name = "o" + std::to_string(k);
+      o.shape.pose =
+          Eigen::Translation3d(1.2 * u(rng), 1.2 * u(rng), 0.6 * u(rng)) *
+          Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), 1.0).normalized());
+      if (o.shape.pose.translation().norm() < 0.3)
+        o.shape.pose.translation() *= 3.0;  // off the base
+      switch (k % 4) {
+        case 0:
+          o.shape.kind = Shape::Kind::Box;
+          o.shape.size =
+              Eigen::Vector3d(0.02 + 0.3 * f(rng), 0.02 + 0.3 * f(rng), 0.02 + 0.3 * f(rng));
+          break;
+        case 1:  // small ones: motions that graze them
+          o.shape.kind = Shape::Kind::Sphere;
+          o.shape.radius = 0.01 + 0.05 * f(rng);
+          break;
+        case 2:
+          o.shape.kind = Shape::Kind::Capsule;
+          o.shape.radius = 0.05 + 0.1 * f(rng);
+          o.shape.length = 0.1 + 0.4 * f(rng);
+          break;
+        default:
+          o.shape.kind = Shape::Kind::Mesh;
+          o.shape.vertices = {{0, 0, 0}, {0.3, 0, 0}, {0, 0.3, 0}, {0, 0, 0.3}};
+          o.shape.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+          break;
+      }
+      w.obstacles.push_back(o);
+    }
+    const double pad = 0.01 * (trial % 3);
+    const CollisionChecker c(arm, w, {false, pad});
+    CollisionWorkspace ws(c);
+    for (int m = 0; m < 60; ++m) {
+      // Mostly motions between free configurations: what a roadmap's edges are.
+      Eigen::VectorXd q0 = test::randomVector(rng, arm.dof(), 2.0);
+      Eigen::VectorXd q1 = q0 + test::randomVector(rng, arm.dof(), 1.5);
+      for (int a = 0; a < 50 && m % 5 != 0 && !(c.isValid(ws, q0) && c.isValid(ws, q1)); ++a) {
+        q0 = test::randomVector(rng, arm.dof(), 2.0);
+        q1 = q0 + test::randomVector(rng, arm.dof(), 1.5);
+      }
+      const double res = 0.02 + 0.05 * f(rng);
+      const bool ends = m % 2 == 0;
+      const MotionCheck got = c.checkMotion(ws, q0, q1, res, ends);
+      const int segments = CollisionChecker::checkSegments(q1 - q0, res);
+      bool truth = true;
+      for (int s = ends ? 0 : 1; s <= (ends ? segments : segments - 1) && truth; ++s) {
+        const Eigen::VectorXd q = q0 + (q1 - q0) * (static_cast<double>(s) / segments);
+        truth = c.isValid(ws, q);
+      }
+      ASSERT_EQ(got.valid, truth) << "trial " << trial << " motion " << m;
+      (truth ? valid : invalid) += 1;
+      if (truth) skipped += got.samples - (ends ? 0 : 2) - got.checked;
+    }
+  }
+  EXPECT_GT(valid, 600);
+  EXPECT_GT(invalid, 600);
+  EXPECT_GT(skipped, 10000);  // the bounds do clear points
+}
+
 TEST(Collision, InvalidWorldNamesTheObstacle) {
   const RobotModel arm = twoLink();
   World w;

@@ -278,7 +278,8 @@ struct CollisionChecker::Impl {
   // piece is a capsule, sphere or box (cell_direct); the others meet maps by FCL's octree.
   std::vector<std::vector<CellPieceSpec>> cell_pieces;
   std::vector<bool> cell_direct;
-  bool cells_only = false;  // every obstacle a map, every link direct
+  bool cells_only = false;           // every obstacle a map, every link direct
+  std::vector<Aabb> obstacle_boxes;  // per obstacle: its world box (checkMotion's bounds)
 };
 
 struct CollisionWorkspace::Impl {
@@ -292,6 +293,8 @@ struct CollisionWorkspace::Impl {
   std::vector<CellPiece> cell_world, cell_map;           // direct links' pieces, link by link
   std::vector<int> cell_first;                           // per link + 1: first cell piece
   std::vector<double> capsule_length;                    // per link: fixed capsule length, or 0
+  std::vector<std::uint8_t> certified;                   // checkMotion: points a bound clears
+  std::vector<double> step;                              // checkMotion: per link, per interval
   std::vector<int> order;                                // bisection order scratch
   std::deque<std::pair<int, int>> intervals;
 };
@@ -431,8 +434,10 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
     impl_->cell_direct.push_back(direct);
     impl_->cells_only = impl_->cells_only && direct;
   }
-  for (const Obstacle& o : world_.obstacles)
+  for (const Obstacle& o : world_.obstacles) {
     impl_->cells_only = impl_->cells_only && o.shape.kind == Shape::Kind::Occupancy;
+    impl_->obstacle_boxes.push_back(shapeAabb(o.shape));
+  }
   for (const HazardZone& z : world_.hazards) {
     if (z.shape.kind == Shape::Kind::Occupancy)
       throw Error("hazard zone '" + z.name + "': occupancy is an obstacle kind");
@@ -795,6 +800,63 @@ int CollisionChecker::checkSegments(const Eigen::Ref<const Eigen::VectorXd>& dq,
   return std::max(1, static_cast<int>(steps));
 }
 
+void CollisionChecker::placeLinkBoxes(CollisionWorkspace& ws,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  forwardKinematics(model_, ws.robot, q);
+  CollisionWorkspace::Impl& w = *ws.impl;
+  for (int i = 0; i < model_.dof(); ++i) {
+    const auto ui = static_cast<size_t>(i);
+    const auto& pieces = impl_->links[ui];
+    if (model_.linkGeometry(i).kind == LinkGeometry::Kind::Capsule) {
+      const auto p = static_cast<size_t>(w.first_piece[ui]);
+      const Eigen::Vector3d& a = ws.robot.o[ui];
+      const Eigen::Vector3d& b = ws.robot.o[ui + 1];
+      const double r = w.capsules[p]->radius;
+      w.links[p]->setBox(a.cwiseMin(b).array() - r, a.cwiseMax(b).array() + r);
+      continue;
+    }
+    Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+    frame.linear() = ws.robot.R[ui + 1];
+    frame.translation() = ws.robot.o[ui + 1];
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      PieceObject& obj = *w.links[static_cast<size_t>(w.first_piece[ui]) + k];
+      const Eigen::Isometry3d pose = frame * pieces[k].local;
+      Eigen::Vector3d half;
+      if (exactHalfExtent(*obj.collisionGeometry(), pose.linear(), half))
+        obj.setBox(pose.translation() - half, pose.translation() + half);
+      else
+        obj.place(pose);
+    }
+  }
+}
+
+void CollisionChecker::certifyAround(CollisionWorkspace& ws, int s, int segments) const {
+  CollisionWorkspace::Impl& w = *ws.impl;
+  double reach = static_cast<double>(segments);  // intervals certified on either side of s
+  for (int i = 0; i < model_.dof(); ++i) {
+    const auto ui = static_cast<size_t>(i);
+    if (w.first_piece[ui] == w.first_piece[ui + 1]) continue;  // a link without geometry
+    Aabb box;
+    for (int p = w.first_piece[ui]; p < w.first_piece[ui + 1]; ++p) {
+      const fcl::AABBd& b = w.links[static_cast<size_t>(p)]->getAABB();
+      box.extend(b.min_);
+      box.extend(b.max_);
+    }
+    double clear2 = std::numeric_limits<double>::infinity();  // squared
+    for (const Aabb& o : impl_->obstacle_boxes) {
+      if (o.empty()) continue;
+      const Eigen::Vector3d gap = (o.lower - box.upper).cwiseMax(box.lower - o.upper).cwiseMax(0.0);
+      clear2 = std::min(clear2, gap.squaredNorm());
+    }
+    const double slack = std::sqrt(clear2) - 1e-9;
+    if (!(slack > 0.0)) return;
+    if (w.step[ui] > 0.0) reach = std::min(reach, slack / w.step[ui]);
+  }
+  const int k = static_cast<int>(reach);
+  std::fill(w.certified.begin() + std::max(0, s - k),
+            w.certified.begin() + std::min(segments, s + k) + 1, std::uint8_t{1});
+}
+
 MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
                                           const Eigen::Ref<const Eigen::VectorXd>& q0,
                                           const Eigen::Ref<const Eigen::VectorXd>& q1,
@@ -828,18 +890,32 @@ MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
     queue.emplace_back(lo, mid);
     queue.emplace_back(mid, hi);
   }
+  // Obstacle clearance bounds (worlds of a few obstacles, no self-collision): where link i's
+  // box lies c_i from every obstacle's box and link i moves at most step_i per interval, the
+  // points within min_i c_i / step_i intervals cannot touch an obstacle and are not tested.
+  CollisionWorkspace::Impl& w = *ws.impl;
+  const bool bounds = !options_.self_collision && !impl_->obstacle_boxes.empty() &&
+                      impl_->obstacle_boxes.size() <= kBoundedObstacles;
+  if (bounds) {
+    w.certified.assign(static_cast<size_t>(segments) + 1, 0);
+    w.step.resize(static_cast<size_t>(model_.dof()));
+    linkMotionBounds(dq / segments, w.step);
+  }
   Eigen::VectorXd q(q0.size());
   for (size_t k = 0; k < order.size(); ++k) {
     const int s = order[k];
     const double t = static_cast<double>(s) / segments;
     q = q0 + t * dq;
     const bool endpoint = s == 0 || s == segments;
-    if (out.valid && (check_endpoints || !endpoint)) {
+    const bool cleared = bounds && w.certified[static_cast<size_t>(s)];
+    if (out.valid && (check_endpoints || !endpoint) && !(cleared && model_.withinLimits(q))) {
       ++out.checked;
       if (!model_.withinLimits(q) || inCollision(ws, q)) out.valid = false;
     } else {
-      placeLinks(ws, q);
+      placeLinkBoxes(ws, q);  // the swept boxes need no contact test here
     }
+    // Bounds from the points no bound cleared (a cleared point's would mostly repeat them).
+    if (bounds && out.valid && !cleared) certifyAround(ws, s, segments);
     for (size_t i = 0; i < ws.impl->links.size(); ++i) {
       const fcl::AABBd& b = ws.impl->links[i]->getAABB();
       out.swept.extend(b.min_);

@@ -47,6 +47,13 @@ class PieceObject final : public fcl::CollisionObjectd {
     computeAABB();
     grow();
   }
+  /// Sets only the world box [lo, hi] (grown by the margin), leaving the pose as it was: for
+  /// callers that need the box alone and place the piece again before any contact test.
+  void setBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    aabb.min_ = lo;
+    aabb.max_ = hi;
+    grow();
+  }
   /// Sets the pose and a world box [lo, hi] the caller knows to hold the piece (FCL's own box
   /// of a rotated piece is the cube about its bounding sphere), grown by the piece's margin.
   void place(const Eigen::Isometry3d& pose, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {

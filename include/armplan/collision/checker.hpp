@@ -53,7 +53,9 @@ struct [[nodiscard]] ARMPLAN_API MotionCheck {
   /// check point, inflated by a bound on how far any point of the arm moves between two check
   /// points. Computed for invalid motions too, so later world changes can revive them.
   Aabb swept;
-  int checked = 0;  ///< configurations tested for collision
+  /// Configurations tested for collision; the others lie within a clearance bound of a tested
+  /// one (their links' boxes farther from every obstacle's box than the links can move).
+  int checked = 0;
   int samples = 0;  ///< check points on the segment, endpoints included
 };
 
@@ -151,6 +153,11 @@ class ARMPLAN_API CollisionChecker {
   friend class CollisionWorkspace;
   void placeLinks(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
   void placeCellPieces(CollisionWorkspace& ws) const;  // from ws.robot's frames
+  // Forward kinematics and the link pieces' world boxes only (their poses are left stale).
+  void placeLinkBoxes(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  // checkMotion: marks the points its clearance bounds clear around point s (links placed).
+  void certifyAround(CollisionWorkspace& ws, int s, int segments) const;
+  static constexpr size_t kBoundedObstacles = 64;  // more: FCL's broad phase alone
   // The placed cell pieces in map `map`'s frame (link i's from cell_first[i]).
   const detail::CellPiece* cellPiecesInMap(CollisionWorkspace& ws, size_t map) const;
   RobotModel model_;
