@@ -156,6 +156,23 @@ TEST(Occupancy, MapsAreValidatedAndOnlyObstacles) {
   EXPECT_THROW(CollisionChecker(planar3(), w), Error);
 }
 
+namespace {
+
+/// `map`'s cells as FCL boxes, one obstacle each.
+World cellBoxes(const Shape& map) {
+  World boxes;
+  for (size_t k = 0; k < map.voxels.size(); ++k) {
+    Shape b;
+    b.kind = Shape::Kind::Box;
+    b.size = Eigen::Vector3d::Constant(map.voxel_size);
+    b.pose = map.pose * Eigen::Translation3d(map.voxels[k]);
+    boxes.obstacles.push_back({"b" + std::to_string(k), b});
+  }
+  return boxes;
+}
+
+}  // namespace
+
 TEST(Occupancy, TheOctreeTouchesWhatTheSameCellsAsBoxesTouch) {
   const RobotModel arm = planar3();
   std::mt19937_64 rng(3);
@@ -166,16 +183,9 @@ TEST(Occupancy, TheOctreeTouchesWhatTheSameCellsAsBoxesTouch) {
     Shape map = occupancyFromPoints(pts, 0.06);
     map.pose =
         Eigen::Translation3d(0.01, -0.02, 0.0) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ());
-    World octree, boxes;
+    World octree;
     octree.obstacles.push_back({"scan", map});
-    for (size_t k = 0; k < map.voxels.size(); ++k) {
-      Shape b;
-      b.kind = Shape::Kind::Box;
-      b.size = Eigen::Vector3d::Constant(map.voxel_size);
-      b.pose = map.pose * Eigen::Translation3d(map.voxels[k]);
-      boxes.obstacles.push_back({"b" + std::to_string(k), b});
-    }
-    const CollisionChecker a(arm, octree, {false, pad}), b(arm, boxes, {false, pad});
+    const CollisionChecker a(arm, octree, {false, pad}), b(arm, cellBoxes(map), {false, pad});
     CollisionWorkspace wa(a), wb(b);
     int hits = 0;
     for (int k = 0; k < 2000; ++k) {
@@ -189,10 +199,6 @@ TEST(Occupancy, TheOctreeTouchesWhatTheSameCellsAsBoxesTouch) {
   }
 }
 
-// Capsule links are tested against an occupancy map's cells directly (certain hits and misses
-// from the centres' distances, FCL's box test in between): random maps of coarse and fine cells,
-// posed anywhere, with the arm's links often just touching a cell, against the same cells as
-// FCL boxes.
 namespace {
 
 /// planar3 carrying tool shapes the checker tests against cells directly: a tilted box, a
@@ -216,21 +222,12 @@ RobotModel planar3WithTool() {
   return RobotModel(spec);
 }
 
-/// `map`'s cells as FCL boxes, one obstacle each.
-World cellBoxes(const Shape& map) {
-  World boxes;
-  for (size_t k = 0; k < map.voxels.size(); ++k) {
-    Shape b;
-    b.kind = Shape::Kind::Box;
-    b.size = Eigen::Vector3d::Constant(map.voxel_size);
-    b.pose = map.pose * Eigen::Translation3d(map.voxels[k]);
-    boxes.obstacles.push_back({"b" + std::to_string(k), b});
-  }
-  return boxes;
-}
-
 }  // namespace
 
+// Capsule links and box, sphere and capsule tool pieces are tested against an occupancy map's
+// cells directly (certain hits and misses from the centres' distances, an exact test in
+// between): random maps of coarse and fine cells, posed anywhere, with the arm's links often just
+// touching a cell, against the same cells as FCL boxes.
 TEST(Occupancy, CapsulesTouchExactlyTheCellsFclBoxesTouch) {
   for (const RobotModel& arm : {planar3(), planar3WithTool()}) {
     std::mt19937_64 rng(8);

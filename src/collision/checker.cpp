@@ -288,6 +288,7 @@ struct CollisionWorkspace::Impl {
   fcl::DynamicAABBTreeCollisionManagerd manager;
   std::vector<std::shared_ptr<fcl::Capsuled>> capsules;  // per piece (nullptr if not a capsule)
   std::vector<std::unique_ptr<PieceObject>> links;       // link pieces, link by link
+  std::vector<PieceObject*> piece_ptrs;                  // the same, as plain pointers
   std::vector<int> link_of;                              // per piece: its link
   std::vector<int> first_piece;                          // per link + 1: first piece
   std::vector<CellPiece> cell_world, cell_map;           // direct links' pieces, link by link
@@ -340,6 +341,7 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
     }
   }
   impl->first_piece.push_back(static_cast<int>(impl->links.size()));
+  for (const auto& piece : impl->links) impl->piece_ptrs.push_back(piece.get());
   {
     Workspace zero(model);
     forwardKinematics(model, zero, Eigen::VectorXd::Zero(model.dof()));
@@ -511,6 +513,26 @@ bool exactHalfExtent(const fcl::CollisionGeometryd& g, const Eigen::Matrix3d& R,
   }
 }
 
+/// Places shape link `i`'s pieces at its frame in `robot` (forward kinematics done): their world
+/// boxes, exact where the shape allows, and unless `boxes_only` their poses too.
+void placeShapeLink(const Workspace& robot, size_t i, const std::vector<LinkPiece>& pieces,
+                    PieceObject* const* objects, bool boxes_only) {
+  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+  frame.linear() = robot.R[i + 1];
+  frame.translation() = robot.o[i + 1];
+  for (size_t k = 0; k < pieces.size(); ++k) {
+    PieceObject& obj = *objects[k];
+    const Eigen::Isometry3d pose = frame * pieces[k].local;
+    Eigen::Vector3d half;
+    if (!exactHalfExtent(*obj.collisionGeometry(), pose.linear(), half))
+      obj.place(pose);
+    else if (boxes_only)
+      obj.setBox(pose.translation() - half, pose.translation() + half);
+    else
+      obj.place(pose, pose.translation() - half, pose.translation() + half);
+  }
+}
+
 }  // namespace
 
 void CollisionChecker::placeLinks(CollisionWorkspace& ws,
@@ -521,18 +543,8 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
     const auto ui = static_cast<size_t>(i);
     const auto& pieces = impl_->links[ui];
     if (model_.linkGeometry(i).kind != LinkGeometry::Kind::Capsule) {
-      Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
-      frame.linear() = ws.robot.R[ui + 1];
-      frame.translation() = ws.robot.o[ui + 1];
-      for (size_t k = 0; k < pieces.size(); ++k) {
-        PieceObject& obj = *w.links[static_cast<size_t>(w.first_piece[ui]) + k];
-        const Eigen::Isometry3d pose = frame * pieces[k].local;
-        Eigen::Vector3d half;
-        if (exactHalfExtent(*obj.collisionGeometry(), pose.linear(), half))
-          obj.place(pose, pose.translation() - half, pose.translation() + half);
-        else
-          obj.place(pose);
-      }
+      placeShapeLink(ws.robot, ui, pieces,
+                     w.piece_ptrs.data() + static_cast<size_t>(w.first_piece[ui]), false);
     } else {
       PieceObject& obj = *w.links[static_cast<size_t>(w.first_piece[ui])];
       const Eigen::Vector3d& a = ws.robot.o[ui];
@@ -815,18 +827,8 @@ void CollisionChecker::placeLinkBoxes(CollisionWorkspace& ws,
       w.links[p]->setBox(a.cwiseMin(b).array() - r, a.cwiseMax(b).array() + r);
       continue;
     }
-    Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
-    frame.linear() = ws.robot.R[ui + 1];
-    frame.translation() = ws.robot.o[ui + 1];
-    for (size_t k = 0; k < pieces.size(); ++k) {
-      PieceObject& obj = *w.links[static_cast<size_t>(w.first_piece[ui]) + k];
-      const Eigen::Isometry3d pose = frame * pieces[k].local;
-      Eigen::Vector3d half;
-      if (exactHalfExtent(*obj.collisionGeometry(), pose.linear(), half))
-        obj.setBox(pose.translation() - half, pose.translation() + half);
-      else
-        obj.place(pose);
-    }
+    placeShapeLink(ws.robot, ui, pieces,
+                   w.piece_ptrs.data() + static_cast<size_t>(w.first_piece[ui]), true);
   }
 }
 
