@@ -295,6 +295,20 @@ TEST(Occupancy, CellClearancesAreTightLowerBounds) {
       }
       const double c = *std::min_element(clearance.begin(), clearance.end());
       ASSERT_GT(c, 0.0);
+      // Finite `enough` and `beyond`: the same bound where it is below enough, at least enough
+      // elsewhere, never above beyond.
+      std::vector<double> e(3), far(3), capped(3);
+      std::mt19937_64 caps(static_cast<std::uint64_t>(100 * trial + k));
+      for (size_t i = 0; i < 3; ++i) {
+        e[i] = 0.1 * (1.0 + u(caps));
+        far[i] = e[i] * (1.5 + u(caps));
+      }
+      ASSERT_FALSE(a.cellClearances(wa, e, capped, {}, far));
+      for (size_t i = 0; i < 3; ++i) {
+        EXPECT_LE(capped[i], std::max(e[i], far[i]) + 1e-12) << "link " << i;
+        EXPECT_LE(capped[i], clearance[i] + 1e-12) << "link " << i;
+        EXPECT_GE(capped[i], std::min(clearance[i], e[i]) - 1e-12) << "link " << i;
+      }
       // Rounded pieces only below: a box grown on every side also grows at its corners.
       const CollisionChecker below(planar3(), boxes, {false, pad + c - 1e-7});
       CollisionWorkspace wl(below);

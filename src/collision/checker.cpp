@@ -17,6 +17,7 @@
 #include <functional>
 #include <limits>
 
+#include "armplan/collision/box_tree.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "cell_tests.hpp"
@@ -164,8 +165,8 @@ std::vector<ObstacleGeometry> basePieces(const RobotModel& model) {
 /// link piece touches the map iff it touches one of its cell boxes. A cell whose centre is
 /// within half the cell's edge of the piece is a hit (the centre moved half an edge towards the
 /// piece stays in the cell); one whose centre is farther than half the cell's diagonal is a
-/// miss; only the cells in between get the exact test. Blocks far from the piece are skipped by
-/// their bounding balls.
+/// miss; only the cells in between get the exact test. A tree of the blocks' ball boxes gives
+/// the blocks near a piece; blocks farther are skipped by their bounding balls.
 struct VoxelMap {
   struct Block {
     Eigen::Vector3d centre;  // map frame
@@ -176,6 +177,7 @@ struct VoxelMap {
   double h = 0.0;                        // cell edge [m]
   std::vector<Eigen::Vector3d> centres;  // map frame, block by block
   std::vector<Block> blocks;
+  BoxTree tree;           // the blocks' ball boxes (map frame)
   size_t piece = 0;       // its octree in Impl::obstacles (what other link pieces are tested with)
   bool identity = false;  // the map's frame is the world's
 };
@@ -202,6 +204,11 @@ VoxelMap voxelMap(const Shape& s, size_t piece) {
     b.radius += half_diagonal;
     m.blocks.push_back(b);
   }
+  std::vector<Aabb> balls;
+  balls.reserve(m.blocks.size());
+  for (const VoxelMap::Block& b : m.blocks)
+    balls.push_back({b.centre.array() - b.radius, b.centre.array() + b.radius});
+  m.tree = BoxTree(balls);
   return m;
 }
 
@@ -216,36 +223,48 @@ struct CellPieceSpec {
   Eigen::Vector3d half = Eigen::Vector3d::Zero();
 };
 
+/// The box of a piece's core (its segment, or its turned box) grown by `grow` [m].
+Aabb coreBox(const CellPiece& p, double grow) {
+  if (p.box) {
+    const Eigen::Vector3d e = p.R.cwiseAbs() * p.half + Eigen::Vector3d::Constant(grow);
+    return {p.centre - e, p.centre + e};
+  }
+  const Eigen::Vector3d g = Eigen::Vector3d::Constant(grow);
+  return {p.a.cwiseMin(p.b) - g, p.a.cwiseMax(p.b) + g};
+}
+
 /// True if one of `pieces` (a map's frame) touches a cell of `vm`. Otherwise `*bound` (if
-/// given) is lowered to a lower bound on their distance to every cell: blocks whose ball bound
-/// is at least `enough` count by that bound, the others cell by cell.
+/// given) is lowered to a lower bound on their distance to every cell, and to `beyond`: blocks
+/// farther than `beyond` from a piece are not visited, blocks whose ball bound is at least
+/// `enough` count by that bound, the others cell by cell. `hits`: scratch.
 bool piecesTouchCells(const VoxelMap& vm, const CellPiece* pieces, int count, double enough,
-                      double* bound) {
+                      double beyond, double* bound, std::vector<std::int32_t>& hits) {
   const double half = 0.5 * vm.h, half_diagonal = 0.5 * std::sqrt(3.0) * vm.h;
+  beyond = std::max({beyond, enough, 0.0});
   double best = bound ? *bound : std::numeric_limits<double>::infinity();
-  for (const VoxelMap::Block& block : vm.blocks) {
-    // The blocks' and cells' tests compare squared distances; roots only where a bound drops.
-    double ball = std::numeric_limits<double>::infinity();  // from the block's ball [m]
-    for (int p = 0; p < count; ++p) {
-      const double r = pieces[p].radius + block.radius;
-      const double s = squaredCoreDistance(pieces[p], block.centre);
+  for (int p = 0; p < count; ++p) {
+    const CellPiece& piece = pieces[p];
+    const double hit = piece.radius + half, miss = piece.radius + half_diagonal;
+    hits.clear();
+    vm.tree.query(coreBox(piece, piece.radius + std::max(0.0, std::min(beyond, best))), hits);
+    for (const std::int32_t id : hits) {
+      const VoxelMap::Block& block = vm.blocks[static_cast<size_t>(id)];
+      // The blocks' and cells' tests compare squared distances; roots only where a bound drops.
+      const double r = piece.radius + block.radius;
+      const double s = squaredCoreDistance(piece, block.centre);
       if (best + r > 0.0 && s > (best + r) * (best + r)) continue;  // farther than the bound
-      ball = std::min(ball, std::sqrt(s) - r);
-    }
-    if (ball > 0.0 && (ball >= best || ball >= enough)) {
-      best = std::min(best, ball);
-      continue;
-    }
-    for (int k = block.first; k < block.first + block.count; ++k) {
-      const Eigen::Vector3d& c = vm.centres[static_cast<size_t>(k)];
-      for (int p = 0; p < count; ++p) {
-        const CellPiece& piece = pieces[p];
-        const double s = squaredCoreDistance(piece, c);
-        const double hit = piece.radius + half, miss = piece.radius + half_diagonal;
-        if (s <= hit * hit) return true;  // it holds the cell's point nearest the piece
-        if (s > miss * miss) {
-          const double lower = best + miss;  // the cell lowers the bound iff √s < lower
-          if (lower > 0.0 && s < lower * lower) best = std::sqrt(s) - miss;
+      const double ball = std::sqrt(s) - r;                         // from the block's ball [m]
+      if (ball > 0.0 && (ball >= best || ball >= enough)) {
+        best = std::min(best, ball);
+        continue;
+      }
+      for (int k = block.first; k < block.first + block.count; ++k) {
+        const Eigen::Vector3d& c = vm.centres[static_cast<size_t>(k)];
+        const double sc = squaredCoreDistance(piece, c);
+        if (sc <= hit * hit) return true;  // it holds the cell's point nearest the piece
+        if (sc > miss * miss) {
+          const double lower = best + miss;  // the cell lowers the bound iff √sc < lower
+          if (lower > 0.0 && sc < lower * lower) best = std::sqrt(sc) - miss;
           continue;
         }
         if (piece.box) {
@@ -261,7 +280,7 @@ bool piecesTouchCells(const VoxelMap& vm, const CellPiece* pieces, int count, do
       }
     }
   }
-  if (bound) *bound = best;
+  if (bound) *bound = std::min(best, beyond);
   return false;
 }
 
@@ -293,6 +312,7 @@ struct CollisionWorkspace::Impl {
   std::vector<int> first_piece;                          // per link + 1: first piece
   std::vector<CellPiece> cell_world, cell_map;           // direct links' pieces, link by link
   std::vector<int> cell_first;                           // per link + 1: first cell piece
+  std::vector<std::int32_t> block_hits;                  // a map's blocks near a piece
   std::vector<double> capsule_length;                    // per link: fixed capsule length, or 0
   std::vector<std::uint8_t> certified;                   // checkMotion: points a bound clears
   std::vector<double> step;                              // checkMotion: per link, per interval
@@ -648,7 +668,8 @@ int CollisionChecker::firstObstacleHit(CollisionWorkspace& ws,
       const auto ui = static_cast<size_t>(i);
       if (impl_->cell_direct[ui]) {
         const int first = w.cell_first[ui];
-        if (piecesTouchCells(vm, pieces + first, w.cell_first[ui + 1] - first, 0.0, nullptr))
+        if (piecesTouchCells(vm, pieces + first, w.cell_first[ui + 1] - first, 0.0, 0.0, nullptr,
+                             w.block_hits))
           return tagOf(tree).obstacle;
         continue;
       }
@@ -668,11 +689,13 @@ bool CollisionChecker::cellsOnly() const {
 
 bool CollisionChecker::cellClearances(CollisionWorkspace& ws, std::span<const double> enough,
                                       std::span<double> clearance,
-                                      std::span<const std::uint8_t> links) const {
+                                      std::span<const std::uint8_t> links,
+                                      std::span<const double> beyond) const {
   const auto n = static_cast<size_t>(model_.dof());
   if (!impl_->cells_only) throw Error("cellClearances: the checker is not cellsOnly()");
-  if (enough.size() != n || clearance.size() != n || (!links.empty() && links.size() != n))
-    throw Error("cellClearances: enough, clearance and links need one entry per link");
+  if (enough.size() != n || clearance.size() != n || (!links.empty() && links.size() != n) ||
+      (!beyond.empty() && beyond.size() != n))
+    throw Error("cellClearances: enough, clearance, links and beyond need one entry per link");
   placeCellPieces(ws);
   CollisionWorkspace::Impl& w = *ws.impl;
   std::fill(clearance.begin(), clearance.end(), std::numeric_limits<double>::infinity());
@@ -682,7 +705,8 @@ bool CollisionChecker::cellClearances(CollisionWorkspace& ws, std::span<const do
       if (!links.empty() && !links[i]) continue;
       const int first = w.cell_first[i];
       if (piecesTouchCells(impl_->voxel_maps[m], pieces + first, w.cell_first[i + 1] - first,
-                           enough[i], &clearance[i]))
+                           enough[i], beyond.empty() ? enough[i] : beyond[i], &clearance[i],
+                           w.block_hits))
         return true;
     }
   }

@@ -76,7 +76,7 @@ double clearanceBound(const RobotModel& model, const Workspace& ws, const std::v
 /// Reusable buffers of freeByBounds, one per thread.
 struct BoundsScratch {
   Eigen::VectorXd q, dq;
-  std::vector<double> clearance, step, enough;
+  std::vector<double> clearance, step, enough, beyond;
   std::vector<std::uint8_t> links;  // per link: its swept box meets an added obstacle
   std::vector<std::pair<int, int>> intervals;
   std::vector<Ball> near;  // the balls an item meets
@@ -104,6 +104,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
   sc.step.resize(n);
   sc.clearance.resize(n);
   sc.enough.resize(n);
+  sc.beyond.resize(n);
   const bool cells = only.cellsOnly();
   sc.q = dq / segments;
   only.linkMotionBounds(sc.q, sc.step);
@@ -119,9 +120,15 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     if (cells) {
       // Cells are visited only where the blocks' bound would certify fewer than
       // kRefineIntervals intervals: refining further costs more than the checks it saves.
-      const double span = std::min<double>(std::max(m - lo, hi - m) + 1.0, kRefineIntervals);
-      for (size_t i = 0; i < n; ++i) sc.enough[i] = sc.step[i] * span + 1e-9;
-      if (only.cellClearances(ws, sc.enough, sc.clearance, sc.links)) return false;
+      // Clearances beyond the interval's far end certify nothing more: cells farther are not
+      // visited.
+      const double whole = std::max(m - lo, hi - m) + 1.0;
+      const double span = std::min(whole, kRefineIntervals);
+      for (size_t i = 0; i < n; ++i) {
+        sc.enough[i] = sc.step[i] * span + 1e-9;
+        sc.beyond[i] = sc.step[i] * whole + 2e-9;
+      }
+      if (only.cellClearances(ws, sc.enough, sc.clearance, sc.links, sc.beyond)) return false;
       margin = 0.0;
     } else {
       linkClearances(model, ws.robot, balls, sc.clearance.data());

@@ -111,12 +111,14 @@ class ARMPLAN_API CollisionChecker {
   /// (forwardKinematics(model(), ws.robot, q)): true if a padded link touches an occupied cell,
   /// the same answer as firstObstacleHit(ws, q) >= 0. Otherwise clearance[i] gets a lower bound
   /// on the distance from padded link i to every cell [m], short of the true distance by at
-  /// most half a cell's diagonal where it is below enough[i] (one entry per link each). With
-  /// `links` (one entry per link), only the links with a nonzero entry are tested; the others'
-  /// clearances are +∞.
+  /// most half a cell's diagonal where it is below enough[i] (one entry per link each), and at
+  /// most max(enough[i], beyond[i]) [m]: cells farther than that are not visited (`beyond`
+  /// defaults to `enough`). With `links` (one entry per link), only the links with a nonzero
+  /// entry are tested; the others' clearances are +∞.
   [[nodiscard]] bool cellClearances(CollisionWorkspace& ws, std::span<const double> enough,
                                     std::span<double> clearance,
-                                    std::span<const std::uint8_t> links = {}) const;
+                                    std::span<const std::uint8_t> links = {},
+                                    std::span<const double> beyond = {}) const;
   /// Smallest distance between any link and any obstacle [m]; 0 when touching; +∞ without
   /// obstacles.
   [[nodiscard]] double clearance(CollisionWorkspace& ws,
