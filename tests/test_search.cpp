@@ -223,6 +223,78 @@ TEST(HugePageAllocator, VectorsGrowShrinkAndAlign) {
 
 // The inline closed forms against their formulas in every dimension (2, 3, 6 and 7 are unrolled),
 // user callables, and the default h = 0.
+namespace {
+
+/// Every array a DirectedGraph exposes equals `b`'s.
+void expectSameGraph(const DirectedGraph& a, const DirectedGraph& b) {
+  ASSERT_EQ(a.numNodes(), b.numNodes());
+  ASSERT_EQ(a.numEdges(), b.numEdges());
+  for (EdgeId e = 0; e < a.numEdges(); ++e) {
+    ASSERT_EQ(a.source(e), b.source(e)) << "edge " << e;
+    ASSERT_EQ(a.target(e), b.target(e)) << "edge " << e;
+    ASSERT_EQ(a.outArcOf(e), b.outArcOf(e)) << "edge " << e;
+    ASSERT_EQ(a.inArcOf(e), b.inArcOf(e)) << "edge " << e;
+  }
+  auto same = [](ArcView x, ArcView y) {
+    if (x.size() != y.size()) return false;
+    for (size_t k = 0; k < x.size(); ++k)
+      if (x[k].node != y[k].node || x[k].edge != y[k].edge) return false;
+    return true;
+  };
+  for (NodeId u = 0; u < a.numNodes(); ++u) {
+    ASSERT_EQ(a.successorOffset(u), b.successorOffset(u)) << "node " << u;
+    ASSERT_EQ(a.predecessorOffset(u), b.predecessorOffset(u)) << "node " << u;
+    ASSERT_TRUE(same(a.successors(u), b.successors(u))) << "node " << u;
+    ASSERT_TRUE(same(a.predecessors(u), b.predecessors(u))) << "node " << u;
+  }
+}
+
+}  // namespace
+
+// replaceEdges (in place for small tails, a full sort otherwise) against a graph built from
+// scratch on the same edge list, over random sequences that grow, shrink and rewire the tail.
+TEST(DirectedGraph, ReplacedEdgesEqualAFreshBuild) {
+  std::mt19937_64 rng(17);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int base_nodes = 1 + static_cast<int>(rng() % 300);
+    std::vector<std::pair<NodeId, NodeId>> edges;
+    const int base_edges = static_cast<int>(rng() % (8 * static_cast<unsigned>(base_nodes)));
+    for (int e = 0; e < base_edges; ++e)
+      edges.emplace_back(static_cast<NodeId>(rng() % static_cast<unsigned>(base_nodes)),
+                         static_cast<NodeId>(rng() % static_cast<unsigned>(base_nodes)));
+    DirectedGraph g(base_nodes, edges);
+    int nodes = base_nodes;
+    for (int step = 0; step < 30; ++step) {
+      const auto first = static_cast<EdgeId>(
+          rng() % 4 == 0 ? rng() % (edges.size() + 1)
+                         : edges.size() - std::min<size_t>(edges.size(), rng() % 30));
+      const int extra = static_cast<int>(rng() % 4);  // nodes past the kept edges' largest
+      NodeId largest = -1;
+      for (EdgeId e = 0; e < first; ++e)
+        largest = std::max(
+            {largest, edges[static_cast<size_t>(e)].first, edges[static_cast<size_t>(e)].second});
+      nodes = std::max(largest + 1, 1) + extra + (rng() % 3 == 0 ? 0 : base_nodes / 2);
+      std::vector<std::pair<NodeId, NodeId>> tail;
+      const int count = static_cast<int>(rng() % 25);
+      for (int k = 0; k < count; ++k)
+        tail.emplace_back(static_cast<NodeId>(rng() % static_cast<unsigned>(nodes)),
+                          static_cast<NodeId>(rng() % static_cast<unsigned>(nodes)));
+      edges.resize(static_cast<size_t>(first));
+      edges.insert(edges.end(), tail.begin(), tail.end());
+      g.replaceEdges(nodes, first, tail);
+      expectSameGraph(g, DirectedGraph(nodes, edges));
+      if (HasFatalFailure()) return;
+    }
+  }
+  // Bad input leaves the graph as it was.
+  DirectedGraph g(3, std::vector<std::pair<NodeId, NodeId>>{{0, 1}, {1, 2}});
+  const std::vector<std::pair<NodeId, NodeId>> bad{{0, 3}};
+  EXPECT_THROW(g.replaceEdges(3, 1, bad), Error);
+  EXPECT_THROW(g.replaceEdges(3, 3, {}), Error);
+  EXPECT_THROW(g.replaceEdges(1, 2, {}), Error);  // kept edge 1 -> 2 outside one node
+  expectSameGraph(g, DirectedGraph(3, std::vector<std::pair<NodeId, NodeId>>{{0, 1}, {1, 2}}));
+}
+
 TEST(Heuristics, ClosedFormsMatchTheirFormulas) {
   std::mt19937_64 rng(8);
   std::uniform_real_distribution<double> u(-2.0, 2.0);

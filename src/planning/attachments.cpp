@@ -136,11 +136,7 @@ AttachResult MotionPlanner::attach(const Eigen::VectorXd& q, bool as_start) {
 
 void MotionPlanner::rebuildAttachments() {
   Roadmap& rm = roadmap_;
-  const auto E0 = static_cast<size_t>(base_edges_);
-  std::vector<std::pair<NodeId, NodeId>> pairs;
-  pairs.reserve(E0);
-  for (EdgeId e = 0; e < base_edges_; ++e)
-    pairs.emplace_back(rm.graph.source(e), rm.graph.target(e));
+  std::vector<std::pair<NodeId, NodeId>> pairs;  // the attachments' edges
   int N = base_nodes_, E = base_edges_;
   for (const auto& a : attachments_) {
     ++N;
@@ -160,7 +156,7 @@ void MotionPlanner::rebuildAttachments() {
     ++node;
     edge += a->edges();
   }
-  rm.graph = DirectedGraph(N, pairs);
+  rm.graph.replaceEdges(N, base_edges_, pairs);
   index_->setExtras(rm, base_nodes_, base_edges_);
 }
 

@@ -75,6 +75,10 @@ class ARMPLAN_API DirectedGraph {
   DirectedGraph() = default;
   /// Builds the CSR from (source, target) pairs; throws armplan::Error on an out-of-range node.
   DirectedGraph(int num_nodes, std::span<const std::pair<NodeId, NodeId>> edges);
+  /// Keeps edges [0, first), replaces the others by `tail` (ids first, first + 1, …) and gives
+  /// the graph `num_nodes` nodes, reusing the arrays' storage; throws armplan::Error on an
+  /// out-of-range node or `first`, and then leaves the graph as it was.
+  void replaceEdges(int num_nodes, EdgeId first, std::span<const std::pair<NodeId, NodeId>> tail);
 
   [[nodiscard]] int numNodes() const { return num_nodes_; }
   [[nodiscard]] int numEdges() const { return static_cast<int>(source_.size()); }
@@ -141,6 +145,8 @@ class ARMPLAN_API DirectedGraph {
     const auto e = static_cast<size_t>(start[static_cast<size_t>(u) + 1]);
     return {node.data() + b, edge.data() + b, e - b};
   }
+
+  void buildArcs();
 
   int num_nodes_ = 0;
   // Large arrays live on huge pages (see HugePageAllocator): searches visit them in graph order.
