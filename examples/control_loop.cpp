@@ -90,10 +90,10 @@ int main() {
       speed_after = qd.norm();
       std::cout << "sensed a ball at t = " << t << " s; replanned from t = " << switch_at
                 << " s in " << 1e3 * replan_s << " ms (world update " << 1e3 * update_s
-                << " ms; look-ahead " << 1e3 * kLookAhead << " ms): " << toString(next.status)
-                << ", " << next.energy << " J in " << next.duration << " s, tracking error "
-                << next.max_tracking_error << " rad"
-                << (next.reason.empty() ? "" : " (" + next.reason + ")") << "\n";
+                << " ms, attach " << 1e3 * planner.lastAttach().seconds << " ms; look-ahead "
+                << 1e3 * kLookAhead << " ms): " << toString(next.status) << ", " << next.energy
+                << " J in " << next.duration << " s, tracking error " << next.max_tracking_error
+                << " rad" << (next.reason.empty() ? "" : " (" + next.reason + ")") << "\n";
       if (next.status == TrajectoryStatus::Unsafe) return 1;
       // Follow the current motion until the switch, then the new one from its start.
       for (; t + kDt <= switch_at + 1e-12; t += kDt, ++ticks) tick(motion.trajectory, t);

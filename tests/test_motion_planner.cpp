@@ -186,6 +186,9 @@ TEST(MotionPlanner, AttachesStartAndGoalConfigurations) {
   EXPECT_EQ(at.node, base);
   EXPECT_EQ(s.start(), base);
   EXPECT_GT(at.free_edges, 0);
+  EXPECT_GT(at.seconds, 0.0);
+  EXPECT_EQ(s.lastAttach().node, at.node);
+  EXPECT_EQ(s.lastAttach().seconds, at.seconds);
   const PlanResult p = s.plan();
   ASSERT_TRUE(p.found());
   EXPECT_EQ(p.path.front(), base);

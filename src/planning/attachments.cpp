@@ -4,6 +4,7 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 #include <memory>
 #include <utility>
@@ -16,12 +17,25 @@
 
 namespace armplan {
 
+namespace {
+
+template <class F>
+AttachResult timed(AttachResult& last, F&& attach) {
+  const auto t0 = std::chrono::steady_clock::now();
+  AttachResult r = attach();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  last = r;
+  return r;
+}
+
+}  // namespace
+
 AttachResult MotionPlanner::setStart(const Eigen::VectorXd& q) {
-  return attach(q, true);
+  return timed(last_attach_, [&] { return attach(q, true); });
 }
 
 AttachResult MotionPlanner::setGoal(const Eigen::VectorXd& q) {
-  return attach(q, false);
+  return timed(last_attach_, [&] { return attach(q, false); });
 }
 
 AttachResult MotionPlanner::attach(const Eigen::VectorXd& q, bool as_start) {

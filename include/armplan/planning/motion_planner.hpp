@@ -106,6 +106,7 @@ struct [[nodiscard]] ARMPLAN_API AttachResult {
   /// and back (first_edge + 2k + 1).
   EdgeId first_edge = -1;
   int edges = 0;
+  double seconds = 0.0;  ///< wall time of the attach, search restart included [s]
 };
 
 /// One edge of a path: what the roadmap knows about it.
@@ -215,6 +216,8 @@ class ARMPLAN_API MotionPlanner {
   /// Cost of the last path found (+∞ if none).
   [[nodiscard]] double lastCost() const;
   [[nodiscard]] const ReplanStats& lastStats() const { return stats_; }
+  /// The last setStart(q) or setGoal(q), replanFrom's included.
+  [[nodiscard]] const AttachResult& lastAttach() const { return last_attach_; }
   /// Edges simulated on demand so far by the lazy evaluation (EnergyEvaluation::Lazy).
   [[nodiscard]] int lazilySimulatedEdges() const { return lazy_simulated_; }
   /// Largest |E_RK4 − E_nominal| / |E_RK4| over those edges.
@@ -313,6 +316,7 @@ class ARMPLAN_API MotionPlanner {
   Heuristic heuristic_;  ///< the planner's (for edgeCostFloor)
   double kappa_ = 0.0;
   ReplanStats stats_, pending_;
+  AttachResult last_attach_{AttachStatus::Attached, kNoNode, 0};
   std::unique_ptr<EdgeWorkspace> lazy_ws_;
   std::unique_ptr<EdgeRun> lazy_run_;
   std::vector<EdgeId> lazy_queue_;  ///< the last path's nominal edges, in path order
