@@ -35,34 +35,35 @@ DirectedGraph::DirectedGraph(int num_nodes, std::span<const std::pair<NodeId, No
 namespace {
 
 /// One side (successors or predecessors) of the CSR, updated in place when edges [first, m0)
-/// with keys `old_key` (sources or targets) are replaced by edges with keys `new_key` and other
-/// ends `new_other`: every row keeps its arcs of edges below `first` (a prefix: arcs are in edge
-/// order), shifted in runs of rows, and gets the new edges' arcs after them, the result equal
-/// to a full counting sort. plan() allocates everything; apply() then cannot fail.
+/// with keys `old_key` (sources or targets) are replaced by `tail`: every row keeps its arcs of
+/// edges below `first` (a prefix: arcs are in edge order), shifted in runs of rows, and gets the
+/// new edges' arcs after them, the result equal to a full counting sort. plan() allocates
+/// everything; apply() then cannot fail.
 class CsrUpdate {
  public:
   CsrUpdate(LargeVector<std::int32_t>& start, LargeVector<NodeId>& node, LargeVector<EdgeId>& edge,
             LargeVector<std::int32_t>& arc)
       : start_(start), node_(node), edge_(edge), arc_(arc) {}
 
+  using Pair = std::pair<NodeId, NodeId>;
+  /// `side`: the member of a tail pair that is its row (first for successors).
   void plan(size_t n0, size_t n1, size_t first, std::span<const NodeId> old_key,
-            std::span<const NodeId> new_key) {
-    n0_ = n0;
+            std::span<const Pair> tail, NodeId Pair::*side) {
     n1_ = n1;
     first_ = first;
-    new_key_ = new_key;
-    const size_t m1 = first + new_key.size();
+    added_ = tail.size();
+    const size_t m1 = first + tail.size();
     // New row lengths, and the rows whose arcs change (sorted).
     len_.assign(n1, 0);
     for (size_t u = 0; u < n0; ++u) len_[u] = start_[u + 1] - start_[u];
-    touched_.reserve(old_key.size() + new_key.size());
+    touched_.reserve(old_key.size() + tail.size());
     for (const NodeId u : old_key) {
       --len_[static_cast<size_t>(u)];
       touched_.push_back(u);
     }
-    for (const NodeId u : new_key) {
-      ++len_[static_cast<size_t>(u)];
-      touched_.push_back(u);
+    for (const Pair& edge : tail) {
+      ++len_[static_cast<size_t>(edge.*side)];
+      touched_.push_back(edge.*side);
     }
     std::sort(touched_.begin(), touched_.end());
     touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());
@@ -74,7 +75,7 @@ class CsrUpdate {
       kept_[t] = u < n0 ? start_[u + 1] - start_[u] : 0;
     }
     for (const NodeId u : old_key) --kept_[slot(u)];
-    for (const NodeId u : new_key) ++fresh_[slot(u)];
+    for (const Pair& edge : tail) ++fresh_[slot(edge.*side)];
     // Segments that move as one: runs of untouched rows, and each touched row's kept prefix.
     shift_.assign(n0 + 1, 0);
     std::int32_t at = 0;  // new start of the row
@@ -102,9 +103,9 @@ class CsrUpdate {
     start_.reserve(n1 + 1);
   }
 
-  /// `key`: per kept edge its row; `new_other`: per new edge its other end.
-  void apply(const LargeVector<NodeId>& key, std::span<const NodeId> new_other) {
-    const size_t m1 = first_ + new_key_.size();
+  /// `key`, `other`: per edge (the new ones written) its row and its other end.
+  void apply(const LargeVector<NodeId>& key, const LargeVector<NodeId>& other) {
+    const size_t m1 = first_ + added_;
     if (m1 > node_.size()) {
       node_.resize(m1);
       edge_.resize(m1);
@@ -128,12 +129,12 @@ class CsrUpdate {
     arc_.resize(m1);
     for (size_t e = 0; e < first_; ++e) arc_[e] += shift_[static_cast<size_t>(key[e])];
     // The new edges' arcs after each row's kept ones, in edge order.
-    for (size_t k = 0; k < new_key_.size(); ++k) {
-      const NodeId u = new_key_[k];
+    for (size_t e = first_; e < m1; ++e) {
+      const NodeId u = key[e];
       const std::int32_t a = start_[static_cast<size_t>(u)] + kept_[slot(u)]++;
-      node_[static_cast<size_t>(a)] = new_other[k];
-      edge_[static_cast<size_t>(a)] = static_cast<EdgeId>(first_ + k);
-      arc_[first_ + k] = a;
+      node_[static_cast<size_t>(a)] = other[e];
+      edge_[static_cast<size_t>(a)] = static_cast<EdgeId>(e);
+      arc_[e] = a;
     }
   }
 
@@ -149,8 +150,7 @@ class CsrUpdate {
   LargeVector<NodeId>& node_;
   LargeVector<EdgeId>& edge_;
   LargeVector<std::int32_t>& arc_;
-  size_t n0_ = 0, n1_ = 0, first_ = 0;
-  std::span<const NodeId> new_key_;
+  size_t n1_ = 0, first_ = 0, added_ = 0;
   std::vector<std::int32_t> len_, kept_, fresh_, shift_;
   std::vector<NodeId> touched_;
   std::vector<Segment> segments_;
@@ -173,11 +173,6 @@ void DirectedGraph::replaceEdges(int num_nodes, EdgeId first,
   // Everything that allocates comes first: a failure leaves the graph as it was.
   const size_t m1 = kept + tail.size();
   const auto n0 = static_cast<size_t>(num_nodes_), n1 = static_cast<size_t>(num_nodes);
-  std::vector<NodeId> new_source(tail.size()), new_target(tail.size());
-  for (size_t k = 0; k < tail.size(); ++k) {
-    new_source[k] = tail[k].first;
-    new_target[k] = tail[k].second;
-  }
   source_.reserve(m1);
   target_.reserve(m1);
   // In place when few edges change on a graph that does not shrink; else a full sort.
@@ -187,8 +182,9 @@ void DirectedGraph::replaceEdges(int num_nodes, EdgeId first,
   CsrUpdate out(out_start_, out_node_, out_edge_, out_arc_);
   CsrUpdate in(in_start_, in_node_, in_edge_, in_arc_);
   if (in_place) {
-    out.plan(n0, n1, kept, std::span<const NodeId>(source_).subspan(kept), new_source);
-    in.plan(n0, n1, kept, std::span<const NodeId>(target_).subspan(kept), new_target);
+    using Pair = CsrUpdate::Pair;
+    out.plan(n0, n1, kept, std::span<const NodeId>(source_).subspan(kept), tail, &Pair::first);
+    in.plan(n0, n1, kept, std::span<const NodeId>(target_).subspan(kept), tail, &Pair::second);
   } else {
     for (auto* a : {&out_start_, &in_start_}) a->reserve(n1 + 1);
     for (auto* a : {&out_node_, &in_node_}) a->reserve(m1);
@@ -198,14 +194,16 @@ void DirectedGraph::replaceEdges(int num_nodes, EdgeId first,
   num_nodes_ = num_nodes;
   source_.resize(kept);
   target_.resize(kept);
-  source_.insert(source_.end(), new_source.begin(), new_source.end());
-  target_.insert(target_.end(), new_target.begin(), new_target.end());
+  for (const auto& [u, v] : tail) {  // within the reserved capacity
+    source_.push_back(u);
+    target_.push_back(v);
+  }
   if (!in_place) {
     buildArcs();
     return;
   }
-  out.apply(source_, new_target);
-  in.apply(target_, new_source);
+  out.apply(source_, target_);
+  in.apply(target_, source_);
 }
 
 void DirectedGraph::buildArcs() {
