@@ -204,3 +204,61 @@ TEST(EdgeSimulator, NominalEnergyEqualsABruteForceQuadratureOfTheMotorPower) {
   }
   EXPECT_GE(compared, 15);
 }
+
+TEST(EdgeSimulator, NominalEnergyLocatesSignChangesCloserThanItsSearchGrid) {
+  // A joint's power can dip through 0 and back within a few milliseconds (a short braking
+  // against a small load): a pair of sign changes closer than the sign-change grid's cells,
+  // which no sign change on the grid shows. Seeded random edges (the population of the RK4
+  // comparison above), regeneration off and partial: per joint, the nominal energy equals the
+  // brute-force quadrature, and the oracle's own samples show at least one such pair (missed, it
+  // costs ~1e-7 of the energy, far above the tolerance here).
+  std::mt19937_64 rng(11);
+  int narrow = 0, compared = 0;
+  for (int trial = 0; trial < 48; ++trial) {
+    const int n = trial % 3 == 0 ? 3 : (trial % 3 == 1 ? 6 : 7);
+    const RobotModel arm(test::randomChain(rng, n, false, trial % 4 != 0));
+    SimulationParams sp;
+    sp.dt = 5e-4;
+    sp.regeneration = trial % 2 == 1;
+    MotorParams m = motorPreset(trial % 4 < 2 ? MotorPreset::Geared : MotorPreset::Thesis);
+    m.voltage_limit.reset();
+    m.current_limit.reset();
+    sp.electrical = ElectricalModel::QuasiStatic;
+    const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+    EdgeWorkspace ws(sim);
+    const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
+    if (trial % 4 >= 2) continue;  // quasi-static current only (the oracle's cheap case)
+    const NominalEnergy e = sim.nominalEnergy(ws, q0, q1);
+    if (!e.ok()) continue;
+    ++compared;
+    const QuinticProfile ref(q0, q1, e.duration);
+    const Eigen::VectorXd oracle = bruteForceEnergy(sim, ref, 40000);
+    const double scale = oracle.cwiseAbs().sum();
+    for (int j = 0; j < n; ++j)
+      EXPECT_NEAR(e.joint_energy[j], oracle[j], 3e-9 * scale)
+          << "trial " << trial << " joint " << j << " n " << n;
+    // Sign changes of each joint's power closer than a sixteenth of a quarter of the edge (the
+    // grid's cell on an unrefined panel), sampled every T/20000.
+    Workspace dyn(arm);
+    Eigen::VectorXd q(n), qd(n), qdd(n), cur(n), volt(n);
+    std::vector<double> last(static_cast<size_t>(n), -1.0), prev_p(static_cast<size_t>(n), 0.0);
+    for (int k = 0; k <= 20000; ++k) {
+      const double t = e.duration * k / 20000.0;
+      ref.evaluate(t, q, qd, qdd);
+      sim.motorCommands(dyn, q, qd, qdd, cur, volt);
+      for (int j = 0; j < n; ++j) {
+        const auto uj = static_cast<size_t>(j);
+        const double p = volt[j] * cur[j];
+        if (k > 0 && (p > 0.0) != (prev_p[uj] > 0.0)) {
+          if (last[uj] >= 0.0 && t - last[uj] < e.duration / 64.0 && t - last[uj] > 0.0 &&
+              std::abs(prev_p[uj]) > 0.0)
+            ++narrow;
+          last[uj] = t;
+        }
+        prev_p[uj] = p;
+      }
+    }
+  }
+  EXPECT_GE(compared, 20);
+  EXPECT_GE(narrow, 1) << "no pair of sign changes inside one grid cell in the population";
+}

@@ -38,6 +38,9 @@ void QuinticProfile::reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
   goal_ = q1;
   dq_ = q1 - q0;
   duration_ = duration;
+  inv_duration_ = 1.0 / duration;
+  velocity_scale_ = 30.0 * inv_duration_;
+  acceleration_scale_ = 60.0 * inv_duration_ * inv_duration_;
 }
 
 void QuinticProfile::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q,
@@ -64,9 +67,9 @@ void QuinticProfile::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q,
 
 void QuinticProfile::evaluateJoint(int j, double t, double& qd, double& qdd) const {
   // q̇ = Δq/T·30s²(1−s)², q̈ = Δq/T²·60s(1−s)(1−2s), s = t/T.
-  const double T = duration_, sn = std::clamp(t / T, 0.0, 1.0), dq = dq_[j];
-  qd = dq / T * 30.0 * sn * sn * (1.0 - sn) * (1.0 - sn);
-  qdd = dq / (T * T) * 60.0 * sn * (1.0 - sn) * (1.0 - 2.0 * sn);
+  const double sn = std::clamp(t * inv_duration_, 0.0, 1.0), dq = dq_[j], rest = 1.0 - sn;
+  qd = dq * velocity_scale_ * sn * sn * rest * rest;
+  qdd = dq * acceleration_scale_ * sn * rest * (1.0 - 2.0 * sn);
 }
 
 }  // namespace armplan

@@ -9,7 +9,6 @@
 #include <Eigen/Core>
 
 #include "../util/gauss_legendre.hpp"
-#include "../util/tanh.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/sim/edge_simulator.hpp"
@@ -22,7 +21,7 @@ using detail::GaussLegendre;
 using detail::kNodes;
 constexpr int kInitialPanels = 4;  // [0, T] split before any refinement
 constexpr int kMaxPanels = 512;    // refinement cap; beyond it the result is not exact
-constexpr int kRootGrid = 32;      // sign-change search cells per panel
+constexpr int kRootGrid = 16;      // sign-change search cells per panel
 constexpr int kGrid = kRootGrid + 1;
 /// |q̇|/ε above which tanh(q̇/ε) is ±1 in double precision (1 − tanh(20) < 10^−17).
 constexpr double kFlatFriction = 20.0;
@@ -134,6 +133,42 @@ bool resolvedByOneRule(const double* x, const double* qd, const double* qdd, int
     nearest = std::min(nearest, r);
   }
   return nearest - 0.5 * gap >= 0.7 * hs;
+}
+
+/// One joint's motor and friction constants in the power (per unit of the rigid-body torque).
+struct JointPower {
+  double inv_nkt = 0.0;     // 1 / (N·K_t) [A/(N·m)]
+  double resistance = 0.0;  // [Ω]
+  double ken = 0.0;         // N·K_e [V·s/rad]
+  double viscous = 0.0, coulomb = 0.0;
+  double inductance = 0.0;  // [H]; used when the current is not quasi-static
+};
+
+/// Current i, voltage V and power p = V·i of one joint at `count` points where the rigid-body
+/// torque is tau (dτ/dx = dtau, dynamic current only) and the reference has velocity qd and
+/// acceleration qdd; the friction F_v·q̇ + F_c·tanh(q̇/ε) in closed form. Coefficient-wise array
+/// code (vectorised exp): tanh(u) = sign(u)·(1 − e^−2|u|)/(1 + e^−2|u|), exactly ±1 in double
+/// precision where |u| >= 20.
+void jointPower(const JointPower& k, bool quasi, double inv_eps, double inv_h, int count,
+                const double* tau, const double* dtau, const double* qd, const double* qdd,
+                double* i, double* V, double* p) {
+  using Map = Eigen::Map<Eigen::ArrayXd>;
+  using CMap = Eigen::Map<const Eigen::ArrayXd>;
+  const CMap T(tau, count), QD(qd, count);
+  Map I(i, count), U(V, count), P(p, count);
+  P = (-2.0 * inv_eps * QD.abs()).exp();
+  P = (1.0 - P) / (1.0 + P);
+  P = (QD < 0.0).select(-P, P);  // tanh(q̇/ε)
+  I = (T + k.viscous * QD + k.coulomb * P) * k.inv_nkt;
+  if (quasi) {
+    U = k.resistance * I + k.ken * QD;
+  } else {
+    const CMap D(dtau, count), QDD(qdd, count);
+    U = k.resistance * I + k.ken * QD +
+        k.inductance * k.inv_nkt *
+            (D * inv_h + (k.viscous + k.coulomb * inv_eps * (1.0 - P.square())) * QDD);
+  }
+  P = U * I;
 }
 
 }  // namespace
@@ -258,32 +293,15 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         ws.node_qdd[at] = ws.qdd_ref[j];
       }
     }
-    // Current, voltage and power of joint j where the interpolated rigid-body torque is tau
-    // (d tau/dx = dtau) and the reference has velocity qd and acceleration qdd; friction is
-    // added in closed form.
-    struct Electrical {
-      double i, V, p;
-    };
-    auto power = [&](int j, double tau_rigid, double dtau, double qd, double qdd) {
-      const MotorParams& mot = motors_[static_cast<size_t>(j)];
-      const double u = qd * inv_eps;
-      const double th = std::abs(u) < kFlatFriction ? detail::tanhOneExp(u) : std::copysign(1.0, u);
-      const double inv_nkt = 1.0 / nkt_[j];
-      const double i = (tau_rigid + viscous_[j] * qd + coulomb_[j] * th) * inv_nkt;
-      double V = mot.resistance * i + ken_[j] * qd;
-      if (!quasi)
-        V += mot.inductance *
-             (dtau * inv_h + (viscous_[j] + coulomb_[j] * (1.0 - th * th) * inv_eps) * qdd) *
-             inv_nkt;
-      return Electrical{i, V, V * i};
-    };
-    // Anywhere on the panel (x in [−1, 1]): the series and joint j's reference in closed form.
-    auto powerAt = [&](int j, double x) {
-      double qd = 0.0, qdd = 0.0, tau = 0.0, dtau = 0.0;
+    // Joint j's power anywhere on the panel (x in [−1, 1]): the series and its reference in
+    // closed form.
+    auto powerAt = [&](const JointPower& k, int j, double x) {
+      double qd = 0.0, qdd = 0.0, tau = 0.0, dtau = 0.0, i = 0.0, V = 0.0, p = 0.0;
       ref.evaluateJoint(j, c + h * x, qd, qdd);
       const size_t at = static_cast<size_t>(j) * stride;
       series(&ws.coef[at], quasi ? nullptr : &ws.dcoef[at], x, tau, dtau);
-      return power(j, tau, dtau, qd, qdd);
+      jointPower(k, quasi, inv_eps, inv_h, 1, &tau, &dtau, &qd, &qdd, &i, &V, &p);
+      return p;
     };
     auto clipped = [eta](double p) { return p >= 0.0 ? p : eta * p; };
     const auto& grid_x = gridPoints();
@@ -293,22 +311,29 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
       const double* dj = &ws.dcoef[static_cast<size_t>(j) * stride];
       const double* qd_j = &ws.node_qd[static_cast<size_t>(j) * motion_stride];
       const double* qdd_j = &ws.node_qdd[static_cast<size_t>(j) * motion_stride];
-      // The power on the grid and the limits there.
-      double pg[kGrid];
+      const JointPower jp{1.0 / nkt_[j], mot.resistance, ken_[j],
+                          viscous_[j],   coulomb_[j],    mot.inductance};
+      // The power at the panel's nodes (where the interpolant is the computed torque) and on
+      // the sign-change grid, and the limits at both.
+      double pn[kNodes], in[kNodes], vn[kNodes], pg[kGrid], ig[kGrid], vg[kGrid];
+      jointPower(jp, quasi, inv_eps, inv_h, kNodes, &ws.node_tau[static_cast<size_t>(j) * stride],
+                 quasi ? nullptr : &node_dtau(0, j), qd_j, qdd_j, in, vn, pn);
+      jointPower(jp, quasi, inv_eps, inv_h, kGrid, &grid_tau(0, j),
+                 quasi ? nullptr : &grid_dtau(0, j), qd_j + stride, qdd_j + stride, ig, vg, pg);
       double p_scale = 0.0;
-      for (int g = 0; g < kGrid; ++g) {
-        const double qd = qd_j[stride + static_cast<size_t>(g)];
-        const double qdd = qdd_j[stride + static_cast<size_t>(g)];
-        const auto [i, V, p] = power(j, grid_tau(g, j), quasi ? 0.0 : grid_dtau(g, j), qd, qdd);
-        pg[g] = p;
-        p_scale = std::max(p_scale, std::abs(p));
-        if (mot.current_limit && std::abs(i) > *mot.current_limit)
-          out.status = EdgeStatus::CurrentLimit;
-        if (mot.voltage_limit && std::abs(V) > *mot.voltage_limit) out.exact = false;
-        const auto& effort = model.joint(j).limits.effort;
-        if (effort && std::abs(i * nkt_[j]) > *effort && out.status == EdgeStatus::Ok)
-          out.status = EdgeStatus::TorqueLimit;
-      }
+      const auto& effort = model.joint(j).limits.effort;
+      auto limits = [&](const double* i, const double* V, const double* p, int count) {
+        for (int k = 0; k < count; ++k) {
+          p_scale = std::max(p_scale, std::abs(p[k]));
+          if (mot.current_limit && std::abs(i[k]) > *mot.current_limit)
+            out.status = EdgeStatus::CurrentLimit;
+          if (mot.voltage_limit && std::abs(V[k]) > *mot.voltage_limit) out.exact = false;
+          if (effort && std::abs(i[k] * nkt_[j]) > *effort && out.status == EdgeStatus::Ok)
+            out.status = EdgeStatus::TorqueLimit;
+        }
+      };
+      limits(ig, vg, pg, kGrid);
+      limits(in, vn, pn, kNodes);
       const bool smooth =
           resolvedByOneRule(grid_x.data(), qd_j + stride, qdd_j + stride, kGrid, h, eps);
       // Sign changes of p_j on the grid, located on the interpolant by regula falsi (Illinois).
@@ -318,7 +343,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         for (int it = 0; it < 100 && hi - lo > 1e-13; ++it) {
           x = (lo * phi - hi * plo) / (phi - plo);
           if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
-          const double px = powerAt(j, x).p;
+          const double px = powerAt(jp, j, x);
           if (std::abs(px) * (hi - lo) <= 1e-15 * p_scale) return x;
           if ((px > 0.0) == (plo > 0.0)) {
             lo = x;
@@ -334,24 +359,70 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         }
         return x;
       };
-      double roots[kGrid + 1];
+      constexpr double kCell = 2.0 / kRootGrid;
+      double roots[3 * kGrid];
       int nroots = 0;
       roots[nroots++] = -1.0;
       for (int g = 1; g < kGrid; ++g)
         if ((pg[g] > 0.0) != (pg[g - 1] > 0.0))
-          roots[nroots++] = signChange(-1.0 + 2.0 * (g - 1) / kRootGrid, -1.0 + 2.0 * g / kRootGrid,
-                                       pg[g - 1], pg[g]);
+          roots[nroots++] = signChange(grid_x[static_cast<size_t>(g) - 1],
+                                       grid_x[static_cast<size_t>(g)], pg[g - 1], pg[g]);
+      // A dip: p_j turning toward 0 between grid points without a sign change on the grid (a
+      // pair of sign changes closer than a cell). At each local minimum of |p_j| on the grid
+      // (ends included) the parabola through it and its neighbours predicts the extremum; where
+      // that comes within half of the sampled |p_j| of 0, successive parabolic steps on the
+      // interpolant look for the other sign, and the pair of sign changes around it is located.
+      for (int g = 0; g < kGrid; ++g) {
+        const double s = pg[g] > 0.0 ? 1.0 : -1.0;
+        if (g > 0 && s * pg[g - 1] <= s * pg[g]) continue;
+        if (g + 1 < kGrid && s * pg[g + 1] < s * pg[g]) continue;
+        const int mid = std::clamp(g, 1, kGrid - 2);  // the parabola's centre sample
+        if (s * pg[mid - 1] <= 0.0 || s * pg[mid] <= 0.0 || s * pg[mid + 1] <= 0.0) continue;
+        // The dip lies within a cell of x_g, between grid points of p_j's sign.
+        const int gl_ = std::max(g - 1, 0), gr = std::min(g + 1, kGrid - 1);
+        const double xl = grid_x[static_cast<size_t>(gl_)], xr = grid_x[static_cast<size_t>(gr)];
+        double xa = grid_x[static_cast<size_t>(mid) - 1], xb = grid_x[static_cast<size_t>(mid)],
+               xc = grid_x[static_cast<size_t>(mid) + 1];
+        double fa = s * pg[mid - 1], fb = s * pg[mid], fc = s * pg[mid + 1];
+        double best = s * pg[g], xbest = grid_x[static_cast<size_t>(g)];
+        for (int it = 0; it < 8; ++it) {
+          // The vertex of the parabola through (xa, fa), (xb, fb), (xc, fc).
+          const double da = xa - xb, dc = xc - xb, ga = (fa - fb) / da, gc = (fc - fb) / dc;
+          const double curv = (gc - ga) / (dc - da);  // half the second derivative
+          if (!(curv > 0.0)) break;
+          const double slope = ga - curv * da;  // at xb
+          const double x = std::clamp(xb - 0.5 * slope / curv, xl, xr);
+          if (it == 0 && fb - 0.25 * slope * slope / curv > 0.5 * best) break;  // no dip
+          if (std::abs(x - xbest) < 1e-12) break;
+          const double fx = s * powerAt(jp, j, x);
+          if (fx <= 0.0) {  // the other sign: a sign change either side of x
+            const double p_x = s * fx, p_best = s * best;
+            if (x < xbest) {
+              roots[nroots++] = signChange(xl, x, pg[gl_], p_x);
+              roots[nroots++] = signChange(x, xbest, p_x, p_best);
+            } else {
+              roots[nroots++] = signChange(xbest, x, p_best, p_x);
+              roots[nroots++] = signChange(x, xr, p_x, pg[gr]);
+            }
+            break;
+          }
+          if (fx >= best) break;
+          // The three points around the new best.
+          if (x < xb) {
+            xc = xb, fc = fb;
+          } else {
+            xa = xb, fa = fb;
+          }
+          xb = x, fb = fx;
+          best = fx, xbest = x;
+        }
+      }
+      std::sort(roots + 1, roots + nroots);
       roots[nroots++] = 1.0;
-      // The panel's own nodes, where the interpolant is the computed torque: GL16 on [−1, 1].
+      // The panel's own nodes: GL16 on [−1, 1].
       auto onNodes = [&] {
         double sum = 0.0;
-        for (int i = 0; i < kNodes; ++i) {
-          const auto ui = static_cast<size_t>(i);
-          const double dtau = quasi ? 0.0 : node_dtau(i, j);
-          sum += gl.w[ui] * clipped(power(j, ws.node_tau[static_cast<size_t>(j) * stride + ui],
-                                          dtau, qd_j[ui], qdd_j[ui])
-                                        .p);
-        }
+        for (int k = 0; k < kNodes; ++k) sum += gl.w[static_cast<size_t>(k)] * clipped(pn[k]);
         return sum;
       };
       // ∫ clipped(p_j) over each piece between sign changes: one GL16 where it resolves the
@@ -384,11 +455,11 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
             p1[i] = p2;
           }
         }
-        double sum = 0.0, qd[kNodes], qdd[kNodes];
-        for (int i = 0; i < kNodes; ++i) {
-          ref.evaluateJoint(j, c + h * xs[i], qd[i], qdd[i]);
-          sum += gl.w[static_cast<size_t>(i)] * clipped(power(j, ts[i], ds[i], qd[i], qdd[i]).p);
-        }
+        double qd[kNodes], qdd[kNodes], i[kNodes], V[kNodes], p[kNodes];
+        for (int k = 0; k < kNodes; ++k) ref.evaluateJoint(j, c + h * xs[k], qd[k], qdd[k]);
+        jointPower(jp, quasi, inv_eps, inv_h, kNodes, ts, ds, qd, qdd, i, V, p);
+        double sum = 0.0;
+        for (int k = 0; k < kNodes; ++k) sum += gl.w[static_cast<size_t>(k)] * clipped(p[k]);
         const double hs = h * hm;
         return Piece{hm * sum, resolvedByOneRule(gl.x.data(), qd, qdd, kNodes, hs, eps)};
       };

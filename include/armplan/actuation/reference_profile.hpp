@@ -52,6 +52,8 @@ class ARMPLAN_API QuinticProfile final : public JointReference {
  private:
   Eigen::VectorXd q0_, dq_, goal_;
   double duration_ = 1.0;
+  double inv_duration_ = 1.0, velocity_scale_ = 30.0,
+         acceleration_scale_ = 60.0;  // 1/T, 30/T, 60/T²
 };
 
 }  // namespace armplan
