@@ -67,9 +67,17 @@ void QuinticProfile::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q,
 
 void QuinticProfile::evaluateJoint(int j, double t, double& qd, double& qdd) const {
   // q̇ = Δq/T·30s²(1−s)², q̈ = Δq/T²·60s(1−s)(1−2s), s = t/T.
-  const double sn = std::clamp(t * inv_duration_, 0.0, 1.0), dq = dq_[j], rest = 1.0 - sn;
-  qd = dq * velocity_scale_ * sn * sn * rest * rest;
-  qdd = dq * acceleration_scale_ * sn * rest * (1.0 - 2.0 * sn);
+  evaluateJointBatch(j, &t, 1, &qd, &qdd);
+}
+
+void QuinticProfile::evaluateJointBatch(int j, const double* t, int count, double* qd,
+                                        double* qdd) const {
+  const double v = dq_[j] * velocity_scale_, a = dq_[j] * acceleration_scale_;
+  for (int k = 0; k < count; ++k) {
+    const double sn = std::clamp(t[k] * inv_duration_, 0.0, 1.0), rest = 1.0 - sn;
+    qd[k] = v * sn * sn * rest * rest;
+    qdd[k] = a * sn * rest * (1.0 - 2.0 * sn);
+  }
 }
 
 }  // namespace armplan

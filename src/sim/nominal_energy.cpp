@@ -124,13 +124,17 @@ bool resolvedByOneRule(const double* x, const double* qd, const double* qdd, int
   gap *= hs;
   jerk *= 1.5;
   if (min_speed - 0.75 * gap * max_acc >= kFlatFriction * eps) return true;
-  double nearest = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < count; ++i) {
-    const double H = std::sqrt(qd[i] * qd[i] + 0.25 * M_PI * M_PI * eps * eps);
-    const double a = std::abs(qdd[i]);
-    const double r = jerk > 0.0 ? (std::sqrt(a * a + 2.0 * jerk * H) - a) / jerk
-                                : (a > 0.0 ? H / a : std::numeric_limits<double>::infinity());
-    nearest = std::min(nearest, r);
+  // The pole distance r at every sample, as array code (vectorised square roots).
+  const Eigen::Map<const Eigen::ArrayXd> QD(qd, count), QDD(qdd, count);
+  const auto A = QDD.abs();
+  double nearest = 0.0;
+  const auto H = (QD.square() + 0.25 * M_PI * M_PI * eps * eps).sqrt();
+  if (jerk > 0.0) {
+    nearest = ((A.square() + 2.0 * jerk * H).sqrt() - A).minCoeff() / jerk;
+  } else {
+    nearest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < count; ++i)
+      if (qdd[i] != 0.0) nearest = std::min(nearest, H[i] / std::abs(qdd[i]));
   }
   return nearest - 0.5 * gap >= 0.7 * hs;
 }
@@ -284,14 +288,12 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
       grid_dtau.noalias() = at_grid * D;
       node_dtau.noalias() = Eigen::Map<const RowMatrix<kNodes, kNodes>>(gl.P.data()) * D;
     }
-    // The reference's velocity and acceleration on the sign-change grid, all joints at once.
-    for (int g = 0; g < kGrid; ++g) {
-      ref.evaluate(c + h * (-1.0 + 2.0 * g / kRootGrid), ws.q_ref, ws.qd_ref, ws.qdd_ref);
-      for (int j = 0; j < n; ++j) {
-        const size_t at = static_cast<size_t>(j) * motion_stride + stride + static_cast<size_t>(g);
-        ws.node_qd[at] = ws.qd_ref[j];
-        ws.node_qdd[at] = ws.qdd_ref[j];
-      }
+    // The reference's velocity and acceleration on the sign-change grid.
+    double grid_t[kGrid];
+    for (int g = 0; g < kGrid; ++g) grid_t[g] = c + h * gridPoints()[static_cast<size_t>(g)];
+    for (int j = 0; j < n; ++j) {
+      const size_t at = static_cast<size_t>(j) * motion_stride + stride;
+      ref.evaluateJointBatch(j, grid_t, kGrid, &ws.node_qd[at], &ws.node_qdd[at]);
     }
     // Joint j's power anywhere on the panel (x in [−1, 1]): the series and its reference in
     // closed form.
@@ -437,9 +439,10 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
       auto gl16 = [&](double lo, double hi) {
         const Recurrence& rec = recurrence();
         const double cm = 0.5 * (lo + hi), hm = 0.5 * (hi - lo);
-        double xs[kNodes], p0[kNodes], p1[kNodes], ts[kNodes], ds[kNodes];
+        double xs[kNodes], p0[kNodes], p1[kNodes], ts[kNodes], ds[kNodes], at[kNodes];
         for (int i = 0; i < kNodes; ++i) {
           xs[i] = cm + hm * gl.x[static_cast<size_t>(i)];
+          at[i] = c + h * xs[i];
           p0[i] = 1.0;
           p1[i] = xs[i];
           ts[i] = cj[0] + cj[1] * xs[i];
@@ -447,6 +450,15 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         }
         for (int k = 1; k + 1 < kNodes; ++k) {
           const double a = rec.a[static_cast<size_t>(k)], b = rec.b[static_cast<size_t>(k)];
+          if (quasi) {  // τ only
+            for (int i = 0; i < kNodes; ++i) {
+              const double p2 = a * xs[i] * p1[i] + b * p0[i];
+              ts[i] += cj[k + 1] * p2;
+              p0[i] = p1[i];
+              p1[i] = p2;
+            }
+            continue;
+          }
           for (int i = 0; i < kNodes; ++i) {
             const double p2 = a * xs[i] * p1[i] + b * p0[i];
             ts[i] += cj[k + 1] * p2;
@@ -456,7 +468,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
           }
         }
         double qd[kNodes], qdd[kNodes], i[kNodes], V[kNodes], p[kNodes];
-        for (int k = 0; k < kNodes; ++k) ref.evaluateJoint(j, c + h * xs[k], qd[k], qdd[k]);
+        ref.evaluateJointBatch(j, at, kNodes, qd, qdd);
         jointPower(jp, quasi, inv_eps, inv_h, kNodes, ts, ds, qd, qdd, i, V, p);
         double sum = 0.0;
         for (int k = 0; k < kNodes; ++k) sum += gl.w[static_cast<size_t>(k)] * clipped(p[k]);

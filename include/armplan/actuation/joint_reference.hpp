@@ -24,6 +24,12 @@ class ARMPLAN_API JointReference {
                         Eigen::Ref<Eigen::VectorXd> qdd) const = 0;
   /// Velocity and acceleration of joint j alone at t (as evaluate).
   virtual void evaluateJoint(int j, double t, double& qd, double& qdd) const = 0;
+  /// The same at `count` times t[k] within one smooth piece (between two breakpoints), into
+  /// qd[k] and qdd[k]. The default calls evaluateJoint per time.
+  virtual void evaluateJointBatch(int j, const double* t, int count, double* qd,
+                                  double* qdd) const {
+    for (int k = 0; k < count; ++k) evaluateJoint(j, t[k], qd[k], qdd[k]);
+  }
   /// Times in (0, duration), ascending, where derivatives above the second may jump (the joins
   /// of pieces): quadratures split there. None for a single smooth piece.
   [[nodiscard]] virtual std::span<const double> breakpoints() const { return {}; }

@@ -43,6 +43,8 @@ class ARMPLAN_API QuinticProfile final : public JointReference {
                 Eigen::Ref<Eigen::VectorXd> qdd) const override;
   /// Joint j's velocity and acceleration at t, in closed form.
   void evaluateJoint(int j, double t, double& qd, double& qdd) const override;
+  void evaluateJointBatch(int j, const double* t, int count, double* qd,
+                          double* qdd) const override;
 
   [[nodiscard]] int dof() const override { return static_cast<int>(q0_.size()); }
   [[nodiscard]] double duration() const override { return duration_; }
