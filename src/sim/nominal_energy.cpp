@@ -97,7 +97,7 @@ void series(const double* c, const double* d, double x, double& s, double& ds) {
   }
 }
 
-/// Whether one 16-node Gauss–Legendre rule integrates a joint's power to round-off on a piece
+/// Whether one 16-node Gauss–Legendre rule integrates a joint's power on a piece
 /// of half-length `hs` [s] where the joint's q̇ and q̈ were sampled at the `count` points `x`
 /// (in [−1, 1], monotone). The power is a polynomial in t but for the friction's tanh(q̇/ε),
 /// whose poles lie where q̇ = iπε(k + ½). Where |q̇| >= kFlatFriction·ε on the whole piece the
@@ -105,7 +105,8 @@ void series(const double* c, const double* d, double x, double& s, double& ds) {
 /// each sample's q̇, q̈ and a bound J on the jerk (from the samples, with a 1.5 margin): q̇ moves
 /// by at most |q̈|·r + J·r²/2 within r of the sample, so no pole lies closer than the r where
 /// that reaches hypot(q̇, πε/2). When every pole is at least 0.7 half-lengths from the piece,
-/// the rule's error is below ~10^−16 relative (Bernstein ellipse ρ >= 3). This holds far from
+/// the rule's error is below ~10^−9 relative (Bernstein ellipse ρ >= 1.9; ρ >= 3 for a pole
+/// beyond an end). This holds far from
 /// rest and on short pieces at rest (|q̇| ≪ ε, tanh near linear); elsewhere (a joint starting,
 /// stopping or reversing) the piece is split.
 bool resolvedByOneRule(const double* x, const double* qd, const double* qdd, int count, double hs,
