@@ -161,9 +161,13 @@ void jointPower(const JointPower& k, bool quasi, double inv_eps, double inv_h, i
   using CMap = Eigen::Map<const Eigen::ArrayXd>;
   const CMap T(tau, count), QD(qd, count);
   Map I(i, count), U(V, count), P(p, count);
-  P = (-2.0 * inv_eps * QD.abs()).exp();
-  P = (1.0 - P) / (1.0 + P);
-  P = (QD < 0.0).select(-P, P);  // tanh(q̇/ε)
+  if (QD.abs().minCoeff() * inv_eps >= kFlatFriction) {  // tanh(q̇/ε) = ±1 throughout
+    P = (QD < 0.0).select(Eigen::ArrayXd::Constant(count, -1.0), 1.0);
+  } else {
+    P = (-2.0 * inv_eps * QD.abs()).exp();
+    P = (1.0 - P) / (1.0 + P);
+    P = (QD < 0.0).select(-P, P);  // tanh(q̇/ε)
+  }
   I = (T + k.viscous * QD + k.coulomb * P) * k.inv_nkt;
   if (quasi) {
     U = k.resistance * I + k.ken * QD;
@@ -362,7 +366,6 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         }
         return x;
       };
-      constexpr double kCell = 2.0 / kRootGrid;
       double roots[3 * kGrid];
       int nroots = 0;
       roots[nroots++] = -1.0;
@@ -430,20 +433,24 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
       };
       // ∫ clipped(p_j) over each piece between sign changes: one GL16 where it resolves the
       // piece, else adaptive GL16 (cheap: no dynamics), bisected where the friction turns over.
-      const double piece_tol = std::max(tolerance, 1e-9) * p_scale;
-      // p_j at the 16 Gauss–Legendre points of [lo, hi], the series' recurrence run across the
-      // points (independent chains, so it vectorises).
-      struct Piece {
-        double integral;
-        bool resolved;  // by resolvedByOneRule
-      };
-      auto gl16 = [&](double lo, double hi) {
-        const Recurrence& rec = recurrence();
+      // ∫ clipped(p_j) over [lo, hi] by one 16-point rule, into *integral, if the rule resolves
+      // the piece (resolvedByOneRule on the joint's q̇ and q̈ at the rule's points, which are
+      // sampled first) or `resolved` says so; false (nothing integrated) otherwise.
+      auto rule = [&](double lo, double hi, bool resolved, double* integral) {
         const double cm = 0.5 * (lo + hi), hm = 0.5 * (hi - lo);
-        double xs[kNodes], p0[kNodes], p1[kNodes], ts[kNodes], ds[kNodes], at[kNodes];
+        double xs[kNodes], at[kNodes], qd[kNodes], qdd[kNodes];
         for (int i = 0; i < kNodes; ++i) {
           xs[i] = cm + hm * gl.x[static_cast<size_t>(i)];
           at[i] = c + h * xs[i];
+        }
+        ref.evaluateJointBatch(j, at, kNodes, qd, qdd);
+        if (!resolved && !resolvedByOneRule(gl.x.data(), qd, qdd, kNodes, h * hm, eps))
+          return false;
+        // τ (and dτ/dx) at the points: the series' recurrence run across them (independent
+        // chains, so it vectorises).
+        const Recurrence& rec = recurrence();
+        double p0[kNodes], p1[kNodes], ts[kNodes], ds[kNodes];
+        for (int i = 0; i < kNodes; ++i) {
           p0[i] = 1.0;
           p1[i] = xs[i];
           ts[i] = cj[0] + cj[1] * xs[i];
@@ -468,34 +475,30 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
             p1[i] = p2;
           }
         }
-        double qd[kNodes], qdd[kNodes], i[kNodes], V[kNodes], p[kNodes];
-        ref.evaluateJointBatch(j, at, kNodes, qd, qdd);
+        double i[kNodes], V[kNodes], p[kNodes];
         jointPower(jp, quasi, inv_eps, inv_h, kNodes, ts, ds, qd, qdd, i, V, p);
         double sum = 0.0;
         for (int k = 0; k < kNodes; ++k) sum += gl.w[static_cast<size_t>(k)] * clipped(p[k]);
-        const double hs = h * hm;
-        return Piece{hm * sum, resolvedByOneRule(gl.x.data(), qd, qdd, kNodes, hs, eps)};
+        *integral = hm * sum;
+        return true;
       };
-      // Bisection until a half is resolved by one rule or two halves agree with their whole.
-      auto adaptive = [&](auto&& self, double lo, double hi, Piece whole, int depth) -> double {
-        if (whole.resolved) return whole.integral;
+      // Bisection until every piece is resolved by one rule: where the friction turns over, the
+      // pieces shrink toward it (a rest end, a reversal) and only resolved pieces are integrated.
+      auto adaptive = [&](auto&& self, double lo, double hi, bool resolved, int depth) -> double {
+        double v = 0.0;
+        if (rule(lo, hi, resolved || depth >= 40, &v)) return v;
         const double mid = 0.5 * (lo + hi);
-        const Piece left = gl16(lo, mid), right = gl16(mid, hi);
-        if (depth >= 40 ||
-            std::abs(left.integral + right.integral - whole.integral) <= piece_tol * (hi - lo))
-          return left.integral + right.integral;
-        return self(self, lo, mid, left, depth + 1) + self(self, mid, hi, right, depth + 1);
+        return self(self, lo, mid, false, depth + 1) + self(self, mid, hi, false, depth + 1);
       };
       double e = 0.0;
       if (nroots == 2) {
-        e = adaptive(adaptive, -1.0, 1.0, Piece{onNodes(), smooth}, 0);
+        e = smooth
+                ? onNodes()
+                : adaptive(adaptive, -1.0, 0.0, false, 1) + adaptive(adaptive, 0.0, 1.0, false, 1);
       } else {
         for (int r = 0; r + 1 < nroots; ++r) {
           const double lo = roots[r], hi = roots[r + 1];
-          if (!(hi > lo)) continue;
-          Piece whole = gl16(lo, hi);
-          whole.resolved = whole.resolved || smooth;
-          e += adaptive(adaptive, lo, hi, whole, 0);
+          if (hi > lo) e += adaptive(adaptive, lo, hi, smooth, 0);
         }
       }
       out.joint_energy[j] += h * e;
