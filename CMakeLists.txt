@@ -96,6 +96,7 @@ add_library(armplan
   src/collision/point_cloud_io.cpp
   src/roadmap/roadmap.cpp
   src/roadmap/prm.cpp
+  src/roadmap/nearest_neighbors.cpp
   src/roadmap/roadmap_io.cpp
   src/roadmap/roadmap_update.cpp
   src/planning/motion_planner.cpp

@@ -20,7 +20,7 @@ target_compile_definitions(test_collision PRIVATE ARMPLAN_SCENARIO_DIR="${PROJEC
 armplan_test(test_chart test_chart.cpp)
 armplan_test(test_smooth_trajectory test_smooth_trajectory.cpp)
 armplan_test(test_blend_problem test_blend_problem.cpp)
-armplan_test(test_roadmap test_roadmap.cpp test_roadmap_file.cpp)
+armplan_test(test_roadmap test_roadmap.cpp test_roadmap_file.cpp test_nearest_neighbors.cpp)
 target_link_libraries(test_roadmap PRIVATE armplan::ompl)  # OMPL's log level
 armplan_test(test_scenarios test_scenarios.cpp)
 target_compile_definitions(test_scenarios PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

@@ -8,7 +8,6 @@
 #include <ompl/base/samplers/UniformValidStateSampler.h>
 #include <ompl/base/samplers/deterministic/HaltonSequence.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
-#include <ompl/datastructures/NearestNeighborsGNAT.h>
 #include <ompl/util/Console.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -30,6 +29,7 @@
 #include "armplan/error.hpp"
 #include "armplan/roadmap/roadmap_update.hpp"
 #include "armplan/robot/kinematics.hpp"
+#include "nearest_neighbors.hpp"
 
 namespace ob = ompl::base;
 
@@ -405,25 +405,32 @@ Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
     }
   }
 
-  // Connection candidates with OMPL's GNAT over joint-space Euclidean distance.
+  // Connection candidates: each node's k nearest (or those within the radius) in joint space,
+  // by an exact kd-tree queried in parallel, each node's list written in its own slot.
   std::vector<std::pair<NodeId, NodeId>> pairs;
   if (N > 1) {
-    ompl::NearestNeighborsGNAT<int> nn;
-    nn.setDistanceFunction([&rm](const int& a, const int& b) {
-      return (rm.configs.col(a) - rm.configs.col(b)).norm();
-    });
-    std::vector<int> ids(static_cast<size_t>(N));
-    std::iota(ids.begin(), ids.end(), 0);
-    nn.add(ids);
-    std::vector<int> nbh;
-    for (int a = 0; a < N; ++a) {
-      if (p.radius)
-        nn.nearestR(a, *p.radius, nbh);
-      else
-        nn.nearestK(a, static_cast<size_t>(p.k) + 1, nbh);
-      for (int b : nbh)
+    const detail::KdTree tree(rm.configs);
+    std::vector<std::vector<int>> near(static_cast<size_t>(N));
+    tbb::enumerable_thread_specific<std::vector<std::pair<double, int>>> scratch;
+    detail::parallelFor(
+        static_cast<size_t>(N), p.threads,
+        [&](const tbb::blocked_range<size_t>& r) {
+          std::vector<std::pair<double, int>>& found = scratch.local();
+          for (size_t a = r.begin(); a != r.end(); ++a) {
+            std::vector<int>& out = near[a];
+            if (p.radius) {
+              tree.withinRadius(rm.configs.col(static_cast<Eigen::Index>(a)), *p.radius, out);
+              continue;
+            }
+            tree.nearestK(rm.configs.col(static_cast<Eigen::Index>(a)), p.k + 1, found);
+            out.clear();
+            for (const auto& [d2, b] : found) out.push_back(b);
+          }
+        },
+        64);
+    for (int a = 0; a < N; ++a)
+      for (int b : near[static_cast<size_t>(a)])
         if (b != a) pairs.emplace_back(std::min(a, b), std::max(a, b));
-    }
     std::sort(pairs.begin(), pairs.end());
     pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   }

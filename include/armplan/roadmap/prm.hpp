@@ -2,7 +2,7 @@
 /// \file
 /// PRM construction: OMPL valid-state samplers over a RealVectorStateSpace with the joint
 /// bounds (or the thesis's Beta(0.5, 0.5) joint sampler), optional thinning to one node per
-/// tip cell, k-nearest or radius connection with OMPL's GNAT, FCL motion checks and edge
+/// tip cell, k-nearest or radius connection (an exact kd-tree), FCL motion checks and edge
 /// energies in parallel (TBB). Deterministic for a seed whatever the thread count.
 
 #include <Eigen/Core>
