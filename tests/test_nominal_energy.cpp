@@ -237,7 +237,7 @@ TEST(EdgeSimulator, NominalEnergyLocatesSignChangesCloserThanItsSearchGrid) {
     for (int j = 0; j < n; ++j)
       EXPECT_NEAR(e.joint_energy[j], oracle[j], 3e-9 * scale)
           << "trial " << trial << " joint " << j << " n " << n;
-    // Sign changes of each joint's power closer than a sixteenth of a quarter of the edge (the
+    // Sign changes of each joint's power closer than a sixteenth of a third of the edge (the
     // grid's cell on an unrefined panel), sampled every T/20000.
     Workspace dyn(arm);
     Eigen::VectorXd q(n), qd(n), qdd(n), cur(n), volt(n);
@@ -250,7 +250,7 @@ TEST(EdgeSimulator, NominalEnergyLocatesSignChangesCloserThanItsSearchGrid) {
         const auto uj = static_cast<size_t>(j);
         const double p = volt[j] * cur[j];
         if (k > 0 && (p > 0.0) != (prev_p[uj] > 0.0)) {
-          if (last[uj] >= 0.0 && t - last[uj] < e.duration / 64.0 && t - last[uj] > 0.0 &&
+          if (last[uj] >= 0.0 && t - last[uj] < e.duration / 48.0 && t - last[uj] > 0.0 &&
               std::abs(prev_p[uj]) > 0.0)
             ++narrow;
           last[uj] = t;

@@ -19,7 +19,7 @@ namespace {
 using detail::gaussLegendre;
 using detail::GaussLegendre;
 using detail::kNodes;
-constexpr int kInitialPanels = 4;  // [0, T] split before any refinement
+constexpr int kInitialPanels = 3;  // [0, T] split before any refinement
 constexpr int kMaxPanels = 512;    // refinement cap; beyond it the result is not exact
 constexpr int kRootGrid = 16;      // sign-change search cells per panel
 constexpr int kGrid = kRootGrid + 1;
@@ -219,7 +219,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
   ws.node_qd.resize(nn * motion_stride);
   ws.node_qdd.resize(nn * motion_stride);
   ws.panel_values.resize(nn * static_cast<size_t>(2 * kGrid + kNodes));
-  // Initial panels: quarters of every smooth piece of [0, T] (between the reference's
+  // Initial panels: thirds of every smooth piece of [0, T] (between the reference's
   // breakpoints). Friction is not interpolated (F_s·tanh(q̇/ε) turns over within a few
   // milliseconds where q̇ ≈ 0): it is added in closed form.
   ws.panels.clear();

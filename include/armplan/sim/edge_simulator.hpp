@@ -198,7 +198,7 @@ class ARMPLAN_API EdgeSimulator {
   /// The nominal energy of q0 → q1 (see NominalEnergy) by panel-wise Legendre interpolation of
   /// τ(t) on 16 Gauss–Legendre nodes, panels bisected until the series' tail is below
   /// `tolerance` relative, and the power's sign changes located on the interpolant so that the
-  /// clipped integrand is integrated piecewise-smooth. Typically 64–128 inverse-dynamics calls
+  /// clipped integrand is integrated piecewise-smooth. Typically 48–96 inverse-dynamics calls
   /// per edge where simulate() needs thousands of dynamics calls.
   NominalEnergy nominalEnergy(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
                               const Eigen::Ref<const Eigen::VectorXd>& q1,
