@@ -11,6 +11,7 @@
 #include "armplan/error.hpp"
 #include "armplan/roadmap/prm.hpp"
 #include "armplan/roadmap/roadmap_io.hpp"
+#include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "random_robot.hpp"
 
@@ -505,4 +506,79 @@ TEST(Shape, EqualityAndTheSetupHashSeeEveryField) {
   }
   EXPECT_EQ(fields, 11);
   EXPECT_TRUE(w.obstacles[0].shape == Shape(w.obstacles[0].shape));
+}
+
+TEST(Collision, SecondOrderLinkMotionBoundsHoldOnRandomMotions) {
+  // Seeded sweep over random revolute chains (capsule links, some with sphere shapes posed in
+  // the link frame) and the PUMA 560: points on the padded links' surfaces, fixed in their link
+  // frames, moved along q + s·δq, never leave rate·|s| + curvature·s²/2; over one interval the
+  // bound is well below the first-order one.
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), unit(0.0, 1.0);
+  double ratio_sum = 0.0;
+  int ratios = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 2 + trial % 6;
+    RobotSpec spec = trial < 50 ? test::randomChain(rng, n, false, false) : puma560();
+    for (JointSpec& j : spec.joints)
+      if (trial < 50 && unit(rng) < 0.3) {
+        Shape s;
+        s.kind = Shape::Kind::Sphere;
+        s.radius = 0.05 + 0.1 * unit(rng);
+        s.pose = Eigen::Translation3d(0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng)) *
+                 Eigen::Isometry3d::Identity();
+        j.geometry.kind = LinkGeometry::Kind::Shapes;
+        j.geometry.shapes = {s};
+      }
+    const RobotModel model(spec);
+    CheckerOptions options;
+    options.padding = 0.02;
+    options.refuse_base_overlap = false;
+    const CollisionChecker checker(model, World{}, options);
+    const int dof = model.dof();
+    const Eigen::VectorXd q = test::randomVector(rng, dof, 3.0);
+    const Eigen::VectorXd dq = test::randomVector(rng, dof, 0.05);
+    std::vector<double> rate(static_cast<size_t>(dof)), curvature(rate.size()), step(rate.size());
+    ASSERT_TRUE(checker.linkMotionCurvature(dq, curvature));
+    Workspace at(model), moved(model);
+    forwardKinematics(model, at, q);
+    checker.linkMotionRates(at, dq, rate);
+    checker.linkMotionBounds(dq, step);
+    for (int i = 0; i < dof; ++i) {
+      const auto ui = static_cast<size_t>(i);
+      ratio_sum += (rate[ui] + 0.5 * curvature[ui]) / step[ui];
+      ++ratios;
+      // Surface points in link i's frame (frame i + 1): on the capsule from o_i to o_{i+1},
+      // or on its shapes, each pushed out by the padding.
+      const LinkGeometry& g = model.linkGeometry(i);
+      const Eigen::Isometry3d frame = framePose(at, i + 1);
+      std::vector<Eigen::Vector3d> local;
+      for (int k = 0; k < 12; ++k) {
+        const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+        if (g.kind == LinkGeometry::Kind::Capsule) {
+          const Eigen::Vector3d c = at.o[ui] + unit(rng) * (at.o[ui + 1] - at.o[ui]);
+          local.push_back(frame.inverse() * (c + (g.radius + options.padding) * dir));
+        }
+        for (const Shape& s : g.shapes)
+          local.push_back(s.pose.translation() + (s.radius + options.padding) * dir);
+      }
+      for (const double s : {-20.0, -3.0, -1.0, 0.5, 1.0, 2.0, 7.0, 40.0}) {
+        forwardKinematics(model, moved, q + s * dq);
+        const Eigen::Isometry3d frame_s = framePose(moved, i + 1);
+        const double bound = (rate[ui] + 0.5 * curvature[ui] * std::abs(s)) * std::abs(s);
+        for (const Eigen::Vector3d& p : local)
+          EXPECT_LE((frame_s * p - frame * p).norm(), bound + 1e-12)
+              << "trial " << trial << ", link " << i << ", s = " << s;
+      }
+    }
+  }
+  EXPECT_LT(ratio_sum / ratios, 0.7);  // the point of the second-order bound
+  const CollisionChecker prismatic(RobotModel(test::randomChain(rng, 12, true, false)), World{});
+  std::vector<double> c(12, -1.0);
+  const bool revolute = [&] {
+    for (int j = 0; j < 12; ++j)
+      if (prismatic.model().joint(j).type == JointType::Prismatic) return false;
+    return true;
+  }();
+  EXPECT_EQ(prismatic.linkMotionCurvature(Eigen::VectorXd::Constant(12, 0.01), c), revolute);
 }

@@ -479,6 +479,17 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
   }
   extent += options_.padding;
   extent_ = extent;
+  capsule_radius_.assign(static_cast<size_t>(n), -1.0);
+  shape_reach_.assign(static_cast<size_t>(n), -1.0);
+  for (int i = 0; i < n; ++i) {
+    const LinkGeometry& g = model_.linkGeometry(i);
+    const auto ui = static_cast<size_t>(i);
+    if (g.kind == LinkGeometry::Kind::Capsule) capsule_radius_[ui] = g.radius + options_.padding;
+    for (const Shape& sh : g.shapes)
+      shape_reach_[ui] = std::max(shape_reach_[ui], sh.pose.translation().norm() +
+                                                        shapeBoundingRadius(sh) + options_.padding);
+    revolute_ = revolute_ && model_.joint(i).type == JointType::Revolute;
+  }
   reach_.assign(static_cast<size_t>(n), 0.0);
   span_.assign(static_cast<size_t>(n), 0.0);
   double tail = extent;
@@ -502,6 +513,63 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
 }
 
 CollisionChecker::~CollisionChecker() = default;
+
+double CollisionChecker::linkExtent(int i) const {
+  const auto ui = static_cast<size_t>(i);
+  return std::max({capsule_radius_[ui], shape_reach_[ui], 0.0});
+}
+
+bool CollisionChecker::linkMotionCurvature(const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                           std::span<double> curvature) const {
+  const int n = model_.dof();
+  if (curvature.size() != static_cast<size_t>(n) || dq.size() != n)
+    throw Error("linkMotionCurvature: dq and curvature need one entry per joint");
+  if (!revolute_) return false;
+  // A point p of link i moves as p' = Σ_{j≤i} δ_j z_j × (p − o_j) (z_j, o_j: joint j's axis and
+  // origin), so p'' = Σ_j δ_j [z_j' × (p − o_j) + z_j × (p' − o_j')] with |z_j'| ≤ W_{j−1} and
+  // |p' − o_j'| ≤ W_{j−1}·A_ij + Σ_{l=j..i} |δ_l|·A_il, where W_{j−1} = Σ_{l<j} |δ_l| and
+  // A_ij = link i's extent + Σ_{k=j..i} span_k bounds |p − o_j|.
+  for (int i = 0; i < n; ++i) {
+    double bound = 0.0, w = 0.0;
+    for (int j = 0; j <= i; ++j) {
+      double a_ij = linkExtent(i);
+      for (int k = j; k <= i; ++k) a_ij += span_[static_cast<size_t>(k)];
+      double inner = 2.0 * w * a_ij, a_il = a_ij;
+      for (int l = j; l <= i; ++l) {
+        inner += std::abs(dq[l]) * a_il;
+        a_il -= span_[static_cast<size_t>(l)];
+      }
+      bound += std::abs(dq[j]) * inner;
+      w += std::abs(dq[j]);
+    }
+    curvature[static_cast<size_t>(i)] = bound;
+  }
+  return true;
+}
+
+void CollisionChecker::linkMotionRates(const Workspace& robot,
+                                       const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                       std::span<double> rate) const {
+  const int n = model_.dof();
+  if (rate.size() != static_cast<size_t>(n) || dq.size() != n)
+    throw Error("linkMotionRates: dq and rate need one entry per joint");
+  // p' = ω_i × p − M_i with ω_i = Σ_{j≤i} δ_j z_j and M_i = Σ_{j≤i} δ_j z_j × o_j: affine in p,
+  // so over a capsule its largest at an end of the segment, plus |ω_i| times the radius.
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero(), m = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<size_t>(i);
+    const Eigen::Vector3d z = dq[i] * robot.R[ui].col(2);
+    omega += z;
+    m += z.cross(robot.o[ui]);
+    const double spin = omega.norm();
+    const double end = (omega.cross(robot.o[ui + 1]) - m).norm();
+    double r = 0.0;
+    if (capsule_radius_[ui] >= 0.0)
+      r = std::max((omega.cross(robot.o[ui]) - m).norm(), end) + spin * capsule_radius_[ui];
+    if (shape_reach_[ui] >= 0.0) r = std::max(r, end + spin * shape_reach_[ui]);
+    rate[ui] = r;
+  }
+}
 
 namespace {
 
@@ -813,9 +881,9 @@ void CollisionChecker::linkMotionBounds(const Eigen::Ref<const Eigen::VectorXd>&
   const int n = model_.dof();
   if (out.size() != static_cast<size_t>(n))
     throw Error("linkMotionBounds: out needs one entry per link");
-  // Link i's points lie within extent + Σ_{k=j..i} span_k of joint j's axis.
+  // Link i's points lie within its extent + Σ_{k=j..i} span_k of joint j's axis.
   for (int i = 0; i < n; ++i) {
-    double bound = 0.0, arm = extent_;
+    double bound = 0.0, arm = linkExtent(i);
     for (int j = i; j >= 0; --j) {
       arm += span_[static_cast<size_t>(j)];
       bound += std::abs(dq[j]) * (model_.joint(j).type == JointType::Revolute ? arm : 1.0);

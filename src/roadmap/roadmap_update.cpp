@@ -75,8 +75,8 @@ double clearanceBound(const RobotModel& model, const Workspace& ws, const std::v
 
 /// Reusable buffers of freeByBounds, one per thread.
 struct BoundsScratch {
-  Eigen::VectorXd q, dq;
-  std::vector<double> clearance, step, enough, beyond;
+  Eigen::VectorXd q, dq, delta;
+  std::vector<double> clearance, step, curvature, rate, enough, beyond;
   std::vector<std::uint8_t> links;  // per link: its swept box meets an added obstacle
   std::vector<std::pair<int, int>> intervals;
   std::vector<Ball> near;  // the balls an item meets
@@ -87,11 +87,12 @@ struct BoundsScratch {
 /// the obstacles of `only` (padded) that the motion's link boxes meet, contained in `balls`
 /// (the others it cannot touch), when self-collision either is not
 /// checked or was free before: the same interior check points, certified in bisection order.
-/// At a point where link i's clearance bound exceeds the padding's reach `pad` by c_i and link i
-/// moves at most b_i per check interval, every point within min_i c_i / b_i intervals is
-/// certified; only points no bound certifies get an exact collision check. A cellsOnly()
-/// checker gives the exact answer and the padded links' clearances to its cells at once
-/// (CollisionChecker::cellClearances), tight where they decide.
+/// At a point where link i's clearance bound exceeds the padding's reach `pad` by c_i, every
+/// point within min_i k_i intervals is certified, k_i the intervals over which link i moves
+/// less than c_i (the first-order bound, or the second-order one where smaller); only points no
+/// bound certifies get an exact collision check. A cellsOnly() checker gives the exact answer and
+/// the padded links' clearances to its cells at once (CollisionChecker::cellClearances), tight
+/// where they decide.
 bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
                   const Eigen::Ref<const Eigen::VectorXd>& q0,
                   const Eigen::Ref<const Eigen::VectorXd>& q1, double resolution,
@@ -106,8 +107,27 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
   sc.enough.resize(n);
   sc.beyond.resize(n);
   const bool cells = only.cellsOnly();
-  sc.q = dq / segments;
-  only.linkMotionBounds(sc.q, sc.step);
+  sc.delta = dq / segments;
+  only.linkMotionBounds(sc.delta, sc.step);
+  sc.curvature.resize(n);
+  sc.rate.resize(n);
+  const bool second_order = only.linkMotionCurvature(sc.delta, sc.curvature);
+  // How far link i moves over s intervals from the point whose rates are in sc.rate: the
+  // first-order bound, or the second-order one where it is smaller.
+  auto moves = [&](size_t i, double s) {
+    const double first = sc.step[i] * s;
+    return second_order ? std::min(first, (sc.rate[i] + 0.5 * sc.curvature[i] * s) * s) : first;
+  };
+  // Intervals over which link i moves less than `slack`: the inverse of `moves`.
+  auto within = [&](size_t i, double slack) {
+    double s = sc.step[i] > 0.0 ? slack / sc.step[i] : 1e9;
+    if (second_order) {
+      const double r = sc.rate[i], c = sc.curvature[i];
+      const double root = r + std::sqrt(r * r + 2.0 * c * slack);
+      if (root > 0.0) s = std::max(s, 2.0 * slack / root);
+    }
+    return s;
+  };
   sc.intervals.clear();
   if (segments > 1) sc.intervals.emplace_back(1, segments - 1);
   while (!sc.intervals.empty()) {
@@ -116,6 +136,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     const int m = lo + (hi - lo) / 2;
     sc.q = q0 + (static_cast<double>(m) / segments) * dq;
     forwardKinematics(model, ws.robot, sc.q);
+    if (second_order) only.linkMotionRates(ws.robot, sc.delta, sc.rate);
     double margin = pad;  // what the clearances must exceed
     if (cells) {
       // Cells are visited only where the blocks' bound would certify fewer than
@@ -125,8 +146,8 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
       const double whole = std::max(m - lo, hi - m) + 1.0;
       const double span = std::min(whole, kRefineIntervals);
       for (size_t i = 0; i < n; ++i) {
-        sc.enough[i] = sc.step[i] * span + 1e-9;
-        sc.beyond[i] = sc.step[i] * whole + 2e-9;
+        sc.enough[i] = moves(i, span) + 1e-9;
+        sc.beyond[i] = moves(i, whole) + 2e-9;
       }
       if (only.cellClearances(ws, sc.enough, sc.clearance, sc.links, sc.beyond)) return false;
       margin = 0.0;
@@ -140,7 +161,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
         reach = -1.0;
         break;
       }
-      if (sc.step[i] > 0.0) reach = std::min(reach, slack / sc.step[i]);
+      reach = std::min(reach, within(i, slack));
     }
     int k = 0;
     if (reach < 0.0) {
@@ -154,25 +175,34 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
   return true;
 }
 
-/// World boxes of an occupancy shape's blocks of cells (voxelBlocks), each holding its cells.
-std::vector<Aabb> occupancyBlocks(const Shape& s) {
-  const detail::VoxelBlocks blocks = detail::voxelBlocks(s);
-  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * s.voxel_size);
-  std::vector<Aabb> out;
-  out.reserve(static_cast<size_t>(blocks.blocks()));
-  for (int k = 0; k < blocks.blocks(); ++k) {
-    Aabb local;
-    for (int c = blocks.first[static_cast<size_t>(k)]; c < blocks.first[static_cast<size_t>(k) + 1];
-         ++c) {
-      local.extend(blocks.centres[static_cast<size_t>(c)] - half);
-      local.extend(blocks.centres[static_cast<size_t>(c)] + half);
+/// An occupancy shape's blocks of cells (voxelBlocks) in the world: each block's box, and the
+/// world boxes of its cells, block b's at cells[first[b] … first[b + 1]).
+struct WorldBlocks {
+  std::vector<Aabb> blocks;
+  std::vector<Aabb> cells;
+  std::vector<int> first;
+};
+
+WorldBlocks occupancyBlocks(const Shape& s) {
+  const detail::VoxelBlocks vb = detail::voxelBlocks(s);
+  // A cell's world box: its centre's image ± |R|·half (R the shape's rotation).
+  const Eigen::Vector3d half =
+      s.pose.linear().cwiseAbs() * Eigen::Vector3d::Constant(0.5 * s.voxel_size);
+  WorldBlocks out;
+  out.blocks.reserve(static_cast<size_t>(vb.blocks()));
+  out.cells.reserve(vb.centres.size());
+  out.first.push_back(0);
+  for (int k = 0; k < vb.blocks(); ++k) {
+    Aabb block;
+    for (int c = vb.first[static_cast<size_t>(k)]; c < vb.first[static_cast<size_t>(k) + 1]; ++c) {
+      const Eigen::Vector3d w = s.pose * vb.centres[static_cast<size_t>(c)];
+      const Aabb cell{w - half, w + half};
+      block.extend(cell.lower);
+      block.extend(cell.upper);
+      out.cells.push_back(cell);
     }
-    Aabb b;  // the block's box in the world: its corners
-    for (int c = 0; c < 8; ++c)
-      b.extend(s.pose * Eigen::Vector3d(c & 1 ? local.upper.x() : local.lower.x(),
-                                        c & 2 ? local.upper.y() : local.lower.y(),
-                                        c & 4 ? local.upper.z() : local.lower.z()));
-    out.push_back(b);
+    out.blocks.push_back(block);
+    out.first.push_back(static_cast<int>(out.cells.size()));
   }
   return out;
 }
@@ -240,15 +270,25 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   const bool bounds = added || !checker.options().self_collision;
   std::vector<Ball> balls;
   std::vector<Aabb> ball_box;  // per ball: its obstacle's world box within the region
+  // Per ball: the world boxes of the cells its block holds, ball b's at
+  // ball_cells[ball_first[b] … ball_first[b + 1]) (none for a shape obstacle).
+  std::vector<Aabb> ball_cells;
+  std::vector<int> ball_first{0};
   if (bounds)
     for (const Obstacle& o : checker.world().obstacles) {
       auto add = [&](const Aabb& b, const Ball& ball) {
         balls.push_back(ball);
         ball_box.push_back({b.lower.cwiseMax(region.lower), b.upper.cwiseMin(region.upper)});
+        ball_first.push_back(static_cast<int>(ball_cells.size()));
       };
       if (o.shape.kind == Shape::Kind::Occupancy) {
-        for (const Aabb& b : occupancyBlocks(o.shape))
+        const WorldBlocks wb = occupancyBlocks(o.shape);
+        for (size_t k = 0; k < wb.blocks.size(); ++k) {
+          const Aabb& b = wb.blocks[k];
+          ball_cells.insert(ball_cells.end(), wb.cells.begin() + wb.first[k],
+                            wb.cells.begin() + wb.first[k + 1]);
           add(b, {0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()});
+        }
         continue;
       }
       // The smaller of the ball about the shape's origin and the ball about its world box.
@@ -292,7 +332,10 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   sortUnique(conn);
   std::erase_if(conn, [&](EdgeId e) { return !wanted(rm.collision_free[static_cast<size_t>(e)]); });
   // The balls an item's bound takes: all of them, or (with added obstacles) those whose boxes
-  // the item's box meets (a connection: one of its links' swept boxes).
+  // the item's box meets (a connection: one of its links' swept boxes, and for a block of cells,
+  // one of its cells' boxes). sc.links marks the links whose swept boxes meet them: a padded
+  // link's box at every check point lies in its swept box, so the other links touch none of
+  // these obstacles anywhere on the connection.
   auto nearBalls = [&](const Aabb& item_box, EdgeId e,
                        BoundsScratch& sc) -> const std::vector<Ball>& {
     if (!near_lists) {
@@ -301,21 +344,29 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
     }
     sc.near.clear();
     sc.hits.clear();
-    ball_tree.query(item_box, sc.hits);
-    std::sort(sc.hits.begin(), sc.hits.end());
+    ball_tree.query(item_box, sc.hits);  // (bounds take the least over the balls: any order)
     const int n = rm.dof;
     sc.links.assign(static_cast<size_t>(n), e < 0 ? 1 : 0);
     for (std::int32_t b : sc.hits) {
       const Aabb& box = ball_box[static_cast<size_t>(b)];
-      if (e >= 0 && !rm.linksMayTouch(e, box)) continue;
       sc.near.push_back(balls[static_cast<size_t>(b)]);
       if (e < 0 || rm.link_swept.empty()) {
         std::fill(sc.links.begin(), sc.links.end(), 1);
         continue;
       }
       const size_t first = static_cast<size_t>(e / 2) * static_cast<size_t>(n);
-      for (size_t j = 0; j < static_cast<size_t>(n); ++j)
-        if (rm.link_swept[first + j].overlaps(box)) sc.links[j] = 1;
+      const auto c0 = static_cast<size_t>(ball_first[static_cast<size_t>(b)]);
+      const auto c1 = static_cast<size_t>(ball_first[static_cast<size_t>(b) + 1]);
+      bool met = false;
+      for (size_t j = 0; j < static_cast<size_t>(n); ++j) {
+        const AabbF& link = rm.link_swept[first + j];
+        if (!link.overlaps(box)) continue;
+        bool meets = c0 == c1;  // a shape: its box; a block: one of its cells' boxes
+        for (size_t c = c0; c < c1 && !meets; ++c) meets = link.overlaps(ball_cells[c]);
+        if (meets) sc.links[j] = 1;
+        met = met || meets;
+      }
+      if (!met) sc.near.pop_back();
     }
     return sc.near;
   };

@@ -149,12 +149,27 @@ class ARMPLAN_API CollisionChecker {
   /// step δq [m]; only joints 0..i move it. Each entry is at most motionBound(δq). `out` holds
   /// one entry per link.
   void linkMotionBounds(const Eigen::Ref<const Eigen::VectorXd>& dq, std::span<double> out) const;
+  /// Second-order motion bounds of an arm whose joints are all revolute: over the straight
+  /// motion q(s) = q + s·δq (s real), every point of padded link i stays within
+  /// rate[i]·|s| + curvature[i]·s²/2 of its place at s = 0 [m], with rate from
+  /// linkMotionRates at q and curvature[i] a bound on the points' second derivative in s
+  /// anywhere (it depends on δq only). Returns false, leaving `curvature` untouched, if a joint
+  /// is prismatic. One entry per link.
+  bool linkMotionCurvature(const Eigen::Ref<const Eigen::VectorXd>& dq,
+                           std::span<double> curvature) const;
+  /// Per link i: the largest speed |dp/ds| of a point of padded link i for the motion
+  /// q + s·δq at s = 0 [m per unit s], at the configuration whose forward kinematics `robot`
+  /// holds (all joints revolute). One entry per link.
+  void linkMotionRates(const Workspace& robot, const Eigen::Ref<const Eigen::VectorXd>& dq,
+                       std::span<double> rate) const;
 
  private:
   struct Impl;
   friend class CollisionWorkspace;
   void placeLinks(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
   void placeCellPieces(CollisionWorkspace& ws) const;  // from ws.robot's frames
+  // How far link i's padded points reach from its frame's origin, beyond its segment [m].
+  [[nodiscard]] double linkExtent(int i) const;
   // Forward kinematics and the link pieces' world boxes only (their poses are left stale).
   void placeLinkBoxes(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
   // checkMotion: marks the points its clearance bounds clear around point s (links placed).
@@ -168,6 +183,10 @@ class ARMPLAN_API CollisionChecker {
   std::vector<double> reach_;  // per joint: max distance of the arm beyond it from its axis [m]
   std::vector<double> span_;   // per joint: |o_{i+1} − o_i| bound (joint i's link length) [m]
   double extent_ = 0.0;        // largest link radius or shape reach, padding included [m]
+  // Per link: its capsule's radius with the padding (−1 if not a capsule), and the reach of its
+  // shapes from its frame's origin with the padding (−1 if none) [m].
+  std::vector<double> capsule_radius_, shape_reach_;
+  bool revolute_ = true;  // every joint revolute
   std::unique_ptr<Impl> impl_;
 };
 
