@@ -316,7 +316,10 @@ struct CollisionWorkspace::Impl {
   std::vector<double> capsule_length;                    // per link: fixed capsule length, or 0
   std::vector<std::uint8_t> certified;                   // checkMotion: points a bound clears
   std::vector<double> step;                              // checkMotion: per link, per interval
-  std::vector<int> order;                                // bisection order scratch
+  std::vector<double> curvature, rate;                   // checkMotion: second-order bounds
+  Eigen::VectorXd delta;                                 // checkMotion: joint step per interval
+  bool second_order = false;
+  std::vector<int> order;  // bisection order scratch
   std::deque<std::pair<int, int>> intervals;
 };
 
@@ -513,6 +516,16 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
 }
 
 CollisionChecker::~CollisionChecker() = default;
+
+double CollisionChecker::stepsWithin(double slack, double step, bool second_order, double rate,
+                                     double curvature) {
+  double k = step > 0.0 ? slack / step : std::numeric_limits<double>::infinity();
+  if (second_order) {
+    const double root = rate + std::sqrt(rate * rate + 2.0 * curvature * slack);
+    k = std::max(k, root > 0.0 ? 2.0 * slack / root : std::numeric_limits<double>::infinity());
+  }
+  return k;
+}
 
 double CollisionChecker::linkExtent(int i) const {
   const auto ui = static_cast<size_t>(i);
@@ -927,6 +940,7 @@ void CollisionChecker::placeLinkBoxes(CollisionWorkspace& ws,
 void CollisionChecker::certifyAround(CollisionWorkspace& ws, int s, int segments) const {
   CollisionWorkspace::Impl& w = *ws.impl;
   double reach = static_cast<double>(segments);  // intervals certified on either side of s
+  if (w.second_order) linkMotionRates(ws.robot, w.delta, w.rate);  // ws.robot: at point s
   for (int i = 0; i < model_.dof(); ++i) {
     const auto ui = static_cast<size_t>(i);
     if (w.first_piece[ui] == w.first_piece[ui + 1]) continue;  // a link without geometry
@@ -944,7 +958,8 @@ void CollisionChecker::certifyAround(CollisionWorkspace& ws, int s, int segments
     }
     const double slack = std::sqrt(clear2) - 1e-9;
     if (!(slack > 0.0)) return;
-    if (w.step[ui] > 0.0) reach = std::min(reach, slack / w.step[ui]);
+    reach = std::min(reach,
+                     stepsWithin(slack, w.step[ui], w.second_order, w.rate[ui], w.curvature[ui]));
   }
   const int k = static_cast<int>(reach);
   std::fill(w.certified.begin() + std::max(0, s - k),
@@ -993,7 +1008,11 @@ MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
   if (bounds) {
     w.certified.assign(static_cast<size_t>(segments) + 1, 0);
     w.step.resize(static_cast<size_t>(model_.dof()));
-    linkMotionBounds(dq / segments, w.step);
+    w.delta = dq / segments;
+    linkMotionBounds(w.delta, w.step);
+    w.curvature.resize(w.step.size());
+    w.rate.resize(w.step.size());
+    w.second_order = linkMotionCurvature(w.delta, w.curvature);
   }
   Eigen::VectorXd q(q0.size());
   for (size_t k = 0; k < order.size(); ++k) {

@@ -118,16 +118,6 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     const double first = sc.step[i] * s;
     return second_order ? std::min(first, (sc.rate[i] + 0.5 * sc.curvature[i] * s) * s) : first;
   };
-  // Intervals over which link i moves less than `slack`: the inverse of `moves`.
-  auto within = [&](size_t i, double slack) {
-    double s = sc.step[i] > 0.0 ? slack / sc.step[i] : 1e9;
-    if (second_order) {
-      const double r = sc.rate[i], c = sc.curvature[i];
-      const double root = r + std::sqrt(r * r + 2.0 * c * slack);
-      if (root > 0.0) s = std::max(s, 2.0 * slack / root);
-    }
-    return s;
-  };
   sc.intervals.clear();
   if (segments > 1) sc.intervals.emplace_back(1, segments - 1);
   while (!sc.intervals.empty()) {
@@ -161,7 +151,8 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
         reach = -1.0;
         break;
       }
-      reach = std::min(reach, within(i, slack));
+      reach = std::min(reach, CollisionChecker::stepsWithin(slack, sc.step[i], second_order,
+                                                            sc.rate[i], sc.curvature[i]));
     }
     int k = 0;
     if (reach < 0.0) {

@@ -162,6 +162,12 @@ class ARMPLAN_API CollisionChecker {
   /// holds (all joints revolute). One entry per link.
   void linkMotionRates(const Workspace& robot, const Eigen::Ref<const Eigen::VectorXd>& dq,
                        std::span<double> rate) const;
+  /// Check steps (a real number) over which a link moves less than `slack` [m]: by the
+  /// first-order bound `step` [m] per step, or, where it gives more and `second_order`, by
+  /// rate·k + curvature·k²/2 (linkMotionRates, linkMotionCurvature). +∞ for a link that does
+  /// not move.
+  [[nodiscard]] static double stepsWithin(double slack, double step, bool second_order, double rate,
+                                          double curvature);
 
  private:
   struct Impl;
