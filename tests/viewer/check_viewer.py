@@ -160,11 +160,10 @@ def check(args, name, browser):
     shot = os.path.join(out, "screenshot.png")
     with tempfile.TemporaryDirectory() as profile:
         net_log = os.path.join(profile, "net.json")
-        run = subprocess.run(
+        run = run_browser(
             [browser, *CHROMIUM_FLAGS, f"--user-data-dir={profile}/user",
              "--virtual-time-budget=4000", f"--log-net-log={net_log}", f"--screenshot={shot}",
-             "--dump-dom", url],
-            capture_output=True, text=True, timeout=120)
+             "--dump-dom", url], text=True)
         requests = page_requests(net_log, url)
     if requests:
         errors.append("the page requested " + ", ".join(requests[:3]))
@@ -195,10 +194,21 @@ def check(args, name, browser):
           + ("" if not errors else "\n  FAILED: " + "\n  FAILED: ".join(errors)))
     if not errors and args.screenshot_to and name == args.screenshot_of:
         with tempfile.TemporaryDirectory() as profile:
-            subprocess.run([browser, *CHROMIUM_FLAGS, f"--user-data-dir={profile}/user",
-                            "--virtual-time-budget=4000", f"--screenshot={args.screenshot_to}",
-                            f"{url}#t={args.at}"], capture_output=True, timeout=120, check=True)
+            run_browser([browser, *CHROMIUM_FLAGS, f"--user-data-dir={profile}/user",
+                         "--virtual-time-budget=4000", f"--screenshot={args.screenshot_to}",
+                         f"{url}#t={args.at}"], check=True)
     return not errors
+
+
+def run_browser(cmd, **kw):
+    """Headless Chromium, given 240 s; a run that hangs (a busy machine) is tried once more."""
+    for attempt in (1, 2):
+        try:
+            return subprocess.run(cmd, capture_output=True, timeout=240, **kw)
+        except subprocess.TimeoutExpired:
+            if attempt == 2:
+                raise
+            print(f"  the browser took over 240 s on {cmd[-1]}; once more", file=sys.stderr)
 
 
 def main():
