@@ -317,6 +317,7 @@ struct CollisionWorkspace::Impl {
   std::vector<std::uint8_t> certified;                   // checkMotion: points a bound clears
   std::vector<double> step;                              // checkMotion: per link, per interval
   std::vector<double> curvature, rate;                   // checkMotion: second-order bounds
+  std::vector<double> slack;                             // checkMotion: per link, at a point
   Eigen::VectorXd delta;                                 // checkMotion: joint step per interval
   bool second_order = false;
   std::vector<int> order;  // bisection order scratch
@@ -516,16 +517,6 @@ CollisionChecker::CollisionChecker(const RobotModel& model, World world, Checker
 }
 
 CollisionChecker::~CollisionChecker() = default;
-
-double CollisionChecker::stepsWithin(double slack, double step, bool second_order, double rate,
-                                     double curvature) {
-  double k = step > 0.0 ? slack / step : std::numeric_limits<double>::infinity();
-  if (second_order) {
-    const double root = rate + std::sqrt(rate * rate + 2.0 * curvature * slack);
-    k = std::max(k, root > 0.0 ? 2.0 * slack / root : std::numeric_limits<double>::infinity());
-  }
-  return k;
-}
 
 double CollisionChecker::linkExtent(int i) const {
   const auto ui = static_cast<size_t>(i);
@@ -939,9 +930,9 @@ void CollisionChecker::placeLinkBoxes(CollisionWorkspace& ws,
 
 void CollisionChecker::certifyAround(CollisionWorkspace& ws, int s, int segments) const {
   CollisionWorkspace::Impl& w = *ws.impl;
-  double reach = static_cast<double>(segments);  // intervals certified on either side of s
-  if (w.second_order) linkMotionRates(ws.robot, w.delta, w.rate);  // ws.robot: at point s
-  for (int i = 0; i < model_.dof(); ++i) {
+  const int n = model_.dof();
+  w.slack.assign(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<size_t>(i);
     if (w.first_piece[ui] == w.first_piece[ui + 1]) continue;  // a link without geometry
     Aabb box;
@@ -956,10 +947,22 @@ void CollisionChecker::certifyAround(CollisionWorkspace& ws, int s, int segments
       const Eigen::Vector3d gap = (o.lower - box.upper).cwiseMax(box.lower - o.upper).cwiseMax(0.0);
       clear2 = std::min(clear2, gap.squaredNorm());
     }
-    const double slack = std::sqrt(clear2) - 1e-9;
-    if (!(slack > 0.0)) return;
-    reach = std::min(reach,
-                     stepsWithin(slack, w.step[ui], w.second_order, w.rate[ui], w.curvature[ui]));
+    w.slack[ui] = std::sqrt(clear2) - 1e-9;
+    if (!(w.slack[ui] > 0.0)) return;
+  }
+  // Intervals certified on either side of s: by the first-order bounds, and where they fall
+  // short of the segment's ends, by the second-order ones (ws.robot holds point s).
+  auto reachOf = [&](bool second) {
+    double reach = static_cast<double>(segments);
+    for (size_t i = 0; i < static_cast<size_t>(n); ++i)
+      reach =
+          std::min(reach, stepsWithin(w.slack[i], w.step[i], second, w.rate[i], w.curvature[i]));
+    return reach;
+  };
+  double reach = reachOf(false);
+  if (w.second_order && reach < std::max(s, segments - s)) {
+    linkMotionRates(ws.robot, w.delta, w.rate);
+    reach = reachOf(true);
   }
   const int k = static_cast<int>(reach);
   std::fill(w.certified.begin() + std::max(0, s - k),

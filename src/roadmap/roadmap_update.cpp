@@ -37,11 +37,16 @@ struct Ball {
 /// Per link: lower bound on the distance from the unpadded link at the configuration last
 /// placed in `ws` (forward kinematics) to the balls: a capsule link as its segment with its
 /// radius, a shape link (boxes included) as its shapes' bounding spheres. Cheap: no narrow phase.
+/// With `links`, the links with a zero entry (known not to reach the balls) get +∞.
 void linkClearances(const RobotModel& model, const Workspace& ws, const std::vector<Ball>& balls,
-                    double* out) {
+                    double* out, const std::uint8_t* links = nullptr) {
   for (int i = 0; i < model.dof(); ++i) {
     const auto ui = static_cast<size_t>(i);
     double best = std::numeric_limits<double>::infinity();
+    if (links && !links[ui]) {
+      out[ui] = best;
+      continue;
+    }
     const LinkGeometry& g = model.linkGeometry(i);
     if (g.kind == LinkGeometry::Kind::Shapes) {
       for (const Shape& sh : g.shapes) {
@@ -126,7 +131,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     const int m = lo + (hi - lo) / 2;
     sc.q = q0 + (static_cast<double>(m) / segments) * dq;
     forwardKinematics(model, ws.robot, sc.q);
-    if (second_order) only.linkMotionRates(ws.robot, sc.delta, sc.rate);
+    if (second_order && cells) only.linkMotionRates(ws.robot, sc.delta, sc.rate);
     double margin = pad;  // what the clearances must exceed
     if (cells) {
       // Cells are visited only where the blocks' bound would certify fewer than
@@ -142,17 +147,23 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
       if (only.cellClearances(ws, sc.enough, sc.clearance, sc.links, sc.beyond)) return false;
       margin = 0.0;
     } else {
-      linkClearances(model, ws.robot, balls, sc.clearance.data());
+      linkClearances(model, ws.robot, balls, sc.clearance.data(), sc.links.data());
     }
-    double reach = 1e9;  // certified intervals on either side of m
-    for (size_t i = 0; i < n; ++i) {
-      const double slack = sc.clearance[i] - margin - 1e-9;
-      if (!(slack > 0.0)) {
-        reach = -1.0;
-        break;
+    // Certified intervals on either side of m (-1: none, the point itself not cleared).
+    auto reachOf = [&](bool second) {
+      double reach = 1e9;
+      for (size_t i = 0; i < n; ++i) {
+        const double slack = sc.clearance[i] - margin - 1e-9;
+        if (!(slack > 0.0)) return -1.0;
+        reach = std::min(reach, CollisionChecker::stepsWithin(slack, sc.step[i], second, sc.rate[i],
+                                                              sc.curvature[i]));
       }
-      reach = std::min(reach, CollisionChecker::stepsWithin(slack, sc.step[i], second_order,
-                                                            sc.rate[i], sc.curvature[i]));
+      return reach;
+    };
+    double reach = reachOf(second_order && cells);
+    if (second_order && !cells && reach >= 0.0 && reach < std::max(m - lo, hi - m)) {
+      only.linkMotionRates(ws.robot, sc.delta, sc.rate);  // only where they may certify more
+      reach = reachOf(true);
     }
     int k = 0;
     if (reach < 0.0) {

@@ -4,6 +4,9 @@
 /// AABB tree; narrow phase: FCL's shape solvers). FCL types stay behind a pimpl.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <span>
 #include <utility>
@@ -167,7 +170,14 @@ class ARMPLAN_API CollisionChecker {
   /// rate·k + curvature·k²/2 (linkMotionRates, linkMotionCurvature). +∞ for a link that does
   /// not move.
   [[nodiscard]] static double stepsWithin(double slack, double step, bool second_order, double rate,
-                                          double curvature);
+                                          double curvature) {
+    double k = step > 0.0 ? slack / step : std::numeric_limits<double>::infinity();
+    if (second_order) {
+      const double root = rate + std::sqrt(rate * rate + 2.0 * curvature * slack);
+      k = std::max(k, root > 0.0 ? 2.0 * slack / root : std::numeric_limits<double>::infinity());
+    }
+    return k;
+  }
 
  private:
   struct Impl;
