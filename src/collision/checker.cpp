@@ -553,10 +553,12 @@ bool CollisionChecker::linkMotionCurvature(const Eigen::Ref<const Eigen::VectorX
 
 void CollisionChecker::linkMotionRates(const Workspace& robot,
                                        const Eigen::Ref<const Eigen::VectorXd>& dq,
-                                       std::span<double> rate) const {
+                                       std::span<double> rate,
+                                       std::span<const std::uint8_t> links) const {
   const int n = model_.dof();
-  if (rate.size() != static_cast<size_t>(n) || dq.size() != n)
-    throw Error("linkMotionRates: dq and rate need one entry per joint");
+  if (rate.size() != static_cast<size_t>(n) || dq.size() != n ||
+      (!links.empty() && links.size() != static_cast<size_t>(n)))
+    throw Error("linkMotionRates: dq, rate and links need one entry per joint");
   // p' = ω_i × p − M_i with ω_i = Σ_{j≤i} δ_j z_j and M_i = Σ_{j≤i} δ_j z_j × o_j: affine in p,
   // so over a capsule its largest at an end of the segment, plus |ω_i| times the radius.
   Eigen::Vector3d omega = Eigen::Vector3d::Zero(), m = Eigen::Vector3d::Zero();
@@ -565,6 +567,7 @@ void CollisionChecker::linkMotionRates(const Workspace& robot,
     const Eigen::Vector3d z = dq[i] * robot.R[ui].col(2);
     omega += z;
     m += z.cross(robot.o[ui]);
+    if (!links.empty() && !links[ui]) continue;
     const double spin = omega.norm();
     const double end = (omega.cross(robot.o[ui + 1]) - m).norm();
     double r = 0.0;
@@ -673,10 +676,12 @@ void CollisionChecker::placeLinks(CollisionWorkspace& ws,
   }
 }
 
-void CollisionChecker::placeCellPieces(CollisionWorkspace& ws) const {
+void CollisionChecker::placeCellPieces(CollisionWorkspace& ws,
+                                       std::span<const std::uint8_t> links) const {
   CollisionWorkspace::Impl& w = *ws.impl;
   for (int i = 0; i < model_.dof(); ++i) {
     const auto ui = static_cast<size_t>(i);
+    if (!links.empty() && !links[ui]) continue;
     const auto& specs = impl_->cell_pieces[ui];
     Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
     frame.linear() = ws.robot.R[ui + 1];
@@ -702,20 +707,25 @@ void CollisionChecker::placeCellPieces(CollisionWorkspace& ws) const {
   }
 }
 
-const CellPiece* CollisionChecker::cellPiecesInMap(CollisionWorkspace& ws, size_t map) const {
+const CellPiece* CollisionChecker::cellPiecesInMap(CollisionWorkspace& ws, size_t map,
+                                                   std::span<const std::uint8_t> links) const {
   const VoxelMap& vm = impl_->voxel_maps[map];
   CollisionWorkspace::Impl& w = *ws.impl;
   if (vm.identity) return w.cell_world.data();
-  for (size_t k = 0; k < w.cell_world.size(); ++k) {
-    const CellPiece& from = w.cell_world[k];
-    CellPiece& to = w.cell_map[k];
-    to.box = from.box;
-    to.radius = from.radius;
-    to.half = from.half;
-    to.a = vm.inverse * from.a;
-    to.b = vm.inverse * from.b;
-    to.centre = vm.inverse * from.centre;
-    to.R = vm.inverse.linear() * from.R;
+  for (size_t i = 0; i + 1 < w.cell_first.size(); ++i) {
+    if (!links.empty() && !links[i]) continue;
+    for (auto k = static_cast<size_t>(w.cell_first[i]);
+         k < static_cast<size_t>(w.cell_first[i + 1]); ++k) {
+      const CellPiece& from = w.cell_world[k];
+      CellPiece& to = w.cell_map[k];
+      to.box = from.box;
+      to.radius = from.radius;
+      to.half = from.half;
+      to.a = vm.inverse * from.a;
+      to.b = vm.inverse * from.b;
+      to.centre = vm.inverse * from.centre;
+      to.R = vm.inverse.linear() * from.R;
+    }
   }
   return w.cell_map.data();
 }
@@ -768,11 +778,11 @@ bool CollisionChecker::cellClearances(CollisionWorkspace& ws, std::span<const do
   if (enough.size() != n || clearance.size() != n || (!links.empty() && links.size() != n) ||
       (!beyond.empty() && beyond.size() != n))
     throw Error("cellClearances: enough, clearance, links and beyond need one entry per link");
-  placeCellPieces(ws);
+  placeCellPieces(ws, links);
   CollisionWorkspace::Impl& w = *ws.impl;
   std::fill(clearance.begin(), clearance.end(), std::numeric_limits<double>::infinity());
   for (size_t m = 0; m < impl_->voxel_maps.size(); ++m) {
-    const CellPiece* pieces = cellPiecesInMap(ws, m);
+    const CellPiece* pieces = cellPiecesInMap(ws, m, links);
     for (size_t i = 0; i < n; ++i) {
       if (!links.empty() && !links[i]) continue;
       const int first = w.cell_first[i];

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <utility>
 
@@ -159,16 +160,22 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added, 
   if (obstacles) undo.keepFlags();
   // New shapes can only block; old shapes' regions can only free (see RecheckScope).
   RoadmapRecheck rc;
-  auto merge = [](std::vector<std::int32_t>& into, const std::vector<std::int32_t>& from) {
-    into.insert(into.end(), from.begin(), from.end());
-    std::sort(into.begin(), into.end());
-    into.erase(std::unique(into.begin(), into.end()), into.end());
+  // The union of two sorted lists of distinct ids (a re-check's lists are).
+  auto merge = [](std::vector<std::int32_t>& into, std::vector<std::int32_t>&& from) {
+    if (into.empty()) {
+      into = std::move(from);
+      return;
+    }
+    std::vector<std::int32_t> both;
+    both.reserve(into.size() + from.size());
+    std::set_union(into.begin(), into.end(), from.begin(), from.end(), std::back_inserter(both));
+    into = std::move(both);
   };
-  auto pass = [&](const RoadmapRecheck& r) {
-    merge(rc.nodes_checked, r.nodes_checked);
-    merge(rc.nodes_changed, r.nodes_changed);
-    merge(rc.edges_checked, r.edges_checked);
-    merge(rc.edges_changed, r.edges_changed);
+  auto pass = [&](RoadmapRecheck&& r) {
+    merge(rc.nodes_checked, std::move(r.nodes_checked));
+    merge(rc.nodes_changed, std::move(r.nodes_changed));
+    merge(rc.edges_checked, std::move(r.edges_checked));
+    merge(rc.edges_changed, std::move(r.edges_changed));
   };
   // Added shapes over their region, then the removed region in the whole new world.
   if (only)
@@ -208,7 +215,7 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added, 
     updateHazards(rm, model_, roadmap_checks_.padding, next.hazards, cand, res, threads);
     u.recheck_seconds += since(t3);
     u.edges_checked += static_cast<int>(cand.size());
-    merge(priced, cand);
+    merge(priced, std::move(cand));
   }
   reprice(priced, u);  // the last step that can throw, before it changes anything
   undo.commit();

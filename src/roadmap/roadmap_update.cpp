@@ -4,10 +4,10 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
-#include <array>
+#include <atomic>
 #include <cmath>
+#include <iterator>
 #include <limits>
-#include <map>
 
 #include "../collision/voxel_blocks.hpp"
 #include "../util/parallel.hpp"
@@ -22,6 +22,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Check intervals a point's clearances to a map's cells are tightened for (freeByBounds).
 constexpr double kRefineIntervals = 2.0;
 using detail::parallelFor;
+constexpr auto kRelaxed = std::memory_order_relaxed;
 
 void sortUnique(std::vector<std::int32_t>& v) {
   std::sort(v.begin(), v.end());
@@ -131,7 +132,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     const int m = lo + (hi - lo) / 2;
     sc.q = q0 + (static_cast<double>(m) / segments) * dq;
     forwardKinematics(model, ws.robot, sc.q);
-    if (second_order && cells) only.linkMotionRates(ws.robot, sc.delta, sc.rate);
+    if (second_order && cells) only.linkMotionRates(ws.robot, sc.delta, sc.rate, sc.links);
     double margin = pad;  // what the clearances must exceed
     if (cells) {
       // Cells are visited only where the blocks' bound would certify fewer than
@@ -162,7 +163,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     };
     double reach = reachOf(second_order && cells);
     if (second_order && !cells && reach >= 0.0 && reach < std::max(m - lo, hi - m)) {
-      only.linkMotionRates(ws.robot, sc.delta, sc.rate);  // only where they may certify more
+      only.linkMotionRates(ws.robot, sc.delta, sc.rate, sc.links);  // where they may certify more
       reach = reachOf(true);
     }
     int k = 0;
@@ -310,28 +311,38 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   BoxTree ball_tree;
   if (near_lists) {
     ball_tree = BoxTree(ball_box);
+    // The boxes' queries in parallel, marking what they meet; the marks give sorted lists.
     std::vector<std::uint8_t> seen_node(static_cast<size_t>(rm.numNodes()), 0);
     std::vector<std::uint8_t> seen_edge(static_cast<size_t>(rm.numEdges()), 0);
-    std::vector<std::int32_t> hits;
-    for (const Aabb& box : ball_box) {
-      if (box.empty()) continue;
-      hits.clear();
-      index.nodes(box, hits);
-      for (NodeId u : hits)
-        if (!std::exchange(seen_node[static_cast<size_t>(u)], 1)) nodes.push_back(u);
-      hits.clear();
-      index.connections(box, hits);
-      for (EdgeId e : hits)
-        if (!std::exchange(seen_edge[static_cast<size_t>(e)], 1)) conn.push_back(e);
-    }
+    parallelFor(
+        ball_box.size(), threads,
+        [&](const tbb::blocked_range<size_t>& r) {
+          std::vector<std::int32_t> hits;
+          for (size_t b = r.begin(); b != r.end(); ++b) {
+            if (ball_box[b].empty()) continue;
+            hits.clear();
+            index.nodes(ball_box[b], hits);
+            for (NodeId u : hits)
+              std::atomic_ref(seen_node[static_cast<size_t>(u)]).store(1, kRelaxed);
+            hits.clear();
+            index.connections(ball_box[b], hits);
+            for (EdgeId e : hits)
+              std::atomic_ref(seen_edge[static_cast<size_t>(e)]).store(1, kRelaxed);
+          }
+        },
+        1);
+    for (NodeId u = 0; u < rm.numNodes(); ++u)
+      if (seen_node[static_cast<size_t>(u)]) nodes.push_back(u);
+    for (EdgeId e = 0; e < rm.numEdges(); ++e)
+      if (seen_edge[static_cast<size_t>(e)]) conn.push_back(e);
   } else {
     index.nodes(region, nodes);
     index.connections(region, conn);
     std::erase_if(conn, [&](EdgeId e) { return !rm.linksMayTouch(e, region); });
+    sortUnique(nodes);
+    sortUnique(conn);
   }
-  sortUnique(nodes);
   std::erase_if(nodes, [&](NodeId u) { return !wanted(rm.node_free[static_cast<size_t>(u)]); });
-  sortUnique(conn);
   std::erase_if(conn, [&](EdgeId e) { return !wanted(rm.collision_free[static_cast<size_t>(e)]); });
   // The balls an item's bound takes: all of them, or (with added obstacles) those whose boxes
   // the item's box meets (a connection: one of its links' swept boxes, and for a block of cells,
@@ -409,12 +420,20 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   out.nodes_checked = std::move(nodes);
 
   // Connections: those in the region and every one at a node whose validity flipped.
+  std::vector<EdgeId> at_changed;
   for (NodeId u : out.nodes_changed)
     for (const Arc& a : rm.graph.successors(u)) {
       const EdgeId e = std::min(a.edge, rm.reverse[static_cast<size_t>(a.edge)]);
-      if (wanted(rm.collision_free[static_cast<size_t>(e)])) conn.push_back(e);
+      if (wanted(rm.collision_free[static_cast<size_t>(e)])) at_changed.push_back(e);
     }
-  sortUnique(conn);
+  if (!at_changed.empty()) {
+    sortUnique(at_changed);
+    std::vector<EdgeId> both;
+    both.reserve(conn.size() + at_changed.size());
+    std::set_union(conn.begin(), conn.end(), at_changed.begin(), at_changed.end(),
+                   std::back_inserter(both));
+    conn = std::move(both);
+  }
   std::vector<std::uint8_t> free(conn.size());
   parallelFor(
       conn.size(), threads,

@@ -162,9 +162,10 @@ class ARMPLAN_API CollisionChecker {
                            std::span<double> curvature) const;
   /// Per link i: the largest speed |dp/ds| of a point of padded link i for the motion
   /// q + s·δq at s = 0 [m per unit s], at the configuration whose forward kinematics `robot`
-  /// holds (all joints revolute). One entry per link.
+  /// holds (all joints revolute). One entry per link; with `links` (one entry per link), only
+  /// the links with a nonzero entry get theirs (the others' are left as they are).
   void linkMotionRates(const Workspace& robot, const Eigen::Ref<const Eigen::VectorXd>& dq,
-                       std::span<double> rate) const;
+                       std::span<double> rate, std::span<const std::uint8_t> links = {}) const;
   /// Check steps (a real number) over which a link moves less than `slack` [m]: by the
   /// first-order bound `step` [m] per step, or, where it gives more and `second_order`, by
   /// rate·k + curvature·k²/2 (linkMotionRates, linkMotionCurvature). +∞ for a link that does
@@ -183,7 +184,9 @@ class ARMPLAN_API CollisionChecker {
   struct Impl;
   friend class CollisionWorkspace;
   void placeLinks(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
-  void placeCellPieces(CollisionWorkspace& ws) const;  // from ws.robot's frames
+  // From ws.robot's frames; with `links`, only the links with a nonzero entry (the others'
+  // pieces are left stale).
+  void placeCellPieces(CollisionWorkspace& ws, std::span<const std::uint8_t> links = {}) const;
   // How far link i's padded points reach from its frame's origin, beyond its segment [m].
   [[nodiscard]] double linkExtent(int i) const;
   // Forward kinematics and the link pieces' world boxes only (their poses are left stale).
@@ -191,8 +194,10 @@ class ARMPLAN_API CollisionChecker {
   // checkMotion: marks the points its clearance bounds clear around point s (links placed).
   void certifyAround(CollisionWorkspace& ws, int s, int segments) const;
   static constexpr size_t kBoundedObstacles = 64;  // more: FCL's broad phase alone
-  // The placed cell pieces in map `map`'s frame (link i's from cell_first[i]).
-  const detail::CellPiece* cellPiecesInMap(CollisionWorkspace& ws, size_t map) const;
+  // The placed cell pieces in map `map`'s frame (link i's from cell_first[i]; with `links`,
+  // only those of the links with a nonzero entry).
+  const detail::CellPiece* cellPiecesInMap(CollisionWorkspace& ws, size_t map,
+                                           std::span<const std::uint8_t> links = {}) const;
   RobotModel model_;
   World world_;
   CheckerOptions options_;
