@@ -326,6 +326,48 @@ TEST(MotionPlanner, RegenerativeRoadmapsReloadAndPlanAlike) {
   EXPECT_LE(found, optimum * (1.0 + b_all + 1e-11));
 }
 
+TEST(MotionPlanner, LazyEvaluationGivesTheSameResultsForAnyThreadCount) {
+  // Without a deadline, a planner with two threads simulates two path edges at a time: every
+  // energy, cost and path equals the one-thread planner's, through obstacles on the path.
+  const RobotModel arm = planar3();
+  auto lazySim = [&] {
+    SimulationParams sp;
+    sp.dt = 2e-3;
+    sp.evaluation = EnergyEvaluation::Lazy;
+    return std::make_unique<EdgeSimulator>(
+        arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+  };
+  MotionPlannerOptions opt;
+  opt.roadmap.nodes = 150;
+  opt.roadmap.k = 6;
+  const World world{{box("wall", 0.8, 0.6, 0.15, 0.5)}, {}};
+  const Eigen::Vector3d start(-2.6, 0.4, 0.3), goal(2.4, -0.6, 0.4);
+  opt.roadmap.threads = 1;
+  MotionPlanner one(arm, lazySim(), world, start, goal, opt);
+  opt.roadmap.threads = 2;
+  MotionPlanner two(arm, lazySim(), world, start, goal, opt);
+  Workspace ws(arm);
+  int simulated = 0;
+  for (int step = 0; step < 8; ++step) {
+    const PlanResult a = one.plan(), b = two.plan();
+    ASSERT_EQ(a.status, b.status) << "step " << step;
+    EXPECT_EQ(a.path, b.path) << "step " << step;
+    EXPECT_EQ(a.cost, b.cost) << "step " << step;
+    EXPECT_EQ(one.roadmap().energy, two.roadmap().energy) << "step " << step;
+    EXPECT_EQ(one.roadmap().joint_energy, two.roadmap().joint_energy) << "step " << step;
+    EXPECT_EQ(one.roadmap().cost, two.roadmap().cost) << "step " << step;
+    EXPECT_EQ(one.lazilySimulatedEdges(), two.lazilySimulatedEdges()) << "step " << step;
+    simulated = two.lazilySimulatedEdges();
+    // On the path's middle node, so the next path takes edges not simulated yet.
+    if (b.path.size() < 3) break;
+    forwardKinematics(arm, ws, two.roadmap().configs.col(b.path[b.path.size() / 2]));
+    const Obstacle o = sphere("s" + std::to_string(step), tipPose(arm, ws).translation(), 0.02);
+    (void)one.addObstacle(o);
+    (void)two.addObstacle(o);
+  }
+  EXPECT_GT(simulated, 10);
+}
+
 TEST(MotionPlanner, BudgetedPlansResumeToTheUnboundedCost) {
   const RobotModel arm = planar3();
   MotionPlannerOptions opt;

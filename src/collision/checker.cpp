@@ -223,6 +223,13 @@ struct CellPieceSpec {
   Eigen::Vector3d half = Eigen::Vector3d::Zero();
 };
 
+/// The box of b's image under T (it holds the image of every point of b).
+Aabb transformedBox(const Aabb& b, const Eigen::Isometry3d& T) {
+  const Eigen::Vector3d c = T * (0.5 * (b.lower + b.upper));
+  const Eigen::Vector3d h = T.linear().cwiseAbs() * (0.5 * (b.upper - b.lower));
+  return {c - h, c + h};
+}
+
 /// The box of a piece's core (its segment, or its turned box) grown by `grow` [m].
 Aabb coreBox(const CellPiece& p, double grow) {
   if (p.box) {
@@ -236,10 +243,14 @@ Aabb coreBox(const CellPiece& p, double grow) {
 /// True if one of `pieces` (a map's frame) touches a cell of `vm`. Otherwise `*bound` (if
 /// given) is lowered to a lower bound on their distance to every cell, and to `beyond`: blocks
 /// farther than `beyond` from a piece are not visited, blocks whose ball bound is at least
-/// `enough` count by that bound, the others cell by cell. `hits`: scratch.
+/// `enough` count by that bound, the others cell by cell. With `within` (map frame), only the
+/// cells that meet that box count. `hits`: scratch.
 bool piecesTouchCells(const VoxelMap& vm, const CellPiece* pieces, int count, double enough,
-                      double beyond, double* bound, std::vector<std::int32_t>& hits) {
+                      double beyond, double* bound, std::vector<std::int32_t>& hits,
+                      const Aabb* within = nullptr) {
   const double half = 0.5 * vm.h, half_diagonal = 0.5 * std::sqrt(3.0) * vm.h;
+  Aabb centres;  // where the centres of the cells that meet `within` lie
+  if (within) centres = {within->lower.array() - half, within->upper.array() + half};
   beyond = std::max({beyond, enough, 0.0});
   double best = bound ? *bound : std::numeric_limits<double>::infinity();
   for (int p = 0; p < count; ++p) {
@@ -249,6 +260,9 @@ bool piecesTouchCells(const VoxelMap& vm, const CellPiece* pieces, int count, do
     vm.tree.query(coreBox(piece, piece.radius + std::max(0.0, std::min(beyond, best))), hits);
     for (const std::int32_t id : hits) {
       const VoxelMap::Block& block = vm.blocks[static_cast<size_t>(id)];
+      if (within && !centres.overlaps(
+                        {block.centre.array() - block.radius, block.centre.array() + block.radius}))
+        continue;  // none of its cells meets `within`
       // The blocks' and cells' tests compare squared distances; roots only where a bound drops.
       const double r = piece.radius + block.radius;
       const double s = squaredCoreDistance(piece, block.centre);
@@ -260,6 +274,9 @@ bool piecesTouchCells(const VoxelMap& vm, const CellPiece* pieces, int count, do
       }
       for (int k = block.first; k < block.first + block.count; ++k) {
         const Eigen::Vector3d& c = vm.centres[static_cast<size_t>(k)];
+        if (within &&
+            ((c - centres.lower).minCoeff() < 0.0 || (centres.upper - c).minCoeff() < 0.0))
+          continue;
         const double sc = squaredCoreDistance(piece, c);
         if (sc <= hit * hit) return true;  // it holds the cell's point nearest the piece
         if (sc > miss * miss) {
@@ -772,23 +789,28 @@ bool CollisionChecker::cellsOnly() const {
 bool CollisionChecker::cellClearances(CollisionWorkspace& ws, std::span<const double> enough,
                                       std::span<double> clearance,
                                       std::span<const std::uint8_t> links,
-                                      std::span<const double> beyond) const {
+                                      std::span<const double> beyond,
+                                      std::span<const Aabb> within) const {
   const auto n = static_cast<size_t>(model_.dof());
   if (!impl_->cells_only) throw Error("cellClearances: the checker is not cellsOnly()");
   if (enough.size() != n || clearance.size() != n || (!links.empty() && links.size() != n) ||
-      (!beyond.empty() && beyond.size() != n))
-    throw Error("cellClearances: enough, clearance, links and beyond need one entry per link");
+      (!beyond.empty() && beyond.size() != n) || (!within.empty() && within.size() != n))
+    throw Error(
+        "cellClearances: enough, clearance, links, beyond and within need one entry per link");
   placeCellPieces(ws, links);
   CollisionWorkspace::Impl& w = *ws.impl;
   std::fill(clearance.begin(), clearance.end(), std::numeric_limits<double>::infinity());
   for (size_t m = 0; m < impl_->voxel_maps.size(); ++m) {
+    const VoxelMap& vm = impl_->voxel_maps[m];
     const CellPiece* pieces = cellPiecesInMap(ws, m, links);
     for (size_t i = 0; i < n; ++i) {
       if (!links.empty() && !links[i]) continue;
+      Aabb box;  // within[i] in the map's frame (the box of its image)
+      if (!within.empty()) box = vm.identity ? within[i] : transformedBox(within[i], vm.inverse);
       const int first = w.cell_first[i];
-      if (piecesTouchCells(impl_->voxel_maps[m], pieces + first, w.cell_first[i + 1] - first,
-                           enough[i], beyond.empty() ? enough[i] : beyond[i], &clearance[i],
-                           w.block_hits))
+      if (piecesTouchCells(vm, pieces + first, w.cell_first[i + 1] - first, enough[i],
+                           beyond.empty() ? enough[i] : beyond[i], &clearance[i], w.block_hits,
+                           within.empty() ? nullptr : &box))
         return true;
     }
   }

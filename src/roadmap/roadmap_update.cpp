@@ -84,6 +84,7 @@ struct BoundsScratch {
   Eigen::VectorXd q, dq, delta;
   std::vector<double> clearance, step, curvature, rate, enough, beyond;
   std::vector<std::uint8_t> links;  // per link: its swept box meets an added obstacle
+  std::vector<Aabb> within;         // per link: its swept box (empty: not known)
   std::vector<std::pair<int, int>> intervals;
   std::vector<Ball> near;  // the balls an item meets
   std::vector<std::int32_t> hits;
@@ -145,7 +146,8 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
         sc.enough[i] = moves(i, span) + 1e-9;
         sc.beyond[i] = moves(i, whole) + 2e-9;
       }
-      if (only.cellClearances(ws, sc.enough, sc.clearance, sc.links, sc.beyond)) return false;
+      if (only.cellClearances(ws, sc.enough, sc.clearance, sc.links, sc.beyond, sc.within))
+        return false;
       margin = 0.0;
     } else {
       linkClearances(model, ws.robot, balls, sc.clearance.data(), sc.links.data());
@@ -351,28 +353,36 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   // these obstacles anywhere on the connection.
   auto nearBalls = [&](const Aabb& item_box, EdgeId e,
                        BoundsScratch& sc) -> const std::vector<Ball>& {
+    const int n = rm.dof;
+    // Per link: its swept box, for the cell tests (cells outside it it cannot touch).
+    sc.within.clear();
+    const size_t first = e < 0 ? 0 : static_cast<size_t>(e / 2) * static_cast<size_t>(n);
+    if (e >= 0 && rm.link_swept.size() >= first + static_cast<size_t>(n))
+      for (size_t j = 0; j < static_cast<size_t>(n); ++j) {
+        const AabbF& l = rm.link_swept[first + j];
+        sc.within.push_back({Eigen::Vector3d(l.lower[0], l.lower[1], l.lower[2]),
+                             Eigen::Vector3d(l.upper[0], l.upper[1], l.upper[2])});
+      }
     if (!near_lists) {
-      sc.links.assign(static_cast<size_t>(rm.dof), 1);
+      sc.links.assign(static_cast<size_t>(n), 1);
       return balls;
     }
     sc.near.clear();
     sc.hits.clear();
     ball_tree.query(item_box, sc.hits);  // (bounds take the least over the balls: any order)
-    const int n = rm.dof;
     sc.links.assign(static_cast<size_t>(n), e < 0 ? 1 : 0);
     for (std::int32_t b : sc.hits) {
       const Aabb& box = ball_box[static_cast<size_t>(b)];
       sc.near.push_back(balls[static_cast<size_t>(b)]);
-      if (e < 0 || rm.link_swept.empty()) {
+      if (sc.within.empty()) {
         std::fill(sc.links.begin(), sc.links.end(), 1);
         continue;
       }
-      const size_t first = static_cast<size_t>(e / 2) * static_cast<size_t>(n);
       const auto c0 = static_cast<size_t>(ball_first[static_cast<size_t>(b)]);
       const auto c1 = static_cast<size_t>(ball_first[static_cast<size_t>(b) + 1]);
       bool met = false;
       for (size_t j = 0; j < static_cast<size_t>(n); ++j) {
-        const AabbF& link = rm.link_swept[first + j];
+        const Aabb& link = sc.within[j];
         if (!link.overlaps(box)) continue;
         bool meets = c0 == c1;  // a shape: its box; a block: one of its cells' boxes
         for (size_t c = c0; c < c1 && !meets; ++c) meets = link.overlaps(ball_cells[c]);

@@ -117,11 +117,14 @@ class ARMPLAN_API CollisionChecker {
   /// most half a cell's diagonal where it is below enough[i] (one entry per link each), and at
   /// most max(enough[i], beyond[i]) [m]: cells farther than that are not visited (`beyond`
   /// defaults to `enough`). With `links` (one entry per link), only the links with a nonzero
-  /// entry are tested; the others' clearances are +∞.
+  /// entry are tested; the others' clearances are +∞. With `within` (one world box per link),
+  /// only the cells that meet link i's box count for link i, in the answer and in its clearance:
+  /// for a caller that knows padded link i lies in that box wherever it asks.
   [[nodiscard]] bool cellClearances(CollisionWorkspace& ws, std::span<const double> enough,
                                     std::span<double> clearance,
                                     std::span<const std::uint8_t> links = {},
-                                    std::span<const double> beyond = {}) const;
+                                    std::span<const double> beyond = {},
+                                    std::span<const Aabb> within = {}) const;
   /// Smallest distance between any link and any obstacle [m]; 0 when touching; +∞ without
   /// obstacles.
   [[nodiscard]] double clearance(CollisionWorkspace& ws,

@@ -206,7 +206,9 @@ class ARMPLAN_API MotionPlanner {
   /// simulated with RK4 and re-priced, and the search repairs the plan, until the returned
   /// path is simulated throughout (LazySP's path evaluation). Those simulations run in slices
   /// of kLazySlice work units with the deadline checked between slices (each call does at
-  /// least one), and resume in the next call; max_expansions bounds the search only.
+  /// least one), and resume in the next call; max_expansions bounds the search only. Without a
+  /// deadline and with more than one thread, two edges are simulated at a time (the results
+  /// are the same).
   [[nodiscard]] PlanStatus plan(std::vector<NodeId>& path, const SearchBudget& budget = {});
   /// Work units (EdgeRun::advance) of lazy simulation between two deadline checks in plan:
   /// about 30 µs of RK4 for a 6-DoF arm.
@@ -295,8 +297,11 @@ class ARMPLAN_API MotionPlanner {
   /// Simulates the queued edges in slices until done (then re-prices them: true) or the
   /// deadline passes (false; resumed by the next call). Allocation-free.
   bool evaluateQueued(const SearchBudget& budget) noexcept;
-  /// Stores the finished run's result as edge e's energy.
-  void storeLazyResult(EdgeId e) noexcept;
+  /// Stores a finished run's result `r` as edge e's energy.
+  void storeLazyResult(EdgeId e, const EdgeResult& r) noexcept;
+  /// Without a deadline: simulates the next two queued edges at once, whole (false, nothing
+  /// done, if there is no second run or edge, or a run cannot start).
+  bool evaluatePair() noexcept;
   /// Re-prices the queued edges simulated so far and empties the queue.
   void repriceQueued() noexcept;
   /// Sizes the lazy evaluation's buffers for the roadmap as it is (allocates).
@@ -319,6 +324,9 @@ class ARMPLAN_API MotionPlanner {
   AttachResult last_attach_{AttachStatus::Attached, kNoNode, 0};
   std::unique_ptr<EdgeWorkspace> lazy_ws_;
   std::unique_ptr<EdgeRun> lazy_run_;
+  std::unique_ptr<EdgeWorkspace> lazy_ws2_;  ///< a second run (more than one thread)
+  std::unique_ptr<EdgeRun> lazy_run2_;
+  EdgeResult lazy_result2_;
   std::vector<EdgeId> lazy_queue_;  ///< the last path's nominal edges, in path order
   size_t lazy_next_ = 0;            ///< lazy_queue_[0, lazy_next_) are simulated
   std::vector<EdgeCostChange> lazy_changes_;
