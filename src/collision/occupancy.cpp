@@ -135,6 +135,8 @@ ScanChange integrateScan(const Shape& map, const std::vector<Eigen::Vector3d>& p
   KeySet before;
   for (const Eigen::Vector3d& c : map.voxels) before.insert(keyOf(c, s));
   KeySet cleared, hits;  // cleared: occupied cells some ray crossed
+  Key last_hit{};        // a scan's neighbouring returns mostly share a cell: inserted once
+  bool any_hit = false;
   for (const Eigen::Vector3d& p_world : points) {
     checkPoint(p_world, "integrateScan", "points");
     Eigen::Vector3d p = to_map * p_world;
@@ -142,10 +144,14 @@ ScanChange integrateScan(const Shape& map, const std::vector<Eigen::Vector3d>& p
     const bool hit = r <= max_range;
     if (!hit) p = o + (p - o) * (max_range / r);
     if (!before.empty()) rayCells(o, p, s, before, cleared);
-    if (hit)
-      hits.insert(keyOf(p, s));
-    else if (before.contains(keyOf(p, s)))
-      cleared.insert(keyOf(p, s));
+    const Key k = keyOf(p, s);
+    if (hit) {
+      if (!any_hit || k != last_hit) hits.insert(k);
+      last_hit = k;
+      any_hit = true;
+    } else if (before.contains(k)) {
+      cleared.insert(k);
+    }
   }
   KeySet after;
   for (const Key& k : before)
