@@ -199,7 +199,8 @@ void BM_ScanUpdate(benchmark::State& state) {
   camera.shape.kind = Shape::Kind::Occupancy;
   camera.shape.voxel_size = 0.03;
   (void)s.addObstacle(camera);
-  double fusion = 0, recheck = 0, repair = 0, total = 0, cells = 0, edges = 0, blocked = 0;
+  double fusion = 0, recheck = 0, repair = 0, lazy = 0, total = 0, cells = 0, edges = 0,
+         blocked = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
     const WorldUpdate u = s.integrateScan(camera.name, scan, origin);
@@ -209,6 +210,7 @@ void BM_ScanUpdate(benchmark::State& state) {
     fusion += 1e3 * u.scan_seconds;
     recheck += 1e3 * u.recheck_seconds;
     repair += 1e3 * s.lastStats().search_seconds;
+    lazy += 1e3 * s.lastStats().lazy_seconds;
     cells += u.voxels_added;
     edges += u.edges_checked;
     blocked += static_cast<double>(u.edges_blocked.size());
@@ -223,6 +225,7 @@ void BM_ScanUpdate(benchmark::State& state) {
   state.counters["fusion_ms"] = fusion / n;
   state.counters["recheck_ms"] = recheck / n;
   state.counters["repair_ms"] = repair / n;
+  state.counters["lazy_rk4_ms"] = lazy / n;
   state.counters["scan_and_replan_ms"] = total / n;
   state.counters["cells_added"] = cells / n;
   state.counters["edges_checked"] = edges / n;
