@@ -130,6 +130,18 @@ TEST(Occupancy, ScansMarkReturnsAndClearTheCellsTheirRaysCross) {
                                        {{2.05, 0.01, 0.01}}, {0.01, 0.01, 0.01}, 1.0);
   EXPECT_TRUE(far.map.voxels.empty());
   EXPECT_EQ(far.removed.size(), 1u);
+  // A large scan, traced on one thread and on two: the same map and differences.
+  std::vector<Eigen::Vector3d> seed, points;
+  for (int k = 0; k < 4000; ++k) seed.push_back(Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.6);
+  for (int k = 0; k < 30000; ++k) points.push_back(Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.7);
+  const Shape full = occupancyFromPoints(seed, 0.04);
+  const ScanChange one = integrateScan(full, points, {0.1, 0.0, 0.05}, 0.8, 1);
+  const ScanChange two = integrateScan(full, points, {0.1, 0.0, 0.05}, 0.8, 2);
+  EXPECT_FALSE(one.added.empty());
+  EXPECT_FALSE(one.removed.empty());
+  EXPECT_EQ(one.map.voxels, two.map.voxels);
+  EXPECT_EQ(one.added, two.added);
+  EXPECT_EQ(one.removed, two.removed);
 }
 
 TEST(Occupancy, MapsAreValidatedAndOnlyObstacles) {

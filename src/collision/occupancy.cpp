@@ -7,6 +7,9 @@
 #include <string>
 #include <unordered_set>
 
+#include <tbb/enumerable_thread_specific.h>
+
+#include "../util/parallel.hpp"
 #include "armplan/error.hpp"
 
 namespace armplan {
@@ -122,7 +125,7 @@ Shape occupancyFromPoints(const std::vector<Eigen::Vector3d>& points, double vox
 }
 
 ScanChange integrateScan(const Shape& map, const std::vector<Eigen::Vector3d>& points,
-                         const Eigen::Vector3d& origin, double max_range) {
+                         const Eigen::Vector3d& origin, double max_range, int threads) {
   checkMap(map, "integrateScan");
   checkPoint(origin, "integrateScan", "the sensor origin");
   if (points.size() > kMaxScanPoints)
@@ -134,24 +137,39 @@ ScanChange integrateScan(const Shape& map, const std::vector<Eigen::Vector3d>& p
   const Eigen::Vector3d o = to_map * origin;
   KeySet before;
   for (const Eigen::Vector3d& c : map.voxels) before.insert(keyOf(c, s));
-  KeySet cleared, hits;  // cleared: occupied cells some ray crossed
-  Key last_hit{};        // a scan's neighbouring returns mostly share a cell: inserted once
-  bool any_hit = false;
-  for (const Eigen::Vector3d& p_world : points) {
-    checkPoint(p_world, "integrateScan", "points");
-    Eigen::Vector3d p = to_map * p_world;
-    const double r = (p - o).norm();
-    const bool hit = r <= max_range;
-    if (!hit) p = o + (p - o) * (max_range / r);
-    if (!before.empty()) rayCells(o, p, s, before, cleared);
-    const Key k = keyOf(p, s);
-    if (hit) {
-      if (!any_hit || k != last_hit) hits.insert(k);
-      last_hit = k;
-      any_hit = true;
-    } else if (before.contains(k)) {
-      cleared.insert(k);
-    }
+  for (const Eigen::Vector3d& p : points) checkPoint(p, "integrateScan", "points");
+  // Per thread: the occupied cells its rays crossed, its returns' cells; unions after.
+  struct Traced {
+    KeySet cleared, hits;
+    Key last_hit{};  // a scan's neighbouring returns mostly share a cell: inserted once
+    bool any_hit = false;
+  };
+  tbb::enumerable_thread_specific<Traced> traced;
+  detail::parallelFor(
+      points.size(), threads,
+      [&](const tbb::blocked_range<size_t>& range) {
+        Traced& t = traced.local();
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+          Eigen::Vector3d p = to_map * points[i];
+          const double r = (p - o).norm();
+          const bool hit = r <= max_range;
+          if (!hit) p = o + (p - o) * (max_range / r);
+          if (!before.empty()) rayCells(o, p, s, before, t.cleared);
+          const Key k = keyOf(p, s);
+          if (hit) {
+            if (!t.any_hit || k != t.last_hit) t.hits.insert(k);
+            t.last_hit = k;
+            t.any_hit = true;
+          } else if (before.contains(k)) {
+            t.cleared.insert(k);
+          }
+        }
+      },
+      4096);
+  KeySet cleared, hits;
+  for (Traced& t : traced) {
+    cleared.merge(t.cleared);
+    hits.merge(t.hits);
   }
   KeySet after;
   for (const Key& k : before)

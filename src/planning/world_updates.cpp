@@ -286,8 +286,9 @@ WorldUpdate MotionPlanner::integrateScan(const std::string& name,
   // Returns from the robot's own base are not obstacles (the sensor sees the pedestal).
   ScanChange c =
       model_.baseShapes().empty()
-          ? armplan::integrateScan(map, points, origin, max_range)
-          : armplan::integrateScan(map, withoutBaseReturns(model_, map, points), origin, max_range);
+          ? armplan::integrateScan(map, points, origin, max_range, options_.roadmap.threads)
+          : armplan::integrateScan(map, withoutBaseReturns(model_, map, points), origin, max_range,
+                                   options_.roadmap.threads);
   const int added_cells = static_cast<int>(c.added.size());
   const int removed_cells = static_cast<int>(c.removed.size());
   const Aabb removed =

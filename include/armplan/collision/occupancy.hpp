@@ -37,10 +37,11 @@ struct ARMPLAN_API ScanChange {
 /// the same scan). A return farther than `max_range` [m] from the origin only clears its ray,
 /// up to that range. Deterministic; ray cells by exact grid traversal. Throws armplan::Error
 /// for a map that is not an occupancy shape, non-finite or out-of-world input, more than
-/// kMaxScanPoints points, or a map that would exceed kMaxOccupancyVoxels cells.
+/// kMaxScanPoints points, or a map that would exceed kMaxOccupancyVoxels cells. The returns
+/// are traced on `threads` threads (0: all cores); the result does not depend on it.
 [[nodiscard]] ARMPLAN_API ScanChange integrateScan(
     const Shape& map, const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origin,
-    double max_range = std::numeric_limits<double>::infinity());
+    double max_range = std::numeric_limits<double>::infinity(), int threads = 0);
 
 /// An occupancy shape of just `centres` (cells of `map`'s grid, in its frame), e.g. the cells a
 /// scan added, for checking what they block.
