@@ -550,18 +550,19 @@ bool CollisionChecker::linkMotionCurvature(const Eigen::Ref<const Eigen::VectorX
   // origin), so p'' = Σ_j δ_j [z_j' × (p − o_j) + z_j × (p' − o_j')] with |z_j'| ≤ W_{j−1} and
   // |p' − o_j'| ≤ W_{j−1}·A_ij + Σ_{l=j..i} |δ_l|·A_il, where W_{j−1} = Σ_{l<j} |δ_l| and
   // A_ij = link i's extent + Σ_{k=j..i} span_k bounds |p − o_j|.
+  // For each i, j from i down to 0 with running sums: A_ij, Σ_{l=j..i} |δ_l|·A_il, and
+  // W_{j−1} = W_i − Σ_{l=j..i} |δ_l|.
+  double total = 0.0;  // W_i
   for (int i = 0; i < n; ++i) {
-    double bound = 0.0, w = 0.0;
-    for (int j = 0; j <= i; ++j) {
-      double a_ij = linkExtent(i);
-      for (int k = j; k <= i; ++k) a_ij += span_[static_cast<size_t>(k)];
-      double inner = 2.0 * w * a_ij, a_il = a_ij;
-      for (int l = j; l <= i; ++l) {
-        inner += std::abs(dq[l]) * a_il;
-        a_il -= span_[static_cast<size_t>(l)];
-      }
-      bound += std::abs(dq[j]) * inner;
-      w += std::abs(dq[j]);
+    total += std::abs(dq[i]);
+    double bound = 0.0, a_ij = linkExtent(i), moved = 0.0, turned = 0.0;
+    for (int j = i; j >= 0; --j) {
+      const double d = std::abs(dq[j]);
+      a_ij += span_[static_cast<size_t>(j)];
+      moved += d * a_ij;
+      turned += d;
+      const double w = std::max(0.0, total - turned);
+      bound += d * (2.0 * w * a_ij + moved);
     }
     curvature[static_cast<size_t>(i)] = bound;
   }
