@@ -1,10 +1,13 @@
 #pragma once
-// Shared by the simulation tests: SI-consistent motors and random configurations.
+// Shared by the simulation tests: SI-consistent motors, random configurations and a seeded
+// population of random edges.
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "armplan/actuation/dc_motor.hpp"
 #include "armplan/robot/model.hpp"
+#include "armplan/sim/edge_simulator.hpp"
 #include "random_robot.hpp"
 
 namespace armplan::test {
@@ -27,6 +30,30 @@ inline std::vector<MotorParams> motors(int n, const MotorParams& m) {
 inline Eigen::VectorXd randomConfig(std::mt19937_64& rng, const RobotModel& model, double scale) {
   Eigen::VectorXd q = test::randomVector(rng, model.dof(), scale);
   return q.cwiseMax(model.lowerLimits()).cwiseMin(model.upperLimits());
+}
+
+/// Trial t of the seeded population of random edges the simulation tests share: a 3-, 6- or
+/// 7-DoF chain (t mod 3) with friction on three trials in four, drawn from `rng`; geared motors
+/// and quasi-static current on trials 0 and 1 mod 4, thesis motors and dynamic current on the
+/// others, no voltage or current limit; regeneration on odd trials; dt = 0.5 ms (random chains
+/// with light links and geared motors need steps below 1 ms).
+struct RandomEdgeSetup {
+  RobotModel arm;
+  MotorParams motor;
+  SimulationParams sim;
+};
+
+inline RandomEdgeSetup randomEdgeSetup(std::mt19937_64& rng, int trial) {
+  const int n = trial % 3 == 0 ? 3 : (trial % 3 == 1 ? 6 : 7);
+  RobotModel arm(test::randomChain(rng, n, false, trial % 4 != 0));
+  MotorParams m = motorPreset(trial % 4 < 2 ? MotorPreset::Geared : MotorPreset::Thesis);
+  m.voltage_limit.reset();
+  m.current_limit.reset();
+  SimulationParams sp;
+  sp.dt = 5e-4;
+  sp.regeneration = trial % 2 == 1;
+  sp.electrical = trial % 4 < 2 ? ElectricalModel::QuasiStatic : ElectricalModel::Dynamic;
+  return {std::move(arm), m, sp};
 }
 
 }  // namespace armplan::test

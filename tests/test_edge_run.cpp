@@ -39,20 +39,13 @@ TEST(EdgeRun, SlicedRunsEqualTheSimulationBitForBit) {
   std::mt19937_64 rng(5);
   int failed = 0, ok = 0;
   for (int trial = 0; trial < 24; ++trial) {
-    const int n = trial % 3 == 0 ? 3 : (trial % 3 == 1 ? 6 : 7);
-    const RobotModel arm(test::randomChain(rng, n, false, trial % 4 != 0));
-    SimulationParams sp;
-    sp.dt = 5e-4;
-    sp.regeneration = trial % 2 == 1;
-    MotorParams m = motorPreset(trial % 4 < 2 ? MotorPreset::Geared : MotorPreset::Thesis);
-    m.voltage_limit.reset();
-    if (trial % 5 == 4) {
+    const RandomEdgeSetup setup = randomEdgeSetup(rng, trial);
+    const RobotModel& arm = setup.arm;
+    const int n = arm.dof();
+    MotorParams m = setup.motor;
+    if (trial % 5 == 4)
       m.current_limit = 0.05;  // a failing edge: its status and state must match too
-    } else {
-      m.current_limit.reset();
-    }
-    sp.electrical = trial % 4 < 2 ? ElectricalModel::QuasiStatic : ElectricalModel::Dynamic;
-    const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+    const EdgeSimulator sim(arm, motors(n, m), {}, setup.sim);
     EdgeWorkspace ws(sim), run_ws(sim);
     const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
     const EdgeResult whole = sim.simulate(ws, q0, q1);

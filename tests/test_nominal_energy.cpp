@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "armplan/actuation/dc_motor.hpp"
@@ -25,16 +26,10 @@ TEST(EdgeSimulator, NominalEnergyEqualsTheRk4SimulationOnRandomEdges) {
   std::vector<double> rel;
   double worst_ratio = 1e300;
   for (int trial = 0; trial < 48; ++trial) {
-    const int n = trial % 3 == 0 ? 3 : (trial % 3 == 1 ? 6 : 7);
-    const RobotModel arm(test::randomChain(rng, n, false, trial % 4 != 0));
-    SimulationParams sp;
-    sp.dt = 5e-4;  // random chains with light links and geared motors need steps below 1 ms
-    sp.regeneration = trial % 2 == 1;
-    MotorParams m = motorPreset(trial % 4 < 2 ? MotorPreset::Geared : MotorPreset::Thesis);
-    m.voltage_limit.reset();
-    m.current_limit.reset();
-    sp.electrical = trial % 4 < 2 ? ElectricalModel::QuasiStatic : ElectricalModel::Dynamic;
-    const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+    const RandomEdgeSetup setup = randomEdgeSetup(rng, trial);
+    const RobotModel& arm = setup.arm;
+    const int n = arm.dof();
+    const EdgeSimulator sim(arm, motors(n, setup.motor), {}, setup.sim);
     EdgeWorkspace ws(sim);
     const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
     const EdgeResult r = sim.simulate(ws, q0, q1);
@@ -168,6 +163,17 @@ Eigen::VectorXd bruteForceEnergy(const EdgeSimulator& sim, const JointReference&
   return e;
 }
 
+/// Per joint, the nominal energy `e` of the edge q0 → q1 equals the 40 000-panel brute-force
+/// quadrature to 3e-9 of the energy turned over.
+void expectBruteForceEnergy(const EdgeSimulator& sim, const NominalEnergy& e,
+                            const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                            const std::string& what) {
+  const Eigen::VectorXd oracle = bruteForceEnergy(sim, QuinticProfile(q0, q1, e.duration), 40000);
+  const double scale = oracle.cwiseAbs().sum();
+  for (int j = 0; j < sim.model().dof(); ++j)
+    EXPECT_NEAR(e.joint_energy[j], oracle[j], 3e-9 * scale) << what << " joint " << j;
+}
+
 }  // namespace
 
 TEST(EdgeSimulator, NominalEnergyEqualsABruteForceQuadratureOfTheMotorPower) {
@@ -195,12 +201,8 @@ TEST(EdgeSimulator, NominalEnergyEqualsABruteForceQuadratureOfTheMotorPower) {
     const NominalEnergy e = sim.nominalEnergy(ws, q0, q1);
     if (!e.ok()) continue;
     ++compared;
-    const QuinticProfile ref(q0, q1, e.duration);
-    const Eigen::VectorXd oracle = bruteForceEnergy(sim, ref, 40000);
-    const double scale = oracle.cwiseAbs().sum();
-    for (int j = 0; j < n; ++j)
-      EXPECT_NEAR(e.joint_energy[j], oracle[j], 3e-9 * scale)
-          << "trial " << trial << " joint " << j << " n " << n;
+    expectBruteForceEnergy(sim, e, q0, q1,
+                           "trial " + std::to_string(trial) + " n " + std::to_string(n));
   }
   EXPECT_GE(compared, 15);
 }
@@ -215,28 +217,21 @@ TEST(EdgeSimulator, NominalEnergyLocatesSignChangesCloserThanItsSearchGrid) {
   std::mt19937_64 rng(11);
   int narrow = 0, compared = 0;
   for (int trial = 0; trial < 48; ++trial) {
-    const int n = trial % 3 == 0 ? 3 : (trial % 3 == 1 ? 6 : 7);
-    const RobotModel arm(test::randomChain(rng, n, false, trial % 4 != 0));
-    SimulationParams sp;
-    sp.dt = 5e-4;
-    sp.regeneration = trial % 2 == 1;
-    MotorParams m = motorPreset(trial % 4 < 2 ? MotorPreset::Geared : MotorPreset::Thesis);
-    m.voltage_limit.reset();
-    m.current_limit.reset();
+    const RandomEdgeSetup setup = randomEdgeSetup(rng, trial);
+    const RobotModel& arm = setup.arm;
+    const int n = arm.dof();
+    SimulationParams sp = setup.sim;
     sp.electrical = ElectricalModel::QuasiStatic;
-    const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+    const EdgeSimulator sim(arm, motors(n, setup.motor), {}, sp);
     EdgeWorkspace ws(sim);
     const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
     if (trial % 4 >= 2) continue;  // quasi-static current only (the oracle's cheap case)
     const NominalEnergy e = sim.nominalEnergy(ws, q0, q1);
     if (!e.ok()) continue;
     ++compared;
+    expectBruteForceEnergy(sim, e, q0, q1,
+                           "trial " + std::to_string(trial) + " n " + std::to_string(n));
     const QuinticProfile ref(q0, q1, e.duration);
-    const Eigen::VectorXd oracle = bruteForceEnergy(sim, ref, 40000);
-    const double scale = oracle.cwiseAbs().sum();
-    for (int j = 0; j < n; ++j)
-      EXPECT_NEAR(e.joint_energy[j], oracle[j], 3e-9 * scale)
-          << "trial " << trial << " joint " << j << " n " << n;
     // Sign changes of each joint's power closer than a sixteenth of a third of the edge (the
     // grid's cell on an unrefined panel), sampled every T/20000.
     Workspace dyn(arm);

@@ -172,16 +172,10 @@ TEST(SmoothTrajectory, NominalEnergyEqualsTheRk4SimulationTrackingIt) {
   std::mt19937_64 rng(21);
   int compared = 0;
   for (int trial = 0; trial < 24; ++trial) {
-    const int n = trial % 3 == 0 ? 3 : trial % 3 == 1 ? 6 : 7;
-    const RobotModel arm(test::randomChain(rng, n, false, trial % 4 != 0));
-    MotorParams m = motorPreset(trial % 4 < 2 ? MotorPreset::Geared : MotorPreset::Thesis);
-    m.voltage_limit.reset();
-    m.current_limit.reset();
-    SimulationParams sp;
-    sp.dt = 5e-4;
-    sp.electrical = trial % 4 < 2 ? ElectricalModel::QuasiStatic : ElectricalModel::Dynamic;
-    sp.regeneration = trial % 2 == 1;
-    const EdgeSimulator sim(arm, motors(n, m), {}, sp);
+    const RandomEdgeSetup setup = randomEdgeSetup(rng, trial);
+    const RobotModel& arm = setup.arm;
+    const int n = arm.dof();
+    const EdgeSimulator sim(arm, motors(n, setup.motor), {}, setup.sim);
     EdgeWorkspace ws(sim);
     // Waypoints 0.4 rad apart at most, 1–2 s per segment, Catmull–Rom via velocities.
     const int pts = 4;
