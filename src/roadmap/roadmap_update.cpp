@@ -482,8 +482,9 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       if (rm.collision_free[i] != free[k]) out.edges_changed.push_back(e);
       rm.collision_free[i] = free[k];
     }
-  std::sort(out.edges_checked.begin(), out.edges_checked.end());
-  std::sort(out.edges_changed.begin(), out.edges_changed.end());
+  // Sorted already when every connection's reverse is the next id (a built roadmap's are).
+  for (std::vector<EdgeId>* v : {&out.edges_checked, &out.edges_changed})
+    if (!std::is_sorted(v->begin(), v->end())) std::sort(v->begin(), v->end());
   return out;
 }
 
