@@ -45,20 +45,30 @@ const std::array<double, kNodes * kNodes>& projection() {
 template <int R, int C>
 using RowMatrix = Eigen::Matrix<double, R, C, Eigen::RowMajor>;
 
-/// The three-term recurrence P_{k+1} = a_k·x·P_k + b_k·P_{k−1} without divisions.
-struct Recurrence {
-  std::array<double, kNodes> a{}, b{};
-};
-const Recurrence& recurrence() {
-  static const Recurrence r = [] {
-    Recurrence out;
-    for (int k = 1; k < kNodes; ++k) {
-      out.a[static_cast<size_t>(k)] = (2.0 * k + 1.0) / (k + 1.0);
-      out.b[static_cast<size_t>(k)] = -k / (k + 1.0);
-    }
+/// The monomial coefficients of the Legendre polynomials: P_k(x) = Σ_m A[k][m]·x^m, k-major.
+const std::array<double, kNodes * kNodes>& legendreMonomials() {
+  static const std::array<double, kNodes* kNodes> a = [] {
+    std::array<double, kNodes * kNodes> out{};
+    out[0] = 1.0;           // P_0
+    out[kNodes + 1] = 1.0;  // P_1
+    for (int k = 1; k + 1 < kNodes; ++k)
+      for (int m = 0; m < kNodes; ++m) {
+        const double up = m > 0 ? out[static_cast<size_t>(k * kNodes + m - 1)] : 0.0;
+        out[static_cast<size_t>((k + 1) * kNodes + m)] =
+            ((2.0 * k + 1.0) * up - k * out[static_cast<size_t>((k - 1) * kNodes + m)]) / (k + 1.0);
+      }
     return out;
   }();
-  return r;
+  return a;
+}
+
+/// Σ_k c_k P_k as a polynomial in x: a_m = Σ_k c_k·A[k][m] (the series' terms decay, so the
+/// monomial form loses nothing that matters on [−1, 1]).
+void toMonomials(const double* c, double* a) {
+  const auto& A = legendreMonomials();
+  for (int m = 0; m < kNodes; ++m) a[m] = 0.0;
+  for (int k = 0; k < kNodes; ++k)
+    for (int m = 0; m < kNodes; ++m) a[m] += c[k] * A[static_cast<size_t>(k * kNodes + m)];
 }
 
 /// The sign-change grid x_g = −1 + 2g/kRootGrid.
@@ -80,21 +90,6 @@ const std::array<double, kGrid * kNodes>& gridLegendre() {
     return out;
   }();
   return t;
-}
-
-/// Σ_k c_k P_k(x) and Σ_k d_k P_k(x) in one pass (d may be null).
-void series(const double* c, const double* d, double x, double& s, double& ds) {
-  const Recurrence& r = recurrence();
-  double p0 = 1.0, p1 = x;
-  s = c[0] + c[1] * x;
-  ds = d ? d[0] + d[1] * x : 0.0;
-  for (int k = 1; k + 1 < kNodes; ++k) {
-    const double p2 = r.a[static_cast<size_t>(k)] * x * p1 + r.b[static_cast<size_t>(k)] * p0;
-    s += c[k + 1] * p2;
-    if (d) ds += d[k + 1] * p2;
-    p0 = p1;
-    p1 = p2;
-  }
 }
 
 /// Whether one 16-node Gauss–Legendre rule integrates a joint's power on a piece
@@ -257,8 +252,9 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
     }
     // Legendre coefficients of the interpolant, all joints in one product.
     Eigen::Map<Eigen::MatrixXd> C(ws.coef.data(), kNodes, n);
-    C.noalias() = Eigen::Map<const RowMatrix<kNodes, kNodes>>(projection().data()) *
-                  Eigen::Map<const Eigen::MatrixXd>(ws.node_tau.data(), kNodes, n);
+    C.noalias() =
+        Eigen::Map<const RowMatrix<kNodes, kNodes>>(projection().data())
+            .lazyProduct(Eigen::Map<const Eigen::MatrixXd>(ws.node_tau.data(), kNodes, n));
     double worst_tail = 0.0;
     for (int j = 0; j < n; ++j)
       worst_tail = std::max(worst_tail, std::abs(C(kNodes - 2, j)) + std::abs(C(kNodes - 1, j)));
@@ -273,7 +269,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
     ++accepted;
     tail_error += worst_tail;
     // Derivative coefficients: d/dx Σ c_k P_k = Σ_k (2k+1) (Σ_{m>k, m−k odd} c_m) P_k.
-    for (int j = 0; j < n; ++j) {
+    for (int j = 0; j < n && !quasi; ++j) {
       const double* cj = &ws.coef[static_cast<size_t>(j) * stride];
       double* dj = &ws.dcoef[static_cast<size_t>(j) * stride];
       for (int k = 0; k < kNodes; ++k) {
@@ -288,10 +284,10 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
     Eigen::Map<Eigen::MatrixXd> grid_dtau(ws.panel_values.data() + kGrid * nn, kGrid, n);
     Eigen::Map<Eigen::MatrixXd> node_dtau(ws.panel_values.data() + 2 * kGrid * nn, kNodes, n);
     const Eigen::Map<const Eigen::MatrixXd> D(ws.dcoef.data(), kNodes, n);
-    grid_tau.noalias() = at_grid * C;
+    grid_tau.noalias() = at_grid.lazyProduct(C);
     if (!quasi) {
-      grid_dtau.noalias() = at_grid * D;
-      node_dtau.noalias() = Eigen::Map<const RowMatrix<kNodes, kNodes>>(gl.P.data()) * D;
+      grid_dtau.noalias() = at_grid.lazyProduct(D);
+      node_dtau.noalias() = Eigen::Map<const RowMatrix<kNodes, kNodes>>(gl.P.data()).lazyProduct(D);
     }
     // The reference's velocity and acceleration on the sign-change grid.
     double grid_t[kGrid];
@@ -300,13 +296,16 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
       const size_t at = static_cast<size_t>(j) * motion_stride + stride;
       ref.evaluateJointBatch(j, grid_t, kGrid, &ws.node_qd[at], &ws.node_qdd[at]);
     }
-    // Joint j's power anywhere on the panel (x in [−1, 1]): the series and its reference in
-    // closed form.
-    auto powerAt = [&](const JointPower& k, int j, double x) {
-      double qd = 0.0, qdd = 0.0, tau = 0.0, dtau = 0.0, i = 0.0, V = 0.0, p = 0.0;
+    // Joint j's power anywhere on the panel (x in [−1, 1]): the interpolant in monomial form
+    // (a, and its derivative da unless quasi-static) and the reference in closed form.
+    auto powerAt = [&](const JointPower& k, int j, const double* a, const double* da, double x) {
+      double qd = 0.0, qdd = 0.0, tau = a[kNodes - 1], dtau = 0.0, i = 0.0, V = 0.0, p = 0.0;
       ref.evaluateJoint(j, c + h * x, qd, qdd);
-      const size_t at = static_cast<size_t>(j) * stride;
-      series(&ws.coef[at], quasi ? nullptr : &ws.dcoef[at], x, tau, dtau);
+      for (int m = kNodes - 2; m >= 0; --m) tau = tau * x + a[m];
+      if (!quasi) {
+        dtau = da[kNodes - 2];
+        for (int m = kNodes - 3; m >= 0; --m) dtau = dtau * x + da[m];
+      }
       jointPower(k, quasi, inv_eps, inv_h, 1, &tau, &dtau, &qd, &qdd, &i, &V, &p);
       return p;
     };
@@ -315,11 +314,20 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
     for (int j = 0; j < n; ++j) {
       const MotorParams& mot = motors_[static_cast<size_t>(j)];
       const double* cj = &ws.coef[static_cast<size_t>(j) * stride];
-      const double* dj = &ws.dcoef[static_cast<size_t>(j) * stride];
       const double* qd_j = &ws.node_qd[static_cast<size_t>(j) * motion_stride];
       const double* qdd_j = &ws.node_qdd[static_cast<size_t>(j) * motion_stride];
       const JointPower jp{1.0 / nkt_[j], mot.resistance, ken_[j],
                           viscous_[j],   coulomb_[j],    mot.inductance};
+      // The interpolant as a polynomial in x, formed on first use off the panel's nodes.
+      double mono[kNodes], dmono[kNodes];
+      bool have_mono = false;
+      auto monomials = [&] {
+        if (have_mono) return;
+        toMonomials(cj, mono);
+        for (int m = 0; m + 1 < kNodes; ++m) dmono[m] = (m + 1) * mono[m + 1];
+        dmono[kNodes - 1] = 0.0;
+        have_mono = true;
+      };
       // The power at the panel's nodes (where the interpolant is the computed torque) and on
       // the sign-change grid, and the limits at both.
       double pn[kNodes], in[kNodes], vn[kNodes], pg[kGrid], ig[kGrid], vg[kGrid];
@@ -350,7 +358,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         for (int it = 0; it < 100 && hi - lo > 1e-13; ++it) {
           x = (lo * phi - hi * plo) / (phi - plo);
           if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
-          const double px = powerAt(jp, j, x);
+          const double px = (monomials(), powerAt(jp, j, mono, dmono, x));
           if (std::abs(px) * (hi - lo) <= 1e-15 * p_scale) return x;
           if ((px > 0.0) == (plo > 0.0)) {
             lo = x;
@@ -400,7 +408,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
           const double x = std::clamp(xb - 0.5 * slope / curv, xl, xr);
           if (it == 0 && fb - 0.25 * slope * slope / curv > 0.5 * best) break;  // no dip
           if (std::abs(x - xbest) < 1e-12) break;
-          const double fx = s * powerAt(jp, j, x);
+          const double fx = s * (monomials(), powerAt(jp, j, mono, dmono, x));
           if (fx <= 0.0) {  // the other sign: a sign change either side of x
             const double p_x = s * fx, p_best = s * best;
             if (x < xbest) {
@@ -446,34 +454,17 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         ref.evaluateJointBatch(j, at, kNodes, qd, qdd);
         if (!resolved && !resolvedByOneRule(gl.x.data(), qd, qdd, kNodes, h * hm, eps))
           return false;
-        // τ (and dτ/dx) at the points: the series' recurrence run across them (independent
-        // chains, so it vectorises).
-        const Recurrence& rec = recurrence();
-        double p0[kNodes], p1[kNodes], ts[kNodes], ds[kNodes];
-        for (int i = 0; i < kNodes; ++i) {
-          p0[i] = 1.0;
-          p1[i] = xs[i];
-          ts[i] = cj[0] + cj[1] * xs[i];
-          ds[i] = dj[0] + dj[1] * xs[i];
-        }
-        for (int k = 1; k + 1 < kNodes; ++k) {
-          const double a = rec.a[static_cast<size_t>(k)], b = rec.b[static_cast<size_t>(k)];
-          if (quasi) {  // τ only
-            for (int i = 0; i < kNodes; ++i) {
-              const double p2 = a * xs[i] * p1[i] + b * p0[i];
-              ts[i] += cj[k + 1] * p2;
-              p0[i] = p1[i];
-              p1[i] = p2;
-            }
-            continue;
-          }
-          for (int i = 0; i < kNodes; ++i) {
-            const double p2 = a * xs[i] * p1[i] + b * p0[i];
-            ts[i] += cj[k + 1] * p2;
-            ds[i] += dj[k + 1] * p2;
-            p0[i] = p1[i];
-            p1[i] = p2;
-          }
+        // τ (and dτ/dx) at the points: Horner's scheme run across them (independent chains,
+        // so it vectorises).
+        monomials();
+        double ts[kNodes], ds[kNodes];
+        for (int i = 0; i < kNodes; ++i) ts[i] = mono[kNodes - 1];
+        for (int m = kNodes - 2; m >= 0; --m)
+          for (int i = 0; i < kNodes; ++i) ts[i] = ts[i] * xs[i] + mono[m];
+        if (!quasi) {
+          for (int i = 0; i < kNodes; ++i) ds[i] = dmono[kNodes - 2];
+          for (int m = kNodes - 3; m >= 0; --m)
+            for (int i = 0; i < kNodes; ++i) ds[i] = ds[i] * xs[i] + dmono[m];
         }
         double i[kNodes], V[kNodes], p[kNodes];
         jointPower(jp, quasi, inv_eps, inv_h, kNodes, ts, ds, qd, qdd, i, V, p);
