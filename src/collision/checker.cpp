@@ -104,19 +104,18 @@ namespace {
 /// the robot's base shapes.
 class BaseCellTest {
  public:
-  BaseCellTest(const RobotModel& model, const Shape& map) : model_(model), map_(map) {
+  BaseCellTest(const RobotModel& model, const Shape& map)
+      : model_(model), map_(map), cell_box_(map) {
     if (map.kind != Shape::Kind::Occupancy || !(map.voxel_size > 0.0))
       throw Error("the base's cells: the map must be an occupancy shape");
     for (const Shape& b : model.baseShapes()) base_.extend(shapeAabb(b));
-    half_ = map.pose.linear().cwiseAbs() * Eigen::Vector3d::Constant(0.5 * map.voxel_size);
     cell_.kind = Shape::Kind::Box;
     cell_.size = Eigen::Vector3d::Constant(map.voxel_size);
     cell_.pose = map.pose;
   }
   bool operator()(const Eigen::Vector3d& centre) {
-    const Eigen::Vector3d world = map_.pose * centre;
-    if (!Aabb{world - half_, world + half_}.overlaps(base_)) return false;
-    cell_.pose.translation() = world;
+    if (!cell_box_(centre).overlaps(base_)) return false;
+    cell_.pose.translation() = map_.pose * centre;
     return overlapsBase(model_, cell_);
   }
 
@@ -124,7 +123,7 @@ class BaseCellTest {
   const RobotModel& model_;
   const Shape& map_;
   Aabb base_;
-  Eigen::Vector3d half_;
+  detail::CellWorldBox cell_box_;
   Shape cell_;
 };
 

@@ -8,6 +8,7 @@
 #include <map>
 #include <vector>
 
+#include "armplan/collision/aabb.hpp"
 #include "armplan/collision/shape.hpp"
 
 namespace armplan::detail {
@@ -22,6 +23,24 @@ struct VoxelBlocks {
   std::vector<Eigen::Vector3d> centres;
   std::vector<int> first;  ///< blocks + 1 entries
   [[nodiscard]] int blocks() const { return static_cast<int>(first.size()) - 1; }
+};
+
+/// The world boxes of an occupancy shape's cells: a cell's centre's image ± |R|·h/2 (R the
+/// shape's rotation, h its voxel size).
+class CellWorldBox {
+ public:
+  explicit CellWorldBox(const Shape& s)
+      : pose_(s.pose),
+        half_(s.pose.linear().cwiseAbs() * Eigen::Vector3d::Constant(0.5 * s.voxel_size)) {}
+  /// The world box of the cell centred at `centre` (shape frame).
+  [[nodiscard]] Aabb operator()(const Eigen::Vector3d& centre) const {
+    const Eigen::Vector3d w = pose_ * centre;
+    return {w - half_, w + half_};
+  }
+
+ private:
+  Eigen::Isometry3d pose_;
+  Eigen::Vector3d half_;
 };
 
 inline VoxelBlocks voxelBlocks(const Shape& s) {

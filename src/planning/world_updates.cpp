@@ -8,6 +8,8 @@
 #include <map>
 #include <utility>
 
+#include "../collision/voxel_blocks.hpp"
+#include "../util/sorted_ids.hpp"
 #include "armplan/collision/occupancy.hpp"
 #include "armplan/error.hpp"
 #include "armplan/planning/motion_planner.hpp"
@@ -160,17 +162,8 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added, 
   if (obstacles) undo.keepFlags();
   // New shapes can only block; old shapes' regions can only free (see RecheckScope).
   RoadmapRecheck rc;
-  // The union of two sorted lists of distinct ids (a re-check's lists are).
-  auto merge = [](std::vector<std::int32_t>& into, std::vector<std::int32_t>&& from) {
-    if (into.empty()) {
-      into = std::move(from);
-      return;
-    }
-    std::vector<std::int32_t> both;
-    both.reserve(into.size() + from.size());
-    std::set_union(into.begin(), into.end(), from.begin(), from.end(), std::back_inserter(both));
-    into = std::move(both);
-  };
+  // A re-check's lists are sorted lists of distinct ids.
+  const auto merge = detail::mergeSorted;
   auto pass = [&](RoadmapRecheck&& r) {
     merge(rc.nodes_checked, std::move(r.nodes_checked));
     merge(rc.nodes_changed, std::move(r.nodes_changed));
@@ -301,12 +294,8 @@ WorldUpdate MotionPlanner::integrateScan(const std::string& name,
   Aabb reach;
   for (const Aabb& b : roadmap_.node_box) reach.extend(b);
   for (const Aabb& b : roadmap_.swept) reach.extend(b);
-  const Eigen::Vector3d half =
-      map.pose.linear().cwiseAbs() * Eigen::Vector3d::Constant(0.5 * map.voxel_size);
-  std::erase_if(c.added, [&](const Eigen::Vector3d& v) {
-    const Eigen::Vector3d centre = map.pose * v;
-    return !reach.overlaps(Aabb{centre - half, centre + half});
-  });
+  const detail::CellWorldBox cellBox(map);
+  std::erase_if(c.added, [&](const Eigen::Vector3d& v) { return !reach.overlaps(cellBox(v)); });
   std::vector<Obstacle> added;
   if (!c.added.empty())
     added.push_back({name + "#added", occupancyCells(next.obstacles[k].shape, std::move(c.added))});

@@ -11,6 +11,7 @@
 
 #include "../collision/voxel_blocks.hpp"
 #include "../util/parallel.hpp"
+#include "../util/sorted_ids.hpp"
 #include "armplan/collision/box_tree.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/sim/edge_batch.hpp"
@@ -24,10 +25,8 @@ constexpr double kRefineIntervals = 2.0;
 using detail::parallelFor;
 constexpr auto kRelaxed = std::memory_order_relaxed;
 
-void sortUnique(std::vector<std::int32_t>& v) {
-  std::sort(v.begin(), v.end());
-  v.erase(std::unique(v.begin(), v.end()), v.end());
-}
+using detail::mergeSorted;
+using detail::sortUnique;
 
 /// A sphere that contains an added obstacle [m].
 struct Ball {
@@ -190,9 +189,7 @@ struct WorldBlocks {
 
 WorldBlocks occupancyBlocks(const Shape& s) {
   const detail::VoxelBlocks vb = detail::voxelBlocks(s);
-  // A cell's world box: its centre's image ± |R|·half (R the shape's rotation).
-  const Eigen::Vector3d half =
-      s.pose.linear().cwiseAbs() * Eigen::Vector3d::Constant(0.5 * s.voxel_size);
+  const detail::CellWorldBox cellBox(s);
   WorldBlocks out;
   out.blocks.reserve(static_cast<size_t>(vb.blocks()));
   out.cells.reserve(vb.centres.size());
@@ -200,8 +197,7 @@ WorldBlocks occupancyBlocks(const Shape& s) {
   for (int k = 0; k < vb.blocks(); ++k) {
     Aabb block;
     for (int c = vb.first[static_cast<size_t>(k)]; c < vb.first[static_cast<size_t>(k) + 1]; ++c) {
-      const Eigen::Vector3d w = s.pose * vb.centres[static_cast<size_t>(c)];
-      const Aabb cell{w - half, w + half};
+      const Aabb cell = cellBox(vb.centres[static_cast<size_t>(c)]);
       block.extend(cell.lower);
       block.extend(cell.upper);
       out.cells.push_back(cell);
@@ -436,14 +432,8 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       const EdgeId e = std::min(a.edge, rm.reverse[static_cast<size_t>(a.edge)]);
       if (wanted(rm.collision_free[static_cast<size_t>(e)])) at_changed.push_back(e);
     }
-  if (!at_changed.empty()) {
-    sortUnique(at_changed);
-    std::vector<EdgeId> both;
-    both.reserve(conn.size() + at_changed.size());
-    std::set_union(conn.begin(), conn.end(), at_changed.begin(), at_changed.end(),
-                   std::back_inserter(both));
-    conn = std::move(both);
-  }
+  sortUnique(at_changed);
+  mergeSorted(conn, std::move(at_changed));
   std::vector<std::uint8_t> free(conn.size());
   parallelFor(
       conn.size(), threads,
