@@ -985,11 +985,8 @@ void CollisionChecker::certifyAround(CollisionWorkspace& ws, int s, int segments
   // Intervals certified on either side of s: by the first-order bounds, and where they fall
   // short of the segment's ends, by the second-order ones (ws.robot holds point s).
   auto reachOf = [&](bool second) {
-    double reach = static_cast<double>(segments);
-    for (size_t i = 0; i < static_cast<size_t>(n); ++i)
-      reach =
-          std::min(reach, stepsWithin(w.slack[i], w.step[i], second, w.rate[i], w.curvature[i]));
-    return reach;
+    return stepsWithinAll(w.slack, w.step, second, w.rate, w.curvature,
+                          static_cast<double>(segments));
   };
   double reach = reachOf(false);
   if (w.second_order && reach < std::max(s, segments - s)) {

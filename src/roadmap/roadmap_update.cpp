@@ -121,8 +121,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
   // How far link i moves over s intervals from the point whose rates are in sc.rate: the
   // first-order bound, or the second-order one where it is smaller.
   auto moves = [&](size_t i, double s) {
-    const double first = sc.step[i] * s;
-    return second_order ? std::min(first, (sc.rate[i] + 0.5 * sc.curvature[i] * s) * s) : first;
+    return CollisionChecker::movesWithin(s, sc.step[i], second_order, sc.rate[i], sc.curvature[i]);
   };
   sc.intervals.clear();
   if (segments > 1) sc.intervals.emplace_back(1, segments - 1);
@@ -151,16 +150,12 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     } else {
       linkClearances(model, ws.robot, balls, sc.clearance.data(), sc.links.data());
     }
-    // Certified intervals on either side of m (-1: none, the point itself not cleared).
+    // Certified intervals on either side of m (-1: none, the point itself not cleared); the
+    // clearances become the slacks.
+    for (size_t i = 0; i < n; ++i) sc.clearance[i] -= margin + 1e-9;
     auto reachOf = [&](bool second) {
-      double reach = 1e9;
-      for (size_t i = 0; i < n; ++i) {
-        const double slack = sc.clearance[i] - margin - 1e-9;
-        if (!(slack > 0.0)) return -1.0;
-        reach = std::min(reach, CollisionChecker::stepsWithin(slack, sc.step[i], second, sc.rate[i],
-                                                              sc.curvature[i]));
-      }
-      return reach;
+      return CollisionChecker::stepsWithinAll(sc.clearance, sc.step, second, sc.rate, sc.curvature,
+                                              1e9);
     };
     double reach = reachOf(second_order && cells);
     if (second_order && !cells && reach >= 0.0 && reach < std::max(m - lo, hi - m)) {
@@ -277,18 +272,23 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   std::vector<int> ball_first{0};
   if (bounds)
     for (const Obstacle& o : checker.world().obstacles) {
-      auto add = [&](const Aabb& b, const Ball& ball) {
+      // `cells_end`: where the ball's cells end in ball_cells.
+      auto add = [&](const Aabb& b, const Ball& ball, size_t cells_end) {
         balls.push_back(ball);
         ball_box.push_back({b.lower.cwiseMax(region.lower), b.upper.cwiseMin(region.upper)});
-        ball_first.push_back(static_cast<int>(ball_cells.size()));
+        ball_first.push_back(static_cast<int>(cells_end));
       };
       if (o.shape.kind == Shape::Kind::Occupancy) {
-        const WorldBlocks wb = occupancyBlocks(o.shape);
+        WorldBlocks wb = occupancyBlocks(o.shape);
+        const size_t offset = ball_cells.size();
+        if (offset == 0)
+          ball_cells = std::move(wb.cells);
+        else
+          ball_cells.insert(ball_cells.end(), wb.cells.begin(), wb.cells.end());
         for (size_t k = 0; k < wb.blocks.size(); ++k) {
           const Aabb& b = wb.blocks[k];
-          ball_cells.insert(ball_cells.end(), wb.cells.begin() + wb.first[k],
-                            wb.cells.begin() + wb.first[k + 1]);
-          add(b, {0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()});
+          add(b, {0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()},
+              offset + static_cast<size_t>(wb.first[k + 1]));
         }
         continue;
       }
@@ -296,7 +296,8 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       const Aabb b = shapeAabb(o.shape);
       const Ball around_box{0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()};
       const Ball around_origin{o.shape.pose.translation(), shapeBoundingRadius(o.shape)};
-      add(b, around_origin.radius < around_box.radius ? around_origin : around_box);
+      add(b, around_origin.radius < around_box.radius ? around_origin : around_box,
+          ball_cells.size());
     }
 
   // Candidates: the items whose boxes meet the region; with added obstacles, those whose boxes

@@ -393,8 +393,9 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         const int mid = std::clamp(g, 1, kGrid - 2);  // the parabola's centre sample
         if (s * pg[mid - 1] <= 0.0 || s * pg[mid] <= 0.0 || s * pg[mid + 1] <= 0.0) continue;
         // The dip lies within a cell of x_g, between grid points of p_j's sign.
-        const int gl_ = std::max(g - 1, 0), gr = std::min(g + 1, kGrid - 1);
-        const double xl = grid_x[static_cast<size_t>(gl_)], xr = grid_x[static_cast<size_t>(gr)];
+        const int g_left = std::max(g - 1, 0), g_right = std::min(g + 1, kGrid - 1);
+        const double xl = grid_x[static_cast<size_t>(g_left)],
+                     xr = grid_x[static_cast<size_t>(g_right)];
         double xa = grid_x[static_cast<size_t>(mid) - 1], xb = grid_x[static_cast<size_t>(mid)],
                xc = grid_x[static_cast<size_t>(mid) + 1];
         double fa = s * pg[mid - 1], fb = s * pg[mid], fc = s * pg[mid + 1];
@@ -412,11 +413,11 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
           if (fx <= 0.0) {  // the other sign: a sign change either side of x
             const double p_x = s * fx, p_best = s * best;
             if (x < xbest) {
-              roots[nroots++] = signChange(xl, x, pg[gl_], p_x);
+              roots[nroots++] = signChange(xl, x, pg[g_left], p_x);
               roots[nroots++] = signChange(x, xbest, p_x, p_best);
             } else {
               roots[nroots++] = signChange(xbest, x, p_best, p_x);
-              roots[nroots++] = signChange(x, xr, p_x, pg[gr]);
+              roots[nroots++] = signChange(x, xr, p_x, pg[g_right]);
             }
             break;
           }

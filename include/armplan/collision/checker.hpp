@@ -182,6 +182,27 @@ class ARMPLAN_API CollisionChecker {
     }
     return k;
   }
+  /// The inverse of stepsWithin: how far a link moves over `steps` check steps [m], by the
+  /// first-order bound step·steps or, where it is smaller and `second_order`,
+  /// rate·steps + curvature·steps²/2.
+  [[nodiscard]] static double movesWithin(double steps, double step, bool second_order, double rate,
+                                          double curvature) {
+    const double first = step * steps;
+    return second_order ? std::min(first, (rate + 0.5 * curvature * steps) * steps) : first;
+  }
+  /// The check steps over which every link i moves less than slack[i] (stepsWithin), at most
+  /// `cap`; −1 if some slack is not > 0. One entry per link in each span.
+  [[nodiscard]] static double stepsWithinAll(std::span<const double> slack,
+                                             std::span<const double> step, bool second_order,
+                                             std::span<const double> rate,
+                                             std::span<const double> curvature, double cap) {
+    double reach = cap;
+    for (size_t i = 0; i < slack.size(); ++i) {
+      if (!(slack[i] > 0.0)) return -1.0;
+      reach = std::min(reach, stepsWithin(slack[i], step[i], second_order, rate[i], curvature[i]));
+    }
+    return reach;
+  }
 
  private:
   struct Impl;
