@@ -17,7 +17,7 @@ for b in dynamics sim roadmap search planner trajectory; do
   reps=3
   # Single builds of whole roadmaps with energies and single trajectory-stage runs, seconds each.
   [ "$b" = roadmap ] || [ "$b" = trajectory ] && reps=1
-  # 50-waypoint routes take minutes each in the trajectory stage: 5 and 20 here.
+  # The trajectory stage on routes of 5, 20 and 50 waypoints (seconds each for 50).
   filter=.
   [ "$b" = trajectory ] && filter='waypoints:(5|20|50)/'
   "$build/bench/bench_$b" --benchmark_repetitions=$reps --benchmark_report_aggregates_only=true \
