@@ -7,6 +7,16 @@
 
 namespace armplan::test {
 
+/// A matrix with entries uniform in [−1, 1] from `rng`, in column-major order (in place of
+/// Eigen's Random(), which draws from std::rand's process-wide state).
+template <int Rows, int Cols>
+Eigen::Matrix<double, Rows, Cols> randomMatrix(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Matrix<double, Rows, Cols> m;
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = u(rng);
+  return m;
+}
+
 /// A random chain of n joints (some prismatic when `prismatic`), random DH, random explicit or
 /// default inertias, random friction and armature, random gravity direction and base pose.
 inline RobotSpec randomChain(std::mt19937_64& rng, int n, bool prismatic = true,
@@ -29,7 +39,7 @@ inline RobotSpec randomChain(std::mt19937_64& rng, int n, bool prismatic = true,
     j.geometry.radius = 0.05 * pos(rng);
     if (coin(rng)) {
       j.com = Eigen::Vector3d(0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng));
-      Eigen::Matrix3d A = Eigen::Matrix3d::Random();
+      Eigen::Matrix3d A = randomMatrix<3, 3>(rng);
       j.inertia = 0.05 * (A * A.transpose() + 0.1 * Eigen::Matrix3d::Identity());
     }
     if (friction) {

@@ -1,6 +1,7 @@
 #pragma once
 // Shared by the simulation tests: SI-consistent motors, random configurations and a seeded
 // population of random edges.
+#include <algorithm>
 #include <random>
 #include <utility>
 #include <vector>
@@ -36,7 +37,7 @@ inline Eigen::VectorXd randomConfig(std::mt19937_64& rng, const RobotModel& mode
 /// 7-DoF chain (t mod 3) with friction on three trials in four, drawn from `rng`; geared motors
 /// and quasi-static current on trials 0 and 1 mod 4, thesis motors and dynamic current on the
 /// others, no voltage or current limit; regeneration on odd trials; dt = 0.5 ms (random chains
-/// with light links and geared motors need steps below 1 ms).
+/// with light links and geared motors need steps below 1 ms), less where RK4 needs it.
 struct RandomEdgeSetup {
   RobotModel arm;
   MotorParams motor;
@@ -50,9 +51,17 @@ inline RandomEdgeSetup randomEdgeSetup(std::mt19937_64& rng, int trial) {
   m.voltage_limit.reset();
   m.current_limit.reset();
   SimulationParams sp;
-  sp.dt = 5e-4;
   sp.regeneration = trial % 2 == 1;
   sp.electrical = trial % 4 < 2 ? ElectricalModel::QuasiStatic : ElectricalModel::Dynamic;
+  // 0.5 ms, or half the largest stable step where the chain needs less (a very light link with
+  // Coulomb friction).
+  SimulationParams probe = sp;
+  probe.dt = 1e-7;
+  const EdgeSimulator limits(arm, motors(n, m), {}, probe);
+  double stable = limits.mechanicalStepLimit();
+  if (sp.electrical == ElectricalModel::Dynamic)
+    stable = std::min(stable, limits.stableStepLimit());
+  sp.dt = std::min(5e-4, 0.5 * stable);
   return {std::move(arm), m, sp};
 }
 

@@ -72,7 +72,7 @@ TEST(Kinematics, JacobianMatchesFiniteDifferences) {
     Workspace ws(model);
     const Eigen::VectorXd q = test::randomVector(rng, n, 3.0);
     const int frame = static_cast<int>(rng() % static_cast<unsigned>(n + 1));
-    const Eigen::Vector3d point = Eigen::Vector3d::Random() * 0.3;
+    const Eigen::Vector3d point = test::randomMatrix<3, 1>(rng) * 0.3;
     forwardKinematics(model, ws, q);
     Matrix6Xd J(6, n);
     pointJacobian(model, ws, frame, point, J);

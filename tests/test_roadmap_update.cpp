@@ -58,9 +58,11 @@ Shape randomShape(Rng& rng, const Eigen::Vector3d& centre, bool planar) {
   Shape s;
   const int kind = std::uniform_int_distribution<int>(0, 4)(rng);
   s.pose = Eigen::Translation3d(centre) * Eigen::Isometry3d::Identity();
-  if (!planar)
-    s.pose.linear() = Eigen::AngleAxisd(uni(rng, -3, 3), Eigen::Vector3d::Random().normalized())
-                          .toRotationMatrix();
+  if (!planar) {
+    const double angle = uni(rng, -3, 3);
+    const Eigen::Vector3d axis = test::randomMatrix<3, 1>(rng).normalized();
+    s.pose.linear() = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+  }
   switch (kind) {
     case 0:
       s.kind = Shape::Kind::Box;
@@ -107,7 +109,7 @@ Eigen::Vector3d pointAtNode(Rng& rng, const Roadmap& rm, const RobotModel& model
       (1.0 - t) * rm.configs.col(rm.graph.source(e)) + t * rm.configs.col(rm.graph.target(e));
   forwardKinematics(model, ws, q);
   const auto ui = static_cast<size_t>(i);
-  return (1.0 - f) * ws.o[ui - 1] + f * ws.o[ui] + 0.05 * Eigen::Vector3d::Random();
+  return (1.0 - f) * ws.o[ui - 1] + f * ws.o[ui] + 0.05 * test::randomMatrix<3, 1>(rng);
 }
 
 }  // namespace
@@ -119,16 +121,16 @@ TEST(BoxTree, QueriesEqualALinearScan) {
     std::vector<Aabb> boxes(static_cast<size_t>(count));
     for (Aabb& b : boxes) {
       if (std::bernoulli_distribution(0.05)(rng)) continue;  // empty boxes are never reported
-      const Eigen::Vector3d c = Eigen::Vector3d::Random();
+      const Eigen::Vector3d c = test::randomMatrix<3, 1>(rng);
       b.extend(c);
-      b.extend(Eigen::Vector3d(c + 0.2 * Eigen::Vector3d::Random().cwiseAbs()));
+      b.extend(Eigen::Vector3d(c + 0.2 * test::randomMatrix<3, 1>(rng).cwiseAbs()));
     }
     const BoxTree tree(boxes);
     for (int q = 0; q < 30; ++q) {
       Aabb query;
-      const Eigen::Vector3d c = 1.2 * Eigen::Vector3d::Random();
+      const Eigen::Vector3d c = 1.2 * test::randomMatrix<3, 1>(rng);
       query.extend(c);
-      query.extend(Eigen::Vector3d(c + 0.5 * Eigen::Vector3d::Random().cwiseAbs()));
+      query.extend(Eigen::Vector3d(c + 0.5 * test::randomMatrix<3, 1>(rng).cwiseAbs()));
       std::vector<std::int32_t> got, want;
       tree.query(query, got);
       std::sort(got.begin(), got.end());
@@ -149,7 +151,7 @@ TEST(RoadmapUpdate, FreshBuildFlagsIncludeEndpoints) {
     World world;
     for (int k = 0; k < 3; ++k)
       world.obstacles.push_back(
-          {"o" + std::to_string(k), randomShape(rng, Eigen::Vector3d::Random(), planar)});
+          {"o" + std::to_string(k), randomShape(rng, test::randomMatrix<3, 1>(rng), planar)});
     const CollisionChecker checker(model, world);
     PrmParams p;
     p.nodes = 30;
@@ -175,7 +177,7 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
     const int initial = std::uniform_int_distribution<int>(0, 3)(rng);
     for (int k = 0; k < initial; ++k)
       world.obstacles.push_back(
-          {"o" + std::to_string(k), randomShape(rng, Eigen::Vector3d::Random(), planar)});
+          {"o" + std::to_string(k), randomShape(rng, test::randomMatrix<3, 1>(rng), planar)});
     PrmParams p;
     p.nodes = 30;
     p.k = 5;
@@ -196,7 +198,7 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
       if (what == 0) {  // add, usually over a point the arm reaches at some node
         const Eigen::Vector3d c = std::bernoulli_distribution(0.7)(rng)
                                       ? pointAtNode(rng, rm, model)
-                                      : Eigen::Vector3d(Eigen::Vector3d::Random());
+                                      : Eigen::Vector3d(test::randomMatrix<3, 1>(rng));
         world.obstacles.push_back({"o" + std::to_string(next_name++), randomShape(rng, c, planar)});
         region = shapeAabb(world.obstacles.back().shape);
         additive = std::bernoulli_distribution(0.5)(rng);
@@ -209,7 +211,7 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
         if (what == 1) {
           s.pose.translation() = std::bernoulli_distribution(0.5)(rng)
                                      ? pointAtNode(rng, rm, model)
-                                     : Eigen::Vector3d(Eigen::Vector3d::Random());
+                                     : Eigen::Vector3d(test::randomMatrix<3, 1>(rng));
         } else if (what == 2) {
           const double f = uni(rng, 0.3, 2.5);
           s.size *= f;

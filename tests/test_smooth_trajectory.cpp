@@ -169,10 +169,14 @@ TEST(SmoothTrajectory, NominalEnergyEqualsTheRk4SimulationTrackingIt) {
   // Seeded random smooth trajectories (via velocities and accelerations) on 3-, 6- and 7-DoF
   // chains, quasi-static and dynamic current, regeneration on and off: the nominal integral
   // over the reference equals the closed loop's energy to RK4's error, and the arm tracks it.
+  // RK4 runs at a quarter of the population's step: across the joins, where the jerk jumps, its
+  // error on arms whose motors are far too weak (energies of megajoules) exceeds 1e-5 at the
+  // population's step and falls as the step shrinks.
   std::mt19937_64 rng(21);
   int compared = 0;
   for (int trial = 0; trial < 24; ++trial) {
-    const RandomEdgeSetup setup = randomEdgeSetup(rng, trial);
+    RandomEdgeSetup setup = randomEdgeSetup(rng, trial);
+    setup.sim.dt /= 4;
     const RobotModel& arm = setup.arm;
     const int n = arm.dof();
     const EdgeSimulator sim(arm, motors(n, setup.motor), {}, setup.sim);

@@ -86,7 +86,7 @@ RandomUrdf randomUrdf(std::mt19937_64& rng, int n) {
     if (!massless) {
       const Vector3d o(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng)),
           a(3 * u(rng), 3 * u(rng), 3 * u(rng));
-      Matrix3d A = Matrix3d::Random();
+      Matrix3d A = test::randomMatrix<3, 3>(rng);
       const Matrix3d I = 0.05 * (A * A.transpose() + 0.1 * Matrix3d::Identity());
       l.mass = 2.0 * pos(rng);
       l.com = o;
