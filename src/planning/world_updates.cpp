@@ -163,12 +163,12 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added, 
   // New shapes can only block; old shapes' regions can only free (see RecheckScope).
   RoadmapRecheck rc;
   // A re-check's lists are sorted lists of distinct ids.
-  const auto merge = detail::mergeSorted;
+  using detail::mergeSorted;
   auto pass = [&](RoadmapRecheck&& r) {
-    merge(rc.nodes_checked, std::move(r.nodes_checked));
-    merge(rc.nodes_changed, std::move(r.nodes_changed));
-    merge(rc.edges_checked, std::move(r.edges_checked));
-    merge(rc.edges_changed, std::move(r.edges_changed));
+    mergeSorted(rc.nodes_checked, std::move(r.nodes_checked));
+    mergeSorted(rc.nodes_changed, std::move(r.nodes_changed));
+    mergeSorted(rc.edges_checked, std::move(r.edges_checked));
+    mergeSorted(rc.edges_changed, std::move(r.edges_changed));
   };
   // Added shapes over their region, then the removed region in the whole new world.
   if (only)
@@ -208,7 +208,7 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added, 
     updateHazards(rm, model_, roadmap_checks_.padding, next.hazards, cand, res, threads);
     u.recheck_seconds += since(t3);
     u.edges_checked += static_cast<int>(cand.size());
-    merge(priced, std::move(cand));
+    mergeSorted(priced, std::move(cand));
   }
   reprice(priced, u);  // the last step that can throw, before it changes anything
   undo.commit();

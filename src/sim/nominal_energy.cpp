@@ -71,6 +71,14 @@ void toMonomials(const double* c, double* a) {
     for (int m = 0; m < kNodes; ++m) a[m] += c[k] * A[static_cast<size_t>(k * kNodes + m)];
 }
 
+/// out[i] = Σ_{m<=degree} a_m·x[i]^m for i < count, by Horner's scheme run across the points
+/// (independent chains, so it vectorises).
+void horner(const double* a, int degree, const double* x, int count, double* out) {
+  for (int i = 0; i < count; ++i) out[i] = a[degree];
+  for (int m = degree - 1; m >= 0; --m)
+    for (int i = 0; i < count; ++i) out[i] = out[i] * x[i] + a[m];
+}
+
 /// The sign-change grid x_g = −1 + 2g/kRootGrid.
 const std::array<double, kGrid>& gridPoints() {
   static const std::array<double, kGrid> t = [] {
@@ -299,13 +307,10 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
     // Joint j's power anywhere on the panel (x in [−1, 1]): the interpolant in monomial form
     // (a, and its derivative da unless quasi-static) and the reference in closed form.
     auto powerAt = [&](const JointPower& k, int j, const double* a, const double* da, double x) {
-      double qd = 0.0, qdd = 0.0, tau = a[kNodes - 1], dtau = 0.0, i = 0.0, V = 0.0, p = 0.0;
+      double qd = 0.0, qdd = 0.0, tau = 0.0, dtau = 0.0, i = 0.0, V = 0.0, p = 0.0;
       ref.evaluateJoint(j, c + h * x, qd, qdd);
-      for (int m = kNodes - 2; m >= 0; --m) tau = tau * x + a[m];
-      if (!quasi) {
-        dtau = da[kNodes - 2];
-        for (int m = kNodes - 3; m >= 0; --m) dtau = dtau * x + da[m];
-      }
+      horner(a, kNodes - 1, &x, 1, &tau);
+      if (!quasi) horner(da, kNodes - 2, &x, 1, &dtau);
       jointPower(k, quasi, inv_eps, inv_h, 1, &tau, &dtau, &qd, &qdd, &i, &V, &p);
       return p;
     };
@@ -327,6 +332,10 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         for (int m = 0; m + 1 < kNodes; ++m) dmono[m] = (m + 1) * mono[m + 1];
         dmono[kNodes - 1] = 0.0;
         have_mono = true;
+      };
+      auto power = [&](double x) {
+        monomials();
+        return powerAt(jp, j, mono, dmono, x);
       };
       // The power at the panel's nodes (where the interpolant is the computed torque) and on
       // the sign-change grid, and the limits at both.
@@ -358,7 +367,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         for (int it = 0; it < 100 && hi - lo > 1e-13; ++it) {
           x = (lo * phi - hi * plo) / (phi - plo);
           if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
-          const double px = (monomials(), powerAt(jp, j, mono, dmono, x));
+          const double px = power(x);
           if (std::abs(px) * (hi - lo) <= 1e-15 * p_scale) return x;
           if ((px > 0.0) == (plo > 0.0)) {
             lo = x;
@@ -409,7 +418,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
           const double x = std::clamp(xb - 0.5 * slope / curv, xl, xr);
           if (it == 0 && fb - 0.25 * slope * slope / curv > 0.5 * best) break;  // no dip
           if (std::abs(x - xbest) < 1e-12) break;
-          const double fx = s * (monomials(), powerAt(jp, j, mono, dmono, x));
+          const double fx = s * power(x);
           if (fx <= 0.0) {  // the other sign: a sign change either side of x
             const double p_x = s * fx, p_best = s * best;
             if (x < xbest) {
@@ -455,18 +464,11 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         ref.evaluateJointBatch(j, at, kNodes, qd, qdd);
         if (!resolved && !resolvedByOneRule(gl.x.data(), qd, qdd, kNodes, h * hm, eps))
           return false;
-        // τ (and dτ/dx) at the points: Horner's scheme run across them (independent chains,
-        // so it vectorises).
+        // τ (and dτ/dx) at the points.
         monomials();
         double ts[kNodes], ds[kNodes];
-        for (int i = 0; i < kNodes; ++i) ts[i] = mono[kNodes - 1];
-        for (int m = kNodes - 2; m >= 0; --m)
-          for (int i = 0; i < kNodes; ++i) ts[i] = ts[i] * xs[i] + mono[m];
-        if (!quasi) {
-          for (int i = 0; i < kNodes; ++i) ds[i] = dmono[kNodes - 2];
-          for (int m = kNodes - 3; m >= 0; --m)
-            for (int i = 0; i < kNodes; ++i) ds[i] = ds[i] * xs[i] + dmono[m];
-        }
+        horner(mono, kNodes - 1, xs, kNodes, ts);
+        if (!quasi) horner(dmono, kNodes - 2, xs, kNodes, ds);
         double i[kNodes], V[kNodes], p[kNodes];
         jointPower(jp, quasi, inv_eps, inv_h, kNodes, ts, ds, qd, qdd, i, V, p);
         double sum = 0.0;
