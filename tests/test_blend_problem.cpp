@@ -1,6 +1,5 @@
-// The trajectory stage's optimiser: its gradients, which finite-difference only the segments
-// that a variable moves, equal differences of the full objective and constraints, on the whole
-// problem and on windows of it.
+// The trajectory stage's optimiser: its analytic gradients equal differences of the full
+// objective and constraints, on the whole problem and on windows of it.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -11,31 +10,41 @@
 
 using namespace armplan;
 
-TEST(BlendProblem, LocalGradientsEqualDifferencesOfTheFullProblem) {
+TEST(BlendProblem, GradientsEqualDifferencesOfTheFullProblem) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int trial = 0; trial < 6; ++trial) {
-    const int n = trial % 2 ? 6 : 3, m = 4 + trial;
-    RobotSpec spec = test::randomChain(rng, n, false);
+  auto random = [&](int n) {
+    Eigen::VectorXd v(n);
+    for (int i = 0; i < n; ++i) v[i] = u(rng);
+    return v;
+  };
+  for (int trial = 0; trial < 12; ++trial) {
+    const int n = trial % 2 ? 6 : 3, m = 4 + trial % 6;
+    // Prismatic joints on some; geared motors (voltage and current limits) and effort limits
+    // on others, so that every electrical term is active somewhere.
+    RobotSpec spec = test::randomChain(rng, n, trial % 4 == 3);
+    const bool geared = trial % 4 >= 2;
     for (auto& j : spec.joints) {
       j.limits.lower = -3.0, j.limits.upper = 3.0;
       j.limits.velocity = 1.0 + 0.5 * u(rng);
       j.limits.acceleration = 3.0 + u(rng);
+      if (trial % 3 == 1) j.limits.effort = 5.0 + 4.0 * u(rng);
     }
     const RobotModel arm(spec);
     SimulationParams sp;
     sp.regeneration = trial % 3 != 0;
+    if (geared) sp.electrical = ElectricalModel::QuasiStatic;
     const EdgeSimulator sim(
-        arm, std::vector<MotorParams>(static_cast<size_t>(n), motorPreset(MotorPreset::Thesis)),
+        arm,
+        std::vector<MotorParams>(static_cast<size_t>(n),
+                                 motorPreset(geared ? MotorPreset::Geared : MotorPreset::Thesis)),
         ControllerParams{}, sp);
     Eigen::MatrixXd w(n, m);
     w.col(0).setZero();
-    for (int k = 1; k < m; ++k) w.col(k) = w.col(k - 1) + 0.4 * Eigen::VectorXd::Random(n);
-    const bool moving = trial >= 4;
-    const Eigen::VectorXd v0 =
-        moving ? Eigen::VectorXd(0.3 * Eigen::VectorXd::Random(n)) : Eigen::VectorXd::Zero(n);
-    const Eigen::VectorXd a0 =
-        moving ? Eigen::VectorXd(0.5 * Eigen::VectorXd::Random(n)) : Eigen::VectorXd::Zero(n);
+    for (int k = 1; k < m; ++k) w.col(k) = w.col(k - 1) + 0.4 * random(n);
+    const bool moving = trial % 6 >= 4;
+    const Eigen::VectorXd v0 = moving ? Eigen::VectorXd(0.3 * random(n)) : Eigen::VectorXd::Zero(n);
+    const Eigen::VectorXd a0 = moving ? Eigen::VectorXd(0.5 * random(n)) : Eigen::VectorXd::Zero(n);
     TrajectoryOptions o;
     o.time_weight = trial % 2 ? 5.0 : 0.0;
     detail::BlendProblem p(sim, o, w, 1e3, v0, a0);

@@ -9,6 +9,7 @@
 
 #include "../util/gauss_legendre.hpp"
 #include "../util/parallel.hpp"
+#include "../util/tanh.hpp"
 #include "armplan/error.hpp"
 #include "quintic_hermite.hpp"
 
@@ -19,11 +20,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kEnergyNodes = 8;        // Gauss–Legendre nodes of the energy per panel
 constexpr double kPanel = 1.0;         // longest panel of a rest-to-rest segment [s]
 constexpr int kKinematicSamples = 16;  // uniform limit samples per segment besides the nodes
-constexpr double kStep = 1e-6;         // finite-difference step of the (order-1) variables
 constexpr int kWholeVariables = 200;   // above this, the route is optimised in windows
 constexpr int kWindow = 8;             // segments per window
-constexpr double kFeasible = 1e-4;     // a constraint within this of 0 counts as met             //
-                                       // segments optimised together on a longer route
+constexpr double kFeasible = 1e-4;     // a constraint within this of 0 counts as met
+// The smooth maxima's sharpness (values are limit ratios): sharper maxima bend the constraints
+// so much that SLSQP's linearisations overshoot and it can stall at an infeasible point.
+constexpr double kRho = 100.0;
+constexpr double kStepQ = 1e-7;   // difference steps of the torques' Jacobians [rad|m]
+constexpr double kStepQd = 1e-6;  // [rad/s|m/s] (exact up to it: quadratic in q̇)
 
 /// A smooth upper bound of the maximum of the values added, by at most ln(count)/kRho above it
 /// (the Kreisselmeier–Steinhauser function, computed stably as the values stream in).
@@ -41,8 +45,25 @@ class SoftMax {
   [[nodiscard]] double value() const { return m_ + std::log(s_) / kRho; }
 
  private:
-  static constexpr double kRho = 300.0;  // values are limit ratios, of order 1
   double m_ = -kInf, s_ = 0.0;
+};
+
+/// ∂value/∂g of a SoftMax whose value is `value` for a term g (0 below e^−40).
+inline double softMaxWeight(double g, double value) {
+  return g > value - 40.0 / kRho ? std::exp(kRho * (g - value)) : 0.0;
+}
+
+/// The unit quintics (h = 1) whose coefficients are linear in d = p1 − p0, h·v0, h²·a0, h·v1
+/// and h²·a1: their values and s-derivatives at s give every partial of q, q̇, q̈.
+struct UnitQuintics {
+  UnitQuintics() {
+    quinticHermite(0, 0, 0, 1, 0, 0, 1.0, c[0]);
+    quinticHermite(0, 1, 0, 0, 0, 0, 1.0, c[1]);
+    quinticHermite(0, 0, 1, 0, 0, 0, 1.0, c[2]);
+    quinticHermite(0, 0, 0, 0, 1, 0, 1.0, c[3]);
+    quinticHermite(0, 0, 0, 0, 0, 1, 1.0, c[4]);
+  }
+  double c[5][6];
 };
 
 }  // namespace
@@ -55,10 +76,29 @@ struct BlendProblem::Scratch {
         qdd(p.n_),
         current(p.n_),
         voltage(p.n_),
-        coef(static_cast<size_t>(p.n_) * 6) {}
+        coef(static_cast<size_t>(p.n_) * 6),
+        partial(static_cast<size_t>(p.n_) * 15),
+        tau(p.n_),
+        tau_nf(p.n_),
+        step(p.n_),
+        lam_e(p.n_),
+        lam_c(p.n_),
+        dir_e(p.n_),
+        dir_c(p.n_),
+        Jq(p.n_, p.n_),
+        Jqd(p.n_, p.n_),
+        M(p.n_, p.n_),
+        peak(1 + 4 * p.n_) {}
   Workspace dyn;
   Eigen::VectorXd q, qd, qdd, current, voltage;
   std::vector<double> coef;
+  // The gradient's: ∂(q, q̇, q̈)_j / ∂(h, v0_j, a0_j, v1_j, a1_j) at a sample (15 per joint),
+  // the torques and their Jacobians at a node, the energy's and the electrical maximum's
+  // sensitivities to τ and (directly) to q̇, the peak speed's local gradient.
+  std::vector<double> partial;
+  Eigen::VectorXd tau, tau_nf, step, lam_e, lam_c, dir_e, dir_c;
+  Eigen::MatrixXd Jq, Jqd, M;
+  Eigen::VectorXd peak;
   Knots knots;
   std::vector<Segment> seg;
   std::vector<double> x, c;
@@ -182,15 +222,164 @@ void BlendProblem::assemble(const std::vector<Segment>& seg, double T, double* c
   for (size_t i = 0; i < allow_.size(); ++i) c[i] -= allow_[i];
 }
 
-void BlendProblem::affected(int i, int& first, int& last) const {
-  const int S = segments();
-  if (i < S) {  // a duration: its segment and, through the vias' accelerations, both neighbours
-    first = i - 1, last = i + 1;
-  } else {  // via k's velocity: segments k − 1, k, and through a_{k−1}, a_{k+1}: k − 2, k + 1
-    const int k = 1 + (i - S) / n_;
-    first = k - 2, last = k + 1;
+void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo, double hi,
+                                   const Segment& at, Scratch& s, LocalGradient& g) const {
+  static const UnitQuintics unit;
+  const RobotModel& model = sim_.model();
+  const auto& gl = gaussLegendreRule<kEnergyNodes>();
+  const int n = n_;
+  const auto ks = static_cast<size_t>(k);
+  const double h = kn.h[ks];
+  for (int j = 0; j < n; ++j)
+    quinticHermite(w_(j, k), kn.v(j, k), kn.a(j, k), w_(j, k + 1), kn.v(j, k + 1), kn.a(j, k + 1),
+                   h, &s.coef[static_cast<size_t>(j) * 6]);
+  const double eta =
+      sim_.simulation().regeneration ? sim_.simulation().regeneration_efficiency : 0.0;
+  g.setZero(7, 1 + 4 * n);
+  // Row `r` += cq·∂q_j + cqd·∂q̇_j + cqdd·∂q̈_j (θ's columns: h, then v0, a0, v1, a1 by joint).
+  auto add = [&](int r, int j, double cq, double cqd, double cqdd) {
+    const double* d = &s.partial[static_cast<size_t>(j) * 15];
+    g(r, 0) += cq * d[0] + cqd * d[5] + cqdd * d[10];
+    for (int p = 1; p < 5; ++p)
+      g(r, 1 + (p - 1) * n + j) += cq * d[p] + cqd * d[5 + p] + cqdd * d[10 + p];
+  };
+  double best = -1.0;
+  auto sample = [&](double u) {  // kinematics, their partials and the kinematic maxima's terms
+    double b[5][3];
+    for (int i = 0; i < 5; ++i) quinticAt(unit.c[i], u, 1.0, b[i][0], b[i][1], b[i][2]);
+    double speed2 = 0.0;
+    for (int j = 0; j < n; ++j) {
+      quinticAt(&s.coef[static_cast<size_t>(j) * 6], u, h, s.q[j], s.qd[j], s.qdd[j]);
+      const double d = w_(j, k + 1) - w_(j, k);
+      const double v0 = kn.v(j, k), a0 = kn.a(j, k), v1 = kn.v(j, k + 1), a1 = kn.a(j, k + 1);
+      double* pq = &s.partial[static_cast<size_t>(j) * 15];
+      double* pqd = pq + 5;
+      double* pqdd = pq + 10;
+      pq[0] = v0 * b[1][0] + 2.0 * h * a0 * b[2][0] + v1 * b[3][0] + 2.0 * h * a1 * b[4][0];
+      pq[1] = h * b[1][0], pq[2] = h * h * b[2][0], pq[3] = h * b[3][0], pq[4] = h * h * b[4][0];
+      pqd[0] = -d * b[0][1] / (h * h) + a0 * b[2][1] + a1 * b[4][1];
+      pqd[1] = b[1][1], pqd[2] = h * b[2][1], pqd[3] = b[3][1], pqd[4] = h * b[4][1];
+      pqdd[0] = -2.0 * d * b[0][2] / (h * h * h) - (v0 * b[1][2] + v1 * b[3][2]) / (h * h);
+      pqdd[1] = b[1][2] / h, pqdd[2] = b[2][2], pqdd[3] = b[3][2] / h, pqdd[4] = b[4][2];
+      const JointLimits& l = model.joint(j).limits;
+      const double sv = s.qd[j] >= 0.0 ? 1.0 : -1.0, sa = s.qdd[j] >= 0.0 ? 1.0 : -1.0;
+      add(1, j, 0.0, softMaxWeight(std::abs(s.qd[j]) / l.velocity, at.vel) * sv / l.velocity, 0.0);
+      add(2, j, 0.0, 0.0,
+          softMaxWeight(std::abs(s.qdd[j]) / l.acceleration, at.acc) * sa / l.acceleration);
+      const double range = std::max(l.upper - l.lower, 1e-9);
+      const double above = s.q[j] - l.upper, below = l.lower - s.q[j];
+      const double wp = softMaxWeight(std::max(above, below) / range, at.pos) / range;
+      add(4, j, above >= below ? wp : -wp, 0.0, 0.0);
+      speed2 += s.qd[j] * s.qd[j];
+    }
+    const double speed = std::sqrt(speed2), t = t0 + u * h;
+    if (speed > 0.0 && t > lo && t < hi) {  // slowest = −speed_scale·softmax(−‖q̇‖/speed_scale)
+      const double w = softMaxWeight(-speed / speed_scale_, -at.slowest / speed_scale_);
+      for (int j = 0; j < n; ++j) add(5, j, 0.0, w * s.qd[j] / speed, 0.0);
+    }
+    if (speed > best) {  // the peak speed: the first sample of the largest
+      best = speed;
+      s.peak.setZero();
+      for (int j = 0; j < n && speed > 0.0; ++j) {
+        const double* d = &s.partial[static_cast<size_t>(j) * 15 + 5];
+        const double c = s.qd[j] / speed;
+        s.peak[0] += c * d[0];
+        for (int p = 1; p < 5; ++p) s.peak[1 + (p - 1) * n + j] += c * d[p];
+      }
+    }
+  };
+  const int panels = panels_[ks];
+  const DynamicsTerms no_friction{true, false, true};
+  for (int i = 0; i < kEnergyNodes * panels; ++i) {
+    const int panel = i / kEnergyNodes, gi = i % kEnergyNodes;
+    sample((panel + 0.5 * (1.0 + gl.x[static_cast<size_t>(gi)])) / panels);
+    // τ and its Jacobians: ∂τ/∂q and ∂τ/∂q̇ by forward differences (the latter without the
+    // friction, which is quadratic in q̇ then, the friction's added exactly), ∂τ/∂q̈ = D(q).
+    inverseDynamics(model, s.dyn, s.q, s.qd, s.qdd, s.tau);
+    for (int c = 0; c < n; ++c) {
+      s.step = s.q;
+      s.step[c] += kStepQ;
+      inverseDynamics(model, s.dyn, s.step, s.qd, s.qdd, s.current);
+      s.Jq.col(c) = (s.current - s.tau) / kStepQ;
+    }
+    inverseDynamics(model, s.dyn, s.q, s.qd, s.qdd, s.tau_nf, no_friction);
+    for (int c = 0; c < n; ++c) {
+      s.step = s.qd;
+      s.step[c] += kStepQd;
+      inverseDynamics(model, s.dyn, s.q, s.step, s.qdd, s.current, no_friction);
+      s.Jqd.col(c) = (s.current - s.tau_nf) / kStepQd;
+      const JointSpec& js = model.joint(c);
+      double df = js.viscous_friction;
+      if (js.coulomb_friction > 0.0) {
+        const double eps = model.spec().coulomb_epsilon, th = detail::tanhOneExp(s.qd[c] / eps);
+        df += js.coulomb_friction * (1.0 - th * th) / eps;
+      }
+      s.Jqd(c, c) += df;
+    }
+    massMatrix(model, s.dyn, s.q, s.M, true);
+    const double wg = 0.5 / panels * gl.w[static_cast<size_t>(gi)], W = h * wg;
+    double power = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const MotorParams& mot = sim_.motors()[static_cast<size_t>(j)];
+      const double nkt = mot.gear_ratio * mot.torque_constant;
+      const double ken = mot.gear_ratio * mot.back_emf_constant, R = mot.resistance;
+      const double I = s.tau[j] / nkt, V = R * I + ken * s.qd[j], p = V * I;
+      const double clip = p >= 0.0 ? 1.0 : eta;
+      power += clip * p;
+      s.lam_e[j] = W * clip * (2.0 * R * I + ken * s.qd[j]) / nkt;
+      s.dir_e[j] = W * clip * ken * I;
+      s.lam_c[j] = 0.0, s.dir_c[j] = 0.0;
+      const double si = I >= 0.0 ? 1.0 : -1.0, sV = V >= 0.0 ? 1.0 : -1.0;
+      if (mot.current_limit) {
+        const double w = softMaxWeight(std::abs(I) / *mot.current_limit, at.elec);
+        s.lam_c[j] += w * si / (*mot.current_limit * nkt);
+      }
+      if (mot.voltage_limit) {
+        const double w = softMaxWeight(std::abs(V) / *mot.voltage_limit, at.elec);
+        s.lam_c[j] += w * sV * R / (*mot.voltage_limit * nkt);
+        s.dir_c[j] += w * sV * ken / *mot.voltage_limit;
+      }
+      if (const auto& e = model.joint(j).limits.effort) {
+        const double w = softMaxWeight(std::abs(I) * nkt / *e, at.elec);
+        s.lam_c[j] += w * si / *e;
+      }
+    }
+    g(0, 0) += wg * power;
+    // γ = λᵀ·∂τ/∂(q, q̇, q̈) (+ the direct q̇ terms), for the energy and the electrical maximum.
+    for (int j = 0; j < n; ++j) {
+      add(0, j, s.Jq.col(j).dot(s.lam_e), s.Jqd.col(j).dot(s.lam_e) + s.dir_e[j],
+          s.M.col(j).dot(s.lam_e));
+      add(3, j, s.Jq.col(j).dot(s.lam_c), s.Jqd.col(j).dot(s.lam_c) + s.dir_c[j],
+          s.M.col(j).dot(s.lam_c));
+    }
   }
-  first = std::max(first, 0), last = std::min(last, S - 1);
+  for (int i = 0; i <= kKinematicSamples; ++i) sample(static_cast<double>(i) / kKinematicSamples);
+  g.row(6) = s.peak.transpose();
+}
+
+void BlendProblem::chain(const Knots& kn, int k, const double* d, int stride, double* out) const {
+  const RobotModel& model = sim_.model();
+  const int S = segments(), m = S + 1;
+  auto dh = [&](int seg, double v) { out[seg] += v * h_rr_[static_cast<size_t>(seg)]; };
+  auto dv = [&](int via, int j, double v) {
+    if (via >= 1 && via <= m - 2) out[S + (via - 1) * n_ + j] += v * model.joint(j).limits.velocity;
+  };
+  auto da = [&](int via, int j,
+                double v) {  // a_via = (v_{via+1} − v_{via−1}) / (h_{via−1} + h_via)
+    if (via < 1 || via > m - 2) return;
+    const double D = kn.h[static_cast<size_t>(via) - 1] + kn.h[static_cast<size_t>(via)];
+    dv(via + 1, j, v / D);
+    dv(via - 1, j, -v / D);
+    dh(via - 1, -v * kn.a(j, via) / D);
+    dh(via, -v * kn.a(j, via) / D);
+  };
+  dh(k, d[0]);
+  for (int j = 0; j < n_; ++j) {
+    dv(k, j, d[stride * (1 + j)]);
+    da(k, j, d[stride * (1 + n_ + j)]);
+    dv(k + 1, j, d[stride * (1 + 2 * n_ + j)]);
+    da(k + 1, j, d[stride * (1 + 3 * n_ + j)]);
+  }
 }
 
 void BlendProblem::select(const std::vector<double>& x, int first, int last) {
@@ -198,10 +387,6 @@ void BlendProblem::select(const std::vector<double>& x, int first, int last) {
   if (static_cast<int>(x.size()) != S + (S - 1) * n_ || first < 0 || last >= S || first > last)
     throw Error("BlendProblem::select: a window outside the route");
   full_ = x;
-  if (upper_.empty()) {
-    std::vector<double> x0, lower;
-    start(x0, lower, upper_);
-  }
   free_.clear();
   for (int k = first; k <= last; ++k) free_.push_back(k);
   for (int k = first + 1; k <= last; ++k)  // the vias inside the window
@@ -279,50 +464,82 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
   }
   if (!gradient || has_gradient_) return;
   ++evaluations_;
-  grad_.assign(static_cast<size_t>(N), 0.0);
-  jac_.assign(static_cast<size_t>(M) * static_cast<size_t>(N), 0.0);
-  const double lo = 0.1 * T_, hi = 0.9 * T_;  // held for the differences
-  const int S = segments();
+  const double lo = 0.1 * T_, hi = 0.9 * T_;  // the no-stop window, as at x_
+  const int S = segments(), NA = S + (S - 1) * n_;
+  std::vector<double> all = full_;
+  for (size_t p = 0; p < free_.size(); ++p) all[static_cast<size_t>(free_[p])] = x_[p];
+  knots(all.data(), 1.0, 1.0, knots_);
+  std::vector<double> start(static_cast<size_t>(S) + 1, 0.0);
+  for (int k = 0; k < S; ++k)
+    start[static_cast<size_t>(k) + 1] =
+        start[static_cast<size_t>(k)] + knots_.h[static_cast<size_t>(k)];
+  local_.resize(static_cast<size_t>(S));
   parallelFor(
-      static_cast<size_t>(N), 0,
+      static_cast<size_t>(hi_ - lo_ + 1), 0,
       [&](const tbb::blocked_range<size_t>& r) {
         Scratch s(*this);
-        s.x = full_;
-        for (size_t p = 0; p < free_.size(); ++p) s.x[static_cast<size_t>(free_[p])] = x_[p];
-        s.seg = seg_;
-        s.c.resize(static_cast<size_t>(M));
-        for (size_t iv = r.begin(); iv != r.end(); ++iv) {
-          const int i = free_[iv];
-          const auto ix = static_cast<size_t>(i);
-          // A forward step, backward at the upper bound.
-          const double d = x_[iv] + kStep <= upper_[ix] ? kStep : -kStep;
-          s.x[ix] = x_[iv] + d;
-          knots(s.x.data(), 1.0, 1.0, s.knots);
-          int first = 0, last = 0;
-          affected(i, first, last);
-          double t0 = 0.0, T = 0.0;
-          for (int k = 0; k < S; ++k) {
-            if (k < first) t0 += s.knots.h[static_cast<size_t>(k)];
-            T += s.knots.h[static_cast<size_t>(k)];
-          }
-          double f = f_ + options_.time_weight * (T - T_);
-          for (int k = first; k <= last; ++k) {
-            Segment& g = s.seg[static_cast<size_t>(k)];
-            segment(s.knots, k, t0, lo, hi, s, g);
-            f += g.energy - seg_[static_cast<size_t>(k)].energy;
-            t0 += s.knots.h[static_cast<size_t>(k)];
-          }
-          grad_[iv] = scale_ * (f - f_) / d;
-          assemble(s.seg, T, s.c.data());
-          for (int c = 0; c < M; ++c)
-            jac_[static_cast<size_t>(c) * static_cast<size_t>(N) + iv] =
-                (s.c[static_cast<size_t>(c)] - c_[static_cast<size_t>(c)]) / d;
-          for (int k = first; k <= last; ++k)
-            s.seg[static_cast<size_t>(k)] = seg_[static_cast<size_t>(k)];
-          s.x[ix] = x_[iv];
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          const int k = lo_ + static_cast<int>(i);
+          const auto ks = static_cast<size_t>(k);
+          segmentGradient(knots_, k, start[ks], lo, hi, seg_[ks], s, local_[ks]);
         }
       },
-      4);
+      1);
+  // Chained to the variables: rows of all variables, then the free ones'.
+  std::vector<double> row(static_cast<size_t>(NA));
+  auto take = [&](double factor, double* dst) {
+    for (size_t p = 0; p < free_.size(); ++p) dst[p] = factor * row[static_cast<size_t>(free_[p])];
+  };
+  auto segmentRow = [&](int k, int r) {
+    const LocalGradient& g = local_[static_cast<size_t>(k)];
+    chain(knots_, k, &g(r, 0), static_cast<int>(g.rows()), row.data());
+  };
+  grad_.assign(static_cast<size_t>(N), 0.0);
+  jac_.assign(static_cast<size_t>(M) * static_cast<size_t>(N), 0.0);
+  std::fill(row.begin(), row.end(), 0.0);
+  for (int k = 0; k < S; ++k)
+    row[static_cast<size_t>(k)] += options_.time_weight * h_rr_[static_cast<size_t>(k)];
+  for (int k = lo_; k <= hi_; ++k) segmentRow(k, 0);
+  take(scale_, grad_.data());
+  auto jacRow = [&](int c) {
+    return jac_.data() + static_cast<size_t>(c) * static_cast<size_t>(N);
+  };
+  std::fill(row.begin(), row.end(), 0.0);
+  for (int k = 0; k < S; ++k)
+    row[static_cast<size_t>(k)] = h_rr_[static_cast<size_t>(k)] / time_cap_;
+  take(1.0, jacRow(0));
+  // The no-stop rows depend on the peak speed over all segments (the first of the largest).
+  int top = 0;
+  for (int k = 1; k < S; ++k)
+    if (seg_[static_cast<size_t>(k)].peak > seg_[static_cast<size_t>(top)].peak) top = k;
+  const double peak = seg_[static_cast<size_t>(top)].peak;
+  std::vector<double> dpeak(static_cast<size_t>(NA), 0.0);
+  if (top >= lo_ && top <= hi_) {
+    std::fill(row.begin(), row.end(), 0.0);
+    segmentRow(top, 6);
+    dpeak = row;
+  }
+  const double F = options_.min_speed_fraction * 1.5;
+  for (int k = lo_; k <= hi_; ++k) {
+    const int c = 1 + 5 * (k - lo_);
+    for (int r = 0; r < 4; ++r) {  // vel, acc, elec, pos
+      std::fill(row.begin(), row.end(), 0.0);
+      segmentRow(k, 1 + r);
+      take(1.0, jacRow(c + r));
+    }
+    const double slowest = seg_[static_cast<size_t>(k)].slowest;
+    if (!std::isfinite(slowest)) continue;
+    std::fill(row.begin(), row.end(), 0.0);
+    segmentRow(k, 5);
+    // (F·peak − slowest) / max(peak, 1e-9)
+    const double den = std::max(peak, 1e-9);
+    for (int i = 0; i < NA; ++i) {
+      const auto ii = static_cast<size_t>(i);
+      row[ii] = peak > 1e-9 ? -row[ii] / den + slowest / (den * den) * dpeak[ii]
+                            : (F * dpeak[ii] - row[ii]) / den;
+    }
+    take(1.0, jacRow(c + 4));
+  }
   has_gradient_ = true;
 }
 

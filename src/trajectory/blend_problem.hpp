@@ -6,9 +6,11 @@
 // motors' electrical energy (8-node Gauss–Legendre panels, one per second of the segment's
 // rest-to-rest duration, up to 8; the power clipped by the
 // regeneration setting) + w_T·T under the kinematic, electrical, position, duration and no-stop
-// constraints, with NLopt's SLSQP. Every variable moves at most four segments, so the
-// gradient is a finite difference of those segments alone, computed for all variables in
-// parallel (each variable's column by itself, so the result does not depend on the threads).
+// constraints, with NLopt's SLSQP. The gradients are analytic: each segment's outputs are
+// differentiated by its own parameters (duration, velocities and accelerations at both ends;
+// the torques' Jacobians at the energy nodes by differences of the inverse dynamics, the
+// friction's exactly), in parallel over the segments (each by itself, so the result does not
+// depend on the threads), then chained to the variables.
 // A long route (over 200 variables) is optimised in overlapping windows of segments, swept twice,
 // so that SLSQP's dense subproblem stays small.
 
@@ -60,7 +62,7 @@ class BlendProblem {
   /// What one segment contributes: its energy [J] and its worst limit ratios.
   struct Segment {
     double energy = 0.0;
-    // Smooth maxima over the samples, at most 0.02 above the maxima:
+    // Smooth maxima over the samples, at most ln(terms)/100 above the maxima (0.05 for 150):
     double vel = 0.0, acc = 0.0, elec = 0.0;  // |·| / limit
     double pos = -1.0;                        // excursion beyond the range / range
     double slowest = 0.0;  // smooth min ‖q̇‖ inside the no-stop window (inf: none) [rad/s]
@@ -71,6 +73,9 @@ class BlendProblem {
     Eigen::MatrixXd v, a;   // velocity and acceleration at every waypoint
   };
   struct Scratch;
+  /// One segment's outputs differentiated by its parameters θ = (h, v_k, a_k, v_{k+1},
+  /// a_{k+1}) (1 + 4·dof columns); rows: energy, vel, acc, elec, pos, slowest, peak.
+  using LocalGradient = Eigen::Matrix<double, 7, Eigen::Dynamic>;
 
   // The objective (scaled) and the constraints (<= 0) at x, with their gradients if `grad` is
   // given (the constraints' constraint-major). NLopt's callbacks.
@@ -87,8 +92,12 @@ class BlendProblem {
   double windowPass(Scratch& s, const double* xf, double lo, double hi) const;
   /// The constraints (<= 0) from the segments' values and the duration T.
   void assemble(const std::vector<Segment>& seg, double T, double* c) const;
-  /// Segments [first, last] that variable i moves.
-  void affected(int i, int& first, int& last) const;
+  /// The derivatives of segment(kn, k, ...)'s outputs `at` (LocalGradient).
+  void segmentGradient(const Knots& kn, int k, double t0, double lo, double hi, const Segment& at,
+                       Scratch& s, LocalGradient& g) const;
+  /// Adds d·∂θ_k/∂x to `out` (all variables) for the row `d` of segment k's local gradient
+  /// (entries `stride` apart).
+  void chain(const Knots& kn, int k, const double* d, int stride, double* out) const;
   void evaluateAt(const double* x, bool gradient);
   /// The largest constraint value at the last point evaluated (0 if all are met).
   [[nodiscard]] double violation() const;
@@ -110,14 +119,17 @@ class BlendProblem {
   std::vector<int> free_;
   int lo_ = 0, hi_ = -1;
   std::vector<Segment> base_;  // every segment at full_
-  std::vector<double> upper_;  // every variable's upper bound (start())
   std::vector<double> allow_;  // what each constraint may be above 0 (the edge segments' start)
   // The last point evaluated (NLopt asks for the objective and the constraints at one x).
   std::vector<double> x_;
   double f_ = 0.0, T_ = 0.0;
   std::vector<double> c_, grad_, jac_;  // jac_: constraint-major, constraintCount × variables
   std::vector<Segment> seg_;
+  Knots knots_;                       // at x_
+  std::vector<LocalGradient> local_;  // every segment's, at x_
   bool has_gradient_ = false;
+  void* opt_ = nullptr;
+  std::vector<double> best_;
 };
 
 }  // namespace armplan::detail
