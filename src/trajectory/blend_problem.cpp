@@ -23,34 +23,37 @@ constexpr int kKinematicSamples = 16;  // uniform limit samples per segment besi
 constexpr int kWholeVariables = 200;   // above this, the route is optimised in windows
 constexpr int kWindow = 8;             // segments per window
 constexpr double kFeasible = 1e-4;     // a constraint within this of 0 counts as met
-// The smooth maxima's sharpness (values are limit ratios): sharper maxima bend the constraints
-// so much that SLSQP's linearisations overshoot and it can stall at an infeasible point.
-constexpr double kRho = 100.0;
-constexpr double kStepQ = 1e-7;   // difference steps of the torques' Jacobians [rad|m]
-constexpr double kStepQd = 1e-6;  // [rad/s|m/s] (exact up to it: quadratic in q̇)
+// The smooth maxima's sharpness (values are limit ratios): the sharp one, and the smoother
+// retry (sharp acceleration maxima, q̈ ∝ 1/h², can make SLSQP's steps overshoot until it stops
+// at an infeasible point). The no-stop speed's smooth minimum is always sharp.
+constexpr double kRhoSharp = 300.0, kRhoSmooth = 100.0;
+constexpr double kRetryGain = 0.05;  // a sharp run gaining less is retried smooth
+constexpr double kStepQ = 1e-7;      // difference steps of the torques' Jacobians [rad|m]
+constexpr double kStepQd = 1e-6;     // [rad/s|m/s] (exact up to it: quadratic in q̇)
 
-/// A smooth upper bound of the maximum of the values added, by at most ln(count)/kRho above it
+/// A smooth upper bound of the maximum of the values added, by at most ln(count)/rho above it
 /// (the Kreisselmeier–Steinhauser function, computed stably as the values stream in).
 class SoftMax {
  public:
+  explicit SoftMax(double rho) : rho_(rho) {}
   void add(double g) {
     if (g > m_) {
-      s_ = s_ * std::exp(kRho * (m_ - g)) + 1.0;
+      s_ = s_ * std::exp(rho_ * (m_ - g)) + 1.0;
       m_ = g;
-    } else if (g > m_ - 40.0 / kRho) {  // smaller terms are below e^−40 of the largest
-      s_ += std::exp(kRho * (g - m_));
+    } else if (g > m_ - 40.0 / rho_) {  // smaller terms are below e^−40 of the largest
+      s_ += std::exp(rho_ * (g - m_));
     }
   }
   [[nodiscard]] bool empty() const { return s_ == 0.0; }
-  [[nodiscard]] double value() const { return m_ + std::log(s_) / kRho; }
+  [[nodiscard]] double value() const { return m_ + std::log(s_) / rho_; }
 
  private:
-  double m_ = -kInf, s_ = 0.0;
+  double rho_, m_ = -kInf, s_ = 0.0;
 };
 
-/// ∂value/∂g of a SoftMax whose value is `value` for a term g (0 below e^−40).
-inline double softMaxWeight(double g, double value) {
-  return g > value - 40.0 / kRho ? std::exp(kRho * (g - value)) : 0.0;
+/// ∂value/∂g of a SoftMax(rho) whose value is `value` for a term g (0 below e^−40).
+inline double softMaxWeight(double g, double value, double rho) {
+  return g > value - 40.0 / rho ? std::exp(rho * (g - value)) : 0.0;
 }
 
 /// The unit quintics (h = 1) whose coefficients are linear in d = p1 − p0, h·v0, h²·a0, h·v1
@@ -167,7 +170,7 @@ void BlendProblem::segment(const Knots& kn, int k, double t0, double lo, double 
       sim_.simulation().regeneration ? sim_.simulation().regeneration_efficiency : 0.0;
   // Smooth maxima (and a smooth minimum) over the samples, so that SLSQP's linearisations of
   // the constraints hold between iterations.
-  SoftMax vel, acc, elec, pos, slow;
+  SoftMax vel(rho_), acc(rho_), elec(rho_), pos(rho_), slow(kRhoSharp);
   out = Segment{};
   auto at = [&](double u) {  // u in [0, 1]: the kinematics there, and their limit ratios
     for (int j = 0; j < n_; ++j) {
@@ -263,18 +266,19 @@ void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo,
       pqdd[1] = b[1][2] / h, pqdd[2] = b[2][2], pqdd[3] = b[3][2] / h, pqdd[4] = b[4][2];
       const JointLimits& l = model.joint(j).limits;
       const double sv = s.qd[j] >= 0.0 ? 1.0 : -1.0, sa = s.qdd[j] >= 0.0 ? 1.0 : -1.0;
-      add(1, j, 0.0, softMaxWeight(std::abs(s.qd[j]) / l.velocity, at.vel) * sv / l.velocity, 0.0);
+      add(1, j, 0.0, softMaxWeight(std::abs(s.qd[j]) / l.velocity, at.vel, rho_) * sv / l.velocity,
+          0.0);
       add(2, j, 0.0, 0.0,
-          softMaxWeight(std::abs(s.qdd[j]) / l.acceleration, at.acc) * sa / l.acceleration);
+          softMaxWeight(std::abs(s.qdd[j]) / l.acceleration, at.acc, rho_) * sa / l.acceleration);
       const double range = std::max(l.upper - l.lower, 1e-9);
       const double above = s.q[j] - l.upper, below = l.lower - s.q[j];
-      const double wp = softMaxWeight(std::max(above, below) / range, at.pos) / range;
+      const double wp = softMaxWeight(std::max(above, below) / range, at.pos, rho_) / range;
       add(4, j, above >= below ? wp : -wp, 0.0, 0.0);
       speed2 += s.qd[j] * s.qd[j];
     }
     const double speed = std::sqrt(speed2), t = t0 + u * h;
     if (speed > 0.0 && t > lo && t < hi) {  // slowest = −speed_scale·softmax(−‖q̇‖/speed_scale)
-      const double w = softMaxWeight(-speed / speed_scale_, -at.slowest / speed_scale_);
+      const double w = softMaxWeight(-speed / speed_scale_, -at.slowest / speed_scale_, kRhoSharp);
       for (int j = 0; j < n; ++j) add(5, j, 0.0, w * s.qd[j] / speed, 0.0);
     }
     if (speed > best) {  // the peak speed: the first sample of the largest
@@ -331,16 +335,16 @@ void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo,
       s.lam_c[j] = 0.0, s.dir_c[j] = 0.0;
       const double si = I >= 0.0 ? 1.0 : -1.0, sV = V >= 0.0 ? 1.0 : -1.0;
       if (mot.current_limit) {
-        const double w = softMaxWeight(std::abs(I) / *mot.current_limit, at.elec);
+        const double w = softMaxWeight(std::abs(I) / *mot.current_limit, at.elec, rho_);
         s.lam_c[j] += w * si / (*mot.current_limit * nkt);
       }
       if (mot.voltage_limit) {
-        const double w = softMaxWeight(std::abs(V) / *mot.voltage_limit, at.elec);
+        const double w = softMaxWeight(std::abs(V) / *mot.voltage_limit, at.elec, rho_);
         s.lam_c[j] += w * sV * R / (*mot.voltage_limit * nkt);
         s.dir_c[j] += w * sV * ken / *mot.voltage_limit;
       }
       if (const auto& e = model.joint(j).limits.effort) {
-        const double w = softMaxWeight(std::abs(I) * nkt / *e, at.elec);
+        const double w = softMaxWeight(std::abs(I) * nkt / *e, at.elec, rho_);
         s.lam_c[j] += w * si / *e;
       }
     }
@@ -618,33 +622,45 @@ std::vector<double> BlendProblem::optimise() {
   for (int sweep = 0; sweep < sweeps; ++sweep)
     for (int first = 0; first < S; first += stride) {
       const int last = std::min(first + width - 1, S - 1);
-      select(x, first, last);
-      std::vector<double> xf = freeValues(x), lf = freeValues(lo), hf = freeValues(hi);
-      evaluateAt(xf.data(), false);
-      scale_ = 1.0 / std::max(std::abs(f_), 1e-9);
-      const double f0 = f_, v0 = violation();
-      const std::vector<double> x0 = xf;
-      nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(xf.size()));
-      if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
-      // A constraint counts as met within 1e-4: the optimiser already keeps limit_margin from
-      // every limit, and the dense checks of the result decide.
-      std::vector<double> tol(static_cast<size_t>(constraintCount()), kFeasible);
-      nlopt_set_lower_bounds(opt, lf.data());
-      nlopt_set_upper_bounds(opt, hf.data());
-      nlopt_set_min_objective(opt, objectiveCallback, this);
-      nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(constraintCount()),
-                                       constraintCallback, this, tol.data());
-      nlopt_set_maxeval(opt, options_.max_evaluations);
-      nlopt_set_ftol_rel(opt, 1e-6);
-      double f = 0.0;
-      // A run that stops early leaves xf at its start or its best point; the checks decide.
-      (void)nlopt_optimize(opt, xf.data(), &f);
-      nlopt_destroy(opt);
-      // A window keeps its start unless it ends feasible (or less infeasible) and no worse.
-      evaluateAt(xf.data(), false);
-      const double v = violation();
-      if (!(v <= kFeasible ? f_ <= f0 || v0 > kFeasible : v < v0)) xf = x0;
-      for (size_t p = 0; p < free_.size(); ++p) x[static_cast<size_t>(free_[p])] = xf[p];
+      // Sharp maxima first; if SLSQP ends infeasible or gains less than kRetryGain, once more
+      // from the same start with smoother ones, which it follows more easily (they are more
+      // conservative, so the start may violate them a little); the better run is kept.
+      std::vector<double> keep;
+      double keep_f = kInf, keep_v = kInf, f0 = 0.0;
+      for (const double rho : {kRhoSharp, kRhoSmooth}) {
+        rho_ = rho;
+        select(x, first, last);
+        std::vector<double> xf = freeValues(x), lf = freeValues(lo), hf = freeValues(hi);
+        evaluateAt(xf.data(), false);
+        scale_ = 1.0 / std::max(std::abs(f_), 1e-9);
+        f0 = f_;
+        const double v0 = violation();
+        nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(xf.size()));
+        if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
+        // A constraint counts as met within 1e-4: the optimiser already keeps limit_margin from
+        // every limit, and the dense checks of the result decide.
+        std::vector<double> tol(static_cast<size_t>(constraintCount()), kFeasible);
+        nlopt_set_lower_bounds(opt, lf.data());
+        nlopt_set_upper_bounds(opt, hf.data());
+        nlopt_set_min_objective(opt, objectiveCallback, this);
+        nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(constraintCount()),
+                                         constraintCallback, this, tol.data());
+        nlopt_set_maxeval(opt, options_.max_evaluations);
+        nlopt_set_ftol_rel(opt, 1e-6);
+        double f = 0.0;
+        // A run that stops early leaves xf at its start or its best point; the checks decide.
+        (void)nlopt_optimize(opt, xf.data(), &f);
+        nlopt_destroy(opt);
+        evaluateAt(xf.data(), false);
+        const double v = violation();
+        // A run counts if it ends feasible (or less infeasible) and no worse than its start.
+        const bool counts = v <= kFeasible ? f_ <= f0 || v0 > kFeasible : v < v0;
+        const bool better = v <= kFeasible ? keep_v > kFeasible || f_ < keep_f : v < keep_v;
+        if (counts && better) keep = xf, keep_f = f_, keep_v = v;
+        if (keep_v <= kFeasible && keep_f <= (1.0 - kRetryGain) * f0) break;
+      }
+      if (!keep.empty())
+        for (size_t p = 0; p < free_.size(); ++p) x[static_cast<size_t>(free_[p])] = keep[p];
       if (last == S - 1) break;
     }
   return x;

@@ -62,7 +62,7 @@ class BlendProblem {
   /// What one segment contributes: its energy [J] and its worst limit ratios.
   struct Segment {
     double energy = 0.0;
-    // Smooth maxima over the samples, at most ln(terms)/100 above the maxima (0.05 for 150):
+    // Smooth maxima over the samples, at most ln(terms)/rho above the maxima:
     double vel = 0.0, acc = 0.0, elec = 0.0;  // |·| / limit
     double pos = -1.0;                        // excursion beyond the range / range
     double slowest = 0.0;  // smooth min ‖q̇‖ inside the no-stop window (inf: none) [rad/s]
@@ -112,6 +112,7 @@ class BlendProblem {
   Eigen::VectorXd v0_, a0_;
   bool moving_;
   double scale_ = 1.0;        // objective scale: 1 / |f(start)|
+  double rho_ = 300.0;        // sharpness of the limits' smooth maxima
   double speed_scale_ = 0.0;  // ‖joint velocity limits‖ [rad/s]
   int evaluations_ = 0;
   // The window: all variables at its start, the free ones, the segments they move.
