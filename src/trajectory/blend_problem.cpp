@@ -27,9 +27,10 @@ constexpr double kFeasible = 1e-4;     // a constraint within this of 0 counts a
 // retry (sharp acceleration maxima, q̈ ∝ 1/h², can make SLSQP's steps overshoot until it stops
 // at an infeasible point). The no-stop speed's smooth minimum is always sharp.
 constexpr double kRhoSharp = 300.0, kRhoSmooth = 100.0;
-constexpr double kRetryGain = 0.05;  // a sharp run gaining less is retried smooth
-constexpr double kStepQ = 1e-7;      // difference steps of the torques' Jacobians [rad|m]
-constexpr double kStepQd = 1e-6;     // [rad/s|m/s] (exact up to it: quadratic in q̇)
+constexpr double kRetryGain = 0.05;       // a sharp run saving less is retried smooth,
+constexpr double kRetryViolation = 1e-2;  // and one that ends more infeasible
+constexpr double kStepQ = 1e-7;           // difference steps of the torques' Jacobians [rad|m]
+constexpr double kStepQd = 1e-6;          // [rad/s|m/s] (exact up to it: quadratic in q̇)
 
 /// A smooth upper bound of the maximum of the values added, by at most ln(count)/rho above it
 /// (the Kreisselmeier–Steinhauser function, computed stably as the values stream in).
@@ -619,12 +620,25 @@ std::vector<double> BlendProblem::optimise() {
   const bool windows = S + (S - 1) * n_ > kWholeVariables;
   const int sweeps = windows ? 2 : 1, width = windows ? kWindow : S;
   const int stride = windows ? kWindow / 2 : S;
+  // The rest-to-rest chain's objective (every duration factor 1, every via at rest) on the
+  // whole problem from rest: the reference of a run's gain (windows retry infeasible ends only).
+  double f_rr = kInf;
+  if (!windows && !moving_) {
+    std::vector<double> chain = x;
+    std::fill(chain.begin(), chain.begin() + S, 1.0);
+    std::fill(chain.begin() + S, chain.end(), 0.0);
+    rho_ = kRhoSharp;
+    select(chain, 0, S - 1);
+    evaluateAt(freeValues(chain).data(), false);
+    f_rr = f_;
+  }
   for (int sweep = 0; sweep < sweeps; ++sweep)
     for (int first = 0; first < S; first += stride) {
       const int last = std::min(first + width - 1, S - 1);
-      // Sharp maxima first; if SLSQP ends infeasible or gains less than kRetryGain, once more
-      // from the same start with smoother ones, which it follows more easily (they are more
-      // conservative, so the start may violate them a little); the better run is kept.
+      // Sharp maxima first; if SLSQP ends clearly infeasible or saves less than kRetryGain on the
+      // rest-to-rest chain, once more from the same start with smoother ones, which it follows
+      // more easily (they are more conservative, so the start may violate them a little); the
+      // better run is kept.
       std::vector<double> keep;
       double keep_f = kInf, keep_v = kInf, f0 = 0.0;
       for (const double rho : {kRhoSharp, kRhoSmooth}) {
@@ -657,7 +671,7 @@ std::vector<double> BlendProblem::optimise() {
         const bool counts = v <= kFeasible ? f_ <= f0 || v0 > kFeasible : v < v0;
         const bool better = v <= kFeasible ? keep_v > kFeasible || f_ < keep_f : v < keep_v;
         if (counts && better) keep = xf, keep_f = f_, keep_v = v;
-        if (keep_v <= kFeasible && keep_f <= (1.0 - kRetryGain) * f0) break;
+        if (keep_v <= kRetryViolation && keep_f <= (1.0 - kRetryGain) * f_rr) break;
       }
       if (!keep.empty())
         for (size_t p = 0; p < free_.size(); ++p) x[static_cast<size_t>(free_[p])] = keep[p];

@@ -6,6 +6,11 @@
 #include <limits>
 #include <vector>
 
+#include <functional>
+
+#include <tbb/task_group.h>
+
+#include "../util/parallel.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
 #include "blend_problem.hpp"
@@ -14,6 +19,33 @@ namespace armplan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// A task run beside the caller's work in the shared arena (whose other thread the optimiser's
+/// serial parts leave idle); join() waits for it and rethrows what it threw.
+class Background {
+ public:
+  explicit Background(std::function<void()> task) : arena_(detail::sharedArena(0)) {
+    arena_.execute([&] { group_.run(std::move(task)); });
+  }
+  Background(const Background&) = delete;
+  Background& operator=(const Background&) = delete;
+  ~Background() {
+    try {
+      join();
+    } catch (...) {  // already unwinding, or the result unused
+    }
+  }
+  void join() {
+    if (joined_) return;
+    joined_ = true;
+    arena_.execute([&] { group_.wait(); });
+  }
+
+ private:
+  tbb::task_arena& arena_;
+  tbb::task_group group_;
+  bool joined_ = false;
+};
 
 /// The waypoints kept by greedy shortcutting: from each kept waypoint, the farthest later one
 /// that a straight collision-free motion reaches.
@@ -178,11 +210,11 @@ void take(TrajectoryResult& out, SmoothTrajectory tr, const EdgeResult& run, dou
 
 /// The optimised trajectories through `route` (the shortcut one, then every waypoint; each
 /// with the blend shrunk toward rest when it fails), from `start` (velocity and acceleration
-/// of route.col(0)), until one passes every check and its objective is below `beat`. Returns
-/// true and fills `out` with it; else `reason` says why the last one failed.
+/// of route.col(0)), until one passes every check and its objective is below `beat()` (asked
+/// only then). Returns true and fills `out` with it; else `reason` says why the last one failed.
 bool optimiseRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
                    const Eigen::MatrixXd& route, const Eigen::VectorXd& v0,
-                   const Eigen::VectorXd& a0, double time_cap, double beat,
+                   const Eigen::VectorXd& a0, double time_cap, const std::function<double()>& beat,
                    const TrajectoryOptions& o, EdgeWorkspace& ws, TrajectoryResult& out,
                    std::string& reason) {
   const RobotModel& model = sim.model();
@@ -237,7 +269,7 @@ bool optimiseRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
         reason = why;
         continue;
       }
-      if (!(run.energy + o.time_weight * tr.duration() < beat)) {
+      if (!(run.energy + o.time_weight * tr.duration() < beat())) {
         reason = "no saving";
         continue;
       }
@@ -255,32 +287,50 @@ TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& c
                              const Eigen::MatrixXd& route, const TrajectoryOptions& o) {
   const RobotModel& model = sim.model();
   validate(model, route, o);
-  EdgeWorkspace ws(sim);
-  TrajectoryResult out;
-  // The baseline: the route's rest-to-rest chain, simulated as one reference.
-  SmoothTrajectory chain =
+  EdgeWorkspace ws(sim), ws_chain(sim);
+  // The baseline: the route's rest-to-rest chain, simulated as one reference while the
+  // optimiser runs.
+  const SmoothTrajectory chain =
       SmoothTrajectory::restToRest(model, route, sim.controller().min_duration);
-  const EdgeResult base = sim.simulate(ws, chain);
-  out.rest_to_rest_energy = base.ok() ? base.energy : kInf;
-  out.rest_to_rest_duration = chain.duration();
-  take(out, chain, base, grid(model, chain, o.check_samples).peak_velocity,
-       TrajectoryStatus::RestToRest, static_cast<int>(route.cols()));
-  out.energy = out.rest_to_rest_energy;
+  EdgeResult base;
+  Background baseline([&] { base = sim.simulate(ws_chain, chain); });
+  TrajectoryResult rest;
+  auto restToRest = [&] {
+    baseline.join();
+    rest = TrajectoryResult{};
+    rest.rest_to_rest_energy = base.ok() ? base.energy : kInf;
+    rest.rest_to_rest_duration = chain.duration();
+    take(rest, chain, base, grid(model, chain, o.check_samples).peak_velocity,
+         TrajectoryStatus::RestToRest, static_cast<int>(route.cols()));
+    rest.energy = rest.rest_to_rest_energy;
+    return rest.objective(o.time_weight);
+  };
   if (route.cols() == 2) {
-    out.reason = "a single edge";
-    return out;
+    restToRest();
+    rest.reason = "a single edge";
+    return rest;
   }
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.dof());
   std::string reason = "no saving";
-  const TrajectoryResult keep = out;
-  if (optimiseRoute(sim, checker, route, zero, zero, chain.duration(), out.objective(o.time_weight),
-                    o, ws, out, reason))
+  TrajectoryResult out;
+  double beat = kInf;
+  bool baseline_pending = true;
+  const bool smooth = optimiseRoute(
+      sim, checker, route, zero, zero, chain.duration(),
+      [&] {
+        if (baseline_pending) beat = restToRest(), baseline_pending = false;
+        return beat;
+      },
+      o, ws, out, reason);
+  if (baseline_pending) restToRest();
+  if (smooth) {
+    out.rest_to_rest_energy = rest.rest_to_rest_energy;
+    out.rest_to_rest_duration = rest.rest_to_rest_duration;
     return out;
-  const int evaluations = out.evaluations;
-  out = keep;
-  out.evaluations = evaluations;
-  out.reason = reason;
-  return out;
+  }
+  rest.evaluations = out.evaluations;
+  rest.reason = reason;
+  return rest;
 }
 
 TrajectoryResult brakeToRest(const EdgeSimulator& sim, const CollisionChecker& checker,
@@ -366,7 +416,9 @@ TrajectoryResult smoothRouteFrom(const EdgeSimulator& sim, const CollisionChecke
       SmoothTrajectory::restToRest(model, route, sim.controller().min_duration).duration() +
       4.0 * detail::stoppingTime(model, v0);
   std::string reason;
-  if (optimiseRoute(sim, checker, route, v0, a0, cap, kInf, o, ws, out, reason)) return out;
+  if (optimiseRoute(
+          sim, checker, route, v0, a0, cap, [] { return kInf; }, o, ws, out, reason))
+    return out;
   const int evaluations = out.evaluations;
   out = brakeToRest(sim, checker, current, t, o);
   out.evaluations = evaluations;
