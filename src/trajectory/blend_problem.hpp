@@ -129,8 +129,6 @@ class BlendProblem {
   Knots knots_;                       // at x_
   std::vector<LocalGradient> local_;  // every segment's, at x_
   bool has_gradient_ = false;
-  void* opt_ = nullptr;
-  std::vector<double> best_;
 };
 
 }  // namespace armplan::detail

@@ -3,10 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <vector>
-
 #include <functional>
+#include <limits>
+#include <optional>
+#include <vector>
 
 #include <tbb/task_group.h>
 
@@ -295,15 +295,18 @@ TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& c
   EdgeResult base;
   Background baseline([&] { base = sim.simulate(ws_chain, chain); });
   TrajectoryResult rest;
+  std::optional<double> beat;  // the chain's objective, once its run is joined
   auto restToRest = [&] {
-    baseline.join();
-    rest = TrajectoryResult{};
-    rest.rest_to_rest_energy = base.ok() ? base.energy : kInf;
-    rest.rest_to_rest_duration = chain.duration();
-    take(rest, chain, base, grid(model, chain, o.check_samples).peak_velocity,
-         TrajectoryStatus::RestToRest, static_cast<int>(route.cols()));
-    rest.energy = rest.rest_to_rest_energy;
-    return rest.objective(o.time_weight);
+    if (!beat) {
+      baseline.join();
+      rest.rest_to_rest_energy = base.ok() ? base.energy : kInf;
+      rest.rest_to_rest_duration = chain.duration();
+      take(rest, chain, base, grid(model, chain, o.check_samples).peak_velocity,
+           TrajectoryStatus::RestToRest, static_cast<int>(route.cols()));
+      rest.energy = rest.rest_to_rest_energy;
+      beat = rest.objective(o.time_weight);
+    }
+    return *beat;
   };
   if (route.cols() == 2) {
     restToRest();
@@ -313,16 +316,9 @@ TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& c
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.dof());
   std::string reason = "no saving";
   TrajectoryResult out;
-  double beat = kInf;
-  bool baseline_pending = true;
-  const bool smooth = optimiseRoute(
-      sim, checker, route, zero, zero, chain.duration(),
-      [&] {
-        if (baseline_pending) beat = restToRest(), baseline_pending = false;
-        return beat;
-      },
-      o, ws, out, reason);
-  if (baseline_pending) restToRest();
+  const bool smooth = optimiseRoute(sim, checker, route, zero, zero, chain.duration(), restToRest,
+                                    o, ws, out, reason);
+  restToRest();
   if (smooth) {
     out.rest_to_rest_energy = rest.rest_to_rest_energy;
     out.rest_to_rest_duration = rest.rest_to_rest_duration;
