@@ -4,6 +4,7 @@ motor model, each row from its summary.json. bench/regenerate.sh splices it into
     bench/results_table.py ARM_PLAN WORK_DIR"""
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -16,6 +17,8 @@ names = ["default", "case2_large_obstacle", "case3_pick_and_place", "case4_two_z
 rows, savings = [], []
 for name in names:
     out = os.path.join(work, name)
+    # A folder left by an earlier run would make arm_plan refuse and leave its old summary.
+    shutil.rmtree(out, ignore_errors=True)
     subprocess.run([arm_plan, "run", os.path.join(root, "scenarios", name + ".yaml"), "--out", out,
                     "--quiet"], check=False)
     s = json.load(open(os.path.join(out, "summary.json")))
