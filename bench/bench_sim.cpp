@@ -3,6 +3,7 @@
 // threads.
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <chrono>
 #include <random>
 
@@ -87,6 +88,31 @@ void BM_EdgeNominal(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
 BENCHMARK(BM_EdgeNominal)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMicrosecond);
+
+/// Both directions of an edge from one set of dynamics calls (a roadmap's directed pair), and
+/// `vs_two_calls`: its time over two single calls, interleaved in the same loop.
+void BM_EdgeNominalBothWays(benchmark::State& state) {
+  Fixture fx(static_cast<int>(state.range(0)));
+  using Clock = std::chrono::steady_clock;
+  size_t k = 0;
+  double both = 0.0, two = 0.0;
+  for (auto _ : state) {
+    const EdgeEndpoints& e = fx.edges[k++ % fx.edges.size()];
+    const auto q0 = fx.configs.col(e.from), q1 = fx.configs.col(e.to);
+    const auto t0 = Clock::now();
+    const std::array<NominalEnergy, 2> r = fx.sim.nominalEnergyBothWays(fx.ws, q0, q1);
+    const auto t1 = Clock::now();
+    const NominalEnergy a = fx.sim.nominalEnergy(fx.ws, q0, q1);
+    const NominalEnergy b = fx.sim.nominalEnergy(fx.ws, q1, q0);
+    const auto t2 = Clock::now();
+    both += std::chrono::duration<double>(t1 - t0).count();
+    two += std::chrono::duration<double>(t2 - t1).count();
+    benchmark::DoNotOptimize(r[1].energy + a.energy + b.energy);
+  }
+  state.counters["vs_two_calls"] = both / two;
+  state.SetItemsProcessed(static_cast<int64_t>(2 * state.iterations()));
+}
+BENCHMARK(BM_EdgeNominalBothWays)->Arg(3)->Arg(6)->Arg(7)->Unit(benchmark::kMicrosecond);
 
 void BM_EdgeNominalSpeedup(benchmark::State& state) {
   Fixture fx(static_cast<int>(state.range(0)));

@@ -2,9 +2,11 @@
 // simulation: equal on random edges, and RK4 converging to it at fourth order.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "armplan/actuation/dc_motor.hpp"
@@ -205,6 +207,39 @@ TEST(EdgeSimulator, NominalEnergyEqualsABruteForceQuadratureOfTheMotorPower) {
                            "trial " + std::to_string(trial) + " n " + std::to_string(n));
   }
   EXPECT_GE(compared, 15);
+}
+
+TEST(EdgeSimulator, NominalEnergyBothWaysEqualsTwoCallsFromOneSetOfDynamics) {
+  // Seeded random edges (the population of the RK4 comparison, current and effort limits
+  // included): both directions at once equal the two single calls bit for bit (status,
+  // exactness, per-joint energies, error estimate), with the dynamics calls of one; the two
+  // directions' energies differ (friction and the motors' power are odd in q̇).
+  std::mt19937_64 rng(17);
+  int differ = 0, trials = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const RandomEdgeSetup setup = randomEdgeSetup(rng, trial);
+    const RobotModel& arm = setup.arm;
+    const int n = arm.dof();
+    const EdgeSimulator sim(arm, motors(n, setup.motor), {}, setup.sim);
+    EdgeWorkspace ws(sim);
+    const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
+    const std::array<NominalEnergy, 2> both = sim.nominalEnergyBothWays(ws, q0, q1);
+    const NominalEnergy there = sim.nominalEnergy(ws, q0, q1), back = sim.nominalEnergy(ws, q1, q0);
+    for (const auto& [pair, single] : {std::pair{&both[0], &there}, std::pair{&both[1], &back}}) {
+      EXPECT_EQ(pair->status, single->status) << "trial " << trial;
+      EXPECT_EQ(pair->exact, single->exact) << "trial " << trial;
+      EXPECT_EQ(pair->energy, single->energy) << "trial " << trial;
+      EXPECT_EQ(pair->joint_energy, single->joint_energy) << "trial " << trial;
+      EXPECT_EQ(pair->error_estimate, single->error_estimate) << "trial " << trial;
+      EXPECT_EQ(pair->duration, single->duration) << "trial " << trial;
+      EXPECT_EQ(pair->dynamics_calls, single->dynamics_calls) << "trial " << trial;
+    }
+    ++trials;
+    if (there.ok() && back.ok() &&
+        std::abs(there.energy - back.energy) > 1e-6 * (there.energy + back.energy))
+      ++differ;
+  }
+  EXPECT_GE(differ, trials / 2);
 }
 
 TEST(EdgeSimulator, NominalEnergyLocatesSignChangesCloserThanItsSearchGrid) {

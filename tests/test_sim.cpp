@@ -461,7 +461,8 @@ TEST(EdgeSimulator, TraceIsConsistentWithResult) {
 
 TEST(EdgeBatch, ThreadCountDoesNotChangeResults) {
   // RK4 for every edge (eager) and nominal energies (lazy, the default): the same numbers for
-  // any thread count, equal to the single-edge calls.
+  // any thread count, equal to the single-edge calls. Most edges are followed by their reverse
+  // (priced together from one set of dynamics calls), some not.
   const RobotModel arm(puma560());
   for (const EnergyEvaluation mode : {EnergyEvaluation::Eager, EnergyEvaluation::Lazy}) {
     SimulationParams sp;
@@ -474,7 +475,10 @@ TEST(EdgeBatch, ThreadCountDoesNotChangeResults) {
     for (int c = 0; c < nodes; ++c) configs.col(c) = randomConfig(rng, arm, 1.0);
     std::vector<EdgeEndpoints> edges;
     for (int a = 0; a < nodes; ++a)
-      for (int b : {(a + 1) % nodes, (a + 7) % nodes}) edges.push_back({a, b});
+      for (int b : {(a + 1) % nodes, (a + 7) % nodes}) {
+        edges.push_back({a, b});
+        if (a % 5 != 0) edges.push_back({b, a});
+      }
     const EdgeEnergies one = simulateEdges(sim, configs, edges, 1);
     size_t calls = 0;
     const EdgeEnergies two =

@@ -7,6 +7,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 
 #include "../util/parallel.hpp"
 #include "armplan/error.hpp"
@@ -42,6 +43,21 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
   // the exact ones.
   const bool inexact_ok = sim.simulation().evaluation == EnergyEvaluation::Lazy;
 
+  // An edge followed by its reverse (a roadmap's directed pairs) is priced with it, from one
+  // set of inverse-dynamics calls; the values equal separate calls', so the grouping is free.
+  auto reverseFollows = [&](size_t e) {
+    return e + 1 < edges.size() && edges[e + 1].from == edges[e].to &&
+           edges[e + 1].to == edges[e].from;
+  };
+  auto take = [&](size_t e, const NominalEnergy& q) {
+    if (!(q.ok() && (q.exact || inexact_ok))) return false;
+    out.energy[e] = q.energy;
+    out.duration[e] = q.duration;
+    out.simulated[e] = 0;
+    for (int j = 0; j < n; ++j)
+      out.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] = q.joint_energy[j];
+    return true;
+  };
   tbb::enumerable_thread_specific<EdgeWorkspace> workspaces([&sim] { return EdgeWorkspace(sim); });
   tbb::task_arena& arena = detail::sharedArena(threads);
   const size_t chunk = progress ? std::max<size_t>(256, edges.size() / 100) : edges.size();
@@ -51,19 +67,25 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
       tbb::parallel_for(
           tbb::blocked_range<size_t>(begin, end, 4), [&](const tbb::blocked_range<size_t>& r) {
             EdgeWorkspace& ws = workspaces.local();
+            // The edge after the range's last, priced with it when it is its reverse.
+            bool have_next = false;
+            NominalEnergy next;
             for (size_t e = r.begin(); e != r.end(); ++e) {
               if (nominal) {
-                const NominalEnergy q =
-                    sim.nominalEnergy(ws, configs.col(edges[e].from), configs.col(edges[e].to));
-                if (q.ok() && (q.exact || inexact_ok)) {
-                  out.energy[e] = q.energy;
-                  out.duration[e] = q.duration;
-                  out.simulated[e] = 0;
-                  for (int j = 0; j < n; ++j)
-                    out.joint_energy[e * static_cast<size_t>(n) + static_cast<size_t>(j)] =
-                        q.joint_energy[j];
-                  continue;
+                NominalEnergy q;
+                if (have_next) {
+                  q = std::move(next);
+                  have_next = false;
+                } else if (e + 1 != r.end() && reverseFollows(e)) {
+                  std::array<NominalEnergy, 2> both = sim.nominalEnergyBothWays(
+                      ws, configs.col(edges[e].from), configs.col(edges[e].to));
+                  q = std::move(both[0]);
+                  next = std::move(both[1]);
+                  have_next = true;
+                } else {
+                  q = sim.nominalEnergy(ws, configs.col(edges[e].from), configs.col(edges[e].to));
                 }
+                if (take(e, q)) continue;
               }
               const EdgeResult res =
                   sim.simulate(ws, configs.col(edges[e].from), configs.col(edges[e].to));

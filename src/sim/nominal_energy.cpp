@@ -150,19 +150,23 @@ struct JointPower {
   double ken = 0.0;         // N·K_e [V·s/rad]
   double viscous = 0.0, coulomb = 0.0;
   double inductance = 0.0;  // [H]; used when the current is not quasi-static
+  double sign = 1.0;        // 1: the reference forward in time; −1: backward
 };
 
 /// Current i, voltage V and power p = V·i of one joint at `count` points where the rigid-body
 /// torque is tau (dτ/dx = dtau, dynamic current only) and the reference has velocity qd and
-/// acceleration qdd; the friction F_v·q̇ + F_c·tanh(q̇/ε) in closed form. Coefficient-wise array
+/// acceleration qdd, run forward (k.sign 1) or backward in time (−1: q̇ and dτ/dx change sign,
+/// τ and q̈ do not); the friction F_v·q̇ + F_c·tanh(q̇/ε) in closed form. Coefficient-wise array
 /// code (vectorised exp): tanh(u) = sign(u)·(1 − e^−2|u|)/(1 + e^−2|u|), exactly ±1 in double
 /// precision where |u| >= 20.
 void jointPower(const JointPower& k, bool quasi, double inv_eps, double inv_h, int count,
                 const double* tau, const double* dtau, const double* qd, const double* qdd,
                 double* i, double* V, double* p) {
+  const double sign = k.sign;
   using Map = Eigen::Map<Eigen::ArrayXd>;
   using CMap = Eigen::Map<const Eigen::ArrayXd>;
-  const CMap T(tau, count), QD(qd, count);
+  const CMap T(tau, count);
+  const auto QD = sign * CMap(qd, count);
   Map I(i, count), U(V, count), P(p, count);
   if (QD.abs().minCoeff() * inv_eps >= kFlatFriction) {  // tanh(q̇/ε) = ±1 throughout
     P = (QD < 0.0).select(Eigen::ArrayXd::Constant(count, -1.0), 1.0);
@@ -178,9 +182,24 @@ void jointPower(const JointPower& k, bool quasi, double inv_eps, double inv_h, i
     const CMap D(dtau, count), QDD(qdd, count);
     U = k.resistance * I + k.ken * QD +
         k.inductance * k.inv_nkt *
-            (D * inv_h + (k.viscous + k.coulomb * inv_eps * (1.0 - P.square())) * QDD);
+            (sign * D * inv_h + (k.viscous + k.coulomb * inv_eps * (1.0 - P.square())) * QDD);
   }
   P = U * I;
+}
+
+}  // namespace
+
+namespace {
+
+/// Whether a edge's torques are taken from q1 → q0 run backward (q1 before q0 in lexicographic
+/// order): a choice by the endpoints alone, so that both directions of an edge are priced from
+/// the same inverse-dynamics calls whichever call prices them.
+bool fromReverse(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                 const Eigen::Ref<const Eigen::VectorXd>& q1) {
+  if (q0.size() != q1.size()) return false;  // edgeReference() refuses the sizes
+  for (Eigen::Index j = 0; j < q0.size(); ++j)
+    if (q0[j] != q1[j]) return q1[j] < q0[j];
+  return false;
 }
 
 }  // namespace
@@ -189,11 +208,36 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws,
                                            const Eigen::Ref<const Eigen::VectorXd>& q0,
                                            const Eigen::Ref<const Eigen::VectorXd>& q1,
                                            double tolerance) const {
-  return nominalEnergy(ws, edgeReference(ws, q0, q1, "EdgeSimulator::nominalEnergy"), tolerance);
+  constexpr const char* who = "EdgeSimulator::nominalEnergy";
+  NominalEnergy out;
+  if (fromReverse(q0, q1))
+    nominalEnergies(ws, edgeReference(ws, q1, q0, who), tolerance, nullptr, &out);
+  else
+    nominalEnergies(ws, edgeReference(ws, q0, q1, who), tolerance, &out, nullptr);
+  return out;
+}
+
+std::array<NominalEnergy, 2> EdgeSimulator::nominalEnergyBothWays(
+    EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
+    const Eigen::Ref<const Eigen::VectorXd>& q1, double tolerance) const {
+  constexpr const char* who = "EdgeSimulator::nominalEnergyBothWays";
+  std::array<NominalEnergy, 2> out;
+  if (fromReverse(q0, q1))
+    nominalEnergies(ws, edgeReference(ws, q1, q0, who), tolerance, &out[1], &out[0]);
+  else
+    nominalEnergies(ws, edgeReference(ws, q0, q1, who), tolerance, &out[0], &out[1]);
+  return out;
 }
 
 NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReference& ref,
                                            double tolerance) const {
+  NominalEnergy out;
+  nominalEnergies(ws, ref, tolerance, &out, nullptr);
+  return out;
+}
+
+void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref, double tolerance,
+                                    NominalEnergy* forward, NominalEnergy* backward) const {
   const RobotModel& model = *model_;
   const int n = model.dof();
   checkSize(model, ref.dof(), "EdgeSimulator::nominalEnergy: the reference");
@@ -203,14 +247,28 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
   const bool quasi = electrical_ == ElectricalModel::QuasiStatic;
   const double eta = sim_.regeneration ? sim_.regeneration_efficiency : 0.0;
 
-  NominalEnergy out;
-  out.duration = ref.duration();
-  const double T = out.duration;
+  const double T = ref.duration();
   if (!(std::isfinite(T) && T > 0.0))
     throw Error("EdgeSimulator::nominalEnergy: the reference's duration must be finite and > 0");
-  out.exact = controller_.law == ControlLaw::FeedforwardPD &&
-              (quasi || controller_.inductance_feedforward) && !plant_;
-  out.joint_energy = Eigen::VectorXd::Zero(n);
+  // The motions priced: the reference forward and backward in time, from the same torques
+  // (the rigid-body torque is even in q̇; friction, odd, is added in closed form).
+  struct Way {
+    NominalEnergy* out;
+    double sign;
+  };
+  std::array<Way, 2> ways{};
+  int nways = 0;
+  if (forward) ways[static_cast<size_t>(nways++)] = {forward, 1.0};
+  if (backward) ways[static_cast<size_t>(nways++)] = {backward, -1.0};
+  const std::span<const Way> priced(ways.data(), static_cast<size_t>(nways));
+  for (const Way& w : priced) {
+    *w.out = NominalEnergy{};
+    w.out->duration = T;
+    w.out->exact = controller_.law == ControlLaw::FeedforwardPD &&
+                   (quasi || controller_.inductance_feedforward) && !plant_;
+    w.out->joint_energy = Eigen::VectorXd::Zero(n);
+  }
+  int dynamics_calls = 0;
 
   const auto nn = static_cast<size_t>(n);
   const auto stride = static_cast<size_t>(kNodes);
@@ -249,7 +307,7 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
     for (int i = 0; i < kNodes; ++i) {
       ref.evaluate(c + h * gl.x[static_cast<size_t>(i)], ws.q_ref, ws.qd_ref, ws.qdd_ref);
       inverseDynamics(model, ws.dyn, ws.q_ref, ws.qd_ref, ws.qdd_ref, ws.tau, rigid);
-      ++out.dynamics_calls;
+      ++dynamics_calls;
       for (int j = 0; j < n; ++j) {
         ws.node_tau[static_cast<size_t>(j) * stride + static_cast<size_t>(i)] = ws.tau[j];
         ws.node_qd[static_cast<size_t>(j) * motion_stride + static_cast<size_t>(i)] = ws.qd_ref[j];
@@ -273,7 +331,8 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
       ws.panels.emplace_back(a, c);
       continue;
     }
-    if (worst_tail > tolerance * std::max(tau_scale, floor)) out.exact = false;
+    if (worst_tail > tolerance * std::max(tau_scale, floor))
+      for (const Way& w : priced) w.out->exact = false;
     ++accepted;
     tail_error += worst_tail;
     // Derivative coefficients: d/dx Σ c_k P_k = Σ_k (2k+1) (Σ_{m>k, m−k odd} c_m) P_k.
@@ -316,187 +375,189 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
     };
     auto clipped = [eta](double p) { return p >= 0.0 ? p : eta * p; };
     const auto& grid_x = gridPoints();
-    for (int j = 0; j < n; ++j) {
-      const MotorParams& mot = motors_[static_cast<size_t>(j)];
-      const double* cj = &ws.coef[static_cast<size_t>(j) * stride];
-      const double* qd_j = &ws.node_qd[static_cast<size_t>(j) * motion_stride];
-      const double* qdd_j = &ws.node_qdd[static_cast<size_t>(j) * motion_stride];
-      const JointPower jp{1.0 / nkt_[j], mot.resistance, ken_[j],
-                          viscous_[j],   coulomb_[j],    mot.inductance};
-      // The interpolant as a polynomial in x, formed on first use off the panel's nodes.
-      double mono[kNodes], dmono[kNodes];
-      bool have_mono = false;
-      auto monomials = [&] {
-        if (have_mono) return;
-        toMonomials(cj, mono);
-        for (int m = 0; m + 1 < kNodes; ++m) dmono[m] = (m + 1) * mono[m + 1];
-        dmono[kNodes - 1] = 0.0;
-        have_mono = true;
-      };
-      auto power = [&](double x) {
-        monomials();
-        return powerAt(jp, j, mono, dmono, x);
-      };
-      // The power at the panel's nodes (where the interpolant is the computed torque) and on
-      // the sign-change grid, and the limits at both.
-      double pn[kNodes], in[kNodes], vn[kNodes], pg[kGrid], ig[kGrid], vg[kGrid];
-      jointPower(jp, quasi, inv_eps, inv_h, kNodes, &ws.node_tau[static_cast<size_t>(j) * stride],
-                 quasi ? nullptr : &node_dtau(0, j), qd_j, qdd_j, in, vn, pn);
-      jointPower(jp, quasi, inv_eps, inv_h, kGrid, &grid_tau(0, j),
-                 quasi ? nullptr : &grid_dtau(0, j), qd_j + stride, qdd_j + stride, ig, vg, pg);
-      double p_scale = 0.0;
-      const auto& effort = model.joint(j).limits.effort;
-      auto limits = [&](const double* i, const double* V, const double* p, int count) {
-        for (int k = 0; k < count; ++k) {
-          p_scale = std::max(p_scale, std::abs(p[k]));
-          if (mot.current_limit && std::abs(i[k]) > *mot.current_limit)
-            out.status = EdgeStatus::CurrentLimit;
-          if (mot.voltage_limit && std::abs(V[k]) > *mot.voltage_limit) out.exact = false;
-          if (effort && std::abs(i[k] * nkt_[j]) > *effort && out.status == EdgeStatus::Ok)
-            out.status = EdgeStatus::TorqueLimit;
-        }
-      };
-      limits(ig, vg, pg, kGrid);
-      limits(in, vn, pn, kNodes);
-      const bool smooth =
-          resolvedByOneRule(grid_x.data(), qd_j + stride, qdd_j + stride, kGrid, h, eps);
-      // Sign changes of p_j on the grid, located on the interpolant by regula falsi (Illinois).
-      auto signChange = [&](double lo, double hi, double plo, double phi) {
-        int side = 0;
-        double x = 0.5 * (lo + hi);
-        for (int it = 0; it < 100 && hi - lo > 1e-13; ++it) {
-          x = (lo * phi - hi * plo) / (phi - plo);
-          if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
-          const double px = power(x);
-          if (std::abs(px) * (hi - lo) <= 1e-15 * p_scale) return x;
-          if ((px > 0.0) == (plo > 0.0)) {
-            lo = x;
-            plo = px;
-            if (side == -1) phi *= 0.5;
-            side = -1;
-          } else {
-            hi = x;
-            phi = px;
-            if (side == 1) plo *= 0.5;
-            side = 1;
+    for (const Way& way : priced)
+      for (int j = 0; j < n; ++j) {
+        NominalEnergy& out = *way.out;
+        const MotorParams& mot = motors_[static_cast<size_t>(j)];
+        const double* cj = &ws.coef[static_cast<size_t>(j) * stride];
+        const double* qd_j = &ws.node_qd[static_cast<size_t>(j) * motion_stride];
+        const double* qdd_j = &ws.node_qdd[static_cast<size_t>(j) * motion_stride];
+        const JointPower jp{1.0 / nkt_[j], mot.resistance, ken_[j], viscous_[j],
+                            coulomb_[j],   mot.inductance, way.sign};
+        // The interpolant as a polynomial in x, formed on first use off the panel's nodes.
+        double mono[kNodes], dmono[kNodes];
+        bool have_mono = false;
+        auto monomials = [&] {
+          if (have_mono) return;
+          toMonomials(cj, mono);
+          for (int m = 0; m + 1 < kNodes; ++m) dmono[m] = (m + 1) * mono[m + 1];
+          dmono[kNodes - 1] = 0.0;
+          have_mono = true;
+        };
+        auto power = [&](double x) {
+          monomials();
+          return powerAt(jp, j, mono, dmono, x);
+        };
+        // The power at the panel's nodes (where the interpolant is the computed torque) and on
+        // the sign-change grid, and the limits at both.
+        double pn[kNodes], in[kNodes], vn[kNodes], pg[kGrid], ig[kGrid], vg[kGrid];
+        jointPower(jp, quasi, inv_eps, inv_h, kNodes, &ws.node_tau[static_cast<size_t>(j) * stride],
+                   quasi ? nullptr : &node_dtau(0, j), qd_j, qdd_j, in, vn, pn);
+        jointPower(jp, quasi, inv_eps, inv_h, kGrid, &grid_tau(0, j),
+                   quasi ? nullptr : &grid_dtau(0, j), qd_j + stride, qdd_j + stride, ig, vg, pg);
+        double p_scale = 0.0;
+        const auto& effort = model.joint(j).limits.effort;
+        auto limits = [&](const double* i, const double* V, const double* p, int count) {
+          for (int k = 0; k < count; ++k) {
+            p_scale = std::max(p_scale, std::abs(p[k]));
+            if (mot.current_limit && std::abs(i[k]) > *mot.current_limit)
+              out.status = EdgeStatus::CurrentLimit;
+            if (mot.voltage_limit && std::abs(V[k]) > *mot.voltage_limit) out.exact = false;
+            if (effort && std::abs(i[k] * nkt_[j]) > *effort && out.status == EdgeStatus::Ok)
+              out.status = EdgeStatus::TorqueLimit;
           }
-        }
-        return x;
-      };
-      double roots[3 * kGrid];
-      int nroots = 0;
-      roots[nroots++] = -1.0;
-      for (int g = 1; g < kGrid; ++g)
-        if ((pg[g] > 0.0) != (pg[g - 1] > 0.0))
-          roots[nroots++] = signChange(grid_x[static_cast<size_t>(g) - 1],
-                                       grid_x[static_cast<size_t>(g)], pg[g - 1], pg[g]);
-      // A dip: p_j turning toward 0 between grid points without a sign change on the grid (a
-      // pair of sign changes closer than a cell). At each local minimum of |p_j| on the grid
-      // (ends included) the parabola through it and its neighbours predicts the extremum; where
-      // that comes within half of the sampled |p_j| of 0, successive parabolic steps on the
-      // interpolant look for the other sign, and the pair of sign changes around it is located.
-      for (int g = 0; g < kGrid; ++g) {
-        const double s = pg[g] > 0.0 ? 1.0 : -1.0;
-        if (g > 0 && s * pg[g - 1] <= s * pg[g]) continue;
-        if (g + 1 < kGrid && s * pg[g + 1] < s * pg[g]) continue;
-        const int mid = std::clamp(g, 1, kGrid - 2);  // the parabola's centre sample
-        if (s * pg[mid - 1] <= 0.0 || s * pg[mid] <= 0.0 || s * pg[mid + 1] <= 0.0) continue;
-        // The dip lies within a cell of x_g, between grid points of p_j's sign.
-        const int g_left = std::max(g - 1, 0), g_right = std::min(g + 1, kGrid - 1);
-        const double xl = grid_x[static_cast<size_t>(g_left)],
-                     xr = grid_x[static_cast<size_t>(g_right)];
-        double xa = grid_x[static_cast<size_t>(mid) - 1], xb = grid_x[static_cast<size_t>(mid)],
-               xc = grid_x[static_cast<size_t>(mid) + 1];
-        double fa = s * pg[mid - 1], fb = s * pg[mid], fc = s * pg[mid + 1];
-        double best = s * pg[g], xbest = grid_x[static_cast<size_t>(g)];
-        for (int it = 0; it < 8; ++it) {
-          // The vertex of the parabola through (xa, fa), (xb, fb), (xc, fc).
-          const double da = xa - xb, dc = xc - xb, ga = (fa - fb) / da, gc = (fc - fb) / dc;
-          const double curv = (gc - ga) / (dc - da);  // half the second derivative
-          if (!(curv > 0.0)) break;
-          const double slope = ga - curv * da;  // at xb
-          const double x = std::clamp(xb - 0.5 * slope / curv, xl, xr);
-          if (it == 0 && fb - 0.25 * slope * slope / curv > 0.5 * best) break;  // no dip
-          if (std::abs(x - xbest) < 1e-12) break;
-          const double fx = s * power(x);
-          if (fx <= 0.0) {  // the other sign: a sign change either side of x
-            const double p_x = s * fx, p_best = s * best;
-            if (x < xbest) {
-              roots[nroots++] = signChange(xl, x, pg[g_left], p_x);
-              roots[nroots++] = signChange(x, xbest, p_x, p_best);
+        };
+        limits(ig, vg, pg, kGrid);
+        limits(in, vn, pn, kNodes);
+        const bool smooth =
+            resolvedByOneRule(grid_x.data(), qd_j + stride, qdd_j + stride, kGrid, h, eps);
+        // Sign changes of p_j on the grid, located on the interpolant by regula falsi (Illinois).
+        auto signChange = [&](double lo, double hi, double plo, double phi) {
+          int side = 0;
+          double x = 0.5 * (lo + hi);
+          for (int it = 0; it < 100 && hi - lo > 1e-13; ++it) {
+            x = (lo * phi - hi * plo) / (phi - plo);
+            if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+            const double px = power(x);
+            if (std::abs(px) * (hi - lo) <= 1e-15 * p_scale) return x;
+            if ((px > 0.0) == (plo > 0.0)) {
+              lo = x;
+              plo = px;
+              if (side == -1) phi *= 0.5;
+              side = -1;
             } else {
-              roots[nroots++] = signChange(xbest, x, p_best, p_x);
-              roots[nroots++] = signChange(x, xr, p_x, pg[g_right]);
+              hi = x;
+              phi = px;
+              if (side == 1) plo *= 0.5;
+              side = 1;
             }
-            break;
           }
-          if (fx >= best) break;
-          // The three points around the new best.
-          if (x < xb) {
-            xc = xb, fc = fb;
-          } else {
-            xa = xb, fa = fb;
+          return x;
+        };
+        double roots[3 * kGrid];
+        int nroots = 0;
+        roots[nroots++] = -1.0;
+        for (int g = 1; g < kGrid; ++g)
+          if ((pg[g] > 0.0) != (pg[g - 1] > 0.0))
+            roots[nroots++] = signChange(grid_x[static_cast<size_t>(g) - 1],
+                                         grid_x[static_cast<size_t>(g)], pg[g - 1], pg[g]);
+        // A dip: p_j turning toward 0 between grid points without a sign change on the grid (a
+        // pair of sign changes closer than a cell). At each local minimum of |p_j| on the grid
+        // (ends included) the parabola through it and its neighbours predicts the extremum; where
+        // that comes within half of the sampled |p_j| of 0, successive parabolic steps on the
+        // interpolant look for the other sign, and the pair of sign changes around it is located.
+        for (int g = 0; g < kGrid; ++g) {
+          const double s = pg[g] > 0.0 ? 1.0 : -1.0;
+          if (g > 0 && s * pg[g - 1] <= s * pg[g]) continue;
+          if (g + 1 < kGrid && s * pg[g + 1] < s * pg[g]) continue;
+          const int mid = std::clamp(g, 1, kGrid - 2);  // the parabola's centre sample
+          if (s * pg[mid - 1] <= 0.0 || s * pg[mid] <= 0.0 || s * pg[mid + 1] <= 0.0) continue;
+          // The dip lies within a cell of x_g, between grid points of p_j's sign.
+          const int g_left = std::max(g - 1, 0), g_right = std::min(g + 1, kGrid - 1);
+          const double xl = grid_x[static_cast<size_t>(g_left)],
+                       xr = grid_x[static_cast<size_t>(g_right)];
+          double xa = grid_x[static_cast<size_t>(mid) - 1], xb = grid_x[static_cast<size_t>(mid)],
+                 xc = grid_x[static_cast<size_t>(mid) + 1];
+          double fa = s * pg[mid - 1], fb = s * pg[mid], fc = s * pg[mid + 1];
+          double best = s * pg[g], xbest = grid_x[static_cast<size_t>(g)];
+          for (int it = 0; it < 8; ++it) {
+            // The vertex of the parabola through (xa, fa), (xb, fb), (xc, fc).
+            const double da = xa - xb, dc = xc - xb, ga = (fa - fb) / da, gc = (fc - fb) / dc;
+            const double curv = (gc - ga) / (dc - da);  // half the second derivative
+            if (!(curv > 0.0)) break;
+            const double slope = ga - curv * da;  // at xb
+            const double x = std::clamp(xb - 0.5 * slope / curv, xl, xr);
+            if (it == 0 && fb - 0.25 * slope * slope / curv > 0.5 * best) break;  // no dip
+            if (std::abs(x - xbest) < 1e-12) break;
+            const double fx = s * power(x);
+            if (fx <= 0.0) {  // the other sign: a sign change either side of x
+              const double p_x = s * fx, p_best = s * best;
+              if (x < xbest) {
+                roots[nroots++] = signChange(xl, x, pg[g_left], p_x);
+                roots[nroots++] = signChange(x, xbest, p_x, p_best);
+              } else {
+                roots[nroots++] = signChange(xbest, x, p_best, p_x);
+                roots[nroots++] = signChange(x, xr, p_x, pg[g_right]);
+              }
+              break;
+            }
+            if (fx >= best) break;
+            // The three points around the new best.
+            if (x < xb) {
+              xc = xb, fc = fb;
+            } else {
+              xa = xb, fa = fb;
+            }
+            xb = x, fb = fx;
+            best = fx, xbest = x;
           }
-          xb = x, fb = fx;
-          best = fx, xbest = x;
         }
+        std::sort(roots + 1, roots + nroots);
+        roots[nroots++] = 1.0;
+        // The panel's own nodes: GL16 on [−1, 1].
+        auto onNodes = [&] {
+          double sum = 0.0;
+          for (int k = 0; k < kNodes; ++k) sum += gl.w[static_cast<size_t>(k)] * clipped(pn[k]);
+          return sum;
+        };
+        // ∫ clipped(p_j) over each piece between sign changes: one GL16 where it resolves the
+        // piece, else adaptive GL16 (cheap: no dynamics), bisected where the friction turns over.
+        // ∫ clipped(p_j) over [lo, hi] by one 16-point rule, into *integral, if the rule resolves
+        // the piece (resolvedByOneRule on the joint's q̇ and q̈ at the rule's points, which are
+        // sampled first) or `resolved` says so; false (nothing integrated) otherwise.
+        auto rule = [&](double lo, double hi, bool resolved, double* integral) {
+          const double cm = 0.5 * (lo + hi), hm = 0.5 * (hi - lo);
+          double xs[kNodes], at[kNodes], qd[kNodes], qdd[kNodes];
+          for (int i = 0; i < kNodes; ++i) {
+            xs[i] = cm + hm * gl.x[static_cast<size_t>(i)];
+            at[i] = c + h * xs[i];
+          }
+          ref.evaluateJointBatch(j, at, kNodes, qd, qdd);
+          if (!resolved && !resolvedByOneRule(gl.x.data(), qd, qdd, kNodes, h * hm, eps))
+            return false;
+          // τ (and dτ/dx) at the points.
+          monomials();
+          double ts[kNodes], ds[kNodes];
+          horner(mono, kNodes - 1, xs, kNodes, ts);
+          if (!quasi) horner(dmono, kNodes - 2, xs, kNodes, ds);
+          double i[kNodes], V[kNodes], p[kNodes];
+          jointPower(jp, quasi, inv_eps, inv_h, kNodes, ts, ds, qd, qdd, i, V, p);
+          double sum = 0.0;
+          for (int k = 0; k < kNodes; ++k) sum += gl.w[static_cast<size_t>(k)] * clipped(p[k]);
+          *integral = hm * sum;
+          return true;
+        };
+        // Bisection until every piece is resolved by one rule: where the friction turns over, the
+        // pieces shrink toward it (a rest end, a reversal) and only resolved pieces are integrated.
+        auto adaptive = [&](auto&& self, double lo, double hi, bool resolved, int depth) -> double {
+          double v = 0.0;
+          if (rule(lo, hi, resolved || depth >= 40, &v)) return v;
+          const double mid = 0.5 * (lo + hi);
+          return self(self, lo, mid, false, depth + 1) + self(self, mid, hi, false, depth + 1);
+        };
+        double e = 0.0;
+        if (nroots == 2) {
+          e = smooth ? onNodes()
+                     : adaptive(adaptive, -1.0, 0.0, false, 1) +
+                           adaptive(adaptive, 0.0, 1.0, false, 1);
+        } else {
+          for (int r = 0; r + 1 < nroots; ++r) {
+            const double lo = roots[r], hi = roots[r + 1];
+            if (hi > lo) e += adaptive(adaptive, lo, hi, smooth, 0);
+          }
+        }
+        out.joint_energy[j] += h * e;
       }
-      std::sort(roots + 1, roots + nroots);
-      roots[nroots++] = 1.0;
-      // The panel's own nodes: GL16 on [−1, 1].
-      auto onNodes = [&] {
-        double sum = 0.0;
-        for (int k = 0; k < kNodes; ++k) sum += gl.w[static_cast<size_t>(k)] * clipped(pn[k]);
-        return sum;
-      };
-      // ∫ clipped(p_j) over each piece between sign changes: one GL16 where it resolves the
-      // piece, else adaptive GL16 (cheap: no dynamics), bisected where the friction turns over.
-      // ∫ clipped(p_j) over [lo, hi] by one 16-point rule, into *integral, if the rule resolves
-      // the piece (resolvedByOneRule on the joint's q̇ and q̈ at the rule's points, which are
-      // sampled first) or `resolved` says so; false (nothing integrated) otherwise.
-      auto rule = [&](double lo, double hi, bool resolved, double* integral) {
-        const double cm = 0.5 * (lo + hi), hm = 0.5 * (hi - lo);
-        double xs[kNodes], at[kNodes], qd[kNodes], qdd[kNodes];
-        for (int i = 0; i < kNodes; ++i) {
-          xs[i] = cm + hm * gl.x[static_cast<size_t>(i)];
-          at[i] = c + h * xs[i];
-        }
-        ref.evaluateJointBatch(j, at, kNodes, qd, qdd);
-        if (!resolved && !resolvedByOneRule(gl.x.data(), qd, qdd, kNodes, h * hm, eps))
-          return false;
-        // τ (and dτ/dx) at the points.
-        monomials();
-        double ts[kNodes], ds[kNodes];
-        horner(mono, kNodes - 1, xs, kNodes, ts);
-        if (!quasi) horner(dmono, kNodes - 2, xs, kNodes, ds);
-        double i[kNodes], V[kNodes], p[kNodes];
-        jointPower(jp, quasi, inv_eps, inv_h, kNodes, ts, ds, qd, qdd, i, V, p);
-        double sum = 0.0;
-        for (int k = 0; k < kNodes; ++k) sum += gl.w[static_cast<size_t>(k)] * clipped(p[k]);
-        *integral = hm * sum;
-        return true;
-      };
-      // Bisection until every piece is resolved by one rule: where the friction turns over, the
-      // pieces shrink toward it (a rest end, a reversal) and only resolved pieces are integrated.
-      auto adaptive = [&](auto&& self, double lo, double hi, bool resolved, int depth) -> double {
-        double v = 0.0;
-        if (rule(lo, hi, resolved || depth >= 40, &v)) return v;
-        const double mid = 0.5 * (lo + hi);
-        return self(self, lo, mid, false, depth + 1) + self(self, mid, hi, false, depth + 1);
-      };
-      double e = 0.0;
-      if (nroots == 2) {
-        e = smooth
-                ? onNodes()
-                : adaptive(adaptive, -1.0, 0.0, false, 1) + adaptive(adaptive, 0.0, 1.0, false, 1);
-      } else {
-        for (int r = 0; r + 1 < nroots; ++r) {
-          const double lo = roots[r], hi = roots[r + 1];
-          if (hi > lo) e += adaptive(adaptive, lo, hi, smooth, 0);
-        }
-      }
-      out.joint_energy[j] += h * e;
-    }
   }
   // The tails bound the interpolants' error in τ; the energy's error follows through
   // δp ≈ (2R·i + K_e·N·q̇)·δi, bounded here by the largest |∂p/∂τ| times the panel lengths.
@@ -508,9 +569,12 @@ NominalEnergy EdgeSimulator::nominalEnergy(EdgeWorkspace& ws, const JointReferen
         std::max(dp_dtau, (2.0 * mot.resistance * imax + ken_[j] * model.joint(j).limits.velocity) /
                               nkt_[j]);
   }
-  out.error_estimate = dp_dtau * tail_error * T / std::max(accepted, 1);
-  out.energy = out.ok() ? out.joint_energy.sum() : std::numeric_limits<double>::infinity();
-  return out;
+  for (const Way& w : priced) {
+    NominalEnergy& out = *w.out;
+    out.dynamics_calls = dynamics_calls;
+    out.error_estimate = dp_dtau * tail_error * T / std::max(accepted, 1);
+    out.energy = out.ok() ? out.joint_energy.sum() : std::numeric_limits<double>::infinity();
+  }
 }
 
 void EdgeSimulator::motorCommands(Workspace& dyn, const Eigen::Ref<const Eigen::VectorXd>& q,

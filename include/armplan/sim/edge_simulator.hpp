@@ -7,6 +7,7 @@
 /// friction loss (joint viscous + Coulomb + reflected rotor viscous) per joint.
 
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -203,6 +204,14 @@ class ARMPLAN_API EdgeSimulator {
   NominalEnergy nominalEnergy(EdgeWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q0,
                               const Eigen::Ref<const Eigen::VectorXd>& q1,
                               double tolerance = 1e-8) const;
+  /// The nominal energies of q0 → q1 and q1 → q0, equal bit for bit to two nominalEnergy()
+  /// calls, from one set of inverse-dynamics calls: the rigid-body torque is even in q̇, so one
+  /// direction's torque is the other's at the mirrored time (friction, odd in q̇, is added in
+  /// closed form). About the dynamics of one edge for both.
+  std::array<NominalEnergy, 2> nominalEnergyBothWays(EdgeWorkspace& ws,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& q1,
+                                                     double tolerance = 1e-8) const;
   /// The nominal energy of any reference (the same integral and panels, started on every
   /// smooth piece between its breakpoints): what the motors draw when the arm follows it
   /// exactly, motors energized at its start.
@@ -264,6 +273,10 @@ class ARMPLAN_API EdgeSimulator {
   ElectricalModel electrical_ = ElectricalModel::Dynamic;
   /// Electrical time constant [s] of joint j as seen by the PD loop (current loop included).
   [[nodiscard]] double loopTimeConstant(int j) const;
+  /// The nominal energy of `reference` into *forward (if not null) and of `reference` run
+  /// backward in time, ref(T − t), into *backward (if not null).
+  void nominalEnergies(EdgeWorkspace& ws, const JointReference& reference, double tolerance,
+                       NominalEnergy* forward, NominalEnergy* backward) const;
   /// The rest-to-rest quintic q0 → q1 in ws.profile (sizes checked, `who` names the caller).
   const JointReference& edgeReference(EdgeWorkspace& ws,
                                       const Eigen::Ref<const Eigen::VectorXd>& q0,
