@@ -79,6 +79,7 @@ add_library(armplan
   src/robot/srdf.cpp
   src/actuation/dc_motor.cpp
   src/actuation/reference_profile.cpp
+  src/trajectory/blend_gradient.cpp
   src/trajectory/blend_problem.cpp
   src/trajectory/smooth_trajectory.cpp
   src/trajectory/trajectory_stage.cpp

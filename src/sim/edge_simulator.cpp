@@ -158,8 +158,8 @@ EdgeSimulator::EdgeSimulator(const RobotModel& arm, std::vector<MotorParams> mot
   kc_.resize(n);
   for (int j = 0; j < n; ++j) {
     const MotorParams& m = motors_[static_cast<size_t>(j)];
-    nkt_[j] = m.gear_ratio * m.torque_constant;
-    ken_[j] = m.gear_ratio * m.back_emf_constant;
+    nkt_[j] = m.torquePerAmp();
+    ken_[j] = m.voltsPerJointSpeed();
     volts_per_torque_[j] = m.resistance / nkt_[j];
     viscous_[j] = model_->joint(j).viscous_friction;
     coulomb_[j] = model_->joint(j).coulomb_friction;

@@ -85,6 +85,10 @@ class BlendProblem {
  private:
   [[nodiscard]] int segments() const { return static_cast<int>(w_.cols()) - 1; }
   void knots(const double* x, double velocity_scale, double time_scale, Knots& out) const;
+  /// Segment k's quintic coefficients into s.coef (six per joint); returns its duration [s].
+  double coefficients(const Knots& kn, int k, Scratch& s) const;
+  /// The share of negative power that counts: η with regeneration, else 0.
+  [[nodiscard]] double regenerationFactor() const;
   void segment(const Knots& kn, int k, double t0, double lo, double hi, Scratch& s,
                Segment& out) const;
   /// Recomputes segments [lo_, hi_] into s.seg for the free values xf (s.x holds the rest),

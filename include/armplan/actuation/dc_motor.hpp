@@ -29,19 +29,23 @@ struct ARMPLAN_API MotorParams {
 
   /// Electrical time constant L/R [s].
   [[nodiscard]] double electricalTimeConstant() const { return inductance / resistance; }
+  /// Joint torque per armature current, N·K_t [N·m/A].
+  [[nodiscard]] double torquePerAmp() const { return gear_ratio * torque_constant; }
+  /// Back-EMF per joint speed, N·K_e [V·s/rad].
+  [[nodiscard]] double voltsPerJointSpeed() const { return gear_ratio * back_emf_constant; }
 };
 
 /// Armature current rate di/dt [A/s] = (V − R·i − K_e·N·q̇)/L for voltage V [V], current i [A]
 /// and joint velocity q̇ [rad/s].
 [[nodiscard]] inline double motorCurrentRate(const MotorParams& m, double voltage, double current,
                                              double joint_velocity) {
-  return (voltage - m.resistance * current - m.back_emf_constant * m.gear_ratio * joint_velocity) /
+  return (voltage - m.resistance * current - m.voltsPerJointSpeed() * joint_velocity) /
          m.inductance;
 }
 
 /// Joint torque [N·m] = N·K_t·i for current i [A].
 [[nodiscard]] inline double motorJointTorque(const MotorParams& m, double current) {
-  return m.gear_ratio * m.torque_constant * current;
+  return m.torquePerAmp() * current;
 }
 
 /// Named motor presets.
