@@ -88,13 +88,16 @@ add_library(armplan
   src/sim/edge_batch.cpp
   src/sim/nominal_energy.cpp
   src/collision/world.cpp
+  src/collision/base_shapes.cpp
   src/collision/checker.cpp
   src/collision/fcl_pieces.cpp
   src/collision/allowed_pairs.cpp
   src/collision/box_tree.cpp
   src/collision/mesh_io.cpp
+  src/collision/motion_check.cpp
   src/collision/occupancy.cpp
   src/collision/point_cloud_io.cpp
+  src/collision/voxel_map.cpp
   src/roadmap/roadmap.cpp
   src/roadmap/prm.cpp
   src/roadmap/nearest_neighbors.cpp

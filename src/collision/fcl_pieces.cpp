@@ -1,4 +1,5 @@
-// FCL pieces of shapes: geometries, solid closed meshes, contact tests and padded shapes.
+// FCL pieces of shapes: geometries, solid closed meshes, contact tests, padded shapes, and the
+// placement of a link's pieces.
 #include "fcl_pieces.hpp"
 
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -13,6 +14,7 @@
 #include <cmath>
 
 #include "armplan/collision/world.hpp"
+#include "checker_impl.hpp"
 
 namespace armplan::detail {
 
@@ -160,6 +162,56 @@ Shape padded(Shape s, double pad) {
 
 double marginOf(const Shape& s, double pad) {
   return s.kind == Shape::Kind::Prism || s.kind == Shape::Kind::Mesh ? pad : 0.0;
+}
+
+namespace {
+
+/// Half-extents of the world box of a box, sphere, capsule or cylinder turned by R (false for
+/// other geometries: FCL's box about their bounding sphere serves).
+bool exactHalfExtent(const fcl::CollisionGeometryd& g, const Eigen::Matrix3d& R,
+                     Eigen::Vector3d& half) {
+  switch (g.getNodeType()) {
+    case fcl::GEOM_BOX:
+      half = R.cwiseAbs() * (0.5 * static_cast<const fcl::Boxd&>(g).side);
+      return true;
+    case fcl::GEOM_SPHERE:
+      half = Eigen::Vector3d::Constant(static_cast<const fcl::Sphered&>(g).radius);
+      return true;
+    case fcl::GEOM_CAPSULE: {
+      const auto& c = static_cast<const fcl::Capsuled&>(g);
+      half = (0.5 * c.lz) * R.col(2).cwiseAbs() + Eigen::Vector3d::Constant(c.radius);
+      return true;
+    }
+    case fcl::GEOM_CYLINDER: {
+      const auto& c = static_cast<const fcl::Cylinderd&>(g);
+      for (int i = 0; i < 3; ++i)
+        half[i] = 0.5 * c.lz * std::abs(R(i, 2)) +
+                  c.radius * std::sqrt(std::max(0.0, 1.0 - R(i, 2) * R(i, 2)));
+      return true;
+    }
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
+void placeShapeLink(const Workspace& robot, size_t i, const std::vector<LinkPiece>& pieces,
+                    PieceObject* const* objects, bool boxes_only) {
+  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+  frame.linear() = robot.R[i + 1];
+  frame.translation() = robot.o[i + 1];
+  for (size_t k = 0; k < pieces.size(); ++k) {
+    PieceObject& obj = *objects[k];
+    const Eigen::Isometry3d pose = frame * pieces[k].local;
+    Eigen::Vector3d half;
+    if (!exactHalfExtent(*obj.collisionGeometry(), pose.linear(), half))
+      obj.place(pose);
+    else if (boxes_only)
+      obj.setBox(pose.translation() - half, pose.translation() + half);
+    else
+      obj.place(pose, pose.translation() - half, pose.translation() + half);
+  }
 }
 
 }  // namespace armplan::detail

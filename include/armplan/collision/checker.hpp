@@ -207,14 +207,15 @@ class ARMPLAN_API CollisionChecker {
  private:
   struct Impl;
   friend class CollisionWorkspace;
-  void placeLinks(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  // Forward kinematics and the link pieces' poses and world boxes; with `boxes_only`, the
+  // world boxes only (the poses are left stale).
+  void placeLinks(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                  bool boxes_only = false) const;
   // From ws.robot's frames; with `links`, only the links with a nonzero entry (the others'
   // pieces are left stale).
   void placeCellPieces(CollisionWorkspace& ws, std::span<const std::uint8_t> links = {}) const;
   // How far link i's padded points reach from its frame's origin, beyond its segment [m].
   [[nodiscard]] double linkExtent(int i) const;
-  // Forward kinematics and the link pieces' world boxes only (their poses are left stale).
-  void placeLinkBoxes(CollisionWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) const;
   // checkMotion: marks the points its clearance bounds clear around point s (links placed).
   void certifyAround(CollisionWorkspace& ws, int s, int segments) const;
   static constexpr size_t kBoundedObstacles = 64;  // more: FCL's broad phase alone
