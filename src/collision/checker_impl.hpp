@@ -21,6 +21,7 @@
 
 namespace armplan::detail {
 
+/// One FCL piece of an obstacle (or of the robot's base) posed in the world, with its tag.
 struct ObstacleGeometry {
   GeometryPtr geometry;
   Eigen::Isometry3d pose;

@@ -67,7 +67,7 @@ EdgeEnergies simulateEdges(const EdgeSimulator& sim,
       tbb::parallel_for(
           tbb::blocked_range<size_t>(begin, end, 4), [&](const tbb::blocked_range<size_t>& r) {
             EdgeWorkspace& ws = workspaces.local();
-            // The edge after the range's last, priced with it when it is its reverse.
+            // The next edge's energy, when it is the reverse of this one and priced with it.
             bool have_next = false;
             NominalEnergy next;
             for (size_t e = r.begin(); e != r.end(); ++e) {

@@ -187,11 +187,7 @@ void jointPower(const JointPower& k, bool quasi, double inv_eps, double inv_h, i
   P = U * I;
 }
 
-}  // namespace
-
-namespace {
-
-/// Whether a edge's torques are taken from q1 → q0 run backward (q1 before q0 in lexicographic
+/// Whether an edge's torques are taken from q1 → q0 run backward (q1 before q0 in lexicographic
 /// order): a choice by the endpoints alone, so that both directions of an edge are priced from
 /// the same inverse-dynamics calls whichever call prices them.
 bool fromReverse(const Eigen::Ref<const Eigen::VectorXd>& q0,
