@@ -2,6 +2,7 @@
 // objective and constraints, on the whole problem and on windows of it.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <random>
 
 #include "../src/trajectory/blend_problem.hpp"
@@ -32,6 +33,7 @@ TEST(BlendProblem, GradientsEqualDifferencesOfTheFullProblem) {
     }
     const RobotModel arm(spec);
     SimulationParams sp;
+    sp.dt = 2e-4;  // stable for the light links the random arms may have (the optimiser uses none)
     sp.regeneration = trial % 3 != 0;
     if (geared) sp.electrical = ElectricalModel::QuasiStatic;
     const EdgeSimulator sim(
@@ -50,8 +52,11 @@ TEST(BlendProblem, GradientsEqualDifferencesOfTheFullProblem) {
     detail::BlendProblem p(sim, o, w, 1e3, v0, a0);
     std::vector<double> x, lo, hi;
     p.start(x, lo, hi);
-    for (size_t i = 0; i < x.size(); ++i)  // somewhere inside the bounds, not at the start
-      x[i] = std::clamp(x[i] + 0.2 * u(rng), lo[i] + 1e-3, hi[i] - 1e-3);
+    // Somewhere inside the bounds, not at the start (its own stream: the arms drawn above do
+    // not depend on how many variables there are).
+    std::mt19937_64 rng_x(static_cast<std::uint64_t>(trial));
+    for (size_t i = 0; i < x.size(); ++i)
+      x[i] = std::clamp(x[i] + 0.2 * u(rng_x), lo[i] + 1e-3, hi[i] - 1e-3);
     // The whole problem, or a window of it inside the route.
     const int S = m - 1;
     if (trial % 3 == 2)

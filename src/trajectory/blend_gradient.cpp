@@ -161,14 +161,27 @@ void BlendProblem::chain(const Knots& kn, int k, const double* d, int stride, do
   auto dv = [&](int via, int j, double v) {
     if (via >= 1 && via <= m - 2) out[S + (via - 1) * n_ + j] += v * model.joint(j).limits.velocity;
   };
-  auto da = [&](int via, int j,
-                double v) {  // a_via = (v_{via+1} − v_{via−1}) / (h_{via−1} + h_via)
+  auto da = [&](int via, int j, double v) {  // viaAcceleration's derivatives
     if (via < 1 || via > m - 2) return;
-    const double D = kn.h[static_cast<size_t>(via) - 1] + kn.h[static_cast<size_t>(via)];
-    dv(via + 1, j, v / D);
-    dv(via - 1, j, -v / D);
-    dh(via - 1, -v * kn.a(j, via) / D);
-    dh(via, -v * kn.a(j, via) / D);
+    const double h0 = kn.h[static_cast<size_t>(via) - 1], h1 = kn.h[static_cast<size_t>(via)];
+    const double w0 = w_(j, via - 1) - w_(j, via), w1 = w_(j, via + 1) - w_(j, via);
+    const double v0 = kn.v(j, via - 1), vk = kn.v(j, via), v1 = kn.v(j, via + 1);
+    const double b = kn.blend[static_cast<size_t>(via)];
+    const ViaAccelerations a = viaAccelerations(kn, j, via);
+    out[blendIndex(via)] += v * (a.cubic - a.central);
+    // The central difference (v_{via+1} − v_{via−1}) / (h_{via−1} + h_via), weight 1 − b.
+    const double D = h0 + h1, c = (1.0 - b) * v;
+    dv(via + 1, j, c / D);
+    dv(via - 1, j, -c / D);
+    dh(via - 1, -c * a.central / D);
+    dh(via, -c * a.central / D);
+    // The cubic Hermite segments' mean acceleration, weight b.
+    const double e = b * v;
+    dv(via - 1, j, e / h0);
+    dv(via, j, e * (2.0 / h0 - 2.0 / h1));
+    dv(via + 1, j, -e / h1);
+    dh(via - 1, -e * (6.0 * w0 / (h0 * h0 * h0) + (v0 + 2.0 * vk) / (h0 * h0)));
+    dh(via, e * (-6.0 * w1 / (h1 * h1 * h1) + (2.0 * vk + v1) / (h1 * h1)));
   };
   dh(k, d[0]);
   for (int j = 0; j < n_; ++j) {

@@ -21,6 +21,7 @@ constexpr double kPanel = 1.0;        // longest panel of a rest-to-rest segment
 constexpr int kWholeVariables = 200;  // above this, the route is optimised in windows
 constexpr int kWindow = 8;            // segments per window
 constexpr double kFeasible = 1e-4;    // a constraint within this of 0 counts as met
+constexpr double kStartBlend = 0.5;   // every via's blend variable at the start
 // The smoother retry's sharpness of the smooth maxima (sharp acceleration maxima, q̈ ∝ 1/h²,
 // can make SLSQP's steps overshoot until it stops at an infeasible point).
 constexpr double kRhoSmooth = 100.0;
@@ -64,11 +65,28 @@ void BlendProblem::knots(const double* x, double velocity_scale, double time_sca
   out.a.col(0) = a0_;
   for (int k = 1; k + 1 < m; ++k)
     for (int j = 0; j < n_; ++j)
-      out.v(j, k) =
-          velocity_scale * x[S + (k - 1) * n_ + j] * model.joint(j).limits.velocity / time_scale;
+      out.v(j, k) = x[S + (k - 1) * n_ + j] * model.joint(j).limits.velocity / time_scale;
+  out.blend.assign(static_cast<size_t>(m), 0.0);
+  for (int k = 1; k + 1 < m; ++k) out.blend[static_cast<size_t>(k)] = x[blendIndex(k)];
   for (int k = 1; k + 1 < m; ++k)
-    out.a.col(k) = (out.v.col(k + 1) - out.v.col(k - 1)) /
-                   (out.h[static_cast<size_t>(k) - 1] + out.h[static_cast<size_t>(k)]);
+    for (int j = 0; j < n_; ++j) out.a(j, k) = viaAcceleration(out, j, k);
+  // A blend shrunk toward rest: the vias' velocities and accelerations scaled alike.
+  out.v.middleCols(1, m - 2) *= velocity_scale;
+  out.a.middleCols(1, m - 2) *= velocity_scale;
+}
+
+BlendProblem::ViaAccelerations BlendProblem::viaAccelerations(const Knots& kn, int j, int k) const {
+  const double h0 = kn.h[static_cast<size_t>(k) - 1], h1 = kn.h[static_cast<size_t>(k)];
+  const double in =
+      6.0 * (w_(j, k - 1) - w_(j, k)) / (h0 * h0) + (2.0 * kn.v(j, k - 1) + 4.0 * kn.v(j, k)) / h0;
+  const double out =
+      6.0 * (w_(j, k + 1) - w_(j, k)) / (h1 * h1) - (4.0 * kn.v(j, k) + 2.0 * kn.v(j, k + 1)) / h1;
+  return {(kn.v(j, k + 1) - kn.v(j, k - 1)) / (h0 + h1), 0.5 * (in + out)};
+}
+
+double BlendProblem::viaAcceleration(const Knots& kn, int j, int k) const {
+  const ViaAccelerations a = viaAccelerations(kn, j, k);
+  return a.central + kn.blend[static_cast<size_t>(k)] * (a.cubic - a.central);
 }
 
 SmoothTrajectory BlendProblem::build(const std::vector<double>& x, double velocity_scale,
@@ -155,13 +173,15 @@ void BlendProblem::assemble(const std::vector<Segment>& seg, double T, double* c
 
 void BlendProblem::select(const std::vector<double>& x, int first, int last) {
   const int S = segments();
-  if (static_cast<int>(x.size()) != S + (S - 1) * n_ || first < 0 || last >= S || first > last)
+  if (static_cast<int>(x.size()) != allVariables() || first < 0 || last >= S || first > last)
     throw Error("BlendProblem::select: a window outside the route");
   full_ = x;
   free_.clear();
   for (int k = first; k <= last; ++k) free_.push_back(k);
-  for (int k = first + 1; k <= last; ++k)  // the vias inside the window
+  for (int k = first + 1; k <= last; ++k) {  // the vias inside the window
     for (int j = 0; j < n_; ++j) free_.push_back(S + (k - 1) * n_ + j);
+    free_.push_back(blendIndex(k));
+  }
   lo_ = std::max(first - 1, 0), hi_ = std::min(last + 1, S - 1);
   // Every segment at x: the window's evaluations recompute [lo_, hi_] only.
   Scratch s(*this);
@@ -236,7 +256,7 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
   if (!gradient || has_gradient_) return;
   ++evaluations_;
   const double lo = 0.1 * T_, hi = 0.9 * T_;  // the no-stop window, as at x_
-  const int S = segments(), NA = S + (S - 1) * n_;
+  const int S = segments(), NA = allVariables();
   std::vector<double> all = full_;
   for (size_t p = 0; p < free_.size(); ++p) all[static_cast<size_t>(free_[p])] = x_[p];
   knots(all.data(), 1.0, 1.0, knots_);
@@ -354,7 +374,7 @@ double stoppingTime(const RobotModel& model, const Eigen::VectorXd& v) {
 void BlendProblem::start(std::vector<double>& x, std::vector<double>& lo,
                          std::vector<double>& hi) const {
   const RobotModel& model = sim_.model();
-  const int S = segments(), N = S + (S - 1) * n_;
+  const int S = segments(), N = allVariables();
   x.resize(static_cast<size_t>(N)), lo.resize(x.size()), hi.resize(x.size());
   for (int k = 0; k < S; ++k) {
     x[static_cast<size_t>(k)] = 1.0;
@@ -374,6 +394,12 @@ void BlendProblem::start(std::vector<double>& x, std::vector<double>& lo,
       lo[i] = -1.0;
       hi[i] = 1.0;
     }
+  for (int k = 1; k < S; ++k) {
+    const auto i = static_cast<size_t>(blendIndex(k));
+    x[i] = kStartBlend;
+    lo[i] = 0.0;
+    hi[i] = 1.0;
+  }
 }
 
 std::vector<double> BlendProblem::optimise() {
@@ -383,7 +409,7 @@ std::vector<double> BlendProblem::optimise() {
   if (S < 2) return x;
   // The whole problem while SLSQP's dense subproblem is small; beyond that, windows of kWindow
   // segments, half overlapping, swept twice.
-  const bool windows = S + (S - 1) * n_ > kWholeVariables;
+  const bool windows = allVariables() > kWholeVariables;
   const int sweeps = windows ? 2 : 1, width = windows ? kWindow : S;
   const int stride = windows ? kWindow / 2 : S;
   // The rest-to-rest chain's objective (every duration factor 1, every via at rest) on the

@@ -1,8 +1,10 @@
 #pragma once
 // Internal: the trajectory stage's nonlinear program. Through fixed waypoints w (dof × m), a C²
 // piecewise quintic whose decision variables are each segment's duration (a factor of its
-// rest-to-rest duration) and each via waypoint's velocity (a fraction of the joint's limit);
-// the accelerations at the vias are central differences of the velocities. Minimises the
+// rest-to-rest duration), each via waypoint's velocity (a fraction of the joint's limit) and
+// each via's blend b: its acceleration is c + b·(m − c), c the central difference of its
+// neighbours' velocities, m the mean of the accelerations there of the two cubic Hermite
+// segments through it (positions and velocities at the via and its neighbours). Minimises the
 // motors' electrical energy (8-node Gauss–Legendre panels, one per second of the segment's
 // rest-to-rest duration, up to 8; the power clipped by the
 // regeneration setting) + w_T·T under the kinematic, electrical, position, duration and no-stop
@@ -38,7 +40,7 @@ class BlendProblem {
   [[nodiscard]] std::vector<double> optimise();
   /// The start: rest-to-rest durations, half the Catmull–Rom via velocities; and the bounds.
   /// All variables: segment k's duration factor at k, via k's velocity fraction of joint j at
-  /// segments + (k − 1)·dof + j.
+  /// segments + (k − 1)·dof + j, via k's blend (from ½, in [0, 1]) at blendIndex(k).
   void start(std::vector<double>& x, std::vector<double>& lower, std::vector<double>& upper) const;
 
   /// Frees the durations of segments [first, last] and the velocities of the vias between them,
@@ -69,8 +71,9 @@ class BlendProblem {
     double peak = 0.0;     // max ‖q̇‖ [rad/s]
   };
   struct Knots {
-    std::vector<double> h;  // segment durations [s]
-    Eigen::MatrixXd v, a;   // velocity and acceleration at every waypoint
+    std::vector<double> h;      // segment durations [s]
+    Eigen::MatrixXd v, a;       // velocity and acceleration at every waypoint
+    std::vector<double> blend;  // per via: its acceleration's blend variable (viaAcceleration)
   };
   struct Scratch;
   /// One segment's outputs differentiated by its parameters θ = (h, v_k, a_k, v_{k+1},
@@ -84,7 +87,19 @@ class BlendProblem {
 
  private:
   [[nodiscard]] int segments() const { return static_cast<int>(w_.cols()) - 1; }
+  /// All variables: the durations, the via velocities, the vias' blend variables.
+  [[nodiscard]] int allVariables() const { return segments() + (segments() - 1) * (n_ + 1); }
+  /// Via k's blend variable among all variables (1 <= k < segments()).
+  [[nodiscard]] int blendIndex(int k) const { return segments() + (segments() - 1) * n_ + k - 1; }
+  struct ViaAccelerations {
+    double central;  // the velocities' central difference over the two segments
+    double cubic;    // the mean of the two cubic Hermite segments' accelerations at the via
+  };
+  [[nodiscard]] ViaAccelerations viaAccelerations(const Knots& kn, int j, int k) const;
   void knots(const double* x, double velocity_scale, double time_scale, Knots& out) const;
+  /// Joint j's acceleration at via k [rad/s² | m/s²]: central + b·(cubic − central) with b the
+  /// via's blend variable in [0, 1] (viaAccelerations from kn.h and kn.v).
+  [[nodiscard]] double viaAcceleration(const Knots& kn, int j, int k) const;
   /// Segment k's quintic coefficients into s.coef (six per joint); returns its duration [s].
   double coefficients(const Knots& kn, int k, Scratch& s) const;
   /// The share of negative power that counts: η with regeneration, else 0.
