@@ -36,8 +36,9 @@ class BlendProblem {
   BlendProblem(const EdgeSimulator& sim, const TrajectoryOptions& options,
                Eigen::MatrixXd waypoints, double time_cap, Eigen::VectorXd v0, Eigen::VectorXd a0);
 
-  /// The optimiser's variables from start() (its last point if it stops early).
-  [[nodiscard]] std::vector<double> optimise();
+  /// The optimiser's results (all variables) from start(), and for a small whole problem also
+  /// from start() with every via's blend at 0 (each its run's last point if it stops early).
+  [[nodiscard]] std::vector<std::vector<double>> optimise();
   /// The start: rest-to-rest durations, half the Catmull–Rom via velocities; and the bounds.
   /// All variables: segment k's duration factor at k, via k's velocity fraction of joint j at
   /// segments + (k − 1)·dof + j, via k's blend (from ½, in [0, 1]) at blendIndex(k).

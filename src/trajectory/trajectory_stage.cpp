@@ -211,7 +211,8 @@ void take(TrajectoryResult& out, SmoothTrajectory tr, const EdgeResult& run, dou
 /// The optimised trajectories through `route` (the shortcut one, then every waypoint; each
 /// with the blend shrunk toward rest when it fails), from `start` (velocity and acceleration
 /// of route.col(0)), until one passes every check and its objective is below `beat()` (asked
-/// only then). Returns true and fills `out` with it; else `reason` says why the last one failed.
+/// only then; of the optimiser's results for one set of waypoints, the lowest such). Returns
+/// true and fills `out` with it; else `reason` says why the last one failed.
 bool optimiseRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
                    const Eigen::MatrixXd& route, const Eigen::VectorXd& v0,
                    const Eigen::VectorXd& a0, double time_cap, const std::function<double()>& beat,
@@ -246,34 +247,48 @@ bool optimiseRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
   }
   for (const Eigen::MatrixXd& w : attempts) {
     detail::BlendProblem p(sim, o, w, time_cap, v0, a0);
-    const std::vector<double> x = p.optimise();
+    // Each of the optimiser's results with its blend at full scale, else shrunk toward rest:
+    // the first scale that passes every check and saves on the rest-to-rest chain; the best
+    // of the results so found is taken.
+    std::optional<SmoothTrajectory> best;
+    EdgeResult best_run;
+    double best_peak = 0.0, best_objective = kInf;
+    for (const std::vector<double>& x : p.optimise()) {
+      auto build = [&](double velocity_scale, double time_scale) {
+        return p.build(x, velocity_scale, time_scale);
+      };
+      for (const double scale : {1.0, 0.5, 0.25}) {
+        SmoothTrajectory tr = build(scale, 1.0);
+        EdgeResult run;
+        double peak = 0.0, stretch = 1.0;
+        std::string why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
+        if (!p.moving() && stretch > 1.0 + 1e-9 && stretch * 1.005 * tr.duration() <= time_cap) {
+          // Slower along the same path: velocities scale with 1/s, accelerations with 1/s².
+          tr = build(scale, stretch * 1.005);  // 0.5 % below the limits found on the grid
+          why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
+        } else if (!p.moving() && tr.duration() > time_cap) {
+          // The optimiser's point can overrun the time cap a little: faster along the same path.
+          tr = build(scale, time_cap / tr.duration() * (1.0 - 1e-9));
+          why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
+        }
+        if (!why.empty()) {
+          reason = why;
+          continue;
+        }
+        const double objective = run.energy + o.time_weight * tr.duration();
+        if (!(objective < beat())) {
+          reason = "no saving";
+          continue;
+        }
+        if (objective < best_objective)
+          best = std::move(tr), best_run = run, best_peak = peak, best_objective = objective;
+        break;
+      }
+    }
     out.evaluations += p.evaluations();
-    auto build = [&](double velocity_scale, double time_scale) {
-      return p.build(x, velocity_scale, time_scale);
-    };
-    for (const double scale : {1.0, 0.5, 0.25}) {
-      SmoothTrajectory tr = build(scale, 1.0);
-      EdgeResult run;
-      double peak = 0.0, stretch = 1.0;
-      std::string why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
-      if (!p.moving() && stretch > 1.0 + 1e-9 && stretch * 1.005 * tr.duration() <= time_cap) {
-        // Slower along the same path: velocities scale with 1/s, accelerations with 1/s².
-        tr = build(scale, stretch * 1.005);  // 0.5 % below the limits found on the grid
-        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
-      } else if (!p.moving() && tr.duration() > time_cap) {
-        // The optimiser's point can overrun the time cap a little: faster along the same path.
-        tr = build(scale, time_cap / tr.duration() * (1.0 - 1e-9));
-        why = rejectReason(sim, checker, tr, o, ws, run, peak, stretch, time_cap);
-      }
-      if (!why.empty()) {
-        reason = why;
-        continue;
-      }
-      if (!(run.energy + o.time_weight * tr.duration() < beat())) {
-        reason = "no saving";
-        continue;
-      }
-      take(out, std::move(tr), run, peak, TrajectoryStatus::Smooth, static_cast<int>(w.cols()));
+    if (best) {
+      take(out, std::move(*best), best_run, best_peak, TrajectoryStatus::Smooth,
+           static_cast<int>(w.cols()));
       out.reason.clear();
       return true;
     }
