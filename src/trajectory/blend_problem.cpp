@@ -425,6 +425,52 @@ std::vector<std::vector<double>> BlendProblem::optimise() {
     evaluateAt(freeValues(chain).data(), false);
     f_rr = f_;
   }
+  // One window's runs on `point` (all variables), its result kept in it; returns the
+  // violation it ends with.
+  auto window = [&](std::vector<double>& point, int first, int last) {
+    // Sharp maxima first; if SLSQP ends clearly infeasible or saves less than kRetryGain on the
+    // rest-to-rest chain, once more from the same start with smoother ones, which it follows
+    // more easily (they are more conservative, so the start may violate them a little); the
+    // better run is kept.
+    std::vector<double> keep;
+    double keep_f = kInf, keep_v = kInf, f0 = 0.0, start_v = kInf;
+    for (const double rho : {kRhoSharp, kRhoSmooth}) {
+      rho_ = rho;
+      select(point, first, last);
+      std::vector<double> xf = freeValues(point), lf = freeValues(lo), hf = freeValues(hi);
+      evaluateAt(xf.data(), false);
+      scale_ = 1.0 / std::max(std::abs(f_), 1e-9);
+      f0 = f_;
+      const double v0 = violation();
+      start_v = std::min(start_v, v0);
+      nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(xf.size()));
+      if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
+      // A constraint counts as met within 1e-4: the optimiser already keeps limit_margin from
+      // every limit, and the dense checks of the result decide.
+      std::vector<double> tol(static_cast<size_t>(constraintCount()), kFeasible);
+      nlopt_set_lower_bounds(opt, lf.data());
+      nlopt_set_upper_bounds(opt, hf.data());
+      nlopt_set_min_objective(opt, objectiveCallback, this);
+      nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(constraintCount()),
+                                       constraintCallback, this, tol.data());
+      nlopt_set_maxeval(opt, options_.max_evaluations);
+      nlopt_set_ftol_rel(opt, 1e-6);
+      double f = 0.0;
+      // A run that stops early leaves xf at its start or its best point; the checks decide.
+      (void)nlopt_optimize(opt, xf.data(), &f);
+      nlopt_destroy(opt);
+      evaluateAt(xf.data(), false);
+      const double v = violation();
+      // A run counts if it ends feasible (or less infeasible) and no worse than its start.
+      const bool counts = v <= kFeasible ? f_ <= f0 || v0 > kFeasible : v < v0;
+      const bool better = v <= kFeasible ? keep_v > kFeasible || f_ < keep_f : v < keep_v;
+      if (counts && better) keep = xf, keep_f = f_, keep_v = v;
+      if (keep_v <= kRetryViolation && keep_f <= (1.0 - kRetryGain) * f_rr) break;
+    }
+    if (!keep.empty())
+      for (size_t p = 0; p < free_.size(); ++p) point[static_cast<size_t>(free_[p])] = keep[p];
+    return keep.empty() ? start_v : keep_v;
+  };
   // A small whole problem also runs from every via's blend at 0 (the accelerations from the
   // velocities alone): SLSQP can end in a local optimum, or stop short of feasibility, from
   // either start, and the checks of the two results decide.
@@ -433,50 +479,14 @@ std::vector<std::vector<double>> BlendProblem::optimise() {
     out.push_back(x);
     for (int k = 1; k < S; ++k) out.back()[static_cast<size_t>(blendIndex(k))] = 0.0;
   }
-  for (std::vector<double>& x : out)
+  for (std::vector<double>& point : out)
     for (int sweep = 0; sweep < sweeps; ++sweep)
       for (int first = 0; first < S; first += stride) {
         const int last = std::min(first + width - 1, S - 1);
-        // Sharp maxima first; if SLSQP ends clearly infeasible or saves less than kRetryGain on the
-        // rest-to-rest chain, once more from the same start with smoother ones, which it follows
-        // more easily (they are more conservative, so the start may violate them a little); the
-        // better run is kept.
-        std::vector<double> keep;
-        double keep_f = kInf, keep_v = kInf, f0 = 0.0;
-        for (const double rho : {kRhoSharp, kRhoSmooth}) {
-          rho_ = rho;
-          select(x, first, last);
-          std::vector<double> xf = freeValues(x), lf = freeValues(lo), hf = freeValues(hi);
-          evaluateAt(xf.data(), false);
-          scale_ = 1.0 / std::max(std::abs(f_), 1e-9);
-          f0 = f_;
-          const double v0 = violation();
-          nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(xf.size()));
-          if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
-          // A constraint counts as met within 1e-4: the optimiser already keeps limit_margin from
-          // every limit, and the dense checks of the result decide.
-          std::vector<double> tol(static_cast<size_t>(constraintCount()), kFeasible);
-          nlopt_set_lower_bounds(opt, lf.data());
-          nlopt_set_upper_bounds(opt, hf.data());
-          nlopt_set_min_objective(opt, objectiveCallback, this);
-          nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(constraintCount()),
-                                           constraintCallback, this, tol.data());
-          nlopt_set_maxeval(opt, options_.max_evaluations);
-          nlopt_set_ftol_rel(opt, 1e-6);
-          double f = 0.0;
-          // A run that stops early leaves xf at its start or its best point; the checks decide.
-          (void)nlopt_optimize(opt, xf.data(), &f);
-          nlopt_destroy(opt);
-          evaluateAt(xf.data(), false);
-          const double v = violation();
-          // A run counts if it ends feasible (or less infeasible) and no worse than its start.
-          const bool counts = v <= kFeasible ? f_ <= f0 || v0 > kFeasible : v < v0;
-          const bool better = v <= kFeasible ? keep_v > kFeasible || f_ < keep_f : v < keep_v;
-          if (counts && better) keep = xf, keep_f = f_, keep_v = v;
-          if (keep_v <= kRetryViolation && keep_f <= (1.0 - kRetryGain) * f_rr) break;
-        }
-        if (!keep.empty())
-          for (size_t p = 0; p < free_.size(); ++p) x[static_cast<size_t>(free_[p])] = keep[p];
+        // A window that stays clearly infeasible: once more, twice as wide around it.
+        if (window(point, first, last) > kRetryViolation && windows)
+          (void)window(point, std::max(first - kWindow / 2, 0),
+                       std::min(last + kWindow / 2, S - 1));
         if (last == S - 1) break;
       }
   return out;
