@@ -73,6 +73,7 @@ add_library(armplan
   src/robot/model.cpp
   src/robot/kinematics.cpp
   src/robot/dynamics.cpp
+  src/robot/dynamics_batch.cpp
   src/robot/presets.cpp
   src/robot/inverse_kinematics.cpp
   src/robot/urdf.cpp

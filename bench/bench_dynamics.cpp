@@ -6,6 +6,7 @@
 #include <chrono>
 #include <random>
 
+#include "../src/robot/dynamics_batch.hpp"
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
@@ -51,6 +52,48 @@ void BM_RNEA(benchmark::State& state) {
     benchmark::DoNotOptimize(f.out.data());
     ++k;
   }
+}
+
+/// The batched RNEA over detail::kLanes states (the nominal evaluator's quadrature nodes), and
+/// `vs_single`: its time over kLanes single inverseDynamics calls at the same states,
+/// interleaved in the same loop. Time per iteration is one batch.
+void BM_RNEABatch(benchmark::State& state) {
+  using detail::kLanes;
+  using Clock = std::chrono::steady_clock;
+  Fixture f(static_cast<int>(state.range(0)));
+  const int n = f.model.dof();
+  std::vector<double> storage;
+  detail::DynamicsBatch batch(storage, n);
+  std::vector<double> q(static_cast<size_t>(64 * n)), qd(q.size()), qdd(q.size()),
+      tau(static_cast<size_t>(n * kLanes));
+  for (int k = 0; k < 64; ++k)  // lane l of batch b is state (16b + l) mod 64, joint-major
+    for (int j = 0; j < n; ++j) {
+      const auto at = static_cast<size_t>((k / kLanes) * n * kLanes + j * kLanes + k % kLanes);
+      q[at] = f.qs[static_cast<size_t>(k)][j];
+      qd[at] = f.qds[static_cast<size_t>(k)][j];
+      qdd[at] = f.xs[static_cast<size_t>(k)][j];
+    }
+  const DynamicsTerms rigid{.friction = false};
+  size_t b = 0;
+  double batched = 0.0, single = 0.0;
+  for (auto _ : state) {
+    const size_t off = (b % (64 / kLanes)) * static_cast<size_t>(n * kLanes);
+    const auto t0 = Clock::now();
+    detail::batchInverseDynamics(f.model, batch, &q[off], &qd[off], &qdd[off], tau.data(), rigid);
+    benchmark::DoNotOptimize(tau.data());
+    const auto t1 = Clock::now();
+    for (int l = 0; l < kLanes; ++l) {
+      const size_t k = (b % (64 / kLanes)) * kLanes + static_cast<size_t>(l);
+      inverseDynamics(f.model, f.ws, f.qs[k], f.qds[k], f.xs[k], f.out, rigid);
+      benchmark::DoNotOptimize(f.out.data());
+    }
+    const auto t2 = Clock::now();
+    batched += std::chrono::duration<double>(t1 - t0).count();
+    single += std::chrono::duration<double>(t2 - t1).count();
+    ++b;
+  }
+  state.counters["vs_single"] = batched / single;
+  state.counters["ns/state"] = 1e9 * batched / (static_cast<double>(state.iterations()) * kLanes);
 }
 
 void BM_MassMatrix(benchmark::State& state) {
@@ -157,6 +200,7 @@ void BM_UrdfVsDh(benchmark::State& state) {
 BENCHMARK(BM_UrdfVsDh)->DenseRange(0, 3);
 BENCHMARK(BM_ForwardKinematics)->Arg(3)->Arg(6)->Arg(7);
 BENCHMARK(BM_RNEA)->Arg(3)->Arg(6)->Arg(7);
+BENCHMARK(BM_RNEABatch)->Arg(3)->Arg(6)->Arg(7);
 BENCHMARK(BM_MassMatrix)->Arg(3)->Arg(6)->Arg(7);
 BENCHMARK(BM_ForwardDynamicsCRBA)->Arg(3)->Arg(6)->Arg(7);
 BENCHMARK(BM_ForwardDynamicsABA)->Arg(3)->Arg(6)->Arg(7);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "../src/robot/dynamics_batch.hpp"
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
@@ -142,6 +143,46 @@ TEST(Dynamics, PlacementsEqualTheirDhRows) {
       EXPECT_LT((Ma - Mb).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + Ma.cwiseAbs().maxCoeff()));
       EXPECT_NEAR(potentialEnergy(a, wa, q), potentialEnergy(b, wb, q),
                   1e-12 * (1.0 + std::abs(potentialEnergy(a, wa, q))));
+    }
+  }
+}
+
+// The batched RNEA equals inverseDynamics lane by lane, on random DH and placement chains with
+// prismatic joints, every combination of terms, and angles beyond the fast sine's range.
+TEST(Dynamics, BatchEqualsInverseDynamicsLaneByLane) {
+  using detail::kLanes;
+  std::mt19937_64 rng(4242);
+  for (int trial = 0; trial < 80; ++trial) {
+    const int n = 1 + trial % 7;
+    const RobotModel model(trial % 2 ? test::randomPlacementChain(rng, n)
+                                     : test::randomChain(rng, n));
+    Workspace ws(model);
+    std::vector<double> storage;
+    detail::DynamicsBatch batch(storage, n);
+    const DynamicsTerms terms{
+        .gravity = trial % 3 != 0, .friction = trial % 4 == 0, .armature = trial % 5 != 0};
+    std::vector<double> q(static_cast<size_t>(n * kLanes)), qd(q.size()), qdd(q.size()),
+        tau(q.size());
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < kLanes; ++l) {
+        const size_t k = static_cast<size_t>(j * kLanes + l);
+        const VectorXd r = test::randomVector(rng, 3, 1.0);
+        q[k] = 3.0 * r[0] + (trial == 7 && l == 3 ? 2e5 : 0.0);
+        qd[k] = 2.0 * r[1];
+        qdd[k] = 5.0 * r[2];
+      }
+    detail::batchInverseDynamics(model, batch, q.data(), qd.data(), qdd.data(), tau.data(), terms);
+    VectorXd ql(n), qdl(n), qddl(n), expected(n);
+    for (int l = 0; l < kLanes; ++l) {
+      for (int j = 0; j < n; ++j) {
+        const size_t k = static_cast<size_t>(j * kLanes + l);
+        ql[j] = q[k], qdl[j] = qd[k], qddl[j] = qdd[k];
+      }
+      inverseDynamics(model, ws, ql, qdl, qddl, expected, terms);
+      for (int j = 0; j < n; ++j)
+        EXPECT_NEAR(tau[static_cast<size_t>(j * kLanes + l)], expected[j],
+                    1e-12 * (1.0 + expected.cwiseAbs().maxCoeff()))
+            << "trial " << trial << " lane " << l << " joint " << j;
     }
   }
 }

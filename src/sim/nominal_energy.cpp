@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "../robot/dynamics_batch.hpp"
 #include "../util/gauss_legendre.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
@@ -270,11 +271,16 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
   const auto stride = static_cast<size_t>(kNodes);
   ws.coef.resize(nn * stride);
   ws.dcoef.resize(nn * stride);
+  // Per joint: the reference and τ at the panel's nodes (the batched dynamics' lanes), and
+  // q̇ and q̈ on the sign-change grid.
+  static_assert(kNodes == detail::kLanes, "one dynamics batch per panel");
+  ws.node_q.resize(nn * stride);
+  ws.node_qd.resize(nn * stride);
+  ws.node_qdd.resize(nn * stride);
   ws.node_tau.resize(nn * stride);
-  // Per joint: q̇ and q̈ of the reference at the panel's nodes, then on the sign-change grid.
-  const size_t motion_stride = stride + static_cast<size_t>(kGrid);
-  ws.node_qd.resize(nn * motion_stride);
-  ws.node_qdd.resize(nn * motion_stride);
+  ws.sign_qd.resize(nn * static_cast<size_t>(kGrid));
+  ws.sign_qdd.resize(nn * static_cast<size_t>(kGrid));
+  detail::DynamicsBatch batch(ws.batch, n);
   ws.panel_values.resize(nn * static_cast<size_t>(2 * kGrid + kNodes));
   // Initial panels: thirds of every smooth piece of [0, T] (between the reference's
   // breakpoints). Friction is not interpolated (F_s·tanh(q̇/ε) turns over within a few
@@ -302,16 +308,22 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
     const double c = 0.5 * (a + b), h = 0.5 * (b - a), inv_h = 1.0 / h;
     for (int i = 0; i < kNodes; ++i) {
       ref.evaluate(c + h * gl.x[static_cast<size_t>(i)], ws.q_ref, ws.qd_ref, ws.qdd_ref);
-      inverseDynamics(model, ws.dyn, ws.q_ref, ws.qd_ref, ws.qdd_ref, ws.tau, rigid);
-      ++dynamics_calls;
       for (int j = 0; j < n; ++j) {
-        ws.node_tau[static_cast<size_t>(j) * stride + static_cast<size_t>(i)] = ws.tau[j];
-        ws.node_qd[static_cast<size_t>(j) * motion_stride + static_cast<size_t>(i)] = ws.qd_ref[j];
-        ws.node_qdd[static_cast<size_t>(j) * motion_stride + static_cast<size_t>(i)] =
-            ws.qdd_ref[j];
-        tau_scale = std::max(tau_scale, std::abs(ws.tau[j]) + coulomb_[j]);
+        const size_t at = static_cast<size_t>(j) * stride + static_cast<size_t>(i);
+        ws.node_q[at] = ws.q_ref[j];
+        ws.node_qd[at] = ws.qd_ref[j];
+        ws.node_qdd[at] = ws.qdd_ref[j];
       }
     }
+    detail::batchInverseDynamics(model, batch, ws.node_q.data(), ws.node_qd.data(),
+                                 ws.node_qdd.data(), ws.node_tau.data(), rigid);
+    dynamics_calls += kNodes;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < kNodes; ++i)
+        tau_scale = std::max(
+            tau_scale,
+            std::abs(ws.node_tau[static_cast<size_t>(j) * stride + static_cast<size_t>(i)]) +
+                coulomb_[j]);
     // Legendre coefficients of the interpolant, all joints in one product.
     Eigen::Map<Eigen::MatrixXd> C(ws.coef.data(), kNodes, n);
     C.noalias() =
@@ -356,8 +368,8 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
     double grid_t[kGrid];
     for (int g = 0; g < kGrid; ++g) grid_t[g] = c + h * gridPoints()[static_cast<size_t>(g)];
     for (int j = 0; j < n; ++j) {
-      const size_t at = static_cast<size_t>(j) * motion_stride + stride;
-      ref.evaluateJointBatch(j, grid_t, kGrid, &ws.node_qd[at], &ws.node_qdd[at]);
+      const size_t at = static_cast<size_t>(j) * static_cast<size_t>(kGrid);
+      ref.evaluateJointBatch(j, grid_t, kGrid, &ws.sign_qd[at], &ws.sign_qdd[at]);
     }
     // Joint j's power anywhere on the panel (x in [−1, 1]): the interpolant in monomial form
     // (a, and its derivative da unless quasi-static) and the reference in closed form.
@@ -376,8 +388,10 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
         NominalEnergy& out = *way.out;
         const MotorParams& mot = motors_[static_cast<size_t>(j)];
         const double* cj = &ws.coef[static_cast<size_t>(j) * stride];
-        const double* qd_j = &ws.node_qd[static_cast<size_t>(j) * motion_stride];
-        const double* qdd_j = &ws.node_qdd[static_cast<size_t>(j) * motion_stride];
+        const double* qd_j = &ws.node_qd[static_cast<size_t>(j) * stride];
+        const double* qdd_j = &ws.node_qdd[static_cast<size_t>(j) * stride];
+        const double* qd_g = &ws.sign_qd[static_cast<size_t>(j) * static_cast<size_t>(kGrid)];
+        const double* qdd_g = &ws.sign_qdd[static_cast<size_t>(j) * static_cast<size_t>(kGrid)];
         const JointPower jp{1.0 / nkt_[j], mot.resistance, ken_[j], viscous_[j],
                             coulomb_[j],   mot.inductance, way.sign};
         // The interpolant as a polynomial in x, formed on first use off the panel's nodes.
@@ -400,7 +414,7 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
         jointPower(jp, quasi, inv_eps, inv_h, kNodes, &ws.node_tau[static_cast<size_t>(j) * stride],
                    quasi ? nullptr : &node_dtau(0, j), qd_j, qdd_j, in, vn, pn);
         jointPower(jp, quasi, inv_eps, inv_h, kGrid, &grid_tau(0, j),
-                   quasi ? nullptr : &grid_dtau(0, j), qd_j + stride, qdd_j + stride, ig, vg, pg);
+                   quasi ? nullptr : &grid_dtau(0, j), qd_g, qdd_g, ig, vg, pg);
         double p_scale = 0.0;
         const auto& effort = model.joint(j).limits.effort;
         auto limits = [&](const double* i, const double* V, const double* p, int count) {
@@ -415,8 +429,7 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
         };
         limits(ig, vg, pg, kGrid);
         limits(in, vn, pn, kNodes);
-        const bool smooth =
-            resolvedByOneRule(grid_x.data(), qd_j + stride, qdd_j + stride, kGrid, h, eps);
+        const bool smooth = resolvedByOneRule(grid_x.data(), qd_g, qdd_g, kGrid, h, eps);
         // Sign changes of p_j on the grid, located on the interpolant by regula falsi (Illinois).
         auto signChange = [&](double lo, double hi, double plo, double phi) {
           int side = 0;

@@ -166,11 +166,12 @@ struct ARMPLAN_API EdgeWorkspace {
   QuinticProfile profile;
   // Reference and feedforward voltage on the half-step grid, sample-major (k·n + j).
   std::vector<double> grid_q, grid_qd, grid_v, grid_iff;
-  // Nominal energy: panels to refine, Legendre coefficients of τ and dτ/dx per joint, τ at the
-  // panel's nodes, q̇ and q̈ at the nodes and on the sign-change grid, τ and dτ/dx on the grid
-  // and dτ/dx at the nodes.
+  // Nominal energy: panels to refine, Legendre coefficients of τ and dτ/dx per joint, the
+  // reference and τ at the panel's nodes, q̇ and q̈ on the sign-change grid, τ and dτ/dx on the
+  // grid and dτ/dx at the nodes, and the batched dynamics' scratch.
   std::vector<std::pair<double, double>> panels;
-  std::vector<double> coef, dcoef, node_tau, node_qd, node_qdd, panel_values;
+  std::vector<double> coef, dcoef, node_q, node_qd, node_qdd, node_tau, sign_qd, sign_qdd,
+      panel_values, batch;
 };
 
 /// Immutable simulator of rest-to-rest edges for one arm + motors + controller + integrator.
