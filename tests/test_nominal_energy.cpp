@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "../src/util/tanh.hpp"
 #include "armplan/actuation/dc_motor.hpp"
 #include "armplan/actuation/reference_profile.hpp"
 #include "armplan/robot/dynamics.hpp"
@@ -19,6 +20,26 @@
 
 using namespace armplan;
 using namespace armplan::test;
+
+// The friction loops' exp: within 2 ulp of std::exp over its whole range, at random points and
+// at the ends and the joins of its range reduction (x = k·ln 2 ± ln 2 / 2).
+TEST(EdgeSimulator, FrictionExpEqualsStdExp) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-40.1, 0.0);
+  std::vector<double> xs = {0.0, -0.0, -40.1, -40.0, -1e-300, -5e-324};
+  for (int k = 0; k <= 58; ++k)
+    for (double d : {-0.5, 0.5}) xs.push_back(std::min(0.0, -(k + d) * std::log(2.0)));
+  for (int s = 0; s < 200000; ++s) xs.push_back(u(rng));
+  double worst = 0.0;
+  for (double x : xs) {
+    if (x < -40.1) continue;
+    const double want = std::exp(x), got = detail::expNonPositive(x);
+    const double ulps = std::abs(got - want) / (std::nextafter(want, 2.0 * want + 1.0) - want);
+    worst = std::max(worst, ulps);
+    ASSERT_LE(ulps, 2.0) << "x " << x << " exp " << want << " got " << got;
+  }
+  std::printf("friction exp: worst %.2f ulp over %zu points\n", worst, xs.size());
+}
 
 TEST(EdgeSimulator, NominalEnergyEqualsTheRk4SimulationOnRandomEdges) {
   // Seeded random edges of 3-, 6- and 7-DoF chains, thesis and geared motors, quasi-static and

@@ -10,6 +10,7 @@
 
 #include "../robot/dynamics_batch.hpp"
 #include "../util/gauss_legendre.hpp"
+#include "../util/tanh.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/sim/edge_simulator.hpp"
@@ -129,19 +130,16 @@ bool resolvedByOneRule(const double* x, const double* qd, const double* qdd, int
   gap *= hs;
   jerk *= 1.5;
   if (min_speed - 0.75 * gap * max_acc >= kFlatFriction * eps) return true;
-  // The pole distance r at every sample, as array code (vectorised square roots).
-  const Eigen::Map<const Eigen::ArrayXd> QD(qd, count), QDD(qdd, count);
-  const auto A = QDD.abs();
-  double nearest = 0.0;
-  const auto H = (QD.square() + 0.25 * M_PI * M_PI * eps * eps).sqrt();
-  if (jerk > 0.0) {
-    nearest = ((A.square() + 2.0 * jerk * H).sqrt() - A).minCoeff() / jerk;
-  } else {
-    nearest = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < count; ++i)
-      if (qdd[i] != 0.0) nearest = std::min(nearest, H[i] / std::abs(qdd[i]));
+  // No pole closer than r0 = 0.7·hs + gap/2 to any sample: r >= r0 at sample i is, squared
+  // (both sides positive), hypot(q̇, πε/2)² >= (|q̈|·r0 + J·r0²/2)², no square roots needed.
+  const double r0 = 0.7 * hs + 0.5 * gap, reach = 0.5 * jerk * r0 * r0;
+  const double floor2 = 0.25 * M_PI * M_PI * eps * eps;
+  bool resolved = true;
+  for (int i = 0; i < count; ++i) {
+    const double need = std::abs(qdd[i]) * r0 + reach;
+    resolved &= qd[i] * qd[i] + floor2 >= need * need;
   }
-  return nearest - 0.5 * gap >= 0.7 * hs;
+  return resolved;
 }
 
 /// One joint's motor and friction constants in the power (per unit of the rigid-body torque).
@@ -157,35 +155,69 @@ struct JointPower {
 /// Current i, voltage V and power p = V·i of one joint at `count` points where the rigid-body
 /// torque is tau (dτ/dx = dtau, dynamic current only) and the reference has velocity qd and
 /// acceleration qdd, run forward (k.sign 1) or backward in time (−1: q̇ and dτ/dx change sign,
-/// τ and q̈ do not); the friction F_v·q̇ + F_c·tanh(q̇/ε) in closed form. Coefficient-wise array
-/// code (vectorised exp): tanh(u) = sign(u)·(1 − e^−2|u|)/(1 + e^−2|u|), exactly ±1 in double
-/// precision where |u| >= 20.
+/// τ and q̈ do not); the friction F_v·q̇ + F_c·tanh(q̇/ε) in closed form, tanh(u) =
+/// sign(u)·(1 − e^−2|u|)/(1 + e^−2|u|), exactly ±1 in double precision where |u| >= 20.
+/// Straight-line loops over the points (vectorised).
 void jointPower(const JointPower& k, bool quasi, double inv_eps, double inv_h, int count,
-                const double* tau, const double* dtau, const double* qd, const double* qdd,
-                double* i, double* V, double* p) {
+                const double* __restrict tau, const double* __restrict dtau,
+                const double* __restrict qd, const double* __restrict qdd, double* __restrict i,
+                double* __restrict V, double* __restrict p) {
   const double sign = k.sign;
-  using Map = Eigen::Map<Eigen::ArrayXd>;
-  using CMap = Eigen::Map<const Eigen::ArrayXd>;
-  const CMap T(tau, count);
-  const auto QD = sign * CMap(qd, count);
-  Map I(i, count), U(V, count), P(p, count);
-  if (QD.abs().minCoeff() * inv_eps >= kFlatFriction) {  // tanh(q̇/ε) = ±1 throughout
-    P = (QD < 0.0).select(Eigen::ArrayXd::Constant(count, -1.0), 1.0);
+  double min_speed = std::numeric_limits<double>::infinity();
+  for (int m = 0; m < count; ++m) min_speed = std::min(min_speed, std::abs(qd[m]));
+  double* f = p;  // tanh(q̇/ε), then the power
+  if (min_speed * inv_eps >= kFlatFriction) {
+    for (int m = 0; m < count; ++m) f[m] = sign * qd[m] < 0.0 ? -1.0 : 1.0;
   } else {
-    P = (-2.0 * inv_eps * QD.abs()).exp();
-    P = (1.0 - P) / (1.0 + P);
-    P = (QD < 0.0).select(-P, P);  // tanh(q̇/ε)
+    // |q̇| capped at 20ε (the cap a run-time value, so the compiler cannot fold the capped
+    // lanes into a branch).
+    const double cap = kFlatFriction / inv_eps;
+    for (int m = 0; m < count; ++m) {
+      const double v = sign * qd[m];
+      const double e = detail::expNonPositive(-2.0 * inv_eps * std::min(std::abs(v), cap));
+      const double t = (1.0 - e) / (1.0 + e);
+      f[m] = v < 0.0 ? -t : t;
+    }
   }
-  I = (T + k.viscous * QD + k.coulomb * P) * k.inv_nkt;
+  const double ki = k.inv_nkt, kv = k.viscous, kc = k.coulomb, kr = k.resistance, ke = k.ken;
   if (quasi) {
-    U = k.resistance * I + k.ken * QD;
+    for (int m = 0; m < count; ++m) {
+      const double v = sign * qd[m];
+      const double cur = (tau[m] + kv * v + kc * f[m]) * ki;
+      const double u = kr * cur + ke * v;
+      i[m] = cur;
+      V[m] = u;
+      p[m] = u * cur;
+    }
   } else {
-    const CMap D(dtau, count), QDD(qdd, count);
-    U = k.resistance * I + k.ken * QD +
-        k.inductance * k.inv_nkt *
-            (sign * D * inv_h + (k.viscous + k.coulomb * inv_eps * (1.0 - P.square())) * QDD);
+    const double kl = k.inductance * ki, kf = kc * inv_eps;
+    for (int m = 0; m < count; ++m) {
+      const double v = sign * qd[m];
+      const double cur = (tau[m] + kv * v + kc * f[m]) * ki;
+      const double u = kr * cur + ke * v +
+                       kl * (sign * dtau[m] * inv_h + (kv + kf * (1.0 - f[m] * f[m])) * qdd[m]);
+      i[m] = cur;
+      V[m] = u;
+      p[m] = u * cur;
+    }
   }
-  P = U * I;
+}
+
+/// jointPower at one point, in scalar code (the root finder's evaluations).
+double jointPowerAt(const JointPower& k, bool quasi, double inv_eps, double inv_h, double tau,
+                    double dtau, double qd, double qdd) {
+  const double v = k.sign * qd;
+  double f = v < 0.0 ? -1.0 : 1.0;  // tanh(q̇/ε)
+  if (std::abs(v) * inv_eps < kFlatFriction) {
+    const double e = std::exp(-2.0 * inv_eps * std::abs(v));
+    f *= (1.0 - e) / (1.0 + e);
+  }
+  const double i = (tau + k.viscous * v + k.coulomb * f) * k.inv_nkt;
+  double u = k.resistance * i + k.ken * v;
+  if (!quasi)
+    u += k.inductance * k.inv_nkt *
+         (k.sign * dtau * inv_h + (k.viscous + k.coulomb * inv_eps * (1.0 - f * f)) * qdd);
+  return u * i;
 }
 
 /// Whether an edge's torques are taken from q1 → q0 run backward (q1 before q0 in lexicographic
@@ -374,12 +406,14 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
     // Joint j's power anywhere on the panel (x in [−1, 1]): the interpolant in monomial form
     // (a, and its derivative da unless quasi-static) and the reference in closed form.
     auto powerAt = [&](const JointPower& k, int j, const double* a, const double* da, double x) {
-      double qd = 0.0, qdd = 0.0, tau = 0.0, dtau = 0.0, i = 0.0, V = 0.0, p = 0.0;
+      double qd = 0.0, qdd = 0.0, tau = a[kNodes - 1], dtau = 0.0;
       ref.evaluateJoint(j, c + h * x, qd, qdd);
-      horner(a, kNodes - 1, &x, 1, &tau);
-      if (!quasi) horner(da, kNodes - 2, &x, 1, &dtau);
-      jointPower(k, quasi, inv_eps, inv_h, 1, &tau, &dtau, &qd, &qdd, &i, &V, &p);
-      return p;
+      for (int m = kNodes - 2; m >= 0; --m) tau = tau * x + a[m];
+      if (!quasi) {
+        dtau = da[kNodes - 2];
+        for (int m = kNodes - 3; m >= 0; --m) dtau = dtau * x + da[m];
+      }
+      return jointPowerAt(k, quasi, inv_eps, inv_h, tau, dtau, qd, qdd);
     };
     auto clipped = [eta](double p) { return p >= 0.0 ? p : eta * p; };
     const auto& grid_x = gridPoints();
