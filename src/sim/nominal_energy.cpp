@@ -102,31 +102,48 @@ const std::array<double, kGrid * kNodes>& gridLegendre() {
   return t;
 }
 
+/// Sample points in [−1, 1], monotone, with what resolvedByOneRule needs of their spacing:
+/// the inverse gaps 1/|x_i − x_{i−1}| and the widest gap (the ends' included).
+template <int N>
+struct SamplePoints {
+  std::array<double, N> inv_dx{};
+  double gap = 0.0;
+  explicit SamplePoints(const double* points) {
+    gap = std::max(1.0 - std::abs(points[0]), 1.0 - std::abs(points[N - 1]));
+    for (int i = 0; i < N; ++i) {
+      if (i > 0) {
+        const double dx = std::abs(points[i] - points[i - 1]);
+        inv_dx[static_cast<size_t>(i)] = 1.0 / dx;
+        gap = std::max(gap, dx);
+      }
+    }
+  }
+};
+
 /// Whether one 16-node Gauss–Legendre rule integrates a joint's power on a piece
-/// of half-length `hs` [s] where the joint's q̇ and q̈ were sampled at the `count` points `x`
-/// (in [−1, 1], monotone). The power is a polynomial in t but for the friction's tanh(q̇/ε),
-/// whose poles lie where q̇ = iπε(k + ½). Where |q̇| >= kFlatFriction·ε on the whole piece the
-/// tanh is ±1 and the rule is exact (degree <= 30). Otherwise the nearest pole is estimated from
-/// each sample's q̇, q̈ and a bound J on the jerk (from the samples, with a 1.5 margin): q̇ moves
-/// by at most |q̈|·r + J·r²/2 within r of the sample, so no pole lies closer than the r where
-/// that reaches hypot(q̇, πε/2). When every pole is at least 0.7 half-lengths from the piece,
-/// the rule's error is below ~10^−9 relative (Bernstein ellipse ρ >= 1.9; ρ >= 3 for a pole
-/// beyond an end). This holds far from
-/// rest and on short pieces at rest (|q̇| ≪ ε, tanh near linear); elsewhere (a joint starting,
-/// stopping or reversing) the piece is split.
-bool resolvedByOneRule(const double* x, const double* qd, const double* qdd, int count, double hs,
+/// of half-length `hs` [s] where the joint's q̇ and q̈ were sampled at the points `at`. The power is
+/// a polynomial in t but for the friction's tanh(q̇/ε), whose poles lie where q̇ = iπε(k + ½). Where
+/// |q̇| >= kFlatFriction·ε on the whole piece the tanh is ±1 and the rule is exact (degree <= 30).
+/// Otherwise the nearest pole is estimated from each sample's q̇, q̈ and a bound J on the jerk (from
+/// the samples, with a 1.5 margin): q̇ moves by at most |q̈|·r + J·r²/2 within r of the sample, so no
+/// pole lies closer than the r where that reaches hypot(q̇, πε/2). When every pole is at least 0.7
+/// half-lengths from the piece, the rule's error is below ~10^−9 relative (Bernstein ellipse ρ
+/// >= 1.9; ρ >= 3 for a pole beyond an end). This holds far from rest and on short pieces at rest
+/// (|q̇| ≪ ε, tanh near linear); elsewhere (a joint starting, stopping or reversing) the piece is
+/// split.
+template <int N>
+bool resolvedByOneRule(const SamplePoints<N>& at, const double* qd, const double* qdd, double hs,
                        double eps) {
+  constexpr int count = N;
   double max_acc = 0.0, min_speed = std::numeric_limits<double>::infinity(), jerk = 0.0;
-  double gap = std::max(1.0 - std::abs(x[0]), 1.0 - std::abs(x[count - 1]));
+  double gap = at.gap;
   for (int i = 0; i < count; ++i) {
     max_acc = std::max(max_acc, std::abs(qdd[i]));
     min_speed = std::min(min_speed, std::abs(qd[i]));
-    if (i > 0) {
-      const double dx = std::abs(x[i] - x[i - 1]);
-      gap = std::max(gap, dx);
-      jerk = std::max(jerk, std::abs(qdd[i] - qdd[i - 1]) / (hs * dx));
-    }
+    if (i > 0)
+      jerk = std::max(jerk, std::abs(qdd[i] - qdd[i - 1]) * at.inv_dx[static_cast<size_t>(i)]);
   }
+  jerk /= hs;
   gap *= hs;
   jerk *= 1.5;
   if (min_speed - 0.75 * gap * max_acc >= kFlatFriction * eps) return true;
@@ -140,6 +157,17 @@ bool resolvedByOneRule(const double* x, const double* qd, const double* qdd, int
     resolved &= qd[i] * qd[i] + floor2 >= need * need;
   }
   return resolved;
+}
+
+/// The sign-change grid and the Gauss–Legendre nodes as sample points.
+const SamplePoints<kGrid>& gridSamples() {
+  static const SamplePoints<kGrid> t(gridPoints().data());
+  return t;
+}
+
+const SamplePoints<kNodes>& nodeSamples() {
+  static const SamplePoints<kNodes> t(gaussLegendre().x.data());
+  return t;
 }
 
 /// One joint's motor and friction constants in the power (per unit of the rigid-body torque).
@@ -463,7 +491,7 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
         };
         limits(ig, vg, pg, kGrid);
         limits(in, vn, pn, kNodes);
-        const bool smooth = resolvedByOneRule(grid_x.data(), qd_g, qdd_g, kGrid, h, eps);
+        const bool smooth = resolvedByOneRule(gridSamples(), qd_g, qdd_g, h, eps);
         // Sign changes of p_j on the grid, located on the interpolant by regula falsi (Illinois).
         auto signChange = [&](double lo, double hi, double plo, double phi) {
           int side = 0;
@@ -566,8 +594,7 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
             at[i] = c + h * xs[i];
           }
           ref.evaluateJointBatch(j, at, kNodes, qd, qdd);
-          if (!resolved && !resolvedByOneRule(gl.x.data(), qd, qdd, kNodes, h * hm, eps))
-            return false;
+          if (!resolved && !resolvedByOneRule(nodeSamples(), qd, qdd, h * hm, eps)) return false;
           // τ (and dτ/dx) at the points.
           monomials();
           double ts[kNodes], ds[kNodes];
