@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "../src/util/gauss_legendre.hpp"
 #include "../src/util/tanh.hpp"
 #include "armplan/actuation/dc_motor.hpp"
 #include "armplan/actuation/reference_profile.hpp"
@@ -312,4 +313,82 @@ TEST(EdgeSimulator, NominalEnergyLocatesSignChangesCloserThanItsSearchGrid) {
   }
   EXPECT_GE(compared, 20);
   EXPECT_GE(narrow, 1) << "no pair of sign changes inside one grid cell in the population";
+}
+
+TEST(EdgeSimulator, NominalEnergyChecksTheLimitsAtItsNodesAndGrid) {
+  // The current, voltage and torque limits are checked at every panel's 16 nodes and 17 grid
+  // points. Seeded random 3-panel edges (48 dynamics calls: the panels are the thirds of the
+  // motion), quasi-static current: the oracle computes each joint's |i|, |V| and |τ| at those
+  // points with motorCommands, and a limit set between the largest value at the nodes and the
+  // largest on the grid, where the nodes' is larger, must be reported; one just above both must
+  // not. Catches a node check skipped where it was needed.
+  const detail::GaussLegendre& gl = detail::gaussLegendre();
+  std::mt19937_64 rng(404);
+  int node_only = 0, trials = 0;
+  for (int trial = 0; trial < 200 && (node_only < 24 || trials < 12); ++trial) {
+    const int n = trial % 2 == 0 ? 3 : 6;
+    const RobotModel arm(test::randomChain(rng, n, false, true));
+    SimulationParams sp;
+    sp.electrical = ElectricalModel::QuasiStatic;
+    MotorParams m = motorPreset(MotorPreset::Geared);
+    m.voltage_limit.reset();
+    m.current_limit.reset();
+    const EdgeSimulator free_sim(arm, motors(n, m), {}, sp);
+    EdgeWorkspace ws(free_sim);
+    const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.0), q1 = randomConfig(rng, arm, 1.0);
+    const NominalEnergy e = free_sim.nominalEnergy(ws, q0, q1);
+    if (!e.ok() || e.dynamics_calls != 48) continue;
+    ++trials;
+    // Per joint and quantity (current, voltage, torque): the largest magnitude at the nodes and
+    // on the grid.
+    const QuinticProfile ref(q0, q1, e.duration);
+    Workspace dyn(arm);
+    Eigen::VectorXd q(n), qd(n), qdd(n), cur(n), volt(n);
+    Eigen::MatrixXd at_nodes = Eigen::MatrixXd::Zero(3, n), on_grid = at_nodes;
+    auto sample = [&](double t, Eigen::MatrixXd& peak) {
+      ref.evaluate(t, q, qd, qdd);
+      free_sim.motorCommands(dyn, q, qd, qdd, cur, volt);
+      for (int j = 0; j < n; ++j) {
+        const double nkt = free_sim.motors()[static_cast<size_t>(j)].torquePerAmp();
+        peak(0, j) = std::max(peak(0, j), std::abs(cur[j]));
+        peak(1, j) = std::max(peak(1, j), std::abs(volt[j]));
+        peak(2, j) = std::max(peak(2, j), std::abs(cur[j]) * nkt);
+      }
+    };
+    for (int p = 0; p < 3; ++p) {
+      const double c = (p + 0.5) * e.duration / 3.0, h = 0.5 * e.duration / 3.0;
+      for (double x : gl.x) sample(c + h * x, at_nodes);
+      for (int g = 0; g <= 16; ++g) sample(c + h * (-1.0 + g / 8.0), on_grid);
+    }
+    for (int j = 0; j < n; ++j)
+      for (int what = 0; what < 3; ++what) {
+        const double nodes = at_nodes(what, j), grid = on_grid(what, j);
+        auto with = [&](double limit) {
+          std::vector<MotorParams> ms = motors(n, m);
+          if (what == 0) ms[static_cast<size_t>(j)].current_limit = limit;
+          if (what == 1) ms[static_cast<size_t>(j)].voltage_limit = limit;
+          RobotSpec spec = arm.spec();
+          if (what == 2) spec.joints[static_cast<size_t>(j)].limits.effort = limit;
+          const RobotModel limited(spec);
+          const EdgeSimulator sim(limited, ms, {}, sp);
+          EdgeWorkspace w(sim);
+          return sim.nominalEnergy(w, q0, q1);
+        };
+        const char* names[] = {"current", "voltage", "torque"};
+        auto hit = [&](const NominalEnergy& r) {
+          return what == 0   ? r.status == EdgeStatus::CurrentLimit
+                 : what == 1 ? !r.exact
+                             : r.status == EdgeStatus::TorqueLimit;
+        };
+        const std::string where =
+            "trial " + std::to_string(trial) + " joint " + std::to_string(j) + " " + names[what];
+        EXPECT_FALSE(hit(with(std::max(nodes, grid) * (1.0 + 1e-9)))) << where;
+        if (nodes > grid * (1.0 + 1e-6)) {
+          ++node_only;
+          EXPECT_TRUE(hit(with(0.5 * (nodes + grid)))) << where;
+        }
+      }
+  }
+  EXPECT_GE(trials, 10);
+  EXPECT_GE(node_only, 24);
 }

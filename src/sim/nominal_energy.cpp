@@ -473,8 +473,6 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
         // The power at the panel's nodes (where the interpolant is the computed torque) and on
         // the sign-change grid, and the limits at both.
         double pn[kNodes], in[kNodes], vn[kNodes], pg[kGrid], ig[kGrid], vg[kGrid];
-        jointPower(jp, quasi, inv_eps, inv_h, kNodes, &ws.node_tau[static_cast<size_t>(j) * stride],
-                   quasi ? nullptr : &node_dtau(0, j), qd_j, qdd_j, in, vn, pn);
         jointPower(jp, quasi, inv_eps, inv_h, kGrid, &grid_tau(0, j),
                    quasi ? nullptr : &grid_dtau(0, j), qd_g, qdd_g, ig, vg, pg);
         double p_scale = 0.0;
@@ -490,8 +488,25 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
           }
         };
         limits(ig, vg, pg, kGrid);
-        limits(in, vn, pn, kNodes);
         const bool smooth = resolvedByOneRule(gridSamples(), qd_g, qdd_g, h, eps);
+        // The power at the nodes: the panel's integral where it is smooth; elsewhere only the
+        // limits need it, and at quasi-static current a bound that clears them spares it
+        // (|i| <= (|τ| + F_v·|q̇| + F_c)/(N·K_t), |V| <= R·|i| + N·K_e·|q̇|).
+        const double* tau_n = &ws.node_tau[static_cast<size_t>(j) * stride];
+        bool node_power = smooth || !quasi;
+        for (int k = 0; k < kNodes && !node_power; ++k) {
+          const double ib =
+              (std::abs(tau_n[k]) + jp.viscous * std::abs(qd_j[k]) + jp.coulomb) * jp.inv_nkt;
+          node_power = (mot.current_limit && ib > *mot.current_limit) ||
+                       (effort && ib * nkt_[j] > *effort) ||
+                       (mot.voltage_limit &&
+                        mot.resistance * ib + ken_[j] * std::abs(qd_j[k]) > *mot.voltage_limit);
+        }
+        if (node_power) {
+          jointPower(jp, quasi, inv_eps, inv_h, kNodes, tau_n, quasi ? nullptr : &node_dtau(0, j),
+                     qd_j, qdd_j, in, vn, pn);
+          limits(in, vn, pn, kNodes);
+        }
         // Sign changes of p_j on the grid, located on the interpolant by regula falsi (Illinois).
         auto signChange = [&](double lo, double hi, double plo, double phi) {
           int side = 0;
