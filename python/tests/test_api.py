@@ -2,6 +2,7 @@
 release the GIL (another Python thread runs meanwhile)."""
 import ast
 import pathlib
+import re
 import threading
 import time
 
@@ -22,12 +23,19 @@ def test_status_codes_are_enums():
     assert {s.name for s in armplan.AttachStatus} >= {"Attached", "InCollision", "Isolated"}
 
 
-def test_roadmap_build_releases_the_gil(scenario):
+def test_roadmap_build_releases_the_gil(scenario, tmp_path):
+    # The PUMA 560 cell with 1000 roadmap nodes: a build of a few hundred milliseconds (the
+    # shipped 160 nodes can take less than the 50 ms the check below needs).
+    text = pathlib.Path(scenario("puma560_cell")).read_text()
+    bigger = re.sub(r"roadmap: \{nodes: [0-9]+,", "roadmap: {nodes: 1000,", text)
+    assert bigger != text
+    path = tmp_path / "puma560_cell_1000.yaml"
+    path.write_text(bigger)
     done = threading.Event()
     built = []
 
     def build():
-        built.append(armplan.Scenario.load(scenario("puma560_cell")).motion_planner())
+        built.append(armplan.Scenario.load(str(path)).motion_planner())
         done.set()
 
     worker = threading.Thread(target=build)
@@ -39,6 +47,6 @@ def test_roadmap_build_releases_the_gil(scenario):
         time.sleep(0.001)
     worker.join()
     elapsed = time.perf_counter() - start
-    assert built and built[0].num_nodes > 100
+    assert built and built[0].num_nodes > 900
     # While the C++ build ran, this thread kept running: about one tick per millisecond.
     assert elapsed > 0.05 and ticks > 0.3 * elapsed / 0.001, (ticks, elapsed)
