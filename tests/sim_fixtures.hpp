@@ -13,13 +13,19 @@
 
 namespace armplan::test {
 
-/// Motor with K_e = K_t (SI-consistent) and an inductance that is stable at dt = 1 ms.
-inline MotorParams consistentMotor() {
-  MotorParams m = motorPreset(MotorPreset::Geared);
-  m.back_emf_constant = m.torque_constant;
-  m.inductance = 5e-3;
+/// A preset motor without its voltage and current limits.
+inline MotorParams unlimitedMotor(MotorPreset preset = MotorPreset::Geared) {
+  MotorParams m = motorPreset(preset);
   m.voltage_limit.reset();
   m.current_limit.reset();
+  return m;
+}
+
+/// Motor with K_e = K_t (SI-consistent) and an inductance that is stable at dt = 1 ms.
+inline MotorParams consistentMotor() {
+  MotorParams m = unlimitedMotor();
+  m.back_emf_constant = m.torque_constant;
+  m.inductance = 5e-3;
   return m;
 }
 

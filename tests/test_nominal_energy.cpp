@@ -91,9 +91,7 @@ TEST(EdgeSimulator, Rk4ConvergesToTheNominalEnergyAtFourthOrder) {
   for (int trial = 0; trial < 12; ++trial) {
     const int n = trial % 2 == 0 ? 3 : 6;
     const RobotModel arm(test::randomChain(rng, n, false, false));
-    MotorParams m = motorPreset(MotorPreset::Geared);
-    m.voltage_limit.reset();
-    m.current_limit.reset();
+    const MotorParams m = unlimitedMotor();
     const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
     double prev = 0.0;
     SimulationParams probe;
@@ -216,9 +214,7 @@ TEST(EdgeSimulator, NominalEnergyEqualsABruteForceQuadratureOfTheMotorPower) {
     sp.regeneration_efficiency = trial % 3 == 1 ? 0.6 : 1.0;
     sp.dt = 2e-4;  // RK4 is not run; the dynamic current only needs a stable step
     sp.electrical = trial % 2 == 0 ? ElectricalModel::QuasiStatic : ElectricalModel::Dynamic;
-    MotorParams m = motorPreset(MotorPreset::Geared);
-    m.voltage_limit.reset();
-    m.current_limit.reset();
+    const MotorParams m = unlimitedMotor();
     const EdgeSimulator sim(arm, motors(n, m), {}, sp);
     EdgeWorkspace ws(sim);
     const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.5), q1 = randomConfig(rng, arm, 1.5);
@@ -330,9 +326,7 @@ TEST(EdgeSimulator, NominalEnergyChecksTheLimitsAtItsNodesAndGrid) {
     const RobotModel arm(test::randomChain(rng, n, false, true));
     SimulationParams sp;
     sp.electrical = ElectricalModel::QuasiStatic;
-    MotorParams m = motorPreset(MotorPreset::Geared);
-    m.voltage_limit.reset();
-    m.current_limit.reset();
+    const MotorParams m = unlimitedMotor();
     const EdgeSimulator free_sim(arm, motors(n, m), {}, sp);
     EdgeWorkspace ws(free_sim);
     const Eigen::VectorXd q0 = randomConfig(rng, arm, 1.0), q1 = randomConfig(rng, arm, 1.0);

@@ -279,9 +279,7 @@ TEST(EdgeSimulator, ConsistentHeuristicBoundHolds) {
     const RobotModel arm(planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}));
     SimulationParams sp;
     sp.electrical = ElectricalModel::Auto;
-    MotorParams m = motorPreset(preset);
-    m.voltage_limit.reset();
-    m.current_limit.reset();
+    const MotorParams m = unlimitedMotor(preset);
     const EdgeSimulator sim(arm, motors(3, m), {}, sp);
     EdgeWorkspace ws(sim);
     Workspace dws(sim.model());

@@ -224,9 +224,7 @@ TEST(SmoothTrajectory, MotorCommandsIntegrateToTheNominalEnergy) {
   for (int trial = 0; trial < 12; ++trial) {
     const int n = trial % 3 == 0 ? 3 : trial % 3 == 1 ? 6 : 7;
     const RobotModel arm(test::randomChain(rng, n, false, true));
-    MotorParams m = motorPreset(MotorPreset::Geared);
-    m.voltage_limit.reset();
-    m.current_limit.reset();
+    const MotorParams m = test::unlimitedMotor();
     SimulationParams sp;
     sp.electrical = ElectricalModel::QuasiStatic;
     sp.regeneration = trial % 2 == 1;

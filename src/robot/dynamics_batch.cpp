@@ -27,36 +27,12 @@ constexpr int L = kLanes;
 /// sin and cos of x[l] for every lane: sinCos' polynomial with its quadrant switch as selects
 /// (so the lane loop vectorises); lanes outside its range fall back to sinCos itself.
 void sinCosLanes(const double* x, double* s_out, double* c_out) {
-  constexpr double kTwoOverPi = 0.63661977236758134308;
-  constexpr double kPio2a = 1.57079625129699707031e0;
-  constexpr double kPio2b = 7.54978941586159635335e-8;
-  constexpr double kPio2c = 5.39030285815811905290e-15;
   constexpr double kRound = 6755399441055744.0;  // 1.5·2^52
   bool wide = false;
   ARMPLAN_LANES
   for (int l = 0; l < L; ++l) {
-    const double t = x[l] * kTwoOverPi + kRound;
-    const double k = t - kRound;
-    const double r = ((x[l] - k * kPio2a) - k * kPio2b) - k * kPio2c;
-    const double z = r * r;
-    const double ps = ((((1.58962301576546568060e-10 * z - 2.50507477628578072866e-8) * z +
-                         2.75573136213857245213e-6) *
-                            z -
-                        1.98412698295895385996e-4) *
-                           z +
-                       8.33333333332211858878e-3) *
-                          z -
-                      1.66666666666666307295e-1;
-    const double pc = ((((-1.13585365213876817300e-11 * z + 2.08757008419747316778e-9) * z -
-                         2.75573141792967388112e-7) *
-                            z +
-                        2.48015872888517045348e-5) *
-                           z -
-                       1.38888888888730564116e-3) *
-                          z +
-                      4.16666666666665929218e-2;
-    const double s = r + r * z * ps;
-    const double c = 1.0 - 0.5 * z + z * z * pc;
+    const detail::SinCosReduced red = detail::sinCosReduced(x[l]);
+    const double s = red.s, c = red.c, k = red.k;
     // The quadrant k mod 4 as r = k − 4·round(k/4) in {−2, ..., 2} (double compares only:
     // baseline SSE2 has no 64-bit integer compare).
     const double r4 = k - 4.0 * ((0.25 * k + kRound) - kRound);
@@ -68,7 +44,7 @@ void sinCosLanes(const double* x, double* s_out, double* c_out) {
   }
   ARMPLAN_LANES
   for (int l = 0; l < L; ++l) wide |= !(std::abs(x[l]) < 1e5);
-  if (wide) ARMPLAN_LANES
+  if (!wide) return;
   for (int l = 0; l < L; ++l) {
     const SinCos sc = sinCos(x[l]);
     s_out[l] = sc.s;

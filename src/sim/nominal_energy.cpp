@@ -110,12 +110,10 @@ struct SamplePoints {
   double gap = 0.0;
   explicit SamplePoints(const double* points) {
     gap = std::max(1.0 - std::abs(points[0]), 1.0 - std::abs(points[N - 1]));
-    for (int i = 0; i < N; ++i) {
-      if (i > 0) {
-        const double dx = std::abs(points[i] - points[i - 1]);
-        inv_dx[static_cast<size_t>(i)] = 1.0 / dx;
-        gap = std::max(gap, dx);
-      }
+    for (int i = 1; i < N; ++i) {
+      const double dx = std::abs(points[i] - points[i - 1]);
+      inv_dx[static_cast<size_t>(i)] = 1.0 / dx;
+      gap = std::max(gap, dx);
     }
   }
 };
