@@ -12,11 +12,13 @@
 
 #include "armplan/error.hpp"
 #include "armplan/planning/motion_planner.hpp"
+#include "armplan/robot/dynamics.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/scenario/executor.hpp"
 #include "armplan/scenario/scenario.hpp"
 #include "armplan/trajectory/trajectory_stage.hpp"
+#include "random_robot.hpp"
 
 using namespace armplan;
 
@@ -298,4 +300,82 @@ TEST(TrajectoryStage, ReplansFromTheMovingStateWithoutStopping) {
   EXPECT_LT(r.max_tracking_error, 1e-3);
   // Misuse.
   EXPECT_THROW((void)p.planner->replanFrom(current, current.duration()), Error);
+}
+
+TEST(TrajectoryStage, RandomRoutesKeepTheMotorLimitsOnADenseGrid) {
+  // Seeded: random 3- and 6-DoF chains (some prismatic) with geared motors, random routes in an
+  // empty world. Each joint's current and voltage limits (and on some, its effort limit) are
+  // set 0-5 % above the peaks of the route's rest-to-rest chain, so they bind on the faster
+  // smooth motion. Oracle: the feedforward current, voltage and torque (motorCommands, the
+  // model the drives follow) every 0.2 ms of the returned trajectory.
+  int smooth = 0;
+  constexpr int kTrials = 16;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(7000 + trial));
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const int n = trial % 2 ? 6 : 3, m = 3 + trial % 7;
+    RobotSpec spec = test::randomChain(rng, n, trial % 4 == 3);
+    for (auto& j : spec.joints) {
+      j.limits.lower = -3.0, j.limits.upper = 3.0;
+      j.limits.velocity = 1.0 + 0.5 * u(rng);
+      j.limits.acceleration = 3.0 + u(rng);
+    }
+    SimulationParams sp;
+    sp.dt = 2e-4;  // stable for the light links the random arms may have
+    sp.regeneration = trial % 3 != 0;
+    sp.electrical = ElectricalModel::QuasiStatic;
+    std::vector<MotorParams> motors(static_cast<size_t>(n), motorPreset(MotorPreset::Geared));
+    Eigen::MatrixXd w(n, m);
+    w.col(0).setZero();
+    for (int k = 1; k < m; ++k)
+      for (int j = 0; j < n; ++j) w(j, k) = w(j, k - 1) + 0.4 * u(rng);
+    // Peak |i_j| and |V_j| of a trajectory every 0.2 ms, and its worst ratio to the limits.
+    struct Peaks {
+      Eigen::VectorXd current, voltage;
+      double worst = 0.0;
+    };
+    auto peaks = [&](const EdgeSimulator& sim, const SmoothTrajectory& tr) {
+      const RobotModel& model = sim.model();
+      Workspace dyn(model);
+      Eigen::VectorXd q(n), qd(n), qdd(n), i(n), V(n);
+      Peaks p{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
+      for (double s = 0.0; s <= tr.duration(); s += 2e-4) {
+        tr.sample(s, q, qd, qdd);
+        sim.motorCommands(dyn, q, qd, qdd, i, V);
+        p.current = p.current.cwiseMax(i.cwiseAbs());
+        p.voltage = p.voltage.cwiseMax(V.cwiseAbs());
+      }
+      for (int j = 0; j < n; ++j) {
+        const MotorParams& mo = sim.motors()[static_cast<size_t>(j)];
+        if (mo.current_limit) p.worst = std::max(p.worst, p.current[j] / *mo.current_limit);
+        if (mo.voltage_limit) p.worst = std::max(p.worst, p.voltage[j] / *mo.voltage_limit);
+        if (const auto& e = model.joint(j).limits.effort)
+          p.worst = std::max(p.worst, p.current[j] * mo.torquePerAmp() / *e);
+      }
+      return p;
+    };
+    const RobotModel unlimited(spec);
+    const EdgeSimulator probe(unlimited, motors, ControllerParams{}, sp);
+    const Peaks chain =
+        peaks(probe, SmoothTrajectory::restToRest(unlimited, w, probe.controller().min_duration));
+    for (int j = 0; j < n; ++j) {
+      const double f = 1.0 + 0.05 * (0.5 + 0.5 * u(rng));
+      MotorParams& mo = motors[static_cast<size_t>(j)];
+      if (trial % 3 != 2) mo.current_limit = f * std::max(chain.current[j], 1e-3);
+      if (trial % 3 != 1) mo.voltage_limit = f * std::max(chain.voltage[j], 1e-3);
+      if (trial % 5 == 4)
+        spec.joints[static_cast<size_t>(j)].limits.effort =
+            f * std::max(chain.current[j], 1e-3) * mo.torquePerAmp();
+    }
+    const RobotModel arm(spec);
+    const EdgeSimulator sim(arm, motors, ControllerParams{}, sp);
+    const CollisionChecker checker(arm, World{});
+    const TrajectoryResult t = smoothRoute(sim, checker, w, TrajectoryOptions{});
+    EXPECT_LE(t.energy, t.rest_to_rest_energy) << "trial " << trial;
+    smooth += t.status == TrajectoryStatus::Smooth;
+    EXPECT_LE(peaks(sim, t.trajectory).worst, 1.0 + 1e-9)
+        << "trial " << trial << ": " << toString(t.status);
+  }
+  EXPECT_GE(smooth, kTrials * 3 / 4);  // the limits bind, yet most routes get a smooth motion
+  std::printf("%d of %d routes smooth within their motor limits\n", smooth, kTrials);
 }
