@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <random>
 #include <string>
@@ -378,4 +379,113 @@ TEST(TrajectoryStage, RandomRoutesKeepTheMotorLimitsOnADenseGrid) {
   }
   EXPECT_GE(smooth, kTrials * 3 / 4);  // the limits bind, yet most routes get a smooth motion
   std::printf("%d of %d routes smooth within their motor limits\n", smooth, kTrials);
+}
+
+TEST(TrajectoryStage, ReplansFromRandomMovingStatesSafely) {
+  // Seeded: planar arms among random boxes follow their smooth trajectory; at a random moment
+  // replanFrom runs in the unchanged world, then with a small crate where the tip will be a
+  // little later (on the motion: it must turn or stop) or anywhere near the arm. Every answer
+  // starts from the arm's state C², keeps every limit on a 1 ms grid and is collision-free by a
+  // dense bare check of the world it was planned in; a smooth or continuing one ends at the
+  // goal. In the unchanged world the arm never brakes: the rest of its motion is still valid.
+  std::map<std::string, int> outcome;
+  int cases = 0;
+  for (int trial = 0; trial < 28; ++trial) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(3000 + trial));
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    RobotSpec spec = planarArm({0.3 + 0.3 * u(rng), 0.2 + 0.3 * u(rng), 0.1 + 0.2 * u(rng)},
+                               {2.0, 1.5, 1.0}, 0.03);
+    for (auto& j : spec.joints) {
+      j.limits.velocity = 1.0 + u(rng);
+      j.limits.acceleration = 2.0 + 2.0 * u(rng);
+    }
+    const RobotModel arm(spec);
+    auto box = [&](const std::string& name, const Eigen::Vector3d& at, double side) {
+      Obstacle o;
+      o.name = name;
+      o.shape.kind = Shape::Kind::Box;
+      o.shape.pose = Eigen::Translation3d(at) * Eigen::Isometry3d::Identity();
+      o.shape.size = Eigen::Vector3d(side * (0.5 + u(rng)), side * (0.5 + u(rng)), 1.0);
+      return o;
+    };
+    World world;
+    for (int k = 0; k < 3; ++k) {
+      const double a = 2 * M_PI * u(rng), r = 0.5 + 0.5 * u(rng);
+      world.obstacles.push_back(
+          box("box" + std::to_string(k), {r * std::cos(a), r * std::sin(a), 0.0}, 0.13));
+    }
+    SimulationParams sp;
+    sp.dt = 1e-3;
+    sp.evaluation = EnergyEvaluation::Fast;
+    auto sim = std::make_unique<EdgeSimulator>(
+        arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+    MotionPlannerOptions opt;
+    opt.roadmap.nodes = 80;
+    opt.roadmap.seed = static_cast<std::uint64_t>(trial + 1);
+    const auto padded = makeRoadmapChecker(CollisionChecker(arm, world), opt.roadmap);
+    CollisionWorkspace pws(*padded);
+    Eigen::VectorXd start(3), goal(3), q(3), qd(3), qdd(3);
+    bool found = false;
+    for (int attempt = 0; attempt < 200 && !found; ++attempt) {
+      for (int j = 0; j < 3; ++j) start[j] = -3.0 + 6.0 * u(rng), goal[j] = -3.0 + 6.0 * u(rng);
+      found =
+          padded->isValid(pws, start) && padded->isValid(pws, goal) && (goal - start).norm() > 2.0;
+    }
+    ASSERT_TRUE(found);
+    MotionPlanner planner(arm, std::move(sim), world, start, goal, opt);
+    const PlanResult plan = planner.plan();
+    if (!plan.found() || plan.path.size() < 3) continue;
+    const TrajectoryResult followed = planner.smoothTrajectory(plan.path);
+    if (followed.status != TrajectoryStatus::Smooth) continue;
+    ++cases;
+    const SmoothTrajectory& current = followed.trajectory;
+    const double t = (0.05 + 0.8 * u(rng)) * current.duration();
+    auto check = [&](const TrajectoryResult& r, const std::string& what) {
+      ++outcome[toString(r.status)];
+      if (r.status == TrajectoryStatus::Unsafe) return;  // nothing is safe (see below)
+      expectJoinsAndKeepsLimits(arm, current, t, r.trajectory, what);
+      const CollisionChecker bare(arm, planner.world());
+      CollisionWorkspace ws(bare);
+      for (double s = 0.0; s <= r.duration; s += 5e-4) {
+        r.trajectory.sample(s, q, qd, qdd);
+        ASSERT_TRUE(bare.isValid(ws, q)) << what << " at " << s;
+      }
+      EXPECT_TRUE(std::isfinite(r.energy)) << what;
+      if (r.status == TrajectoryStatus::Smooth || r.status == TrajectoryStatus::Continuing) {
+        r.trajectory.sample(r.duration, q, qd, qdd);
+        EXPECT_LT((q - goal).norm(), 1e-9) << what;
+      }
+    };
+    const std::string what = "trial " + std::to_string(trial);
+    const TrajectoryResult same = planner.replanFrom(current, t);
+    EXPECT_TRUE(same.status == TrajectoryStatus::Smooth ||
+                same.status == TrajectoryStatus::Continuing)
+        << what << ", unchanged world: " << toString(same.status) << " (" << same.reason << ")";
+    check(same, what + ", unchanged world");
+    // The crate: where the tip will be shortly after t, or anywhere within the arm's reach.
+    Workspace fk(arm);
+    current.sample(std::min(t + (0.05 + 0.3 * u(rng)) * current.duration(), current.duration()), q,
+                   qd, qdd);
+    forwardKinematics(arm, fk, q);
+    Eigen::Vector3d at = tipPose(arm, fk).translation();
+    if (trial % 2) {
+      const double a = 2 * M_PI * u(rng), r = 1.1 * u(rng);
+      at = {r * std::cos(a), r * std::sin(a), 0.0};
+    }
+    (void)planner.addObstacle(box("crate", at, 0.06));
+    const CollisionChecker bare(arm, planner.world());
+    CollisionWorkspace ws(bare);
+    current.sample(t, q, qd, qdd);
+    if (!bare.isValid(ws, q)) continue;  // the crate on the arm itself
+    const TrajectoryResult r = planner.replanFrom(current, t);
+    check(r, what + " with the crate: " + toString(r.status) + " (" + r.reason + ")");
+    if (r.status == TrajectoryStatus::Unsafe) {  // then even the padded braking collides
+      const TrajectoryResult b = brakeToRest(*planner.simulator(), planner.roadmapChecker(),
+                                             current, t, TrajectoryOptions{});
+      EXPECT_EQ(b.status, TrajectoryStatus::Unsafe) << what;
+    }
+  }
+  EXPECT_GE(cases, 12);
+  EXPECT_GE(outcome["continuing"], 1);  // a crate off the motion, no smooth join
+  for (const auto& [k, v] : outcome) std::printf("%s: %d\n", k.c_str(), v);
 }

@@ -107,7 +107,8 @@ void bindPlanner(nb::module_& m) {
       .value("Smooth", TrajectoryStatus::Smooth)
       .value("RestToRest", TrajectoryStatus::RestToRest)
       .value("Braking", TrajectoryStatus::Braking)
-      .value("Unsafe", TrajectoryStatus::Unsafe);
+      .value("Unsafe", TrajectoryStatus::Unsafe)
+      .value("Continuing", TrajectoryStatus::Continuing);
 
   nb::class_<PlanResult>(m, "PlanResult", "A plan: status, node path and cost, search counts.")
       .def_ro("status", &PlanResult::status)

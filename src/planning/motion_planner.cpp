@@ -245,19 +245,20 @@ TrajectoryResult MotionPlanner::replanFrom(const SmoothTrajectory& current, doub
   const int n = model_.dof();
   Eigen::VectorXd q(n), qd(n), qdd(n);
   current.sample(t, q, qd, qdd);
-  auto brake = [&](const std::string& why) {
-    TrajectoryResult r = brakeToRest(*sim_, roadmapChecker(), current, t, options);
+  auto fallback = [&](const std::string& why) {  // no new motion: continue or brake
+    TrajectoryResult r =
+        continueOrBrake(*sim_, roadmapChecker(), current, t, roadmap_.configs.col(goal()), options);
     r.reason = why + "; " + r.reason;
     return r;
   };
   if (plan_out) *plan_out = PlanResult{};
   const AttachResult attached = setStart(q);
   if (attached.status != AttachStatus::Attached)
-    return brake(std::string("the moving state does not attach (") + toString(attached.status) +
-                 ")");
+    return fallback(std::string("the moving state does not attach (") + toString(attached.status) +
+                    ")");
   const PlanResult plan = this->plan();
   if (plan_out) *plan_out = plan;
-  if (!plan.found() || plan.path.size() < 2) return brake("no path from the moving state");
+  if (!plan.found() || plan.path.size() < 2) return fallback("no path from the moving state");
   Eigen::MatrixXd route(n, static_cast<Eigen::Index>(plan.path.size()));
   for (size_t k = 0; k < plan.path.size(); ++k)
     route.col(static_cast<Eigen::Index>(k)) = roadmap_.configs.col(plan.path[k]);

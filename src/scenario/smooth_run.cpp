@@ -280,9 +280,11 @@ RunResult followSmooth(const Scenario& s, const Setup& setup, PlannerKind kind) 
     takePlan(rec, plan);
     rec.motion = next.status;
     rec.reason = next.reason;
-    const bool smooth = next.status == TrajectoryStatus::Smooth;
+    const bool continuing = next.status == TrajectoryStatus::Continuing;
+    const bool smooth = next.status == TrajectoryStatus::Smooth || continuing;
     if (smooth && !(so_far + next.energy > stop_energy)) {
       out.replans.push_back(rec);
+      if (continuing) continue;  // the arm keeps following its motion, uncut
       simulate(motion);
       record(std::move(motion), path, pass_time, path_edges, cut, version);
       motion = std::move(next);

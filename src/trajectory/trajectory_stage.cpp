@@ -139,6 +139,8 @@ const char* toString(TrajectoryStatus s) {
       return "braking";
     case TrajectoryStatus::Unsafe:
       return "unsafe";
+    case TrajectoryStatus::Continuing:
+      return "continuing";
   }
   return "?";
 }
@@ -431,9 +433,45 @@ TrajectoryResult smoothRouteFrom(const EdgeSimulator& sim, const CollisionChecke
           sim, checker, route, v0, a0, cap, [] { return kInf; }, o, ws, out, reason))
     return out;
   const int evaluations = out.evaluations;
-  out = brakeToRest(sim, checker, current, t, o);
+  out = continueOrBrake(sim, checker, current, t, route.col(route.cols() - 1), o);
   out.evaluations = evaluations;
   out.reason = "cannot join the route smoothly (" + reason + "); " + out.reason;
+  return out;
+}
+
+TrajectoryResult continueOrBrake(const EdgeSimulator& sim, const CollisionChecker& checker,
+                                 const SmoothTrajectory& current, double t,
+                                 const Eigen::Ref<const Eigen::VectorXd>& goal,
+                                 const TrajectoryOptions& o) {
+  const RobotModel& model = sim.model();
+  const int n = model.dof();
+  checkSize(model, current.dof(), "continueOrBrake: the current trajectory");
+  checkSize(model, static_cast<int>(goal.size()), "continueOrBrake: the goal");
+  validate(o);
+  if (!(t >= 0.0 && t < current.duration()))
+    throw Error("continueOrBrake: t must be in [0, duration) of the current trajectory");
+  const SmoothTrajectory rest = current.tail(t);
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  rest.sample(rest.duration(), q, qd, qdd);
+  std::string why = "it does not end at the goal";
+  if ((q - goal).lpNorm<Eigen::Infinity>() <= 1e-9) {
+    EdgeWorkspace ws(sim);
+    EdgeResult run;
+    double peak = 0.0, stretch = 1.0;
+    // Its stops were accepted when it was planned; here only the checks of the world as it is.
+    why = rejectReason(sim, checker, rest, o, ws, run, peak, stretch, kInf, false);
+    if (why.empty()) {
+      TrajectoryResult out;
+      out.rest_to_rest_energy = std::numeric_limits<double>::quiet_NaN();
+      out.rest_to_rest_duration = std::numeric_limits<double>::quiet_NaN();
+      take(out, rest, run, peak, TrajectoryStatus::Continuing, rest.segments() + 1);
+      out.reason = "the current motion continues";
+      return out;
+    }
+  }
+  TrajectoryResult out = brakeToRest(sim, checker, current, t, o);
+  out.reason = "the current motion cannot continue (" + why + ")" +
+               (out.reason.empty() ? "" : "; ") + out.reason;
   return out;
 }
 

@@ -247,10 +247,11 @@ class ARMPLAN_API MotionPlanner {
   /// changed (updateWorld first). Attaches q(t) as the start, plans from it and re-times the
   /// new path from the arm's state q, q̇, q̈ at t (smoothRouteFrom): status Smooth, the new
   /// motion to switch to at t without stopping. Without a path, or if none joins smoothly, the
-  /// arm brakes to rest along `current` (status Braking, or Unsafe; see brakeToRest); then plan
-  /// again from where it stops. `plan`, if given, receives the search from q(t) (its path
-  /// starts at the attached node of q(t)). Throws armplan::Error without a simulator or for t
-  /// outside [0, current.duration()).
+  /// arm keeps following `current` where its rest still passes every check in the new world
+  /// and ends at the goal (status Continuing), else brakes to rest along it (status Braking, or
+  /// Unsafe; see continueOrBrake); after a braking, plan again from where it stops. `plan`, if
+  /// given, receives the search from q(t) (its path starts at the attached node of q(t)). Throws
+  /// armplan::Error without a simulator or for t outside [0, current.duration()).
   [[nodiscard]] TrajectoryResult replanFrom(const SmoothTrajectory& current, double t,
                                             TrajectoryOptions options = {},
                                             PlanResult* plan = nullptr);

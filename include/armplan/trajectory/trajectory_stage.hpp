@@ -48,6 +48,10 @@ enum class TrajectoryStatus {
   /// From a moving state: even braking along the current path collides in the known world or
   /// breaks a limit; `trajectory` is the least bad stop (the rest of the current motion).
   Unsafe,
+  /// From a moving state: no new motion joins smoothly, but the rest of the current motion
+  /// still passes every check in the known world and ends at the goal; `trajectory` is that
+  /// rest (the current motion from t on, unchanged), which the arm keeps following.
+  Continuing,
 };
 [[nodiscard]] ARMPLAN_API const char* toString(TrajectoryStatus status);
 
@@ -84,8 +88,9 @@ ARMPLAN_API TrajectoryResult smoothRoute(const EdgeSimulator& sim, const Collisi
 /// Re-times from a moving state: the arm follows `current` and is at current(t) (t in
 /// [0, duration)) when the world changed; `route` (its first column current's q(t)) is the new
 /// plan from there. Returns the optimised trajectory from that state (q, q̇, q̈ of current(t)),
-/// checked and simulated like smoothRoute's (status Smooth); if none passes, brakeToRest's
-/// result, with both reasons. Throws armplan::Error for a route that does not start at q(t).
+/// checked and simulated like smoothRoute's (status Smooth); if none passes, continueOrBrake's
+/// result toward the route's end, with both reasons. Throws armplan::Error for a route that
+/// does not start at q(t).
 ARMPLAN_API TrajectoryResult smoothRouteFrom(const EdgeSimulator& sim,
                                              const CollisionChecker& checker,
                                              const SmoothTrajectory& current, double t,
@@ -98,6 +103,16 @@ ARMPLAN_API TrajectoryResult smoothRouteFrom(const EdgeSimulator& sim,
 ARMPLAN_API TrajectoryResult brakeToRest(const EdgeSimulator& sim, const CollisionChecker& checker,
                                          const SmoothTrajectory& current, double t,
                                          const TrajectoryOptions& options = {});
+
+/// The safe alternative when no new motion joins from current(t): the rest of `current` from t
+/// if it ends at `goal` and still passes every check of smoothRoute's results with `checker`
+/// (collisions along its path, the dense limit grid, the nominal currents, the RK4 run; status
+/// Continuing), else brakeToRest's result, with the reason.
+ARMPLAN_API TrajectoryResult continueOrBrake(const EdgeSimulator& sim,
+                                             const CollisionChecker& checker,
+                                             const SmoothTrajectory& current, double t,
+                                             const Eigen::Ref<const Eigen::VectorXd>& goal,
+                                             const TrajectoryOptions& options = {});
 
 /// True if every configuration of `trajectory` is valid by `checker`, checked at points where no
 /// joint moves more than `resolution` between two of them (from a bound on each piece's
