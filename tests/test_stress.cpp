@@ -520,6 +520,10 @@ TEST(Stress, RandomScenariosEndToEndKeepTheirInvariants) {
     const std::string summary = slurp(out / "summary.json");
     EXPECT_EQ(summary.find("\"status\": \"reached goal\"") != std::string::npos, o.code == 0);
     if (summary.find("\"edges_traversed\"") != std::string::npos) ++replanned;
+    if (summary.find("\"motion\": \"continuing\"") != std::string::npos)
+      std::cout << "CONTINUING run " << run << "\n";
+    if (summary.find("\"motion\": \"braking\"") != std::string::npos)
+      std::cout << "BRAKING run " << run << "\n";
     const Scenario s = loadScenario(file.string());
     for (const std::string& msg : recheckTrajectory(s, out)) ADD_FAILURE() << msg;
     ++rechecked;

@@ -489,3 +489,83 @@ TEST(TrajectoryStage, ReplansFromRandomMovingStatesSafely) {
   EXPECT_GE(outcome["continuing"], 1);  // a crate off the motion, no smooth join
   for (const auto& [k, v] : outcome) std::printf("%s: %d\n", k.c_str(), v);
 }
+
+TEST(TrajectoryStage, SmoothMotionsNeverEnterAForbiddenZone) {
+  // Seeded: planar arms with a forbidden zone that the straight joint-space motion from start
+  // to goal crosses (the route goes around it; a shortcut or a blend must not cut through).
+  // The smooth motion, and the answers of replanFrom after a second zone appears on the rest
+  // of the motion, are sampled every 0.5 ms against the zones as obstacles (bare arm).
+  int cases = 0, replans = 0;
+  for (int trial = 0; trial < 40 && cases < 6; ++trial) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(900 + trial));
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const RobotModel arm(planarArm({0.5, 0.4, 0.3}, {2.0, 1.5, 1.0}, 0.03));
+    auto zone = [&](const std::string& name, const Eigen::Vector3d& at, double side) {
+      HazardZone z;
+      z.name = name;
+      z.forbidden = true;
+      z.shape.kind = Shape::Kind::Box;
+      z.shape.pose = Eigen::Translation3d(at) * Eigen::Isometry3d::Identity();
+      z.shape.size = Eigen::Vector3d(side, side, 1.0);
+      return z;
+    };
+    Eigen::VectorXd start(3), goal(3), q(3), qd(3), qdd(3);
+    for (int j = 0; j < 3; ++j) start[j] = -2.5 + 5.0 * u(rng), goal[j] = -2.5 + 5.0 * u(rng);
+    // The zone where the tip is halfway along the straight motion.
+    Workspace fk(arm);
+    forwardKinematics(arm, fk, 0.5 * (start + goal));
+    World world;
+    world.hazards.push_back(zone("curtain", tipPose(arm, fk).translation(), 0.12));
+    auto zonesAsObstacles = [](const World& w) {
+      World out;
+      for (const HazardZone& z : w.hazards) out.obstacles.push_back({z.name, z.shape});
+      return out;
+    };
+    CheckerOptions region;
+    region.refuse_base_overlap = false;
+    const CollisionChecker zones0(arm, zonesAsObstacles(world), region);
+    CollisionWorkspace zws(zones0);
+    if (!zones0.isValid(zws, start) || !zones0.isValid(zws, goal)) continue;
+    SimulationParams sp;
+    sp.dt = 1e-3;
+    sp.evaluation = EnergyEvaluation::Fast;
+    auto sim = std::make_unique<EdgeSimulator>(
+        arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+    MotionPlannerOptions opt;
+    opt.roadmap.nodes = 120;
+    opt.roadmap.seed = static_cast<std::uint64_t>(trial + 1);
+    MotionPlanner planner(arm, std::move(sim), world, start, goal, opt);
+    const PlanResult plan = planner.plan();
+    if (!plan.found() || plan.path.size() < 3) continue;
+    ++cases;
+    auto expectOutside = [&](const SmoothTrajectory& tr, const World& w, const std::string& what) {
+      const CollisionChecker zones(arm, zonesAsObstacles(w), region);
+      CollisionWorkspace ws(zones);
+      for (double s = 0.0; s <= tr.duration(); s += 5e-4) {
+        tr.sample(s, q, qd, qdd);
+        ASSERT_TRUE(zones.isValid(ws, q)) << what << " enters a forbidden zone at t = " << s;
+      }
+    };
+    const std::string what = "trial " + std::to_string(trial);
+    const TrajectoryResult motion = planner.smoothTrajectory(plan.path);
+    expectOutside(motion.trajectory, planner.world(), what);
+    if (motion.status != TrajectoryStatus::Smooth) continue;
+    // A second zone on the rest of the motion, then a replan from a moment before it.
+    const double t = 0.2 * motion.duration;
+    motion.trajectory.sample(0.6 * motion.duration, q, qd, qdd);
+    forwardKinematics(arm, fk, q);
+    (void)planner.addHazard(zone("second", tipPose(arm, fk).translation(), 0.08));
+    motion.trajectory.sample(t, q, qd, qdd);
+    const CollisionChecker zones1(arm, zonesAsObstacles(planner.world()), region);
+    CollisionWorkspace ws1(zones1);
+    if (!zones1.isValid(ws1, q)) continue;
+    const TrajectoryResult r = planner.replanFrom(motion.trajectory, t);
+    ++replans;
+    if (r.status != TrajectoryStatus::Unsafe)
+      expectOutside(r.trajectory, planner.world(),
+                    what + " replanned (" + toString(r.status) + ")");
+  }
+  EXPECT_GE(cases, 4);
+  EXPECT_GE(replans, 2);
+  std::printf("%d routes around a forbidden zone, %d replans\n", cases, replans);
+}

@@ -109,6 +109,11 @@ const CollisionChecker& MotionPlanner::roadmapChecker() const {
   return *checker_;
 }
 
+const CollisionChecker& MotionPlanner::motionChecker() const {
+  if (!motion_checker_) motion_checker_ = makeMotionChecker(model_, world_, roadmap_checks_);
+  return *motion_checker_;
+}
+
 // --- Start, goal and attached configurations ------------------------------------------------
 
 bool MotionPlanner::setStart(NodeId node) noexcept {
@@ -232,7 +237,7 @@ TrajectoryResult MotionPlanner::smoothTrajectory(std::span<const NodeId> path,
     route.col(static_cast<Eigen::Index>(k)) = roadmap_.configs.col(path[k]);
   }
   options.resolution = options_.roadmap.resolution;
-  return smoothRoute(*sim_, roadmapChecker(), route, options);
+  return smoothRoute(*sim_, motionChecker(), route, options);
 }
 
 TrajectoryResult MotionPlanner::replanFrom(const SmoothTrajectory& current, double t,
@@ -247,7 +252,7 @@ TrajectoryResult MotionPlanner::replanFrom(const SmoothTrajectory& current, doub
   current.sample(t, q, qd, qdd);
   auto fallback = [&](const std::string& why) {  // no new motion: continue or brake
     TrajectoryResult r =
-        continueOrBrake(*sim_, roadmapChecker(), current, t, roadmap_.configs.col(goal()), options);
+        continueOrBrake(*sim_, motionChecker(), current, t, roadmap_.configs.col(goal()), options);
     r.reason = why + "; " + r.reason;
     return r;
   };
@@ -263,7 +268,7 @@ TrajectoryResult MotionPlanner::replanFrom(const SmoothTrajectory& current, doub
   for (size_t k = 0; k < plan.path.size(); ++k)
     route.col(static_cast<Eigen::Index>(k)) = roadmap_.configs.col(plan.path[k]);
   route.col(0) = q;  // the attached start is q itself
-  return smoothRouteFrom(*sim_, roadmapChecker(), current, t, route, options);
+  return smoothRouteFrom(*sim_, motionChecker(), current, t, route, options);
 }
 
 }  // namespace armplan

@@ -213,6 +213,7 @@ WorldUpdate MotionPlanner::updateWorld(World next, std::vector<Obstacle> added, 
   reprice(priced, u);  // the last step that can throw, before it changes anything
   undo.commit();
   world_ = std::move(next);
+  motion_checker_ = nullptr;  // zones and obstacles both change it
   // The roadmap checker of the new world: built here when something was removed, else
   // rebuilt when next needed (zones do not change it).
   if (obstacles) checker_ = removed.empty() ? nullptr : std::move(full);

@@ -355,6 +355,15 @@ std::unique_ptr<CollisionChecker> makeRoadmapChecker(const CollisionChecker& che
   return std::make_unique<CollisionChecker>(checker.model(), checker.world(), o);
 }
 
+std::unique_ptr<CollisionChecker> makeMotionChecker(const RobotModel& model, World world,
+                                                    CheckerOptions roadmap_options) {
+  for (const HazardZone& z : world.hazards)
+    if (z.forbidden) world.obstacles.push_back({"forbidden zone " + z.name, z.shape});
+  // A zone may cover the base; the obstacles were refused there by the roadmap's checker.
+  roadmap_options.refuse_base_overlap = false;
+  return std::make_unique<CollisionChecker>(model, std::move(world), roadmap_options);
+}
+
 Roadmap buildRoadmap(const CollisionChecker& user_checker, const PrmParams& p,
                      const std::vector<Eigen::VectorXd>& required, const EdgeSimulator* sim,
                      const CostWeights& weights, const BuildProgress& progress) {

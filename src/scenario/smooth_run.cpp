@@ -265,9 +265,11 @@ RunResult followSmooth(const Scenario& s, const Setup& setup, PlannerKind kind) 
     const bool can_stop = at_rest && node > 0;
     double stop_energy = kInf;
     if (can_stop) {
-      const auto checker = makeRoadmapChecker(
+      const auto roadmap_checker = makeRoadmapChecker(
           CollisionChecker(*setup.model, out.worlds[static_cast<size_t>(version)], s.collision),
           setup.prm);
+      const auto checker =
+          makeMotionChecker(*setup.model, roadmap_checker->world(), roadmap_checker->options());
       stop = smoothRoute(sim, *checker, configs(prefix), o);
       if (planner->setStart(path[node])) from_node = planner->plan();
       if (from_node.found()) {

@@ -264,6 +264,9 @@ class ARMPLAN_API MotionPlanner {
   [[nodiscard]] const MotionPlannerOptions& options() const { return options_; }
   /// The checker every roadmap node and edge is checked with (current world, padding included).
   [[nodiscard]] const CollisionChecker& roadmapChecker() const;
+  /// The checker every motion of smoothTrajectory and replanFrom is checked with: the roadmap
+  /// checker with the forbidden hazard zones as obstacles (makeMotionChecker).
+  [[nodiscard]] const CollisionChecker& motionChecker() const;
   [[nodiscard]] const Planner& planner() const { return *planner_; }
   [[nodiscard]] NodeId start() const { return planner_->start(); }
   [[nodiscard]] NodeId goal() const { return planner_->goal(); }
@@ -314,6 +317,8 @@ class ARMPLAN_API MotionPlanner {
   MotionPlannerOptions options_;
   CheckerOptions roadmap_checks_;  ///< options of the roadmap checker (padding included)
   mutable std::unique_ptr<CollisionChecker> checker_;  ///< current world; built when needed
+  /// makeMotionChecker of the current world: the trajectory stage's; built when needed.
+  mutable std::unique_ptr<CollisionChecker> motion_checker_;
   Roadmap roadmap_;
   std::unique_ptr<RoadmapIndex> index_;  ///< boxes of the roadmap items, for world updates
   int base_nodes_ = 0, base_edges_ = 0;  ///< the roadmap without attached configurations

@@ -64,6 +64,14 @@ struct ARMPLAN_API PrmParams {
 [[nodiscard]] ARMPLAN_API std::unique_ptr<CollisionChecker> makeRoadmapChecker(
     const CollisionChecker& checker, const PrmParams& params);
 
+/// The checker of motions off the roadmap's edges (the trajectory stage's smooth motions,
+/// shortcuts and brakings) in `world`: its obstacles and every forbidden hazard zone as an
+/// obstacle too, with `roadmap_options` (the roadmap checker's padding and self-collision
+/// settings). An edge that enters a forbidden zone is blocked by its hazard factor; a motion
+/// checked with this checker enters none either, with the same padding.
+[[nodiscard]] ARMPLAN_API std::unique_ptr<CollisionChecker> makeMotionChecker(
+    const RobotModel& model, World world, CheckerOptions roadmap_options);
+
 /// Progress callback: (phase name, done, total).
 using BuildProgress = std::function<void(const char*, size_t, size_t)>;
 

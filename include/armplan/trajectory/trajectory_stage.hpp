@@ -79,8 +79,9 @@ struct [[nodiscard]] ARMPLAN_API TrajectoryResult {
 
 /// Smooths `route` (dof × m, m >= 2: the planned nodes' configurations, all valid with
 /// `checker`, consecutive ones joined by collision-free edges) into the trajectory to execute.
-/// `checker` is the roadmap's checker (its padding includes the motion padding of
-/// options.resolution). Throws armplan::Error for a route of the wrong size or bad options.
+/// `checker` is the motion checker (makeMotionChecker of the roadmap's checker: its padding
+/// includes the motion padding of options.resolution, and the forbidden hazard zones are
+/// obstacles). Throws armplan::Error for a route of the wrong size or bad options.
 ARMPLAN_API TrajectoryResult smoothRoute(const EdgeSimulator& sim, const CollisionChecker& checker,
                                          const Eigen::MatrixXd& route,
                                          const TrajectoryOptions& options = {});
