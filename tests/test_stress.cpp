@@ -444,7 +444,8 @@ TEST(Stress, RandomScenariosEndToEndKeepTheirInvariants) {
   Gen g(seed);
   std::map<int, int> exits;
   int rechecked = 0, replanned = 0;
-  std::string previous_out;  // a folder of an earlier run, reused by some runs
+  std::map<std::string, int> motions;  // replans[].motion of the summaries
+  std::string previous_out;            // a folder of an earlier run, reused by some runs
   fs::path file;
   std::string cache;
   for (int run = 0; run < runs; ++run) {
@@ -520,18 +521,21 @@ TEST(Stress, RandomScenariosEndToEndKeepTheirInvariants) {
     const std::string summary = slurp(out / "summary.json");
     EXPECT_EQ(summary.find("\"status\": \"reached goal\"") != std::string::npos, o.code == 0);
     if (summary.find("\"edges_traversed\"") != std::string::npos) ++replanned;
-    if (summary.find("\"motion\": \"continuing\"") != std::string::npos)
-      std::cout << "CONTINUING run " << run << "\n";
-    if (summary.find("\"motion\": \"braking\"") != std::string::npos)
-      std::cout << "BRAKING run " << run << "\n";
+    static const std::regex motion_re(R"re("motion": "([a-z_]+)")re");
+    for (auto it = std::sregex_iterator(summary.begin(), summary.end(), motion_re);
+         it != std::sregex_iterator(); ++it)
+      ++motions[(*it)[1]];
     const Scenario s = loadScenario(file.string());
     for (const std::string& msg : recheckTrajectory(s, out)) ADD_FAILURE() << msg;
     ++rechecked;
   }
   std::ostringstream tally;
   for (const auto& [code, count] : exits) tally << " exit " << code << ": " << count;
+  std::ostringstream moved;
+  for (const auto& [motion, count] : motions) moved << " " << motion << " " << count;
   std::cout << "stress: " << runs << " runs," << tally.str() << "; " << rechecked
-            << " trajectories re-checked, " << replanned << " with replans\n";
+            << " trajectories re-checked, " << replanned << " with replans (motions:" << moved.str()
+            << ")\n";
   // The sweep must exercise what it checks: most runs plan, and some replan.
   EXPECT_GE(rechecked, runs / 3);
   EXPECT_GE(replanned, runs / 10);
