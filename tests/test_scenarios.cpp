@@ -64,6 +64,9 @@ void checkRun(const Scenario& s, const Setup& setup, const RunResult& r) {
     if (s.energy) {
       EXPECT_TRUE(std::isfinite(rm.energy[e]) && rm.energy[e] > 0.0) << "edge " << ex.edge;
     }
+    // The straight edge is the motion in rest-to-rest mode; a smooth motion leaves it (the legs'
+    // check below samples what was executed).
+    if (r.mode != TrajectoryMode::RestToRest) continue;
     const World w = truth(s, r, ex.world_version);
     const CollisionChecker checker(model, w, s.collision);
     CollisionWorkspace ws(checker);
@@ -378,6 +381,33 @@ TEST(Events, RemovedObstacleRevivesEdgesAndMovedOneBlocksThem) {
     const RunResult o = execute(mov, *setup2, k);
     EXPECT_NEAR(o.cost, m.cost, 1e-9 * m.cost);
   }
+}
+
+TEST(Events, StoppingAtTheNodeKeepsOutOfWhatSensingReveals) {
+  // A 2-link arm whose first roadmap edge runs through where a sensed obstacle really is (the
+  // obstacle's move is seen within 5.7 cm), while its smooth motion stays clear until later:
+  // when the sensing fires, stopping at the node it passes would replay that edge as the leg's
+  // motion. The executed motion stays free of the true world (checkRun, every 2 ms).
+  const Scenario s = parseScenario(R"(
+name: sensed on the first edge
+robot: {lengths: [0.525392, 0.544661], masses: [1.68654, 0.353732], radius: 0.0438645}
+obstacles:
+  - {name: o0, xyz: [1.02988, 0.779165, 0], rpy: [0.117683, 2.33886, -1.06831], shape: prism,
+     height: 0.173335, polygon: [[0.0372932, 0.0382664], [0.00493138, 0.042226],
+     [-0.0475222, 0.00585747], [-0.00174188, -0.0261862], [0.0139156, -0.0255099]]}
+roadmap: {nodes: 19, k: 3, seed: 224, sampler: uniform, resolution: 0.0478639}
+start: {q: [0.45031, -2.11766]}
+goal: {q: [1.35475, 0.633969]}
+planner: dstar
+events:
+  - {name: e0, at: {distance: 0.0573469}, move_obstacle: {name: o0, xyz: [0.667131, -0.0200753, 0]}}
+)",
+                                   "sensed.yaml");
+  const auto setup = prepare(s);
+  const RunResult r = execute(s, *setup, s.planner);
+  checkRun(s, *setup, r);
+  ASSERT_EQ(r.replans.size(), 1u);
+  EXPECT_NE(r.replans[0].motion, TrajectoryStatus::RestToRest) << r.replans[0].reason;
 }
 
 TEST(Events, ApplyEffectEditsTheWorld) {

@@ -265,13 +265,34 @@ RunResult followSmooth(const Scenario& s, const Setup& setup, PlannerKind kind) 
     const bool can_stop = at_rest && node > 0;
     double stop_energy = kInf;
     if (can_stop) {
-      const auto roadmap_checker = makeRoadmapChecker(
-          CollisionChecker(*setup.model, out.worlds[static_cast<size_t>(version)], s.collision),
-          setup.prm);
-      const auto checker =
-          makeMotionChecker(*setup.model, roadmap_checker->world(), roadmap_checker->options());
-      stop = smoothRoute(sim, *checker, configs(prefix), o);
-      if (planner->setStart(path[node])) from_node = planner->plan();
+      // The world it moved in, and what the sensing events firing now reveal was there all
+      // along: the leg to the node keeps out of that too (the rest-to-rest run senses before
+      // each edge, so it never enters it), or there is no stopping at the node.
+      const World& moved_in = out.worlds[static_cast<size_t>(version)];
+      World revealed;
+      for (const size_t i : now) {
+        const Event& ev = s.events[i];
+        const EventEffect::Kind k = ev.effect.kind;
+        if (ev.trigger.kind == EventTrigger::Kind::Distance &&
+            (k == EventEffect::Kind::AddObstacle || k == EventEffect::Kind::MoveObstacle ||
+             k == EventEffect::Kind::ResizeObstacle))
+          revealed.obstacles.push_back({"sensed " + ev.name, eventShape(moved_in, ev.effect)});
+      }
+      World both = moved_in;
+      both.obstacles.insert(both.obstacles.end(), revealed.obstacles.begin(),
+                            revealed.obstacles.end());
+      auto motionChecker = [&](const World& w) {
+        const auto roadmap_checker =
+            makeRoadmapChecker(CollisionChecker(*setup.model, w, s.collision), setup.prm);
+        return makeMotionChecker(*setup.model, roadmap_checker->world(),
+                                 roadmap_checker->options());
+      };
+      stop = smoothRoute(sim, *motionChecker(both), configs(prefix), o);
+      // smoothRoute's fallback, the rest-to-rest chain, is the roadmap's edges, free in the world
+      // they were planned in: checked here against what the sensing revealed.
+      const bool clear = revealed.obstacles.empty() ||
+                         trajectoryIsValid(*motionChecker(revealed), stop.trajectory, o.resolution);
+      if (clear && planner->setStart(path[node])) from_node = planner->plan();
       if (from_node.found()) {
         after_stop = planner->smoothTrajectory(from_node.path, o);
         stop_energy = stop.energy + after_stop.energy;
