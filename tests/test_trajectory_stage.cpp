@@ -55,6 +55,60 @@ void expectCollisionFree(const Planned& p, const SmoothTrajectory& tr, const std
   }
 }
 
+/// A seeded planar 3-link arm (random link lengths and joint limits) among three random boxes,
+/// with thesis motors and `fast` energies, and its planner (an 80-node roadmap) from a random
+/// start to a random goal at least 2 rad apart, both valid for the padded roadmap checker
+/// (`planner` is null if 200 draws find none).
+struct RandomPlanarCell {
+  World world;
+  Eigen::VectorXd start, goal;
+  std::unique_ptr<MotionPlanner> planner;
+};
+
+RandomPlanarCell randomPlanarCell(std::mt19937_64& rng, int trial) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  RobotSpec spec = planarArm({0.3 + 0.3 * u(rng), 0.2 + 0.3 * u(rng), 0.1 + 0.2 * u(rng)},
+                             {2.0, 1.5, 1.0}, 0.03);
+  for (auto& j : spec.joints) {
+    j.limits.velocity = 1.0 + u(rng);
+    j.limits.acceleration = 2.0 + 2.0 * u(rng);
+  }
+  const RobotModel arm(spec);
+  RandomPlanarCell cell;
+  for (int k = 0; k < 3; ++k) {
+    Obstacle o;
+    o.name = "box" + std::to_string(k);
+    o.shape.kind = Shape::Kind::Box;
+    const double a = 2 * M_PI * u(rng), r = 0.5 + 0.5 * u(rng);
+    o.shape.pose =
+        Eigen::Translation3d(r * std::cos(a), r * std::sin(a), 0.0) * Eigen::Isometry3d::Identity();
+    o.shape.size = Eigen::Vector3d(0.05 + 0.15 * u(rng), 0.05 + 0.15 * u(rng), 1.0);
+    cell.world.obstacles.push_back(o);
+  }
+  SimulationParams sp;
+  sp.dt = 1e-3;
+  sp.evaluation = EnergyEvaluation::Fast;
+  auto sim = std::make_unique<EdgeSimulator>(
+      arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+  MotionPlannerOptions opt;
+  opt.roadmap.nodes = 80;
+  opt.roadmap.seed = static_cast<std::uint64_t>(trial + 1);
+  const auto padded = makeRoadmapChecker(CollisionChecker(arm, cell.world), opt.roadmap);
+  CollisionWorkspace pws(*padded);
+  cell.start.resize(3), cell.goal.resize(3);
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    for (int j = 0; j < 3; ++j)
+      cell.start[j] = -3.0 + 6.0 * u(rng), cell.goal[j] = -3.0 + 6.0 * u(rng);
+    if (padded->isValid(pws, cell.start) && padded->isValid(pws, cell.goal) &&
+        (cell.goal - cell.start).norm() > 2.0) {
+      cell.planner = std::make_unique<MotionPlanner>(arm, std::move(sim), cell.world, cell.start,
+                                                     cell.goal, opt);
+      break;
+    }
+  }
+  return cell;
+}
+
 }  // namespace
 
 class TrajectoryStage : public ::testing::TestWithParam<std::string> {};
@@ -112,47 +166,12 @@ TEST(TrajectoryStage, RandomArmsWorldsAndRoutesKeepEveryPromise) {
   // stage's output through MotionPlanner::smoothTrajectory is within every limit on a dense
   // grid, collision-free by a dense check of the bare arm, and never worse than rest-to-rest.
   std::mt19937_64 rng(13);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   int smooth = 0, cases = 0;
   for (int trial = 0; trial < 8; ++trial) {
-    RobotSpec spec = planarArm({0.3 + 0.3 * u(rng), 0.2 + 0.3 * u(rng), 0.1 + 0.2 * u(rng)},
-                               {2.0, 1.5, 1.0}, 0.03);
-    for (auto& j : spec.joints) {
-      j.limits.velocity = 1.0 + u(rng);
-      j.limits.acceleration = 2.0 + 2.0 * u(rng);
-    }
-    const RobotModel arm(spec);
-    World world;
-    for (int k = 0; k < 3; ++k) {
-      Obstacle o;
-      o.name = "box" + std::to_string(k);
-      o.shape.kind = Shape::Kind::Box;
-      const double a = 2 * M_PI * u(rng), r = 0.5 + 0.5 * u(rng);
-      o.shape.pose = Eigen::Translation3d(r * std::cos(a), r * std::sin(a), 0.0) *
-                     Eigen::Isometry3d::Identity();
-      o.shape.size = Eigen::Vector3d(0.05 + 0.15 * u(rng), 0.05 + 0.15 * u(rng), 1.0);
-      world.obstacles.push_back(o);
-    }
-    SimulationParams sp;
-    sp.dt = 1e-3;
-    sp.evaluation = EnergyEvaluation::Fast;
-    auto sim = std::make_unique<EdgeSimulator>(
-        arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
-    MotionPlannerOptions opt;
-    opt.roadmap.nodes = 80;
-    opt.roadmap.seed = static_cast<std::uint64_t>(trial + 1);
-    const CollisionChecker base(arm, world);
-    const auto padded = makeRoadmapChecker(base, opt.roadmap);
-    CollisionWorkspace pws(*padded);
-    Eigen::VectorXd start(3), goal(3);
-    bool found = false;
-    for (int attempt = 0; attempt < 200 && !found; ++attempt) {
-      for (int j = 0; j < 3; ++j) start[j] = -3.0 + 6.0 * u(rng), goal[j] = -3.0 + 6.0 * u(rng);
-      found =
-          padded->isValid(pws, start) && padded->isValid(pws, goal) && (goal - start).norm() > 2.0;
-    }
-    ASSERT_TRUE(found);
-    MotionPlanner planner(arm, std::move(sim), world, start, goal, opt);
+    RandomPlanarCell cell = randomPlanarCell(rng, trial);
+    ASSERT_TRUE(cell.planner);
+    MotionPlanner& planner = *cell.planner;
+    const CollisionChecker base(planner.model(), cell.world);
     const PlanResult plan = planner.plan();
     if (!plan.found() || plan.path.size() < 3) continue;
     ++cases;
@@ -393,13 +412,12 @@ TEST(TrajectoryStage, ReplansFromRandomMovingStatesSafely) {
   for (int trial = 0; trial < 28; ++trial) {
     std::mt19937_64 rng(static_cast<std::uint64_t>(3000 + trial));
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    RobotSpec spec = planarArm({0.3 + 0.3 * u(rng), 0.2 + 0.3 * u(rng), 0.1 + 0.2 * u(rng)},
-                               {2.0, 1.5, 1.0}, 0.03);
-    for (auto& j : spec.joints) {
-      j.limits.velocity = 1.0 + u(rng);
-      j.limits.acceleration = 2.0 + 2.0 * u(rng);
-    }
-    const RobotModel arm(spec);
+    RandomPlanarCell cell = randomPlanarCell(rng, trial);
+    ASSERT_TRUE(cell.planner);
+    MotionPlanner& planner = *cell.planner;
+    const RobotModel& arm = planner.model();
+    const Eigen::VectorXd& goal = cell.goal;
+    Eigen::VectorXd q(3), qd(3), qdd(3);
     auto box = [&](const std::string& name, const Eigen::Vector3d& at, double side) {
       Obstacle o;
       o.name = name;
@@ -408,31 +426,6 @@ TEST(TrajectoryStage, ReplansFromRandomMovingStatesSafely) {
       o.shape.size = Eigen::Vector3d(side * (0.5 + u(rng)), side * (0.5 + u(rng)), 1.0);
       return o;
     };
-    World world;
-    for (int k = 0; k < 3; ++k) {
-      const double a = 2 * M_PI * u(rng), r = 0.5 + 0.5 * u(rng);
-      world.obstacles.push_back(
-          box("box" + std::to_string(k), {r * std::cos(a), r * std::sin(a), 0.0}, 0.13));
-    }
-    SimulationParams sp;
-    sp.dt = 1e-3;
-    sp.evaluation = EnergyEvaluation::Fast;
-    auto sim = std::make_unique<EdgeSimulator>(
-        arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
-    MotionPlannerOptions opt;
-    opt.roadmap.nodes = 80;
-    opt.roadmap.seed = static_cast<std::uint64_t>(trial + 1);
-    const auto padded = makeRoadmapChecker(CollisionChecker(arm, world), opt.roadmap);
-    CollisionWorkspace pws(*padded);
-    Eigen::VectorXd start(3), goal(3), q(3), qd(3), qdd(3);
-    bool found = false;
-    for (int attempt = 0; attempt < 200 && !found; ++attempt) {
-      for (int j = 0; j < 3; ++j) start[j] = -3.0 + 6.0 * u(rng), goal[j] = -3.0 + 6.0 * u(rng);
-      found =
-          padded->isValid(pws, start) && padded->isValid(pws, goal) && (goal - start).norm() > 2.0;
-    }
-    ASSERT_TRUE(found);
-    MotionPlanner planner(arm, std::move(sim), world, start, goal, opt);
     const PlanResult plan = planner.plan();
     if (!plan.found() || plan.path.size() < 3) continue;
     const TrajectoryResult followed = planner.smoothTrajectory(plan.path);
