@@ -55,6 +55,15 @@ void expectCollisionFree(const Planned& p, const SmoothTrajectory& tr, const std
   }
 }
 
+/// A planar 3-link arm's simulator: thesis motors, dt = 1 ms, `fast` energies.
+std::unique_ptr<EdgeSimulator> thesisFastSimulator(const RobotModel& arm) {
+  SimulationParams sp;
+  sp.dt = 1e-3;
+  sp.evaluation = EnergyEvaluation::Fast;
+  return std::make_unique<EdgeSimulator>(
+      arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+}
+
 /// A seeded planar 3-link arm (random link lengths and joint limits) among three random boxes,
 /// with thesis motors and `fast` energies, and its planner (an 80-node roadmap) from a random
 /// start to a random goal at least 2 rad apart, both valid for the padded roadmap checker
@@ -85,11 +94,7 @@ RandomPlanarCell randomPlanarCell(std::mt19937_64& rng, int trial) {
     o.shape.size = Eigen::Vector3d(0.05 + 0.15 * u(rng), 0.05 + 0.15 * u(rng), 1.0);
     cell.world.obstacles.push_back(o);
   }
-  SimulationParams sp;
-  sp.dt = 1e-3;
-  sp.evaluation = EnergyEvaluation::Fast;
-  auto sim = std::make_unique<EdgeSimulator>(
-      arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+  auto sim = thesisFastSimulator(arm);
   MotionPlannerOptions opt;
   opt.roadmap.nodes = 80;
   opt.roadmap.seed = static_cast<std::uint64_t>(trial + 1);
@@ -519,11 +524,7 @@ TEST(TrajectoryStage, SmoothMotionsNeverEnterAForbiddenZone) {
     const CollisionChecker zones0(arm, zonesAsObstacles(world), region);
     CollisionWorkspace zws(zones0);
     if (!zones0.isValid(zws, start) || !zones0.isValid(zws, goal)) continue;
-    SimulationParams sp;
-    sp.dt = 1e-3;
-    sp.evaluation = EnergyEvaluation::Fast;
-    auto sim = std::make_unique<EdgeSimulator>(
-        arm, std::vector<MotorParams>(3, motorPreset(MotorPreset::Thesis)), ControllerParams{}, sp);
+    auto sim = thesisFastSimulator(arm);
     MotionPlannerOptions opt;
     opt.roadmap.nodes = 120;
     opt.roadmap.seed = static_cast<std::uint64_t>(trial + 1);
