@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../util/lane_kernel.hpp"
 #include "armplan/error.hpp"
 
 namespace armplan {
@@ -70,14 +71,25 @@ void QuinticProfile::evaluateJoint(int j, double t, double& qd, double& qdd) con
   evaluateJointBatch(j, &t, 1, &qd, &qdd);
 }
 
-void QuinticProfile::evaluateJointBatch(int j, const double* t, int count, double* qd,
-                                        double* qdd) const {
-  const double v = dq_[j] * velocity_scale_, a = dq_[j] * acceleration_scale_;
+namespace {
+
+/// q̇ = v·s²(1−s)² and q̈ = a·s(1−s)(1−2s) at s = clamp(t/T) for `count` times.
+ARMPLAN_LANE_KERNEL void quinticRates(double v, double a, double inv_duration,
+                                      const double* __restrict t, int count, double* __restrict qd,
+                                      double* __restrict qdd) {
   for (int k = 0; k < count; ++k) {
-    const double sn = std::clamp(t[k] * inv_duration_, 0.0, 1.0), rest = 1.0 - sn;
+    const double sn = std::clamp(t[k] * inv_duration, 0.0, 1.0), rest = 1.0 - sn;
     qd[k] = v * sn * sn * rest * rest;
     qdd[k] = a * sn * rest * (1.0 - 2.0 * sn);
   }
+}
+
+}  // namespace
+
+void QuinticProfile::evaluateJointBatch(int j, const double* t, int count, double* qd,
+                                        double* qdd) const {
+  quinticRates(dq_[j] * velocity_scale_, dq_[j] * acceleration_scale_, inv_duration_, t, count, qd,
+               qdd);
 }
 
 }  // namespace armplan

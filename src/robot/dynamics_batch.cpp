@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <type_traits>
 
+#include "../util/lane_kernel.hpp"
 #include "../util/tanh.hpp"
 #include "armplan/robot/sincos.hpp"
 
@@ -17,6 +18,9 @@ constexpr int L = kLanes;
 
 // The lane loops read and write distinct rows of the workspace: no dependence between lanes.
 #if defined(__clang__)
+// A hint, not a demand: where clang keeps a lane loop scalar (the baseline clone of a loop it
+// vectorises for AVX2, say) it need not warn.
+#pragma clang diagnostic ignored "-Wpass-failed"
 #define ARMPLAN_LANES _Pragma("clang loop vectorize(assume_safety)")
 #elif defined(__GNUC__)
 #define ARMPLAN_LANES _Pragma("GCC ivdep")
@@ -26,7 +30,7 @@ constexpr int L = kLanes;
 
 /// sin and cos of x[l] for every lane: sinCos' polynomial with its quadrant switch as selects
 /// (so the lane loop vectorises); lanes outside its range fall back to sinCos itself.
-void sinCosLanes(const double* x, double* s_out, double* c_out) {
+ARMPLAN_LANE_INLINE void sinCosLanes(const double* x, double* s_out, double* c_out) {
   constexpr double kRound = 6755399441055744.0;  // 1.5·2^52
   bool wide = false;
   ARMPLAN_LANES
@@ -61,7 +65,7 @@ struct OutwardLanes {
 };
 
 template <bool kRevolute>
-void outwardStep(const OutwardLanes& s) {
+ARMPLAN_LANE_INLINE void outwardStep(const OutwardLanes& s) {
   const double* __restrict Z = s.z;
   const double* __restrict op = s.o_in;
   const double* __restrict on = s.o_out;
@@ -123,9 +127,9 @@ DynamicsBatch::DynamicsBatch(std::vector<double>& storage, int dof) : n(dof) {
   a = take(3 * dof);
 }
 
-void batchInverseDynamics(const RobotModel& model, DynamicsBatch& ws, const double* q,
-                          const double* qd, const double* qdd, double* tau,
-                          const DynamicsTerms& terms) {
+ARMPLAN_LANE_KERNEL void batchInverseDynamics(const RobotModel& model, DynamicsBatch& ws,
+                                              const double* q, const double* qd, const double* qdd,
+                                              double* tau, const DynamicsTerms& terms) {
   const int n = ws.n;
   auto lanes = [](double* v, int row) { return v + row * L; };
   // Forward kinematics: R_i = R_{i−1}·Rz(θ)·Rx(α), o_i = o_{i−1} + shift in the turned frame.
@@ -239,7 +243,7 @@ void batchInverseDynamics(const RobotModel& model, DynamicsBatch& ws, const doub
     const double* a = lanes(ws.a, 3 * i);
     const double* qddi = qdd + i * L;
     double* taui = tau + i * L;
-    auto step = [&, Rl, Z, oo, oi, cm, w, dw, a, qddi, taui](auto kind) {
+    auto step = [&, Rl, Z, oo, oi, cm, w, dw, a, qddi, taui](auto kind) ARMPLAN_LANE_LAMBDA {
       constexpr bool kRevolute = decltype(kind)::value;
       ARMPLAN_LANES
       for (int l = 0; l < L; ++l) {

@@ -10,6 +10,7 @@
 
 #include "../robot/dynamics_batch.hpp"
 #include "../util/gauss_legendre.hpp"
+#include "../util/lane_kernel.hpp"
 #include "../util/tanh.hpp"
 #include "armplan/error.hpp"
 #include "armplan/robot/dynamics.hpp"
@@ -66,19 +67,34 @@ const std::array<double, kNodes * kNodes>& legendreMonomials() {
 
 /// Σ_k c_k P_k as a polynomial in x: a_m = Σ_k c_k·A[k][m] (the series' terms decay, so the
 /// monomial form loses nothing that matters on [−1, 1]).
-void toMonomials(const double* c, double* a) {
+ARMPLAN_LANE_KERNEL void toMonomials(const double* __restrict c, double* __restrict a) {
   const auto& A = legendreMonomials();
-  for (int m = 0; m < kNodes; ++m) a[m] = 0.0;
-  for (int k = 0; k < kNodes; ++k)
-    for (int m = 0; m < kNodes; ++m) a[m] += c[k] * A[static_cast<size_t>(k * kNodes + m)];
+  // Even and odd k summed apart: two dependency chains of half the length.
+  double even[kNodes] = {}, odd[kNodes] = {};
+  for (int k = 0; k < kNodes; k += 2)
+    for (int m = 0; m < kNodes; ++m) {
+      even[m] += c[k] * A[static_cast<size_t>(k * kNodes + m)];
+      odd[m] += c[k + 1] * A[static_cast<size_t>((k + 1) * kNodes + m)];
+    }
+  for (int m = 0; m < kNodes; ++m) a[m] = even[m] + odd[m];
 }
 
-/// out[i] = Σ_{m<=degree} a_m·x[i]^m for i < count, by Horner's scheme run across the points
-/// (independent chains, so it vectorises).
-void horner(const double* a, int degree, const double* x, int count, double* out) {
-  for (int i = 0; i < count; ++i) out[i] = a[degree];
-  for (int m = degree - 1; m >= 0; --m)
-    for (int i = 0; i < count; ++i) out[i] = out[i] * x[i] + a[m];
+/// Σ_{m<kNodes} a_m·x^m by Estrin's scheme (pairs of coefficients joined by x, x², x⁴, x⁸: a
+/// dependency chain of depth 4 where Horner's is 15).
+ARMPLAN_LANE_INLINE double polynomialAt(const double* __restrict a, double x1) {
+  static_assert(kNodes == 16, "Estrin's scheme below is written for 16 coefficients");
+  const double x2 = x1 * x1, x4 = x2 * x2, x8 = x4 * x4;
+  double b[8];
+  for (int k = 0; k < 8; ++k) b[k] = a[2 * k] + a[2 * k + 1] * x1;
+  const double c0 = b[0] + b[1] * x2, c1 = b[2] + b[3] * x2, c2 = b[4] + b[5] * x2,
+               c3 = b[6] + b[7] * x2;
+  return (c0 + c1 * x4) + (c2 + c3 * x4) * x8;
+}
+
+/// out[i] = polynomialAt(a, x[i]) at the kNodes points x, run across the points (vectorised).
+ARMPLAN_LANE_KERNEL void polynomialAtNodes(const double* __restrict a, const double* __restrict x,
+                                           double* __restrict out) {
+  for (int i = 0; i < kNodes; ++i) out[i] = polynomialAt(a, x[i]);
 }
 
 /// The sign-change grid x_g = −1 + 2g/kRootGrid.
@@ -184,10 +200,11 @@ struct JointPower {
 /// τ and q̈ do not); the friction F_v·q̇ + F_c·tanh(q̇/ε) in closed form, tanh(u) =
 /// sign(u)·(1 − e^−2|u|)/(1 + e^−2|u|), exactly ±1 in double precision where |u| >= 20.
 /// Straight-line loops over the points (vectorised).
-void jointPower(const JointPower& k, bool quasi, double inv_eps, double inv_h, int count,
-                const double* __restrict tau, const double* __restrict dtau,
-                const double* __restrict qd, const double* __restrict qdd, double* __restrict i,
-                double* __restrict V, double* __restrict p) {
+ARMPLAN_LANE_KERNEL void jointPower(const JointPower& k, bool quasi, double inv_eps, double inv_h,
+                                    int count, const double* __restrict tau,
+                                    const double* __restrict dtau, const double* __restrict qd,
+                                    const double* __restrict qdd, double* __restrict i,
+                                    double* __restrict V, double* __restrict p) {
   const double sign = k.sign;
   double min_speed = std::numeric_limits<double>::infinity();
   for (int m = 0; m < count; ++m) min_speed = std::min(min_speed, std::abs(qd[m]));
@@ -432,13 +449,9 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
     // Joint j's power anywhere on the panel (x in [−1, 1]): the interpolant in monomial form
     // (a, and its derivative da unless quasi-static) and the reference in closed form.
     auto powerAt = [&](const JointPower& k, int j, const double* a, const double* da, double x) {
-      double qd = 0.0, qdd = 0.0, tau = a[kNodes - 1], dtau = 0.0;
+      double qd = 0.0, qdd = 0.0;
       ref.evaluateJoint(j, c + h * x, qd, qdd);
-      for (int m = kNodes - 2; m >= 0; --m) tau = tau * x + a[m];
-      if (!quasi) {
-        dtau = da[kNodes - 2];
-        for (int m = kNodes - 3; m >= 0; --m) dtau = dtau * x + da[m];
-      }
+      const double tau = polynomialAt(a, x), dtau = quasi ? 0.0 : polynomialAt(da, x);
       return jointPowerAt(k, quasi, inv_eps, inv_h, tau, dtau, qd, qdd);
     };
     auto clipped = [eta](double p) { return p >= 0.0 ? p : eta * p; };
@@ -611,8 +624,8 @@ void EdgeSimulator::nominalEnergies(EdgeWorkspace& ws, const JointReference& ref
           // τ (and dτ/dx) at the points.
           monomials();
           double ts[kNodes], ds[kNodes];
-          horner(mono, kNodes - 1, xs, kNodes, ts);
-          if (!quasi) horner(dmono, kNodes - 2, xs, kNodes, ds);
+          polynomialAtNodes(mono, xs, ts);
+          if (!quasi) polynomialAtNodes(dmono, xs, ds);
           double i[kNodes], V[kNodes], p[kNodes];
           jointPower(jp, quasi, inv_eps, inv_h, kNodes, ts, ds, qd, qdd, i, V, p);
           double sum = 0.0;
