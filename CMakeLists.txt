@@ -88,6 +88,7 @@ add_library(armplan
   src/sim/edge_run.cpp
   src/sim/edge_batch.cpp
   src/sim/nominal_energy.cpp
+  src/sim/power_quadrature.cpp
   src/collision/world.cpp
   src/collision/base_shapes.cpp
   src/collision/checker.cpp
