@@ -12,7 +12,7 @@ armplan_test(test_urdf test_urdf.cpp test_mesh.cpp)
 target_compile_definitions(test_urdf PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # Own binary: it replaces malloc to count allocations (not under sanitizers).
 armplan_test(test_no_alloc test_no_alloc.cpp)
-armplan_test(test_search test_search.cpp)
+armplan_test(test_search test_search.cpp test_search_structures.cpp)
 armplan_test(test_sim test_sim.cpp test_nominal_energy.cpp test_edge_run.cpp)
 armplan_test(test_collision test_collision.cpp test_allowed_pairs.cpp test_tool_shapes.cpp
              test_base_shapes.cpp)
@@ -22,7 +22,7 @@ armplan_test(test_smooth_trajectory test_smooth_trajectory.cpp)
 armplan_test(test_blend_problem test_blend_problem.cpp)
 armplan_test(test_roadmap test_roadmap.cpp test_roadmap_file.cpp test_nearest_neighbors.cpp)
 target_link_libraries(test_roadmap PRIVATE armplan::ompl)  # OMPL's log level
-armplan_test(test_scenarios test_scenarios.cpp)
+armplan_test(test_scenarios test_scenarios.cpp test_events.cpp)
 target_compile_definitions(test_scenarios PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 armplan_test(test_viewer test_viewer.cpp)
 target_compile_definitions(test_viewer PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
