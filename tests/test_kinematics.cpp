@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "armplan/error.hpp"
 #include "armplan/robot/kinematics.hpp"
 #include "armplan/robot/presets.hpp"
 #include "armplan/robot/sincos.hpp"
@@ -132,4 +133,33 @@ TEST(Kinematics, PotentialEnergyGradientIsGravityDirection) {
   q1 << 0.25, 0.4;
   const double dpe = potentialEnergy(model, ws, q1) - potentialEnergy(model, ws, q0);
   EXPECT_NEAR(dpe, 3.5 * 9.81 * 0.25, 1e-12);
+}
+
+// forwardFrames: frames 0..k bit for bit those of forwardKinematics, the rest (and the COMs)
+// untouched, on random chains with prismatic joints and placements; a count outside 0..n throws.
+TEST(Kinematics, ForwardFramesEqualTheFullKinematicsUpToTheirCount) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 1 + trial % 7;
+    const RobotModel model(trial % 2 ? test::randomPlacementChain(rng, n)
+                                     : test::randomChain(rng, n));
+    const Eigen::VectorXd q = test::randomVector(rng, n, 3.0);
+    Workspace full(model), part(model);
+    forwardKinematics(model, full, q);
+    // Stale values the partial pass must leave alone.
+    forwardKinematics(model, part, test::randomVector(rng, n, 3.0));
+    const Workspace stale = part;
+    const int k = static_cast<int>(rng() % static_cast<unsigned>(n + 1));
+    forwardFrames(model, part, q, k);
+    for (int i = 0; i <= n; ++i) {
+      const auto ui = static_cast<size_t>(i);
+      const Workspace& want = i <= k ? full : stale;
+      EXPECT_EQ(part.R[ui], want.R[ui]) << "trial " << trial << " frame " << i;
+      EXPECT_EQ(part.o[ui], want.o[ui]) << "trial " << trial << " frame " << i;
+    }
+    for (int i = 0; i < n; ++i)
+      EXPECT_EQ(part.com[static_cast<size_t>(i)], stale.com[static_cast<size_t>(i)]);
+    EXPECT_THROW(forwardFrames(model, part, q, n + 1), Error);
+    EXPECT_THROW(forwardFrames(model, part, q, -1), Error);
+  }
 }

@@ -28,21 +28,28 @@ constexpr auto kRelaxed = std::memory_order_relaxed;
 using detail::mergeSorted;
 using detail::sortUnique;
 
-/// A sphere that contains an added obstacle [m].
+/// A sphere that contains an added obstacle [m]; `exact` when it is the obstacle (a sphere).
 struct Ball {
   Eigen::Vector3d centre;
   double radius;
+  bool exact = false;
 };
+/// A capsule link's exact clearance to an exact ball below the padding by more than this [m]
+/// proves the padded link and the obstacle collide (FCL's sphere–capsule test is closed-form).
+constexpr double kProvenMargin = 1e-7;
 
 /// Per link: lower bound on the distance from the unpadded link at the configuration last
 /// placed in `ws` (forward kinematics) to the balls: a capsule link as its segment with its
 /// radius, a shape link (boxes included) as its shapes' bounding spheres. Cheap: no narrow phase.
-/// With `links`, the links with a zero entry (known not to reach the balls) get +∞.
+/// With `links`, the links with a zero entry (known not to reach the balls) get +∞. With
+/// `exact`, it receives the least exact distance over the capsule links and the exact balls (+∞:
+/// none), the same lower bound where it is the least, but attained.
 void linkClearances(const RobotModel& model, const Workspace& ws, const std::vector<Ball>& balls,
-                    double* out, const std::uint8_t* links = nullptr) {
+                    double* out, const std::uint8_t* links = nullptr, double* exact = nullptr) {
+  if (exact) *exact = kInf;
   for (int i = 0; i < model.dof(); ++i) {
     const auto ui = static_cast<size_t>(i);
-    double best = std::numeric_limits<double>::infinity();
+    double best = kInf;
     if (links && !links[ui]) {
       out[ui] = best;
       continue;
@@ -63,7 +70,9 @@ void linkClearances(const RobotModel& model, const Workspace& ws, const std::vec
       const double dd = d.squaredNorm();
       for (const Ball& ball : balls) {
         const double t = dd > 0.0 ? std::clamp((ball.centre - a).dot(d) / dd, 0.0, 1.0) : 0.0;
-        best = std::min(best, (a + t * d - ball.centre).norm() - r - ball.radius);
+        const double c = (a + t * d - ball.centre).norm() - r - ball.radius;
+        best = std::min(best, c);
+        if (exact && ball.exact) *exact = std::min(*exact, c);
       }
     }
     out[ui] = best;
@@ -98,11 +107,12 @@ struct BoundsScratch {
 /// less than c_i (the first-order bound, or the second-order one where smaller); only points no
 /// bound certifies get an exact collision check. A cellsOnly() checker gives the exact answer and
 /// the padded links' clearances to its cells at once (CollisionChecker::cellClearances), tight
-/// where they decide.
+/// where they decide. A point where a capsule link's exact clearance to an exact ball is below
+/// the padding `link_pad` (kProvenMargin) collides without the exact check.
 bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
                   const Eigen::Ref<const Eigen::VectorXd>& q0,
                   const Eigen::Ref<const Eigen::VectorXd>& q1, double resolution,
-                  const std::vector<Ball>& balls, double pad, BoundsScratch& sc) {
+                  const std::vector<Ball>& balls, double pad, double link_pad, BoundsScratch& sc) {
   const RobotModel& model = only.model();
   const auto n = static_cast<size_t>(model.dof());
   sc.dq = q1 - q0;
@@ -123,6 +133,11 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
   auto moves = [&](size_t i, double s) {
     return CollisionChecker::movesWithin(s, sc.step[i], second_order, sc.rate[i], sc.curvature[i]);
   };
+  // The frames the links the bounds take need (link i lies between frames i and i + 1); the
+  // cell tests take them all.
+  int frames = cells ? model.dof() : 0;
+  for (size_t i = 0; i < n; ++i)
+    if (sc.links[i]) frames = std::max(frames, static_cast<int>(i) + 1);
   sc.intervals.clear();
   if (segments > 1) sc.intervals.emplace_back(1, segments - 1);
   while (!sc.intervals.empty()) {
@@ -130,9 +145,10 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     sc.intervals.pop_back();
     const int m = lo + (hi - lo) / 2;
     sc.q = q0 + (static_cast<double>(m) / segments) * dq;
-    forwardKinematics(model, ws.robot, sc.q);
+    forwardFrames(model, ws.robot, sc.q, frames);
     if (second_order && cells) only.linkMotionRates(ws.robot, sc.delta, sc.rate, sc.links);
     double margin = pad;  // what the clearances must exceed
+    double exact = kInf;
     if (cells) {
       // Cells are visited only where the blocks' bound would certify fewer than
       // kRefineIntervals intervals: refining further costs more than the checks it saves.
@@ -148,14 +164,24 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
         return false;
       margin = 0.0;
     } else {
-      linkClearances(model, ws.robot, balls, sc.clearance.data(), sc.links.data());
+      linkClearances(model, ws.robot, balls, sc.clearance.data(), sc.links.data(), &exact);
     }
     // Certified intervals on either side of m (-1: none, the point itself not cleared); the
     // clearances become the slacks.
     for (size_t i = 0; i < n; ++i) sc.clearance[i] -= margin + 1e-9;
+    // Over the links the bounds take (the others' clearances are +∞): stepsWithinAll.
     auto reachOf = [&](bool second) {
-      return CollisionChecker::stepsWithinAll(sc.clearance, sc.step, second, sc.rate, sc.curvature,
-                                              1e9);
+      if (cells)
+        return CollisionChecker::stepsWithinAll(sc.clearance, sc.step, second, sc.rate,
+                                                sc.curvature, 1e9);
+      double reach = 1e9;
+      for (size_t i = 0; i < n; ++i) {
+        if (!sc.links[i]) continue;
+        if (!(sc.clearance[i] > 0.0)) return -1.0;
+        reach = std::min(reach, CollisionChecker::stepsWithin(sc.clearance[i], sc.step[i], second,
+                                                              sc.rate[i], sc.curvature[i]));
+      }
+      return reach;
     };
     double reach = reachOf(second_order && cells);
     if (second_order && !cells && reach >= 0.0 && reach < std::max(m - lo, hi - m)) {
@@ -164,7 +190,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     }
     int k = 0;
     if (reach < 0.0) {
-      if (!cells && only.inCollision(ws, sc.q)) return false;
+      if (!cells && (exact < link_pad - kProvenMargin || only.inCollision(ws, sc.q))) return false;
     } else {
       k = static_cast<int>(std::min(reach, 1e9));
     }
@@ -296,8 +322,10 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       const Aabb b = shapeAabb(o.shape);
       const Ball around_box{0.5 * (b.lower + b.upper), 0.5 * (b.upper - b.lower).norm()};
       const Ball around_origin{o.shape.pose.translation(), shapeBoundingRadius(o.shape)};
-      add(b, around_origin.radius < around_box.radius ? around_origin : around_box,
-          ball_cells.size());
+      Ball ball = around_origin.radius < around_box.radius ? around_origin : around_box;
+      ball.exact = o.shape.kind == Shape::Kind::Sphere && ball.radius == o.shape.radius &&
+                   ball.centre == o.shape.pose.translation();
+      add(b, ball, ball_cells.size());
     }
 
   // Candidates: the items whose boxes meet the region; with added obstacles, those whose boxes
@@ -351,12 +379,15 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   auto nearBalls = [&](const Aabb& item_box, EdgeId e,
                        BoundsScratch& sc) -> const std::vector<Ball>& {
     const int n = rm.dof;
+    const size_t first = e < 0 ? 0 : static_cast<size_t>(e / 2) * static_cast<size_t>(n);
+    const AabbF* link_box = e >= 0 && rm.link_swept.size() >= first + static_cast<size_t>(n)
+                                ? rm.link_swept.data() + first
+                                : nullptr;
     // Per link: its swept box, for the cell tests (cells outside it it cannot touch).
     sc.within.clear();
-    const size_t first = e < 0 ? 0 : static_cast<size_t>(e / 2) * static_cast<size_t>(n);
-    if (e >= 0 && rm.link_swept.size() >= first + static_cast<size_t>(n))
+    if (link_box && checker.cellsOnly())
       for (size_t j = 0; j < static_cast<size_t>(n); ++j) {
-        const AabbF& l = rm.link_swept[first + j];
+        const AabbF& l = link_box[j];
         sc.within.push_back({Eigen::Vector3d(l.lower[0], l.lower[1], l.lower[2]),
                              Eigen::Vector3d(l.upper[0], l.upper[1], l.upper[2])});
       }
@@ -371,7 +402,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
     for (std::int32_t b : sc.hits) {
       const Aabb& box = ball_box[static_cast<size_t>(b)];
       sc.near.push_back(balls[static_cast<size_t>(b)]);
-      if (sc.within.empty()) {
+      if (!link_box) {
         std::fill(sc.links.begin(), sc.links.end(), 1);
         continue;
       }
@@ -379,7 +410,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       const auto c1 = static_cast<size_t>(ball_first[static_cast<size_t>(b) + 1]);
       bool met = false;
       for (size_t j = 0; j < static_cast<size_t>(n); ++j) {
-        const Aabb& link = sc.within[j];
+        const AabbF& link = link_box[j];
         if (!link.overlaps(box)) continue;
         bool meets = c0 == c1;  // a shape: its box; a block: one of its cells' boxes
         for (size_t c = c0; c < c1 && !meets; ++c) meets = link.overlaps(ball_cells[c]);
@@ -455,7 +486,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
               continue;
             }
             free[k] = freeByBounds(checker, ws, rm.configs.col(u), rm.configs.col(v), resolution,
-                                   near, pad, sc)
+                                   near, pad, checker.options().padding, sc)
                           ? 1
                           : 0;
             continue;

@@ -2,6 +2,7 @@
 #include "armplan/robot/kinematics.hpp"
 
 #include <cmath>
+#include <string>
 
 #include "armplan/error.hpp"
 #include "armplan/robot/sincos.hpp"
@@ -33,12 +34,15 @@ Workspace::Workspace(const RobotModel& model) : n(model.dof()) {
   zero = Eigen::VectorXd::Zero(n);
 }
 
-void forwardKinematics(const RobotModel& model, Workspace& ws,
-                       const Eigen::Ref<const Eigen::VectorXd>& q) {
-  checkSize(model, q.size(), "forwardKinematics: q");
+namespace {
+
+// Frames 0..frames, and with `com` the COMs of links 0..frames − 1.
+template <bool com>
+void frames(const RobotModel& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+            int frames) {
   ws.R[0] = model.base().linear();
   ws.o[0] = model.base().translation();
-  for (int i = 0; i < ws.n; ++i) {
+  for (int i = 0; i < frames; ++i) {
     const JointSpec& j = model.joint(i);
     const bool revolute = j.type == JointType::Revolute;
     // DH rows and placements alike: Rz(θ)·[shift]·Rx(α) with θ = q + θ₀ (revolute), and the
@@ -59,9 +63,28 @@ void forwardKinematics(const RobotModel& model, Workspace& ws,
     Rn.col(2) = ca * Rp.col(2) - sa * y;
     ws.o[static_cast<size_t>(i) + 1] = ws.o[static_cast<size_t>(i)] + shift.x() * x + d * Rp.col(2);
     if (shift.y() != 0.0) ws.o[static_cast<size_t>(i) + 1] += shift.y() * y;
-    const RigidBodyInertia& b = model.body(i);
-    ws.com[static_cast<size_t>(i)].noalias() = ws.o[static_cast<size_t>(i) + 1] + Rn * b.com;
+    if constexpr (com) {
+      const RigidBodyInertia& b = model.body(i);
+      ws.com[static_cast<size_t>(i)].noalias() = ws.o[static_cast<size_t>(i) + 1] + Rn * b.com;
+    }
   }
+}
+
+}  // namespace
+
+void forwardKinematics(const RobotModel& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& q) {
+  checkSize(model, q.size(), "forwardKinematics: q");
+  frames<true>(model, ws, q, ws.n);
+}
+
+void forwardFrames(const RobotModel& model, Workspace& ws,
+                   const Eigen::Ref<const Eigen::VectorXd>& q, int count) {
+  checkSize(model, q.size(), "forwardFrames: q");
+  if (count < 0 || count > ws.n)
+    throw Error("forwardFrames: " + std::to_string(count) + " frames of a " + std::to_string(ws.n) +
+                "-joint arm");
+  frames<false>(model, ws, q, count);
 }
 
 void worldInertias(const RobotModel& model, Workspace& ws) {

@@ -18,6 +18,12 @@ using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 ARMPLAN_API void forwardKinematics(const RobotModel& model, Workspace& ws,
                                    const Eigen::Ref<const Eigen::VectorXd>& q);
 
+/// The frames only (ws.R, ws.o) of frames 0..`frames` (at most n) for configuration q, the
+/// same values as forwardKinematics; the other frames and the COMs are left as they were.
+/// For collision bounds that need the first links only. Allocation-free.
+ARMPLAN_API void forwardFrames(const RobotModel& model, Workspace& ws,
+                               const Eigen::Ref<const Eigen::VectorXd>& q, int frames);
+
 /// Link inertias about their COMs in world axes (ws.inertia), after forwardKinematics.
 ARMPLAN_API void worldInertias(const RobotModel& model, Workspace& ws);
 
