@@ -79,11 +79,12 @@ void linkClearances(const RobotModel& model, const Workspace& ws, const std::vec
   }
 }
 
-/// The smallest of linkClearances: a lower bound on the whole arm's distance to the balls.
+/// The smallest of linkClearances: a lower bound on the whole arm's distance to the balls; `exact`
+/// as in linkClearances.
 double clearanceBound(const RobotModel& model, const Workspace& ws, const std::vector<Ball>& balls,
-                      std::vector<double>& scratch) {
+                      std::vector<double>& scratch, double& exact) {
   scratch.resize(static_cast<size_t>(model.dof()));
-  linkClearances(model, ws, balls, scratch.data());
+  linkClearances(model, ws, balls, scratch.data(), nullptr, &exact);
   return *std::min_element(scratch.begin(), scratch.end());
 }
 
@@ -441,8 +442,13 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
             forwardKinematics(model, ws.robot, rm.configs.col(nodes[k]));
             const std::vector<Ball>& near =
                 nearBalls(rm.node_box[static_cast<size_t>(nodes[k])], -1, sc);
-            if (clearanceBound(model, ws.robot, near, sc.clearance) > pad + 1e-9) {
+            double exact = kInf;
+            if (clearanceBound(model, ws.robot, near, sc.clearance, exact) > pad + 1e-9) {
               node_valid[k] = 1;
+              continue;
+            }
+            if (exact < checker.options().padding - kProvenMargin) {  // collides (freeByBounds)
+              node_valid[k] = 0;
               continue;
             }
           }
