@@ -503,6 +503,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
         }
       },
       4);
+  out.edges_checked.reserve(2 * conn.size());
   for (size_t k = 0; k < conn.size(); ++k)
     for (EdgeId e : {conn[k], rm.reverse[static_cast<size_t>(conn[k])]}) {
       const auto i = static_cast<size_t>(e);
