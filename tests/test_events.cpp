@@ -2,8 +2,10 @@
 // fresh plan in the changed world would, and the motion keeps out of what sensing reveals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "armplan/collision/checker.hpp"
 #include "armplan/error.hpp"
@@ -113,6 +115,40 @@ events:
   checkRun(s, *setup, r);
   ASSERT_EQ(r.replans.size(), 1u);
   EXPECT_NE(r.replans[0].motion, TrajectoryStatus::RestToRest) << r.replans[0].reason;
+}
+
+TEST(Events, AContinuingMotionRecordsTheRouteItKeeps) {
+  // A crate appears off the smooth motion of a 2-link arm, and no new motion from its moving
+  // state joins the route within the time it has: the arm keeps its motion. The replan's record
+  // shows the route the arm keeps from the node it passed (what it executes), priced in the new
+  // world, not the search's path from the attached moving state.
+  const Scenario s = parseScenario(R"(
+name: continuing
+robot: {lengths: [0.4562, 0.5967], masses: [1.5, 0.5], radius: 0.04}
+roadmap: {nodes: 40, k: 5, seed: 400, sampler: uniform, resolution: 0.05}
+start: {q: [-0.2605, 0.7601]}
+goal: {q: [0.7173, 2.2037]}
+events:
+  - {name: crate, at: {path_index: 1}, add_obstacle: {name: crate, xyz: [-0.3455, -0.3665, 0],
+     shape: box, size: [0.1078, 0.1078, 1]}}
+)",
+                                   "continuing.yaml");
+  const auto setup = prepare(s);
+  const RunResult r = execute(s, *setup, s.planner);
+  checkRun(s, *setup, r);
+  ASSERT_EQ(r.replans.size(), 1u);
+  const ReplanRecord& rec = r.replans[0];
+  ASSERT_EQ(rec.motion, TrajectoryStatus::Continuing) << rec.reason;
+  ASSERT_FALSE(rec.path.empty());
+  EXPECT_EQ(rec.path.front(), rec.at);
+  const auto from = std::find(r.executed_path.begin(), r.executed_path.end(), rec.at);
+  ASSERT_NE(from, r.executed_path.end());
+  EXPECT_EQ(rec.path, std::vector<NodeId>(from, r.executed_path.end()));
+  double cost = 0.0;
+  for (size_t k = 1; k < rec.path.size(); ++k)
+    cost += r.roadmap.cost[static_cast<size_t>(r.roadmap.findEdge(rec.path[k - 1], rec.path[k]))];
+  EXPECT_EQ(rec.cost, cost);
+  EXPECT_TRUE(std::isfinite(rec.cost));
 }
 
 TEST(Events, ApplyEffectEditsTheWorld) {

@@ -306,8 +306,19 @@ RunResult followSmooth(const Scenario& s, const Setup& setup, PlannerKind kind) 
     const bool continuing = next.status == TrajectoryStatus::Continuing;
     const bool smooth = next.status == TrajectoryStatus::Smooth || continuing;
     if (smooth && !(so_far + next.energy > stop_energy)) {
+      if (continuing) {  // the arm keeps following its motion, uncut
+        // The record shows the route it keeps, from the node it passed, at its roadmap edges'
+        // costs in the changed world (a join from a moving state has none), not the search's
+        // path, which it does not take.
+        rec.path.assign(path.begin() + static_cast<long>(node), path.end());
+        rec.cost = 0.0;
+        for (size_t k = node + 1; k < path_edges.size(); ++k)
+          if (path_edges[k].id >= 0)
+            rec.cost += planner->roadmap().cost[static_cast<size_t>(path_edges[k].id)];
+        out.replans.push_back(rec);
+        continue;
+      }
       out.replans.push_back(rec);
-      if (continuing) continue;  // the arm keeps following its motion, uncut
       simulate(motion);
       record(std::move(motion), path, pass_time, path_edges, cut, version);
       motion = std::move(next);

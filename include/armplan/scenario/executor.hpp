@@ -89,8 +89,9 @@ struct ARMPLAN_API ReplanRecord {
   SearchStats stats;            ///< the replan's search
   PlanStatus status = PlanStatus::NoPath;
   /// New path from `at` (smooth mode: from the arm's moving state, attached as a node that
-  /// later attachments renumber).
+  /// later attachments renumber; for a continuing motion, the route the arm keeps, from `at`).
   std::vector<NodeId> path;
+  /// The path's cost (a continuing route's: its roadmap edges' in the changed world).
   double cost = 0.0;
   /// Smooth mode: how the motion went on: Smooth (the new motion joined without stopping),
   /// Braking or Unsafe (see TrajectoryStatus), and why.
