@@ -508,6 +508,148 @@ TEST(Shape, EqualityAndTheSetupHashSeeEveryField) {
   EXPECT_TRUE(w.obstacles[0].shape == Shape(w.obstacles[0].shape));
 }
 
+namespace {
+/// The arms of the motion-bound sweeps: trial < 50 a random revolute chain of 2 + trial % 6
+/// capsule links, some turned into a sphere shape posed in the link frame; else the PUMA 560.
+RobotSpec boundsTestArm(std::mt19937_64& rng, int trial) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), unit(0.0, 1.0);
+  RobotSpec spec = trial < 50 ? test::randomChain(rng, 2 + trial % 6, false, false) : puma560();
+  for (JointSpec& j : spec.joints)
+    if (trial < 50 && unit(rng) < 0.3) {
+      Shape s;
+      s.kind = Shape::Kind::Sphere;
+      s.radius = 0.05 + 0.1 * unit(rng);
+      s.pose = Eigen::Translation3d(0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng)) *
+               Eigen::Isometry3d::Identity();
+      j.geometry.kind = LinkGeometry::Kind::Shapes;
+      j.geometry.shapes = {s};
+    }
+  return spec;
+}
+/// Their checker options: 2 cm padding, the base free to overlap.
+CheckerOptions boundsTestOptions() {
+  CheckerOptions options;
+  options.padding = 0.02;
+  options.refuse_base_overlap = false;
+  return options;
+}
+}  // namespace
+
+TEST(Collision, ThirdOrderLinkMotionBoundsHoldOnRandomMotions) {
+  // Seeded sweep as above: a capsule link's segment points and a shape link's padded surface
+  // points, fixed in their link frames and moved along q + s·δq, never leave
+  // rate·|s| + accel·s²/2 + jerk·|s|³/6. For small s the bound follows the points' true speed
+  // (a wrong rate or acceleration shows), and over a few intervals it is well below the
+  // second-order bound.
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), unit(0.0, 1.0);
+  double third_over_second = 0.0, tight = 0.0, jerk_use = 0.0;
+  int ratios = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const RobotModel model(boundsTestArm(rng, trial));
+    const CheckerOptions options = boundsTestOptions();
+    const CollisionChecker checker(model, World{}, options);
+    const int dof = model.dof();
+    const Eigen::VectorXd q = test::randomVector(rng, dof, 3.0);
+    const Eigen::VectorXd dq = test::randomVector(rng, dof, 0.05);
+    const auto un = static_cast<size_t>(dof);
+    std::vector<double> rate(un), accel(un), jerk(un), rate2(un), curvature(un);
+    ASSERT_TRUE(checker.linkMotionJerk(dq, jerk));
+    ASSERT_TRUE(checker.linkMotionCurvature(dq, curvature));
+    Workspace at(model), moved(model);
+    forwardKinematics(model, at, q);
+    checker.linkMotionTaylor(at, dq, rate, accel);
+    checker.linkMotionRates(at, dq, rate2);
+    auto bound = [&](size_t i, double s) {
+      const double a = std::abs(s);
+      return ((jerk[i] * a / 6.0 + 0.5 * accel[i]) * a + rate[i]) * a;
+    };
+    for (int i = 0; i < dof; ++i) {
+      const auto ui = static_cast<size_t>(i);
+      const LinkGeometry& g = model.linkGeometry(i);
+      const Eigen::Isometry3d frame = framePose(at, i + 1);
+      std::vector<Eigen::Vector3d> local;  // in link i's frame (frame i + 1)
+      for (int k = 0; k < 12; ++k) {
+        const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+        if (g.kind == LinkGeometry::Kind::Capsule)
+          local.push_back(frame.inverse() * (at.o[ui] + (k / 11.0) * (at.o[ui + 1] - at.o[ui])));
+        for (const Shape& s : g.shapes)
+          local.push_back(s.pose.translation() + (s.radius + options.padding) * dir);
+      }
+      double fastest = 0.0;  // the points' largest displacement for a small step
+      for (const double s : {-20.0, -3.0, -1.0, 1e-4, 0.5, 1.0, 2.0, 7.0, 40.0}) {
+        forwardKinematics(model, moved, q + s * dq);
+        const Eigen::Isometry3d frame_s = framePose(moved, i + 1);
+        for (const Eigen::Vector3d& p : local) {
+          const double d = (frame_s * p - frame * p).norm();
+          EXPECT_LE(d, bound(ui, s) + 1e-12)
+              << "trial " << trial << ", link " << i << ", s = " << s;
+          if (s == 1e-4) fastest = std::max(fastest, d / s);
+        }
+      }
+      // Link i's frame point p (in the frame at q) along the motion, and its derivatives in s
+      // by central differences.
+      auto place = [&](const Eigen::Vector3d& p, double s) {
+        forwardKinematics(model, moved, q + s * dq);
+        return Eigen::Vector3d(framePose(moved, i + 1) * p);
+      };
+      const double h = 0.05;
+      auto second = [&](const Eigen::Vector3d& p, double s) {
+        return ((place(p, s + h) - 2.0 * place(p, s) + place(p, s - h)) / (h * h)).norm();
+      };
+      auto third = [&](const Eigen::Vector3d& p, double s) {
+        return ((place(p, s + 2 * h) - 2.0 * place(p, s + h) + 2.0 * place(p, s - h) -
+                 place(p, s - 2 * h)) /
+                (2.0 * h * h * h))
+            .norm();
+      };
+      if (g.kind == LinkGeometry::Kind::Capsule && rate[ui] > 1e-9) {
+        // The segment's ends are among the points: the rate and the acceleration are theirs.
+        EXPECT_NEAR(fastest, rate[ui], 1e-3 * rate[ui] + 1e-9) << "trial " << trial;
+        tight += fastest / rate[ui];
+        const Eigen::Vector3d ends[2] = {frame.inverse() * at.o[ui],
+                                         frame.inverse() * at.o[ui + 1]};
+        EXPECT_NEAR(std::max(second(ends[0], 0.0), second(ends[1], 0.0)), accel[ui],
+                    1e-3 * accel[ui] + 1e-7)
+            << "trial " << trial << ", link " << i;
+      }
+      for (const Eigen::Vector3d& p : local) {  // the third derivative anywhere on the motion
+        const double s = 40.0 * u(rng);
+        const double d3 = third(p, s);
+        EXPECT_LE(d3, jerk[ui] * (1.0 + 1e-3) + 1e-9) << "trial " << trial << ", link " << i;
+        jerk_use = std::max(jerk_use, d3 / jerk[ui]);
+      }
+      const double s = 7.0;
+      third_over_second += bound(ui, s) / ((rate2[ui] + 0.5 * curvature[ui] * s) * s);
+      ++ratios;
+    }
+  }
+  EXPECT_LT(third_over_second / ratios, 0.8);  // the point of the third-order bound
+  EXPECT_GT(tight, 100.0);                     // capsule links were measured
+  EXPECT_GT(jerk_use, 0.3);                    // the jerk bound is not vacuous
+  // The cubic's steps: a lower bound on its crossing of the slack, within 1 % of it.
+  for (int k = 0; k < 2000; ++k) {
+    const double slack = 1e-3 + unit(rng), r = unit(rng) < 0.1 ? 0.0 : unit(rng);
+    const double a = unit(rng) < 0.1 ? 0.0 : unit(rng), j = unit(rng) < 0.1 ? 0.0 : unit(rng);
+    const double steps = CollisionChecker::stepsWithinCubic(slack, r, a, j);
+    if (r == 0.0 && a == 0.0 && j == 0.0) {
+      EXPECT_TRUE(std::isinf(steps));
+      continue;
+    }
+    auto g = [&](double x) { return ((j * x / 6.0 + 0.5 * a) * x + r) * x; };
+    EXPECT_LE(g(steps), slack * (1.0 + 1e-12)) << k;
+    EXPECT_GT(g(steps * 1.01), slack) << k;
+  }
+  EXPECT_EQ(CollisionChecker::stepsWithinCubic(0.0, 1.0, 1.0, 1.0), 0.0);
+  EXPECT_EQ(CollisionChecker::stepsWithinCubic(-1.0, 1.0, 1.0, 1.0), 0.0);
+  const CollisionChecker prismatic(RobotModel(test::randomChain(rng, 12, true, false)), World{});
+  std::vector<double> c(12, -1.0);
+  bool revolute = true;
+  for (int j = 0; j < 12; ++j)
+    revolute = revolute && prismatic.model().joint(j).type == JointType::Revolute;
+  EXPECT_EQ(prismatic.linkMotionJerk(Eigen::VectorXd::Constant(12, 0.01), c), revolute);
+}
+
 TEST(Collision, SecondOrderLinkMotionBoundsHoldOnRandomMotions) {
   // Seeded sweep over random revolute chains (capsule links, some with sphere shapes posed in
   // the link frame) and the PUMA 560: points on the padded links' surfaces, fixed in their link
@@ -518,22 +660,8 @@ TEST(Collision, SecondOrderLinkMotionBoundsHoldOnRandomMotions) {
   double ratio_sum = 0.0;
   int ratios = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    const int n = 2 + trial % 6;
-    RobotSpec spec = trial < 50 ? test::randomChain(rng, n, false, false) : puma560();
-    for (JointSpec& j : spec.joints)
-      if (trial < 50 && unit(rng) < 0.3) {
-        Shape s;
-        s.kind = Shape::Kind::Sphere;
-        s.radius = 0.05 + 0.1 * unit(rng);
-        s.pose = Eigen::Translation3d(0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng)) *
-                 Eigen::Isometry3d::Identity();
-        j.geometry.kind = LinkGeometry::Kind::Shapes;
-        j.geometry.shapes = {s};
-      }
-    const RobotModel model(spec);
-    CheckerOptions options;
-    options.padding = 0.02;
-    options.refuse_base_overlap = false;
+    const RobotModel model(boundsTestArm(rng, trial));
+    const CheckerOptions options = boundsTestOptions();
     const CollisionChecker checker(model, World{}, options);
     const int dof = model.dof();
     const Eigen::VectorXd q = test::randomVector(rng, dof, 3.0);

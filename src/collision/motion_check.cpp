@@ -73,6 +73,85 @@ void CollisionChecker::linkMotionRates(const Workspace& robot,
   }
 }
 
+bool CollisionChecker::linkMotionJerk(const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                      std::span<double> jerk) const {
+  const int n = model_.dof();
+  if (jerk.size() != static_cast<size_t>(n) || dq.size() != n)
+    throw Error("linkMotionJerk: dq and jerk need one entry per joint");
+  if (!revolute_) return false;
+  // p(s) = T_0(sδ_0)···T_i(sδ_i) p: its k-th derivative is a sum over k_0 + … + k_i = k of
+  // multinomial · Π δ_j^k_j terms whose size is at most the distance of p from the origin of
+  // the last joint m with k_m > 0 (twists act as unit cross products), so
+  // |p^(k)| ≤ Σ_m A_im (W_m^k − W_{m−1}^k), A_im = extent + Σ_{k=m..i} span_k.
+  for (int i = 0; i < n; ++i) {
+    double tail = 0.0;  // Σ_{k=m..i} span_k, from m = 0 down as m rises
+    for (int m = 0; m <= i; ++m) tail += span_[static_cast<size_t>(m)];
+    const double extent = linkExtent(i);
+    double bound = 0.0, w_prev = 0.0;
+    for (int m = 0; m <= i; ++m) {
+      const double w = w_prev + std::abs(dq[m]);
+      bound += (extent + tail) * (w * w * w - w_prev * w_prev * w_prev);
+      tail -= span_[static_cast<size_t>(m)];
+      w_prev = w;
+    }
+    jerk[static_cast<size_t>(i)] = bound;
+  }
+  return true;
+}
+
+void CollisionChecker::linkMotionTaylor(const Workspace& robot,
+                                        const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                        std::span<double> rate, std::span<double> accel,
+                                        std::span<const std::uint8_t> links) const {
+  const int n = model_.dof();
+  if (rate.size() != static_cast<size_t>(n) || accel.size() != static_cast<size_t>(n) ||
+      dq.size() != n || (!links.empty() && links.size() != static_cast<size_t>(n)))
+    throw Error("linkMotionTaylor: dq, rate, accel and links need one entry per joint");
+  // Body i's velocity field p' = ω_i × p − M_i and acceleration field
+  // p'' = α_i × p + ω_i × p' − N_i, by running sums over the joints: axis z_l and origin o_l
+  // ride on body l − 1, so z_l' = ω_{l−1} × z_l and o_l' = ω_{l−1} × o_l − M_{l−1}.
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero(), m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d alpha = Eigen::Vector3d::Zero(), nn = Eigen::Vector3d::Zero();
+  double turn = 0.0;  // Σ |δ_j|
+  int end = n;        // past the last link that gets its bounds
+  if (!links.empty())
+    while (end > 0 && !links[static_cast<size_t>(end) - 1]) --end;
+  for (int i = 0; i < end; ++i) {
+    const auto ui = static_cast<size_t>(i);
+    const double d = dq[i];
+    const Eigen::Vector3d z = robot.R[ui].col(2);
+    const Eigen::Vector3d& o = robot.o[ui];
+    const Eigen::Vector3d zdot = omega.cross(z);
+    const Eigen::Vector3d odot = omega.cross(o) - m;
+    alpha += d * zdot;
+    nn += d * (zdot.cross(o) + z.cross(odot));
+    omega += d * z;
+    m += d * z.cross(o);
+    turn += std::abs(d);
+    if (!links.empty() && !links[ui]) continue;
+    auto at = [&](const Eigen::Vector3d& p, double& v, double& a) {
+      const Eigen::Vector3d vel = omega.cross(p) - m;
+      v = vel.norm();
+      a = (alpha.cross(p) + omega.cross(vel) - nn).norm();
+    };
+    double v_end = 0.0, a_end = 0.0;
+    at(robot.o[ui + 1], v_end, a_end);
+    double r = 0.0, acc = 0.0;
+    if (capsule_radius_[ui] >= 0.0) {
+      double v0 = 0.0, a0 = 0.0;
+      at(robot.o[ui], v0, a0);
+      r = std::max(v0, v_end);  // the padded capsule is its segment's points' ball sum
+      acc = std::max(a0, a_end);
+    }
+    if (shape_reach_[ui] >= 0.0) {
+      r = std::max(r, v_end + turn * shape_reach_[ui]);
+      acc = std::max(acc, a_end);
+    }
+    rate[ui] = r;
+    accel[ui] = acc;
+  }
+}
+
 double CollisionChecker::motionBound(const Eigen::Ref<const Eigen::VectorXd>& dq) const {
   double bound = 0.0;
   for (int j = 0; j < model_.dof(); ++j)

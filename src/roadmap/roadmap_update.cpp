@@ -92,6 +92,7 @@ double clearanceBound(const RobotModel& model, const Workspace& ws, const std::v
 struct BoundsScratch {
   Eigen::VectorXd q, dq, delta;
   std::vector<double> clearance, step, curvature, rate, enough, beyond;
+  std::vector<double> jerk, taylor_rate, taylor_accel;  // third-order bounds (linkMotionJerk)
   std::vector<std::uint8_t> links;  // per link: its swept box meets an added obstacle
   std::vector<Aabb> within;         // per link: its swept box (empty: not known)
   std::vector<std::pair<int, int>> intervals;
@@ -105,8 +106,9 @@ struct BoundsScratch {
 /// checked or was free before: the same interior check points, certified in bisection order.
 /// At a point where link i's clearance bound exceeds the padding's reach `pad` by c_i, every
 /// point within min_i k_i intervals is certified, k_i the intervals over which link i moves
-/// less than c_i (the first-order bound, or the second-order one where smaller); only points no
-/// bound certifies get an exact collision check. A cellsOnly() checker gives the exact answer and
+/// less than c_i (the first-order bound, or where it falls short the higher-order one: third
+/// order against balls, second order against cells); only points no bound certifies get an
+/// exact collision check. A cellsOnly() checker gives the exact answer and
 /// the padded links' clearances to its cells at once (CollisionChecker::cellClearances), tight
 /// where they decide. A point where a capsule link's exact clearance to an exact ball is below
 /// the padding `link_pad` (kProvenMargin) collides without the exact check.
@@ -128,9 +130,15 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
   only.linkMotionBounds(sc.delta, sc.step);
   sc.curvature.resize(n);
   sc.rate.resize(n);
-  const bool second_order = only.linkMotionCurvature(sc.delta, sc.curvature);
-  // How far link i moves over s intervals from the point whose rates are in sc.rate: the
-  // first-order bound, or the second-order one where it is smaller.
+  sc.jerk.resize(n);
+  sc.taylor_rate.resize(n);
+  sc.taylor_accel.resize(n);
+  // Higher-order bounds (all joints revolute): the cell tests take the second-order ones
+  // (linkMotionCurvature), the balls the third-order ones (linkMotionJerk).
+  const bool second_order = cells ? only.linkMotionCurvature(sc.delta, sc.curvature)
+                                  : only.linkMotionJerk(sc.delta, sc.jerk);
+  // How far link i moves over s intervals from the point whose rates are in sc.rate (cells):
+  // the first-order bound, or the second-order one where it is smaller.
   auto moves = [&](size_t i, double s) {
     return CollisionChecker::movesWithin(s, sc.step[i], second_order, sc.rate[i], sc.curvature[i]);
   };
@@ -170,6 +178,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     // Certified intervals on either side of m (-1: none, the point itself not cleared); the
     // clearances become the slacks.
     for (size_t i = 0; i < n; ++i) sc.clearance[i] -= margin + 1e-9;
+    const double need = std::max(m - lo, hi - m);  // certifies the whole interval
     // Over the links the bounds take (the others' clearances are +∞): stepsWithinAll.
     auto reachOf = [&](bool second) {
       if (cells)
@@ -179,14 +188,21 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
       for (size_t i = 0; i < n; ++i) {
         if (!sc.links[i]) continue;
         if (!(sc.clearance[i] > 0.0)) return -1.0;
-        reach = std::min(reach, CollisionChecker::stepsWithin(sc.clearance[i], sc.step[i], second,
-                                                              sc.rate[i], sc.curvature[i]));
+        double k = CollisionChecker::stepsWithin(sc.clearance[i], sc.step[i], false, 0.0, 0.0);
+        if (second && k < need) {  // the link moves less than the smaller of the bounds
+          const double r = sc.taylor_rate[i], a = sc.taylor_accel[i], j = sc.jerk[i];
+          k = ((j * need / 6.0 + 0.5 * a) * need + r) * need <= sc.clearance[i]
+                  ? need
+                  : std::max(k, CollisionChecker::stepsWithinCubic(sc.clearance[i], r, a, j));
+        }
+        reach = std::min(reach, k);
       }
       return reach;
     };
     double reach = reachOf(second_order && cells);
-    if (second_order && !cells && reach >= 0.0 && reach < std::max(m - lo, hi - m)) {
-      only.linkMotionRates(ws.robot, sc.delta, sc.rate, sc.links);  // where they may certify more
+    if (second_order && !cells && reach >= 0.0 && reach < need) {
+      // Where they may certify more: the third-order bounds.
+      only.linkMotionTaylor(ws.robot, sc.delta, sc.taylor_rate, sc.taylor_accel, sc.links);
       reach = reachOf(true);
     }
     int k = 0;
@@ -478,7 +494,28 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
       [&](const tbb::blocked_range<size_t>& r) {
         CollisionWorkspace& ws = wss.local();
         BoundsScratch& sc = scratch.local();
+        const size_t links_per = static_cast<size_t>(rm.dof);
         for (size_t k = r.begin(); k != r.end(); ++k) {
+          // The connections are scattered over the roadmap's arrays: their boxes and ends are
+          // fetched a few connections ahead (the nodes' once the ends are in).
+          if (k + 8 < r.end()) {
+            const auto f = static_cast<size_t>(conn[k + 8]);
+            const char* l =
+                reinterpret_cast<const char*>(rm.link_swept.data() + (f / 2) * links_per);
+            __builtin_prefetch(l);
+            __builtin_prefetch(l + 64);
+            __builtin_prefetch(l + 128);
+            __builtin_prefetch(rm.swept.data() + f);
+            __builtin_prefetch(rm.graph.sources().data() + f);
+            __builtin_prefetch(rm.graph.targets().data() + f);
+          }
+          if (k + 4 < r.end()) {
+            const EdgeId f = conn[k + 4];
+            __builtin_prefetch(rm.configs.col(rm.graph.source(f)).data());
+            __builtin_prefetch(rm.configs.col(rm.graph.target(f)).data());
+            __builtin_prefetch(rm.node_free.data() + rm.graph.source(f));
+            __builtin_prefetch(rm.node_free.data() + rm.graph.target(f));
+          }
           const EdgeId e = conn[k];
           const NodeId u = rm.graph.source(e), v = rm.graph.target(e);
           if (!rm.node_free[static_cast<size_t>(u)] || !rm.node_free[static_cast<size_t>(v)]) {

@@ -169,6 +169,42 @@ class ARMPLAN_API CollisionChecker {
   /// the links with a nonzero entry get theirs (the others' are left as they are).
   void linkMotionRates(const Workspace& robot, const Eigen::Ref<const Eigen::VectorXd>& dq,
                        std::span<double> rate, std::span<const std::uint8_t> links = {}) const;
+  /// Third-order motion bounds of an arm whose joints are all revolute: over the straight
+  /// motion q(s) = q + s·δq (s real), every point of link i's segment (a capsule link: the
+  /// padded capsule is the ball sum of that segment, so it stays within the same distance of
+  /// its place) and of its padded shapes stays within
+  /// rate[i]·|s| + accel[i]·s²/2 + jerk[i]·|s|³/6 of its place at s = 0 [m]. rate and accel
+  /// come from linkMotionTaylor at q; jerk[i] bounds the third derivative anywhere: with W_m
+  /// the sum of |δ_j| over joints 0..m and A_im a bound on the distance of the link's points
+  /// from joint m's origin, jerk[i] = Σ_m A_im (W_m³ − W_{m−1}³). Returns false, leaving
+  /// `jerk` untouched, if a joint is prismatic. One entry per link.
+  bool linkMotionJerk(const Eigen::Ref<const Eigen::VectorXd>& dq, std::span<double> jerk) const;
+  /// The rates and accelerations of linkMotionJerk at the configuration whose forward
+  /// kinematics `robot` holds (per unit s): the largest |dp/ds| and |d²p/ds²| over the ends of a
+  /// capsule link's segment or a shape link's frame origin; a shape link's rate adds its padded
+  /// shapes' reach times Σ_j |δ_j| (the link frame turns at most that fast). With `links`, only
+  /// the links with a nonzero entry get theirs.
+  void linkMotionTaylor(const Workspace& robot, const Eigen::Ref<const Eigen::VectorXd>& dq,
+                        std::span<double> rate, std::span<double> accel,
+                        std::span<const std::uint8_t> links = {}) const;
+  /// The check steps (a real number, a lower bound) over which rate·s + accel·s²/2 +
+  /// jerk·s³/6 stays at most `slack` (linkMotionJerk); 0 if slack is not > 0.
+  [[nodiscard]] static double stepsWithinCubic(double slack, double rate, double accel,
+                                               double jerk) {
+    if (!(slack > 0.0)) return 0.0;
+    const double c1 = rate, c2 = 0.5 * accel, c3 = jerk / 6.0;
+    auto g = [&](double x) { return ((c3 * x + c2) * x + c1) * x; };
+    // Each term alone crosses the slack beyond the root of the convex increasing g; Newton
+    // from there stays beyond it, and the chord from 0 crosses below it.
+    double x = std::numeric_limits<double>::infinity();
+    if (c1 > 0.0) x = slack / c1;
+    if (c2 > 0.0) x = std::min(x, std::sqrt(slack / c2));
+    if (c3 > 0.0) x = std::min(x, std::cbrt(slack / c3));
+    if (!std::isfinite(x)) return x;
+    for (int it = 0; it < 3; ++it) x -= (g(x) - slack) / ((3.0 * c3 * x + 2.0 * c2) * x + c1);
+    const double gx = g(x);
+    return gx > slack ? x * (slack / gx) : x;
+  }
   /// Check steps (a real number) over which a link moves less than `slack` [m]: by the
   /// first-order bound `step` [m] per step, or, where it gives more and `second_order`, by
   /// rate·k + curvature·k²/2 (linkMotionRates, linkMotionCurvature). +∞ for a link that does
