@@ -130,10 +130,10 @@ struct CollisionWorkspace::Impl {
   std::vector<double> capsule_length;                       // per link: fixed capsule length, or 0
   std::vector<std::uint8_t> certified;                      // checkMotion: points a bound clears
   std::vector<double> step;                                 // checkMotion: per link, per interval
-  std::vector<double> curvature, rate;                      // checkMotion: second-order bounds
+  std::vector<double> jerk, rate, accel;                    // checkMotion: third-order bounds
   std::vector<double> slack;                                // checkMotion: per link, at a point
   Eigen::VectorXd delta;                                    // checkMotion: joint step per interval
-  bool second_order = false;
+  bool third_order = false;
   std::vector<int> order;  // bisection order scratch
   std::deque<std::pair<int, int>> intervals;
 };

@@ -211,14 +211,14 @@ void CollisionChecker::certifyAround(CollisionWorkspace& ws, int s, int segments
     if (!(w.slack[ui] > 0.0)) return;
   }
   // Intervals certified on either side of s: by the first-order bounds, and where they fall
-  // short of the segment's ends, by the second-order ones (ws.robot holds point s).
-  auto reachOf = [&](bool second) {
-    return stepsWithinAll(w.slack, w.step, second, w.rate, w.curvature,
-                          static_cast<double>(segments));
+  // short of the segment's ends, by the third-order ones (ws.robot holds point s).
+  const double need = std::max(s, segments - s);
+  auto reachOf = [&](bool third) {
+    return stepsWithinAllCubic(w.slack, w.step, third, w.rate, w.accel, w.jerk, need);
   };
   double reach = reachOf(false);
-  if (w.second_order && reach < std::max(s, segments - s)) {
-    linkMotionRates(ws.robot, w.delta, w.rate);
+  if (w.third_order && reach < need) {
+    linkMotionTaylor(ws.robot, w.delta, w.rate, w.accel);
     reach = reachOf(true);
   }
   const int k = static_cast<int>(reach);
@@ -270,9 +270,10 @@ MotionCheck CollisionChecker::checkMotion(CollisionWorkspace& ws,
     w.step.resize(static_cast<size_t>(model_.dof()));
     w.delta = dq / segments;
     linkMotionBounds(w.delta, w.step);
-    w.curvature.resize(w.step.size());
+    w.jerk.resize(w.step.size());
     w.rate.resize(w.step.size());
-    w.second_order = linkMotionCurvature(w.delta, w.curvature);
+    w.accel.resize(w.step.size());
+    w.third_order = linkMotionJerk(w.delta, w.jerk);
   }
   Eigen::VectorXd q(q0.size());
   for (size_t k = 0; k < order.size(); ++k) {

@@ -184,20 +184,8 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
       if (cells)
         return CollisionChecker::stepsWithinAll(sc.clearance, sc.step, second, sc.rate,
                                                 sc.curvature, 1e9);
-      double reach = 1e9;
-      for (size_t i = 0; i < n; ++i) {
-        if (!sc.links[i]) continue;
-        if (!(sc.clearance[i] > 0.0)) return -1.0;
-        double k = CollisionChecker::stepsWithin(sc.clearance[i], sc.step[i], false, 0.0, 0.0);
-        if (second && k < need) {  // the link moves less than the smaller of the bounds
-          const double r = sc.taylor_rate[i], a = sc.taylor_accel[i], j = sc.jerk[i];
-          k = ((j * need / 6.0 + 0.5 * a) * need + r) * need <= sc.clearance[i]
-                  ? need
-                  : std::max(k, CollisionChecker::stepsWithinCubic(sc.clearance[i], r, a, j));
-        }
-        reach = std::min(reach, k);
-      }
-      return reach;
+      return CollisionChecker::stepsWithinAllCubic(sc.clearance, sc.step, second, sc.taylor_rate,
+                                                   sc.taylor_accel, sc.jerk, need, sc.links);
     };
     double reach = reachOf(second_order && cells);
     if (second_order && !cells && reach >= 0.0 && reach < need) {

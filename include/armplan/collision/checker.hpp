@@ -199,11 +199,37 @@ class ARMPLAN_API CollisionChecker {
     double x = std::numeric_limits<double>::infinity();
     if (c1 > 0.0) x = slack / c1;
     if (c2 > 0.0) x = std::min(x, std::sqrt(slack / c2));
-    if (c3 > 0.0) x = std::min(x, std::cbrt(slack / c3));
+    if (c3 > 0.0 && !(c3 * x * x * x <= slack)) x = std::cbrt(slack / c3);  // a nearer one
     if (!std::isfinite(x)) return x;
-    for (int it = 0; it < 3; ++it) x -= (g(x) - slack) / ((3.0 * c3 * x + 2.0 * c2) * x + c1);
+    for (int it = 0; it < 4; ++it) x -= (g(x) - slack) / ((3.0 * c3 * x + 2.0 * c2) * x + c1);
     const double gx = g(x);
     return gx > slack ? x * (slack / gx) : x;
+  }
+  /// The check steps (at most `need`) over which every link with a nonzero entry in `links`
+  /// (all when empty) moves less than its slack: per link the first-order bound slack / step,
+  /// or where that falls short of `need` and `third`, the third-order one (stepsWithinCubic
+  /// of rate, accel, jerk). −1 if a slack is not > 0. One entry per link in each span.
+  [[nodiscard]] static double stepsWithinAllCubic(std::span<const double> slack,
+                                                  std::span<const double> step, bool third,
+                                                  std::span<const double> rate,
+                                                  std::span<const double> accel,
+                                                  std::span<const double> jerk, double need,
+                                                  std::span<const std::uint8_t> links = {}) {
+    double reach = need;
+    for (size_t i = 0; i < slack.size(); ++i) {
+      if (!links.empty() && !links[i]) continue;
+      const double c = slack[i];
+      if (!(c > 0.0)) return -1.0;
+      double k = step[i] > 0.0 ? c / step[i] : std::numeric_limits<double>::infinity();
+      if (third && k < need) {
+        const double r = rate[i], a = accel[i], j = jerk[i];
+        k = ((j * need / 6.0 + 0.5 * a) * need + r) * need <= c
+                ? need
+                : std::max(k, stepsWithinCubic(c, r, a, j));
+      }
+      reach = std::min(reach, k);
+    }
+    return reach;
   }
   /// Check steps (a real number) over which a link moves less than `slack` [m]: by the
   /// first-order bound `step` [m] per step, or, where it gives more and `second_order`, by
