@@ -341,8 +341,9 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
   std::vector<EdgeId> conn;
   const bool near_lists = added && bounds;
   BoxTree ball_tree;
+  constexpr size_t kDirectBalls = 4;  // fewer: no tree
   if (near_lists) {
-    ball_tree = BoxTree(ball_box);
+    if (ball_box.size() > kDirectBalls) ball_tree = BoxTree(ball_box);
     // The boxes' queries in parallel, marking what they meet; the marks give sorted lists.
     std::vector<std::uint8_t> seen_node(static_cast<size_t>(rm.numNodes()), 0);
     std::vector<std::uint8_t> seen_edge(static_cast<size_t>(rm.numEdges()), 0);
@@ -402,7 +403,15 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
     }
     sc.near.clear();
     sc.hits.clear();
-    ball_tree.query(item_box, sc.hits);  // (bounds take the least over the balls: any order)
+    // (Bounds take the least over the balls: any order.) A few balls are tested directly, by
+    // the links' boxes alone where there are any (they lie in the item's box).
+    if (ball_box.size() <= kDirectBalls) {
+      for (size_t b = 0; b < ball_box.size(); ++b)
+        if (link_box ? !ball_box[b].empty() : ball_box[b].overlaps(item_box))
+          sc.hits.push_back(static_cast<std::int32_t>(b));
+    } else {
+      ball_tree.query(item_box, sc.hits);
+    }
     sc.links.assign(static_cast<size_t>(n), e < 0 ? 1 : 0);
     for (std::int32_t b : sc.hits) {
       const Aabb& box = ball_box[static_cast<size_t>(b)];
@@ -443,7 +452,7 @@ RoadmapRecheck recheckRegion(Roadmap& rm, const CollisionChecker& checker,
             continue;
           }
           if (bounds && (added || model.withinLimits(rm.configs.col(nodes[k])))) {
-            forwardKinematics(model, ws.robot, rm.configs.col(nodes[k]));
+            forwardFrames(model, ws.robot, rm.configs.col(nodes[k]), model.dof());
             const std::vector<Ball>& near =
                 nearBalls(rm.node_box[static_cast<size_t>(nodes[k])], -1, sc);
             double exact = kInf;
