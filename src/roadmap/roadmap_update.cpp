@@ -92,7 +92,7 @@ double clearanceBound(const RobotModel& model, const Workspace& ws, const std::v
 struct BoundsScratch {
   Eigen::VectorXd q, dq, delta;
   std::vector<double> clearance, step, curvature, rate, enough, beyond;
-  std::vector<double> jerk, taylor_rate, taylor_accel;  // third-order bounds (linkMotionJerk)
+  std::vector<double> jerk, accel;  // third-order bounds (linkMotionJerk), with `rate`
   std::vector<std::uint8_t> links;  // per link: its swept box meets an added obstacle
   std::vector<Aabb> within;         // per link: its swept box (empty: not known)
   std::vector<std::pair<int, int>> intervals;
@@ -131,16 +131,16 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
   sc.curvature.resize(n);
   sc.rate.resize(n);
   sc.jerk.resize(n);
-  sc.taylor_rate.resize(n);
-  sc.taylor_accel.resize(n);
+  sc.accel.resize(n);
   // Higher-order bounds (all joints revolute): the cell tests take the second-order ones
-  // (linkMotionCurvature), the balls the third-order ones (linkMotionJerk).
-  const bool second_order = cells ? only.linkMotionCurvature(sc.delta, sc.curvature)
+  // (linkMotionCurvature, linkMotionRates), the balls the third-order ones (linkMotionJerk,
+  // linkMotionTaylor); both keep their rates in sc.rate.
+  const bool higher_order = cells ? only.linkMotionCurvature(sc.delta, sc.curvature)
                                   : only.linkMotionJerk(sc.delta, sc.jerk);
   // How far link i moves over s intervals from the point whose rates are in sc.rate (cells):
   // the first-order bound, or the second-order one where it is smaller.
   auto moves = [&](size_t i, double s) {
-    return CollisionChecker::movesWithin(s, sc.step[i], second_order, sc.rate[i], sc.curvature[i]);
+    return CollisionChecker::movesWithin(s, sc.step[i], higher_order, sc.rate[i], sc.curvature[i]);
   };
   // The frames the links the bounds take need (link i lies between frames i and i + 1); the
   // cell tests take them all.
@@ -155,7 +155,7 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     const int m = lo + (hi - lo) / 2;
     sc.q = q0 + (static_cast<double>(m) / segments) * dq;
     forwardFrames(model, ws.robot, sc.q, frames);
-    if (second_order && cells) only.linkMotionRates(ws.robot, sc.delta, sc.rate, sc.links);
+    if (higher_order && cells) only.linkMotionRates(ws.robot, sc.delta, sc.rate, sc.links);
     double margin = pad;  // what the clearances must exceed
     double exact = kInf;
     if (cells) {
@@ -180,17 +180,17 @@ bool freeByBounds(const CollisionChecker& only, CollisionWorkspace& ws,
     for (size_t i = 0; i < n; ++i) sc.clearance[i] -= margin + 1e-9;
     const double need = std::max(m - lo, hi - m);  // certifies the whole interval
     // Over the links the bounds take (the others' clearances are +∞): stepsWithinAll.
-    auto reachOf = [&](bool second) {
+    auto reachOf = [&](bool higher) {
       if (cells)
-        return CollisionChecker::stepsWithinAll(sc.clearance, sc.step, second, sc.rate,
+        return CollisionChecker::stepsWithinAll(sc.clearance, sc.step, higher, sc.rate,
                                                 sc.curvature, 1e9);
-      return CollisionChecker::stepsWithinAllCubic(sc.clearance, sc.step, second, sc.taylor_rate,
-                                                   sc.taylor_accel, sc.jerk, need, sc.links);
+      return CollisionChecker::stepsWithinAllCubic(sc.clearance, sc.step, higher, sc.rate, sc.accel,
+                                                   sc.jerk, need, sc.links);
     };
-    double reach = reachOf(second_order && cells);
-    if (second_order && !cells && reach >= 0.0 && reach < need) {
+    double reach = reachOf(higher_order && cells);
+    if (higher_order && !cells && reach >= 0.0 && reach < need) {
       // Where they may certify more: the third-order bounds.
-      only.linkMotionTaylor(ws.robot, sc.delta, sc.taylor_rate, sc.taylor_accel, sc.links);
+      only.linkMotionTaylor(ws.robot, sc.delta, sc.rate, sc.accel, sc.links);
       reach = reachOf(true);
     }
     int k = 0;

@@ -220,7 +220,7 @@ class ARMPLAN_API CollisionChecker {
       if (!links.empty() && !links[i]) continue;
       const double c = slack[i];
       if (!(c > 0.0)) return -1.0;
-      double k = step[i] > 0.0 ? c / step[i] : std::numeric_limits<double>::infinity();
+      double k = stepsWithin(c, step[i], false, 0.0, 0.0);
       if (third && k < need) {
         const double r = rate[i], a = accel[i], j = jerk[i];
         k = ((j * need / 6.0 + 0.5 * a) * need + r) * need <= c
