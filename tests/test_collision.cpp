@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <random>
+#include <thread>
 #include <tuple>
 #include <type_traits>
 
@@ -30,6 +32,17 @@ Obstacle box(const std::string& name, Eigen::Vector3d centre, Eigen::Vector3d si
 
 RobotModel twoLink() {
   return RobotModel(planarArm({1.0, 1.0}, {1.0, 1.0}, 0.05));
+}
+
+/// A triangular prism over (1.2, 0.5), (1.8, 0.5), (1.5, 1.0), 1 m high: twoLink's first link
+/// at q = (atan2(0.6, 1.5), 0) passes through it.
+Obstacle trianglePrism() {
+  Obstacle tri;
+  tri.name = "triangle";
+  tri.shape.kind = Shape::Kind::Prism;
+  tri.shape.polygon = {{1.2, 0.5}, {1.8, 0.5}, {1.5, 1.0}};
+  tri.shape.height = 1.0;
+  return tri;
 }
 
 }  // namespace
@@ -99,11 +112,7 @@ TEST(Collision, SelfCollisionOfAFoldedArm) {
 TEST(Collision, PrismsConvexAndNonConvex) {
   const RobotModel arm = twoLink();
   World w;
-  Obstacle tri;
-  tri.name = "triangle";
-  tri.shape.kind = Shape::Kind::Prism;
-  tri.shape.polygon = {{1.2, 0.5}, {1.8, 0.5}, {1.5, 1.0}};
-  tri.shape.height = 1.0;
+  const Obstacle tri = trianglePrism();
   Obstacle ell;  // an L: the notch at x ∈ [-1.5,-0.5], y ∈ [0.5,1.5] is free
   ell.name = "ell";
   ell.shape.kind = Shape::Kind::Prism;
@@ -123,6 +132,28 @@ TEST(Collision, PrismsConvexAndNonConvex) {
   EXPECT_EQ(c.firstObstacleHit(ws, q), -1);
   q << M_PI - 0.2, 0.0;  // through the L's bottom bar
   EXPECT_EQ(c.firstObstacleHit(ws, q), 1);
+}
+
+TEST(Collision, WorkspacesBuiltConcurrentlyAllSeeEveryObstacle) {
+  // Workspaces share the checker's geometries; building them on several threads at once (as
+  // every parallel loop does on its first item) must leave each one seeing every obstacle.
+  const RobotModel arm = twoLink();
+  World w;
+  w.obstacles = {trianglePrism()};
+  const CollisionChecker c(arm, w);
+  Eigen::VectorXd q(2);
+  q << std::atan2(0.6, 1.5), 0.0;  // link through (1.5, 0.6): inside the triangle
+  std::atomic<int> blind{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      for (int k = 0; k < 3000; ++k) {
+        CollisionWorkspace ws(c);
+        if (c.firstObstacleHit(ws, q) != 0) ++blind;
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(blind.load(), 0) << "workspaces that missed the prism";
 }
 
 TEST(Collision, SweptBoxContainsTheLinksAlongTheMotion) {

@@ -28,11 +28,9 @@ bool piecesTouch(const std::vector<ObstacleGeometry>& a, const std::vector<Obsta
   ContactQuery query;
   for (const ObstacleGeometry& x : a)
     for (const ObstacleGeometry& y : b) {
-      fcl::CollisionObjectd ox(x.geometry, x.pose), oy(y.geometry, y.pose);
+      PieceObject ox(x.geometry, x.pose), oy(y.geometry, y.pose);
       ox.setUserData(x.tag.get());
       oy.setUserData(y.tag.get());
-      ox.computeAABB();
-      oy.computeAABB();
       if (ox.getAABB().overlap(oy.getAABB()) && touches(&ox, &oy, query)) return true;
     }
   return false;

@@ -55,16 +55,14 @@ CollisionWorkspace::CollisionWorkspace(const CollisionChecker& checker)
   std::vector<fcl::CollisionObjectd*> objects;
   for (size_t k = 0; k < checker.impl_->obstacles.size(); ++k) {
     const ObstacleGeometry& g = checker.impl_->obstacles[k];
-    auto obj = std::make_unique<fcl::CollisionObjectd>(g.geometry, g.pose);
+    auto obj = std::make_unique<PieceObject>(g.geometry, g.pose);
     obj->setUserData(g.tag.get());
-    obj->computeAABB();
     if (checker.impl_->in_manager[k]) objects.push_back(obj.get());
     impl->obstacles.push_back(std::move(obj));
   }
   for (const ObstacleGeometry& g : checker.impl_->base) {
-    auto obj = std::make_unique<fcl::CollisionObjectd>(g.geometry, g.pose);
+    auto obj = std::make_unique<PieceObject>(g.geometry, g.pose);
     obj->setUserData(g.tag.get());
-    obj->computeAABB();
     impl->base.push_back(std::move(obj));
   }
   // In one batch: the tree is built top-down (balanced), not by one insertion per piece.

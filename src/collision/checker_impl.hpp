@@ -116,8 +116,8 @@ struct CollisionChecker::Impl {
 };
 
 struct CollisionWorkspace::Impl {
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> base;  // the robot's base pieces
+  std::vector<std::unique_ptr<detail::PieceObject>> obstacles;
+  std::vector<std::unique_ptr<detail::PieceObject>> base;  // the robot's base pieces
   fcl::DynamicAABBTreeCollisionManagerd manager;
   std::vector<std::shared_ptr<fcl::Capsuled>> capsules;     // per piece (nullptr if not a capsule)
   std::vector<std::unique_ptr<detail::PieceObject>> links;  // link pieces, link by link

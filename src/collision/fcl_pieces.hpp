@@ -37,10 +37,22 @@ struct PieceTag {
   double margin = 0.0;  // [m]
 };
 
-/// An FCL object whose world box can be grown by a margin after it is placed.
+/// An FCL object of a geometry whose local box is already computed (fclGeometries does it),
+/// whose world box can be grown by a margin after it is placed. Geometries are shared by every
+/// workspace of a checker, and FCL's own constructors recompute the local box in place (a
+/// convex's is reset before it is grown), which a workspace built at the same time on another
+/// thread would read half-done: its object of that geometry would miss every contact. This
+/// constructor only reads the geometry.
 class PieceObject final : public fcl::CollisionObjectd {
  public:
-  using fcl::CollisionObjectd::CollisionObjectd;
+  explicit PieceObject(GeometryPtr geometry,
+                       const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity())
+      : fcl::CollisionObjectd(nullptr) {
+    cgeom_const = geometry;
+    cgeom = std::move(geometry);
+    setTransform(pose);
+    computeAABB();
+  }
   /// Sets the pose and recomputes the world box, grown by the piece's margin.
   void place(const Eigen::Isometry3d& pose) {
     setTransform(pose);
