@@ -2,7 +2,8 @@
 // (add, move, resize, remove), recheckRegion leaves every node and edge flag equal to a full
 // re-check of the whole roadmap in the new world by the same padded checker, endpoints
 // included. Seeded random arms (planar and 3-D, thin and thick links, capsules and boxes),
-// worlds and changes; the box tree is checked against a linear scan.
+// worlds and changes; spheres that dent a single check point of a connection against testing
+// every point; the box tree against a linear scan.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -263,4 +264,97 @@ TEST(RoadmapUpdate, IncrementalFlagsEqualAFullRecheckAfterRandomChanges) {
   // The changes do reach nodes and edges, in both directions.
   EXPECT_GT(node_flips, 100);
   EXPECT_GT(edge_flips, 1000);
+}
+
+TEST(RoadmapUpdate, AddedSpheresGrazingOneCheckPointAreFound) {
+  // The clearance bounds skip check points; a sphere placed to dent one interior check point's
+  // padded link by a hair, on the side the link is moving to (or on a random side), is where an
+  // optimistic bound would skip the point. The connection's flag after the update must equal
+  // testing every check point with the padded checker, and a fresh checkMotion must agree.
+  Rng rng(4242);
+  int grazed = 0, flipped = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const bool planar = trial % 2 == 0;
+    RobotSpec spec = randomArm(rng, planar);
+    for (JointSpec& j : spec.joints) j.geometry.kind = LinkGeometry::Kind::Capsule;
+    const RobotModel model(spec);
+    PrmParams p;
+    p.nodes = 25;
+    p.k = 5;
+    p.resolution = uni(rng, 0.08, 0.25);
+    p.seed = static_cast<std::uint64_t>(trial);
+    p.min_sampled = 0.0;
+    const World empty;
+    Roadmap rm = buildRoadmap(CollisionChecker(model, empty), p, {});
+    if (rm.numEdges() == 0) continue;
+    const RoadmapIndex index(rm);
+    const auto padded0 = makeRoadmapChecker(CollisionChecker(model, empty), p);
+    const double pad = padded0->options().padding;
+    Workspace ws(model);
+    for (int change = 0; change < 8; ++change) {
+      const EdgeId e = 2 * std::uniform_int_distribution<EdgeId>(0, rm.numEdges() / 2 - 1)(rng);
+      const Eigen::VectorXd q0 = rm.configs.col(rm.graph.source(e));
+      const Eigen::VectorXd q1 = rm.configs.col(rm.graph.target(e));
+      const Eigen::VectorXd dq = q1 - q0;
+      const int segments =
+          static_cast<int>(std::ceil(dq.cwiseAbs().maxCoeff() / p.resolution - 1e-12));
+      if (segments < 3 || !rm.collision_free[static_cast<size_t>(e)]) continue;
+      const int i = std::uniform_int_distribution<int>(1, segments - 1)(rng);
+      const double s = static_cast<double>(i) / segments;
+      const Eigen::VectorXd qi = q0 + s * dq;
+      const int link = std::uniform_int_distribution<int>(0, model.dof() - 1)(rng);
+      const auto ul = static_cast<size_t>(link);
+      forwardKinematics(model, ws, qi);
+      const Eigen::Vector3d a = ws.o[ul], b = ws.o[ul + 1];
+      if ((b - a).norm() < 1e-6) continue;
+      const Eigen::Vector3d axis = (b - a).normalized();
+      const double t = uni(rng, 0.5, 0.99);
+      const Eigen::Vector3d point = a + t * (b - a);
+      // The side: where that point of the link is heading (finite difference), or any side.
+      Eigen::Vector3d n = test::randomMatrix<3, 1>(rng);
+      if (std::bernoulli_distribution(0.8)(rng)) {
+        forwardKinematics(model, ws, Eigen::VectorXd(qi + 1e-6 * dq));
+        n = (ws.o[ul] + t * (ws.o[ul + 1] - ws.o[ul])) - point;
+      }
+      if (planar) n.z() = 0.0;
+      n -= n.dot(axis) * axis;
+      if (n.norm() < 1e-12) continue;
+      n.normalize();
+      const double radius = uni(rng, 0.005, 0.06), dent = uni(rng, 1e-5, 2e-3);
+      Obstacle ball;
+      ball.name = "b" + std::to_string(change);
+      ball.shape.kind = Shape::Kind::Sphere;
+      ball.shape.radius = radius;
+      const double reach = model.linkGeometry(link).radius + pad + radius - dent;
+      ball.shape.pose = Eigen::Translation3d(point + reach * n) * Eigen::Isometry3d::Identity();
+      World added;
+      added.obstacles.push_back(ball);
+      const auto only = makeRoadmapChecker(CollisionChecker(model, added), p);
+      (void)recheckRegion(rm, *only, index, shapeAabb(ball.shape), p.resolution,
+                          RecheckScope::Added, 1 + change % 2);
+      // The oracle: every check point of the connection, endpoints included.
+      CollisionWorkspace cws(*only);
+      bool every_point_free = true;
+      for (int k = 0; k <= segments && every_point_free; ++k)
+        every_point_free =
+            only->isValid(cws, Eigen::VectorXd(q0 + (static_cast<double>(k) / segments) * dq));
+      ASSERT_FALSE(only->isValid(cws, qi)) << "the sphere dents check point " << i;
+      ASSERT_FALSE(every_point_free);
+      ++grazed;
+      EXPECT_EQ(rm.collision_free[static_cast<size_t>(e)], 0)
+          << "trial " << trial << " change " << change << ": connection " << e
+          << " kept free; point " << i << " of " << segments << ", dent " << dent;
+      EXPECT_FALSE(only->checkMotion(cws, q0, q1, p.resolution, true).valid)
+          << "trial " << trial << " change " << change;
+      if (HasFailure()) return;
+      ++flipped;
+      // Back to the empty world for the next change: every flag from a full recheck.
+      (void)recheckRegion(rm, *padded0, index, shapeAabb(ball.shape), p.resolution,
+                          RecheckScope::Removed, 2);
+      expectFullRecheck(rm, *padded0, p.resolution, "trial " + std::to_string(trial));
+      if (HasFatalFailure()) return;
+    }
+  }
+  EXPECT_GE(grazed, 150);
+  EXPECT_EQ(flipped, grazed);
 }
