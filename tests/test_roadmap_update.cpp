@@ -296,8 +296,7 @@ TEST(RoadmapUpdate, AddedSpheresGrazingOneCheckPointAreFound) {
       const Eigen::VectorXd q0 = rm.configs.col(rm.graph.source(e));
       const Eigen::VectorXd q1 = rm.configs.col(rm.graph.target(e));
       const Eigen::VectorXd dq = q1 - q0;
-      const int segments =
-          static_cast<int>(std::ceil(dq.cwiseAbs().maxCoeff() / p.resolution - 1e-12));
+      const int segments = CollisionChecker::checkSegments(dq, p.resolution);
       if (segments < 3 || !rm.collision_free[static_cast<size_t>(e)]) continue;
       const int i = std::uniform_int_distribution<int>(1, segments - 1)(rng);
       const double s = static_cast<double>(i) / segments;
