@@ -82,6 +82,7 @@ add_library(armplan
   src/actuation/reference_profile.cpp
   src/trajectory/blend_gradient.cpp
   src/trajectory/blend_problem.cpp
+  src/trajectory/newton_solver.cpp
   src/trajectory/smooth_trajectory.cpp
   src/trajectory/trajectory_stage.cpp
   src/sim/edge_simulator.cpp

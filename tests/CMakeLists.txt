@@ -19,7 +19,7 @@ armplan_test(test_collision test_collision.cpp test_allowed_pairs.cpp test_tool_
 target_compile_definitions(test_collision PRIVATE ARMPLAN_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 armplan_test(test_chart test_chart.cpp)
 armplan_test(test_smooth_trajectory test_smooth_trajectory.cpp)
-armplan_test(test_blend_problem test_blend_problem.cpp)
+armplan_test(test_blend_problem test_blend_problem.cpp test_newton_solver.cpp)
 armplan_test(test_roadmap test_roadmap.cpp test_roadmap_file.cpp test_nearest_neighbors.cpp)
 target_link_libraries(test_roadmap PRIVATE armplan::ompl)  # OMPL's log level
 armplan_test(test_scenarios test_scenarios.cpp test_events.cpp)

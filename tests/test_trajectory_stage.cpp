@@ -332,13 +332,14 @@ TEST(TrajectoryStage, RandomRoutesKeepTheMotorLimitsOnADenseGrid) {
   // empty world. Each joint's current and voltage limits (and on some, its effort limit) are
   // set 0-5 % above the peaks of the route's rest-to-rest chain, so they bind on the faster
   // smooth motion. Oracle: the feedforward current, voltage and torque (motorCommands, the
-  // model the drives follow) every 0.2 ms of the returned trajectory.
-  int smooth = 0;
+  // model the drives follow) every 0.2 ms of the returned trajectory. Some 6-DoF routes have
+  // 16-20 waypoints: over 100 variables, the Newton solver's problems.
+  int smooth = 0, long_smooth = 0, long_routes = 0;
   constexpr int kTrials = 16;
   for (int trial = 0; trial < kTrials; ++trial) {
     std::mt19937_64 rng(static_cast<std::uint64_t>(7000 + trial));
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    const int n = trial % 2 ? 6 : 3, m = 3 + trial % 7;
+    const int n = trial % 2 ? 6 : 3, m = trial % 4 == 1 ? 16 + trial % 5 : 3 + trial % 7;
     RobotSpec spec = test::randomChain(rng, n, trial % 4 == 3);
     for (auto& j : spec.joints) {
       j.limits.lower = -3.0, j.limits.upper = 3.0;
@@ -395,14 +396,23 @@ TEST(TrajectoryStage, RandomRoutesKeepTheMotorLimitsOnADenseGrid) {
     const RobotModel arm(spec);
     const EdgeSimulator sim(arm, motors, ControllerParams{}, sp);
     const CollisionChecker checker(arm, World{});
-    const TrajectoryResult t = smoothRoute(sim, checker, w, TrajectoryOptions{});
+    TrajectoryOptions o;
+    o.shortcut = m < 16;  // the long routes keep every waypoint (an empty world shortcuts all)
+    const TrajectoryResult t = smoothRoute(sim, checker, w, o);
     EXPECT_LE(t.energy, t.rest_to_rest_energy) << "trial " << trial;
     smooth += t.status == TrajectoryStatus::Smooth;
+    if (m >= 16) {
+      // The optimiser's work, not its start's (the start alone saves under 5 % on these).
+      ++long_routes, long_smooth += t.status == TrajectoryStatus::Smooth;
+      EXPECT_GE(1.0 - t.energy / t.rest_to_rest_energy, 0.10) << "trial " << trial;
+    }
     EXPECT_LE(peaks(sim, t.trajectory).worst, 1.0 + 1e-9)
         << "trial " << trial << ": " << toString(t.status);
   }
   EXPECT_GE(smooth, kTrials * 3 / 4);  // the limits bind, yet most routes get a smooth motion
-  std::printf("%d of %d routes smooth within their motor limits\n", smooth, kTrials);
+  EXPECT_EQ(long_smooth, long_routes);
+  std::printf("%d of %d routes smooth within their motor limits (%d of %d long ones)\n", smooth,
+              kTrials, long_smooth, long_routes);
 }
 
 TEST(TrajectoryStage, ReplansFromRandomMovingStatesSafely) {

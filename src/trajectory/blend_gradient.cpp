@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../robot/dynamics_batch.hpp"
 #include "../util/gauss_legendre.hpp"
 #include "../util/tanh.hpp"
 #include "blend_problem.hpp"
@@ -28,7 +29,8 @@ struct UnitQuintics {
 }  // namespace
 
 void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo, double hi,
-                                   const Segment& at, Scratch& s, LocalGradient& g) const {
+                                   const Segment& at, Scratch& s, LocalGradient& g,
+                                   Eigen::MatrixXd* hess, Eigen::MatrixXd* curv) const {
   static const UnitQuintics unit;
   const RobotModel& model = sim_.model();
   const auto& gl = gaussLegendreRule<kEnergyNodes>();
@@ -36,6 +38,17 @@ void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo,
   const auto ks = static_cast<size_t>(k);
   const double h = coefficients(kn, k, s), eta = regenerationFactor();
   g.setZero(7, 1 + 4 * n);
+  if (hess) {
+    hess->setZero(1 + 4 * n, 1 + 4 * n);
+    for (int r = 0; r < 4; ++r) curv[r].setZero(1 + 4 * n, 1 + 4 * n);
+  }
+  // curv[r] += ρ·w·∇g∇gᵀ of one term g of constraint r's smooth maximum, ∇g sparse (joint j).
+  auto sparse = [&](int r, int j, double w, double c, const double* d) {
+    if (w <= 0.0 || !hess) return;
+    const int idx[5] = {0, 1 + j, 1 + n + j, 1 + 2 * n + j, 1 + 3 * n + j};
+    for (int a = 0; a < 5; ++a)
+      for (int b = 0; b < 5; ++b) curv[r](idx[a], idx[b]) += rho_ * w * c * c * d[a] * d[b];
+  };
   // Row `r` += cq·∂q_j + cqd·∂q̇_j + cqdd·∂q̈_j (θ's columns: h, then v0, a0, v1, a1 by joint).
   auto add = [&](int r, int j, double cq, double cqd, double cqdd) {
     const double* d = &s.partial[static_cast<size_t>(j) * 15];
@@ -64,10 +77,14 @@ void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo,
       const JointLimits& l = model.joint(j).limits;
       const JointRatios r = jointRatios(l, s.q[j], s.qd[j], s.qdd[j]);
       const double sv = s.qd[j] >= 0.0 ? 1.0 : -1.0, sa = s.qdd[j] >= 0.0 ? 1.0 : -1.0;
-      add(1, j, 0.0, softMaxWeight(r.vel, at.vel, rho_) * sv / l.velocity, 0.0);
-      add(2, j, 0.0, 0.0, softMaxWeight(r.acc, at.acc, rho_) * sa / l.acceleration);
+      const double wv = softMaxWeight(r.vel, at.vel, rho_), wa = softMaxWeight(r.acc, at.acc, rho_);
+      add(1, j, 0.0, wv * sv / l.velocity, 0.0);
+      add(2, j, 0.0, 0.0, wa * sa / l.acceleration);
       const double wp = softMaxWeight(r.pos, at.pos, rho_) / r.range;
       add(4, j, r.above ? wp : -wp, 0.0, 0.0);
+      sparse(0, j, wv, 1.0 / l.velocity, pqd);
+      sparse(1, j, wa, 1.0 / l.acceleration, pqdd);
+      sparse(3, j, wp * r.range, 1.0 / r.range, pq);
       speed2 += s.qd[j] * s.qd[j];
     }
     const double speed = std::sqrt(speed2), t = t0 + u * h;
@@ -94,18 +111,39 @@ void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo,
     // τ and its Jacobians: ∂τ/∂q and ∂τ/∂q̇ by forward differences (the latter without the
     // friction, which is quadratic in q̇ then, the friction's added exactly), ∂τ/∂q̈ = D(q).
     inverseDynamics(model, s.dyn, s.q, s.qd, s.qdd, s.tau);
-    for (int c = 0; c < n; ++c) {
-      s.step = s.q;
-      s.step[c] += kStepQ;
-      inverseDynamics(model, s.dyn, s.step, s.qd, s.qdd, s.current);
-      s.Jq.col(c) = (s.current - s.tau) / kStepQ;
+    if (2 * n + 1 <= kLanes) {
+      // One batch: lane 0 the node, lanes 1..n a step in q_c, lanes n+1..2n a step in q̇_c,
+      // all without the friction (a function of q̇ alone: it cancels from the q differences),
+      // the rest of the lanes the node again.
+      for (int j = 0; j < n; ++j)
+        for (int l = 0; l < kLanes; ++l) {
+          const auto at = static_cast<size_t>(j * kLanes + l);
+          s.bq[at] = s.q[j] + (l == 1 + j ? kStepQ : 0.0);
+          s.bqd[at] = s.qd[j] + (l == 1 + n + j ? kStepQd : 0.0);
+          s.bqdd[at] = s.qdd[j];
+        }
+      batchInverseDynamics(model, s.batch, s.bq.data(), s.bqd.data(), s.bqdd.data(), s.btau.data(),
+                           no_friction);
+      for (int c = 0; c < n; ++c)
+        for (int i = 0; i < n; ++i) {
+          const double base = s.btau[static_cast<size_t>(i * kLanes)];
+          s.Jq(i, c) = (s.btau[static_cast<size_t>(i * kLanes + 1 + c)] - base) / kStepQ;
+          s.Jqd(i, c) = (s.btau[static_cast<size_t>(i * kLanes + 1 + n + c)] - base) / kStepQd;
+        }
+    } else {
+      inverseDynamics(model, s.dyn, s.q, s.qd, s.qdd, s.tau_nf, no_friction);
+      for (int c = 0; c < n; ++c) {
+        s.step = s.q;
+        s.step[c] += kStepQ;
+        inverseDynamics(model, s.dyn, s.step, s.qd, s.qdd, s.current, no_friction);
+        s.Jq.col(c) = (s.current - s.tau_nf) / kStepQ;
+        s.step = s.qd;
+        s.step[c] += kStepQd;
+        inverseDynamics(model, s.dyn, s.q, s.step, s.qdd, s.current, no_friction);
+        s.Jqd.col(c) = (s.current - s.tau_nf) / kStepQd;
+      }
     }
-    inverseDynamics(model, s.dyn, s.q, s.qd, s.qdd, s.tau_nf, no_friction);
-    for (int c = 0; c < n; ++c) {
-      s.step = s.qd;
-      s.step[c] += kStepQd;
-      inverseDynamics(model, s.dyn, s.q, s.step, s.qdd, s.current, no_friction);
-      s.Jqd.col(c) = (s.current - s.tau_nf) / kStepQd;
+    for (int c = 0; c < n; ++c) {  // the friction's derivative, exactly
       const JointSpec& js = model.joint(c);
       double df = js.viscous_friction;
       if (js.coulomb_friction > 0.0) {
@@ -142,6 +180,50 @@ void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo,
       }
     }
     g(0, 0) += wg * power;
+    if (hess) {
+      // The Gauss–Newton Hessian of the copper losses W·clip·R·I²: Jθᵀ·diag(2·W·clip·R/(n·kt)²)·Jθ
+      // with Jθ = ∂τ/∂θ = ∂τ/∂q·∂q/∂θ + ∂τ/∂q̇·∂q̇/∂θ + D·∂q̈/∂θ.
+      s.Jt.setZero();
+      for (int j = 0; j < n; ++j) {
+        const double* d = &s.partial[static_cast<size_t>(j) * 15];
+        for (int i = 0; i < n; ++i) {
+          const double a = s.Jq(i, j), b = s.Jqd(i, j), c = s.M(i, j);
+          s.Jt(i, 0) += a * d[0] + b * d[5] + c * d[10];
+          for (int p = 1; p < 5; ++p)
+            s.Jt(i, 1 + (p - 1) * n + j) += a * d[p] + b * d[5 + p] + c * d[10 + p];
+        }
+      }
+      for (int j = 0; j < n; ++j) {
+        const MotorParams& mot = sim_.motors()[static_cast<size_t>(j)];
+        const double nkt = mot.torquePerAmp(), I = s.tau[j] / nkt;
+        const double p = (mot.resistance * I + mot.voltsPerJointSpeed() * s.qd[j]) * I;
+        s.wJt.row(j) =
+            (2.0 * W * (p >= 0.0 ? 1.0 : eta) * mot.resistance / (nkt * nkt)) * s.Jt.row(j);
+      }
+      hess->noalias() += s.Jt.transpose() * s.wJt;
+      // The electrical maximum's terms: ∇g = c·Jθ(j) (+ the back-EMF's ken·∂q̇_j/∂θ).
+      for (int j = 0; j < n; ++j) {
+        const MotorParams& mot = sim_.motors()[static_cast<size_t>(j)];
+        const double nkt = mot.torquePerAmp(), ken = mot.voltsPerJointSpeed(), R = mot.resistance;
+        const double I = s.tau[j] / nkt, V = R * I + ken * s.qd[j];
+        auto term = [&](double w, double cI, double cqd) {
+          if (w <= 0.0) return;
+          Eigen::VectorXd v = cI * s.Jt.row(j).transpose();
+          const double* d = &s.partial[static_cast<size_t>(j) * 15 + 5];
+          v[0] += cqd * d[0];
+          for (int p = 1; p < 5; ++p) v[1 + (p - 1) * n + j] += cqd * d[p];
+          curv[2].noalias() += (rho_ * w) * v * v.transpose();
+        };
+        if (mot.current_limit)
+          term(softMaxWeight(std::abs(I) / *mot.current_limit, at.elec, rho_),
+               1.0 / (*mot.current_limit * nkt), 0.0);
+        if (mot.voltage_limit)
+          term(softMaxWeight(std::abs(V) / *mot.voltage_limit, at.elec, rho_),
+               R / (*mot.voltage_limit * nkt), ken / *mot.voltage_limit);
+        if (const auto& e = model.joint(j).limits.effort)
+          term(softMaxWeight(std::abs(I) * nkt / *e, at.elec, rho_), 1.0 / *e, 0.0);
+      }
+    }
     // γ = λᵀ·∂τ/∂(q, q̇, q̈) (+ the direct q̇ terms), for the energy and the electrical maximum.
     for (int j = 0; j < n; ++j) {
       add(0, j, s.Jq.col(j).dot(s.lam_e), s.Jqd.col(j).dot(s.lam_e) + s.dir_e[j],
@@ -152,6 +234,9 @@ void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo,
   }
   for (int i = 0; i <= kKinematicSamples; ++i) sample(static_cast<double>(i) / kKinematicSamples);
   g.row(6) = s.peak.transpose();
+  // ∇²KS = ρ·(Σ w·∇g∇gᵀ − ∇KS∇KSᵀ) + Σ w·∇²g: its first part (positive semidefinite).
+  if (hess)
+    for (int r = 0; r < 4; ++r) curv[r].noalias() -= rho_ * g.row(1 + r).transpose() * g.row(1 + r);
 }
 
 void BlendProblem::chain(const Knots& kn, int k, const double* d, int stride, double* out) const {

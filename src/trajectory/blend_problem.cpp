@@ -1,7 +1,10 @@
-// The trajectory stage's nonlinear program and its SLSQP solve (blend_problem.hpp).
+// The trajectory stage's nonlinear program and its solve (blend_problem.hpp).
 #include "blend_problem.hpp"
 
 #include <nlopt.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -17,14 +20,17 @@
 namespace armplan::detail {
 namespace {
 
-constexpr double kPanel = 1.0;          // longest panel of a rest-to-rest segment [s]
-constexpr int kWholeVariables = 200;    // above this, the route is optimised in windows
+constexpr double kPanel = 1.0;        // longest panel of a rest-to-rest segment [s]
+constexpr int kWholeVariables = 200;  // above this, the route is optimised in windows
+// Above this (and up to kWholeVariables), the whole problem goes to the Newton solver; SLSQP's
+// dense subproblem costs little below it, and its quasi-Newton steps need fewer evaluations.
+constexpr int kNewtonVariables = 100;
 constexpr int kWindow = 8;              // segments per window
 constexpr double kFeasible = 1e-4;      // a constraint within this of 0 counts as met
 constexpr double kStartBlend = 0.5;     // every via's blend variable at the start
 constexpr int kTwoStartVariables = 60;  // up to this, the whole problem also starts from blend 0
 // The smoother retry's sharpness of the smooth maxima (sharp acceleration maxima, q̈ ∝ 1/h²,
-// can make SLSQP's steps overshoot until it stops at an infeasible point).
+// can make the optimiser's steps overshoot until it stops at an infeasible point).
 constexpr double kRhoSmooth = 100.0;
 constexpr double kRetryGain = 0.05;       // a sharp run saving less is retried smooth,
 constexpr double kRetryViolation = 1e-2;  // and one that ends more infeasible
@@ -116,7 +122,7 @@ void BlendProblem::segment(const Knots& kn, int k, double t0, double lo, double 
   const RobotModel& model = sim_.model();
   const auto& gl = gaussLegendreRule<kEnergyNodes>();
   const double h = coefficients(kn, k, s), eta = regenerationFactor();
-  // Smooth maxima (and a smooth minimum) over the samples, so that SLSQP's linearisations of
+  // Smooth maxima (and a smooth minimum) over the samples, so that the optimiser's models of
   // the constraints hold between iterations.
   SoftMax vel(rho_), acc(rho_), elec(rho_), pos(rho_), slow(kRhoSharp);
   out = Segment{};
@@ -177,6 +183,7 @@ void BlendProblem::select(const std::vector<double>& x, int first, int last) {
   if (static_cast<int>(x.size()) != allVariables() || first < 0 || last >= S || first > last)
     throw Error("BlendProblem::select: a window outside the route");
   full_ = x;
+  elements_.assign(static_cast<size_t>(S), Element{});
   free_.clear();
   for (int k = first; k <= last; ++k) free_.push_back(k);
   for (int k = first + 1; k <= last; ++k) {  // the vias inside the window
@@ -266,6 +273,8 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
     start[static_cast<size_t>(k) + 1] =
         start[static_cast<size_t>(k)] + knots_.h[static_cast<size_t>(k)];
   local_.resize(static_cast<size_t>(S));
+  local_hess_.resize(static_cast<size_t>(S));
+  local_curv_.resize(static_cast<size_t>(S));
   parallelFor(
       static_cast<size_t>(hi_ - lo_ + 1), 0,
       [&](const tbb::blocked_range<size_t>& r) {
@@ -273,7 +282,8 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
         for (size_t i = r.begin(); i != r.end(); ++i) {
           const int k = lo_ + static_cast<int>(i);
           const auto ks = static_cast<size_t>(k);
-          segmentGradient(knots_, k, start[ks], lo, hi, seg_[ks], s, local_[ks]);
+          segmentGradient(knots_, k, start[ks], lo, hi, seg_[ks], s, local_[ks],
+                          curvature_ ? &local_hess_[ks] : nullptr, local_curv_[ks].data());
         }
       },
       1);
@@ -333,6 +343,100 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
     take(1.0, jacRow(c + 4));
   }
   has_gradient_ = true;
+  if (!curvature_) return;
+  // The objective's Gauss–Newton Hessian: Σ_k Pₖᵀ·Hₖ·Pₖ with Pₖ = ∂θₖ/∂x (its rows by chain()).
+  std::vector<int> at(static_cast<size_t>(NA), -1);
+  for (size_t p = 0; p < free_.size(); ++p) at[static_cast<size_t>(free_[p])] = static_cast<int>(p);
+  hess_.setZero(N, N);
+  const int L = 1 + 4 * n_;
+  Eigen::MatrixXd P(L, NA), Pc, B;
+  std::vector<double> unit(static_cast<size_t>(L));
+  std::vector<int> cols;
+  for (int k = lo_; k <= hi_; ++k) {
+    P.setZero();
+    for (int i = 0; i < L; ++i) {
+      std::fill(unit.begin(), unit.end(), 0.0);
+      unit[static_cast<size_t>(i)] = 1.0;
+      std::fill(row.begin(), row.end(), 0.0);
+      chain(knots_, k, unit.data(), 1, row.data());
+      for (int v = 0; v < NA; ++v) P(i, v) = row[static_cast<size_t>(v)];
+    }
+    // The variables segment k's θ depends on: durations k−1..k+1, the velocities of vias
+    // k−1..k+2, the blends of vias k and k+1 (those free).
+    cols.clear();
+    auto use = [&](int v) {
+      if (v >= 0 && v < NA && at[static_cast<size_t>(v)] >= 0) cols.push_back(v);
+    };
+    for (int q = k - 1; q <= k + 1; ++q)
+      if (q >= 0 && q < S) use(q);
+    for (int via = k - 1; via <= k + 2; ++via)
+      if (via >= 1 && via <= S - 1)
+        for (int j = 0; j < n_; ++j) use(S + (via - 1) * n_ + j);
+    for (int via = k; via <= k + 1; ++via)
+      if (via >= 1 && via <= S - 1) use(blendIndex(via));
+    const auto E = static_cast<Eigen::Index>(cols.size());
+    Pc.resize(L, E);
+    for (Eigen::Index c = 0; c < E; ++c) Pc.col(c) = P.col(cols[static_cast<size_t>(c)]);
+    B.noalias() = Pc.transpose() * local_hess_[static_cast<size_t>(k)] * Pc;
+    // The element's curvature that the Gauss–Newton term misses (the torques' own curvature
+    // weighted by the currents, the back-EMF terms, θ's curvature in x): a symmetric rank-one
+    // secant correction from its successive gradients.
+    Element& el = elements_[static_cast<size_t>(k)];
+    Eigen::VectorXd xe(E), ge;
+    for (Eigen::Index c = 0; c < E; ++c)
+      xe[c] = all[static_cast<size_t>(cols[static_cast<size_t>(c)])];
+    ge = scale_ * (Pc.transpose() * local_[static_cast<size_t>(k)].row(0).transpose());
+    B *= scale_;
+    if (el.x.size() == E && el.C.rows() == E) {
+      const Eigen::VectorXd sx = xe - el.x;
+      const Eigen::VectorXd r = ge - el.g - B * sx - el.C * sx;
+      const double rs = r.dot(sx);
+      if (std::abs(rs) > 1e-8 * r.norm() * sx.norm() && sx.norm() > 0.0)
+        el.C += r * r.transpose() / rs;
+    } else {
+      el.C.setZero(E, E);
+    }
+    el.x = xe, el.g = ge;
+    el.P = Pc;
+    el.at.clear();
+    for (const int v : cols) el.at.push_back(at[static_cast<size_t>(v)]);
+    // The element's model, made positive semidefinite (its negative eigenvalues set to 0).
+    if (el.C.any()) {  // (without a correction B is a Gauss–Newton sum: semidefinite)
+      B += el.C;
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(B);
+      if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.vectorD().minCoeff() < 0.0) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(B);
+        B = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() *
+            es.eigenvectors().transpose();
+      }
+    }
+    for (size_t a = 0; a < cols.size(); ++a)
+      for (size_t b = 0; b < cols.size(); ++b)
+        hess_(at[static_cast<size_t>(cols[a])], at[static_cast<size_t>(cols[b])]) +=
+            B(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+  }
+  has_gradient_ = true;
+}
+
+void BlendProblem::addConstraintCurvature(const double* w, Eigen::MatrixXd& H) const {
+  const int L = 1 + 4 * n_;
+  Eigen::MatrixXd A(L, L), B;
+  for (int k = lo_; k <= hi_; ++k) {
+    const Element& el = elements_[static_cast<size_t>(k)];
+    A.setZero();
+    bool any = false;
+    for (int r = 0; r < 4; ++r) {
+      const double wr = w[1 + 5 * (k - lo_) + r];
+      if (wr > 0.0)
+        A += wr * local_curv_[static_cast<size_t>(k)][static_cast<size_t>(r)], any = true;
+    }
+    if (!any) continue;
+    B.noalias() = el.P.transpose() * A * el.P;
+    for (size_t a = 0; a < el.at.size(); ++a)
+      for (size_t b = 0; b < el.at.size(); ++b)
+        if (el.at[a] >= el.at[b])
+          H(el.at[a], el.at[b]) += B(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+  }
 }
 
 double BlendProblem::violation() const {
@@ -364,6 +468,25 @@ void constraintCallback(unsigned, double* c, unsigned, const double* x, double* 
 }
 
 }  // namespace
+
+void BlendProblem::slsqp(std::vector<double>& x, const std::vector<double>& lower,
+                         const std::vector<double>& upper) {
+  nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(x.size()));
+  if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
+  // A constraint counts as met within kFeasible: the optimiser already keeps limit_margin from
+  // every limit, and the dense checks of the result decide.
+  const std::vector<double> tol(static_cast<size_t>(constraintCount()), kFeasible);
+  nlopt_set_lower_bounds(opt, lower.data());
+  nlopt_set_upper_bounds(opt, upper.data());
+  nlopt_set_min_objective(opt, objectiveCallback, this);
+  nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(constraintCount()),
+                                   constraintCallback, this, tol.data());
+  nlopt_set_maxeval(opt, options_.max_evaluations);
+  nlopt_set_ftol_rel(opt, 1e-6);
+  double f = 0.0;
+  (void)nlopt_optimize(opt, x.data(), &f);
+  nlopt_destroy(opt);
+}
 
 double stoppingTime(const RobotModel& model, const Eigen::VectorXd& v) {
   double t = 0.0;
@@ -408,9 +531,11 @@ std::vector<std::vector<double>> BlendProblem::optimise() {
   std::vector<double> x, lo, hi;
   start(x, lo, hi);
   if (S < 2) return {x};
-  // The whole problem while SLSQP's dense subproblem is small; beyond that, windows of kWindow
+  // The whole problem while the dense linear algebra is small; beyond that, windows of kWindow
   // segments, half overlapping, swept twice.
   const bool windows = allVariables() > kWholeVariables;
+  const bool newton = !windows && allVariables() > kNewtonVariables;
+  curvature_ = newton;
   const int sweeps = windows ? 2 : 1, width = windows ? kWindow : S;
   const int stride = windows ? kWindow / 2 : S;
   // The rest-to-rest chain's objective (every duration factor 1, every via at rest) on the
@@ -428,8 +553,8 @@ std::vector<std::vector<double>> BlendProblem::optimise() {
   // One window's runs on `point` (all variables), its result kept in it; returns the
   // violation it ends with.
   auto window = [&](std::vector<double>& point, int first, int last) {
-    // Sharp maxima first; if SLSQP ends clearly infeasible or saves less than kRetryGain on the
-    // rest-to-rest chain, once more from the same start with smoother ones, which it follows
+    // Sharp maxima first; if the optimiser ends clearly infeasible or saves less than kRetryGain on
+    // the rest-to-rest chain, once more from the same start with smoother ones, which it follows
     // more easily (they are more conservative, so the start may violate them a little); the
     // better run is kept.
     std::vector<double> keep;
@@ -443,22 +568,14 @@ std::vector<std::vector<double>> BlendProblem::optimise() {
       f0 = f_;
       const double v0 = violation();
       start_v = std::min(start_v, v0);
-      nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(xf.size()));
-      if (!opt) throw Error("trajectory stage: NLopt could not create its optimiser");
-      // A constraint counts as met within 1e-4: the optimiser already keeps limit_margin from
-      // every limit, and the dense checks of the result decide.
-      std::vector<double> tol(static_cast<size_t>(constraintCount()), kFeasible);
-      nlopt_set_lower_bounds(opt, lf.data());
-      nlopt_set_upper_bounds(opt, hf.data());
-      nlopt_set_min_objective(opt, objectiveCallback, this);
-      nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(constraintCount()),
-                                       constraintCallback, this, tol.data());
-      nlopt_set_maxeval(opt, options_.max_evaluations);
-      nlopt_set_ftol_rel(opt, 1e-6);
-      double f = 0.0;
-      // A run that stops early leaves xf at its start or its best point; the checks decide.
-      (void)nlopt_optimize(opt, xf.data(), &f);
-      nlopt_destroy(opt);
+      // A run that stops early returns its best point (or, for SLSQP, its start); the checks
+      // decide.
+      if (newton)
+        xf = solveNewton(*this, xf, lf, hf,
+                         NewtonOptions{kFeasible, 1e-6, 1e-4, options_.max_evaluations})
+                 .x;
+      else
+        slsqp(xf, lf, hf);
       evaluateAt(xf.data(), false);
       const double v = violation();
       // A run counts if it ends feasible (or less infeasible) and no worse than its start.
@@ -472,7 +589,7 @@ std::vector<std::vector<double>> BlendProblem::optimise() {
     return keep.empty() ? start_v : keep_v;
   };
   // A small whole problem also runs from every via's blend at 0 (the accelerations from the
-  // velocities alone): SLSQP can end in a local optimum, or stop short of feasibility, from
+  // velocities alone): the optimiser can end in a local optimum, or stop short of feasibility, from
   // either start, and the checks of the two results decide.
   std::vector<std::vector<double>> out{x};
   if (!windows && allVariables() <= kTwoStartVariables) {

@@ -8,28 +8,36 @@
 // motors' electrical energy (8-node Gauss–Legendre panels, one per second of the segment's
 // rest-to-rest duration, up to 8; the power clipped by the
 // regeneration setting) + w_T·T under the kinematic, electrical, position, duration and no-stop
-// constraints, with NLopt's SLSQP. The gradients are analytic: each segment's outputs are
-// differentiated by its own parameters (duration, velocities and accelerations at both ends;
-// the torques' Jacobians at the energy nodes by differences of the inverse dynamics, the
-// friction's exactly), in parallel over the segments (each by itself, so the result does not
-// depend on the threads), then chained to the variables.
-// A long route (over 200 variables) is optimised in overlapping windows of segments, swept twice,
-// so that SLSQP's dense subproblem stays small.
+// constraints: with NLopt's SLSQP up to 100 variables and in windows, with solveNewton
+// (newton_solver.hpp) on whole problems of 101-200 variables. The gradients are analytic: each
+// segment's outputs are differentiated by its own parameters θ (duration, velocities and
+// accelerations at both ends; the torques' Jacobians at the energy nodes by differences of the
+// inverse dynamics, the friction's exactly), in parallel over the segments (each by itself, so the
+// result does not depend on the threads), then chained to the variables. The Hessian model is per
+// segment: the Gauss–Newton term of its copper losses, Jθᵀ·diag(2·R/(n·kt)²)·Jθ over its energy
+// nodes, plus a symmetric rank-one secant correction from its successive gradients (what the
+// torques' own curvature, the back-EMF terms and θ's curvature in the variables add), made positive
+// semidefinite; the limits' smooth maxima add their positive semidefinite curvature
+// ρ·(Σ w·∇g∇gᵀ − ∇c∇cᵀ) over their samples.
+// A long route (over 200 variables) is optimised in overlapping windows of segments, swept
+// twice, so that SLSQP's dense subproblem stays small.
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "armplan/robot/dynamics.hpp"
 #include "armplan/sim/edge_simulator.hpp"
 #include "armplan/trajectory/smooth_trajectory.hpp"
 #include "armplan/trajectory/trajectory_stage.hpp"
+#include "newton_solver.hpp"
 
 namespace armplan::detail {
 
 /// The longest time any joint needs to stop from velocity v at its acceleration limit [s].
 double stoppingTime(const RobotModel& model, const Eigen::VectorXd& v);
 
-class BlendProblem {
+class BlendProblem final : public NewtonProblem {
  public:
   /// `time_cap` bounds the duration [s]; the start has velocity `v0` and acceleration `a0`
   /// (zero: rest), the end is at rest.
@@ -52,8 +60,17 @@ class BlendProblem {
   void select(const std::vector<double>& x, int first, int last);
   /// The free variables' values in `x` (all variables).
   [[nodiscard]] std::vector<double> freeValues(const std::vector<double>& x) const;
-  [[nodiscard]] int variables() const { return static_cast<int>(free_.size()); }
-  [[nodiscard]] int constraintCount() const { return 1 + 5 * (hi_ - lo_ + 1); }
+  [[nodiscard]] int variables() const override { return static_cast<int>(free_.size()); }
+  [[nodiscard]] int constraintCount() const override { return 1 + 5 * (hi_ - lo_ + 1); }
+  // NewtonProblem: the window's scaled objective, constraints and derivatives at x (its free
+  // values); the Hessian is the Gauss–Newton one of the motors' copper losses.
+  void evaluate(const double* x, bool derivatives) override { evaluateAt(x, derivatives); }
+  [[nodiscard]] double value() const override { return scale_ * f_; }
+  [[nodiscard]] const double* constraintValues() const override { return c_.data(); }
+  [[nodiscard]] const double* gradient() const override { return grad_.data(); }
+  [[nodiscard]] const double* jacobian() const override { return jac_.data(); }
+  [[nodiscard]] const Eigen::MatrixXd& hessian() const override { return hess_; }
+  void addConstraintCurvature(const double* weights, Eigen::MatrixXd& H) const override;
   /// The trajectory of `x` with the via velocities × velocity_scale (a blend shrunk toward
   /// rest), stretched in time by time_scale (forced to 1 from a moving start).
   [[nodiscard]] SmoothTrajectory build(const std::vector<double>& x, double velocity_scale,
@@ -81,8 +98,11 @@ class BlendProblem {
   /// a_{k+1}) (1 + 4·dof columns); rows: energy, vel, acc, elec, pos, slowest, peak.
   using LocalGradient = Eigen::Matrix<double, 7, Eigen::Dynamic>;
 
+  /// NLopt's SLSQP on the window from x (free values, kept in it) within the bounds.
+  void slsqp(std::vector<double>& x, const std::vector<double>& lower,
+             const std::vector<double>& upper);
   // The objective (scaled) and the constraints (<= 0) at x, with their gradients if `grad` is
-  // given (the constraints' constraint-major). NLopt's callbacks.
+  // given (the constraints' constraint-major).
   double objective(const double* x, double* grad);
   void constraints(double* c, const double* x, double* grad);
 
@@ -113,8 +133,11 @@ class BlendProblem {
   /// The constraints (<= 0) from the segments' values and the duration T.
   void assemble(const std::vector<Segment>& seg, double T, double* c) const;
   /// The derivatives of segment(kn, k, ...)'s outputs `at` (LocalGradient).
+  /// With `hess`, also the Gauss–Newton Hessian of the segment's copper losses by θ, and into
+  /// curv[0..3] the positive semidefinite curvature of its vel, acc, elec and pos maxima.
   void segmentGradient(const Knots& kn, int k, double t0, double lo, double hi, const Segment& at,
-                       Scratch& s, LocalGradient& g) const;
+                       Scratch& s, LocalGradient& g, Eigen::MatrixXd* hess,
+                       Eigen::MatrixXd* curv) const;
   /// Adds d·∂θ_k/∂x to `out` (all variables) for the row `d` of segment k's local gradient
   /// (entries `stride` apart).
   void chain(const Knots& kn, int k, const double* d, int stride, double* out) const;
@@ -141,14 +164,25 @@ class BlendProblem {
   int lo_ = 0, hi_ = -1;
   std::vector<Segment> base_;  // every segment at full_
   std::vector<double> allow_;  // what each constraint may be above 0 (the edge segments' start)
-  // The last point evaluated (NLopt asks for the objective and the constraints at one x).
+  // The last point evaluated (the solver asks for the objective and the constraints at one x).
   std::vector<double> x_;
   double f_ = 0.0, T_ = 0.0;
   std::vector<double> c_, grad_, jac_;  // jac_: constraint-major, constraintCount × variables
   std::vector<Segment> seg_;
-  Knots knots_;                       // at x_
-  std::vector<LocalGradient> local_;  // every segment's, at x_
+  Knots knots_;                                             // at x_
+  std::vector<LocalGradient> local_;                        // every segment's, at x_
+  std::vector<Eigen::MatrixXd> local_hess_;                 // every segment's Hessian by θ, at x_
+  std::vector<std::array<Eigen::MatrixXd, 4>> local_curv_;  // its limits' curvature by θ
+  Eigen::MatrixXd hess_;                                    // the objective's, free × free, at x_
+  struct Element {  // a segment's energy as a function of its variables: the secant's memory
+    Eigen::VectorXd x, g;
+    Eigen::MatrixXd C;
+    std::vector<int> at;  // the free positions of its variables
+    Eigen::MatrixXd P;    // ∂θ/∂(its variables)
+  };
+  std::vector<Element> elements_;
   bool has_gradient_ = false;
+  bool curvature_ = true;  // the Hessian models too (the Newton solver's, not SLSQP's)
 };
 
 }  // namespace armplan::detail

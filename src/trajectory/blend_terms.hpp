@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "../robot/dynamics_batch.hpp"
 #include "armplan/robot/model.hpp"
 #include "blend_problem.hpp"
 #include "quintic_hermite.hpp"
@@ -71,6 +72,8 @@ inline double energyNode(int i, int panels, const Rule<kEnergyNodes>& gl) {
 }
 
 struct BlendProblem::Scratch {
+  Scratch(const Scratch&) = delete;  // `batch` points into `batch_storage`
+  Scratch& operator=(const Scratch&) = delete;
   explicit Scratch(const BlendProblem& p)
       : dyn(p.sim_.model()),
         q(p.n_),
@@ -90,7 +93,14 @@ struct BlendProblem::Scratch {
         Jq(p.n_, p.n_),
         Jqd(p.n_, p.n_),
         M(p.n_, p.n_),
-        peak(1 + 4 * p.n_) {}
+        peak(1 + 4 * p.n_),
+        Jt(p.n_, 1 + 4 * p.n_),
+        wJt(p.n_, 1 + 4 * p.n_),
+        batch(batch_storage, p.n_),
+        bq(static_cast<size_t>(p.n_ * kLanes)),
+        bqd(bq.size()),
+        bqdd(bq.size()),
+        btau(bq.size()) {}
   Workspace dyn;
   Eigen::VectorXd q, qd, qdd, current, voltage;
   std::vector<double> coef;
@@ -101,6 +111,11 @@ struct BlendProblem::Scratch {
   Eigen::VectorXd tau, tau_nf, step, lam_e, lam_c, dir_e, dir_c;
   Eigen::MatrixXd Jq, Jqd, M;
   Eigen::VectorXd peak;
+  Eigen::MatrixXd Jt, wJt;  // ∂τ/∂θ at a node, and its rows weighted for the Hessian
+  // The torques' difference states at a node as one batch (joint-major lanes).
+  std::vector<double> batch_storage;
+  DynamicsBatch batch;
+  std::vector<double> bq, bqd, bqdd, btau;
   Knots knots;
   std::vector<Segment> seg;
   std::vector<double> x, c;

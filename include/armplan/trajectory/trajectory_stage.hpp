@@ -5,7 +5,8 @@
 /// electrical energy (+ w_T·duration), under joint position, velocity and acceleration limits
 /// and motor current, voltage and torque limits. It shortcuts the route where the straight
 /// motion is collision-free, optimises the via velocities and segment durations of a C²
-/// piecewise quintic with NLopt (SLSQP), checks the result along its own path with the
+/// piecewise quintic (NLopt's SLSQP on small problems, a Newton method on an augmented
+/// Lagrangian on larger ones; analytic gradients), checks the result along its own path with the
 /// roadmap's conservative padding and on a dense grid of the limits, and simulates it closed
 /// loop with RK4. The rest-to-rest chain of the route's edges is the baseline and the fallback:
 /// the result is never worse than it.
