@@ -208,11 +208,11 @@ void BlendProblem::segmentGradient(const Knots& kn, int k, double t0, double lo,
         const double I = s.tau[j] / nkt, V = R * I + ken * s.qd[j];
         auto term = [&](double w, double cI, double cqd) {
           if (w <= 0.0) return;
-          Eigen::VectorXd v = cI * s.Jt.row(j).transpose();
+          s.dg = cI * s.Jt.row(j).transpose();
           const double* d = &s.partial[static_cast<size_t>(j) * 15 + 5];
-          v[0] += cqd * d[0];
-          for (int p = 1; p < 5; ++p) v[1 + (p - 1) * n + j] += cqd * d[p];
-          curv[2].noalias() += (rho_ * w) * v * v.transpose();
+          s.dg[0] += cqd * d[0];
+          for (int p = 1; p < 5; ++p) s.dg[1 + (p - 1) * n + j] += cqd * d[p];
+          curv[2].noalias() += (rho_ * w) * s.dg * s.dg.transpose();
         };
         if (mot.current_limit)
           term(softMaxWeight(std::abs(I) / *mot.current_limit, at.elec, rho_),

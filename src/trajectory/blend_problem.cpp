@@ -349,18 +349,10 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
   for (size_t p = 0; p < free_.size(); ++p) at[static_cast<size_t>(free_[p])] = static_cast<int>(p);
   hess_.setZero(N, N);
   const int L = 1 + 4 * n_;
-  Eigen::MatrixXd P(L, NA), Pc, B;
+  Eigen::MatrixXd Pc, B;
   std::vector<double> unit(static_cast<size_t>(L));
   std::vector<int> cols;
   for (int k = lo_; k <= hi_; ++k) {
-    P.setZero();
-    for (int i = 0; i < L; ++i) {
-      std::fill(unit.begin(), unit.end(), 0.0);
-      unit[static_cast<size_t>(i)] = 1.0;
-      std::fill(row.begin(), row.end(), 0.0);
-      chain(knots_, k, unit.data(), 1, row.data());
-      for (int v = 0; v < NA; ++v) P(i, v) = row[static_cast<size_t>(v)];
-    }
     // The variables segment k's θ depends on: durations k−1..k+1, the velocities of vias
     // k−1..k+2, the blends of vias k and k+1 (those free).
     cols.clear();
@@ -375,8 +367,16 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
     for (int via = k; via <= k + 1; ++via)
       if (via >= 1 && via <= S - 1) use(blendIndex(via));
     const auto E = static_cast<Eigen::Index>(cols.size());
+    // Pₖ's rows by chain() of each unit θ-direction, on those variables.
     Pc.resize(L, E);
-    for (Eigen::Index c = 0; c < E; ++c) Pc.col(c) = P.col(cols[static_cast<size_t>(c)]);
+    for (int i = 0; i < L; ++i) {
+      std::fill(unit.begin(), unit.end(), 0.0);
+      unit[static_cast<size_t>(i)] = 1.0;
+      std::fill(row.begin(), row.end(), 0.0);
+      chain(knots_, k, unit.data(), 1, row.data());
+      for (Eigen::Index c = 0; c < E; ++c)
+        Pc(i, c) = row[static_cast<size_t>(cols[static_cast<size_t>(c)])];
+    }
     B.noalias() = Pc.transpose() * local_hess_[static_cast<size_t>(k)] * Pc;
     // The element's curvature that the Gauss–Newton term misses (the torques' own curvature
     // weighted by the currents, the back-EMF terms, θ's curvature in x): a symmetric rank-one
@@ -415,7 +415,6 @@ void BlendProblem::evaluateAt(const double* x, bool gradient) {
         hess_(at[static_cast<size_t>(cols[a])], at[static_cast<size_t>(cols[b])]) +=
             B(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
   }
-  has_gradient_ = true;
 }
 
 void BlendProblem::addConstraintCurvature(const double* w, Eigen::MatrixXd& H) const {

@@ -63,7 +63,7 @@ class BlendProblem final : public NewtonProblem {
   [[nodiscard]] int variables() const override { return static_cast<int>(free_.size()); }
   [[nodiscard]] int constraintCount() const override { return 1 + 5 * (hi_ - lo_ + 1); }
   // NewtonProblem: the window's scaled objective, constraints and derivatives at x (its free
-  // values); the Hessian is the Gauss–Newton one of the motors' copper losses.
+  // values); the Hessian is the segments' models (Gauss–Newton copper losses + secant).
   void evaluate(const double* x, bool derivatives) override { evaluateAt(x, derivatives); }
   [[nodiscard]] double value() const override { return scale_ * f_; }
   [[nodiscard]] const double* constraintValues() const override { return c_.data(); }

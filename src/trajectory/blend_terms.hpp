@@ -96,6 +96,7 @@ struct BlendProblem::Scratch {
         peak(1 + 4 * p.n_),
         Jt(p.n_, 1 + 4 * p.n_),
         wJt(p.n_, 1 + 4 * p.n_),
+        dg(1 + 4 * p.n_),
         batch(batch_storage, p.n_),
         bq(static_cast<size_t>(p.n_ * kLanes)),
         bqd(bq.size()),
@@ -112,6 +113,7 @@ struct BlendProblem::Scratch {
   Eigen::MatrixXd Jq, Jqd, M;
   Eigen::VectorXd peak;
   Eigen::MatrixXd Jt, wJt;  // ∂τ/∂θ at a node, and its rows weighted for the Hessian
+  Eigen::VectorXd dg;       // ∂g/∂θ of one term of the electrical maximum
   // The torques' difference states at a node as one batch (joint-major lanes).
   std::vector<double> batch_storage;
   DynamicsBatch batch;
